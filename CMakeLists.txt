@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.25)
+project(mms VERSION 0.1.0 DESCRIPTION "Mission management for fixed-wing UAVs (header-only)"
+        LANGUAGES CXX)
+
+# Options default to ON only when mms is the top-level project, so add_subdirectory(mms) in a
+# parent project builds nothing extra.
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(MMS_MAIN_PROJECT ON)
+else()
+  set(MMS_MAIN_PROJECT OFF)
+endif()
+option(MMS_BUILD_TESTS "Build the Catch2 test suite" ${MMS_MAIN_PROJECT})
+option(MMS_BUILD_EXAMPLES "Build the examples (need CLI11 and nlohmann-json)" ${MMS_MAIN_PROJECT})
+option(MMS_BUILD_BENCH "Build the Google Benchmark programs" ${MMS_MAIN_PROJECT})
+option(MMS_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
+option(MMS_INSTALL "Generate the install target" ${MMS_MAIN_PROJECT})
+option(MMS_WERROR "Treat warnings as errors in mms's own targets" OFF)
+option(MMS_WITH_PAGMO "Build the pagmo2 optimizer adapter tests/benchmarks when pagmo is found" ON)
+option(MMS_WITH_NLOPT "Build the NLopt optimizer adapter tests/benchmarks when NLopt is found" ON)
+
+include(GNUInstallDirs)
+
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+endif()
+
+# The core: Eigen and the standard library, nothing else.
+add_library(mms INTERFACE)
+add_library(mms::mms ALIAS mms)
+target_compile_features(mms INTERFACE cxx_std_20)
+target_include_directories(mms INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mms INTERFACE Eigen3::Eigen)
+
+# Optional mms::io: the JSON writers (summary, QGC plan, GeoJSON) in include/mms/io/.
+if(NOT TARGET nlohmann_json::nlohmann_json)
+  find_package(nlohmann_json 3 QUIET)
+endif()
+if(TARGET nlohmann_json::nlohmann_json)
+  add_library(mms_io INTERFACE)
+  add_library(mms::io ALIAS mms_io)
+  set_target_properties(mms_io PROPERTIES EXPORT_NAME io)
+  target_link_libraries(mms_io INTERFACE mms nlohmann_json::nlohmann_json)
+  set(MMS_HAVE_IO ON)
+else()
+  set(MMS_HAVE_IO OFF)
+endif()
+
+include(cmake/mms_helpers.cmake)
+
+if(MMS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MMS_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(MMS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(MMS_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
+
+if(MMS_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(MMS_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/mms)
+  install(DIRECTORY include/mms DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set(_mms_targets mms)
+  if(MMS_HAVE_IO)
+    list(APPEND _mms_targets mms_io)
+  endif()
+  install(TARGETS ${_mms_targets} EXPORT mmsTargets)
+  install(EXPORT mmsTargets NAMESPACE mms:: DESTINATION ${MMS_CMAKE_DIR})
+  configure_package_config_file(cmake/mmsConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/mmsConfig.cmake INSTALL_DESTINATION ${MMS_CMAKE_DIR})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/mmsConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+  install(FILES ${PROJECT_BINARY_DIR}/mmsConfig.cmake ${PROJECT_BINARY_DIR}/mmsConfigVersion.cmake
+    DESTINATION ${MMS_CMAKE_DIR})
+endif()

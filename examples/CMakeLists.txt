@@ -1,0 +1,11 @@
+# One program per example: examples/<name>.cpp. Flags by CLI11, JSON by nlohmann-json (mms::io).
+find_package(CLI11 2 REQUIRED)
+if(NOT MMS_HAVE_IO)
+  message(FATAL_ERROR "the examples need nlohmann-json (Debian nlohmann-json3-dev) for mms::io")
+endif()
+file(GLOB _mms_examples CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(_src IN LISTS _mms_examples)
+  get_filename_component(_name ${_src} NAME_WE)
+  mms_add_program(${_name} SOURCES ${_src} LIBS mms::io CLI11::CLI11)
+  target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()

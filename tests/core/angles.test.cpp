@@ -1,0 +1,54 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "mms/core/angles.hpp"
+
+using namespace mms;
+
+TEST_CASE("wrap_pi maps onto (-pi, pi] and keeps the angle modulo 2 pi", "[core][angles]")
+{
+    CHECK(wrap_pi(0.0) == 0.0);
+    CHECK(wrap_pi(pi) == pi);       // upper end is included
+    CHECK(wrap_pi(-pi) == pi);      // lower end maps to the upper one
+    CHECK(wrap_pi(3.0 * pi) == Approx(pi));
+    CHECK(wrap_pi(-3.0 * pi) == Approx(pi));
+    CHECK(wrap_pi(two_pi) == Approx(0.0).margin(1e-15));
+    CHECK(wrap_pi(pi + 1e-9) == Approx(-pi + 1e-9));
+    CHECK(wrap_pi(-pi - 1e-9) == Approx(pi - 1e-9));
+    CHECK(wrap_pi(1e6) == Approx(std::remainder(1e6, two_pi)));
+    for (double a = -50.0; a <= 50.0; a += 0.37) {
+        const double w = wrap_pi(a);
+        REQUIRE(w > -pi);
+        REQUIRE(w <= pi);
+        // Same direction: sine and cosine agree.
+        REQUIRE(std::sin(w) == Approx(std::sin(a)).margin(1e-12));
+        REQUIRE(std::cos(w) == Approx(std::cos(a)).margin(1e-12));
+    }
+    CHECK(std::isnan(wrap_pi(std::numeric_limits<double>::quiet_NaN())));
+    CHECK(std::isnan(wrap_pi(std::numeric_limits<double>::infinity())));
+}
+
+TEST_CASE("wrap_two_pi maps onto [0, 2 pi)", "[core][angles]")
+{
+    CHECK(wrap_two_pi(0.0) == 0.0);
+    CHECK(wrap_two_pi(two_pi) == Approx(0.0).margin(1e-15));
+    CHECK(wrap_two_pi(-1e-20) < two_pi); // fmod of a tiny negative rounds up to 2 pi: guarded
+    CHECK(wrap_two_pi(-1e-20) >= 0.0);
+    CHECK(wrap_two_pi(-pi / 2) == Approx(1.5 * pi));
+    for (double a = -50.0; a <= 50.0; a += 0.37) {
+        const double w = wrap_two_pi(a);
+        REQUIRE(w >= 0.0);
+        REQUIRE(w < two_pi);
+        REQUIRE(std::sin(w) == Approx(std::sin(a)).margin(1e-12));
+    }
+}
+
+TEST_CASE("angle_diff is the shortest signed rotation", "[core][angles]")
+{
+    CHECK(angle_diff(deg_to_rad(10), deg_to_rad(350)) == Approx(deg_to_rad(20)));
+    CHECK(angle_diff(deg_to_rad(350), deg_to_rad(10)) == Approx(deg_to_rad(-20)));
+    CHECK(rad_to_deg(deg_to_rad(123.456)) == Approx(123.456));
+    CHECK(deg_to_rad(180.0) == pi);
+}
