@@ -23,6 +23,7 @@ include(GNUInstallDirs)
 if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 endif()
+find_package(Threads REQUIRED) # the optimizers' thread pool (std::thread)
 
 # The core: Eigen and the standard library, nothing else.
 add_library(mms INTERFACE)
@@ -31,7 +32,7 @@ target_compile_features(mms INTERFACE cxx_std_20)
 target_include_directories(mms INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mms INTERFACE Eigen3::Eigen)
+target_link_libraries(mms INTERFACE Eigen3::Eigen Threads::Threads)
 
 # Optional mms::io: the JSON writers (summary, QGC plan, GeoJSON) in include/mms/io/.
 if(NOT TARGET nlohmann_json::nlohmann_json)
