@@ -3,3 +3,4 @@
 #pragma once
 
 #include "mms/core.hpp"
+#include "mms/terrain/elevation_grid.hpp"

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# scripts/test.sh — the whole test suite, as CI runs it: installs what is missing, then
+#   1. release build (g++, -Werror) + ctest      2. ASan+UBSan build + ctest
+#   3. clang++ build (-Werror) + ctest            4. libFuzzer targets, MMS_FUZZ_SECONDS each (30)
+#   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
+# Ends with one line "test.sh: N passed, M failed". Exit 0 only if everything passed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+. scripts/deps.sh
+mms_need_packages $MMS_PKGS_BUILD $MMS_PKGS_EXAMPLES $MMS_PKGS_TESTS
+
+jobs=${MMS_JOBS:-$(nproc)}
+fuzz_seconds=${MMS_FUZZ_SECONDS:-30}
+logs=build/logs
+mkdir -p "$logs"
+passed=0
+failed=0
+t0=$(date +%s)
+
+# run_quiet LOG CMD... : output to LOG; on failure show its tail and stop.
+run_quiet() {
+  local log=$1; shift
+  if ! "$@" >"$log" 2>&1; then
+    tail -n 60 "$log"
+    echo "test.sh: FAILED: $* (log: $log)"
+    echo "test.sh: $passed passed, $((failed + 1)) failed"
+    exit 1
+  fi
+}
+
+ctest_stage() {
+  local preset=$1
+  echo "== $preset: configure + build"
+  run_quiet "$logs/$preset-configure.log" cmake --preset "$preset"
+  run_quiet "$logs/$preset-build.log" cmake --build --preset "$preset" -j "$jobs"
+  echo "== $preset: ctest"
+  local log="$logs/$preset-ctest.log" rc=0
+  ctest --preset "$preset" -j "$jobs" >"$log" 2>&1 || rc=$?
+  local total fails
+  total=$(sed -n 's/.*tests failed out of \([0-9]*\).*/\1/p' "$log" | tail -n 1)
+  fails=$(sed -n 's/.* \([0-9]*\) tests failed out of.*/\1/p' "$log" | tail -n 1)
+  total=${total:-0}; fails=${fails:-0}
+  if [ "$rc" -ne 0 ] || [ "$total" -eq 0 ]; then
+    grep -E 'Failed|\*\*\*|Not Run|No tests' "$log" | head -n 40 || true
+    tail -n 5 "$log"
+    failed=$((failed + (fails > 0 ? fails : 1)))
+    passed=$((passed + total - fails))
+    echo "test.sh: $preset tests FAILED (log: $log)"
+  else
+    passed=$((passed + total))
+    tail -n 1 "$log" | sed "s/^/   /"
+    grep -E '^ *[0-9]+/[0-9]+ Test' "$log" | grep -c Passed | sed 's/^/   passed: /'
+  fi
+}
+
+ctest_stage release
+ctest_stage asan
+ctest_stage clang
+
+# Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time.
+echo "== fuzz: ${fuzz_seconds}s per target"
+run_quiet "$logs/fuzz-configure.log" cmake --preset fuzz
+run_quiet "$logs/fuzz-build.log" cmake --build --preset fuzz -j "$jobs"
+for fz in build/fuzz/tests/fuzz/fuzz_*; do
+  [ -x "$fz" ] || continue
+  name=$(basename "$fz"); name=${name#fuzz_}
+  work=build/fuzz/corpus-work/$name
+  rm -rf "$work"; mkdir -p "$work"
+  [ -d "tests/fuzz/corpus/$name" ] && cp -r "tests/fuzz/corpus/$name/." "$work/"
+  if "$fz" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" \
+       >"$logs/fuzz-$name.log" 2>&1; then
+    passed=$((passed + 1))
+    echo "   fuzz_$name: $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$logs/fuzz-$name.log" | grep -o '[0-9]*$') runs, no crash"
+  else
+    failed=$((failed + 1))
+    tail -n 40 "$logs/fuzz-$name.log"
+    echo "test.sh: fuzz_$name FAILED (log: $logs/fuzz-$name.log)"
+  fi
+done
+
+# Consumers: an installed mms found with find_package, and mms pulled in with add_subdirectory.
+echo "== consumer checks"
+prefix=$(mktemp -d)
+trap 'rm -rf "$prefix"' EXIT
+run_quiet "$logs/install.log" cmake --install build/release --prefix "$prefix/install"
+run_consumer() {
+  local mode=$1
+  cmake -S tests/cmake_import -B "$prefix/$mode" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    -DMMS_CONSUMER_MODE="$mode" -DMMS_SOURCE_DIR="$root" -DCMAKE_PREFIX_PATH="$prefix/install" &&
+    cmake --build "$prefix/$mode" && "$prefix/$mode/consumer"
+}
+for mode in find_package add_subdirectory; do
+  if run_consumer "$mode" >"$logs/consumer-$mode.log" 2>&1; then
+    passed=$((passed + 1)); echo "   $mode: $(tail -n 1 "$logs/consumer-$mode.log")"
+  else
+    failed=$((failed + 1)); tail -n 30 "$logs/consumer-$mode.log"
+    echo "test.sh: consumer ($mode) FAILED"
+  fi
+done
+
+echo "== done in $(( $(date +%s) - t0 )) s"
+echo "test.sh: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
