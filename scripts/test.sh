@@ -49,8 +49,7 @@ ctest_stage() {
     echo "test.sh: $preset tests FAILED (log: $log)"
   else
     passed=$((passed + total))
-    tail -n 1 "$log" | sed "s/^/   /"
-    grep -E '^ *[0-9]+/[0-9]+ Test' "$log" | grep -c Passed | sed 's/^/   passed: /'
+    grep -E 'tests passed' "$log" | tail -n 1 | sed "s/^/   /"
   fi
 }
 
