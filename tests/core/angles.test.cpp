@@ -7,7 +7,7 @@
 
 using namespace mms;
 
-TEST_CASE("wrap_pi maps onto (-pi, pi] and keeps the angle modulo 2 pi", "[core][angles]")
+TEST_CASE("wrap_pi maps onto the half-open interval (-pi, pi) keeping the angle modulo 2 pi", "[core][angles]")
 {
     CHECK(wrap_pi(0.0) == 0.0);
     CHECK(wrap_pi(pi) == pi);       // upper end is included
@@ -30,7 +30,7 @@ TEST_CASE("wrap_pi maps onto (-pi, pi] and keeps the angle modulo 2 pi", "[core]
     CHECK(std::isnan(wrap_pi(std::numeric_limits<double>::infinity())));
 }
 
-TEST_CASE("wrap_two_pi maps onto [0, 2 pi)", "[core][angles]")
+TEST_CASE("wrap_two_pi maps onto 0 to 2 pi, excluding 2 pi", "[core][angles]")
 {
     CHECK(wrap_two_pi(0.0) == 0.0);
     CHECK(wrap_two_pi(two_pi) == Approx(0.0).margin(1e-15));

@@ -9,7 +9,7 @@
 
 using mms::Rng;
 
-TEST_CASE("same seed, same stream; different seeds or streams differ", "[core][random]")
+TEST_CASE("same seed gives the same stream, different seeds or streams differ", "[core][random]")
 {
     Rng a(42), b(42), c(43);
     std::vector<std::uint64_t> xa, xb, xc;
