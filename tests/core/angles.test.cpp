@@ -7,7 +7,7 @@
 
 using namespace mms;
 
-TEST_CASE("wrap_pi maps onto the half-open interval (-pi, pi) keeping the angle modulo 2 pi", "[core][angles]")
+TEST_CASE("wrap_pi maps onto -pi exclusive to pi inclusive, keeping the angle modulo 2 pi", "[core][angles]")
 {
     CHECK(wrap_pi(0.0) == 0.0);
     CHECK(wrap_pi(pi) == pi);       // upper end is included
