@@ -1,0 +1,96 @@
+// mms/planning/concepts.hpp — the plug-in points of the path planner (paper section 2): the
+// vehicle kinematic model KA* expands (eq. 1 is one such model), the search cost functional
+// (eq. 2-4 or an A* cost-to-come) and the validity test of a motion (map, clearance, ceiling).
+//
+// Each concept is built from small detail:: pieces so that a user's model that lacks something
+// fails at the planner's declaration with the name of the missing piece.
+#pragma once
+
+#include <concepts>
+#include <cstddef>
+#include <ranges>
+#include <type_traits>
+
+#include "mms/core/frames.hpp"
+
+namespace mms::planning {
+
+struct GoalRegion;
+
+namespace detail {
+
+template <class M>
+concept HasStateAndCommand = requires {
+    typename M::State;
+    typename M::Command;
+} && std::copyable<typename M::State> && std::copyable<typename M::Command>;
+
+/// A finite, indexable set of commands the search tries from every state.
+template <class M>
+concept HasCommandSet = requires(const M& m) {
+    { m.commands() } -> std::ranges::random_access_range;
+    { std::ranges::size(m.commands()) } -> std::convertible_to<std::size_t>;
+    { *std::ranges::begin(m.commands()) } -> std::convertible_to<const typename M::Command&>;
+};
+
+/// step(s, c): the state after one model step under c; propagate(s, c, t): after t in [0, step].
+template <class M>
+concept Propagates = requires(const M& m, const typename M::State& s,
+                              const typename M::Command& c, double t) {
+    { m.step(s, c) } -> std::same_as<typename M::State>;
+    { m.propagate(s, c, t) } -> std::same_as<typename M::State>;
+    { m.step_time() } -> std::convertible_to<double>;
+};
+
+/// What a waypoint (X, Y, Z, gamma, chi, V) of the paper needs from a state.
+template <class M>
+concept ReportsWaypoint = requires(const M& m, const typename M::State& s) {
+    { m.position(s) } -> std::convertible_to<Vec3>;
+    { m.heading(s) } -> std::convertible_to<double>;     // course chi, rad from north to east
+    { m.climb_angle(s) } -> std::convertible_to<double>; // gamma, rad, positive up
+    { m.speed(s) } -> std::convertible_to<double>;       // V, m/s
+};
+
+} // namespace detail
+
+/// What KA* expands: a state, a finite command set, a propagation over one step (and within it,
+/// for the densified path and the clearance along the arc), and the waypoint quantities.
+/// Optional capabilities, detected where used:
+///   `max_acceleration(command)` bound on |d^2 p / dt^2| within a step (TerrainValidity needs it),
+///   `max_climb_angle()` (sharpens the A* heuristic), `extra_key(state) -> int` (one more lattice
+///   coordinate for duplicate detection, e.g. a bank-angle bin).
+template <class M>
+concept VehicleModel = detail::HasStateAndCommand<M> && detail::HasCommandSet<M> &&
+                       detail::Propagates<M> && detail::ReportsWaypoint<M>;
+
+/// A model whose motions have a known acceleration bound, so the arc between two sampled
+/// positions stays within a*tau^2/8 of the chord (what makes TerrainValidity conservative).
+template <class M>
+concept BoundedAcceleration = VehicleModel<M> && requires(const M& m, const typename M::Command& c) {
+    { m.max_acceleration(c) } -> std::convertible_to<double>;
+};
+
+/// The search functional. edge_cost accumulates along a path (the result's cost);
+/// priority orders the open list (lower first). replace_cheaper_duplicates: whether a state
+/// reaching an open lattice cell with a lower accumulated cost replaces it (A*), or the first
+/// arrival keeps the cell (greedy best-first).
+template <class C, class M>
+concept SearchCost = VehicleModel<M> &&
+    requires(const C& cost, const M& m, const typename M::State& s, const typename M::Command& c,
+             double g, const GoalRegion& goal) {
+        { cost.edge_cost(m, s, c, s, goal) } -> std::convertible_to<double>;
+        { cost.priority(m, s, c, g, goal) } -> std::convertible_to<double>;
+        { C::replace_cheaper_duplicates } -> std::convertible_to<bool>;
+    };
+
+/// The validity of points (start, goal) and of whole motions (the arc of one step).
+/// Optional: `explain(point) -> std::string` says why a point is invalid (error messages).
+template <class V, class M>
+concept Validity = VehicleModel<M> &&
+    requires(const V& v, const M& m, const typename M::State& s, const typename M::Command& c,
+             const Vec3& p) {
+        { v.point_valid(p) } -> std::convertible_to<bool>;
+        { v.transition_valid(m, s, c, s) } -> std::convertible_to<bool>;
+    };
+
+} // namespace mms::planning

@@ -1,0 +1,302 @@
+// mms/planning/kinematic_astar.hpp — Kinematic A* (paper section 2, eq. 1-4): a graph search whose
+// successors are the vehicle model integrated for one step under each command of a finite set,
+// so every path it returns is flyable by construction.
+//
+// Our choices where the paper is silent: duplicates are detected by hashing states onto a
+// lattice (position cell, altitude cell, heading bin, optional model coordinate), one node per
+// cell (Hybrid-A* style: the continuous state is kept, not snapped); the goal test is made when
+// a node is expanded; the search is bounded by max_expansions and an optional time budget.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mms/core/angles.hpp"
+#include "mms/core/error.hpp"
+#include "mms/planning/concepts.hpp"
+#include "mms/planning/detail/lattice_table.hpp"
+#include "mms/planning/goal_region.hpp"
+#include "mms/planning/path.hpp"
+#include "mms/planning/plan_result.hpp"
+#include "mms/planning/search_costs.hpp"
+#include "mms/planning/terrain_validity.hpp"
+
+namespace mms::planning {
+
+/// Duplicate-detection lattice: two states in the same cell are the same search node.
+struct LatticeSettings {
+    double cell_m = 50.0;          ///< horizontal cell size
+    double altitude_cell_m = 10.0; ///< vertical cell size
+    int heading_bins = 36;         ///< bins over [0, 2 pi)
+};
+
+struct SearchSettings {
+    LatticeSettings lattice;
+    std::size_t max_expansions = 200000;
+    std::optional<double> time_budget_s; ///< off by default: a time budget is machine-dependent
+    double densify_dt_s = 0.25;          ///< spacing of Path::dense() samples (at most)
+    std::size_t reserve_nodes = std::size_t{1} << 15; ///< initial capacity of the containers
+};
+
+/// The result of KA*: status, statistics, and when found the path, its states, its commands
+/// (commands[i] takes states[i] to states[i + 1]) and its cost (sum of edge costs).
+template <VehicleModel M>
+struct PlanResult {
+    PlanStatus status = PlanStatus::exhausted;
+    SearchStats stats;
+    Path path;
+    std::vector<typename M::State> states;
+    std::vector<typename M::Command> commands;
+    double cost = 0.0;
+
+    explicit operator bool() const noexcept { return status == PlanStatus::found; }
+};
+
+template <VehicleModel M, SearchCost<M> Cost = AStarCost, Validity<M> Valid = TerrainValidity>
+class KinematicAStar {
+public:
+    using Model = M;
+    using State = typename M::State;
+    using Command = typename M::Command;
+    using Result = PlanResult<M>;
+
+    /// Throws mms::Error on bad settings or an empty command set.
+    KinematicAStar(M model, Cost cost, Valid validity, const SearchSettings& settings = {})
+        : model_(std::move(model)), cost_(std::move(cost)), validity_(std::move(validity)),
+          settings_(settings)
+    {
+        const LatticeSettings& l = settings_.lattice;
+        require_positive(l.cell_m, "KA* lattice cell_m");
+        require_positive(l.altitude_cell_m, "KA* lattice altitude_cell_m");
+        MMS_CHECK(l.heading_bins >= 1, "KA* lattice heading_bins must be >= 1, got ", l.heading_bins);
+        MMS_CHECK(settings_.max_expansions >= 1, "KA* max_expansions must be >= 1");
+        if (settings_.time_budget_s) require_positive(*settings_.time_budget_s, "KA* time_budget_s");
+        require_positive(settings_.densify_dt_s, "KA* densify_dt_s");
+        require_positive(static_cast<double>(model_.step_time()), "vehicle model step_time()");
+        MMS_CHECK(std::ranges::size(model_.commands()) > 0, "KA*: the vehicle model has no commands");
+        inv_cell_ = 1.0 / l.cell_m;
+        inv_alt_cell_ = 1.0 / l.altitude_cell_m;
+        inv_bin_ = l.heading_bins / two_pi;
+        reserve(settings_.reserve_nodes);
+    }
+
+    const M& model() const noexcept { return model_; }
+    const Cost& cost() const noexcept { return cost_; }
+    const Valid& validity() const noexcept { return validity_; }
+    const SearchSettings& settings() const noexcept { return settings_; }
+
+    /// Plans from `start` into `goal`. Throws mms::Error when the start or the goal position is
+    /// not finite or not valid (outside the map, below terrain + h_min, above the ceiling);
+    /// otherwise returns a result whose status says how the search ended. Reuses its
+    /// containers between calls, so repeated planning does not allocate once warmed up.
+    Result plan(const State& start, const GoalRegion& goal)
+    {
+        const auto t0 = std::chrono::steady_clock::now();
+        goal.validate();
+        const Vec3 p0 = model_.position(start);
+        MMS_CHECK(p0.allFinite() && std::isfinite(static_cast<double>(model_.heading(start))),
+                  "KA*: start state is not finite (", p0.x(), ", ", p0.y(), ", ", p0.z(), ")");
+        if (!validity_.point_valid(p0))
+            fail("KA*: start (", p0.x(), ", ", p0.y(), ", ", p0.z(), ") is invalid", why(p0));
+        if (!validity_.point_valid(goal.position))
+            fail("KA*: goal (", goal.position.x(), ", ", goal.position.y(), ", ",
+                 goal.position.z(), ") is invalid", why(goal.position));
+
+        Result result;
+        nodes_.clear();
+        open_.clear();
+        table_.clear();
+        origin_ = p0 - Vec3(0.5 * settings_.lattice.cell_m, 0.5 * settings_.lattice.cell_m,
+                            0.5 * settings_.lattice.altitude_cell_m);
+
+        nodes_.push_back({start, no_parent, 0, 0.0});
+        table_.insert(key_of(start)).node = 0;
+        open_.push_back({0.0, 0.0, 0});
+
+        const auto commands = model_.commands();
+        const std::size_t n_commands = std::ranges::size(commands);
+        SearchStats& st = result.stats;
+        std::optional<std::uint32_t> goal_node;
+        PlanStatus status = PlanStatus::exhausted;
+        while (!open_.empty()) {
+            std::pop_heap(open_.begin(), open_.end(), later);
+            const OpenEntry top = open_.back();
+            open_.pop_back();
+            detail::LatticeTable::Slot* slot = table_.find(key_of(nodes_[top.node].state));
+            if (slot == nullptr || slot->node != top.node || slot->closed) continue; // stale
+            slot->closed = true;
+            const State s = nodes_[top.node].state;
+            const double g = nodes_[top.node].g;
+            if (goal.contains(model_.position(s), model_.heading(s))) {
+                goal_node = top.node;
+                status = PlanStatus::found;
+                break;
+            }
+            if (st.expansions >= settings_.max_expansions) {
+                status = PlanStatus::expansion_limit;
+                break;
+            }
+            if (settings_.time_budget_s && (st.expansions & 255u) == 0 &&
+                seconds_since(t0) > *settings_.time_budget_s) {
+                status = PlanStatus::timeout;
+                break;
+            }
+            ++st.expansions;
+            for (std::size_t ci = 0; ci < n_commands; ++ci) {
+                const Command& c = commands[ci];
+                ++st.generated;
+                State child = model_.step(s, c);
+                const detail::LatticeKey key = key_of(child);
+                detail::LatticeTable::Slot* cs = table_.find(key);
+                if (cs != nullptr && (cs->closed || !Cost::replace_cheaper_duplicates)) {
+                    ++st.duplicates;
+                    continue;
+                }
+                const double gc = g + static_cast<double>(cost_.edge_cost(model_, s, c, child, goal));
+                if (cs != nullptr && gc >= nodes_[cs->node].g) {
+                    ++st.duplicates;
+                    continue;
+                }
+                if (!validity_.transition_valid(model_, s, c, child)) {
+                    ++st.invalid;
+                    continue;
+                }
+                const double f = static_cast<double>(cost_.priority(model_, child, c, gc, goal));
+                const auto idx = static_cast<std::uint32_t>(nodes_.size());
+                nodes_.push_back({std::move(child), top.node, static_cast<std::uint32_t>(ci), gc});
+                (cs != nullptr ? *cs : table_.insert(key)).node = idx;
+                open_.push_back({f, gc, idx});
+                std::push_heap(open_.begin(), open_.end(), later);
+            }
+        }
+        result.status = status;
+        if (goal_node) build(*goal_node, result);
+        st.time_s = seconds_since(t0);
+        return result;
+    }
+
+    /// The lattice cell of a state (exposed for tests and users' own duplicate analyses).
+    /// Cells are anchored so that the last start planned from sits at a cell centre.
+    detail::LatticeKey key_of(const State& s) const
+    {
+        const Vec3 p = Vec3(model_.position(s)) - origin_;
+        detail::LatticeKey k;
+        k.i = cell(p.x() * inv_cell_);
+        k.j = cell(p.y() * inv_cell_);
+        k.k = cell(p.z() * inv_alt_cell_);
+        const int bins = settings_.lattice.heading_bins;
+        // Heading bins centred on 0, 2 pi / bins, ...: a straight course stays in its bin.
+        int h = static_cast<int>(std::floor(wrap_two_pi(static_cast<double>(model_.heading(s))) * inv_bin_ + 0.5));
+        k.h = h >= bins ? h - bins : h;
+        if constexpr (requires { { model_.extra_key(s) } -> std::convertible_to<int>; })
+            k.extra = static_cast<std::int32_t>(model_.extra_key(s));
+        return k;
+    }
+
+private:
+    static constexpr std::uint32_t no_parent = 0xffffffffu;
+    struct Node {
+        State state;
+        std::uint32_t parent;
+        std::uint32_t command;
+        double g;
+    };
+    struct OpenEntry {
+        double f;
+        double g;
+        std::uint32_t node;
+    };
+    /// Heap order: lowest f first; ties to the deeper node (larger g), then the older node.
+    static bool later(const OpenEntry& a, const OpenEntry& b) noexcept
+    {
+        if (a.f != b.f) return a.f > b.f;
+        if (a.g != b.g) return a.g < b.g;
+        return a.node > b.node;
+    }
+    static std::int32_t cell(double x) noexcept
+    {
+        const double f = std::floor(x);
+        constexpr double lim = 2.0e9;
+        return static_cast<std::int32_t>(std::clamp(f, -lim, lim));
+    }
+    static double seconds_since(std::chrono::steady_clock::time_point t0) noexcept
+    {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    std::string why(const Vec3& p) const
+    {
+        if constexpr (requires { { validity_.explain(p) } -> std::convertible_to<std::string>; }) {
+            std::string w = validity_.explain(p);
+            return w.empty() ? w : ": " + w;
+        } else {
+            return {};
+        }
+    }
+    void reserve(std::size_t n)
+    {
+        nodes_.reserve(n);
+        open_.reserve(n);
+        table_.reserve(n);
+    }
+
+    void build(std::uint32_t last, Result& r) const
+    {
+        std::vector<std::uint32_t> chain;
+        for (std::uint32_t i = last; i != no_parent; i = nodes_[i].parent) chain.push_back(i);
+        std::reverse(chain.begin(), chain.end());
+        const auto commands = model_.commands();
+        const double T = model_.step_time();
+        const int sub = std::max(1, static_cast<int>(std::ceil(T / settings_.densify_dt_s - 1e-9)));
+        r.states.reserve(chain.size());
+        r.commands.reserve(chain.size() - 1);
+        std::vector<Waypoint> wps, dense;
+        wps.reserve(chain.size());
+        dense.reserve((chain.size() - 1) * sub + 1);
+        for (std::size_t i = 0; i < chain.size(); ++i) {
+            const Node& n = nodes_[chain[i]];
+            r.states.push_back(n.state);
+            wps.push_back(waypoint(n.state, i * T));
+            if (i == 0) {
+                dense.push_back(wps.back());
+                continue;
+            }
+            const Command& c = commands[n.command];
+            r.commands.push_back(c);
+            const State& from = nodes_[chain[i - 1]].state;
+            for (int k = 1; k < sub; ++k)
+                dense.push_back(waypoint(model_.propagate(from, c, k * T / sub), (i - 1) * T + k * T / sub));
+            dense.push_back(wps.back());
+        }
+        r.cost = nodes_[last].g;
+        r.path = Path(std::move(wps), std::move(dense));
+    }
+    Waypoint waypoint(const State& s, double t) const
+    {
+        Waypoint w;
+        w.t_s = t;
+        w.position = model_.position(s);
+        w.chi = model_.heading(s);
+        w.gamma = model_.climb_angle(s);
+        w.speed = model_.speed(s);
+        return w;
+    }
+
+    M model_;
+    Cost cost_;
+    Valid validity_;
+    SearchSettings settings_;
+    double inv_cell_ = 1.0, inv_alt_cell_ = 1.0, inv_bin_ = 1.0;
+    Vec3 origin_ = Vec3::Zero();
+    std::vector<Node> nodes_;
+    std::vector<OpenEntry> open_;
+    detail::LatticeTable table_;
+};
+
+} // namespace mms::planning

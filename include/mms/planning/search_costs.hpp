@@ -1,0 +1,147 @@
+// mms/planning/search_costs.hpp — the two cost functionals KA* can search with:
+//   GreedyPaperCost: the paper's F_ij = H^T alpha H + G^T beta G (eq. 2-4), a greedy best-first
+//     order on the distance still to go and the command spent on the last step; J = sum F_ij.
+//   AStarCost: cost-to-come = arc length * (1 + k_u |u| + k_w |w|) with an admissible and
+//     consistent heuristic (a lower bound on the arc length to the goal region), so the search
+//     returns the cheapest path on its lattice.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "mms/core/error.hpp"
+#include "mms/planning/concepts.hpp"
+#include "mms/planning/goal_region.hpp"
+#include "mms/planning/kinematic_model.hpp"
+
+namespace mms::planning {
+
+namespace detail {
+/// A command with the paper's two components u (turn) and w (climb).
+template <class C>
+concept PaperCommand = requires(const C& c) {
+    { c.u } -> std::convertible_to<double>;
+    { c.w } -> std::convertible_to<double>;
+};
+} // namespace detail
+
+struct GreedyPaperCostSettings {
+    std::array<double, 3> alpha{1.0, 1.0, 1.0};   ///< weights of dX^2, dY^2, dZ^2 (1/m^2 scale)
+    std::array<double, 2> beta{100.0, 100.0};     ///< weights of u^2, w^2 (our choice)
+};
+
+/// Eq. 2-4. alpha, beta diagonal and non-negative; the commands must have members u and w.
+class GreedyPaperCost {
+public:
+    static constexpr bool replace_cheaper_duplicates = false;
+
+    explicit GreedyPaperCost(const GreedyPaperCostSettings& s = {}) : s_(s)
+    {
+        for (double a : s.alpha)
+            MMS_CHECK(std::isfinite(a) && a >= 0.0, "greedy cost alpha must be finite and >= 0, got ", a);
+        for (double b : s.beta)
+            MMS_CHECK(std::isfinite(b) && b >= 0.0, "greedy cost beta must be finite and >= 0, got ", b);
+        MMS_CHECK(s.alpha[0] + s.alpha[1] + s.alpha[2] > 0.0,
+                  "greedy cost needs some positive alpha, or the search ignores the goal");
+    }
+    const GreedyPaperCostSettings& settings() const noexcept { return s_; }
+
+    /// F_ij of the state `to` reached with command c.
+    template <VehicleModel M>
+        requires detail::PaperCommand<typename M::Command>
+    double functional(const M& m, const typename M::State& to, const typename M::Command& c,
+                      const GoalRegion& goal) const
+    {
+        const Vec3 h = goal.position - Vec3(m.position(to)); // eq. 3
+        const double u = c.u, w = c.w;
+        return s_.alpha[0] * h.x() * h.x() + s_.alpha[1] * h.y() * h.y() +
+               s_.alpha[2] * h.z() * h.z() + s_.beta[0] * u * u + s_.beta[1] * w * w;
+    }
+    template <VehicleModel M>
+        requires detail::PaperCommand<typename M::Command>
+    double edge_cost(const M& m, const typename M::State&, const typename M::Command& c,
+                     const typename M::State& to, const GoalRegion& goal) const
+    {
+        return functional(m, to, c, goal); // J accumulates the chosen F_ij (eq. 2)
+    }
+    template <VehicleModel M>
+        requires detail::PaperCommand<typename M::Command>
+    double priority(const M& m, const typename M::State& to, const typename M::Command& c, double,
+                    const GoalRegion& goal) const
+    {
+        return functional(m, to, c, goal);
+    }
+
+private:
+    GreedyPaperCostSettings s_;
+};
+
+struct AStarCostSettings {
+    double turn_penalty = 0.05;  ///< k_u: extra cost per metre per unit |u|
+    double climb_penalty = 0.05; ///< k_w: extra cost per metre per unit |w|
+    /// Multiplies the heuristic; 1 keeps it admissible (optimal on the lattice), > 1 is weighted
+    /// A* (faster, cost within that factor of the optimum).
+    double heuristic_weight = 1.0;
+};
+
+/// Arc length plus command effort. Needs a model of constant speed over a step (arc length =
+/// V * step_time). The penalty uses c.u and c.w when the command has them, else
+/// model.effort(c) when the model provides it, else nothing.
+class AStarCost {
+public:
+    static constexpr bool replace_cheaper_duplicates = true;
+
+    explicit AStarCost(const AStarCostSettings& s = {}) : s_(s)
+    {
+        MMS_CHECK(std::isfinite(s.turn_penalty) && s.turn_penalty >= 0.0,
+                  "A* cost turn_penalty must be finite and >= 0, got ", s.turn_penalty);
+        MMS_CHECK(std::isfinite(s.climb_penalty) && s.climb_penalty >= 0.0,
+                  "A* cost climb_penalty must be finite and >= 0, got ", s.climb_penalty);
+        MMS_CHECK(std::isfinite(s.heuristic_weight) && s.heuristic_weight >= 1.0,
+                  "A* cost heuristic_weight must be finite and >= 1, got ", s.heuristic_weight);
+    }
+    const AStarCostSettings& settings() const noexcept { return s_; }
+
+    template <VehicleModel M>
+    double edge_cost(const M& m, const typename M::State& from, const typename M::Command& c,
+                     const typename M::State& to, const GoalRegion&) const
+    {
+        const double length = 0.5 * (m.speed(from) + m.speed(to)) * m.step_time();
+        double effort = 0.0;
+        if constexpr (detail::PaperCommand<typename M::Command>)
+            effort = s_.turn_penalty * std::abs(c.u) + s_.climb_penalty * std::abs(c.w);
+        else if constexpr (requires { { m.effort(c) } -> std::convertible_to<double>; })
+            effort = m.effort(c);
+        return length * (1.0 + effort);
+    }
+
+    /// Lower bound on the arc length from p into the goal region: at least the straight-line
+    /// distance to the nearest point of the region, and, when the model bounds its climb angle,
+    /// the height still to gain or lose divided by sin(gamma_max).
+    template <VehicleModel M>
+    double heuristic(const M& m, const Vec3& p, const GoalRegion& goal) const
+    {
+        const double dh = std::max(0.0, goal.horizontal_distance(p) - goal.tolerance_m);
+        const double dz = std::max(0.0, std::abs(p.z() - goal.position.z()) - goal.altitude_tolerance_m);
+        double h = std::sqrt(dh * dh + dz * dz);
+        if constexpr (requires { { m.max_climb_angle() } -> std::convertible_to<double>; })
+            h = std::max(h, dz / std::sin(static_cast<double>(m.max_climb_angle())));
+        return h;
+    }
+
+    template <VehicleModel M>
+    double priority(const M& m, const typename M::State& to, const typename M::Command&, double g,
+                    const GoalRegion& goal) const
+    {
+        return g + s_.heuristic_weight * heuristic(m, Vec3(m.position(to)), goal);
+    }
+
+private:
+    AStarCostSettings s_;
+};
+
+static_assert(SearchCost<GreedyPaperCost, KinematicModel>);
+static_assert(SearchCost<AStarCost, KinematicModel>);
+
+} // namespace mms::planning

@@ -1,0 +1,144 @@
+// mms/planning/terrain_validity.hpp — the default validity policy of KA*: a motion is valid when
+// its whole arc stays inside the map, at least h_min above the terrain and below an optional
+// ceiling (paper section 2: "avoiding known obstacles", section 5: the DEM's orography).
+//
+// The arc is checked conservatively, not sampled: it is cut into n sub-arcs whose chords go to
+// terrain::min_clearance_along (exact on the bilinear surface). A sub-arc of duration tau with
+// acceleration <= a stays within d = a tau^2 / 8 of its chord at the same parameter, and the
+// bilinear surface is L-Lipschitz (L computed once from the grid), so the clearance of the arc
+// is at least the chord's minus sqrt(1 + L^2) d. n is chosen so that margin <= arc_margin_m.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+
+#include "mms/core/error.hpp"
+#include "mms/core/frames.hpp"
+#include "mms/planning/concepts.hpp"
+#include "mms/terrain/elevation_grid.hpp"
+#include "mms/terrain/segment_query.hpp"
+
+namespace mms::planning {
+
+struct TerrainValiditySettings {
+    double min_clearance_m = 100.0;  ///< h_min above the bilinear terrain
+    std::optional<double> ceiling_m; ///< absolute altitude ceiling (none: unbounded)
+    double arc_margin_m = 1.0;       ///< largest extra clearance asked for by the arc bound
+    int max_subdivisions = 64;       ///< cap on sub-arcs per step (margin grows past it)
+};
+
+/// Largest slope |grad h| of the bilinear surface of g (per cell the partial derivatives are
+/// linear, so their extremes sit on the cell's edges).
+inline double bilinear_slope_bound(const terrain::ElevationGrid& g) noexcept
+{
+    const auto& geo = g.geometry();
+    double l2 = 0.0;
+    for (int r = 0; r + 1 < g.rows(); ++r) {
+        for (int c = 0; c + 1 < g.cols(); ++c) {
+            const double h00 = g.at(r, c), h01 = g.at(r, c + 1);
+            const double h10 = g.at(r + 1, c), h11 = g.at(r + 1, c + 1);
+            const double gn = std::max(std::abs(h10 - h00), std::abs(h11 - h01)) / geo.spacing_north_m;
+            const double ge = std::max(std::abs(h01 - h00), std::abs(h11 - h10)) / geo.spacing_east_m;
+            l2 = std::max(l2, gn * gn + ge * ge);
+        }
+    }
+    return std::sqrt(l2);
+}
+
+class TerrainValidity {
+public:
+    /// Keeps a reference to `grid`, which must outlive the policy. Throws mms::Error on NaN or
+    /// non-positive settings.
+    TerrainValidity(const terrain::ElevationGrid& grid, const TerrainValiditySettings& s = {})
+        : grid_(&grid), settings_(s)
+    {
+        require_finite(s.min_clearance_m, "terrain validity min_clearance_m");
+        MMS_CHECK(s.min_clearance_m >= 0.0, "terrain validity min_clearance_m must be >= 0, got ",
+                  s.min_clearance_m);
+        if (s.ceiling_m) require_finite(*s.ceiling_m, "terrain validity ceiling_m");
+        require_positive(s.arc_margin_m, "terrain validity arc_margin_m");
+        MMS_CHECK(s.max_subdivisions >= 1, "terrain validity max_subdivisions must be >= 1, got ",
+                  s.max_subdivisions);
+        slope_ = bilinear_slope_bound(grid);
+        lift_ = std::sqrt(1.0 + slope_ * slope_);
+    }
+
+    const terrain::ElevationGrid& grid() const noexcept { return *grid_; }
+    const TerrainValiditySettings& settings() const noexcept { return settings_; }
+    double slope_bound() const noexcept { return slope_; }
+
+    bool point_valid(const Vec3& p) const noexcept
+    {
+        if (!p.allFinite() || !grid_->contains(p.x(), p.y())) return false;
+        if (settings_.ceiling_m && p.z() > *settings_.ceiling_m) return false;
+        return p.z() - grid_->elevation_unchecked(p.x(), p.y()) >= settings_.min_clearance_m;
+    }
+
+    /// Why p is invalid (empty when it is valid), for error messages.
+    std::string explain(const Vec3& p) const
+    {
+        if (!p.allFinite()) return "it is not finite";
+        if (!grid_->contains(p.x(), p.y()))
+            return detail_concat("it is outside the map [", grid_->north_min(), ", ",
+                                 grid_->north_max(), "] x [", grid_->east_min(), ", ",
+                                 grid_->east_max(), "] m");
+        if (settings_.ceiling_m && p.z() > *settings_.ceiling_m)
+            return detail_concat("its altitude ", p.z(), " m is above the ceiling ",
+                                 *settings_.ceiling_m, " m");
+        const double h = grid_->elevation_unchecked(p.x(), p.y());
+        if (p.z() - h < settings_.min_clearance_m)
+            return detail_concat("its altitude ", p.z(), " m is below terrain ", h, " m + h_min ",
+                                 settings_.min_clearance_m, " m");
+        return {};
+    }
+
+    /// True when the whole arc from `from` under `c` over one step (ending at `to`) is clear.
+    template <BoundedAcceleration M>
+    bool transition_valid(const M& m, const typename M::State& from, const typename M::Command& c,
+                          const typename M::State& to) const
+    {
+        const double T = m.step_time();
+        const double a = std::max(0.0, static_cast<double>(m.max_acceleration(c)));
+        int n = 1;
+        if (a > 0.0) {
+            const double need = std::sqrt(lift_ * a * T * T / (8.0 * settings_.arc_margin_m));
+            n = std::clamp(static_cast<int>(std::ceil(need)), 1, settings_.max_subdivisions);
+        }
+        const double tau = T / n;
+        const double dev = a * tau * tau / 8.0; // arc-to-chord distance bound
+        const double need_clear = settings_.min_clearance_m + lift_ * dev;
+        Vec3 prev = m.position(from);
+        for (int k = 1; k <= n; ++k) {
+            const Vec3 p = k == n ? Vec3(m.position(to)) : Vec3(m.position(m.propagate(from, c, k * tau)));
+            if (!inside(p, dev)) return false;
+            if (settings_.ceiling_m && std::max(p.z(), prev.z()) + dev > *settings_.ceiling_m)
+                return false;
+            if (terrain::min_clearance_along(*grid_, prev, p) < need_clear) return false;
+            prev = p;
+        }
+        return true;
+    }
+
+private:
+    template <class... P>
+    static std::string detail_concat(P&&... parts)
+    {
+        return mms::detail::concat(std::forward<P>(parts)...);
+    }
+    bool inside(const Vec3& p, double margin) const noexcept
+    {
+        return p.allFinite() && p.x() >= grid_->north_min() + margin &&
+               p.x() <= grid_->north_max() - margin && p.y() >= grid_->east_min() + margin &&
+               p.y() <= grid_->east_max() - margin;
+    }
+
+    const terrain::ElevationGrid* grid_;
+    TerrainValiditySettings settings_;
+    double slope_ = 0.0;
+    double lift_ = 1.0;
+};
+
+} // namespace mms::planning

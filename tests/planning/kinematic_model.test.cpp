@@ -1,0 +1,139 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "mms/planning/kinematic_model.hpp"
+
+using namespace mms;
+using namespace mms::planning;
+
+namespace {
+// Reference: eq. 1 integrated with classical RK4 at a fine step.
+KinematicModel::State rk4(const KinematicModelSettings& s, KinematicModel::State x,
+                          KinematicModel::Command c, double t, int n)
+{
+    const double v = s.speed_mps, gamma = s.max_climb_rad * c.w, omega = v / s.turn_radius_m * c.u;
+    auto f = [&](double chi) {
+        return Eigen::Vector4d(v * std::cos(chi) * std::cos(gamma), v * std::sin(chi) * std::cos(gamma),
+                               v * std::sin(gamma), omega);
+    };
+    Eigen::Vector4d y(x.position.x(), x.position.y(), x.position.z(), x.chi);
+    const double h = t / n;
+    for (int i = 0; i < n; ++i) {
+        const Eigen::Vector4d k1 = f(y[3]);
+        const Eigen::Vector4d k2 = f(y[3] + 0.5 * h * k1[3]);
+        const Eigen::Vector4d k3 = f(y[3] + 0.5 * h * k2[3]);
+        const Eigen::Vector4d k4 = f(y[3] + h * k3[3]);
+        y += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    x.position = y.head<3>();
+    x.chi = wrap_pi(y[3]);
+    x.gamma = gamma;
+    return x;
+}
+} // namespace
+
+TEST_CASE("kinematic model: straight level flight covers V t along the course", "[planning][model]")
+{
+    const KinematicModel m;
+    KinematicModel::State s{Vec3(100, 200, 1000), deg_to_rad(30.0), 0.0};
+    const auto n = m.propagate(s, {0.0, 0.0}, 10.0);
+    CHECK(n.position.x() == Approx(100 + 250 * std::cos(deg_to_rad(30.0))));
+    CHECK(n.position.y() == Approx(200 + 250 * std::sin(deg_to_rad(30.0))));
+    CHECK(n.position.z() == Approx(1000));
+    CHECK(n.chi == Approx(deg_to_rad(30.0)));
+}
+
+TEST_CASE("kinematic model: w scales the climb angle, not the speed", "[planning][model]")
+{
+    KinematicModelSettings st;
+    st.max_climb_rad = deg_to_rad(10.0);
+    const KinematicModel m(st);
+    const auto n = m.propagate({}, {0.0, 0.5}, 8.0);
+    const double g = deg_to_rad(5.0);
+    CHECK(n.gamma == Approx(g));
+    CHECK(n.position.z() == Approx(25 * 8 * std::sin(g)));
+    CHECK(n.position.x() == Approx(25 * 8 * std::cos(g)));
+    CHECK(n.position.norm() == Approx(200.0)); // the speed stays V
+    // w = 0: level flight at full speed (the literal reading of eq. 1 would stop the aircraft).
+    CHECK(m.propagate({}, {0.0, 0.0}, 8.0).position.x() == Approx(200.0));
+}
+
+TEST_CASE("kinematic model: single turns match the circle of radius R", "[planning][model]")
+{
+    const KinematicModel m; // V 25, R 150
+    const double R = 150.0, V = 25.0;
+    SECTION("quarter turn to the right (u = +1) from north ends at (R, R) heading east")
+    {
+        const auto n = m.propagate({}, {1.0, 0.0}, 0.5 * pi * R / V);
+        CHECK(n.position.x() == Approx(R).epsilon(1e-12));
+        CHECK(n.position.y() == Approx(R).epsilon(1e-12));
+        CHECK(n.chi == Approx(pi / 2));
+    }
+    SECTION("a full left circle returns to the start")
+    {
+        const auto n = m.propagate({Vec3(5, 6, 700), 1.0, 0.0}, {-1.0, 0.0}, 2 * pi * R / V);
+        CHECK((n.position - Vec3(5, 6, 700)).norm() < 1e-9);
+        CHECK(angle_diff(n.chi, 1.0) == Approx(0.0).margin(1e-12));
+    }
+    SECTION("half-rate climbing turn: horizontal radius R cos(gamma) / |u|, centre on the right")
+    {
+        const double u = 0.5, g = m.max_climb_angle();
+        const double t = 7.0;
+        const auto n = m.propagate({}, {u, 1.0}, t);
+        const double rh = R * std::cos(g) / u;
+        const Vec3 centre(0.0, rh, 0.0);
+        CHECK(std::hypot(n.position.x() - centre.x(), n.position.y() - centre.y()) == Approx(rh));
+        CHECK(n.position.z() == Approx(V * t * std::sin(g)));
+        CHECK(n.chi == Approx(V / R * u * t));
+    }
+}
+
+TEST_CASE("kinematic model: closed form agrees with RK4 of eq. 1", "[planning][model]")
+{
+    const KinematicModel m;
+    const KinematicModel::State s{Vec3(-30, 40, 900), 2.9, 0.0};
+    for (const auto& c : m.commands()) {
+        const auto exact = m.step(s, c);
+        const auto ref = rk4(m.settings(), s, c, m.step_time(), 2000);
+        CHECK((exact.position - ref.position).norm() < 1e-8);
+        CHECK(angle_diff(exact.chi, ref.chi) == Approx(0.0).margin(1e-10));
+    }
+    CHECK(m.commands().size() == 25);
+    // step is propagate over the step time; chi wraps to (-pi, pi].
+    const auto a = m.step(s, {1.0, 0.0});
+    const auto b = m.propagate(s, {1.0, 0.0}, m.step_time());
+    CHECK(a.position == b.position);
+    CHECK(a.chi <= pi);
+    CHECK(a.chi > -pi);
+}
+
+TEST_CASE("kinematic model: bad settings are errors", "[planning][model]")
+{
+    auto bad = [](auto edit) {
+        KinematicModelSettings s;
+        edit(s);
+        return s;
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.speed_mps = 0; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.speed_mps = -3; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([&](auto& s) { s.speed_mps = nan; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.turn_radius_m = 0; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([&](auto& s) { s.turn_radius_m = nan; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.max_climb_rad = 0; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.max_climb_rad = pi / 2; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([&](auto& s) { s.max_climb_rad = nan; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.step_s = 0; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.turn_commands.clear(); })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.climb_commands.clear(); })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.turn_commands = {1.5}; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([&](auto& s) { s.climb_commands = {0.0, nan}; })), Error);
+    CHECK_THROWS_WITH(KinematicModel(bad([](auto& s) { s.turn_radius_m = -1; })),
+                      Catch::Contains("turn_radius_m"));
+    KinematicModelSettings few;
+    few.turn_commands = {-1, 0, 1};
+    few.climb_commands = {0};
+    CHECK(KinematicModel(few).commands().size() == 3);
+}
