@@ -1,0 +1,221 @@
+// GA operators (mms/optim/operators.hpp): distributions against their analytic CDFs
+// (sensing-and-ga.md §2.1-2.3), bounds never left, PCX's geometry.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "mms/optim/genetic_algorithm.hpp"
+#include "mms/optim/operators.hpp"
+
+using namespace mms::optim;
+using mms::Rng;
+
+namespace {
+
+// Kolmogorov-Smirnov distance of a sample against a CDF.
+template <class Cdf>
+double ks_distance(std::vector<double> v, Cdf cdf)
+{
+    std::sort(v.begin(), v.end());
+    const double n = static_cast<double>(v.size());
+    double d = 0.0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        const double f = cdf(v[i]);
+        d = std::max({d, f - static_cast<double>(i) / n, static_cast<double>(i + 1) / n - f});
+    }
+    return d;
+}
+
+} // namespace
+
+TEST_CASE("SBX spread factor follows Deb's distribution away from the bounds", "[optim][operators]")
+{
+    // Far-away bounds: the bounded form reduces to the basic SBX; beta = |c2 - c1| / |p2 - p1|.
+    const double eta = 15.0;
+    Rng rng(1);
+    std::vector<double> beta;
+    const int n = 200000;
+    beta.reserve(n);
+    for (int k = 0; k < n; ++k) {
+        const double p1 = 0.3, p2 = 0.7;
+        const auto [c1, c2] = sbx_gene(p1, p2, -1e9, 1e9, eta, rng);
+        beta.push_back(std::abs(c2 - c1) / (p2 - p1));
+        REQUIRE(c1 + c2 == Approx(p1 + p2).margin(1e-6)); // mean-preserving
+    }
+    const double d = ks_distance(beta, [&](double b) {
+        return b <= 1.0 ? 0.5 * std::pow(b, eta + 1.0) : 1.0 - 0.5 * std::pow(b, -(eta + 1.0));
+    });
+    CHECK(d < 0.0045); // 1 % critical value for n = 2e5 is 0.0036; a wrong exponent gives > 0.05
+}
+
+TEST_CASE("polynomial mutation's perturbation follows its distribution", "[optim][operators]")
+{
+    // In the middle of a wide box, delta = (y' - y) / (b - a) has CDF 0.5 (1 + delta)^(eta+1) for
+    // delta <= 0, 1 - 0.5 (1 - delta)^(eta+1) above (the (1-d)^(eta+1) terms vanish: d ~ 1/2).
+    const double eta = 20.0;
+    Rng rng(2);
+    std::vector<double> delta;
+    for (int k = 0; k < 200000; ++k) delta.push_back((polynomial_mutation_gene(0.0, -1e3, 1e3, eta, rng) - 0.0) / 2e3);
+    const double d = ks_distance(delta, [&](double x) {
+        return x <= 0.0 ? 0.5 * std::pow(1.0 + x, eta + 1.0) : 1.0 - 0.5 * std::pow(1.0 - x, eta + 1.0);
+    });
+    CHECK(d < 0.0045);
+}
+
+TEST_CASE("bounded SBX and polynomial mutation never leave the box", "[optim][operators]")
+{
+    Rng rng(3);
+    long outside = 0;
+    for (int k = 0; k < 200000; ++k) {
+        const double a = rng.uniform(-10.0, 10.0);
+        const double b = a + (k % 10 == 0 ? 0.0 : rng.uniform(0.0, 5.0)); // some zero-width boxes
+        // Parents near and on the faces: the hard case for the spread.
+        const double p1 = k % 3 == 0 ? a : rng.uniform(a, b);
+        const double p2 = k % 5 == 0 ? b : rng.uniform(a, b);
+        const double eta = k % 2 ? 2.0 : 20.0;
+        const auto [c1, c2] = sbx_gene(p1, p2, a, b, eta, rng);
+        const double m = polynomial_mutation_gene(p1, a, b, eta, rng);
+        for (double c : {c1, c2, m})
+            if (!(c >= a && c <= b)) ++outside;
+    }
+    CHECK(outside == 0);
+}
+
+TEST_CASE("reflect_into mirrors at the faces", "[optim][operators]")
+{
+    CHECK(reflect_into(0.5, 0.0, 1.0) == 0.5);
+    CHECK(reflect_into(1.25, 0.0, 1.0) == Approx(0.75));
+    CHECK(reflect_into(-0.25, 0.0, 1.0) == Approx(0.25));
+    CHECK(reflect_into(2.25, 0.0, 1.0) == Approx(0.25)); // twice: 2.25 -> -0.25 -> 0.25
+    CHECK(reflect_into(-1.75, 0.0, 1.0) == Approx(0.25));
+    CHECK(reflect_into(7.0, 3.0, 3.0) == 3.0);
+    Rng rng(4);
+    for (int k = 0; k < 10000; ++k) {
+        const double y = rng.uniform(-100.0, 100.0);
+        const double r = reflect_into(y, -1.0, 2.0);
+        REQUIRE(r >= -1.0);
+        REQUIRE(r <= 2.0);
+    }
+}
+
+TEST_CASE("PCX: the child's spread along d is sigma_zeta, across it sigma_eta * Dbar", "[optim][operators]")
+{
+    // Three parents in 3-D: index parent p = 0; d = x_p - g; the other parents' distances from
+    // the line through x_p along d average to Dbar.
+    Eigen::Matrix3d par;
+    par.col(0) << 1.0, 0.0, 0.0;
+    par.col(1) << -1.0, 1.0, 0.0;
+    par.col(2) << -1.0, -1.0, 0.5;
+    const Eigen::Vector3d g = par.rowwise().mean();
+    const Eigen::Vector3d d = par.col(0) - g;
+    auto perp = [&](const Eigen::Vector3d& v) { return (v - v.dot(d) / d.squaredNorm() * d).norm(); };
+    const double dbar = 0.5 * (perp(par.col(1) - par.col(0)) + perp(par.col(2) - par.col(0)));
+    const double sz = 0.3, se = 0.05; // distinct, so swapping them is caught
+    Rng rng(5);
+    Eigen::VectorXd child(3);
+    double along_sq = 0.0, across_sq = 0.0, along_mean = 0.0;
+    const int n = 100000;
+    for (int k = 0; k < n; ++k) {
+        pcx_child(par, 0, sz, se, rng, child);
+        const Eigen::Vector3d v = child - par.col(0);
+        const double w = v.dot(d) / d.squaredNorm(); // coefficient of d: w_zeta
+        along_mean += w;
+        along_sq += w * w;
+        across_sq += (v - w * d).squaredNorm();
+    }
+    along_mean /= n;
+    CHECK(std::abs(along_mean) < 0.005);
+    CHECK(std::sqrt(along_sq / n) == Approx(sz).epsilon(0.02));
+    // The Gaussian minus its component along d has 2 of 3 dimensions left.
+    CHECK(std::sqrt(across_sq / n / 2.0) == Approx(se * dbar).epsilon(0.02));
+}
+
+TEST_CASE("GA children stay inside the bounds over many generations", "[optim][operators][property]")
+{
+    // Narrow, asymmetric box with the sphere's optimum outside it on every axis: selection
+    // presses the population against the faces for 300 generations of each scheme.
+    const Bounds box(Eigen::Vector3d(1.0, -2.0, 0.25), Eigen::Vector3d(1.5, -1.999, 0.25));
+    long outside = 0, seen = 0;
+    auto objective = [&](Eigen::Ref<const Eigen::MatrixXd> pop, Eigen::Ref<Eigen::VectorXd> cost) {
+        for (Eigen::Index j = 0; j < pop.cols(); ++j) {
+            ++seen;
+            if (!box.contains(pop.col(j))) ++outside;
+            cost[j] = pop.col(j).squaredNorm();
+        }
+    };
+    GeneticAlgorithmSettings s;
+    s.stop_on_convergence = false;
+    SbxPolynomial sbx;
+    sbx.mutation_probability = 0.5; // mutate a lot
+    GeneticAlgorithm<SbxPolynomial> ga(s, sbx);
+    const auto r = ga.minimize(objective, box, Eigen::VectorXd(), Budget::generations(300));
+    PcxG3 reflect, clip;
+    clip.repair = BoundRepair::clip;
+    const auto r2 = GeneticAlgorithm<PcxG3>(s, reflect).minimize(objective, box, Eigen::VectorXd(), Budget::generations(300));
+    const auto r3 = GeneticAlgorithm<PcxG3>(s, clip).minimize(objective, box, Eigen::VectorXd(), Budget::generations(300));
+    CHECK(seen > 3 * 300 * 40);
+    CHECK(outside == 0);
+    for (const auto* res : {&r, &r2, &r3}) {
+        CHECK(res->status == OptimStatus::max_generations);
+        CHECK(res->generations == 300);
+        CHECK(res->x[0] == Approx(1.0).margin(1e-6)); // the best corner
+        CHECK(res->x[2] == 0.25);
+    }
+    // The bounded operators and clipping reach the 1e-3 wide face exactly; reflection cannot
+    // put mass on a face and G3's population collapses along that short axis first.
+    CHECK(r.x[1] == Approx(-1.999).margin(1e-6));
+    CHECK(r3.x[1] == Approx(-1.999).margin(1e-6));
+    CHECK(r2.x[1] >= -2.0);
+}
+
+TEST_CASE("GA convergence: stops when the best improves by less than the tolerance over the window",
+          "[optim][convergence]")
+{
+    // A constant objective never improves: converged after exactly `window` generations.
+    auto flat = [](Eigen::Ref<const Eigen::MatrixXd> pop, Eigen::Ref<Eigen::VectorXd> cost) {
+        cost.setConstant(1.0);
+        (void)pop;
+    };
+    GeneticAlgorithmSettings s;
+    s.window = 7;
+    const auto r = GeneticAlgorithm<>(s).minimize(flat, Bounds::uniform(2, -1, 1), Eigen::VectorXd(),
+                                                  Budget::generations(1000));
+    CHECK(r.status == OptimStatus::converged);
+    CHECK(r.generations == 7);
+    CHECK(r.evaluations == 48 + 7 * 46); // generation 0, then population - elites per generation
+
+    // The paper's setting on the sphere: converges well before the generation budget, near 0.
+    auto sphere = [](Eigen::Ref<const Eigen::MatrixXd> pop, Eigen::Ref<Eigen::VectorXd> cost) {
+        cost = pop.colwise().squaredNorm().transpose();
+    };
+    const auto p = GeneticAlgorithm<>().minimize(sphere, Bounds::uniform(4, -1, 1), Eigen::VectorXd(),
+                                                 Budget::generations(1000));
+    CHECK(p.status == OptimStatus::converged);
+    CHECK(p.generations < 1000);
+    CHECK(p.cost < 1e-2);
+    // max_generations == 0: generation 0 only.
+    const auto g0 = GeneticAlgorithm<>().minimize(sphere, Bounds::uniform(4, -1, 1), Eigen::Vector4d::Zero(),
+                                                  Budget::generations(0));
+    CHECK(g0.evaluations == 48);
+    CHECK(g0.cost == 0.0); // the warm start is in generation 0
+    CHECK(g0.status == OptimStatus::max_generations);
+}
+
+TEST_CASE("settings are validated once, with the field named", "[optim][settings]")
+{
+    GeneticAlgorithmSettings s;
+    s.population = 1;
+    CHECK_THROWS_WITH(GeneticAlgorithm<>(s), Catch::Contains("population"));
+    SbxPolynomial bad;
+    bad.elites = 48;
+    CHECK_THROWS_WITH(GeneticAlgorithm<>({}, bad), Catch::Contains("elites"));
+    PcxG3 g3;
+    g3.families = 30;
+    CHECK_THROWS_WITH(GeneticAlgorithm<PcxG3>({}, g3), Catch::Contains("families"));
+    CHECK_THROWS_WITH(Bounds(Eigen::Vector3d(0, 2, 0), Eigen::Vector3d(1, 1, 1)), Catch::Contains("index 1"));
+    CHECK_THROWS_WITH(Bounds(Eigen::Vector2d(0, 0), Eigen::Vector3d(1, 1, 1)), Catch::Contains("entries"));
+    CHECK_THROWS_WITH(Bounds(Eigen::Vector2d(0, std::nan("")), Eigen::Vector2d(1, 1)), Catch::Contains("finite"));
+    CHECK_NOTHROW(Bounds(Eigen::Vector2d(1, 1), Eigen::Vector2d(1, 1)));
+}

@@ -1,0 +1,66 @@
+// mms::ThreadPool (mms/core/thread_pool.hpp) and the batch objective helper over it.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <stdexcept>
+#include <vector>
+
+#include "mms/core/thread_pool.hpp"
+#include "mms/optim/batch_objective.hpp"
+
+TEST_CASE("parallel_for visits every index exactly once, on valid worker ids", "[optim][threads]")
+{
+    for (std::size_t threads : {1u, 2u, 3u}) {
+        mms::ThreadPool pool(threads);
+        CHECK(pool.size() == threads);
+        for (std::size_t n : {0u, 1u, 7u, 1000u}) {
+            std::vector<std::atomic<int>> hits(n);
+            std::atomic<bool> bad_worker{false};
+            for (int rep = 0; rep < 20; ++rep)
+                pool.parallel_for(n, [&](std::size_t i, std::size_t w) {
+                    hits[i].fetch_add(1);
+                    if (w >= threads) bad_worker = true;
+                });
+            for (auto& h : hits) CHECK(h.load() == 20);
+            CHECK_FALSE(bad_worker.load());
+        }
+    }
+}
+
+TEST_CASE("parallel_for rethrows a body's exception and the pool stays usable", "[optim][threads]")
+{
+    mms::ThreadPool pool(2);
+    CHECK_THROWS_AS(pool.parallel_for(100,
+                                      [](std::size_t i, std::size_t) {
+                                          if (i == 37) throw std::runtime_error("boom");
+                                      }),
+                    std::runtime_error);
+    std::atomic<int> count{0};
+    pool.parallel_for(50, [&](std::size_t, std::size_t) { ++count; });
+    CHECK(count == 50);
+    // Nested use runs inline instead of deadlocking.
+    std::atomic<int> inner{0};
+    pool.parallel_for(4, [&](std::size_t, std::size_t) { pool.parallel_for(3, [&](std::size_t, std::size_t) { ++inner; }); });
+    CHECK(inner == 12);
+}
+
+TEST_CASE("make_batch_objective scores each column the same on 1, 2 and 3 threads", "[optim][threads]")
+{
+    auto f = [](const Eigen::VectorXd& x) { return std::sin(x[0]) * std::exp(x[1]) + x.squaredNorm(); };
+    Eigen::MatrixXd pop = Eigen::MatrixXd::Random(5, 301);
+    Eigen::VectorXd c0(301), c1(301), c2(301), c3(301);
+    for (Eigen::Index j = 0; j < pop.cols(); ++j) c0[j] = f(pop.col(j));
+    mms::ThreadPool p1(1), p2(2), p3(3);
+    auto b1 = mms::optim::make_batch_objective(f, p1);
+    auto b2 = mms::optim::make_batch_objective(f, p2);
+    auto b3 = mms::optim::make_batch_objective(f, p3);
+    b1(pop, c1);
+    b2(pop, c2);
+    b3(pop, c3);
+    CHECK(c1 == c0);
+    CHECK(c2 == c0);
+    CHECK(c3 == c0);
+    auto inline_batch = mms::optim::make_batch_objective(f);
+    Eigen::VectorXd wrong(3);
+    CHECK_THROWS_AS(inline_batch(pop, wrong), mms::Error);
+}
