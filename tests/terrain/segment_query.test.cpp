@@ -203,3 +203,12 @@ TEST_CASE("segment queries refuse endpoints outside the grid or not finite", "[t
     CHECK(min_clearance_along(g, Vec3(40, 0, 3), Vec3(40, 40, 3)) == Approx(3.0));
     CHECK(min_clearance_along(g, Vec3(0, 40, 3), Vec3(40, 40, 1)) == Approx(1.0));
 }
+
+TEST_CASE("segments above the highest sample are clear without a walk", "[terrain][segment]")
+{
+    const ElevationGrid g = with_sample(flat_grid(5, 5, 10.0), 2, 2, 100.0f);
+    CHECK(line_of_sight(g, Vec3(0, 0, 100.5), Vec3(40, 40, 101)));
+    CHECK(min_clearance_along(g, Vec3(0, 0, 100.5), Vec3(40, 40, 101)) == Approx(0.75));
+    // Exactly at the peak: touching counts as an intersection.
+    CHECK_FALSE(line_of_sight(g, Vec3(0, 0, 100.0), Vec3(40, 40, 100.0)));
+}

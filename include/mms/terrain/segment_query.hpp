@@ -68,14 +68,15 @@ void walk_segment_cells(const ElevationGrid& g, const Vec3& a, const Vec3& b, Vi
     const int step_v = dv > 0 ? 1 : (dv < 0 ? -1 : 0);
     double ku = step_u > 0 ? std::floor(u0) + 1 : std::ceil(u0) - 1;
     double kv = step_v > 0 ? std::floor(v0) + 1 : std::ceil(v0) - 1;
-    auto t_u = [&] { return step_u == 0 ? inf : (ku - u0) / du; };
-    auto t_v = [&] { return step_v == 0 ? inf : (kv - v0) / dv; };
+    const double inv_du = step_u == 0 ? 0.0 : 1.0 / du, inv_dv = step_v == 0 ? 0.0 : 1.0 / dv;
+    auto t_u = [&] { return step_u == 0 ? inf : (ku - u0) * inv_du; };
+    auto t_v = [&] { return step_v == 0 ? inf : (kv - v0) * inv_dv; };
     double tu = t_u(), tv = t_v();
 
     double ta = 0.0;
     double ua = u0, va = v0;
     while (true) {
-        const double tb = std::min({tu, tv, 1.0});
+        const double tb = std::min(std::min(tu, tv), 1.0);
         const double ub = tb == 1.0 ? u1 : u0 + tb * du;
         const double vb = tb == 1.0 ? v1 : v0 + tb * dv;
         // The cell holding the piece: the one around its midpoint (clamped at the far edges).
@@ -167,6 +168,8 @@ inline std::optional<double> first_intersection(const ElevationGrid& g, const Ve
     detail::require_segment_endpoint(g, a, "a");
     detail::require_segment_endpoint(g, b, "b");
     std::optional<double> hit;
+    // Above the highest sample (the bilinear surface never exceeds it): clear, no walk needed.
+    if (std::min(a.z(), b.z()) > g.max_elevation()) return hit;
     detail::walk_segment_cells(g, a, b, [&](double ta, double tb, const detail::CellQuadratic& f) {
         double fmin = 0.0, smin = 0.0;
         detail::quadratic_min(f, fmin, smin);
