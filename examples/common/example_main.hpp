@@ -1,0 +1,78 @@
+// examples/common/example_main.hpp — plumbing shared by the examples: the output directory and
+// the exit-code convention (0 ok, 1 the mission/planning failed, 2 bad input or usage, one line).
+#pragma once
+
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "mms/core/error.hpp"
+
+namespace mms::examples {
+
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_failed = 1;
+inline constexpr int exit_bad_input = 2;
+
+/// Creates `dir` (and parents) and removes a stale summary.json, so a failed run never leaves an
+/// old result behind. Throws mms::Error when the directory cannot be made.
+inline std::filesystem::path prepare_output_dir(const std::filesystem::path& dir)
+{
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    MMS_CHECK(!ec && std::filesystem::is_directory(dir), "cannot create output directory ",
+              dir.string(), (ec ? ": " + ec.message() : std::string()));
+    std::filesystem::remove(dir / "summary.json", ec);
+    return dir;
+}
+
+/// Parses "a,b,c" into three finite numbers; `flag` names the option in the error.
+inline std::vector<double> parse_triple(const std::string& text, const char* flag)
+{
+    std::vector<double> v;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        try {
+            std::size_t used = 0;
+            const double d = std::stod(item, &used);
+            MMS_CHECK(used == item.size() && std::isfinite(d), flag, ": '", item, "' is not a finite number");
+            v.push_back(d);
+        } catch (const std::logic_error&) {
+            fail(flag, ": '", item, "' is not a number");
+        }
+    }
+    MMS_CHECK(v.size() == 3, flag, " needs three comma-separated numbers, got '", text, "'");
+    return v;
+}
+
+/// Runs `body()` (which returns the exit code) after CLI11 parsing: usage errors and mms::Error
+/// print one line on stderr and return 2; --help prints the usage and returns 0.
+template <class Body>
+int run_example(CLI::App& app, int argc, char** argv, Body&& body)
+{
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::Success& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "%s: %s (see --help)\n", app.get_name().c_str(), e.what());
+        return exit_bad_input;
+    }
+    try {
+        return body();
+    } catch (const mms::Error& e) {
+        std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), e.what());
+        return exit_bad_input;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), e.what());
+        return exit_bad_input;
+    }
+}
+
+} // namespace mms::examples
