@@ -1,0 +1,184 @@
+// bench_planning — the path planner's speed (paper section 2): the valley way out on the embedded
+// synthetic valley (90 m spacing) for KA* with both cost policies, grid A* and Theta*, side by
+// side; then KA*'s scaling with map size and with obstacle density.
+//
+// Reproduce: bench_planning --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Counters: expansions, path length (m), found (1/0), length / straight line.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "mms/core/random.hpp"
+#include "mms/planning.hpp"
+#include "mms/terrain.hpp"
+
+namespace {
+
+using namespace mms;
+namespace pl = mms::planning;
+
+struct Valley {
+    terrain::SyntheticValley v;
+    double heading = 0.0;
+};
+
+const Valley& valley(int size)
+{
+    static std::map<int, std::unique_ptr<Valley>> cache;
+    auto& slot = cache[size];
+    if (!slot) {
+        terrain::SyntheticValleyParams p;
+        if (size > 0) p.rows = p.cols = size;
+        slot = std::make_unique<Valley>();
+        slot->v = terrain::make_synthetic_valley(p);
+        const Vec3 d = slot->v.centreline[1] - slot->v.centreline[0];
+        slot->heading = std::atan2(d.y(), d.x());
+    }
+    return *slot;
+}
+
+pl::GoalRegion goal_at(const Vec3& p)
+{
+    pl::GoalRegion g;
+    g.position = p;
+    g.tolerance_m = 300.0;
+    g.altitude_tolerance_m = 150.0;
+    return g;
+}
+
+template <class Result>
+void report(benchmark::State& st, const Result& r, const Vec3& a, const Vec3& b)
+{
+    st.counters["expansions"] = static_cast<double>(r.stats.expansions);
+    st.counters["found"] = r ? 1.0 : 0.0;
+    st.counters["length_m"] = r ? r.path.length() : 0.0;
+    st.counters["length_ratio"] = r ? r.path.length() / (b - a).norm() : 0.0;
+}
+
+template <class Cost>
+void run_kastar(benchmark::State& st, const terrain::ElevationGrid& grid, const Vec3& start,
+                double heading, const Vec3& goal, Cost cost, std::size_t max_exp = 400000)
+{
+    const pl::KinematicModel model;
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = 100.0;
+    pl::SearchSettings ss;
+    ss.max_expansions = max_exp;
+    pl::KinematicAStar planner(model, cost, pl::TerrainValidity(grid, vs), ss);
+    const pl::KinematicModel::State s0{start, heading, 0.0};
+    pl::PlanResult<pl::KinematicModel> r;
+    for (auto _ : st) {
+        r = planner.plan(s0, goal_at(goal));
+        benchmark::DoNotOptimize(r.cost);
+    }
+    report(st, r, start, goal);
+}
+
+pl::AStarCost weighted(double w)
+{
+    pl::AStarCostSettings s;
+    s.heuristic_weight = w;
+    return pl::AStarCost(s);
+}
+
+// --- valley way out, side by side ------------------------------------------------------------
+
+void BM_Valley_KAStar_Greedy(benchmark::State& st)
+{
+    const auto& v = valley(0);
+    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, pl::GreedyPaperCost{});
+}
+void BM_Valley_KAStar_AStar(benchmark::State& st)
+{
+    const auto& v = valley(0);
+    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted(st.range(0) / 10.0));
+}
+
+template <class Planner>
+void run_grid(benchmark::State& st, bool climb_limit)
+{
+    const auto& v = valley(0);
+    pl::GridSearchSettings gs;
+    gs.min_clearance_m = 100.0;
+    gs.altitude_step_m = 10.0;
+    if (climb_limit) gs.max_climb_rad = deg_to_rad(6.0);
+    Planner planner(v.v.grid, gs);
+    pl::GridPlanResult r;
+    for (auto _ : st) {
+        r = planner.plan(v.v.start, goal_at(v.v.exit));
+        benchmark::DoNotOptimize(r.cost);
+    }
+    report(st, r, v.v.start, v.v.exit);
+}
+void BM_Valley_GridAStar(benchmark::State& st) { run_grid<pl::GridAStar>(st, true); }
+void BM_Valley_ThetaStar(benchmark::State& st) { run_grid<pl::ThetaStar>(st, true); }
+
+BENCHMARK(BM_Valley_KAStar_Greedy)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Valley_KAStar_AStar)->Arg(13)->Arg(11)->Unit(benchmark::kMillisecond)->Iterations(1)
+    ->ArgName("weight_x10");
+BENCHMARK(BM_Valley_GridAStar)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Valley_ThetaStar)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// --- scaling with map size: the synthetic valley at 256^2, 512^2, 1201^2 samples (90 m) ------
+
+void BM_MapSize_KAStar_Greedy(benchmark::State& st)
+{
+    const auto& v = valley(static_cast<int>(st.range(0)));
+    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, pl::GreedyPaperCost{});
+}
+void BM_MapSize_KAStar_AStar(benchmark::State& st)
+{
+    const auto& v = valley(static_cast<int>(st.range(0)));
+    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted(1.3), 1000000);
+}
+BENCHMARK(BM_MapSize_KAStar_Greedy)->Arg(256)->Arg(512)->Arg(1201)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MapSize_KAStar_AStar)->Arg(256)->Arg(512)->Arg(1201)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// --- scaling with obstacle density: flat 256^2 map at 90 m, random 3000 m towers -------------
+
+const terrain::ElevationGrid& towers(int percent)
+{
+    static std::map<int, std::unique_ptr<terrain::ElevationGrid>> cache;
+    auto& slot = cache[percent];
+    if (!slot) {
+        const int n = 256;
+        std::vector<float> h(static_cast<std::size_t>(n) * n, 0.0f);
+        Rng rng(Rng::stream(42, static_cast<std::uint64_t>(percent)));
+        // 5x5-sample square towers, placed until `percent` of the map is covered; the corners
+        // with the start and the goal stay free.
+        const std::size_t target = static_cast<std::size_t>(n) * n * percent / 100;
+        std::size_t covered = 0;
+        while (covered < target) {
+            const int r0 = static_cast<int>(rng.below(n - 5)), c0 = static_cast<int>(rng.below(n - 5));
+            if ((r0 < 20 && c0 < 20) || (r0 > n - 26 && c0 > n - 26)) continue;
+            for (int r = r0; r < r0 + 5; ++r)
+                for (int c = c0; c < c0 + 5; ++c) {
+                    float& x = h[static_cast<std::size_t>(r) * n + c];
+                    if (x == 0.0f) ++covered;
+                    x = 3000.0f;
+                }
+        }
+        terrain::GridGeometry g;
+        g.rows = g.cols = n;
+        g.spacing_north_m = g.spacing_east_m = 90.0;
+        slot = std::make_unique<terrain::ElevationGrid>(g, std::move(h));
+    }
+    return *slot;
+}
+
+void BM_Density_KAStar_Greedy(benchmark::State& st)
+{
+    const auto& g = towers(static_cast<int>(st.range(0)));
+    run_kastar(st, g, Vec3(900, 900, 500), pi / 4, Vec3(22000, 22000, 500), pl::GreedyPaperCost{});
+}
+void BM_Density_KAStar_AStar(benchmark::State& st)
+{
+    const auto& g = towers(static_cast<int>(st.range(0)));
+    run_kastar(st, g, Vec3(900, 900, 500), pi / 4, Vec3(22000, 22000, 500), weighted(1.3));
+}
+BENCHMARK(BM_Density_KAStar_Greedy)->Arg(0)->Arg(5)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Density_KAStar_AStar)->Arg(0)->Arg(5)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+} // namespace
