@@ -4,7 +4,10 @@
 // ceiling, start and goal match. Used by every planner test and reported by the examples.
 //
 // Rates and angles are measured from the geometry of the dense samples (chord headings and
-// slopes), not only read from the reported chi and gamma, so bookkeeping bugs show too.
+// slopes), not only read from the reported chi and gamma, so bookkeeping bugs show too. The turn
+// rate at a sample is the change of chord course over the mean duration of its two chords (exact
+// for a uniformly sampled arc); a polyline corner between long legs shows as a course mismatch
+// (the reported chi jumps where the chords do not turn smoothly).
 #pragma once
 
 #include <algorithm>

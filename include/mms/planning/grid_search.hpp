@@ -29,7 +29,7 @@ struct GridSearchSettings {
     int stride = 1;                  ///< use every stride-th DEM sample along north and east
     double altitude_step_m = 30.0;   ///< spacing of the altitude levels
     double min_clearance_m = 100.0;  ///< h_min along every edge
-    std::optional<double> ceiling_m; ///< highest level (default: terrain max + h_min + one step)
+    std::optional<double> ceiling_m; ///< highest level (default: above terrain max + h_min, start, goal)
     std::optional<double> max_climb_rad; ///< reject edges steeper than this (none: any slope)
     double speed_mps = 25.0;         ///< only to time the output waypoints
     std::size_t max_expansions = 5'000'000;
@@ -69,8 +69,6 @@ public:
         dn_ = grid.geometry().spacing_north_m * s.stride;
         de_ = grid.geometry().spacing_east_m * s.stride;
         z0_ = std::floor((grid.min_elevation() + s.min_clearance_m) / s.altitude_step_m) * s.altitude_step_m;
-        const double top = s.ceiling_m.value_or(grid.max_elevation() + s.min_clearance_m + s.altitude_step_m);
-        levels_ = std::max(1, static_cast<int>(std::floor((top - z0_) / s.altitude_step_m)) + 1);
         tan_climb_ = s.max_climb_rad ? std::tan(*s.max_climb_rad) : 0.0;
     }
 
@@ -80,6 +78,12 @@ public:
         goal.validate();
         check_point(start, "start");
         check_point(goal.position, "goal");
+        // Levels from just above the lowest terrain to the ceiling (default: one step above the
+        // highest terrain + h_min, or above the start and the goal when they are higher).
+        const double top = s_.ceiling_m.value_or(
+            std::max({grid_->max_elevation() + s_.min_clearance_m, start.z(), goal.position.z()}) +
+            s_.altitude_step_m);
+        levels_ = std::max(1, static_cast<int>(std::floor((top - z0_) / s_.altitude_step_m)) + 1);
         GridPlanResult res;
         SearchStats& st = res.stats;
         nodes_.clear();
