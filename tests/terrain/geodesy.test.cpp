@@ -54,6 +54,7 @@ TEST_CASE("tangent plane: axes, round trips, and the accuracy of a flat map over
     for (int k = 0; k < 400; ++k) {
         // Points up to 50 km away, 0 .. 5 km altitude.
         const Vec3 p(rng.uniform(-50000.0, 50000.0), rng.uniform(-50000.0, 50000.0), rng.uniform(0.0, 5000.0));
+        if (std::hypot(p.x(), p.y()) > 50000.0) continue;
         const Geodetic g = ltp.to_geodetic(p);
         const Vec3 q = ltp.to_local(g);
         worst_round_trip = std::max(worst_round_trip, (q - p).norm());
@@ -63,7 +64,7 @@ TEST_CASE("tangent plane: axes, round trips, and the accuracy of a flat map over
         CHECK(g2.lat_deg == Approx(g.lat_deg).margin(1e-11));
         CHECK(g2.alt_m == Approx(g.alt_m).margin(1e-6));
         // Map-frame horizontal distance vs the chord between the foot points on the ellipsoid
-        // (within 1e-9 relative of the geodesic at 50 km): the orthographic scale error.
+        // (within 3e-6 relative of the geodesic at 50 km): the orthographic scale error.
         const Vec3 chord = ecef_from_geodetic({g.lat_deg, g.lon_deg, 0.0}) -
                            ecef_from_geodetic({45.737, 7.320, 0.0});
         const double d_map = std::hypot(p.x(), p.y());
@@ -71,7 +72,7 @@ TEST_CASE("tangent plane: axes, round trips, and the accuracy of a flat map over
     }
     INFO("round trip " << worst_round_trip << " m, distance error " << worst_scale << " m");
     CHECK(worst_round_trip < 1e-6);
-    CHECK(worst_scale < 1.6); // stated in geodesy.hpp: < 1.6 m over 50 km
+    CHECK(worst_scale < 0.6); // stated in geodesy.hpp: ~0.5 m at 50 km
 
     // Tangent-plane 'up' vs altitude: ground at 50 km north sits ~d^2 / (2 R) = 196 m below the
     // plane (R = sqrt(M N), the Gaussian radius): the reason the map frame keeps z = altitude.

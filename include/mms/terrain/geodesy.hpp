@@ -11,10 +11,11 @@
 //   about d^2 / (2 R): 7.8 m at 10 km, 196 m at 50 km (tests/terrain/geodesy.test.cpp). Keeping z =
 //   altitude makes clearance and "altitude above the floor" mean what a pilot means.
 // Accuracy of the flat map frame: the round trip to_local -> to_geodetic is exact to rounding
-// (< 1e-6 m); horizontal distances in the map frame differ from geodesic distances by the
-// orthographic scale factor cos(d / R) radially, about 1 - (d/R)^2 / 2: < 1.6 m over 50 km
-// (3.1e-5 relative), measured in the tests. The geoid-ellipsoid separation (~50 m in the Alps) is
-// not modelled: the map frame needs only the ellipsoid foot point, which it does not affect.
+// (measured 3e-9 m within 50 km). Radial distances from the origin are those of an orthographic
+// projection, R sin(d / R) for a geodesic d: short by about (d/R)^2 / 6, i.e. 1e-5 relative or
+// 0.5 m at 50 km (measured against the ellipsoid chord: 0.39 m); distances between two points
+// far from the origin err by the same order. The geoid-ellipsoid separation (~50 m in the Alps)
+// is not modelled: the map frame needs only the ellipsoid foot point, which it hardly moves.
 #pragma once
 
 #include <cmath>
