@@ -10,6 +10,10 @@
 #include "mms/optim.hpp"
 
 #ifdef MMS_TEST_HAVE_PAGMO
+#include <pagmo/algorithms/cmaes.hpp>
+#include <pagmo/algorithms/pso.hpp>
+#include <pagmo/algorithms/sga.hpp>
+
 #include "mms/optim/adapters/pagmo.hpp"
 #endif
 #ifdef MMS_TEST_HAVE_NLOPT
@@ -108,21 +112,30 @@ struct ShootingGaussian {
 #ifdef MMS_TEST_HAVE_PAGMO
 struct PagmoSga {
     static constexpr const char* name = "pagmo sga";
-    static auto make(std::uint64_t seed, bool run_to_budget = false)
+    static auto make(std::uint64_t seed, bool = false)
     {
-        return optim::PagmoOptimizer(pagmo::sga(1, .90, 1., .02, 1., 2u, "exponential", "gaussian", "tournament", static_cast<unsigned>(seed)),
+        return optim::PagmoOptimizer(pagmo::sga(1, .90, 1., .02, 1., 2u, "exponential", "polynomial", "tournament", static_cast<unsigned>(seed)),
                                      {.population = 48, .seed = seed});
     }
 };
 struct PagmoCmaes {
     static constexpr const char* name = "pagmo cmaes";
-    static auto make(std::uint64_t seed, bool run_to_budget = false)
+    static auto make(std::uint64_t seed, bool = false)
     {
-        return optim::PagmoOptimizer(pagmo::cmaes(1, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, true, true, static_cast<unsigned>(seed)),
+        // memory = true: successive one-generation evolve() calls continue one CMA-ES run.
+        return optim::PagmoOptimizer(pagmo::cmaes(1, -1, -1, -1, -1, 0.5, 1e-15, 1e-15, true, true, static_cast<unsigned>(seed)),
                                      {.population = 48, .seed = seed});
     }
 };
-using PagmoFactories = std::tuple<PagmoSga, PagmoCmaes>;
+struct PagmoPso {
+    static constexpr const char* name = "pagmo pso";
+    static auto make(std::uint64_t seed, bool = false)
+    {
+        return optim::PagmoOptimizer(pagmo::pso(1, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, true, static_cast<unsigned>(seed)),
+                                     {.population = 48, .seed = seed});
+    }
+};
+using PagmoFactories = std::tuple<PagmoSga, PagmoCmaes, PagmoPso>;
 #else
 using PagmoFactories = std::tuple<>;
 #endif
