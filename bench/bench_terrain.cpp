@@ -49,8 +49,9 @@ std::vector<std::pair<Vec3, Vec3>> segments(const ElevationGrid& g, double len, 
         const double chi = rng.uniform(0.0, mms::two_pi);
         const double x2 = x + len * std::cos(chi), y2 = y + len * std::sin(chi);
         if (!g.contains(x2, y2)) continue;
-        out.emplace_back(Vec3(x, y, g.elevation(x, y) + rng.uniform(0.0, 800.0)),
-                         Vec3(x2, y2, g.elevation(x2, y2) + rng.uniform(0.0, 800.0)));
+        const double za = g.elevation(x, y) + rng.uniform(0.0, 800.0);
+        const double zb = g.elevation(x2, y2) + rng.uniform(0.0, 800.0);
+        out.emplace_back(Vec3(x, y, za), Vec3(x2, y2, zb));
     }
     return out;
 }

@@ -89,7 +89,7 @@ TEST_CASE("geographic grids: lat/lon crop and conversion to the local frame", "[
     CHECK(g.east_max() - g.east_min() > 0.97 * 0.35 * 77900.0);
     mms::Rng rng(8);
     for (int k = 0; k < 300; ++k) {
-        const Vec3 p(rng.uniform(g.north_min(), g.north_max()), rng.uniform(g.east_min(), g.east_max()), 0.0);
+        const Vec3 p{rng.uniform(g.north_min(), g.north_max()), rng.uniform(g.east_min(), g.east_max()), 0.0};
         const Geodetic q = ltp.to_geodetic(p);
         REQUIRE(c.contains(q.lat_deg, q.lon_deg));
         // Heights linear in lat/lon are nearly linear in the local frame over 30 km:

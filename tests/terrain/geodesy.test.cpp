@@ -53,7 +53,7 @@ TEST_CASE("tangent plane: axes, round trips, and the accuracy of a flat map over
     double worst_round_trip = 0.0, worst_scale = 0.0;
     for (int k = 0; k < 400; ++k) {
         // Points up to 50 km away, 0 .. 5 km altitude.
-        const Vec3 p(rng.uniform(-50000.0, 50000.0), rng.uniform(-50000.0, 50000.0), rng.uniform(0.0, 5000.0));
+        const Vec3 p{rng.uniform(-50000.0, 50000.0), rng.uniform(-50000.0, 50000.0), rng.uniform(0.0, 5000.0)};
         if (std::hypot(p.x(), p.y()) > 50000.0) continue;
         const Geodetic g = ltp.to_geodetic(p);
         const Vec3 q = ltp.to_local(g);

@@ -103,10 +103,10 @@ TEST_CASE("on a plane every query has a closed form", "[terrain][segment]")
     auto plane = [](double n, double e) { return 100.0 + 0.25 * n - 0.125 * e; };
     mms::Rng rng(11);
     for (int k = 0; k < 200; ++k) {
-        const Vec3 a(rng.uniform(g.north_min(), g.north_max()),
-                     rng.uniform(g.east_min(), g.east_max()), rng.uniform(-300.0, 600.0));
-        const Vec3 b(rng.uniform(g.north_min(), g.north_max()),
-                     rng.uniform(g.east_min(), g.east_max()), rng.uniform(-300.0, 600.0));
+        const Vec3 a{rng.uniform(g.north_min(), g.north_max()),
+                     rng.uniform(g.east_min(), g.east_max()), rng.uniform(-300.0, 600.0)};
+        const Vec3 b{rng.uniform(g.north_min(), g.north_max()),
+                     rng.uniform(g.east_min(), g.east_max()), rng.uniform(-300.0, 600.0)};
         const double fa = a.z() - plane(a.x(), a.y()), fb = b.z() - plane(b.x(), b.y());
         CHECK(g.elevation(a.x(), a.y()) == Approx(plane(a.x(), a.y())).margin(1e-9));
         // Clearance is linear in t: the minimum is at an endpoint.
@@ -138,10 +138,10 @@ TEST_CASE("exact minimum agrees with dense sampling on random grids", "[terrain]
         const ElevationGrid g(geo, hs);
         const double spacing_min = std::min(geo.spacing_north_m, geo.spacing_east_m);
         for (int k = 0; k < 40; ++k) {
-            Vec3 a(rng.uniform(g.north_min(), g.north_max()),
-                   rng.uniform(g.east_min(), g.east_max()), rng.uniform(0.0, 1200.0));
-            Vec3 b(rng.uniform(g.north_min(), g.north_max()),
-                   rng.uniform(g.east_min(), g.east_max()), rng.uniform(0.0, 1200.0));
+            Vec3 a{rng.uniform(g.north_min(), g.north_max()),
+                   rng.uniform(g.east_min(), g.east_max()), rng.uniform(0.0, 1200.0)};
+            Vec3 b{rng.uniform(g.north_min(), g.north_max()),
+                   rng.uniform(g.east_min(), g.east_max()), rng.uniform(0.0, 1200.0)};
             if (k % 10 == 0) b.y() = a.y();                        // along a column
             if (k % 10 == 1) b.x() = a.x();                        // along a row
             if (k % 10 == 2) b = Vec3(g.north_max(), g.east_max(), b.z()); // to a corner

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "mms/terrain/segment_query.hpp"
 #include "mms/terrain/synthetic_valley.hpp"
@@ -109,4 +111,27 @@ TEST_CASE("synthetic valley: size and spacing are configurable; bad settings thr
     bad = {};
     bad.floor_m = std::nan("");
     CHECK_THROWS_AS(make_synthetic_valley(bad), mms::Error);
+}
+
+TEST_CASE("synthetic valley: bit-identical across compilers and optimisation levels", "[terrain][valley]")
+{
+    // FNV-1a over the float bits of the default valley, recorded with g++ 12 -O0/-O3 and
+    // clang++ 14 -O3 (x86-64): any change of the generator or a non-portable operation shows here.
+    // Targets whose compilers contract a * b + c into FMA may differ in the last bits.
+#if defined(__x86_64__)
+    const SyntheticValley v = make_synthetic_valley();
+    std::uint64_t h = 1469598103934665603ULL;
+    for (float f : v.grid.heights()) {
+        std::uint32_t u = 0;
+        std::memcpy(&u, &f, 4);
+        for (int k = 0; k < 4; ++k) {
+            h ^= (u >> (8 * k)) & 0xFF;
+            h *= 1099511628211ULL;
+        }
+    }
+    CHECK(h == 0x18753b7dac3a3dd3ULL);
+    CHECK(v.start.x() == 19613.318557847888);
+#else
+    WARN("golden hash recorded on x86-64 only");
+#endif
 }

@@ -7,7 +7,8 @@
 // d is the distance to its axis and s the position along it; the terrain is the minimum over the
 // valleys plus value-noise relief that grows with height (quiet floors, rough crests). Only
 // +, *, /, floor and sqrt (all correctly rounded IEEE operations) are used, so the grid is
-// bit-identical on every platform for a given seed.
+// bit-identical for a given seed across compilers and optimisation levels (checked against a
+// golden hash for g++ and clang++ on x86-64; a target that fuses a * b + c into FMA may differ).
 #pragma once
 
 #include <algorithm>
