@@ -1,0 +1,148 @@
+// bench_dynamics — derivative evaluations/s of the Aerosonde (one state, a batch of 48 = the
+// paper's GA population), and 40-step RK4 rollouts/s (the paper's 1 s horizon at 40 Hz, §5).
+// Floor (issue #5): one 40-step Aerosonde rollout < 20 us on one core.
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <vector>
+
+#include "mms/dynamics.hpp"
+
+using namespace mms::dynamics;
+
+namespace {
+struct Setup {
+    Aerosonde model = make_aerosonde(2.0);
+    TrimResult<Aerosonde> trimmed = trim(model, TrimTarget{});
+};
+const Setup& setup()
+{
+    static const Setup s;
+    return s;
+}
+
+// The NMPC's command profile shape (eq. 13): a linear ramp from the trim command.
+struct Ramp {
+    Aerosonde::Control u0, slope;
+    Aerosonde::Control operator()(double t) const { return u0 + t * slope; }
+};
+} // namespace
+
+static void BM_AerosondeDerivative(benchmark::State& st)
+{
+    const auto& s = setup();
+    Aerosonde::State x = s.trimmed.state;
+    const Aerosonde::Control u = s.trimmed.control;
+    for (auto _ : st) {
+        benchmark::DoNotOptimize(x);
+        Aerosonde::State xd = s.model.derivative(x, u);
+        benchmark::DoNotOptimize(xd);
+    }
+    st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_AerosondeDerivative);
+
+static void BM_AerosondeDerivativeUnchecked(benchmark::State& st)
+{
+    const auto& s = setup();
+    Aerosonde::State x = s.trimmed.state;
+    const Aerosonde::Control u = s.trimmed.control;
+    for (auto _ : st) {
+        benchmark::DoNotOptimize(x);
+        Aerosonde::State xd = s.model.derivative_unclamped(x, u);
+        benchmark::DoNotOptimize(xd);
+    }
+    st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_AerosondeDerivativeUnchecked);
+
+static void BM_AerosondeDerivativeBatch48(benchmark::State& st)
+{
+    const auto& s = setup();
+    const int n = 48;
+    Aerosonde::StateBatch x(13, n), xd(13, n);
+    Aerosonde::ControlBatch u(4, n);
+    mms::Rng rng(1);
+    for (int k = 0; k < n; ++k) {
+        x.col(k) = s.trimmed.state;
+        x(idx::q, k) += rng.uniform(-0.1, 0.1);
+        u.col(k) = s.trimmed.control;
+        u(idx::elevator, k) += rng.uniform(-0.05, 0.05);
+    }
+    for (auto _ : st) {
+        derivative_batch(s.model, x, u, xd);
+        benchmark::DoNotOptimize(xd.data());
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations() * n);
+}
+BENCHMARK(BM_AerosondeDerivativeBatch48);
+
+static void BM_AerosondeRollout40(benchmark::State& st)
+{
+    const auto& s = setup();
+    const Ramp prof{s.trimmed.control, Aerosonde::Control(0.2, -0.1, 0.05, 0.1)};
+    std::array<Aerosonde::State, 41> buf;
+    for (auto _ : st) {
+        const auto xf = rollout(s.model, s.trimmed.state, prof, 0.025, 40, std::span(buf));
+        benchmark::DoNotOptimize(xf);
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_AerosondeRollout40)->Unit(benchmark::kMicrosecond);
+
+static void BM_AerosondeRollout40Population48(benchmark::State& st)
+{
+    const auto& s = setup();
+    std::vector<Ramp> pop;
+    mms::Rng rng(3);
+    for (int k = 0; k < 48; ++k)
+        pop.push_back({s.trimmed.control, Aerosonde::Control(rng.uniform(-1, 1), rng.uniform(-1, 1),
+                                                             rng.uniform(-1, 1), rng.uniform(-1, 1))});
+    std::vector<Aerosonde::State> buf(41 * 48);
+    for (auto _ : st) {
+        for (int k = 0; k < 48; ++k)
+            rollout(s.model, s.trimmed.state, pop[static_cast<std::size_t>(k)], 0.025, 40,
+                    std::span(buf).subspan(static_cast<std::size_t>(k) * 41, 41));
+        benchmark::DoNotOptimize(buf.data());
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations() * 48);
+}
+BENCHMARK(BM_AerosondeRollout40Population48)->Unit(benchmark::kMicrosecond);
+
+static void BM_AerosondeRk4Batch48x40(benchmark::State& st)
+{
+    const auto& s = setup();
+    const int n = 48;
+    Aerosonde::StateBatch x0(13, n), x(13, n);
+    Aerosonde::ControlBatch u(4, n);
+    x0.colwise() = s.trimmed.state;
+    u.colwise() = s.trimmed.control;
+    Rk4Batch<Aerosonde> integ(n);
+    for (auto _ : st) {
+        x = x0;
+        for (int k = 0; k < 40; ++k) integ.step(s.model, x, u, 0.025);
+        benchmark::DoNotOptimize(x.data());
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations() * n);
+}
+BENCHMARK(BM_AerosondeRk4Batch48x40)->Unit(benchmark::kMicrosecond);
+
+static void BM_PointMassRollout40(benchmark::State& st)
+{
+    const PointMass m;
+    PointMass::State x0;
+    x0 << 0, 0, -1000, 25, 0, 0;
+    auto prof = [](double t) { return PointMass::Control(0.3 * t, 1.0, 0.5); };
+    std::array<PointMass::State, 41> buf;
+    for (auto _ : st) {
+        const auto xf = rollout(m, x0, prof, 0.025, 40, std::span(buf));
+        benchmark::DoNotOptimize(xf);
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_PointMassRollout40)->Unit(benchmark::kMicrosecond);

@@ -1,0 +1,76 @@
+// mms/dynamics/concepts.hpp — the plug-in point of the NMPC's prediction model (paper eq. 20,
+// x_dot = f(x, u)): mms::dynamics::Dynamics, and the optional capabilities detected with `requires`
+// (control bounds, a batch derivative over many states for population rollouts).
+#pragma once
+
+#include <Eigen/Core>
+#include <concepts>
+
+#include "mms/core/error.hpp"
+
+namespace mms::dynamics {
+
+namespace detail {
+/// A fixed-size double column vector (no heap, copyable by value in hot loops).
+template <class V>
+concept FixedVector = std::same_as<typename V::Scalar, double> && V::ColsAtCompileTime == 1 &&
+                      (V::RowsAtCompileTime > 0);
+
+template <class M>
+concept HasStateTypes = requires {
+    typename M::State;
+    typename M::Control;
+} && FixedVector<typename M::State> && FixedVector<typename M::Control>;
+
+template <class M>
+concept HasDerivative = requires(const M& m, const typename M::State& x, const typename M::Control& u) {
+    { m.derivative(x, u) } -> std::convertible_to<typename M::State>;
+};
+} // namespace detail
+
+/// A continuous-time model x_dot = f(x, u). The environment (wind, atmosphere) is part of the
+/// model value, so `derivative` is a pure function of (x, u) for the duration of a prediction; a
+/// plant simulator updates the model's wind between steps (see FixedWing::set_wind).
+template <class M>
+concept Dynamics = detail::HasStateTypes<M> && detail::HasDerivative<M>;
+
+/// Optional: the model publishes box bounds on its controls (the NMPC's eq. 12).
+template <class M>
+concept BoundedControls = Dynamics<M> && requires(const M& m) {
+    { m.control_lower() } -> std::convertible_to<typename M::Control>;
+    { m.control_upper() } -> std::convertible_to<typename M::Control>;
+};
+
+template <Dynamics M>
+inline constexpr int state_dim_v = M::State::RowsAtCompileTime;
+template <Dynamics M>
+inline constexpr int control_dim_v = M::Control::RowsAtCompileTime;
+
+/// Column-per-sample batches (state_dim x samples), allocated once by the caller.
+template <class M>
+using StateBatch = Eigen::Matrix<double, M::State::RowsAtCompileTime, Eigen::Dynamic>;
+template <class M>
+using ControlBatch = Eigen::Matrix<double, M::Control::RowsAtCompileTime, Eigen::Dynamic>;
+
+/// Optional: a batch derivative over many states at once (column k of `xdot` = f(x_k, u_k)).
+template <class M>
+concept BatchDynamics = Dynamics<M> && requires(const M& m, const StateBatch<M>& x,
+                                                const ControlBatch<M>& u, StateBatch<M>& xdot) {
+    m.derivative_batch(x, u, xdot);
+};
+
+/// Batch derivative: the model's own when it has one, otherwise a loop over the columns.
+template <Dynamics M>
+void derivative_batch(const M& m, const StateBatch<M>& x, const ControlBatch<M>& u, StateBatch<M>& xdot)
+{
+    MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "derivative_batch: ", x.cols(), " states, ",
+              u.cols(), " controls, ", xdot.cols(), " outputs (xdot must be pre-sized)");
+    if constexpr (BatchDynamics<M>) {
+        m.derivative_batch(x, u, xdot);
+    } else {
+        for (Eigen::Index k = 0; k < x.cols(); ++k)
+            xdot.col(k) = m.derivative(typename M::State(x.col(k)), typename M::Control(u.col(k)));
+    }
+}
+
+} // namespace mms::dynamics

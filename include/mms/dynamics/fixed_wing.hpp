@@ -1,0 +1,332 @@
+// mms/dynamics/fixed_wing.hpp — the rigid-body 6-DOF fixed-wing model in body axes with NED
+// position and the propeller speed as a state: the paper's eq. 18 state and eq. 20 dynamics,
+// with AeroSim's force/moment build-up (aerosonde.md §2) or Beard & McLain's (§3.3).
+//
+// State (eq. 18): u v w [m/s, body, relative to the ground]  p q r [rad/s, body]
+//   phi theta psi [rad, 3-2-1]  x y z [m, NED, z = -altitude above mean sea level]  omega_p [rad/s].
+// Control: elevator, aileron, rudder [rad], throttle [0..1]. Signs are those of the loaded
+//   coefficient set: AeroSim's positive elevator = trailing edge down -> nose down (Cm_de < 0);
+//   positive rudder -> nose left (Cn_dr < 0); AeroSim's positive aileron rolls left (Cl_da < 0),
+//   Beard & McLain's rolls right (Cl_da > 0).
+// Controls outside the bounds are CLAMPED (an actuator saturates) by derivative(); NaN/inf in the
+// state or control throws mms::Error naming the element. The environment (atmosphere, wind) is
+// part of the model value: predictions see a frozen wind, the plant simulator calls set_wind().
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "mms/core/error.hpp"
+#include "mms/dynamics/airframe.hpp"
+#include "mms/dynamics/atmosphere.hpp"
+#include "mms/dynamics/concepts.hpp"
+#include "mms/dynamics/propulsion.hpp"
+#include "mms/dynamics/wind.hpp"
+
+namespace mms::dynamics {
+
+/// Indices of the paper's 13-element state (eq. 18) and the 4 controls (eq. 12).
+namespace idx {
+inline constexpr int u = 0, v = 1, w = 2, p = 3, q = 4, r = 5, phi = 6, theta = 7, psi = 8, x = 9, y = 10,
+                     z = 11, omega = 12;
+inline constexpr int elevator = 0, aileron = 1, rudder = 2, throttle = 3;
+} // namespace idx
+
+/// The environment of a model value.
+struct Environment {
+    Atmosphere atmosphere = Atmosphere::isa();
+    Wind wind{};
+};
+
+/// Everything the force model computed at one (x, u): for logging, tests and trim.
+struct FlightOutputs {
+    double airspeed = 0, alpha = 0, beta = 0, alpha_dot = 0; ///< unsaturated air data
+    double dynamic_pressure = 0;
+    double lift_coeff = 0, drag_coeff = 0, side_coeff = 0;
+    Vec3 aero_force = Vec3::Zero();   ///< N, body
+    Vec3 moment_cg = Vec3::Zero();    ///< N m, body, about the CG (aero + propulsion)
+    PropulsionForces propulsion{};
+    AirState air{};
+};
+
+template <Propulsion Prop>
+class FixedWing {
+public:
+    using State = Eigen::Matrix<double, 13, 1>;
+    using Control = Eigen::Matrix<double, 4, 1>;
+    static constexpr int state_dim = 13, control_dim = 4;
+    using StateBatch = Eigen::Matrix<double, 13, Eigen::Dynamic>;
+    using ControlBatch = Eigen::Matrix<double, 4, Eigen::Dynamic>;
+
+    FixedWing(AirframeParams airframe, Prop propulsion, Environment env = {})
+        : a_(airframe), prop_(std::move(propulsion)), env_(env)
+    {
+        a_.validate();
+        prop_.validate();
+        env_.wind.validate();
+        m_ = a_.mass_properties();
+        const double g = m_.jx * m_.jz - m_.jxz * m_.jxz;
+        c1_ = ((m_.jy - m_.jz) * m_.jz - m_.jxz * m_.jxz) / g;
+        c2_ = (m_.jx - m_.jy + m_.jz) * m_.jxz / g;
+        c3_ = m_.jz / g;
+        c4_ = m_.jxz / g;
+        c5_ = (m_.jz - m_.jx) / m_.jy;
+        c6_ = m_.jxz / m_.jy;
+        c7_ = 1.0 / m_.jy;
+        c8_ = (m_.jx * (m_.jx - m_.jy) + m_.jxz * m_.jxz) / g;
+        c9_ = m_.jx / g;
+        r_ac_ = a_.aero_center - m_.cg;
+        r_hub_ = a_.prop_hub - m_.cg;
+        k_ = a_.induced_drag_factor();
+        inv_m_ = 1.0 / m_.mass;
+    }
+
+    const AirframeParams& airframe() const noexcept { return a_; }
+    const Prop& propulsion() const noexcept { return prop_; }
+    const Environment& environment() const noexcept { return env_; }
+    const MassProperties& mass_properties() const noexcept { return m_; }
+
+    void set_wind(const Wind& w)
+    {
+        w.validate();
+        env_.wind = w;
+    }
+    void set_atmosphere(const Atmosphere& atm) { env_.atmosphere = atm; }
+
+    Control control_lower() const noexcept
+    {
+        return {-a_.surface_limit, -a_.surface_limit, -a_.surface_limit, a_.throttle_min};
+    }
+    Control control_upper() const noexcept
+    {
+        return {a_.surface_limit, a_.surface_limit, a_.surface_limit, a_.throttle_max};
+    }
+
+    /// x_dot = f(x, u) (eq. 20). Throws mms::Error on a non-finite state/control element or at the
+    /// Euler-angle singularity (|cos theta| < 1e-6); clamps the controls to their bounds.
+    State derivative(const State& x, const Control& u) const
+    {
+        check_inputs(x, u, "FixedWing::derivative");
+        return eval(x, u.cwiseMax(control_lower()).cwiseMin(control_upper()), nullptr);
+    }
+
+    /// No checks and no clamping (trim and linearisation probe outside the bounds on purpose).
+    State derivative_unclamped(const State& x, const Control& u) const noexcept { return eval(x, u, nullptr); }
+
+    /// Batch form (one column per sample) for population rollouts.
+    void derivative_batch(const StateBatch& x, const ControlBatch& u, StateBatch& xdot) const
+    {
+        MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "FixedWing::derivative_batch: ", x.cols(),
+                  " states, ", u.cols(), " controls, ", xdot.cols(), " outputs");
+        for (Eigen::Index k = 0; k < x.cols(); ++k) xdot.col(k) = derivative(State(x.col(k)), Control(u.col(k)));
+    }
+
+    /// Air data, coefficients, forces and propulsion at (x, u) (controls clamped like derivative()).
+    FlightOutputs outputs(const State& x, const Control& u) const
+    {
+        check_inputs(x, u, "FixedWing::outputs");
+        FlightOutputs out;
+        eval(x, u.cwiseMax(control_lower()).cwiseMin(control_upper()), &out);
+        return out;
+    }
+
+private:
+    static constexpr const char* state_names[13] = {"u", "v", "w", "p", "q", "r", "phi", "theta", "psi",
+                                                    "x", "y", "z", "omega_p"};
+    static constexpr const char* control_names[4] = {"elevator", "aileron", "rudder", "throttle"};
+
+    static void check_inputs(const State& x, const Control& u, const char* where)
+    {
+        for (int i = 0; i < 13; ++i)
+            if (!std::isfinite(x[i])) [[unlikely]]
+                fail(where, ": state[", i, "] (", state_names[i], ") must be finite, got ", x[i]);
+        for (int i = 0; i < 4; ++i)
+            if (!std::isfinite(u[i])) [[unlikely]]
+                fail(where, ": control[", i, "] (", control_names[i], ") must be finite, got ", u[i]);
+        if (std::abs(std::cos(x[idx::theta])) < 1e-6) [[unlikely]]
+            fail(where, ": theta = ", x[idx::theta], " is at the Euler-angle singularity (|cos theta| < 1e-6)");
+    }
+
+    static double clamp(double v, double lo, double hi) noexcept { return std::fmin(std::fmax(v, lo), hi); }
+
+    double drag_coeff(double cl, double cl_alpha_part, double de, double da, double dr, double c2v, double q) const noexcept
+    {
+        const auto& c = a_.aero;
+        const double base = (a_.drag_polar == DragPolar::total_lift ? cl : cl_alpha_part) - c.lift_min_drag;
+        double cd = c.drag_min + k_ * base * base + c.drag_q * c2v * q;
+        if (a_.signed_control_drag)
+            cd += c.drag_de * de + c.drag_da * da + c.drag_dr * dr;
+        else
+            cd += std::abs(c.drag_de * de) + std::abs(c.drag_da * da) + std::abs(c.drag_dr * dr);
+        return cd;
+    }
+
+    State eval(const State& x, const Control& ctl, FlightOutputs* out) const noexcept
+    {
+        const auto& c = a_.aero;
+        const double u = x[0], v = x[1], w = x[2], p = x[3], q = x[4], r = x[5];
+        const double phi = x[6], theta = x[7], psi = x[8];
+        const double de = ctl[0], da = ctl[1], dr = ctl[2], dt = ctl[3];
+        const double sf = std::sin(phi), cf = std::cos(phi);
+        const double st = std::sin(theta), ct = std::cos(theta);
+        const double sp = std::sin(psi), cp = std::cos(psi);
+        // Body -> NED rotation (frames.hpp ned_from_body), written out.
+        const double r00 = ct * cp, r01 = sf * st * cp - cf * sp, r02 = cf * st * cp + sf * sp;
+        const double r10 = ct * sp, r11 = sf * st * sp + cf * cp, r12 = cf * st * sp - sf * cp;
+        const double r20 = -st, r21 = sf * ct, r22 = cf * ct;
+
+        // Air data: velocity relative to the air mass, in body axes.
+        const Vec3& wn = env_.wind.steady_ned;
+        const double wsx = r00 * wn.x() + r10 * wn.y() + r20 * wn.z();
+        const double wsy = r01 * wn.x() + r11 * wn.y() + r21 * wn.z();
+        const double wsz = r02 * wn.x() + r12 * wn.y() + r22 * wn.z();
+        const Vec3& gb = env_.wind.gust_body;
+        const double ur = u - wsx - gb.x(), vr = v - wsy - gb.y(), wr = w - wsz - gb.z();
+        const double vxz2 = ur * ur + wr * wr;
+        const double vxz = std::sqrt(vxz2);
+        const double va = std::sqrt(vxz2 + vr * vr);
+        double ca = 1.0, sa = 0.0, alpha = 0.0, sb = 0.0, cb = 1.0, beta = 0.0;
+        if (vxz > 1e-9) {
+            ca = ur / vxz;
+            sa = wr / vxz;
+            alpha = std::atan2(wr, ur);
+        }
+        if (va > 1e-9) {
+            sb = vr / va;
+            cb = vxz / va;
+            beta = std::asin(clamp(sb, -1.0, 1.0));
+        }
+        // AeroSim saturates the air data seen by the aero and propeller models.
+        const double va_s = clamp(va, a_.va_min, a_.va_max);
+        const double a_s = clamp(alpha, a_.alpha_min, a_.alpha_max);
+        const double b_s = clamp(beta, a_.beta_min, a_.beta_max);
+        const AirState air = env_.atmosphere.at(-x[11]);
+        const double qs = 0.5 * air.density * va_s * va_s * a_.wing_area;
+        const double c2v = a_.chord / (2.0 * va_s), b2v = a_.span / (2.0 * va_s);
+
+        const double cl_lin = c.lift0 + c.lift_alpha * a_s;
+        double cl_static = cl_lin;
+        if (a_.lift_model == LiftModel::sigmoid_stall) {
+            const double e1 = std::exp(-a_.stall_rate * (a_s - a_.stall_alpha));
+            const double e2 = std::exp(a_.stall_rate * (a_s + a_.stall_alpha));
+            const double sigma = (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2));
+            const double sn = std::sin(a_s), cs = std::cos(a_s);
+            cl_static = (1.0 - sigma) * cl_lin + sigma * 2.0 * (a_s >= 0.0 ? 1.0 : -1.0) * sn * sn * cs;
+        }
+        const double cl_nodot = cl_static + c.lift_de * de + c2v * c.lift_q * q;
+        const double cy = c.side_beta * b_s + c.side_da * da + c.side_dr * dr + b2v * (c.side_p * p + c.side_r * r);
+        const PropulsionForces pf = prop_.evaluate(va_s, x[12], dt, air);
+        const double g = a_.gravity;
+        const double gx = -g * st, gy = g * ct * sf, gz = g * ct * cf;
+        const bool wind_axes = a_.force_axes == ForceAxes::wind;
+
+        // Body force from lift, drag and side force (per the selected axes).
+        auto body_force = [&](double lift, double drag, double side, double& fx, double& fy, double& fz) {
+            if (wind_axes) {
+                fx = -drag * ca * cb - side * ca * sb + lift * sa;
+                fy = -drag * sb + side * cb;
+                fz = -drag * sa * cb - side * sa * sb - lift * ca;
+            } else {
+                fx = -drag * ca + lift * sa;
+                fy = side;
+                fz = -drag * sa - lift * ca;
+            }
+        };
+
+        // alpha_dot terms (CL_alphadot, Cm_alphadot): alpha_dot depends on w_dot, which depends on
+        // the lift, which depends on alpha_dot. Lift acts along [sin a, 0, -cos a] and drag/side
+        // force along or normal to the relative velocity add nothing to d(alpha)/dt, so the loop
+        // is linear and solved exactly: alpha_dot = N0 / (Vxz^2 + K Vxz / m).
+        double alpha_dot = 0.0;
+        if ((c.lift_alphadot != 0.0 || c.pitch_alphadot != 0.0) && vxz > 1e-9) {
+            double fx, fy, fz;
+            body_force(qs * cl_nodot, 0.0, qs * cy, fx, fy, fz);
+            const double udot0 = r * v - q * w + (fx + pf.thrust) * inv_m_ + gx;
+            const double wdot0 = q * u - p * v + fz * inv_m_ + gz;
+            // d/dt of the steady wind in body axes is -omega x w_b (the gust is held per step).
+            const double urdot = udot0 + (q * wsz - r * wsy);
+            const double wrdot = wdot0 + (p * wsy - q * wsx);
+            const double n0 = ur * wrdot - wr * urdot;
+            const double k_ad = qs * c2v * c.lift_alphadot;
+            alpha_dot = n0 / (vxz2 + k_ad * vxz * inv_m_);
+        }
+        const double cl = cl_nodot + c2v * c.lift_alphadot * alpha_dot;
+        const double cd = drag_coeff(cl, cl_lin, de, da, dr, c2v, q);
+        double fx, fy, fz;
+        body_force(qs * cl, qs * cd, qs * cy, fx, fy, fz);
+
+        const double c_roll = c.roll_beta * b_s + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
+        const double c_pitch = c.pitch0 + c.pitch_alpha * a_s + c.pitch_de * de +
+                               c2v * (c.pitch_q * q + c.pitch_alphadot * alpha_dot);
+        const double c_yaw = c.yaw_beta * b_s + c.yaw_da * da + c.yaw_dr * dr + b2v * (c.yaw_p * p + c.yaw_r * r);
+        const double t = pf.thrust;
+        // Moments about the CG: aero moment (body axes) + lever arms of the aero force and thrust.
+        const double mx = qs * a_.span * c_roll + (r_ac_.y() * fz - r_ac_.z() * fy) + pf.roll_torque;
+        const double my = qs * a_.chord * c_pitch + (r_ac_.z() * fx - r_ac_.x() * fz) + r_hub_.z() * t;
+        const double mz = qs * a_.span * c_yaw + (r_ac_.x() * fy - r_ac_.y() * fx) - r_hub_.y() * t;
+
+        State xd;
+        xd[0] = r * v - q * w + (fx + t) * inv_m_ + gx;
+        xd[1] = p * w - r * u + fy * inv_m_ + gy;
+        xd[2] = q * u - p * v + fz * inv_m_ + gz;
+        xd[3] = (c1_ * r + c2_ * p) * q + c3_ * mx + c4_ * mz;
+        xd[4] = c5_ * p * r - c6_ * (p * p - r * r) + c7_ * my;
+        xd[5] = (c8_ * p - c2_ * r) * q + c4_ * mx + c9_ * mz;
+        const double qsr = q * sf + r * cf;
+        xd[6] = p + (st / ct) * qsr;
+        xd[7] = q * cf - r * sf;
+        xd[8] = qsr / ct;
+        xd[9] = r00 * u + r01 * v + r02 * w;
+        xd[10] = r10 * u + r11 * v + r12 * w;
+        xd[11] = r20 * u + r21 * v + r22 * w;
+        xd[12] = pf.omega_dot;
+
+        if (out) {
+            out->airspeed = va;
+            out->alpha = alpha;
+            out->beta = beta;
+            out->alpha_dot = alpha_dot;
+            out->dynamic_pressure = qs / a_.wing_area;
+            out->lift_coeff = cl;
+            out->drag_coeff = cd;
+            out->side_coeff = cy;
+            out->aero_force = {fx, fy, fz};
+            out->moment_cg = {mx, my, mz};
+            out->propulsion = pf;
+            out->air = air;
+        }
+        return xd;
+    }
+
+    AirframeParams a_;
+    Prop prop_;
+    Environment env_;
+    MassProperties m_;
+    double c1_ = 0, c2_ = 0, c3_ = 0, c4_ = 0, c5_ = 0, c6_ = 0, c7_ = 0, c8_ = 0, c9_ = 0;
+    Vec3 r_ac_ = Vec3::Zero(), r_hub_ = Vec3::Zero();
+    double k_ = 0, inv_m_ = 0;
+};
+
+/// The paper's plant and prediction model: AeroSim's Aerosonde with its piston engine.
+using Aerosonde = FixedWing<PistonPropeller>;
+/// Beard & McLain's 2nd-edition Aerosonde with its quasi-steady electric motor.
+using AerosondeBM2 = FixedWing<QuasiSteadyMotor>;
+
+static_assert(Dynamics<Aerosonde> && BoundedControls<Aerosonde> && BatchDynamics<Aerosonde>);
+static_assert(Dynamics<AerosondeBM2> && BoundedControls<AerosondeBM2>);
+
+/// AeroSim Aerosonde with `fuel_kg` on board (2 kg: the AeroSim demos, m = 10.5 kg), ISA, still air.
+inline Aerosonde make_aerosonde(double fuel_kg = 2.0, Environment env = {})
+{
+    return Aerosonde(aerosim_aerosonde_airframe(fuel_kg), PistonPropeller(), env);
+}
+
+/// Beard & McLain 2nd-ed. Aerosonde in their constant-density air (rho = 1.2682 kg/m^3).
+inline AerosondeBM2 make_aerosonde_bm2()
+{
+    return AerosondeBM2(beard_mclain_aerosonde_airframe(), QuasiSteadyMotor(),
+                        Environment{Atmosphere::constant_density(1.2682), Wind{}});
+}
+
+} // namespace mms::dynamics
