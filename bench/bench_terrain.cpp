@@ -126,4 +126,27 @@ void BM_read_hgt_tile(benchmark::State& state)
 }
 BENCHMARK(BM_read_hgt_tile)->Unit(benchmark::kMillisecond);
 
+/// The whole tile into the local frame about its centre (read + resample), at the native finest
+/// spacing (arg 0) or 90 m; items = local samples produced.
+void BM_load_terrain_tile(benchmark::State& state)
+{
+    const std::filesystem::path tile =
+        std::filesystem::path(MMS_SHARED_DATA_DIR) / "dem/N45E007_srtm3/N45E007.hgt";
+    if (!std::filesystem::exists(tile)) {
+        state.SkipWithError("real tile absent");
+        return;
+    }
+    TerrainLoadOptions o;
+    o.spacing_m = static_cast<double>(state.range(0));
+    std::size_t samples = 0;
+    for (auto _ : state) {
+        const LoadedTerrain t = load_terrain(tile, o);
+        samples = t.grid.heights().size();
+        benchmark::DoNotOptimize(t.grid.heights().data());
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * samples));
+    state.counters["samples"] = static_cast<double>(samples);
+}
+BENCHMARK(BM_load_terrain_tile)->Arg(0)->Arg(90)->Unit(benchmark::kMillisecond);
+
 } // namespace
