@@ -80,9 +80,11 @@ void walk_segment_cells(const ElevationGrid& g, const Vec3& a, const Vec3& b, Vi
         const double ub = tb == 1.0 ? u1 : u0 + tb * du;
         const double vb = tb == 1.0 ? v1 : v0 + tb * dv;
         // The cell holding the piece: the one around its midpoint (clamped at the far edges).
+        // um, vm >= 0 up to rounding, where truncation is floor (and -1e-16 truncates to the
+        // clamped 0): cheaper than std::floor, a libm call on baseline x86-64.
         const double um = 0.5 * (ua + ub), vm = 0.5 * (va + vb);
-        const int r = std::clamp(static_cast<int>(std::floor(um)), 0, max_r);
-        const int c = std::clamp(static_cast<int>(std::floor(vm)), 0, max_c);
+        const int r = std::clamp(static_cast<int>(um), 0, max_r);
+        const int c = std::clamp(static_cast<int>(vm), 0, max_c);
         const double h00 = g.at(r, c), h01 = g.at(r, c + 1);
         const double h10 = g.at(r + 1, c), h11 = g.at(r + 1, c + 1);
         const double a1 = h10 - h00, a2 = h01 - h00, a3 = h00 - h01 - h10 + h11;
