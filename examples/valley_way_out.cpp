@@ -36,6 +36,7 @@ struct Options {
     int heading_bins = 36;
     double heuristic_weight = 1.3; // weighted A*: within 1.3x of the lattice optimum, ~30x fewer expansions on the valley
     double arc_margin_m = 1.0;
+    std::optional<double> ceiling_m;
     std::string planner = "kastar";
     std::string out = "out/valley_way_out";
 };
@@ -50,6 +51,7 @@ struct Scenario {
     std::string source;
     Vec3 start, goal;
     double start_heading = 0.0;
+    bool aosta_defaults = false; ///< the default Aosta -> Pont-Saint-Martin run on a .hgt tile
 };
 
 Scenario load_scenario(const Options& o)
@@ -94,6 +96,7 @@ Scenario load_scenario(const Options& o)
             s.grid = std::move(t.grid);
             s.geo = t.geo;
             s.source = t.source;
+            s.aosta_defaults = o.start.empty() && o.goal.empty();
             s.start = s.geo->to_local(st[0], st[1], st[2]);
             s.goal = s.geo->to_local(gl[0], gl[1], gl[2]);
         } else {
@@ -124,6 +127,7 @@ Outcome run_planner(const Options& o, const Scenario& sc, const pl::KinematicMod
     pl::TerrainValiditySettings vs;
     vs.min_clearance_m = o.clearance_m;
     vs.arc_margin_m = o.arc_margin_m;
+    vs.ceiling_m = o.ceiling_m;
     pl::SearchSettings ss;
     ss.max_expansions = o.max_expansions;
     ss.lattice.cell_m = o.cell_m;
@@ -150,6 +154,7 @@ Outcome run_planner(const Options& o, const Scenario& sc, const pl::KinematicMod
         gs.min_clearance_m = o.clearance_m;
         gs.speed_mps = o.speed_mps;
         gs.max_climb_rad = deg_to_rad(o.max_climb_deg);
+        gs.ceiling_m = o.ceiling_m;
         gs.altitude_step_m = 10.0;
         gs.max_expansions = 20 * o.max_expansions;
         if (o.planner == "astar") {
@@ -163,9 +168,17 @@ Outcome run_planner(const Options& o, const Scenario& sc, const pl::KinematicMod
     return out;
 }
 
-int run(const Options& o)
+int run(const Options& opts, const CLI::App& app)
 {
-    const Scenario sc = load_scenario(o);
+    const Scenario sc = load_scenario(opts);
+    Options o = opts;
+    if (sc.aosta_defaults) {
+        // Without a ceiling the shortest path climbs over the 2000 m spurs between the valleys;
+        // 1300 m keeps it in the Dora Baltea valley. The weaker heuristic in that maze needs a
+        // larger weight to stay fast. Both are recorded in summary.json.
+        if (app.count("--ceiling-m") == 0) o.ceiling_m = 1300.0;
+        if (app.count("--heuristic-weight") == 0) o.heuristic_weight = 1.5;
+    }
     pl::KinematicModelSettings ms;
     ms.speed_mps = o.speed_mps;
     ms.turn_radius_m = o.turn_radius_m;
@@ -204,6 +217,7 @@ int run(const Options& o)
                                     {"heading_bins", o.heading_bins}}},
                        {"heuristic_weight", o.heuristic_weight},
                        {"arc_margin_m", o.arc_margin_m},
+                       {"ceiling_m", o.ceiling_m ? io::Json(*o.ceiling_m) : io::Json(nullptr)},
                        {"commands_u", ms.turn_commands},
                        {"commands_w", ms.climb_commands}};
     io::write_terrain_csv(dir / "terrain.csv", sc.grid);
@@ -256,11 +270,12 @@ int main(int argc, char** argv)
     app.add_option("--cell-m", o.cell_m, "KA* lattice cell")->capture_default_str();
     app.add_option("--altitude-cell-m", o.altitude_cell_m, "KA* lattice altitude cell")->capture_default_str();
     app.add_option("--heading-bins", o.heading_bins, "KA* lattice heading bins")->capture_default_str();
-    app.add_option("--heuristic-weight", o.heuristic_weight, "A* heuristic weight (1 = optimal on the lattice)")->capture_default_str();
+    app.add_option("--heuristic-weight", o.heuristic_weight, "A* heuristic weight (1 = optimal on the lattice; 1.5 for the default Aosta run)")->capture_default_str();
     app.add_option("--arc-margin-m", o.arc_margin_m, "largest clearance margin of the conservative arc check")->capture_default_str();
+    app.add_option("--ceiling-m", o.ceiling_m, "absolute altitude ceiling (default none; 1300 m for the default Aosta run)");
     app.add_option("--planner", o.planner, "kastar | kastar-greedy | astar | thetastar")
         ->check(CLI::IsMember({"kastar", "kastar-greedy", "astar", "thetastar"}))
         ->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();
-    return mms::examples::run_example(app, argc, argv, [&] { return run(o); });
+    return mms::examples::run_example(app, argc, argv, [&] { return run(o, app); });
 }
