@@ -91,7 +91,7 @@ public:
     double min_elevation() const noexcept { return min_; }
     double max_elevation() const noexcept { return max_; }
 
-    /// Height of sample (row, col); unchecked beyond a debug assertion.
+    /// Height of sample (row, col); unchecked (hot path): 0 <= row < rows(), 0 <= col < cols().
     double at(int row, int col) const noexcept
     {
         return heights_[static_cast<std::size_t>(row) * geometry_.cols + col];
