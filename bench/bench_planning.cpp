@@ -131,7 +131,7 @@ void BM_MapSize_KAStar_Greedy(benchmark::State& st)
 void BM_MapSize_KAStar_AStar(benchmark::State& st)
 {
     const auto& v = valley(static_cast<int>(st.range(0)));
-    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted(1.3), 1000000);
+    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted(1.3), 300000);
 }
 BENCHMARK(BM_MapSize_KAStar_Greedy)->Arg(256)->Arg(512)->Arg(1201)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MapSize_KAStar_AStar)->Arg(256)->Arg(512)->Arg(1201)->Unit(benchmark::kMillisecond)->Iterations(1);

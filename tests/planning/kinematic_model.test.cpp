@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
+#include <vector>
 
 #include "mms/planning/kinematic_model.hpp"
 
@@ -136,4 +138,27 @@ TEST_CASE("kinematic model: bad settings are errors", "[planning][model]")
     few.turn_commands = {-1, 0, 1};
     few.climb_commands = {0};
     CHECK(KinematicModel(few).commands().size() == 3);
+}
+
+namespace {
+struct NoStep { // lacks step/propagate: not a VehicleModel
+    struct State {};
+    struct Command {};
+    std::vector<Command> c;
+    std::span<const Command> commands() const { return c; }
+    double step_time() const { return 1.0; }
+    Vec3 position(const State&) const { return {}; }
+    double heading(const State&) const { return 0; }
+    double climb_angle(const State&) const { return 0; }
+    double speed(const State&) const { return 1; }
+};
+} // namespace
+
+TEST_CASE("vehicle-model concept: the paper model satisfies it, an incomplete model does not", "[planning][model]")
+{
+    STATIC_REQUIRE(VehicleModel<KinematicModel>);
+    STATIC_REQUIRE(BoundedAcceleration<KinematicModel>);
+    STATIC_REQUIRE_FALSE(VehicleModel<NoStep>);
+    STATIC_REQUIRE_FALSE(planning::detail::Propagates<NoStep>);
+    STATIC_REQUIRE(planning::detail::ReportsWaypoint<NoStep>);
 }
