@@ -102,7 +102,8 @@ void run_grid(benchmark::State& st, bool climb_limit)
     const auto& v = valley(0);
     pl::GridSearchSettings gs;
     gs.min_clearance_m = 100.0;
-    gs.altitude_step_m = 10.0;
+    // Levels fine enough that a move to an adjacent sample may climb at up to gamma_max.
+    gs.altitude_step_m = 0.95 * v.v.grid.geometry().spacing_north_m * std::tan(deg_to_rad(6.0));
     if (climb_limit) gs.max_climb_rad = deg_to_rad(6.0);
     Planner planner(v.v.grid, gs);
     pl::GridPlanResult r;

@@ -5,6 +5,7 @@
 // Writes to --out DIR: path.csv (waypoints), path_dense.csv (the densified path), terrain.csv
 // (downsampled DEM) and summary.json (status, figures, parameters, the feasibility report).
 // Exit codes: 0 path found, 1 planning failed, 2 bad input.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -155,7 +156,10 @@ Outcome run_planner(const Options& o, const Scenario& sc, const pl::KinematicMod
         gs.speed_mps = o.speed_mps;
         gs.max_climb_rad = deg_to_rad(o.max_climb_deg);
         gs.ceiling_m = o.ceiling_m;
-        gs.altitude_step_m = 10.0;
+        // Levels fine enough that a move to an adjacent sample may climb at up to gamma_max.
+        gs.altitude_step_m = 0.95 *
+            std::min(sc.grid.geometry().spacing_north_m, sc.grid.geometry().spacing_east_m) *
+            std::tan(deg_to_rad(o.max_climb_deg));
         gs.max_expansions = 20 * o.max_expansions;
         if (o.planner == "astar") {
             pl::GridAStar p(sc.grid, gs);
