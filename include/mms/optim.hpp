@@ -5,6 +5,7 @@
 #pragma once
 
 #include "mms/core/thread_pool.hpp"
+#include "mms/optim/any_optimizer.hpp"
 #include "mms/optim/batch_objective.hpp"
 #include "mms/optim/concepts.hpp"
 #include "mms/optim/cross_entropy.hpp"

@@ -109,6 +109,14 @@ struct ShootingGaussian {
     }
 };
 
+struct AnyGa { // the type-erased wrapper around the GA: must honour the contract the same way
+    static constexpr const char* name = "AnyOptimizer(GA SBX/PM)";
+    static optim::AnyOptimizer make(std::uint64_t seed, bool run_to_budget = false)
+    {
+        return GaSbx::make(seed, run_to_budget);
+    }
+};
+
 #ifdef MMS_TEST_HAVE_PAGMO
 struct PagmoSga {
     static constexpr const char* name = "pagmo sga";
@@ -150,7 +158,7 @@ using NloptFactories = std::tuple<NloptCrs>;
 using NloptFactories = std::tuple<>;
 #endif
 
-using OwnFactories = std::tuple<GaSbx, GaG3, GaG3Clip, Cem, Mppi, ShootingUniform, ShootingGaussian>;
+using OwnFactories = std::tuple<GaSbx, GaG3, GaG3Clip, Cem, Mppi, ShootingUniform, ShootingGaussian, AnyGa>;
 using AllFactories =
     decltype(std::tuple_cat(OwnFactories{}, PagmoFactories{}, NloptFactories{}));
 

@@ -191,3 +191,21 @@ TEMPLATE_LIST_TEST_CASE("optimizer contract: the target cost and the deadline st
     CHECK(d.status == OptimStatus::deadline);
     CHECK(d.evaluations <= 200);
 }
+
+TEST_CASE("AnyOptimizer picks an optimizer at run time and gives that optimizer's result",
+          "[optim][contract]")
+{
+    const auto bounds = Bounds::uniform(3, -5.0, 5.0);
+    auto f = make_batch_objective(mms::test::sphere);
+    std::vector<AnyOptimizer> menu{mms::test::GaSbx::make(9), mms::test::Cem::make(9),
+                                   mms::test::ShootingUniform::make(9)};
+    const auto direct_ga = mms::test::GaSbx::make(9).minimize(f, bounds, Eigen::VectorXd(), evals(1000));
+    const auto direct_cem = mms::test::Cem::make(9).minimize(f, bounds, Eigen::VectorXd(), evals(1000));
+    AnyOptimizer copy = menu[1]; // value semantics: a copy is an independent optimizer
+    const auto a = menu[0].minimize(f, bounds, Eigen::VectorXd(), evals(1000));
+    const auto b = copy.minimize(f, bounds, Eigen::VectorXd(), evals(1000));
+    CHECK(a.x == direct_ga.x);
+    CHECK(a.evaluations == direct_ga.evaluations);
+    CHECK(b.x == direct_cem.x);
+    CHECK(b.cost == direct_cem.cost);
+}

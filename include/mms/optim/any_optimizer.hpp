@@ -1,0 +1,93 @@
+// mms/optim/any_optimizer.hpp — one type-erased Optimizer, for choosing the NMPC's horizon
+// optimizer (paper section 5) at run time (e.g. from a mission file). Everything else in mms
+// takes the optimizer as a template parameter; this wrapper is the single virtual boundary.
+#pragma once
+
+#include <memory>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "mms/optim/concepts.hpp"
+#include "mms/optim/problem.hpp"
+
+namespace mms::optim {
+
+/// A non-owning reference to a batch objective (the object must outlive the call).
+class BatchObjectiveRef {
+public:
+    template <class F>
+        requires(BatchObjective<F> && !std::is_same_v<std::remove_cv_t<F>, BatchObjectiveRef>)
+    explicit BatchObjectiveRef(F& f) noexcept
+        : object_(const_cast<void*>(static_cast<const void*>(std::addressof(f)))),
+          call_([](void* o, Eigen::Ref<const Eigen::MatrixXd> x, Eigen::Ref<Eigen::VectorXd> c) {
+              (*static_cast<F*>(o))(x, c);
+          })
+    {
+    }
+
+    void operator()(Eigen::Ref<const Eigen::MatrixXd> population, Eigen::Ref<Eigen::VectorXd> costs) const
+    {
+        call_(object_, population, costs);
+    }
+
+private:
+    void* object_;
+    void (*call_)(void*, Eigen::Ref<const Eigen::MatrixXd>, Eigen::Ref<Eigen::VectorXd>);
+};
+
+/// Holds any Optimizer by value (copying an AnyOptimizer copies the optimizer).
+class AnyOptimizer {
+public:
+    template <class O>
+        requires(Optimizer<O> && !std::is_same_v<O, AnyOptimizer>)
+    AnyOptimizer(O optimizer) : impl_(std::make_unique<Model<O>>(std::move(optimizer)))
+    {
+    }
+
+    AnyOptimizer(const AnyOptimizer& other) : impl_(other.impl_->clone()) {}
+    AnyOptimizer(AnyOptimizer&&) noexcept = default;
+    AnyOptimizer& operator=(const AnyOptimizer& other)
+    {
+        if (this != &other) impl_ = other.impl_->clone();
+        return *this;
+    }
+    AnyOptimizer& operator=(AnyOptimizer&&) noexcept = default;
+    ~AnyOptimizer() = default;
+
+    template <class F>
+        requires BatchObjective<std::remove_reference_t<F>>
+    OptimResult minimize(F&& objective, const Bounds& bounds, const Eigen::VectorXd& warm_start,
+                         const Budget& budget)
+    {
+        BatchObjectiveRef ref(objective);
+        return impl_->minimize(ref, bounds, warm_start, budget);
+    }
+
+private:
+    struct Concept {
+        virtual ~Concept() = default;
+        virtual std::unique_ptr<Concept> clone() const = 0;
+        virtual OptimResult minimize(BatchObjectiveRef& f, const Bounds& bounds,
+                                     const Eigen::VectorXd& warm_start, const Budget& budget) = 0;
+    };
+    template <class O>
+    struct Model final : Concept {
+        explicit Model(O o) : optimizer(std::move(o)) {}
+        std::unique_ptr<Concept> clone() const override { return std::make_unique<Model>(optimizer); }
+        OptimResult minimize(BatchObjectiveRef& f, const Bounds& bounds, const Eigen::VectorXd& warm_start,
+                             const Budget& budget) override
+        {
+            return optimizer.minimize(f, bounds, warm_start, budget);
+        }
+        O optimizer;
+    };
+
+    std::unique_ptr<Concept> impl_;
+};
+
+static_assert(BatchObjective<BatchObjectiveRef>);
+static_assert(Optimizer<AnyOptimizer>);
+
+} // namespace mms::optim
