@@ -1,6 +1,11 @@
 // mms/mms.hpp — umbrella header: every unit of mms. Include a unit's own header
 // (mms/terrain.hpp, mms/planning.hpp, ...) or single headers to compile less.
+// The optional pieces are not here: mms/io/ (needs nlohmann-json, target mms::io) and
+// mms/optim/adapters/ (need pagmo2 / NLopt).
 #pragma once
 
 #include "mms/core.hpp"
-#include "mms/terrain/elevation_grid.hpp"
+#include "mms/dynamics.hpp"
+#include "mms/optim.hpp"
+#include "mms/planning.hpp"
+#include "mms/terrain.hpp"
