@@ -3,6 +3,7 @@
 // (Beard & McLain's rho = 1.2682 kg/m^3).
 #pragma once
 
+#include <array>
 #include <cmath>
 
 #include "mms/core/error.hpp"
@@ -20,6 +21,9 @@ struct AirState {
 /// valid for h in [-1000, 11000] m (the altitude is clamped to that range: the aircraft never
 /// leaves it in mms, and a clamp keeps the model finite if a prediction diverges). Or a constant
 /// density with sea-level pressure and temperature.
+/// `at(h)` is on the hot path of every derivative, so the pressure comes from a cubic Hermite
+/// table (100 m nodes holding the exact p and dp/dh): relative error < 1e-10, no pow() per call.
+/// `exact(h)` evaluates the closed form.
 class Atmosphere {
 public:
     static constexpr double sea_level_temperature = 288.15;  // K
@@ -28,6 +32,8 @@ public:
     static constexpr double gas_constant = 287.05;           // J/(kg K)
     static constexpr double pressure_exponent = 5.2559;      // g / (R L)
     static constexpr double min_altitude = -1000.0, max_altitude = 11000.0;
+    static constexpr double node_spacing = 100.0;
+    static constexpr int nodes = static_cast<int>((max_altitude - min_altitude) / node_spacing) + 1;
 
     /// The ISA troposphere (the default).
     static Atmosphere isa() noexcept { return Atmosphere(); }
@@ -44,8 +50,8 @@ public:
 
     bool is_constant() const noexcept { return constant_; }
 
-    /// Air state at geometric altitude h [m] above mean sea level.
-    AirState at(double h) const noexcept
+    /// The closed form (one pow per call).
+    AirState exact(double h) const noexcept
     {
         if (constant_) return {rho_, sea_level_pressure, sea_level_temperature};
         h = std::fmin(std::fmax(h, min_altitude), max_altitude);
@@ -54,10 +60,36 @@ public:
         return {p / (gas_constant * t), p, t};
     }
 
+    /// Air state at geometric altitude h [m] above mean sea level.
+    AirState at(double h) const noexcept
+    {
+        if (constant_) return {rho_, sea_level_pressure, sea_level_temperature};
+        h = h < min_altitude ? min_altitude : (h > max_altitude ? max_altitude : h); // NaN stays NaN
+        const double t = sea_level_temperature - lapse_rate * h;
+        const double s = (h - min_altitude) * (1.0 / node_spacing);
+        int i = static_cast<int>(s);
+        if (i > nodes - 2) i = nodes - 2;
+        const double u = s - i, v = 1.0 - u;
+        const auto k = static_cast<std::size_t>(i);
+        const double p = (1.0 + 2.0 * u) * v * v * p_[k] + u * v * v * node_spacing * dp_[k] +
+                         u * u * (3.0 - 2.0 * u) * p_[k + 1] - u * u * v * node_spacing * dp_[k + 1];
+        return {p / (gas_constant * t), p, t};
+    }
+
 private:
-    Atmosphere() = default;
+    Atmosphere() noexcept
+    {
+        for (int i = 0; i < nodes; ++i) {
+            const auto k = static_cast<std::size_t>(i);
+            const double t = sea_level_temperature - lapse_rate * (min_altitude + i * node_spacing);
+            p_[k] = sea_level_pressure * std::pow(t / sea_level_temperature, pressure_exponent);
+            dp_[k] = -pressure_exponent * lapse_rate * p_[k] / t;
+        }
+    }
     bool constant_ = false;
     double rho_ = 1.225;
+    std::array<double, nodes> p_{};
+    std::array<double, nodes> dp_{};
 };
 
 } // namespace mms::dynamics

@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/dynamics/airframe.hpp"
 #include "mms/dynamics/atmosphere.hpp"
@@ -107,7 +108,8 @@ public:
     /// Euler-angle singularity (|cos theta| < 1e-6); clamps the controls to their bounds.
     State derivative(const State& x, const Control& u) const
     {
-        check_inputs(x, u, "FixedWing::derivative");
+        if (!x.allFinite() || !u.allFinite() || !(std::abs(wrap_pi(x[idx::theta])) < max_pitch)) [[unlikely]]
+            check_inputs(x, u, "FixedWing::derivative");
         return eval(x, u.cwiseMax(control_lower()).cwiseMin(control_upper()), nullptr);
     }
 
@@ -136,7 +138,10 @@ private:
                                                     "x", "y", "z", "omega_p"};
     static constexpr const char* control_names[4] = {"elevator", "aileron", "rudder", "throttle"};
 
-    static void check_inputs(const State& x, const Control& u, const char* where)
+    // |theta| beyond this is within 1e-6 of the Euler-angle singularity (cos theta < 1e-6).
+    static constexpr double max_pitch = 1.5707953267948966;
+
+    [[gnu::cold, gnu::noinline]] static void check_inputs(const State& x, const Control& u, const char* where)
     {
         for (int i = 0; i < 13; ++i)
             if (!std::isfinite(x[i])) [[unlikely]]
@@ -144,11 +149,13 @@ private:
         for (int i = 0; i < 4; ++i)
             if (!std::isfinite(u[i])) [[unlikely]]
                 fail(where, ": control[", i, "] (", control_names[i], ") must be finite, got ", u[i]);
-        if (std::abs(std::cos(x[idx::theta])) < 1e-6) [[unlikely]]
+        if (!(std::abs(wrap_pi(x[idx::theta])) < max_pitch) &&
+            !(std::abs(wrap_pi(x[idx::theta] - pi)) < max_pitch)) [[unlikely]]
             fail(where, ": theta = ", x[idx::theta], " is at the Euler-angle singularity (|cos theta| < 1e-6)");
     }
 
-    static double clamp(double v, double lo, double hi) noexcept { return std::fmin(std::fmax(v, lo), hi); }
+    // Ternaries compile to minsd/maxsd; std::fmin/fmax are libm calls without -ffinite-math.
+    static double clamp(double v, double lo, double hi) noexcept { return v < lo ? lo : (v > hi ? hi : v); }
 
     double drag_coeff(double cl, double cl_alpha_part, double de, double da, double dr, double c2v, double q) const noexcept
     {
@@ -188,13 +195,15 @@ private:
         const double va = std::sqrt(vxz2 + vr * vr);
         double ca = 1.0, sa = 0.0, alpha = 0.0, sb = 0.0, cb = 1.0, beta = 0.0;
         if (vxz > 1e-9) {
-            ca = ur / vxz;
-            sa = wr / vxz;
+            const double inv = 1.0 / vxz;
+            ca = ur * inv;
+            sa = wr * inv;
             alpha = std::atan2(wr, ur);
         }
         if (va > 1e-9) {
-            sb = vr / va;
-            cb = vxz / va;
+            const double inv = 1.0 / va;
+            sb = vr * inv;
+            cb = vxz * inv;
             beta = std::asin(clamp(sb, -1.0, 1.0));
         }
         // AeroSim saturates the air data seen by the aero and propeller models.
@@ -203,7 +212,8 @@ private:
         const double b_s = clamp(beta, a_.beta_min, a_.beta_max);
         const AirState air = env_.atmosphere.at(-x[11]);
         const double qs = 0.5 * air.density * va_s * va_s * a_.wing_area;
-        const double c2v = a_.chord / (2.0 * va_s), b2v = a_.span / (2.0 * va_s);
+        const double inv_2va = 0.5 / va_s;
+        const double c2v = a_.chord * inv_2va, b2v = a_.span * inv_2va;
 
         const double cl_lin = c.lift0 + c.lift_alpha * a_s;
         double cl_static = cl_lin;
@@ -273,10 +283,10 @@ private:
         xd[3] = (c1_ * r + c2_ * p) * q + c3_ * mx + c4_ * mz;
         xd[4] = c5_ * p * r - c6_ * (p * p - r * r) + c7_ * my;
         xd[5] = (c8_ * p - c2_ * r) * q + c4_ * mx + c9_ * mz;
-        const double qsr = q * sf + r * cf;
-        xd[6] = p + (st / ct) * qsr;
+        const double qsr = q * sf + r * cf, inv_ct = 1.0 / ct;
+        xd[6] = p + st * inv_ct * qsr;
         xd[7] = q * cf - r * sf;
-        xd[8] = qsr / ct;
+        xd[8] = qsr * inv_ct;
         xd[9] = r00 * u + r01 * v + r02 * w;
         xd[10] = r10 * u + r11 * v + r12 * w;
         xd[11] = r20 * u + r21 * v + r22 * w;

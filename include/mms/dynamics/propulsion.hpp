@@ -168,16 +168,19 @@ public:
     double manifold_pressure(double throttle, const AirState& air) const noexcept
     {
         const double lo = p_.map_kpa[0];
-        return std::fmax(lo, throttle * (air.pressure / 1000.0 - lo) + lo);
+        const double map = throttle * (air.pressure / 1000.0 - lo) + lo;
+        return map > lo ? map : lo;
     }
 
     PropulsionForces evaluate(double va, double omega, double throttle, const AirState& air) const noexcept
     {
         PropulsionForces f;
-        const double om = std::fmax(omega, p_.min_omega);
+        const double om = omega > p_.min_omega ? omega : p_.min_omega;
         const double j = pi * va / (om * p_.prop_radius);
-        const double ct = detail::interp1(p_.advance_ratio, p_.thrust_coeff, j);
-        const double cp = detail::interp1(p_.advance_ratio, p_.power_coeff, j);
+        const std::size_t i = detail::segment(p_.advance_ratio, j); // shared by CT and CP
+        const double tj = (j - p_.advance_ratio[i]) / (p_.advance_ratio[i + 1] - p_.advance_ratio[i]);
+        const double ct = p_.thrust_coeff[i] + tj * (p_.thrust_coeff[i + 1] - p_.thrust_coeff[i]);
+        const double cp = p_.power_coeff[i] + tj * (p_.power_coeff[i + 1] - p_.power_coeff[i]);
         const double rho_om2 = air.density * om * om;
         f.thrust = thrust_k_ * rho_om2 * ct;
         const double q_prop = -torque_k_ * rho_om2 * cp;
