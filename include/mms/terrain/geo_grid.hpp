@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mms/core/error.hpp"
+#include "mms/terrain/detail/sample_block.hpp"
 #include "mms/terrain/elevation_grid.hpp"
 #include "mms/terrain/geodesy.hpp"
 
@@ -118,22 +119,17 @@ inline GeoGrid crop(const GeoGrid& g, const LatLonWindow& w)
               ", ", w.lon_max_deg, "] deg is not inside the grid [", g.lat_min(), ", ",
               g.lat_max(), "] x [", g.lon_min(), ", ", g.lon_max(), "]");
     const GeoGridGeometry& geo = g.geometry();
-    auto lo = [](double v, double o, double s) { return static_cast<int>(std::floor((v - o) / s + 1e-7)); };
-    auto hi = [](double v, double o, double s) { return static_cast<int>(std::ceil((v - o) / s - 1e-7)); };
-    const int r0 = std::clamp(lo(w.lat_min_deg, geo.lat_min_deg, geo.dlat_deg), 0, geo.rows - 2);
-    const int c0 = std::clamp(lo(w.lon_min_deg, geo.lon_min_deg, geo.dlon_deg), 0, geo.cols - 2);
-    const int r1 = std::clamp(hi(w.lat_max_deg, geo.lat_min_deg, geo.dlat_deg), r0 + 1, geo.rows - 1);
-    const int c1 = std::clamp(hi(w.lon_max_deg, geo.lon_min_deg, geo.dlon_deg), c0 + 1, geo.cols - 1);
+    // Coarser slack than the metric crop: window bounds in degrees carry more rounding.
+    const auto rows = detail::covering_range(w.lat_min_deg, w.lat_max_deg, geo.lat_min_deg,
+                                             geo.dlat_deg, geo.rows, 1e-7);
+    const auto cols = detail::covering_range(w.lon_min_deg, w.lon_max_deg, geo.lon_min_deg,
+                                             geo.dlon_deg, geo.cols, 1e-7);
     GeoGridGeometry out = geo;
-    out.lat_min_deg = geo.lat_min_deg + r0 * geo.dlat_deg;
-    out.lon_min_deg = geo.lon_min_deg + c0 * geo.dlon_deg;
-    out.rows = r1 - r0 + 1;
-    out.cols = c1 - c0 + 1;
-    std::vector<float> h;
-    h.reserve(static_cast<std::size_t>(out.rows) * out.cols);
-    for (int r = r0; r <= r1; ++r)
-        for (int c = c0; c <= c1; ++c) h.push_back(static_cast<float>(g.at(r, c)));
-    return GeoGrid(out, std::move(h));
+    out.lat_min_deg = geo.lat_min_deg + rows.first * geo.dlat_deg;
+    out.lon_min_deg = geo.lon_min_deg + cols.first * geo.dlon_deg;
+    out.rows = rows.count();
+    out.cols = cols.count();
+    return GeoGrid(out, detail::copy_block(g, rows, cols));
 }
 
 /// The grid's native sample spacings in metres (north-south, east-west) at its centre latitude.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mms/core/error.hpp"
+#include "mms/terrain/detail/sample_block.hpp"
 #include "mms/terrain/elevation_grid.hpp"
 
 namespace mms::terrain {
@@ -34,24 +35,16 @@ inline ElevationGrid crop(const ElevationGrid& g, const MetricWindow& w)
               ", ", w.east_max_m, "] is not inside the grid [", g.north_min(), ", ", g.north_max(),
               "] x [", g.east_min(), ", ", g.east_max(), "]");
     const GridGeometry& geo = g.geometry();
-    // Index range covering the window; the 1e-9 slack keeps a window on a sample line from
-    // growing a row through rounding.
-    auto lo = [](double v, double o, double s) { return static_cast<int>(std::floor((v - o) / s + 1e-9)); };
-    auto hi = [](double v, double o, double s) { return static_cast<int>(std::ceil((v - o) / s - 1e-9)); };
-    const int r0 = std::clamp(lo(w.north_min_m, geo.origin_north_m, geo.spacing_north_m), 0, geo.rows - 2);
-    const int c0 = std::clamp(lo(w.east_min_m, geo.origin_east_m, geo.spacing_east_m), 0, geo.cols - 2);
-    const int r1 = std::clamp(hi(w.north_max_m, geo.origin_north_m, geo.spacing_north_m), r0 + 1, geo.rows - 1);
-    const int c1 = std::clamp(hi(w.east_max_m, geo.origin_east_m, geo.spacing_east_m), c0 + 1, geo.cols - 1);
+    const auto rows = detail::covering_range(w.north_min_m, w.north_max_m, geo.origin_north_m,
+                                             geo.spacing_north_m, geo.rows, 1e-9);
+    const auto cols = detail::covering_range(w.east_min_m, w.east_max_m, geo.origin_east_m,
+                                             geo.spacing_east_m, geo.cols, 1e-9);
     GridGeometry out = geo;
-    out.origin_north_m = geo.origin_north_m + r0 * geo.spacing_north_m;
-    out.origin_east_m = geo.origin_east_m + c0 * geo.spacing_east_m;
-    out.rows = r1 - r0 + 1;
-    out.cols = c1 - c0 + 1;
-    std::vector<float> h;
-    h.reserve(static_cast<std::size_t>(out.rows) * out.cols);
-    for (int r = r0; r <= r1; ++r)
-        for (int c = c0; c <= c1; ++c) h.push_back(static_cast<float>(g.at(r, c)));
-    return ElevationGrid(out, std::move(h));
+    out.origin_north_m = geo.origin_north_m + rows.first * geo.spacing_north_m;
+    out.origin_east_m = geo.origin_east_m + cols.first * geo.spacing_east_m;
+    out.rows = rows.count();
+    out.cols = cols.count();
+    return ElevationGrid(out, detail::copy_block(g, rows, cols));
 }
 
 /// g resampled bilinearly at a square `spacing_m`, from g's south-west sample over as many whole
