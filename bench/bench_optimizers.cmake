@@ -1,16 +1,3 @@
 # bench_optimizers: compare with pagmo2's sga / cmaes / pso and NLopt's global algorithms when
 # CMake finds them (MMS_BENCH_HAVE_PAGMO / MMS_BENCH_HAVE_NLOPT gate that code).
-if(MMS_WITH_PAGMO)
-  find_package(Pagmo QUIET)
-  if(TARGET Pagmo::pagmo)
-    target_link_libraries(${MMS_BENCH_TARGET} PRIVATE Pagmo::pagmo)
-    target_compile_definitions(${MMS_BENCH_TARGET} PRIVATE MMS_BENCH_HAVE_PAGMO=1)
-  endif()
-endif()
-if(MMS_WITH_NLOPT)
-  find_package(NLopt QUIET)
-  if(TARGET NLopt::nlopt)
-    target_link_libraries(${MMS_BENCH_TARGET} PRIVATE NLopt::nlopt)
-    target_compile_definitions(${MMS_BENCH_TARGET} PRIVATE MMS_BENCH_HAVE_NLOPT=1)
-  endif()
-endif()
+mms_link_optimizer_peers(${MMS_BENCH_TARGET} MMS_BENCH)

@@ -19,3 +19,28 @@ function(mms_add_program name)
     MMS_SHARED_DATA_DIR="${MMS_SHARED_DATA_DIR}"
     MMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
+
+# mms_link_optimizer_peers(target PREFIX) — link pagmo2 and NLopt to `target` when CMake finds them
+# (options MMS_WITH_PAGMO / MMS_WITH_NLOPT) and define PREFIX_HAVE_PAGMO / PREFIX_HAVE_NLOPT so
+# the code that uses the optional adapters in mms/optim/adapters/ is compiled in.
+function(mms_link_optimizer_peers target prefix)
+  if(MMS_WITH_PAGMO)
+    find_package(Pagmo QUIET)
+    if(TARGET Pagmo::pagmo)
+      # libpagmo instantiates Eigen's inline allocation functions too: under AddressSanitizer
+      # Eigen would switch our copies to its hand-made aligned malloc (offset pointers) while
+      # pagmo's copies call plain free -> bad-free. Pin the plain-malloc path (malloc is 16-byte
+      # aligned on every platform pagmo supports) so both sides agree, whatever the flags.
+      target_link_libraries(${target} PRIVATE Pagmo::pagmo)
+      target_compile_definitions(${target} PRIVATE ${prefix}_HAVE_PAGMO=1
+        EIGEN_MALLOC_ALREADY_ALIGNED=1)
+    endif()
+  endif()
+  if(MMS_WITH_NLOPT)
+    find_package(NLopt QUIET)
+    if(TARGET NLopt::nlopt)
+      target_link_libraries(${target} PRIVATE NLopt::nlopt)
+      target_compile_definitions(${target} PRIVATE ${prefix}_HAVE_NLOPT=1)
+    endif()
+  endif()
+endfunction()

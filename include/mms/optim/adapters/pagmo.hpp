@@ -1,7 +1,9 @@
 // mms/optim/adapters/pagmo.hpp — any pagmo2 algorithm (sga, cmaes, pso, de, ...) as an
 // mms::optim::Optimizer, so the NMPC (paper section 5) can search its horizon with it and the
 // benchmarks can compare it with mms's own GA. Needs pagmo2 (Debian libpagmo-dev): link
-// Pagmo::pagmo. Not included by mms/optim.hpp.
+// Pagmo::pagmo. Not included by mms/optim.hpp. Under AddressSanitizer define
+// EIGEN_MALLOC_ALREADY_ALIGNED=1 in the program too: libpagmo carries its own copies of Eigen's
+// allocation functions, and mixed copies give a bad-free (see cmake/mms_helpers.cmake).
 #pragma once
 
 #include <cstdint>
