@@ -21,14 +21,29 @@ program=valley_way_out
 [ -f examples/mission.cpp ] && program=mission
 build_quiet cmake --build --preset demo --target "$program"
 
+for arg in "$@"; do
+  case $arg in -h|--help) exec "build/demo/examples/$program" --help;; esac
+done
+
+# The output folder: the program's default (out/<program>) unless the arguments name one.
 out=out/$program
-for arg in "$@"; do case $arg in --out=*) out=${arg#--out=};; esac; done
+args=("$@")
+user_out=0
 prev=""
-for arg in "$@"; do [ "$prev" = "--out" ] && out=$arg; prev=$arg; done
+for arg in "$@"; do
+  case $arg in --out=*) out=${arg#--out=}; user_out=1;; esac
+  [ "$prev" = "--out" ] && { out=$arg; user_out=1; }
+  prev=$arg
+done
+[ "$user_out" -eq 1 ] || args=(--out "$out" "${args[@]}")
 
 rc=0
-"build/demo/examples/$program" --out "$out" "$@" || rc=$?
+"build/demo/examples/$program" "${args[@]}" || rc=$?
 if [ "$rc" -ne 0 ] && [ "$rc" -ne 1 ]; then exit "$rc"; fi
+if [ ! -f "$out/path.csv" ]; then
+  echo "demo.sh: $program wrote no path (exit $rc); nothing to plot in $out" >&2
+  exit "$rc"
+fi
 "$MMS_PYTHON" scripts/plot.py "$out"
 echo "demo.sh: $program wrote $(cd "$out" && pwd) (summary.json, CSVs, PNG plots)"
 exit "$rc"
