@@ -24,7 +24,7 @@ TEST_CASE("same seed gives the same stream, different seeds or streams differ", 
     CHECK(Rng::stream(7, 3)() == Rng::stream(7, 3)());
 }
 
-TEST_CASE("xoshiro256++ is seeded by splitmix64 (reference values)", "[core][random]")
+TEST_CASE("splitmix64, the seeder of every stream, matches the reference values", "[core][random]")
 {
     // splitmix64 reference values for seed 0 (Vigna's splitmix64.c).
     std::uint64_t s = 0;
