@@ -48,6 +48,16 @@ else()
   set(MMS_HAVE_IO OFF)
 endif()
 
+# ccache for our own builds when it is installed (scripts/test.sh compiles three configurations;
+# a warm cache turns a rebuild of unchanged files into a lookup). A launcher set by the user wins.
+option(MMS_USE_CCACHE "Compile mms's own targets through ccache when it is found" ${MMS_MAIN_PROJECT})
+if(MMS_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(MMS_CCACHE_PROGRAM ccache)
+  if(MMS_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${MMS_CCACHE_PROGRAM})
+  endif()
+endif()
+
 include(cmake/mms_helpers.cmake)
 
 if(MMS_BUILD_TESTS)

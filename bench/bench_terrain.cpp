@@ -10,6 +10,7 @@
 
 #include "mms/core/random.hpp"
 #include "mms/terrain.hpp"
+#include "mms_build_paths.hpp"
 
 using mms::Vec3;
 using namespace mms::terrain;

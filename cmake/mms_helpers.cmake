@@ -10,14 +10,20 @@ target_compile_options(mms_warnings INTERFACE -Wall -Wextra -Wpedantic
 set(MMS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
   "Folder of the shared real data (DEMs) read by tests and examples")
 
+# The checkout's absolute paths reach our programs through one generated header
+# (mms_build_paths.hpp: MMS_SHARED_DATA_DIR, MMS_SOURCE_DIR), not through -D flags: a -D with an
+# absolute path changes every compile command, so ccache could never reuse an object compiled in
+# another clone of the repository (CI builds a fresh clone). Only the files that include the
+# header are recompiled when the checkout moves.
+configure_file(${CMAKE_CURRENT_LIST_DIR}/mms_build_paths.hpp.in
+  ${PROJECT_BINARY_DIR}/generated/mms_build_paths.hpp @ONLY)
+
 # mms_add_program(name SOURCES... [LIBS ...]) — an executable of ours with warnings on.
 function(mms_add_program name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE mms::mms mms_warnings ${ARG_LIBS})
-  target_compile_definitions(${name} PRIVATE
-    MMS_SHARED_DATA_DIR="${MMS_SHARED_DATA_DIR}"
-    MMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${PROJECT_BINARY_DIR}/generated)
 endfunction()
 
 # mms_link_optimizer_peers(target PREFIX) — link pagmo2 and NLopt to `target` when CMake finds them

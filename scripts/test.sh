@@ -11,6 +11,10 @@ root=$(pwd)
 mms_need_packages $MMS_PKGS_BUILD $MMS_PKGS_EXAMPLES $MMS_PKGS_TESTS
 
 jobs=${MMS_JOBS:-$(nproc)}
+# ccache (CMake uses it when found): paths relative to the checkout, so a fresh clone elsewhere
+# (as CI makes) reuses the objects of an earlier build of the same sources.
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=true
+command -v ccache >/dev/null 2>&1 && ccache -z >/dev/null
 fuzz_seconds=${MMS_FUZZ_SECONDS:-30}
 logs=build/logs
 mkdir -p "$logs"
@@ -98,6 +102,7 @@ for mode in find_package add_subdirectory; do
   fi
 done
 
+command -v ccache >/dev/null 2>&1 && echo "   ccache: $(ccache --print-stats 2>/dev/null | awk -F'\t' '$1=="direct_cache_hit"||$1=="preprocessed_cache_hit"{h+=$2} $1=="cache_miss"{m+=$2} END{if(h+m>0) printf "%d hits, %d misses", h, m; else print "no statistics"}')"
 echo "== done in $(( $(date +%s) - t0 )) s"
 echo "test.sh: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -11,6 +11,8 @@
 #include <optional>
 #include <string>
 
+#include "mms_build_paths.hpp"
+
 namespace mms::test {
 
 /// The shared data file `relative` (e.g. "dem/N45E007_srtm3/N45E007.hgt"), or nullopt (with a
