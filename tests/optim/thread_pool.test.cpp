@@ -64,3 +64,50 @@ TEST_CASE("make_batch_objective scores each column the same on 1, 2 and 3 thread
     Eigen::VectorXd wrong(3);
     CHECK_THROWS_AS(inline_batch(pop, wrong), mms::Error);
 }
+
+TEST_CASE("a smaller pool nested in a bigger pool's body sees its own worker ids, exclusively",
+          "[optim][threads]")
+{
+    // Issue 14: a nested call used to pass the OUTER pool's worker index, so a 1- or 2-thread
+    // pool's per-thread scratch was indexed out of bounds from a 4-thread pool's body.
+    mms::ThreadPool outer(4);
+    for (std::size_t inner_threads : {1u, 2u}) {
+        mms::ThreadPool inner(inner_threads);
+        std::vector<std::atomic<int>> in_use(inner_threads);
+        std::atomic<int> bad_worker{0}, shared_slot{0}, visits{0};
+        outer.parallel_for(64, [&](std::size_t, std::size_t) {
+            inner.parallel_for(5, [&](std::size_t, std::size_t w) {
+                if (w >= inner_threads) {
+                    ++bad_worker;
+                    return;
+                }
+                if (in_use[w].fetch_add(1) != 0) ++shared_slot; // two bodies on one slot at once
+                ++visits;
+                in_use[w].fetch_sub(1);
+            });
+        });
+        CHECK(bad_worker == 0);
+        CHECK(shared_slot == 0);
+        CHECK(visits == 64 * 5);
+    }
+    // The real case: a batch objective with its own scratch per inner worker, scored from
+    // every outer worker at once, gives the same costs as the plain loop.
+    mms::ThreadPool inner(2);
+    auto f = [](const Eigen::VectorXd& x) { return x.squaredNorm() + std::cos(x[0]); };
+    auto batch = mms::optim::make_batch_objective(f, inner);
+    const Eigen::MatrixXd pop = Eigen::MatrixXd::Random(3, 17);
+    Eigen::VectorXd want(17);
+    for (Eigen::Index j = 0; j < pop.cols(); ++j) want[j] = f(pop.col(j));
+    std::vector<Eigen::VectorXd> got(8, Eigen::VectorXd(17));
+    batch(pop, got[0]); // sizes the scratch once, before the concurrent calls
+    outer.parallel_for(got.size(), [&](std::size_t k, std::size_t) { batch(pop, got[k]); });
+    for (const auto& g : got) CHECK(g == want);
+    // And the same pool re-entered from its own body keeps the body's own worker id.
+    std::atomic<int> mismatch{0};
+    outer.parallel_for(16, [&](std::size_t, std::size_t w_out) {
+        outer.parallel_for(3, [&](std::size_t, std::size_t w_in) {
+            if (w_in != w_out) ++mismatch;
+        });
+    });
+    CHECK(mismatch == 0);
+}

@@ -53,16 +53,29 @@ public:
     [[nodiscard]] std::size_t size() const noexcept { return size_; }
 
     /// Calls body(i, worker) for every i in [0, n), spread over the pool; `worker` in [0, size())
-    /// identifies the thread (for per-thread scratch). Blocks until all calls returned. The first
-    /// exception thrown by a body is rethrown here (the remaining indices are skipped). Calls
-    /// from several threads are serialised; a nested call from inside a body runs inline.
+    /// identifies the thread (for per-thread scratch): no two bodies running at the same time
+    /// see the same `worker`. Blocks until all calls returned. The first exception thrown by a
+    /// body is rethrown here (the remaining indices are skipped). Calls from several threads are
+    /// serialised. A nested call (from inside a body of any pool) runs inline on the calling
+    /// thread, so nesting never deadlocks on one top-level caller: inside a body of this same
+    /// pool it passes that body's own worker index; inside another pool's body it takes this
+    /// pool's call lock and passes worker 0, so a smaller pool used inside a bigger pool's body
+    /// (e.g. a PointwiseBatch over its own pool) never sees the outer pool's index. Two pools
+    /// nested in each other in both orders from two unrelated top-level threads can deadlock
+    /// (lock order); nest in one direction only.
     template <class Body>
     void parallel_for(std::size_t n, Body&& body)
     {
         using B = std::remove_reference_t<Body>;
         if (n == 0) return;
-        if (size_ == 1 || n == 1 || inside_pool()) {
-            for (std::size_t i = 0; i < n; ++i) body(i, inside_worker_index());
+        if (const Frame* own = find_frame(this)) { // re-entered from one of our own bodies
+            for (std::size_t i = 0; i < n; ++i) body(i, own->worker);
+            return;
+        }
+        if (size_ == 1 || n == 1 || current_frame() != nullptr) {
+            std::lock_guard caller(call_mutex_); // worker 0 is exclusively ours while inline
+            FrameScope scope(this, 0);
+            for (std::size_t i = 0; i < n; ++i) body(i, std::size_t{0});
             return;
         }
         std::lock_guard caller(call_mutex_);
@@ -91,20 +104,39 @@ private:
         std::size_t n = 0;
     };
 
-    static std::size_t& worker_slot() noexcept
+    /// The pool bodies this thread is running, innermost first (a chain of stack frames).
+    struct Frame {
+        const ThreadPool* pool;
+        std::size_t worker;
+        const Frame* parent;
+    };
+    static const Frame*& current_frame() noexcept
     {
-        thread_local std::size_t slot = 0; // 0: not inside a pool body; else worker index + 1
-        return slot;
+        thread_local const Frame* top = nullptr;
+        return top;
     }
-    static bool inside_pool() noexcept { return worker_slot() != 0; }
-    static std::size_t inside_worker_index() noexcept
+    static const Frame* find_frame(const ThreadPool* pool) noexcept
     {
-        return inside_pool() ? worker_slot() - 1 : 0;
+        for (const Frame* f = current_frame(); f != nullptr; f = f->parent)
+            if (f->pool == pool) return f;
+        return nullptr;
     }
+    /// Pushes "this thread runs `pool`'s bodies as `worker`" for its lifetime (exception-safe).
+    struct FrameScope {
+        Frame frame;
+        FrameScope(const ThreadPool* pool, std::size_t worker) noexcept
+            : frame{pool, worker, current_frame()}
+        {
+            current_frame() = &frame;
+        }
+        ~FrameScope() { current_frame() = frame.parent; }
+        FrameScope(const FrameScope&) = delete;
+        FrameScope& operator=(const FrameScope&) = delete;
+    };
 
     void work(std::size_t w)
     {
-        worker_slot() = w + 1;
+        FrameScope scope(this, w);
         for (;;) {
             const std::size_t i = next_.fetch_add(1, std::memory_order_relaxed);
             if (i >= job_.n) break;
@@ -116,7 +148,6 @@ private:
                 next_.store(job_.n, std::memory_order_relaxed); // skip the rest
             }
         }
-        worker_slot() = 0;
     }
 
     void run(std::size_t w)
