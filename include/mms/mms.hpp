@@ -8,4 +8,5 @@
 #include "mms/dynamics.hpp"
 #include "mms/optim.hpp"
 #include "mms/planning.hpp"
+#include "mms/sensing.hpp"
 #include "mms/terrain.hpp"

@@ -1,0 +1,6 @@
+// mms/sensing.hpp — umbrella header of the sense & avoid sensing unit: the spherical camera and its
+// interaction matrix (paper eq. 5-9), obstacles, detection, range policies, closest approach.
+#pragma once
+
+#include "mms/sensing/detection.hpp"
+#include "mms/sensing/spherical_camera.hpp"
