@@ -13,3 +13,4 @@
 #include "mms/planning/plan_result.hpp"
 #include "mms/planning/search_costs.hpp"
 #include "mms/planning/terrain_validity.hpp"
+#include "mms/planning/waypoint_thinning.hpp"

@@ -1,0 +1,229 @@
+// mms/io/mission_config.hpp — the options of the mission program (examples/mission.cpp, the
+// paper's Fig. 1 run: plan, fly, sense & avoid) and their JSON config file: one key per flag, the
+// flag's name without "--" ("wind-mps"), flags given on the command line win over the file.
+//
+// The file is a JSON object; // and /* */ comments are allowed (nlohmann-json's ignore_comments)
+// so a config documents itself (examples/mission.json). Values: strings for text flags, numbers
+// for numeric ones, non-negative integers for counts and the seed; a position ("start", "goal") is
+// "a,b,c" or [a, b, c]; "obstacle" / "intruder" are one such entry or an array of them. Any
+// unknown key, wrong type or document that is not JSON throws mms::Error naming the key and the
+// type, in one line. The reader takes bytes (std::string_view): a fuzzer can drive it directly.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "mms/core/error.hpp"
+#include "mms/io/json.hpp"
+
+namespace mms::io {
+
+/// Everything the mission program takes (defaults here are the program's defaults).
+struct MissionOptions {
+    std::string dem;              ///< DEM file (.hgt / .asc); empty: the embedded synthetic valley
+    std::string start, goal;      ///< "lat,lon,alt_m" on a geographic tile, "x,y,z" metres otherwise
+    std::string optimizer = "ga"; ///< NMPC horizon search: ga | pcx | rs | cem
+    std::uint64_t seed = 1;
+    std::vector<std::string> obstacles; ///< "lat,lon,alt_m,radius_m" (x,y,z,r on metric terrain)
+    std::vector<std::string> intruders; ///< obstacle + velocity: "...,radius_m,vn_mps,ve_mps,vu_mps"
+    double wind_mps = 0.0;
+    double wind_from_deg = 0.0;         ///< direction the wind blows from, deg from north
+    std::string turbulence = "none";    ///< none | light | moderate (Dryden)
+    double duration_s = 0.0;            ///< simulated time; 0: until the goal (bounded by the path)
+    std::uint64_t threads = 0;          ///< 0: the hardware's
+    std::string out = "out/mission";
+};
+
+/// What a config value may be.
+enum class ConfigType { text, number, count, position, position_list };
+
+inline const char* to_string(ConfigType t) noexcept
+{
+    switch (t) {
+    case ConfigType::text: return "a string";
+    case ConfigType::number: return "a number";
+    case ConfigType::count: return "a non-negative integer";
+    case ConfigType::position: return "a position (\"a,b,c\" or [a, b, c])";
+    case ConfigType::position_list: return "an entry (\"a,b,...\" or [a, b, ...]) or an array of them";
+    }
+    return "?";
+}
+
+/// One key of the config file = one flag of the program (`--` + key).
+struct MissionConfigKey {
+    const char* key;
+    ConfigType type;
+    std::variant<std::string MissionOptions::*, double MissionOptions::*, std::uint64_t MissionOptions::*,
+                 std::vector<std::string> MissionOptions::*>
+        member;
+};
+
+/// The keys, in the order --help lists the flags.
+inline const std::vector<MissionConfigKey>& mission_config_keys()
+{
+    using O = MissionOptions;
+    static const std::vector<MissionConfigKey> keys{
+        {"dem", ConfigType::text, &O::dem},
+        {"start", ConfigType::position, &O::start},
+        {"goal", ConfigType::position, &O::goal},
+        {"optimizer", ConfigType::text, &O::optimizer},
+        {"seed", ConfigType::count, &O::seed},
+        {"obstacle", ConfigType::position_list, &O::obstacles},
+        {"intruder", ConfigType::position_list, &O::intruders},
+        {"wind-mps", ConfigType::number, &O::wind_mps},
+        {"wind-from-deg", ConfigType::number, &O::wind_from_deg},
+        {"turbulence", ConfigType::text, &O::turbulence},
+        {"duration-s", ConfigType::number, &O::duration_s},
+        {"threads", ConfigType::count, &O::threads},
+        {"out", ConfigType::text, &O::out},
+    };
+    return keys;
+}
+
+namespace detail {
+
+inline std::string json_type_name(const Json& v)
+{
+    std::string out = v.is_number_float() ? "number"
+                      : v.is_number()     ? "integer"
+                                          : v.type_name();
+    std::string dump = v.dump();
+    if (dump.size() > 40) {
+        dump.resize(37);
+        dump += "...";
+    }
+    out += ' ';
+    out += dump;
+    return out;
+}
+
+/// "a,b,c" from a string or an array of numbers; throws naming `key` otherwise.
+inline std::string config_entry(const Json& v, const char* key, ConfigType type, std::string_view source)
+{
+    if (v.is_string()) return v.get<std::string>();
+    if (v.is_array() && !v.empty() &&
+        std::all_of(v.begin(), v.end(), [](const Json& e) { return e.is_number(); })) {
+        std::string s;
+        for (const auto& e : v) {
+            if (!s.empty()) s += ',';
+            s += e.dump();
+        }
+        return s;
+    }
+    fail(source, ": key '", key, "' must be ", to_string(type), ", got ", json_type_name(v));
+}
+
+inline void apply_config_value(const MissionConfigKey& k, const Json& v, MissionOptions& o,
+                               std::string_view source)
+{
+    auto wrong = [&]() { fail(source, ": key '", k.key, "' must be ", to_string(k.type), ", got ", json_type_name(v)); };
+    switch (k.type) {
+    case ConfigType::text:
+        if (!v.is_string()) wrong();
+        o.*std::get<std::string MissionOptions::*>(k.member) = v.get<std::string>();
+        break;
+    case ConfigType::number:
+        if (!v.is_number()) wrong();
+        o.*std::get<double MissionOptions::*>(k.member) = v.get<double>();
+        break;
+    case ConfigType::count:
+        if (!v.is_number_unsigned()) wrong();
+        o.*std::get<std::uint64_t MissionOptions::*>(k.member) = v.get<std::uint64_t>();
+        break;
+    case ConfigType::position:
+        o.*std::get<std::string MissionOptions::*>(k.member) = config_entry(v, k.key, k.type, source);
+        break;
+    case ConfigType::position_list: {
+        std::vector<std::string> list;
+        // One entry (string or array of numbers), or an array of entries.
+        const bool one = v.is_string() || (v.is_array() && !v.empty() && v.front().is_number());
+        if (one) {
+            list.push_back(config_entry(v, k.key, k.type, source));
+        } else if (v.is_array()) {
+            for (const auto& e : v) list.push_back(config_entry(e, k.key, k.type, source));
+        } else {
+            wrong();
+        }
+        o.*std::get<std::vector<std::string> MissionOptions::*>(k.member) = std::move(list);
+        break;
+    }
+    }
+}
+
+} // namespace detail
+
+/// Parses a config document and applies every key for which `given_on_command_line(key)` is false
+/// to `o` (flags win). `source` names the document in errors. Throws mms::Error (one line) when
+/// the bytes are not JSON, the top level is not an object, a key is unknown or a value has the
+/// wrong type.
+template <class GivenOnCommandLine>
+void apply_mission_config(std::string_view bytes, MissionOptions& o, GivenOnCommandLine&& given_on_command_line,
+                          std::string_view source = "config")
+{
+    Json doc;
+    try {
+        doc = Json::parse(bytes.begin(), bytes.end(), nullptr, /*allow_exceptions=*/true,
+                          /*ignore_comments=*/true);
+    } catch (const Json::exception& e) {
+        std::string what = e.what();
+        std::replace(what.begin(), what.end(), '\n', ' ');
+        fail(source, ": not JSON: ", what);
+    }
+    MMS_CHECK(doc.is_object(), source, ": the top level must be a JSON object {...}, got ", doc.type_name());
+    const auto& keys = mission_config_keys();
+    for (const auto& [name, value] : doc.items()) {
+        const auto it = std::find_if(keys.begin(), keys.end(), [&](const MissionConfigKey& k) { return name == k.key; });
+        if (it == keys.end()) {
+            std::string known;
+            for (const auto& k : keys) {
+                if (!known.empty()) known += ", ";
+                known += k.key;
+            }
+            fail(source, ": unknown key '", name, "' (known: ", known, ")");
+        }
+        if (given_on_command_line(std::string_view(it->key))) continue;
+        detail::apply_config_value(*it, value, o, source);
+    }
+}
+
+/// Reads the config file `file` and applies it as apply_mission_config does.
+template <class GivenOnCommandLine>
+void apply_mission_config_file(const std::filesystem::path& file, MissionOptions& o,
+                               GivenOnCommandLine&& given_on_command_line)
+{
+    std::ifstream in(file, std::ios::binary);
+    MMS_CHECK(in.good(), "config ", file.string(), ": cannot open");
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    MMS_CHECK(!in.bad(), "config ", file.string(), ": read failed");
+    apply_mission_config(bytes, o, given_on_command_line, "config " + file.string());
+}
+
+/// Checks the values that have a fixed set or range (after flags and config are merged).
+/// Throws mms::Error naming the option and the value.
+inline void validate_mission_options(const MissionOptions& o)
+{
+    auto one_of = [](const std::string& v, std::initializer_list<const char*> set) {
+        return std::any_of(set.begin(), set.end(), [&](const char* s) { return v == s; });
+    };
+    MMS_CHECK(one_of(o.optimizer, {"ga", "pcx", "rs", "cem"}), "optimizer must be ga, pcx, rs or cem, got '",
+              o.optimizer, "'");
+    MMS_CHECK(one_of(o.turbulence, {"none", "light", "moderate"}),
+              "turbulence must be none, light or moderate, got '", o.turbulence, "'");
+    MMS_CHECK(std::isfinite(o.wind_mps) && o.wind_mps >= 0.0, "wind-mps must be finite and >= 0, got ", o.wind_mps);
+    MMS_CHECK(std::isfinite(o.wind_from_deg), "wind-from-deg must be finite, got ", o.wind_from_deg);
+    MMS_CHECK(std::isfinite(o.duration_s) && o.duration_s >= 0.0, "duration-s must be finite and >= 0, got ",
+              o.duration_s);
+    MMS_CHECK(o.threads <= 1024, "threads must be at most 1024, got ", o.threads);
+    MMS_CHECK(!o.out.empty(), "out must name a directory");
+}
+
+} // namespace mms::io

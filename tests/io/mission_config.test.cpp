@@ -1,0 +1,142 @@
+// The mission program's JSON config (io/mission_config.hpp): every key of the table applies, flags
+// given on the command line win, comments are allowed; unknown keys, wrong types and documents
+// that are not JSON throw one-line mms::Error naming the key and the type.
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <string_view>
+
+#include "mms/io/mission_config.hpp"
+
+using namespace mms;
+using io::MissionOptions;
+
+namespace {
+auto none = [](std::string_view) { return false; };
+
+std::string error_of(std::string_view doc)
+{
+    MissionOptions o;
+    try {
+        io::apply_mission_config(doc, o, none, "cfg.json");
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+} // namespace
+
+TEST_CASE("mission config: every key sets its option; comments allowed", "[io][config]")
+{
+    const std::string doc = R"({
+        // the Aosta tile
+        "dem": "N45E007.hgt", "start": [45.737, 7.32, 950], "goal": "45.598,7.795,750",
+        "optimizer": "cem", "seed": 77, /* two obstacles */
+        "obstacle": [[45.7, 7.4, 900, 50], "45.65,7.6,800,30"],
+        "intruder": [45.7, 7.5, 900, 20, 0, -15, 0],
+        "wind-mps": 5, "wind-from-deg": 270.5, "turbulence": "light",
+        "duration-s": 30.5, "threads": 2, "out": "out/x"
+    })";
+    MissionOptions o;
+    io::apply_mission_config(doc, o, none);
+    CHECK(o.dem == "N45E007.hgt");
+    CHECK(o.start == "45.737,7.32,950");
+    CHECK(o.goal == "45.598,7.795,750");
+    CHECK(o.optimizer == "cem");
+    CHECK(o.seed == 77);
+    REQUIRE(o.obstacles.size() == 2);
+    CHECK(o.obstacles[0] == "45.7,7.4,900,50");
+    CHECK(o.obstacles[1] == "45.65,7.6,800,30");
+    REQUIRE(o.intruders.size() == 1);
+    CHECK(o.intruders[0] == "45.7,7.5,900,20,0,-15,0");
+    CHECK(o.wind_mps == 5.0);
+    CHECK(o.wind_from_deg == 270.5);
+    CHECK(o.turbulence == "light");
+    CHECK(o.duration_s == 30.5);
+    CHECK(o.threads == 2);
+    CHECK(o.out == "out/x");
+    CHECK_NOTHROW(io::validate_mission_options(o));
+    // Every key of the table was exercised by this document.
+    const io::Json j = io::Json::parse(doc, nullptr, true, true);
+    for (const auto& k : io::mission_config_keys()) CHECK(j.contains(k.key));
+    CHECK(j.size() == io::mission_config_keys().size());
+}
+
+TEST_CASE("mission config: flags given on the command line win", "[io][config]")
+{
+    MissionOptions o;
+    o.seed = 5;
+    o.optimizer = "pcx";
+    io::apply_mission_config(R"({"seed": 9, "optimizer": "rs", "wind-mps": 3})", o,
+                             [](std::string_view k) { return k == "seed" || k == "optimizer"; });
+    CHECK(o.seed == 5);
+    CHECK(o.optimizer == "pcx");
+    CHECK(o.wind_mps == 3.0);
+}
+
+TEST_CASE("mission config: bad documents name the key and the type in one line", "[io][config]")
+{
+    auto has = [](const std::string& msg, const char* part) {
+        INFO(msg);
+        CHECK(msg.find(part) != std::string::npos);
+        CHECK(msg.find('\n') == std::string::npos);
+    };
+    has(error_of("{\"seed\": 1,"), "cfg.json: not JSON");
+    has(error_of("not json"), "not JSON");
+    has(error_of(""), "not JSON");
+    has(error_of("[1, 2]"), "top level must be a JSON object");
+    has(error_of(R"({"sed": 1})"), "unknown key 'sed'");
+    has(error_of(R"({"seed": "1"})"), "key 'seed' must be a non-negative integer, got string");
+    has(error_of(R"({"seed": -1})"), "key 'seed' must be a non-negative integer, got integer -1");
+    has(error_of(R"({"threads": 1.5})"), "key 'threads' must be a non-negative integer");
+    has(error_of(R"({"wind-mps": "fast"})"), "key 'wind-mps' must be a number, got string");
+    has(error_of(R"({"optimizer": 3})"), "key 'optimizer' must be a string, got integer");
+    has(error_of(R"({"start": [1, "2", 3]})"), "key 'start' must be a position");
+    has(error_of(R"({"obstacle": {"x": 1}})"), "key 'obstacle' must be an entry");
+    has(error_of(R"({"obstacle": [true]})"), "key 'obstacle' must be an entry");
+    has(error_of(R"({"config": "other.json"})"), "unknown key 'config'");
+}
+
+TEST_CASE("mission config: value checks after the merge", "[io][config]")
+{
+    MissionOptions o;
+    CHECK_NOTHROW(io::validate_mission_options(o));
+    o.optimizer = "sgd";
+    CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("optimizer must be ga, pcx, rs or cem"));
+    o = {};
+    o.turbulence = "severe";
+    CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("turbulence"));
+    o = {};
+    o.wind_mps = -1.0;
+    CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("wind-mps"));
+    o = {};
+    o.duration_s = std::nan("");
+    CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("duration-s"));
+}
+
+TEST_CASE("mission config: arbitrary bytes never crash, only throw mms::Error", "[io][config]")
+{
+    // A poor man's fuzz pass over mutations of a valid document (the real fuzzer can reuse the
+    // same entry point: apply_mission_config on a byte buffer).
+    const std::string base = R"({"seed": 3, "obstacle": [[1,2,3,4]], "start": "1,2,3", "wind-mps": 2.5})";
+    std::uint64_t x = 0x9e3779b97f4a7c15ULL;
+    int errors = 0, ok = 0;
+    for (int i = 0; i < 3000; ++i) {
+        std::string doc = base;
+        for (int m = 0; m < 3; ++m) {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            doc[x % doc.size()] = static_cast<char>((x >> 20) & 0xff);
+        }
+        MissionOptions o;
+        try {
+            io::apply_mission_config(doc, o, none);
+            ++ok;
+        } catch (const Error&) {
+            ++errors;
+        }
+    }
+    CHECK(errors > 0);
+    CHECK(ok + errors == 3000);
+}
