@@ -1,0 +1,210 @@
+// mms/guidance/avoidance_modes.hpp — the sense & avoid mode logic of the guidance system (paper
+// section 2-3, Fig. 1: the GS merges the path with the S&A unit's output; 5.2: avoid, then go back
+// to the reference path): tracking -> avoiding -> rejoining -> tracking, each transition logged
+// with its time and reason.
+//
+//   tracking  -> avoiding : a detected obstacle is on a collision course — its closest point of
+//                           approach (CPA) lies ahead within `look_ahead_s` and passes inside
+//                           `safety_radius_m` of its surface.
+//   avoiding  -> rejoining: no obstacle on a collision course, and the one being avoided is behind
+//                           (its CPA is past: the range is opening) and clear (its surface farther
+//                           than the safety radius), or it is no longer detected.
+//   rejoining -> tracking : the cross-track error to the path is below `rejoin_cross_track_m`.
+//   rejoining -> avoiding : a (new) collision course, as from tracking.
+// The logic only decides the mode; what each mode does (weights, feature reference) is the
+// supervisor's business (mission/sense_and_avoid.hpp).
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mms/core/error.hpp"
+#include "mms/sensing/detection.hpp"
+
+namespace mms::guidance {
+
+namespace detail {
+/// A length or time for a log line, one decimal ("12.3"), not the 17 digits of mms::detail::concat.
+inline std::string one_decimal(double v)
+{
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f", v);
+    return buf;
+}
+} // namespace detail
+
+/// The guidance mode; the integer values are the `mode` column of trajectory.csv.
+enum class AvoidanceMode : int { tracking = 0, avoiding = 1, rejoining = 2 };
+
+inline const char* to_string(AvoidanceMode m) noexcept
+{
+    switch (m) {
+    case AvoidanceMode::tracking: return "tracking";
+    case AvoidanceMode::avoiding: return "avoiding";
+    case AvoidanceMode::rejoining: return "rejoining";
+    }
+    return "?";
+}
+
+/// Thresholds of the mode logic.
+struct AvoidanceSettings {
+    /// Required clearance from an obstacle's surface [m]. 150 m is the Aerosonde's turn radius
+    /// at 25 m/s and a 25 deg bank (V^2 / (g tan 25 deg) = 137 m) rounded up: an aircraft that
+    /// keeps this clearance can still turn through 180 deg away from the obstacle without coming
+    /// closer, and the margin covers the NMPC's few-metre tracking error.
+    double safety_radius_m = 150.0;
+    /// A CPA farther ahead than this is not yet a threat [s]. 90 s covers the paper's 2 km
+    /// detection range at the 25 m/s cruise (80 s), so an obstacle on the path is a threat as soon
+    /// as it is seen (paper 5.2), while a slow distant crossing does not trigger a manoeuvre.
+    double look_ahead_s = 90.0;
+    /// Cross-track error below which the path is rejoined [m] (issue 10: "back below 10 m").
+    double rejoin_cross_track_m = 10.0;
+
+    void validate() const
+    {
+        require_positive(safety_radius_m, "avoidance safety_radius_m");
+        require_positive(look_ahead_s, "avoidance look_ahead_s");
+        require_positive(rejoin_cross_track_m, "avoidance rejoin_cross_track_m");
+    }
+};
+
+/// What the mode logic knows about one detected obstacle: the CPA of its centre (from the range
+/// policy's relative state, sensing::estimate_relative) and its radius.
+struct Threat {
+    int obstacle_id = 0;
+    double separation_m = 0.0;     ///< now, to the surface
+    sensing::ClosestApproach cpa{}; ///< of the centre
+    double radius_m = 0.0;
+
+    double cpa_separation_m() const noexcept { return cpa.distance_m - radius_m; }
+};
+
+/// The threat for a relative state: obstacle centre minus own CG and velocities, NED.
+inline Threat assess_threat(int obstacle_id, const Vec3& relative_ned, const Vec3& obstacle_velocity_ned,
+                            const Vec3& own_velocity_ned, double radius_m)
+{
+    Threat t;
+    t.obstacle_id = obstacle_id;
+    t.radius_m = radius_m;
+    t.cpa = sensing::closest_approach(relative_ned, obstacle_velocity_ned - own_velocity_ned);
+    t.separation_m = relative_ned.norm() - radius_m;
+    return t;
+}
+
+/// One logged change of mode.
+struct ModeTransition {
+    double t_s = 0.0;
+    AvoidanceMode from = AvoidanceMode::tracking, to = AvoidanceMode::tracking;
+    int obstacle_id = -1; ///< the obstacle concerned, -1 when none (rejoined)
+    std::string reason;
+};
+
+/// The tracking / avoiding / rejoining state machine. Call update() once per guidance step.
+class AvoidanceModeLogic {
+public:
+    explicit AvoidanceModeLogic(AvoidanceSettings settings = {}) : s_(settings) { s_.validate(); }
+
+    AvoidanceMode mode() const noexcept { return mode_; }
+    const AvoidanceSettings& settings() const noexcept { return s_; }
+    /// The obstacle being avoided (set on entering avoiding; kept through rejoining).
+    std::optional<int> active_obstacle() const noexcept { return active_; }
+    const std::vector<ModeTransition>& transitions() const noexcept { return log_; }
+
+    /// True when `t` is a collision course under the settings.
+    bool on_collision_course(const Threat& t) const noexcept
+    {
+        return t.cpa.time_s >= 0.0 && t.cpa.time_s <= s_.look_ahead_s &&
+               t.cpa_separation_m() < s_.safety_radius_m;
+    }
+
+    /// Advances the logic at time t_s with the threats of the detected obstacles and the current
+    /// cross-track error; returns the (possibly new) mode. Throws on non-finite input or time
+    /// going backwards.
+    AvoidanceMode update(double t_s, std::span<const Threat> threats, double cross_track_m)
+    {
+        require_finite(t_s, "avoidance update time [s]");
+        require_finite(cross_track_m, "avoidance cross-track error [m]");
+        MMS_CHECK(t_s >= last_t_, "avoidance update time went backwards: ", t_s, " after ", last_t_);
+        last_t_ = t_s;
+        const Threat* urgent = most_urgent(threats);
+        switch (mode_) {
+        case AvoidanceMode::tracking:
+        case AvoidanceMode::rejoining:
+            if (urgent != nullptr) {
+                start_avoiding(t_s, *urgent);
+            } else if (mode_ == AvoidanceMode::rejoining &&
+                       std::abs(cross_track_m) < s_.rejoin_cross_track_m) {
+                change(t_s, AvoidanceMode::tracking, -1,
+                       mms::detail::concat("cross-track error ", detail::one_decimal(std::abs(cross_track_m)),
+                                           " m < ", s_.rejoin_cross_track_m, " m"));
+                active_.reset();
+            }
+            break;
+        case AvoidanceMode::avoiding:
+            if (urgent != nullptr) {
+                active_ = urgent->obstacle_id; // follow the most urgent one
+            } else {
+                const Threat* act = find(threats, *active_);
+                if (act == nullptr) {
+                    change(t_s, AvoidanceMode::rejoining, *active_, "obstacle no longer detected");
+                } else if (act->cpa.time_s < 0.0 && act->separation_m >= s_.safety_radius_m) {
+                    change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
+                           mms::detail::concat("obstacle behind (CPA ", detail::one_decimal(-act->cpa.time_s),
+                                               " s ago) and clear (separation ",
+                                               detail::one_decimal(act->separation_m), " m >= ",
+                                               s_.safety_radius_m, " m)"));
+                }
+            }
+            break;
+        }
+        return mode_;
+    }
+
+private:
+    /// The collision-course threat with the earliest CPA, or nullptr.
+    const Threat* most_urgent(std::span<const Threat> threats) const noexcept
+    {
+        const Threat* best = nullptr;
+        for (const Threat& t : threats)
+            if (on_collision_course(t) && (best == nullptr || t.cpa.time_s < best->cpa.time_s))
+                best = &t;
+        return best;
+    }
+
+    static const Threat* find(std::span<const Threat> threats, int id) noexcept
+    {
+        for (const Threat& t : threats)
+            if (t.obstacle_id == id) return &t;
+        return nullptr;
+    }
+
+    void start_avoiding(double t_s, const Threat& t)
+    {
+        active_ = t.obstacle_id;
+        change(t_s, AvoidanceMode::avoiding, t.obstacle_id,
+               mms::detail::concat("obstacle ", t.obstacle_id, " on a collision course: CPA ",
+                                   detail::one_decimal(t.cpa_separation_m()),
+                                   " m from its surface in ", detail::one_decimal(t.cpa.time_s),
+                                   " s (safety radius ", s_.safety_radius_m, " m)"));
+    }
+
+    void change(double t_s, AvoidanceMode to, int id, std::string reason)
+    {
+        log_.push_back({t_s, mode_, to, id, std::move(reason)});
+        mode_ = to;
+    }
+
+    AvoidanceSettings s_;
+    AvoidanceMode mode_ = AvoidanceMode::tracking;
+    std::optional<int> active_;
+    std::vector<ModeTransition> log_;
+    double last_t_ = -std::numeric_limits<double>::infinity();
+};
+
+} // namespace mms::guidance

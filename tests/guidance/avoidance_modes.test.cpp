@@ -1,0 +1,144 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "mms/guidance/avoidance_modes.hpp"
+
+using mms::Vec3;
+using namespace mms::guidance;
+
+namespace {
+
+/// A scripted encounter in NED: own ship at `own` with velocity `vown`, a sphere of `radius` at
+/// `obs` moving at `vobs`; the threat as the supervisor would build it (true range).
+Threat threat(const Vec3& own, const Vec3& vown, const Vec3& obs, const Vec3& vobs, double radius,
+              int id = 1)
+{
+    return assess_threat(id, obs - own, vobs, vown, radius);
+}
+
+} // namespace
+
+TEST_CASE("static obstacle on the path: avoid at detection, rejoin once behind, track when back",
+          "[guidance][avoidance]")
+{
+    // Path: north along y = 0 at 25 m/s. Obstacle (radius 20 m) on the path 1500 m ahead. The
+    // script flies the avoidance as a 300 m lateral offset (y = -300 from t = 20 s), then returns.
+    AvoidanceModeLogic logic;
+    const Vec3 obs(1500.0, 0.0, -1000.0), v(25.0, 0.0, 0.0);
+    double rejoin_t = -1.0, track_t = -1.0;
+    for (double t = 0.0; t <= 120.0; t += 0.5) {
+        const double y = t < 20.0 ? -15.0 * t : (t < 80.0 ? -300.0 : std::min(0.0, -300.0 + 15.0 * (t - 80.0)));
+        const Vec3 own(25.0 * t, y, -1000.0);
+        const std::vector<Threat> th{threat(own, v, obs, Vec3::Zero(), 20.0)};
+        const AvoidanceMode before = logic.mode();
+        const AvoidanceMode m = logic.update(t, th, std::abs(y));
+        if (t == 0.0) {
+            CHECK(m == AvoidanceMode::avoiding);
+            CHECK(logic.active_obstacle() == 1);
+        }
+        if (before == AvoidanceMode::avoiding && m == AvoidanceMode::rejoining) rejoin_t = t;
+        if (before == AvoidanceMode::rejoining && m == AvoidanceMode::tracking) track_t = t;
+    }
+    // Behind = CPA past: the own ship passes x = 1500 at t = 60 s; the first update after is 60.5.
+    CHECK(rejoin_t == Approx(60.5));
+    // Back on the path: |y| < 10 m first at t = 80 + 290/15 = 99.33 -> the 99.5 update.
+    CHECK(track_t == Approx(99.5));
+    const auto& log = logic.transitions();
+    REQUIRE(log.size() == 3);
+    CHECK(log[0].t_s == 0.0);
+    CHECK(log[0].from == AvoidanceMode::tracking);
+    CHECK(log[0].to == AvoidanceMode::avoiding);
+    CHECK_THAT(log[0].reason, Catch::Contains("collision course") && Catch::Contains("in 60.0 s"));
+    CHECK_THAT(log[1].reason, Catch::Contains("behind") && Catch::Contains("clear"));
+    CHECK_THAT(log[2].reason, Catch::Contains("cross-track"));
+    CHECK(log[2].to == AvoidanceMode::tracking);
+    CHECK_FALSE(logic.active_obstacle());
+}
+
+TEST_CASE("obstacles that are not a collision course leave the aircraft tracking",
+          "[guidance][avoidance]")
+{
+    AvoidanceModeLogic logic;
+    const Vec3 own(0, 0, -1000), v(25, 0, 0);
+    // 200 m to the side of the path (surface 180 m > 150 m).
+    CHECK(logic.update(0.0, std::vector<Threat>{threat(own, v, {1500, 200, -1000}, Vec3::Zero(), 20)}, 0.0) ==
+          AvoidanceMode::tracking);
+    // On the path but its CPA is beyond the 90 s look-ahead (2500 m at 25 m/s = 100 s).
+    CHECK(logic.update(1.0, std::vector<Threat>{threat(own, v, {2500, 0, -1000}, Vec3::Zero(), 20)}, 0.0) ==
+          AvoidanceMode::tracking);
+    // Behind the aircraft on the path line: opening, never a threat.
+    CHECK(logic.update(2.0, std::vector<Threat>{threat(own, v, {-300, 0, -1000}, Vec3::Zero(), 20)}, 0.0) ==
+          AvoidanceMode::tracking);
+    CHECK(logic.transitions().empty());
+    // The boundary is the safety radius from the SURFACE: a 60 m sphere 200 m to the side passes
+    // 140 m from its surface: a threat.
+    CHECK(logic.update(3.0, std::vector<Threat>{threat(own, v, {1500, 200, -1000}, Vec3::Zero(), 60)}, 0.0) ==
+          AvoidanceMode::avoiding);
+}
+
+TEST_CASE("moving intruders: head-on, crossing and overtaken are judged by their CPA",
+          "[guidance][avoidance]")
+{
+    const Vec3 own(0, 0, -1000), v(25, 0, 0);
+    const auto first_mode = [&](const Vec3& obs, const Vec3& vobs) {
+        AvoidanceModeLogic logic;
+        return logic.update(0.0, std::vector<Threat>{threat(own, v, obs, vobs, 0.0)}, 0.0);
+    };
+    // Head-on at 60 m/s closing, 1800 m: CPA in 30 s at 0 m.
+    CHECK(first_mode({1800, 0, -1000}, {-35, 0, 0}) == AvoidanceMode::avoiding);
+    // Head-on but offset 400 m: no threat.
+    CHECK(first_mode({1800, 400, -1000}, {-35, 0, 0}) == AvoidanceMode::tracking);
+    // 90-degree crossing from the right that meets us at (1000, 0) after 40 s.
+    CHECK(first_mode({1000, 1000, -1000}, {0, -25, 0}) == AvoidanceMode::avoiding);
+    // The same crossing 20 s early: it passes 500 m ahead of us.
+    CHECK(first_mode({1000, 500, -1000}, {0, -25, 0}) == AvoidanceMode::tracking);
+    // Overtaking a 15 m/s intruder 400 m ahead on the path: CPA in 40 s at 0 m.
+    CHECK(first_mode({400, 0, -1000}, {15, 0, 0}) == AvoidanceMode::avoiding);
+    // The same intruder flying faster than us: never closes.
+    CHECK(first_mode({400, 0, -1000}, {30, 0, 0}) == AvoidanceMode::tracking);
+}
+
+TEST_CASE("a lost obstacle ends the avoidance; a new threat interrupts the rejoin",
+          "[guidance][avoidance]")
+{
+    AvoidanceModeLogic logic;
+    const Vec3 own(0, 0, -1000), v(25, 0, 0);
+    const std::vector<Threat> a{threat(own, v, {1000, 0, -1000}, Vec3::Zero(), 10, 7)};
+    REQUIRE(logic.update(0.0, a, 0.0) == AvoidanceMode::avoiding);
+    CHECK(logic.active_obstacle() == 7);
+    // Still ahead and closing (though diverted: CPA now outside the radius): keep avoiding.
+    const std::vector<Threat> diverted{threat({500, -300, -1000}, v, {1000, 0, -1000}, Vec3::Zero(), 10, 7)};
+    CHECK(logic.update(20.0, diverted, 300.0) == AvoidanceMode::avoiding);
+    // Occluded / out of range: no detections.
+    CHECK(logic.update(21.0, std::span<const Threat>{}, 300.0) == AvoidanceMode::rejoining);
+    CHECK_THAT(logic.transitions().back().reason, Catch::Contains("no longer detected"));
+    // A second obstacle appears on a collision course while rejoining.
+    const std::vector<Threat> b{threat({600, -300, -1000}, v, {1400, -300, -1000}, Vec3::Zero(), 10, 8)};
+    CHECK(logic.update(22.0, b, 300.0) == AvoidanceMode::avoiding);
+    CHECK(logic.active_obstacle() == 8);
+    CHECK(logic.transitions().size() == 3);
+    // Several threats: the earliest CPA is the active one.
+    AvoidanceModeLogic two;
+    const std::vector<Threat> both{threat(own, v, {1500, 0, -1000}, Vec3::Zero(), 10, 1),
+                                   threat(own, v, {800, 50, -1000}, Vec3::Zero(), 10, 2)};
+    two.update(0.0, both, 0.0);
+    CHECK(two.active_obstacle() == 2);
+}
+
+TEST_CASE("avoidance logic bad input throws mms::Error", "[guidance][avoidance][bad-input]")
+{
+    AvoidanceSettings s;
+    s.safety_radius_m = -150.0;
+    CHECK_THROWS_AS(AvoidanceModeLogic(s), mms::Error);
+    s = AvoidanceSettings{};
+    s.look_ahead_s = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_AS(AvoidanceModeLogic(s), mms::Error);
+    AvoidanceModeLogic logic;
+    CHECK_THROWS_AS(logic.update(std::numeric_limits<double>::quiet_NaN(), {}, 0.0), mms::Error);
+    CHECK_THROWS_AS(logic.update(0.0, {}, std::numeric_limits<double>::infinity()), mms::Error);
+    logic.update(5.0, {}, 0.0);
+    CHECK_THROWS_WITH(logic.update(4.0, {}, 0.0), Catch::Contains("backwards"));
+}
