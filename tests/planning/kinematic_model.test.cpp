@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "mms/planning/kinematic_model.hpp"
@@ -15,7 +16,10 @@ namespace {
 KinematicModel::State rk4(const KinematicModelSettings& s, KinematicModel::State x,
                           KinematicModel::Command c, double t, int n)
 {
-    const double v = s.speed_mps, gamma = s.max_climb_rad * c.w, omega = v / s.turn_radius_m * c.u;
+    // Eq. 1 with asymmetric limits: w >= 0 scales gamma_max, w < 0 the descent limit.
+    const double descent = s.max_descent_rad.value_or(s.max_climb_rad);
+    const double v = s.speed_mps, gamma = c.w >= 0 ? s.max_climb_rad * c.w : descent * c.w,
+                 omega = v / s.turn_radius_m * c.u;
     auto f = [&](double chi) {
         return Eigen::Vector4d(v * std::cos(chi) * std::cos(gamma), v * std::sin(chi) * std::cos(gamma),
                                v * std::sin(gamma), omega);
@@ -111,6 +115,48 @@ TEST_CASE("kinematic model: closed form agrees with RK4 of eq. 1", "[planning][m
     CHECK(a.chi > -pi);
 }
 
+TEST_CASE("kinematic model: the descent limit defaults to the climb limit", "[planning][model]")
+{
+    KinematicModelSettings st;
+    st.max_climb_rad = deg_to_rad(7.0);
+    const KinematicModel m(st);
+    CHECK(m.max_climb_angle() == deg_to_rad(7.0));
+    CHECK(m.min_climb_angle() == -deg_to_rad(7.0));
+    const auto down = m.propagate({}, {0.0, -1.0}, 10.0);
+    CHECK(down.gamma == Approx(-deg_to_rad(7.0)));
+    CHECK(down.position.z() == Approx(-250 * std::sin(deg_to_rad(7.0))));
+    const auto up = m.propagate({}, {0.0, 1.0}, 10.0);
+    CHECK(up.position.z() == Approx(-down.position.z()));
+}
+
+TEST_CASE("kinematic model: asymmetric climb and descent keep eq. 1's form", "[planning][model]")
+{
+    KinematicModelSettings st;
+    st.max_climb_rad = deg_to_rad(1.5);
+    st.max_descent_rad = deg_to_rad(2.5);
+    const KinematicModel m(st);
+    CHECK(m.max_climb_angle() == deg_to_rad(1.5));
+    CHECK(m.min_climb_angle() == -deg_to_rad(2.5));
+    // w in [-1, 1] maps onto [gamma_min, gamma_max], linearly on each side of 0.
+    const std::pair<double, double> expect[] = {{-1.0, -2.5}, {-0.5, -1.25}, {0.0, 0.0}, {0.5, 0.75}, {1.0, 1.5}};
+    for (const auto& [w, gamma_deg] : expect) {
+        INFO("w = " << w);
+        const auto n = m.propagate({Vec3(0, 0, 1000), 0.4, 0.0}, {0.0, w}, 8.0);
+        CHECK(n.gamma == Approx(deg_to_rad(gamma_deg)).margin(1e-15));
+        CHECK(m.climb_angle_of(w) == Approx(deg_to_rad(gamma_deg)).margin(1e-15));
+        CHECK(n.position.z() - 1000 == Approx(25 * 8 * std::sin(deg_to_rad(gamma_deg))).margin(1e-12));
+        CHECK((n.position - Vec3(0, 0, 1000)).norm() == Approx(200.0)); // the speed stays V
+    }
+    // Climbing turns and descending turns: closed form against RK4 for every command.
+    const KinematicModel::State s{Vec3(10, -20, 800), -1.2, 0.0};
+    for (const auto& c : m.commands()) {
+        const auto exact = m.step(s, c);
+        const auto ref = rk4(m.settings(), s, c, m.step_time(), 2000);
+        CHECK((exact.position - ref.position).norm() < 1e-8);
+        CHECK(exact.gamma == ref.gamma);
+    }
+}
+
 TEST_CASE("kinematic model: bad settings are errors", "[planning][model]")
 {
     auto bad = [](auto edit) {
@@ -127,6 +173,11 @@ TEST_CASE("kinematic model: bad settings are errors", "[planning][model]")
     CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.max_climb_rad = 0; })), Error);
     CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.max_climb_rad = pi / 2; })), Error);
     CHECK_THROWS_AS(KinematicModel(bad([&](auto& s) { s.max_climb_rad = nan; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.max_descent_rad = 0.0; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.max_descent_rad = -0.05; })), Error);
+    CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.max_descent_rad = pi / 2; })), Error);
+    CHECK_THROWS_WITH(KinematicModel(bad([&](auto& s) { s.max_descent_rad = nan; })),
+                      Catch::Contains("max_descent_rad"));
     CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.step_s = 0; })), Error);
     CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.turn_commands.clear(); })), Error);
     CHECK_THROWS_AS(KinematicModel(bad([](auto& s) { s.climb_commands.clear(); })), Error);

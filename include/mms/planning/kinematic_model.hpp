@@ -1,6 +1,9 @@
 // mms/planning/kinematic_model.hpp — the paper's kinematic aircraft model (section 2, eq. 1):
 // constant speed V, turn rate chi_dot = (V/R) u, climb angle gamma = gamma_max w, with the
 // commands u, w in [-1, 1] taken from a finite set. Integrated exactly over a step.
+// Climb and descent limits may differ (an aircraft climbs on excess thrust but descends at idle,
+// dynamics/performance_envelope.hpp): w in [0, 1] scales gamma_max, w in [-1, 0) scales the
+// descent limit, so w keeps eq. 1's form and its range [-1, 1] maps onto [gamma_min, gamma_max].
 //
 // Convention pinned here (eq. 1 read with the text under it): w scales the climb ANGLE, not the
 // speed, so Xdot = V cos(chi) cos(gamma), Ydot = V sin(chi) cos(gamma), Zdot = V sin(gamma).
@@ -9,6 +12,7 @@
 #pragma once
 
 #include <cmath>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -23,6 +27,9 @@ struct KinematicModelSettings {
     double speed_mps = 25.0;                     ///< V, constant
     double turn_radius_m = 150.0;                ///< R, minimum turn radius (u = +-1)
     double max_climb_rad = deg_to_rad(6.0);      ///< gamma_max, in (0, pi/2)
+    /// Steepest descent angle as a positive number, in (0, pi/2); gamma_min = -max_descent_rad.
+    /// Unset: equal to max_climb_rad (eq. 1's symmetric limits).
+    std::optional<double> max_descent_rad;
     double step_s = 4.0;                         ///< duration of one search step (our choice)
     std::vector<double> turn_commands{-1.0, -0.5, 0.0, 0.5, 1.0};  ///< values of u
     std::vector<double> climb_commands{-1.0, -0.5, 0.0, 0.5, 1.0}; ///< values of w
@@ -51,8 +58,8 @@ public:
         friend bool operator==(const Command&, const Command&) = default;
     };
 
-    /// Throws mms::Error on non-positive V, R or step, gamma_max outside (0, pi/2), an empty
-    /// command list, a command outside [-1, 1] or NaN.
+    /// Throws mms::Error on non-positive V, R or step, gamma_max or the descent limit outside
+    /// (0, pi/2), an empty command list, a command outside [-1, 1] or NaN.
     explicit KinematicModel(const KinematicModelSettings& s = {}) : settings_(s)
     {
         require_positive(s.speed_mps, "kinematic model speed_mps");
@@ -60,6 +67,9 @@ public:
         require_positive(s.step_s, "kinematic model step_s");
         MMS_CHECK(s.max_climb_rad > 0.0 && s.max_climb_rad < pi / 2,
                   "kinematic model max_climb_rad must be in (0, pi/2), got ", s.max_climb_rad);
+        descent_ = s.max_descent_rad.value_or(s.max_climb_rad);
+        MMS_CHECK(descent_ > 0.0 && descent_ < pi / 2,
+                  "kinematic model max_descent_rad must be in (0, pi/2), got ", descent_);
         MMS_CHECK(!s.turn_commands.empty(), "kinematic model: empty turn command set");
         MMS_CHECK(!s.climb_commands.empty(), "kinematic model: empty climb command set");
         for (double u : s.turn_commands)
@@ -76,7 +86,11 @@ public:
     std::span<const Command> commands() const noexcept { return commands_; }
     double step_time() const noexcept { return settings_.step_s; }
     double max_turn_rate() const noexcept { return turn_rate_max_; } ///< V/R, rad/s
-    double max_climb_angle() const noexcept { return settings_.max_climb_rad; }
+    double max_climb_angle() const noexcept { return settings_.max_climb_rad; } ///< gamma_max > 0
+    double min_climb_angle() const noexcept { return -descent_; }              ///< gamma_min < 0
+    /// The climb angle flown under climb command w (eq. 1: w >= 0 scales gamma_max, w < 0 the
+    /// descent limit).
+    double climb_angle_of(double w) const noexcept { return w >= 0.0 ? settings_.max_climb_rad * w : descent_ * w; }
 
     /// The state after t seconds under c, in closed form: constant turn rate and climb angle
     /// give a helix whose horizontal chord has length V cos(gamma) t sinc(dchi/2) along the
@@ -84,7 +98,7 @@ public:
     State propagate(const State& s, const Command& c, double t) const noexcept
     {
         const double v = settings_.speed_mps;
-        const double gamma = settings_.max_climb_rad * c.w;
+        const double gamma = climb_angle_of(c.w);
         const double dchi = turn_rate_max_ * c.u * t;
         const double chord = v * std::cos(gamma) * t * detail::sinc(0.5 * dchi);
         const double mid = s.chi + 0.5 * dchi;
@@ -115,6 +129,7 @@ private:
     KinematicModelSettings settings_;
     std::vector<Command> commands_;
     double turn_rate_max_ = 0.0;
+    double descent_ = 0.0; ///< positive: the descent limit
 };
 
 static_assert(VehicleModel<KinematicModel>);
