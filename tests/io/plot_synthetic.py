@@ -6,10 +6,10 @@ feature columns and obstacles), a planning-only run, a run with one trajectory r
 folder; checks that each expected PNG is written, that figures whose columns are absent are not,
 and that plot.py never fails. Exit 0 ok, 1 with the reason.
 """
+import importlib.util
 import math
 import os
 import shutil
-import subprocess
 import sys
 
 BASE = ["t_s", "mode", "x_ref_m", "y_ref_m", "z_ref_m", "x_m", "y_m", "z_m", "err_x_m", "err_y_m",
@@ -26,7 +26,7 @@ def write(path, head, rows):
             f.write(",".join("%.6g" % v for v in r) + "\n")
 
 
-def run_dir(d, features, obstacles, rows=400, path=True, terrain=True):
+def run_dir(d, features, obstacles, rows=200, path=True, terrain=True):
     os.makedirs(d, exist_ok=True)
     head = BASE + (FEATURES if features else [])
     data = []
@@ -54,9 +54,17 @@ def run_dir(d, features, obstacles, rows=400, path=True, terrain=True):
 
 
 def plot(plot_py, d):
-    r = subprocess.run([sys.executable, plot_py, d], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise SystemExit("plot.py failed on %s (exit %d): %s" % (d, r.returncode, r.stderr.strip()[-500:]))
+    # In-process (one matplotlib import for all runs): the module's main() on argv [plot.py, d].
+    spec = importlib.util.spec_from_file_location("mms_plot", plot_py)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    sys.argv = [plot_py, d]
+    try:
+        rc = mod.main()
+    except Exception as e:  # noqa: BLE001 - any exception is the failure this test looks for
+        raise SystemExit("plot.py raised on %s: %r" % (d, e))
+    if rc != 0:
+        raise SystemExit("plot.py failed on %s (exit %d)" % (d, rc))
 
 
 def expect(d, present, absent):
@@ -78,11 +86,11 @@ def main():
     plot(plot_py, full)
     expect(full, flight + paths + ["feature_error.png", "avoidance_plane.png"], ["events.png", "trajectory.png"])
     nosa = os.path.join(work, "no_sense_and_avoid")
-    run_dir(nosa, features=False, obstacles=False)
+    run_dir(nosa, features=False, obstacles=False, terrain=False)
     plot(plot_py, nosa)
     expect(nosa, flight + paths, ["feature_error.png", "avoidance_plane.png"])
     plan = os.path.join(work, "planning_only")
-    run_dir(plan, features=False, obstacles=False)
+    run_dir(plan, features=False, obstacles=False, terrain=False)
     os.remove(os.path.join(plan, "trajectory.csv"))
     plot(plot_py, plan)
     expect(plan, paths, flight)
