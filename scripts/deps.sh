@@ -38,13 +38,14 @@ mms_need_packages() {
 }
 
 # What each job needs. Core: a C++20 compiler, CMake + Ninja, Eigen. Examples: CLI11 and
-# nlohmann-json. Plots: matplotlib (Debian's python3). Tests: Catch2 v2, Google Benchmark, clang
-# (second compiler + libFuzzer runtime), and the optional optimizer peers pagmo2 and NLopt so CI
-# builds their adapters too.
+# nlohmann-json. Plots: matplotlib (Debian's python3), three.js for the 3-D replay page
+# (scripts/replay.py inlines it). Tests: Catch2 v2, Google Benchmark, clang (second compiler +
+# libFuzzer runtime), the optional optimizer peers pagmo2 and NLopt so CI builds their adapters
+# too, and chromium + libjs-three (the replay page's headless-browser test).
 MMS_PKGS_BUILD="g++ cmake ninja-build libeigen3-dev"
 MMS_PKGS_EXAMPLES="libcli11-dev nlohmann-json3-dev"
-MMS_PKGS_PLOTS="python3 python3-matplotlib"
-MMS_PKGS_TESTS="ccache catch2 libbenchmark-dev clang libclang-rt-14-dev libpagmo-dev libnlopt-cxx-dev"
+MMS_PKGS_PLOTS="python3 python3-matplotlib libjs-three"
+MMS_PKGS_TESTS="ccache catch2 libbenchmark-dev clang libclang-rt-14-dev libpagmo-dev libnlopt-cxx-dev chromium libjs-three"
 
 # Debian's python3 (has matplotlib); a python3 earlier on PATH (pyenv, venv) may not.
 MMS_PYTHON=${MMS_PYTHON:-/usr/bin/python3}

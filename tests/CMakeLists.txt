@@ -27,3 +27,6 @@ foreach(_dir IN LISTS _mms_areas)
   catch_discover_tests(${MMS_TEST_TARGET} TEST_PREFIX "${_area}: "
     PROPERTIES ENVIRONMENT "MMS_SHARED_DATA_DIR=${MMS_SHARED_DATA_DIR}")
 endforeach()
+
+# Script tests that are not Catch2 executables (scripts/replay.py in headless Chromium).
+include(${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.cmake)

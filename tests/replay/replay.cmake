@@ -1,0 +1,21 @@
+# tests/replay: scripts/replay.py (issue 16) checked by Python scripts, not a Catch2 executable:
+# "bad input" (malformed CSVs: exit 2, one line, no page) and "headless browser" (the page in
+# Debian's chromium over the DevTools protocol; skips, exit 77, where chromium or libjs-three is
+# absent, fails under CI=true). Screenshots go to <build>/tests/replay-shots.
+# Not registered in sanitizer builds: nothing of it is C++, the release and clang runs cover it.
+if(CMAKE_CXX_FLAGS MATCHES "sanitize")
+  return()
+endif()
+# Debian's python3 first, as scripts/deps.sh does (a python3 earlier on PATH may be a venv).
+find_program(MMS_REPLAY_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(MMS_REPLAY_PYTHON NAMES python3)
+if(NOT MMS_REPLAY_PYTHON)
+  message(STATUS "mms: no python3, the replay tests are not registered")
+  return()
+endif()
+set(_replay_test ${CMAKE_CURRENT_LIST_DIR}/replay_test.py)
+add_test(NAME "replay: bad input" COMMAND ${MMS_REPLAY_PYTHON} ${_replay_test} bad-input)
+add_test(NAME "replay: headless browser"
+  COMMAND ${MMS_REPLAY_PYTHON} ${_replay_test} browser --shots ${CMAKE_CURRENT_BINARY_DIR}/replay-shots)
+set_tests_properties("replay: bad input" PROPERTIES TIMEOUT 120)
+set_tests_properties("replay: headless browser" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
