@@ -46,4 +46,5 @@ if [ ! -f "$out/path.csv" ]; then
 fi
 "$MMS_PYTHON" scripts/plot.py "$out"
 echo "demo.sh: $program wrote $(cd "$out" && pwd) (summary.json, CSVs, PNG plots)"
+[ ! -f "$out/trajectory.csv" ] || "$MMS_PYTHON" scripts/replay.py "$out" || rc=2  # 3-D replay page
 exit "$rc"

@@ -649,7 +649,7 @@ def main():
             os.remove(target)  # a stale page would show another run's data
         print(f"replay: {e}", file=sys.stderr)
         return 2
-    print(target)
+    print(f"replay: wrote {os.path.abspath(target)} (open it in a browser)")
     return 0
 
 
