@@ -14,3 +14,18 @@ if(_mms_no_mpl EQUAL 0)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/plot_synthetic.py
       ${PROJECT_SOURCE_DIR}/scripts/plot.py ${CMAKE_CURRENT_BINARY_DIR}/out/plot_synthetic)
 endif()
+
+# The mission program (examples/mission.cpp): every bad input exits 2 with one stderr line and no
+# output left behind; the default run plans and exports.
+if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+  foreach(_case dem-missing dem-truncated dem-unparsable dem-extension start-outside goal-outside
+                start-under goal-under start-outside-valley start-not-numbers obstacle-negative
+                obstacle-short unknown-flag bad-optimizer config-not-json config-unknown-key
+                config-wrong-type config-bad-value config-missing)
+    add_test(NAME "io: mission bad input ${_case}: exit 2, one stderr line, no output"
+      COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/mission_bad_input.sh $<TARGET_FILE:mission>
+        ${CMAKE_CURRENT_BINARY_DIR}/out/mission_bad_input ${_case})
+    set_tests_properties("io: mission bad input ${_case}: exit 2, one stderr line, no output"
+      PROPERTIES ENVIRONMENT "MMS_SHARED_DATA_DIR=${MMS_SHARED_DATA_DIR}" SKIP_REGULAR_EXPRESSION "^skipped:")
+  endforeach()
+endif()

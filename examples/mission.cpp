@@ -1,0 +1,461 @@
+// mission — the main job: the paper's Fig. 1 in one run. The Path Planner (Kinematic A*, section 2)
+// plans the way out over a DEM (the embedded synthetic valley, or a .hgt / .asc given with --dem)
+// within the aircraft's limits, the plan is exported for a ground station, and the result is
+// written to --out DIR (default out/mission):
+//   path.csv, path_dense.csv, terrain.csv, obstacles.csv, summary.json (status, figures, every
+//   parameter, the seed), path.plan (QGroundControl), path.waypoints (QGC WPL 110), path.geojson.
+// Options: flags (--help) or a JSON config (--config FILE, same keys as the flags; flags win).
+// Exit codes: 0 mission completed, 1 mission failed (e.g. no path), 2 bad input (one line on
+// stderr, and no output left that looks like a result: files are written to a temporary folder
+// inside --out and moved in place at the end).
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include "common/example_main.hpp"
+#include "mms/io.hpp"
+#include "mms/planning.hpp"
+#include "mms/terrain.hpp"
+#include "mms/terrain/dem_file.hpp"
+
+namespace {
+
+using namespace mms;
+namespace fs = std::filesystem;
+namespace pl = mms::planning;
+
+// Default Aosta leg on a .hgt tile (our choice): east of Aosta town down the Dora Baltea to
+// Chatillon, ~20 km along the valley floor (570 m -> 500 m), 300-400 m above it.
+constexpr double aosta_start[3] = {45.7370, 7.3200, 950.0};
+constexpr double aosta_goal[3] = {45.7450, 7.6200, 850.0};
+
+/// Planner settings of the mission (recorded in summary.json). Clearance 100 m and the lattice
+/// as valley_way_out; the ceiling keeps the Aosta path in the valley (the spurs reach 2000+ m).
+struct PlanningSettings {
+    double clearance_m = 100.0;
+    double goal_tolerance_m = 300.0, goal_altitude_tolerance_m = 150.0;
+    double heuristic_weight = 1.3;
+    std::size_t max_expansions = 400000;
+    double crop_margin_m = 5000.0; ///< terrain kept around start and goal on a loaded tile
+    double dem_spacing_m = 90.0;
+    std::optional<double> ceiling_m;
+    double thin_tolerance_m = 5.0; ///< waypoint export: max 3-D deviation from the dense path
+};
+
+struct Scenario {
+    terrain::ElevationGrid grid;
+    std::optional<terrain::LocalTangentPlane> geo;
+    std::string source;
+    Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
+    double start_heading = 0.0;
+    std::vector<io::ObstacleRecord> obstacles; ///< from --obstacle / --intruder
+};
+
+/// "a,b,c,..." into exactly n finite numbers; `flag` names the option in the error.
+std::vector<double> parse_numbers(const std::string& text, std::size_t n, const char* flag, const char* form)
+{
+    std::vector<double> v;
+    std::size_t pos = 0;
+    while (pos <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', pos), text.size());
+        const std::string item = text.substr(pos, comma - pos);
+        std::size_t used = 0;
+        double d = 0.0;
+        try {
+            d = std::stod(item, &used);
+        } catch (const std::logic_error&) {
+            fail(flag, ": '", item, "' is not a number in '", text, "' (expected ", form, ")");
+        }
+        MMS_CHECK(used == item.size() && std::isfinite(d), flag, ": '", item, "' is not a finite number in '",
+                  text, "' (expected ", form, ")");
+        v.push_back(d);
+        pos = comma + 1;
+    }
+    MMS_CHECK(v.size() == n, flag, " needs ", n, " comma-separated numbers (", form, "), got '", text, "'");
+    return v;
+}
+
+/// A number for a message: 7 significant digits (not the 17 of the error stream).
+std::string num(double v)
+{
+    char b[32];
+    std::snprintf(b, sizeof b, "%.7g", v);
+    return b;
+}
+
+/// A point given on the command line in the local frame: lat,lon,alt on a geographic tile.
+Vec3 to_local(const std::vector<double>& v, const Scenario& s)
+{
+    return s.geo ? s.geo->to_local(v[0], v[1], v[2]) : Vec3(v[0], v[1], v[2]);
+}
+
+/// Throws unless p is inside the terrain and at least `clearance` above it.
+void require_above_terrain(const Scenario& s, const Vec3& p, double clearance, const char* what,
+                           const std::string& given)
+{
+    MMS_CHECK(s.grid.contains(p.x(), p.y()), what, " ", given, " is outside the terrain (north [",
+              num(s.grid.north_min()), ", ", num(s.grid.north_max()), "] m, east [", num(s.grid.east_min()), ", ",
+              num(s.grid.east_max()), "] m of ", s.source, ")");
+    const double ground = s.grid.elevation(p.x(), p.y());
+    MMS_CHECK(p.z() > ground, what, " ", given, " is under the terrain (altitude ", num(p.z()), " m, ground ",
+              num(ground), " m)");
+    MMS_CHECK(p.z() - ground >= clearance, what, " ", given, " is ", num(p.z() - ground),
+              " m above the terrain, less than the minimum clearance ", clearance, " m");
+}
+
+/// Geographic tile: checks start/goal lie inside it, loads a window around them in the map frame.
+void load_geographic(Scenario& s, const io::MissionOptions& o, const PlanningSettings& ps,
+                     std::vector<double>& st, std::vector<double>& gl)
+{
+    const char* form = "lat_deg,lon_deg,alt_m";
+    st = o.start.empty() ? std::vector<double>(aosta_start, aosta_start + 3) : parse_numbers(o.start, 3, "--start", form);
+    gl = o.goal.empty() ? std::vector<double>(aosta_goal, aosta_goal + 3) : parse_numbers(o.goal, 3, "--goal", form);
+    const terrain::HgtTileId id = terrain::parse_hgt_tile_name(fs::path(o.dem).filename().string());
+    for (const auto* p : {&st, &gl}) {
+        const char* what = p == &st ? "--start" : "--goal";
+        const double lat = (*p)[0], lon = (*p)[1];
+        MMS_CHECK(lat >= id.lat_deg && lat <= id.lat_deg + 1 && lon >= id.lon_deg && lon <= id.lon_deg + 1, what,
+                  " (lat ", num(lat), ", lon ", num(lon), ") is outside the tile ", terrain::hgt_tile_name(id), " (lat [",
+                  id.lat_deg, ", ", id.lat_deg + 1, "], lon [", id.lon_deg, ", ", id.lon_deg + 1, "])");
+    }
+    const double dlat = ps.crop_margin_m / 111320.0;
+    const double dlon = dlat / std::cos(deg_to_rad(0.5 * (st[0] + gl[0])));
+    terrain::LatLonWindow w;
+    w.lat_min_deg = std::max<double>(id.lat_deg, std::min(st[0], gl[0]) - dlat);
+    w.lat_max_deg = std::min<double>(id.lat_deg + 1, std::max(st[0], gl[0]) + dlat);
+    w.lon_min_deg = std::max<double>(id.lon_deg, std::min(st[1], gl[1]) - dlon);
+    w.lon_max_deg = std::min<double>(id.lon_deg + 1, std::max(st[1], gl[1]) + dlon);
+    terrain::TerrainLoadOptions lo;
+    lo.spacing_m = ps.dem_spacing_m;
+    lo.crop_latlon = w;
+    auto t = terrain::load_terrain(o.dem, lo);
+    s.grid = std::move(t.grid);
+    s.geo = t.geo;
+    s.source = t.source;
+}
+
+Scenario load_scenario(const io::MissionOptions& o, const PlanningSettings& ps)
+{
+    Scenario s;
+    std::vector<double> st, gl;
+    const char* metric = "x_m,y_m,z_m";
+    if (o.dem.empty()) {
+        auto v = terrain::make_synthetic_valley();
+        s.grid = std::move(v.grid);
+        s.source = "embedded synthetic valley (make_synthetic_valley defaults)";
+        st = o.start.empty() ? std::vector<double>{v.start.x(), v.start.y(), v.start.z()}
+                             : parse_numbers(o.start, 3, "--start", metric);
+        gl = o.goal.empty() ? std::vector<double>{v.exit.x(), v.exit.y(), v.exit.z()}
+                            : parse_numbers(o.goal, 3, "--goal", metric);
+        if (o.start.empty() && v.centreline.size() >= 2) {
+            const Vec3 d = v.centreline[1] - v.centreline[0];
+            s.start_heading = std::atan2(d.y(), d.x());
+        }
+    } else {
+        MMS_CHECK(fs::exists(o.dem), "--dem ", o.dem, ": no such file");
+        std::string ext = fs::path(o.dem).extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+        if (ext == ".hgt") {
+            load_geographic(s, o, ps, st, gl);
+        } else {
+            MMS_CHECK(!o.start.empty() && !o.goal.empty(), "a metric DEM (", o.dem,
+                      ") needs --start x,y,z and --goal x,y,z in metres");
+            st = parse_numbers(o.start, 3, "--start", metric);
+            gl = parse_numbers(o.goal, 3, "--goal", metric);
+            terrain::TerrainLoadOptions lo;
+            auto t = terrain::load_terrain(o.dem, lo);
+            s.grid = std::move(t.grid);
+            s.source = t.source;
+        }
+    }
+    s.start = to_local(st, s);
+    s.goal = to_local(gl, s);
+    if (!(o.dem.empty() && o.start.empty()))
+        s.start_heading = std::atan2(s.goal.y() - s.start.y(), s.goal.x() - s.start.x());
+    require_above_terrain(s, s.start, ps.clearance_m, "--start", o.start.empty() ? "(default)" : o.start);
+    require_above_terrain(s, s.goal, ps.clearance_m, "--goal", o.goal.empty() ? "(default)" : o.goal);
+    return s;
+}
+
+/// --obstacle a,b,alt,r and --intruder a,b,alt,r,vn,ve,vu: local positions, checked.
+void add_obstacles(Scenario& s, const io::MissionOptions& o)
+{
+    const char* pos = s.geo ? "lat_deg,lon_deg,alt_m" : "x_m,y_m,z_m";
+    int id = 1;
+    auto add = [&](const std::string& text, bool moving) {
+        const char* flag = moving ? "--intruder" : "--obstacle";
+        const std::string form = std::string(pos) + ",radius_m" + (moving ? ",vn_mps,ve_mps,vu_mps" : "");
+        const auto v = parse_numbers(text, moving ? 7 : 4, flag, form.c_str());
+        MMS_CHECK(v[3] > 0.0, flag, " ", text, ": the radius must be positive, got ", v[3], " m");
+        io::ObstacleRecord r;
+        r.id = id++;
+        r.position = to_local(v, s);
+        r.radius_m = v[3];
+        if (moving) r.velocity = Vec3(v[4], v[5], v[6]);
+        MMS_CHECK(s.grid.contains(r.position.x(), r.position.y()), flag, " ", text, " is outside the terrain");
+        s.obstacles.push_back(r);
+    };
+    for (const auto& t : o.obstacles) add(t, false);
+    for (const auto& t : o.intruders) add(t, true);
+}
+
+struct PlanOutcome {
+    pl::PlanStatus status = pl::PlanStatus::exhausted;
+    pl::SearchStats stats;
+    pl::Path path;
+    double cost = 0.0;
+    pl::KinematicModelSettings model;
+};
+
+/// The planner's kinematic limits (V, R, gamma_max of eq. 1).
+pl::KinematicModelSettings planning_model()
+{
+    return pl::KinematicModelSettings{};
+}
+
+PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
+{
+    PlanOutcome out;
+    out.model = planning_model();
+    const pl::KinematicModel model(out.model);
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = ps.clearance_m;
+    vs.ceiling_m = ps.ceiling_m;
+    pl::SearchSettings ss;
+    ss.max_expansions = ps.max_expansions;
+    pl::AStarCostSettings cs;
+    cs.heuristic_weight = ps.heuristic_weight;
+    pl::GoalRegion goal;
+    goal.position = sc.goal;
+    goal.tolerance_m = ps.goal_tolerance_m;
+    goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
+    pl::KinematicAStar p(model, pl::AStarCost(cs), pl::TerrainValidity(sc.grid, vs), ss);
+    auto r = p.plan({sc.start, sc.start_heading, 0.0}, goal);
+    out.status = r.status;
+    out.stats = r.stats;
+    out.path = std::move(r.path);
+    out.cost = r.cost;
+    return out;
+}
+
+/// Files of one run, written into a temporary folder inside --out and moved in place by commit();
+/// without commit() (an exception) the folder is removed, and stale results of an earlier run are
+/// never mixed with a new one.
+class OutputFolder {
+public:
+    explicit OutputFolder(const fs::path& out) : out_(examples::prepare_output_dir(out))
+    {
+        tmp_ = out_ / (".mission-partial-" + std::to_string(::getpid()));
+        fs::remove_all(tmp_);
+        fs::create_directories(tmp_);
+    }
+    ~OutputFolder()
+    {
+        std::error_code ec;
+        fs::remove_all(tmp_, ec);
+    }
+    OutputFolder(const OutputFolder&) = delete;
+    OutputFolder& operator=(const OutputFolder&) = delete;
+
+    fs::path file(const std::string& name)
+    {
+        names_.push_back(name);
+        return tmp_ / name;
+    }
+    const fs::path& dir() const noexcept { return out_; }
+
+    /// Moves every file into --out (summary.json last), after removing the results of a previous run.
+    void commit(const std::vector<std::string>& all_outputs)
+    {
+        for (const auto& n : all_outputs) fs::remove(out_ / n);
+        std::stable_partition(names_.begin(), names_.end(), [](const std::string& n) { return n != "summary.json"; });
+        for (const auto& n : names_) fs::rename(tmp_ / n, out_ / n);
+    }
+
+private:
+    fs::path out_, tmp_;
+    std::vector<std::string> names_;
+};
+
+const std::vector<std::string> output_names{"path.csv", "path_dense.csv", "terrain.csv", "obstacles.csv",
+                                            "trajectory.csv", "events.csv", "path.plan", "path.waypoints",
+                                            "path.geojson", "summary.json"};
+
+io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps, const Scenario& sc,
+                         const pl::KinematicModelSettings& m)
+{
+    io::Json obstacles = io::Json::array();
+    for (const auto& r : sc.obstacles)
+        obstacles.push_back({{"id", r.id}, {"position_m", io::to_json(r.position)}, {"radius_m", r.radius_m},
+                             {"velocity_mps", io::to_json(r.velocity)}});
+    return {{"dem", o.dem.empty() ? io::Json(nullptr) : io::Json(o.dem)},
+            {"start", o.start},
+            {"goal", o.goal},
+            {"start_m", io::to_json(sc.start)},
+            {"goal_m", io::to_json(sc.goal)},
+            {"start_heading_rad", sc.start_heading},
+            {"optimizer", o.optimizer},
+            {"seed", o.seed},
+            {"obstacle", o.obstacles},
+            {"intruder", o.intruders},
+            {"obstacles", obstacles},
+            {"wind_mps", o.wind_mps},
+            {"wind_from_deg", o.wind_from_deg},
+            {"turbulence", o.turbulence},
+            {"duration_s", o.duration_s},
+            {"threads", o.threads},
+            {"planner",
+             {{"algorithm", "kinematic A* (A* cost)"},
+              {"speed_mps", m.speed_mps},
+              {"turn_radius_m", m.turn_radius_m},
+              {"max_climb_rad", m.max_climb_rad},
+              {"step_s", m.step_s},
+              {"clearance_m", ps.clearance_m},
+              {"goal_tolerance_m", ps.goal_tolerance_m},
+              {"goal_altitude_tolerance_m", ps.goal_altitude_tolerance_m},
+              {"heuristic_weight", ps.heuristic_weight},
+              {"max_expansions", ps.max_expansions},
+              {"ceiling_m", ps.ceiling_m ? io::Json(*ps.ceiling_m) : io::Json(nullptr)},
+              {"thin_tolerance_m", ps.thin_tolerance_m}}}};
+}
+
+/// Writes the plan, its exports and the planning figures into `j`.
+void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOutcome& r, const PlanningSettings& ps)
+{
+    const pl::KinematicModel model(r.model);
+    pl::FeasibilityLimits lim;
+    lim.speed_mps = r.model.speed_mps;
+    lim.max_turn_rate_radps = model.max_turn_rate();
+    lim.max_climb_rad = model.max_climb_angle();
+    lim.min_clearance_m = ps.clearance_m;
+    pl::GoalRegion goal;
+    goal.position = sc.goal;
+    goal.tolerance_m = ps.goal_tolerance_m;
+    goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
+    const auto rep = pl::verify_path(r.path, sc.grid, lim, sc.start, goal);
+    const auto thin = pl::thin_path(r.path, ps.thin_tolerance_m);
+    double thin_clearance = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < thin.waypoints.size(); ++i)
+        thin_clearance = std::min(thin_clearance, terrain::min_clearance_along(sc.grid, thin.waypoints[i - 1].position,
+                                                                               thin.waypoints[i].position));
+    j["planning"] = {{"status", std::string(pl::to_string(r.status))},
+                     {"time_s", r.stats.time_s},
+                     {"search", io::to_json(r.stats)},
+                     {"length_m", r.path.length()},
+                     {"duration_s", r.path.duration()},
+                     {"straight_line_m", (sc.goal - sc.start).norm()},
+                     {"waypoints", r.path.waypoints().size()},
+                     {"dense_samples", r.path.dense().size()},
+                     {"cost", r.cost},
+                     {"verifier", io::to_json(rep)}};
+    j["export"] = {{"waypoints", thin.waypoints.size()},
+                   {"tolerance_m", ps.thin_tolerance_m},
+                   {"max_deviation_m", thin.max_deviation_m},
+                   {"min_clearance_m", io::number(thin_clearance)},
+                   {"coordinates", io::export_coordinates_note(sc.geo)}};
+    io::write_path_csv(out.file("path.csv"), r.path, sc.geo);
+    io::write_path_csv(out.file("path_dense.csv"), r.path, sc.geo, true);
+    io::QgcPlanSettings qs;
+    qs.cruise_speed_mps = r.model.speed_mps;
+    io::write_qgc_plan(out.file("path.plan"), thin.waypoints, sc.start, sc.geo, qs);
+    io::write_wpl(out.file("path.waypoints"), thin.waypoints, sc.start, sc.geo);
+    io::write_geojson(out.file("path.geojson"), thin.waypoints, sc.obstacles, sc.geo);
+}
+
+int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    // The config keys are the flags by construction: every key must name a flag of this program.
+    for (const auto& k : io::mission_config_keys())
+        MMS_CHECK(app.get_option_no_throw(std::string("--") + k.key) != nullptr, "internal: config key '", k.key,
+                  "' has no flag");
+    if (!config.empty())
+        io::apply_mission_config_file(config, o, [&](std::string_view key) {
+            return app.count(std::string("--") + std::string(key)) > 0;
+        });
+    io::validate_mission_options(o);
+    PlanningSettings ps;
+    if (!o.dem.empty() && o.start.empty() && o.goal.empty()) ps.ceiling_m = 1300.0; // default Aosta leg
+    Scenario sc = load_scenario(o, ps);
+    add_obstacles(sc, o);
+
+    // Input is valid: from here on a failure is the mission's (exit 1), not the user's.
+    OutputFolder out(o.out);
+    const PlanOutcome r = plan(sc, ps);
+    const bool planned = r.status == pl::PlanStatus::found;
+    io::Json j;
+    j["status"] = planned ? "ok" : "planning failed";
+    j["program"] = "mission";
+    j["terrain"] = {{"source", sc.source},
+                    {"georeferenced", sc.geo.has_value()},
+                    {"rows", sc.grid.rows()},
+                    {"cols", sc.grid.cols()},
+                    {"spacing_north_m", sc.grid.geometry().spacing_north_m},
+                    {"spacing_east_m", sc.grid.geometry().spacing_east_m}};
+    if (sc.geo) j["terrain"]["origin_deg"] = {sc.geo->origin().lat_deg, sc.geo->origin().lon_deg};
+    j["parameters"] = parameters_json(o, ps, sc, r.model);
+    io::write_terrain_csv(out.file("terrain.csv"), sc.grid);
+    io::write_obstacles_csv(out.file("obstacles.csv"), sc.obstacles);
+    if (planned) {
+        write_plan(out, j, sc, r, ps);
+    } else {
+        j["planning"] = {{"status", std::string(pl::to_string(r.status))}, {"search", io::to_json(r.stats)}};
+    }
+    j["timing"] = {{"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+    io::write_json(out.file("summary.json"), j);
+    out.commit(output_names);
+    if (planned)
+        std::printf("mission: planned %.0f m (%.0f s of flight, %zu export waypoints) in %.2f s; wrote %s\n",
+                    r.path.length(), r.path.duration(), static_cast<std::size_t>(j["export"]["waypoints"]),
+                    r.stats.time_s, out.dir().string().c_str());
+    else
+        std::printf("mission: planning failed (%s) after %zu expansions; wrote %s\n",
+                    std::string(pl::to_string(r.status)).c_str(), r.stats.expansions, out.dir().string().c_str());
+    return planned ? examples::exit_ok : examples::exit_failed;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    CLI::App app("The mission program (paper Fig. 1): plan the way out with Kinematic A*, export it for a "
+                 "ground station, fly it with the NMPC and sense & avoid",
+                 "mission");
+    io::MissionOptions o;
+    std::string config;
+    app.add_option("--config", config, "JSON file with the same keys as these flags (without --); flags win");
+    app.add_option("--dem", o.dem, "DEM file (.hgt geographic, .asc metric); default: the embedded synthetic valley");
+    app.add_option("--start", o.start, "start: lat,lon,alt_m on a .hgt tile, x,y,z metres otherwise");
+    app.add_option("--goal", o.goal, "goal: lat,lon,alt_m on a .hgt tile, x,y,z metres otherwise");
+    app.add_option("--optimizer", o.optimizer, "NMPC horizon search: ga | pcx | rs | cem")
+        ->check(CLI::IsMember({"ga", "pcx", "rs", "cem"}))
+        ->capture_default_str();
+    app.add_option("--seed", o.seed, "random seed (same seed, same run)")->capture_default_str();
+    app.add_option("--obstacle", o.obstacles,
+                   "static obstacle lat,lon,alt_m,radius_m (x,y,z,r on metric terrain); repeatable")
+        ->allow_extra_args(false);
+    app.add_option("--intruder", o.intruders,
+                   "moving obstacle lat,lon,alt_m,radius_m,vn_mps,ve_mps,vu_mps (x,y,z,... metric); repeatable")
+        ->allow_extra_args(false);
+    app.add_option("--wind-mps", o.wind_mps, "mean wind speed")->capture_default_str();
+    app.add_option("--wind-from-deg", o.wind_from_deg, "direction the wind blows from, deg from north")
+        ->capture_default_str();
+    app.add_option("--turbulence", o.turbulence, "Dryden turbulence: none | light | moderate")
+        ->check(CLI::IsMember({"none", "light", "moderate"}))
+        ->capture_default_str();
+    app.add_option("--duration-s", o.duration_s, "simulated flight time (0: until the goal)")->capture_default_str();
+    app.add_option("--threads", o.threads, "worker threads (0: the hardware's)")->capture_default_str();
+    app.add_option("--out", o.out, "output directory")->capture_default_str();
+    return mms::examples::run_example(app, argc, argv, [&] { return run(o, config, app); });
+}
