@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# scripts/demo.sh — the main job: installs what is missing, builds the examples (build/demo), runs
-# the most complete mission program on the embedded default terrain, and draws its plots.
-# Extra arguments go to the program (e.g. --dem FILE, --out DIR; --help lists them).
+# scripts/demo.sh — the main job: installs what is missing, builds the mission program
+# (build/demo), runs it on the embedded default terrain (plan, export, fly, sense & avoid), draws
+# the paper's figures and the 3-D replay page, and prints where they are and how long it took.
+# Extra arguments go to the program (e.g. --dem FILE, --config FILE, --out DIR; --help lists them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/deps.sh
@@ -16,9 +17,7 @@ build_quiet() {
   fi
 }
 build_quiet cmake --preset demo
-# The main job: the mission program once it exists, else the most complete example.
-program=valley_way_out
-[ -f examples/mission.cpp ] && program=mission
+program=mission
 build_quiet cmake --build --preset demo --target "$program"
 
 for arg in "$@"; do
@@ -37,14 +36,28 @@ for arg in "$@"; do
 done
 [ "$user_out" -eq 1 ] || args=(--out "$out" "${args[@]}")
 
+now() { date +%s.%N; }
+t0=$(now)
 rc=0
 "build/demo/examples/$program" "${args[@]}" || rc=$?
+t1=$(now)
 if [ "$rc" -ne 0 ] && [ "$rc" -ne 1 ]; then exit "$rc"; fi
 if [ ! -f "$out/path.csv" ]; then
   echo "demo.sh: $program wrote no path (exit $rc); nothing to plot in $out" >&2
   exit "$rc"
 fi
 "$MMS_PYTHON" scripts/plot.py "$out"
-echo "demo.sh: $program wrote $(cd "$out" && pwd) (summary.json, CSVs, PNG plots)"
-[ ! -f "$out/trajectory.csv" ] || "$MMS_PYTHON" scripts/replay.py "$out" || rc=2  # 3-D replay page
+[ ! -f "$out/trajectory.csv" ] || [ ! -f scripts/replay.py ] || "$MMS_PYTHON" scripts/replay.py "$out" || rc=2  # 3-D replay page
+t2=$(now)
+abs=$(cd "$out" && pwd)
+"$MMS_PYTHON" - "$abs" "$t0" "$t1" "$t2" <<'PY'
+import json, os, sys
+d, t0, t1, t2 = sys.argv[1], *map(float, sys.argv[2:])
+s = json.load(open(os.path.join(d, "summary.json")))
+print("demo.sh: status %s; mission %.1f s + plots %.1f s = %.1f s wall (build excluded)"
+      % (s.get("status"), t1 - t0, t2 - t1, t2 - t0))
+pngs = sorted(f for f in os.listdir(d) if f.endswith(".png"))
+print("demo.sh: wrote %s: summary.json, CSVs, path.plan / path.waypoints / path.geojson, %d PNGs%s"
+      % (d, len(pngs), ", replay.html" if os.path.exists(os.path.join(d, "replay.html")) else ""))
+PY
 exit "$rc"
