@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "mms/io/mission_config.hpp"
+#include "mms_build_paths.hpp"
 
 using namespace mms;
 using io::MissionOptions;
@@ -139,4 +140,14 @@ TEST_CASE("mission config: arbitrary bytes never crash, only throw mms::Error", 
     }
     CHECK(errors > 0);
     CHECK(ok + errors == 3000);
+}
+
+TEST_CASE("mission config: the documented example examples/mission.json is valid", "[io][config]")
+{
+    MissionOptions o;
+    io::apply_mission_config_file(std::string(MMS_SOURCE_DIR) + "/examples/mission.json", o, none);
+    CHECK_NOTHROW(io::validate_mission_options(o));
+    CHECK(o.dem.find("N45E007.hgt") != std::string::npos);
+    CHECK(o.obstacles.size() == 1);
+    CHECK(o.intruders.empty());
 }
