@@ -2,8 +2,12 @@
 // flyable path from inside an alpine valley to its exit over a DEM, by default the embedded
 // synthetic valley, or any .hgt / .asc given with --dem (e.g. the Aosta SRTM tile).
 //
+// A loaded DEM is searched on a conservative grid at --dem-spacing-m (each sample the source's
+// maximum around it, so clearing it clears the source), and the path is verified on the SOURCE
+// DEM at its own resolution (summary.json "verifier"; "verifier_planning_grid" on the grid).
+//
 // Writes to --out DIR: path.csv (waypoints), path_dense.csv (the densified path), terrain.csv
-// (downsampled DEM) and summary.json (status, figures, parameters, the feasibility report).
+// (downsampled DEM) and summary.json (status, figures, parameters, the feasibility reports).
 // Exit codes: 0 path found, 1 planning failed, 2 bad input.
 #include <algorithm>
 #include <cmath>
@@ -17,7 +21,7 @@
 #include "mms/io.hpp"
 #include "mms/planning.hpp"
 #include "mms/terrain.hpp"
-#include "mms/terrain/dem_file.hpp"
+#include "mms/terrain/planning_terrain.hpp"
 
 namespace {
 
@@ -47,9 +51,10 @@ constexpr double aosta_lat = 45.7370, aosta_lon = 7.3200, aosta_alt = 950.0;
 constexpr double psm_lat = 45.5980, psm_lon = 7.7950, psm_alt = 750.0;
 
 struct Scenario {
-    terrain::ElevationGrid grid;
+    terrain::ElevationGrid grid;    ///< what the planner searches on
+    terrain::SourceSurface source;  ///< the DEM as read: what the path is verified against
     std::optional<terrain::LocalTangentPlane> geo;
-    std::string source;
+    std::string description;
     Vec3 start, goal;
     double start_heading = 0.0;
     bool aosta_defaults = false; ///< the default Aosta -> Pont-Saint-Martin run on a .hgt tile
@@ -61,7 +66,8 @@ Scenario load_scenario(const Options& o)
     if (o.dem.empty()) {
         auto v = terrain::make_synthetic_valley();
         s.grid = std::move(v.grid);
-        s.source = "embedded synthetic valley (make_synthetic_valley defaults)";
+        s.source = terrain::SourceSurface(s.grid);
+        s.description = "embedded synthetic valley (make_synthetic_valley defaults)";
         s.start = o.start.empty() ? v.start : Vec3(examples::parse_triple(o.start, "--start").data());
         s.goal = o.goal.empty() ? v.exit : Vec3(examples::parse_triple(o.goal, "--goal").data());
         if (o.start.empty() && v.centreline.size() >= 2) {
@@ -93,19 +99,21 @@ Scenario load_scenario(const Options& o)
             w.lon_min_deg = std::min(st[1], gl[1]) - dlon;
             w.lon_max_deg = std::max(st[1], gl[1]) + dlon;
             lo.crop_latlon = w;
-            auto t = terrain::load_terrain(o.dem, lo);
+            auto t = terrain::load_planning_terrain(o.dem, lo);
             s.grid = std::move(t.grid);
+            s.source = std::move(t.source);
             s.geo = t.geo;
-            s.source = t.source;
+            s.description = t.description;
             s.aosta_defaults = o.start.empty() && o.goal.empty();
             s.start = s.geo->to_local(st[0], st[1], st[2]);
             s.goal = s.geo->to_local(gl[0], gl[1], gl[2]);
         } else {
             MMS_CHECK(!o.start.empty() && !o.goal.empty(),
                       "a metric DEM (", o.dem, ") needs --start x,y,z and --goal x,y,z in metres");
-            auto t = terrain::load_terrain(o.dem, lo);
+            auto t = terrain::load_planning_terrain(o.dem, lo);
             s.grid = std::move(t.grid);
-            s.source = t.source;
+            s.source = std::move(t.source);
+            s.description = t.description;
             s.start = Vec3(examples::parse_triple(o.start, "--start").data());
             s.goal = Vec3(examples::parse_triple(o.goal, "--goal").data());
         }
@@ -196,14 +204,15 @@ int run(const Options& opts, const CLI::App& app)
     const auto dir = examples::prepare_output_dir(o.out);
 
     const Outcome r = run_planner(o, sc, model, goal);
-    const bool ok = r.status == pl::PlanStatus::found;
+    const bool found = r.status == pl::PlanStatus::found;
+    bool ok = found;
 
     io::Json j;
-    j["status"] = ok ? "ok" : std::string(pl::to_string(r.status));
+    j["status"] = found ? "ok" : std::string(pl::to_string(r.status));
     j["planner"] = o.planner;
     j["planning_time_s"] = r.stats.time_s;
     j["search"] = io::to_json(r.stats);
-    j["terrain"] = {{"source", sc.source},
+    j["terrain"] = {{"source", sc.description},
                     {"rows", sc.grid.rows()},
                     {"cols", sc.grid.cols()},
                     {"spacing_north_m", sc.grid.geometry().spacing_north_m},
@@ -225,24 +234,28 @@ int run(const Options& opts, const CLI::App& app)
                        {"commands_u", ms.turn_commands},
                        {"commands_w", ms.climb_commands}};
     io::write_terrain_csv(dir / "terrain.csv", sc.grid);
-    if (ok) {
-        pl::FeasibilityLimits lim;
-        lim.speed_mps = o.speed_mps;
-        lim.max_turn_rate_radps = model.max_turn_rate();
-        lim.max_climb_rad = model.max_climb_angle();
-        lim.min_clearance_m = o.clearance_m;
-        const auto rep = pl::verify_path(r.path, sc.grid, lim, sc.start, goal);
+    if (found) {
+        const pl::FeasibilityLimits lim = pl::feasibility_limits(model, o.clearance_m, o.ceiling_m);
+        const auto rep = pl::verify_path(r.path, sc.source, lim, sc.start, goal);
+        const auto rep_grid = pl::verify_path(r.path, sc.grid, lim, sc.start, goal);
         j["length_m"] = r.path.length();
         j["duration_s"] = r.path.duration();
         j["waypoints"] = r.path.waypoints().size();
         j["cost"] = r.cost;
         j["straight_line_m"] = (sc.goal - sc.start).norm();
-        j["verifier"] = io::to_json(rep);
+        j["verifier"] = io::to_json(rep); // clearance on the source DEM at its own resolution
+        j["verifier_planning_grid"] = io::to_json(rep_grid);
+        j["source_min_clearance_m"] = rep.min_clearance_m;
+        if (!rep.feasible) {
+            j["status"] = "infeasible"; // found on the planning grid but fails on the source DEM
+            ok = false;
+        }
         io::write_path_csv(dir / "path.csv", r.path, sc.geo);
         io::write_path_csv(dir / "path_dense.csv", r.path, sc.geo, true);
-        std::printf("%s: %s, %.0f m in %.1f s flight, planned in %.1f ms (%zu expansions), feasible: %s\n",
+        std::printf("%s: %s, %.0f m in %.1f s flight, planned in %.1f ms (%zu expansions), "
+                    "clearance on the source DEM %.1f m, feasible: %s\n",
                     o.planner.c_str(), "ok", r.path.length(), r.path.duration(), 1e3 * r.stats.time_s,
-                    r.stats.expansions, rep.feasible ? "yes" : "no");
+                    r.stats.expansions, rep.min_clearance_m, rep.feasible ? "yes" : "no");
     } else {
         std::printf("%s: planning failed (%s) after %zu expansions in %.1f ms\n", o.planner.c_str(),
                     std::string(pl::to_string(r.status)).c_str(), r.stats.expansions, 1e3 * r.stats.time_s);
@@ -269,7 +282,7 @@ int main(int argc, char** argv)
     app.add_option("--step-s", o.step_s, "KA* model step")->capture_default_str();
     app.add_option("--goal-tolerance-m", o.goal_tolerance_m, "horizontal goal tolerance")->capture_default_str();
     app.add_option("--goal-altitude-tolerance-m", o.goal_altitude_tolerance_m, "vertical goal tolerance")->capture_default_str();
-    app.add_option("--dem-spacing-m", o.dem_spacing_m, "grid spacing of a loaded DEM")->capture_default_str();
+    app.add_option("--dem-spacing-m", o.dem_spacing_m, "spacing of the conservative planning grid of a loaded DEM (0: native)")->capture_default_str();
     app.add_option("--max-expansions", o.max_expansions, "search bound")->capture_default_str();
     app.add_option("--cell-m", o.cell_m, "KA* lattice cell")->capture_default_str();
     app.add_option("--altitude-cell-m", o.altitude_cell_m, "KA* lattice altitude cell")->capture_default_str();

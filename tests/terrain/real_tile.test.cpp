@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mms/core/random.hpp"
 #include "mms/terrain.hpp"
+#include "mms/terrain/planning_terrain.hpp"
 #include "support/shared_data.hpp"
 
 using mms::Vec3;
@@ -123,4 +125,53 @@ TEST_CASE("real tile N45E007 in the local frame about Aosta", "[terrain][real]")
     const Vec3 north_of_matterhorn = t.geo->to_local(45.995, 7.66, 3000.0);
     CHECK_FALSE(line_of_sight(g, cervinia, north_of_matterhorn));
     CHECK(min_clearance_along(g, cervinia, north_of_matterhorn) < -500.0); // ~3900 m on the line
+}
+
+TEST_CASE("real tile N45E007: the conservative planning grid is on or above the source DEM", "[terrain][real][conservative]")
+{
+    const auto path = mms::test::shared_data("dem/N45E007_srtm3/N45E007.hgt");
+    if (!path) return;
+    TerrainLoadOptions o;
+    o.crop_latlon = LatLonWindow{45.55, 45.95, 7.1, 7.7};
+    o.origin = Geodetic{45.737, 7.320, 0.0};
+    const GeoGrid geo = crop(read_hgt(*path).grid, *o.crop_latlon);
+    const LocalTangentPlane plane(*o.origin);
+    const SourceSurface source(geo, plane);
+    CHECK(source.geographic());
+    // The source surface is the tile's own lat/lon bilinear surface.
+    const Vec3 aero = plane.to_local(45.738, 7.369, 0.0);
+    CHECK(source.elevation(aero.x(), aero.y()) == Approx(geo.elevation(45.738, 7.369)).margin(1e-6));
+    for (double spacing : {90.0, 45.0}) {
+        INFO("spacing " << spacing);
+        o.spacing_m = spacing;
+        const PlanningTerrain t = load_planning_terrain(*path, o);
+        CHECK(t.grid.geometry() == to_local_grid(geo, plane, LocalGridOptions{spacing}).geometry());
+        const ElevationGrid plain = to_local_grid(geo, plane, LocalGridOptions{spacing});
+        mms::Rng rng(static_cast<std::uint64_t>(spacing));
+        double worst_up = 1e9, worst_plain = 1e9;
+        for (int k = 0; k < 20000; ++k) {
+            const double n = rng.uniform(t.grid.north_min(), t.grid.north_max());
+            const double e = rng.uniform(t.grid.east_min(), t.grid.east_max());
+            const double h = t.source.elevation(n, e);
+            worst_up = std::min(worst_up, t.grid.elevation(n, e) - h);
+            worst_plain = std::min(worst_plain, plain.elevation(n, e) - h);
+        }
+        CHECK(worst_up >= 0.0);
+        CHECK(worst_plain < -10.0); // the plain bilinear resample lies below the tile in places
+        // Along segments: the source surface's exact clearance is never below the planning grid's.
+        for (int k = 0; k < 200; ++k) {
+            const Vec3 a(rng.uniform(t.grid.north_min(), t.grid.north_max()),
+                         rng.uniform(t.grid.east_min(), t.grid.east_max()), rng.uniform(1000, 3000));
+            const Vec3 b = a + Vec3(rng.uniform(-400, 400), rng.uniform(-400, 400), rng.uniform(-50, 50));
+            if (!t.grid.contains(b.x(), b.y())) continue;
+            const double on_source = t.source.min_clearance_along(a, b);
+            // (1 cm: the lat/lon image of a straight local piece bows by ~L^2 / 8 R_earth, mm.)
+            CHECK(min_clearance_along(t.grid, a, b) <= on_source + 0.01);
+            // ... and it is the minimum of the source clearance sampled along the segment.
+            double sampled = 1e9;
+            for (int i = 0; i <= 100; ++i) sampled = std::min(sampled, t.source.clearance(a + (b - a) * (i / 100.0)));
+            CHECK(on_source <= sampled + 0.01);
+            CHECK(on_source >= sampled - 5.0);
+        }
+    }
 }

@@ -58,7 +58,9 @@ concept ReportsWaypoint = requires(const M& m, const typename M::State& s) {
 /// Optional capabilities, detected where used:
 ///   `max_acceleration(command)` bound on |d^2 p / dt^2| within a step (TerrainValidity needs it),
 ///   `max_climb_angle()` (sharpens the A* heuristic), `extra_key(state) -> int` (one more lattice
-///   coordinate for duplicate detection, e.g. a bank-angle bin).
+///   coordinate for duplicate detection, e.g. a bank-angle bin), `max_altitude()` (the vehicle's
+///   ceiling, m: KA* refuses a start or goal above it); for the verifier (StatesLimits in
+///   feasibility.hpp) `max_turn_rate()`, `min_speed()` / `max_speed()`, `min_climb_angle()`.
 template <class M>
 concept VehicleModel = detail::HasStateAndCommand<M> && detail::HasCommandSet<M> &&
                        detail::Propagates<M> && detail::ReportsWaypoint<M>;
@@ -68,6 +70,14 @@ concept VehicleModel = detail::HasStateAndCommand<M> && detail::HasCommandSet<M>
 template <class M>
 concept BoundedAcceleration = VehicleModel<M> && requires(const M& m, const typename M::Command& c) {
     { m.max_acceleration(c) } -> std::convertible_to<double>;
+};
+
+/// A command with the paper's two components: u (turn, chi_dot = (V/R) u) and w (climb,
+/// gamma = gamma_max w), each in [-1, 1]. GreedyPaperCost (eq. 2-4) weighs exactly these.
+template <class C>
+concept PaperCommand = requires(const C& c) {
+    { c.u } -> std::convertible_to<double>;
+    { c.w } -> std::convertible_to<double>;
 };
 
 /// The search functional. edge_cost accumulates along a path (the result's cost);

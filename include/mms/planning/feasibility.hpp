@@ -8,6 +8,11 @@
 // rate at a sample is the change of chord course over the mean duration of its two chords (exact
 // for a uniformly sampled arc); a polyline corner between long legs shows as a course mismatch
 // (the reported chi jumps where the chords do not turn smoothly).
+//
+// The limits come from the model (feasibility_limits(model, h_min)): speed range, climb and
+// descent angles, turn rate, so a user's variable-speed model is checked against its own
+// envelope. The terrain is a grid or a terrain::SourceSurface (the DEM as read, at its own
+// resolution): verify against the source, not the grid the planner searched on.
 #pragma once
 
 #include <algorithm>
@@ -20,19 +25,64 @@
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/planning/goal_region.hpp"
+#include "mms/planning/concepts.hpp"
 #include "mms/planning/path.hpp"
 #include "mms/terrain/elevation_grid.hpp"
 #include "mms/terrain/segment_query.hpp"
+#include "mms/terrain/source_surface.hpp"
 
 namespace mms::planning {
 
 struct FeasibilityLimits {
-    double speed_mps = 25.0;
+    double speed_mps = 25.0;                   ///< V of a constant-speed model
+    std::optional<double> min_speed_mps;       ///< speed range (each defaults to speed_mps)
+    std::optional<double> max_speed_mps;
     double max_turn_rate_radps = 25.0 / 150.0; ///< V/R
     double max_climb_rad = deg_to_rad(6.0);
+    std::optional<double> max_descent_rad;     ///< largest |gamma| going down (default max_climb_rad)
     double min_clearance_m = 100.0;
     std::optional<double> ceiling_m;
+
+    double speed_low() const noexcept { return min_speed_mps.value_or(speed_mps); }
+    double speed_high() const noexcept { return max_speed_mps.value_or(speed_mps); }
+    double descent() const noexcept { return max_descent_rad.value_or(max_climb_rad); }
 };
+
+/// What a model must state for the verifier to take its limits from it.
+template <class M>
+concept StatesLimits = VehicleModel<M> && requires(const M& m) {
+    { m.max_turn_rate() } -> std::convertible_to<double>;  // rad/s
+    { m.max_climb_angle() } -> std::convertible_to<double>; // rad, > 0
+};
+
+/// The limits a path of model m must respect, read from the model. Optional capabilities:
+/// `min_speed()` / `max_speed()` (m/s; without them the model flies at constant speed, that of
+/// speed(State{})), `min_climb_angle()` (rad, the steepest descent as a negative angle; without
+/// it descent is limited like climb).
+template <StatesLimits M>
+FeasibilityLimits feasibility_limits(const M& m, double min_clearance_m,
+                                     std::optional<double> ceiling_m = std::nullopt)
+{
+    FeasibilityLimits l;
+    if constexpr (requires { { m.min_speed() } -> std::convertible_to<double>;
+                             { m.max_speed() } -> std::convertible_to<double>; }) {
+        l.min_speed_mps = static_cast<double>(m.min_speed());
+        l.max_speed_mps = static_cast<double>(m.max_speed());
+        l.speed_mps = *l.max_speed_mps;
+    } else {
+        static_assert(std::default_initializable<typename M::State>,
+                      "feasibility_limits: a model without min_speed()/max_speed() is taken to fly "
+                      "at constant speed, read from speed(State{}); its State must be default-constructible");
+        l.speed_mps = static_cast<double>(m.speed(typename M::State{}));
+    }
+    l.max_turn_rate_radps = static_cast<double>(m.max_turn_rate());
+    l.max_climb_rad = static_cast<double>(m.max_climb_angle());
+    if constexpr (requires { { m.min_climb_angle() } -> std::convertible_to<double>; })
+        l.max_descent_rad = -static_cast<double>(m.min_climb_angle());
+    l.min_clearance_m = min_clearance_m;
+    l.ceiling_m = ceiling_m;
+    return l;
+}
 
 struct FeasibilityTolerances {
     double relative = 1e-3;          ///< on turn rate, climb angle and speed limits
@@ -47,7 +97,12 @@ struct FeasibilityReport {
     double max_turn_rate_limit = 0.0;
     double max_abs_gamma_rad = 0.0;   ///< max of reported |gamma| and segment slope angles
     double max_gamma_limit = 0.0;
-    double max_speed_error_mps = 0.0; ///< |segment length / dt - V| (chord, so slightly short)
+    double max_gamma_rad = 0.0;       ///< steepest climb (reported or chord), rad
+    double min_gamma_rad = 0.0;       ///< steepest descent (reported or chord), rad, <= 0
+    double max_descent_limit = 0.0;
+    /// Largest of: a reported speed's distance outside [min, max speed], and |segment length / dt
+    /// - mean reported speed| (the chord, so slightly short on arcs).
+    double max_speed_error_mps = 0.0;
     double min_clearance_m = std::numeric_limits<double>::infinity(); ///< along every segment
     double min_clearance_limit = 0.0;
     double max_altitude_m = -std::numeric_limits<double>::infinity();
@@ -60,13 +115,62 @@ struct FeasibilityReport {
     std::vector<std::string> violations; ///< one line per failed check
 };
 
-/// Checks `path` (its dense samples) against the limits. Never throws for an infeasible path:
-/// the report says what fails. Throws mms::Error only for NaN limits or an empty path.
+namespace detail {
+inline double clearance_along(const terrain::ElevationGrid& g, const Vec3& a, const Vec3& b)
+{
+    return terrain::min_clearance_along(g, a, b);
+}
+inline double clearance_along(const terrain::SourceSurface& s, const Vec3& a, const Vec3& b)
+{
+    return s.min_clearance_along(a, b);
+}
+inline double clearance_at(const terrain::ElevationGrid& g, const Vec3& p) { return g.clearance(p); }
+inline double clearance_at(const terrain::SourceSurface& s, const Vec3& p) { return s.clearance(p); }
+
+template <class Surface>
+FeasibilityReport verify_path_on(const Path& path, const Surface& grid, const FeasibilityLimits& lim,
+                                 const Vec3& start, const GoalRegion& goal,
+                                 const FeasibilityTolerances& tol);
+} // namespace detail
+
+/// Checks `path` (its dense samples) against the limits on the bilinear surface of `grid`.
+/// Never throws for an infeasible path: the report says what fails. Throws mms::Error only for
+/// NaN limits or an empty path.
 inline FeasibilityReport verify_path(const Path& path, const terrain::ElevationGrid& grid,
                                      const FeasibilityLimits& lim, const Vec3& start,
                                      const GoalRegion& goal, const FeasibilityTolerances& tol = {})
 {
-    require_positive(lim.speed_mps, "feasibility speed_mps");
+    return detail::verify_path_on(path, grid, lim, start, goal, tol);
+}
+
+/// The same check with the clearance measured on the source DEM at its own resolution.
+inline FeasibilityReport verify_path(const Path& path, const terrain::SourceSurface& source,
+                                     const FeasibilityLimits& lim, const Vec3& start,
+                                     const GoalRegion& goal, const FeasibilityTolerances& tol = {})
+{
+    return detail::verify_path_on(path, source, lim, start, goal, tol);
+}
+
+/// The check with the limits read from the model (feasibility_limits).
+template <StatesLimits M, class Surface>
+FeasibilityReport verify_path(const Path& path, const Surface& surface, const M& model,
+                              double min_clearance_m, const Vec3& start, const GoalRegion& goal,
+                              std::optional<double> ceiling_m = std::nullopt,
+                              const FeasibilityTolerances& tol = {})
+{
+    return detail::verify_path_on(path, surface, feasibility_limits(model, min_clearance_m, ceiling_m),
+                                  start, goal, tol);
+}
+
+template <class Surface>
+FeasibilityReport detail::verify_path_on(const Path& path, const Surface& grid,
+                                         const FeasibilityLimits& lim, const Vec3& start,
+                                         const GoalRegion& goal, const FeasibilityTolerances& tol)
+{
+    require_positive(lim.speed_low(), "feasibility minimum speed");
+    MMS_CHECK(lim.speed_high() >= lim.speed_low(), "feasibility speed range [", lim.speed_low(),
+              ", ", lim.speed_high(), "] m/s is empty");
+    require_positive(lim.descent(), "feasibility max_descent_rad");
     require_positive(lim.max_turn_rate_radps, "feasibility max_turn_rate_radps");
     require_positive(lim.max_climb_rad, "feasibility max_climb_rad");
     require_finite(lim.min_clearance_m, "feasibility min_clearance_m");
@@ -74,13 +178,16 @@ inline FeasibilityReport verify_path(const Path& path, const terrain::ElevationG
     FeasibilityReport r;
     r.max_turn_rate_limit = lim.max_turn_rate_radps;
     r.max_gamma_limit = lim.max_climb_rad;
+    r.max_descent_limit = lim.descent();
     r.min_clearance_limit = lim.min_clearance_m;
     const auto& d = path.dense();
 
     for (const Waypoint& w : d) {
-        r.max_abs_gamma_rad = std::max(r.max_abs_gamma_rad, std::abs(w.gamma));
+        r.max_gamma_rad = std::max(r.max_gamma_rad, w.gamma);
+        r.min_gamma_rad = std::min(r.min_gamma_rad, w.gamma);
         r.max_altitude_m = std::max(r.max_altitude_m, w.position.z());
-        r.max_speed_error_mps = std::max(r.max_speed_error_mps, std::abs(w.speed - lim.speed_mps));
+        const double outside = std::max({0.0, lim.speed_low() - w.speed, w.speed - lim.speed_high()});
+        r.max_speed_error_mps = std::max(r.max_speed_error_mps, outside);
         if (!grid.contains(w.position.x(), w.position.y())) r.inside_map = false;
     }
     double prev_course = 0.0;
@@ -89,8 +196,11 @@ inline FeasibilityReport verify_path(const Path& path, const terrain::ElevationG
         const double dt = d[i].t_s - d[i - 1].t_s;
         const Vec3 delta = b - a;
         const double horiz = std::hypot(delta.x(), delta.y());
-        r.max_speed_error_mps = std::max(r.max_speed_error_mps, std::abs(delta.norm() / dt - lim.speed_mps));
-        r.max_abs_gamma_rad = std::max(r.max_abs_gamma_rad, std::abs(std::atan2(delta.z(), horiz)));
+        const double mean_speed = 0.5 * (d[i - 1].speed + d[i].speed);
+        r.max_speed_error_mps = std::max(r.max_speed_error_mps, std::abs(delta.norm() / dt - mean_speed));
+        const double slope = std::atan2(delta.z(), horiz);
+        r.max_gamma_rad = std::max(r.max_gamma_rad, slope);
+        r.min_gamma_rad = std::min(r.min_gamma_rad, slope);
         const double course = std::atan2(delta.y(), delta.x());
         if (horiz > 1e-9) {
             // The chord of an arc runs along the mean of its end courses.
@@ -105,10 +215,11 @@ inline FeasibilityReport verify_path(const Path& path, const terrain::ElevationG
             prev_course = course;
         }
         if (grid.contains(a.x(), a.y()) && grid.contains(b.x(), b.y()))
-            r.min_clearance_m = std::min(r.min_clearance_m, terrain::min_clearance_along(grid, a, b));
+            r.min_clearance_m = std::min(r.min_clearance_m, clearance_along(grid, a, b));
     }
+    r.max_abs_gamma_rad = std::max(r.max_gamma_rad, -r.min_gamma_rad);
     if (d.size() == 1 && grid.contains(d[0].position.x(), d[0].position.y()))
-        r.min_clearance_m = grid.clearance(d[0].position);
+        r.min_clearance_m = clearance_at(grid, d[0].position);
     r.start_error_m = (d.front().position - start).norm();
     r.goal_horizontal_error_m = goal.horizontal_distance(d.back().position);
     r.goal_altitude_error_m = std::abs(d.back().position.z() - goal.position.z());
@@ -120,10 +231,13 @@ inline FeasibilityReport verify_path(const Path& path, const terrain::ElevationG
     const double rel = 1.0 + tol.relative;
     violate(r.max_turn_rate_radps > lim.max_turn_rate_radps * rel, "turn rate ",
             r.max_turn_rate_radps, " rad/s exceeds V/R = ", lim.max_turn_rate_radps, " rad/s");
-    violate(r.max_abs_gamma_rad > lim.max_climb_rad * rel, "climb angle ", r.max_abs_gamma_rad,
+    violate(r.max_gamma_rad > lim.max_climb_rad * rel, "climb angle ", r.max_gamma_rad,
             " rad exceeds gamma_max = ", lim.max_climb_rad, " rad");
-    violate(r.max_speed_error_mps > lim.speed_mps * tol.relative, "speed deviates by ",
-            r.max_speed_error_mps, " m/s from V = ", lim.speed_mps, " m/s");
+    violate(-r.min_gamma_rad > lim.descent() * rel, "descent angle ", -r.min_gamma_rad,
+            " rad exceeds the descent limit ", lim.descent(), " rad");
+    violate(r.max_speed_error_mps > lim.speed_high() * tol.relative, "speed deviates by ",
+            r.max_speed_error_mps, " m/s from the range [", lim.speed_low(), ", ", lim.speed_high(),
+            "] m/s or from the path's own geometry");
     violate(!r.inside_map, "the path leaves the map");
     violate(r.min_clearance_m < lim.min_clearance_m - tol.clearance_m, "terrain clearance ",
             r.min_clearance_m, " m is below h_min = ", lim.min_clearance_m, " m");

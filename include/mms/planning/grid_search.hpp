@@ -29,7 +29,8 @@ struct GridSearchSettings {
     int stride = 1;                  ///< use every stride-th DEM sample along north and east
     double altitude_step_m = 30.0;   ///< spacing of the altitude levels
     double min_clearance_m = 100.0;  ///< h_min along every edge
-    std::optional<double> ceiling_m; ///< highest level (default: above terrain max + h_min, start, goal)
+    std::optional<double> ceiling_m; ///< highest level; none: terrain max + h_min + ceiling_headroom_m
+    double ceiling_headroom_m = 2000.0; ///< as TerrainValiditySettings::ceiling_headroom_m
     std::optional<double> max_climb_rad; ///< reject edges steeper than this (none: any slope)
     double speed_mps = 25.0;         ///< only to time the output waypoints
     std::size_t max_expansions = 5'000'000;
@@ -58,6 +59,7 @@ public:
         require_finite(s.min_clearance_m, "grid search min_clearance_m");
         MMS_CHECK(s.min_clearance_m >= 0.0, "grid search min_clearance_m must be >= 0");
         if (s.ceiling_m) require_finite(*s.ceiling_m, "grid search ceiling_m");
+        require_positive(s.ceiling_headroom_m, "grid search ceiling_headroom_m");
         if (s.max_climb_rad)
             MMS_CHECK(*s.max_climb_rad > 0.0 && *s.max_climb_rad < 1.5707963267948966,
                       "grid search max_climb_rad must be in (0, pi/2), got ", *s.max_climb_rad);
@@ -70,6 +72,8 @@ public:
         de_ = grid.geometry().spacing_east_m * s.stride;
         z0_ = std::floor((grid.min_elevation() + s.min_clearance_m) / s.altitude_step_m) * s.altitude_step_m;
         tan_climb_ = s.max_climb_rad ? std::tan(*s.max_climb_rad) : 0.0;
+        top_ = s.ceiling_m.value_or(grid.max_elevation() + s.min_clearance_m + s.ceiling_headroom_m);
+        MMS_CHECK(top_ >= z0_, "grid search: the ceiling ", top_, " m is below the lowest level ", z0_, " m");
     }
 
     GridPlanResult plan(const Vec3& start, const GoalRegion& goal)
@@ -78,12 +82,8 @@ public:
         goal.validate();
         check_point(start, "start");
         check_point(goal.position, "goal");
-        // Levels from just above the lowest terrain to the ceiling (default: one step above the
-        // highest terrain + h_min, or above the start and the goal when they are higher).
-        const double top = s_.ceiling_m.value_or(
-            std::max({grid_->max_elevation() + s_.min_clearance_m, start.z(), goal.position.z()}) +
-            s_.altitude_step_m);
-        levels_ = std::max(1, static_cast<int>(std::floor((top - z0_) / s_.altitude_step_m)) + 1);
+        // Levels from just above the lowest terrain to the ceiling (start and goal are below it).
+        levels_ = std::max(1, static_cast<int>(std::floor((top_ - z0_) / s_.altitude_step_m)) + 1);
         GridPlanResult res;
         SearchStats& st = res.stats;
         nodes_.clear();
@@ -213,6 +213,9 @@ private:
         const double hgt = grid_->elevation_unchecked(p.x(), p.y());
         MMS_CHECK(p.z() - hgt >= s_.min_clearance_m, "grid search: ", what, " altitude ", p.z(),
                   " m is below terrain ", hgt, " m + h_min ", s_.min_clearance_m, " m");
+        MMS_CHECK(p.z() <= top_, "grid search: ", what, " altitude ", p.z(),
+                  " m is above the ceiling ", top_, " m",
+                  s_.ceiling_m ? "" : " (terrain max + h_min + ceiling_headroom_m; set ceiling_m to fly higher)");
     }
     Vec3 point(int r, int c, int l) const noexcept
     {
@@ -261,7 +264,7 @@ private:
     GridSearchSettings s_;
     bool any_angle_;
     int rows_ = 0, cols_ = 0, levels_ = 0;
-    double dn_ = 1.0, de_ = 1.0, z0_ = 0.0, tan_climb_ = 0.0;
+    double dn_ = 1.0, de_ = 1.0, z0_ = 0.0, tan_climb_ = 0.0, top_ = 0.0;
     std::vector<Node> nodes_;
     std::vector<Open> open_;
     LatticeTable table_;

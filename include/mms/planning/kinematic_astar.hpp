@@ -103,6 +103,13 @@ public:
         const Vec3 p0 = model_.position(start);
         MMS_CHECK(p0.allFinite() && std::isfinite(static_cast<double>(model_.heading(start))),
                   "KA*: start state is not finite (", p0.x(), ", ", p0.y(), ", ", p0.z(), ")");
+        if constexpr (requires { { model_.max_altitude() } -> std::convertible_to<double>; }) {
+            const double top = model_.max_altitude(); // the vehicle's own ceiling
+            MMS_CHECK(p0.z() <= top, "KA*: start altitude ", p0.z(),
+                      " m is above the vehicle's ceiling max_altitude() = ", top, " m");
+            MMS_CHECK(goal.position.z() - goal.altitude_tolerance_m <= top, "KA*: goal altitude ",
+                      goal.position.z(), " m is above the vehicle's ceiling max_altitude() = ", top, " m");
+        }
         if (!validity_.point_valid(p0))
             fail("KA*: start (", p0.x(), ", ", p0.y(), ", ", p0.z(), ") is invalid", why(p0));
         if (!validity_.point_valid(goal.position))

@@ -17,21 +17,13 @@
 
 namespace mms::planning {
 
-namespace detail {
-/// A command with the paper's two components u (turn) and w (climb).
-template <class C>
-concept PaperCommand = requires(const C& c) {
-    { c.u } -> std::convertible_to<double>;
-    { c.w } -> std::convertible_to<double>;
-};
-} // namespace detail
-
 struct GreedyPaperCostSettings {
     std::array<double, 3> alpha{1.0, 1.0, 1.0};   ///< weights of dX^2, dY^2, dZ^2 (1/m^2 scale)
     std::array<double, 2> beta{100.0, 100.0};     ///< weights of u^2, w^2 (our choice)
 };
 
-/// Eq. 2-4. alpha, beta diagonal and non-negative; the commands must have members u and w.
+/// Eq. 2-4. alpha, beta diagonal and non-negative; the model's commands must be PaperCommand
+/// (members u and w): SearchCost<GreedyPaperCost, M> is false otherwise, naming PaperCommand.
 class GreedyPaperCost {
 public:
     static constexpr bool replace_cheaper_duplicates = false;
@@ -49,7 +41,7 @@ public:
 
     /// F_ij of the state `to` reached with command c.
     template <VehicleModel M>
-        requires detail::PaperCommand<typename M::Command>
+        requires PaperCommand<typename M::Command>
     double functional(const M& m, const typename M::State& to, const typename M::Command& c,
                       const GoalRegion& goal) const
     {
@@ -59,14 +51,14 @@ public:
                s_.alpha[2] * h.z() * h.z() + s_.beta[0] * u * u + s_.beta[1] * w * w;
     }
     template <VehicleModel M>
-        requires detail::PaperCommand<typename M::Command>
+        requires PaperCommand<typename M::Command>
     double edge_cost(const M& m, const typename M::State&, const typename M::Command& c,
                      const typename M::State& to, const GoalRegion& goal) const
     {
         return functional(m, to, c, goal); // J accumulates the chosen F_ij (eq. 2)
     }
     template <VehicleModel M>
-        requires detail::PaperCommand<typename M::Command>
+        requires PaperCommand<typename M::Command>
     double priority(const M& m, const typename M::State& to, const typename M::Command& c, double,
                     const GoalRegion& goal) const
     {
@@ -109,7 +101,7 @@ public:
     {
         const double length = 0.5 * (m.speed(from) + m.speed(to)) * m.step_time();
         double effort = 0.0;
-        if constexpr (detail::PaperCommand<typename M::Command>)
+        if constexpr (PaperCommand<typename M::Command>)
             effort = s_.turn_penalty * std::abs(c.u) + s_.climb_penalty * std::abs(c.w);
         else if constexpr (requires { { m.effort(c) } -> std::convertible_to<double>; })
             effort = m.effort(c);
@@ -125,8 +117,13 @@ public:
         const double dh = std::max(0.0, goal.horizontal_distance(p) - goal.tolerance_m);
         const double dz = std::max(0.0, std::abs(p.z() - goal.position.z()) - goal.altitude_tolerance_m);
         double h = std::sqrt(dh * dh + dz * dz);
-        if constexpr (requires { { m.max_climb_angle() } -> std::convertible_to<double>; })
-            h = std::max(h, dz / std::sin(static_cast<double>(m.max_climb_angle())));
+        if constexpr (requires { { m.max_climb_angle() } -> std::convertible_to<double>; }) {
+            double limit = static_cast<double>(m.max_climb_angle());
+            // Going down, the steepest descent bounds it (min_climb_angle() < 0, when stated).
+            if constexpr (requires { { m.min_climb_angle() } -> std::convertible_to<double>; })
+                if (p.z() > goal.position.z()) limit = -static_cast<double>(m.min_climb_angle());
+            h = std::max(h, dz / std::sin(limit));
+        }
         return h;
     }
 

@@ -1,6 +1,6 @@
 // mms/planning/terrain_validity.hpp — the default validity policy of KA*: a motion is valid when
-// its whole arc stays inside the map, at least h_min above the terrain and below an optional
-// ceiling (paper section 2: "avoiding known obstacles", section 5: the DEM's orography).
+// its whole arc stays inside the map, at least h_min above the terrain and below a ceiling
+// (given, or the map's highest point + h_min + a headroom) (paper section 2: "avoiding known obstacles", section 5: the DEM's orography).
 //
 // The arc is checked conservatively, not sampled: it is cut into n sub-arcs whose chords go to
 // terrain::min_clearance_along (exact on the bilinear surface). A sub-arc of duration tau with
@@ -23,9 +23,16 @@
 
 namespace mms::planning {
 
+/// Default headroom of the implicit ceiling above the map's highest point + h_min: a fixed-wing
+/// UAV of the paper's class plans a few hundred metres above the terrain, so 2000 m leaves room
+/// for every such plan while refusing absurd targets (a goal at 1e5 m) and bounding the search.
+inline constexpr double default_ceiling_headroom_m = 2000.0;
+
 struct TerrainValiditySettings {
     double min_clearance_m = 100.0;  ///< h_min above the bilinear terrain
-    std::optional<double> ceiling_m; ///< absolute altitude ceiling (none: unbounded)
+    /// Absolute altitude ceiling; none: the map's highest point + h_min + ceiling_headroom_m.
+    std::optional<double> ceiling_m;
+    double ceiling_headroom_m = default_ceiling_headroom_m;
     double arc_margin_m = 1.0;       ///< largest extra clearance asked for by the arc bound
     int max_subdivisions = 64;       ///< cap on sub-arcs per step (margin grows past it)
 };
@@ -59,21 +66,25 @@ public:
         MMS_CHECK(s.min_clearance_m >= 0.0, "terrain validity min_clearance_m must be >= 0, got ",
                   s.min_clearance_m);
         if (s.ceiling_m) require_finite(*s.ceiling_m, "terrain validity ceiling_m");
+        require_positive(s.ceiling_headroom_m, "terrain validity ceiling_headroom_m");
         require_positive(s.arc_margin_m, "terrain validity arc_margin_m");
         MMS_CHECK(s.max_subdivisions >= 1, "terrain validity max_subdivisions must be >= 1, got ",
                   s.max_subdivisions);
         slope_ = bilinear_slope_bound(grid);
         lift_ = std::sqrt(1.0 + slope_ * slope_);
+        ceiling_ = s.ceiling_m.value_or(grid.max_elevation() + s.min_clearance_m + s.ceiling_headroom_m);
     }
 
     const terrain::ElevationGrid& grid() const noexcept { return *grid_; }
     const TerrainValiditySettings& settings() const noexcept { return settings_; }
     double slope_bound() const noexcept { return slope_; }
+    /// The ceiling in force: settings().ceiling_m, or the implicit one (see the settings).
+    double ceiling() const noexcept { return ceiling_; }
 
     bool point_valid(const Vec3& p) const noexcept
     {
         if (!p.allFinite() || !grid_->contains(p.x(), p.y())) return false;
-        if (settings_.ceiling_m && p.z() > *settings_.ceiling_m) return false;
+        if (p.z() > ceiling_) return false;
         return p.z() - grid_->elevation_unchecked(p.x(), p.y()) >= settings_.min_clearance_m;
     }
 
@@ -85,9 +96,15 @@ public:
             return detail_concat("it is outside the map [", grid_->north_min(), ", ",
                                  grid_->north_max(), "] x [", grid_->east_min(), ", ",
                                  grid_->east_max(), "] m");
-        if (settings_.ceiling_m && p.z() > *settings_.ceiling_m)
-            return detail_concat("its altitude ", p.z(), " m is above the ceiling ",
-                                 *settings_.ceiling_m, " m");
+        if (p.z() > ceiling_) {
+            if (settings_.ceiling_m)
+                return detail_concat("its altitude ", p.z(), " m is above the ceiling ", ceiling_, " m");
+            return detail_concat("its altitude ", p.z(), " m is above the ceiling ", ceiling_,
+                                 " m (the map's highest point ", grid_->max_elevation(), " m + h_min ",
+                                 settings_.min_clearance_m, " m + headroom ",
+                                 settings_.ceiling_headroom_m,
+                                 " m; set TerrainValiditySettings::ceiling_m to fly higher)");
+        }
         const double h = grid_->elevation_unchecked(p.x(), p.y());
         if (p.z() - h < settings_.min_clearance_m)
             return detail_concat("its altitude ", p.z(), " m is below terrain ", h, " m + h_min ",
@@ -114,8 +131,7 @@ public:
         for (int k = 1; k <= n; ++k) {
             const Vec3 p = k == n ? Vec3(m.position(to)) : Vec3(m.position(m.propagate(from, c, k * tau)));
             if (!inside(p, dev)) return false;
-            if (settings_.ceiling_m && std::max(p.z(), prev.z()) + dev > *settings_.ceiling_m)
-                return false;
+            if (std::max(p.z(), prev.z()) + dev > ceiling_) return false;
             if (terrain::min_clearance_along(*grid_, prev, p) < need_clear) return false;
             prev = p;
         }
@@ -139,6 +155,7 @@ private:
     TerrainValiditySettings settings_;
     double slope_ = 0.0;
     double lift_ = 1.0;
+    double ceiling_ = 0.0;
 };
 
 } // namespace mms::planning
