@@ -122,7 +122,8 @@ def write(d, features=True, obstacles=True, dense_path=False, small=False):
         json.dump({"status": "ok", "program": "replay fixture", "duration_s": duration}, f)
     last = dict(zip(cols, rows[-1]))
     return {"obstacles": len(obs), "t_end": duration, "rows": len(rows), "terrain": (north, east),
-            "mode_changes": 0 if small else 3, "modes_flown": not small, "features": features,
+            "mode_changes": 0 if small else 3,
+            "modes_visible": ["tracking"] if small else ["tracking", "avoiding", "rejoining"], "features": features,
             "last": last}
 
 

@@ -15,7 +15,9 @@ if(NOT MMS_REPLAY_PYTHON)
 endif()
 set(_replay_test ${CMAKE_CURRENT_LIST_DIR}/replay_test.py)
 add_test(NAME "replay: bad input" COMMAND ${MMS_REPLAY_PYTHON} ${_replay_test} bad-input)
-add_test(NAME "replay: headless browser"
-  COMMAND ${MMS_REPLAY_PYTHON} ${_replay_test} browser --shots ${CMAKE_CURRENT_BINARY_DIR}/replay-shots)
 set_tests_properties("replay: bad input" PROPERTIES TIMEOUT 120)
-set_tests_properties("replay: headless browser" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+foreach(_case full lean)
+  add_test(NAME "replay: headless browser, ${_case} fixture"
+    COMMAND ${MMS_REPLAY_PYTHON} ${_replay_test} browser --fixture ${_case} --shots ${CMAKE_CURRENT_BINARY_DIR}/replay-shots)
+  set_tests_properties("replay: headless browser, ${_case} fixture" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()

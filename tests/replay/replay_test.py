@@ -2,13 +2,14 @@
 """tests/replay/replay_test.py — tests of scripts/replay.py (issue 16).
 
   replay_test.py bad-input         malformed or missing CSVs: exit 2, one stderr line, no page
-  replay_test.py browser [--shots DIR] [--dir MISSION_OUT ...]
+  replay_test.py browser [--fixture full|lean ...] [--dir MISSION_OUT ...] [--shots DIR]
                                    the page in headless Chromium, driven over the DevTools
                                    protocol (--remote-debugging-pipe, Python standard library
                                    only): no JavaScript error, no network request, the expected
                                    scene objects, the slider's End key shows the last time and
                                    the last row's values, the canvas is drawn; saves screenshots.
-                                   --dir also checks a real mission output (its own obstacles).
+                                   --fixture picks the synthetic outputs (default: both, unless
+                                   --dir is given); --dir checks a real mission output.
 
 Exit 0 passed, 1 failed, 77 skipped (ctest SKIP_RETURN_CODE): Chromium or libjs-three absent.
 Under CI=true an absent Chromium fails instead, as tests/support/shared_data.hpp does for data.
@@ -29,6 +30,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 REPLAY = os.path.join(ROOT, "scripts", "replay.py")
 sys.path.insert(0, HERE)
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 import fixture  # noqa: E402
 
 SKIP = 77
@@ -269,7 +271,7 @@ def wait_ready(b, t_start):
     return False
 
 
-def next_frames(b, k=3):
+def next_frames(b, k=2):
     b.evaluate("new Promise(r => { let n = %d; const f = () => (--n ? requestAnimationFrame(f) : r(1)); requestAnimationFrame(f); })" % k,
                await_promise=True)
 
@@ -324,12 +326,16 @@ def browser_checks(b, d, expect, shot):
         has_sig = b.evaluate("!!document.getElementById('row-sig')")
         check(has_sig == expect["features"], f"feature rows shown: {has_sig} (run has features: {expect['features']})")
 
-    # Play from the end restarts at t0 and advances; pause stops.
-    b.evaluate("document.getElementById('play').click()")
-    next_frames(b, 5)
-    playing, t_now = b.evaluate("mmsReplay.playing"), b.evaluate("mmsReplay.time()")
-    check(playing and s["t0"] <= t_now < expect["t_end"], f"play from the end restarts: playing {playing}, t {t_now:.2f}")
-    b.evaluate("document.getElementById('play').click()")
+    # Play from the end restarts at t0 (at once, on the click) and advances; pause freezes time.
+    playing, t_now = b.evaluate("document.getElementById('play').click(), [mmsReplay.playing, mmsReplay.time()]")
+    check(playing and t_now == s["t0"], f"play from the end restarts at t0: playing {playing}, t {t_now}")
+    next_frames(b, 2)
+    t_played = b.evaluate("mmsReplay.time()")
+    check(s["t0"] < t_played <= expect["t_end"], f"playing advances time: {t_played:.2f} s")
+    t_paused = b.evaluate("mmsReplay.playing && document.getElementById('play').click(), mmsReplay.time()")
+    next_frames(b, 2)
+    check(not b.evaluate("mmsReplay.playing") and b.evaluate("mmsReplay.time()") == t_paused,
+          f"pause holds t = {t_paused:.2f} s")
     b.evaluate("document.getElementById('slider').focus()")
     for kind in ("keyDown", "keyUp"):
         b.send("Input.dispatchKeyEvent", {"type": kind, "key": "End", "code": "End", "windowsVirtualKeyCode": 35})
@@ -337,8 +343,8 @@ def browser_checks(b, d, expect, shot):
 
     st = b.evaluate(CANVAS_STATS)
     check(st["colours"] > 50, f"canvas {st['w']}x{st['h']} drawn: {st['colours']} distinct colours")
-    want = ["tracking"] + (["avoiding", "rejoining"] if expect.get("modes_flown", True) else [])
-    check(all(st["near"][k] > 20 for k in want), f"mode colours visible in the canvas: {st['near']}")
+    want = expect["modes_visible"]
+    check(all(st["near"][k] > 20 for k in want), f"colours of {want} visible in the canvas: {st['near']}")
     shot_png = b.send("Page.captureScreenshot", {"format": "png"})["data"]
     with open(shot, "wb") as f:
         f.write(base64.b64decode(shot_png))
@@ -359,12 +365,14 @@ def real_expectations(d):
     modes = [int(float(r["mode"])) for r in traj]
     with open(os.path.join(d, "terrain.csv"), newline="") as f:
         t = list(csv.DictReader(f))
+    main_mode = max(set(modes), key=modes.count)  # a short avoidance may be hidden in the view
     return {"obstacles": len(rows("obstacles.csv")), "t_end": float(traj[-1]["t_s"]), "rows": len(traj),
             "terrain": (len({r["x_m"] for r in t}), len({r["y_m"] for r in t})),
-            "mode_changes": sum(a != b for a, b in zip(modes, modes[1:])), "modes_flown": set(modes) >= {0, 1, 2}}
+            "mode_changes": sum(a != b for a, b in zip(modes, modes[1:])),
+            "modes_visible": [["tracking", "avoiding", "rejoining"][main_mode]]}
 
 
-def browser(work, shots, dirs):
+def browser(work, shots, dirs, fixtures):
     exe = os.environ.get("MMS_CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
     three = os.path.join(os.environ.get("MMS_THREE_DIR", "/usr/share/javascript/three"), "three.min.js")
     missing = [w for w, ok in (("chromium", exe and os.access(exe, os.X_OK)),
@@ -378,12 +386,13 @@ def browser(work, shots, dirs):
         return SKIP
     os.makedirs(shots, exist_ok=True)
     cases = []
-    full = os.path.join(work, "fixture")
-    expect = fixture.write(full)
-    cases.append(("synthetic fixture", full, expect, "replay-fixture.png"))
-    lean = os.path.join(work, "lean")
-    e2 = fixture.write(lean, features=False, obstacles=False, dense_path=True, small=True)
-    cases.append(("fixture without obstacles.csv and feature columns", lean, e2, "replay-lean.png"))
+    if "full" in fixtures:
+        full = os.path.join(work, "fixture")
+        cases.append(("synthetic fixture, every file and column", full, fixture.write(full), "replay-fixture.png"))
+    if "lean" in fixtures:
+        lean = os.path.join(work, "lean")
+        e2 = fixture.write(lean, features=False, obstacles=False, dense_path=True, small=True)
+        cases.append(("fixture without obstacles.csv and feature columns", lean, e2, "replay-lean.png"))
     for i, d in enumerate(dirs):
         cases.append((f"mission output {d}", d, real_expectations(d), f"replay-mission-{i}.png"))
     log = open(os.path.join(work, "chromium.log"), "w")
@@ -416,7 +425,9 @@ def main():
         else:
             shots = args[args.index("--shots") + 1] if "--shots" in args else work
             dirs = [args[i + 1] for i, a in enumerate(args) if a == "--dir"]
-            rc = browser(work, os.path.abspath(shots), dirs)
+            fixtures = [args[i + 1] for i, a in enumerate(args) if a == "--fixture"] or \
+                ([] if dirs else ["full", "lean"])
+            rc = browser(work, os.path.abspath(shots), dirs, fixtures)
             if rc:
                 return rc
     finally:
