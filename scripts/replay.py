@@ -20,7 +20,10 @@ import sys
 
 # Where Debian's libjs-three puts three.js (r111 in bookworm); MMS_THREE_DIR overrides it.
 THREE_DIR = os.environ.get("MMS_THREE_DIR", "/usr/share/javascript/three")
-THREE_FILES = ("three.min.js", "examples/js/controls/OrbitControls.js")
+THREE_FILES = ("three.min.js", "examples/js/controls/OrbitControls.js",
+               # Line2: polylines of a constant width in pixels (WebGL lines are 1 px wide)
+               *(f"examples/js/lines/{n}.js" for n in
+                 ("LineSegmentsGeometry", "LineGeometry", "LineMaterial", "LineSegments2", "Line2")))
 MAX_TERRAIN_SIDE = 256  # samples per side of the drawn terrain (issue 16: <= 256^2)
 MAX_RATE_HZ = 10.0      # trajectory samples per second kept in the page (issue 16: <= 10 Hz)
 MAX_PATH_POINTS = 5000  # a denser path is thinned (page size; 16-bit ribbon indices)
@@ -304,6 +307,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   <input id="slider" type="range" step="any" aria-label="time">
   <span id="time"></span>
   <select id="speed" title="replay speed"></select>
+  <label title="keep the aircraft at the centre of the view"><input id="follow" type="checkbox"> follow</label>
 </div>
 <script type="application/json" id="mms-data">@DATA@</script>
 <script>
@@ -339,7 +343,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   function terrainMesh() {
     var pos = new Float32Array(nx * ny * 3), col = new Float32Array(nx * ny * 3);
     var stops = [[0, 0.20, 0.38, 0.20], [0.3, 0.42, 0.53, 0.27], [0.55, 0.55, 0.46, 0.31],
-                 [0.8, 0.62, 0.60, 0.57], [1, 0.97, 0.97, 0.98]];
+                 [0.82, 0.60, 0.58, 0.55], [1, 0.92, 0.92, 0.94]];
     for (var i = 0; i < nx; i++) for (var j = 0; j < ny; j++) {
       var v = i * ny + j, h = Z[v], p = W(G.x_m[i], G.y_m[j], h);
       pos[3 * v] = p.x; pos[3 * v + 1] = p.y; pos[3 * v + 2] = p.z;
@@ -363,43 +367,27 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
     return mesh;
   }
 
-  // A polyline drawn as two crossed ribbons (WebGL lines are one pixel wide): seen from any
-  // side; drawRange over its index reveals the first k points.
-  var UP = new THREE.Vector3(0, 1, 0);
-  function polyline(xs, ys, zs, colorOf, width, role) {
-    var m = xs.length, pts = [], pos = new Float32Array(12 * m), col = new Float32Array(12 * m);
-    for (var i = 0; i < m; i++) pts.push(W(xs[i], ys[i], zs[i]));
-    var d = new THREE.Vector3(), side = new THREE.Vector3(), vert = new THREE.Vector3(), c = new THREE.Color();
-    for (i = 0; i < m; i++) {
-      d.subVectors(pts[Math.min(i + 1, m - 1)], pts[Math.max(i - 1, 0)]);
-      if (d.lengthSq() === 0) d.set(1, 0, 0);
-      d.normalize();
-      side.crossVectors(d, UP); if (side.lengthSq() < 1e-12) side.set(1, 0, 0);
-      side.normalize().multiplyScalar(width / 2);
-      vert.crossVectors(side, d).normalize().multiplyScalar(width / 2);
-      var q = [side, side.clone().negate(), vert, vert.clone().negate()];
-      c.setHex(colorOf(i));
-      for (var v = 0; v < 4; v++) {
-        var o = 12 * i + 3 * v;
-        pos[o] = pts[i].x + q[v].x; pos[o + 1] = pts[i].y + q[v].y; pos[o + 2] = pts[i].z + q[v].z;
-        col[o] = c.r; col[o + 1] = c.g; col[o + 2] = c.b;
-      }
+  // Polylines of constant screen width (three's Line2: WebGL lines are one pixel wide);
+  // maxInstancedCount over its segments reveals the first k points.
+  var lineMaterials = [];
+  function polyline(xs, ys, zs, colorOf, widthPx, role) {
+    var m = xs.length, pos = [], col = [], c = new THREE.Color();
+    for (var i = 0; i < Math.max(m, 2); i++) {
+      var k = Math.min(i, m - 1), p = W(xs[k], ys[k], zs[k]);
+      c.setHex(colorOf(k)); pos.push(p.x, p.y, p.z); col.push(c.r, c.g, c.b);
     }
-    var idx = new (4 * m > 65536 ? Uint32Array : Uint16Array)(12 * Math.max(m - 1, 0)), k = 0;
-    for (i = 0; i + 1 < m; i++) for (var r = 0; r < 4; r += 2) {
-      var a0 = 4 * i + r, a1 = a0 + 1, b0 = a0 + 4, b1 = a0 + 5;
-      idx[k++] = a0; idx[k++] = a1; idx[k++] = b0; idx[k++] = a1; idx[k++] = b1; idx[k++] = b0;
-    }
-    var g = new THREE.BufferGeometry();
-    g.setAttribute("position", new THREE.BufferAttribute(pos, 3));
-    g.setAttribute("color", new THREE.BufferAttribute(col, 3));
-    g.setIndex(new THREE.BufferAttribute(idx, 1));
-    var mesh = new THREE.Mesh(g, new THREE.MeshBasicMaterial({ vertexColors: THREE.VertexColors, side: THREE.DoubleSide }));
-    mesh.userData.replay = "polyline"; mesh.userData.role = role;
-    return mesh;
+    var g = new THREE.LineGeometry();
+    g.setPositions(pos); g.setColors(col);
+    var mat = new THREE.LineMaterial({ linewidth: widthPx, vertexColors: THREE.VertexColors });
+    lineMaterials.push(mat);
+    var line = new THREE.Line2(g, mat);
+    line.computeLineDistances();
+    line.userData.replay = "polyline"; line.userData.role = role;
+    return line;
   }
 
-  // The aircraft in body axes (x forward, y right, z down), sized to be seen at scene scale.
+  // The aircraft in body axes (x forward, y right, z down), unit length: drawn at a constant
+  // share of the view (a 3 m Aerosonde would vanish over a 20 km valley).
   function aircraft(size) {
     var grp = new THREE.Group(), mat = new THREE.MeshLambertMaterial({ color: AIRCRAFT_COLOR });
     function box(lx, ly, lz, x, y, z) {
@@ -437,8 +425,8 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   var ext = Math.max(G.x_m[nx - 1] - G.x_m[0], G.y_m[ny - 1] - G.y_m[0], 1);
   scene.add(terrainMesh());
   var P = D.path;
-  scene.add(polyline(P.x_m, P.y_m, P.z_m, function () { return PATH_COLOR; }, ext / 900, "planned path"));
-  var flown = polyline(T.x_m, T.y_m, T.z_m, function (i) { return MODE_COLORS[T.mode[i]]; }, ext / 450, "flown trajectory");
+  scene.add(polyline(P.x_m, P.y_m, P.z_m, function () { return PATH_COLOR; }, 2, "planned path"));
+  var flown = polyline(T.x_m, T.y_m, T.z_m, function (i) { return MODE_COLORS[T.mode[i]]; }, 3.5, "flown trajectory");
   scene.add(flown);
   var obst = D.obstacles.map(function (o) {
     var moving = o.vx_mps !== 0 || o.vy_mps !== 0 || o.vz_mps !== 0;
@@ -449,7 +437,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
     scene.add(s); return s;
   });
 
-  var plane = aircraft(ext / 45);
+  var plane = aircraft(1), PLANE_SHARE = 0.045;
   scene.add(plane);
   var dropGeom = new THREE.BufferGeometry();
   dropGeom.setAttribute("position", new THREE.BufferAttribute(new Float32Array(6), 3));
@@ -485,6 +473,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   function resize() {
     var w = view.clientWidth, h = view.clientHeight;
     renderer.setSize(w, h); camera.aspect = w / Math.max(h, 1); camera.updateProjectionMatrix();
+    lineMaterials.forEach(function (m) { m.resolution.set(w, h); });
     state.dirty = true;
   }
   window.addEventListener("resize", resize);
@@ -545,12 +534,13 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
     div.textContent = e[0].toFixed(1) + " s  " + e[1] + (e[2] ? ": " + e[2] : ""); return div.outerHTML; }).join("") : "none";
 
   var slider = document.getElementById("slider"), timeEl = document.getElementById("time"),
-      modeEl = document.getElementById("mode"), playBtn = document.getElementById("play"), speedSel = document.getElementById("speed");
+      modeEl = document.getElementById("mode"), playBtn = document.getElementById("play"), speedSel = document.getElementById("speed"),
+      followBox = document.getElementById("follow");
   slider.min = t0; slider.max = tEnd; slider.value = t0;
   [1, 2, 5, 10, 20, 50].forEach(function (v) {
     var o = document.createElement("option"); o.value = v; o.textContent = v + "×"; if (v === 10) o.selected = true; speedSel.appendChild(o); });
 
-  var trail = flown.geometry, ned = [0, 0, 0];
+  var trail = flown.geometry;
   function update() {
     var s = locate(state.t), i = s[0];
     var x = val("x_m", s), y = val("y_m", s), z = val("z_m", s);
@@ -563,9 +553,13 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
       psi = Math.atan2(de, dn); theta = Math.atan2(du, Math.hypot(dn, de));
     }
     plane.quaternion.copy(attitude(phi, theta, psi));
+    if (followBox.checked) {  // move the orbit centre and the camera with the aircraft
+      var shift = plane.position.clone().sub(controls.target);
+      controls.target.add(shift); camera.position.add(shift); controls.update();
+    }
     var dp = drop.geometry.attributes.position, g = W(x, y, heightAt(x, y));
     dp.setXYZ(0, plane.position.x, plane.position.y, plane.position.z); dp.setXYZ(1, g.x, g.y, g.z); dp.needsUpdate = true;
-    trail.setDrawRange(0, 12 * i);
+    trail.maxInstancedCount = Math.max(i, 0);
     if (refMark) { var rx = val("x_ref_m", s); if (rx !== null) refMark.position.copy(W(rx, val("y_ref_m", s), val("z_ref_m", s))); }
     obst.forEach(function (m) {
       var o = m.userData.obstacle;
@@ -586,6 +580,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
     if (!state.playing && state.t >= tEnd) setTime(t0);
     setPlaying(!state.playing);
   });
+  followBox.addEventListener("change", function () { update(); state.dirty = true; });
   window.addEventListener("keydown", function (e) {
     if (e.code === "Space" && e.target !== playBtn) { e.preventDefault(); playBtn.click(); }
   });
@@ -606,7 +601,10 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
       if (state.t >= tEnd) setPlaying(false);
     }
     last = now;
-    if (state.dirty) { renderer.render(scene, camera); state.dirty = false; }  // only on change: idle costs nothing
+    if (state.dirty) {
+      plane.scale.setScalar(PLANE_SHARE * camera.position.distanceTo(plane.position));
+      renderer.render(scene, camera); state.dirty = false;
+    }  // only on change: idle costs nothing
     if (!state.ready) { state.ready = true; state.loadMs = performance.now(); }
     requestAnimationFrame(frame);
   }

@@ -10,6 +10,8 @@
                                    the last row's values, the canvas is drawn; saves screenshots.
                                    --fixture picks the synthetic outputs (default: both, unless
                                    --dir is given); --dir checks a real mission output.
+  replay_test.py shot OUT_DIR PNG [--t SECONDS] [--follow] [--zoom WHEEL_STEPS]
+                                   a screenshot of OUT_DIR's page (docs/img/replay.png)
 
 Exit 0 passed, 1 failed, 77 skipped (ctest SKIP_RETURN_CODE): Chromium or libjs-three absent.
 Under CI=true an absent Chromium fails instead, as tests/support/shared_data.hpp does for data.
@@ -413,8 +415,53 @@ def browser(work, shots, dirs, fixtures):
     return 0
 
 
+def shot(work, d, png, at, follow, zoom):
+    """A screenshot of d/replay.html at time `at` (the docs' picture), as a user would take it:
+    slider, the follow box, mouse-wheel zoom."""
+    exe = os.environ.get("MMS_CHROMIUM") or shutil.which("chromium")
+    r = run_replay(d)
+    if r.returncode:
+        print(r.stderr.strip())
+        return r.returncode
+    log = open(os.path.join(work, "chromium.log"), "w")
+    b = Chromium(exe, os.path.join(work, "profile"), log)
+    try:
+        b.open_page()
+        b.send("Page.navigate", {"url": "file://" + os.path.abspath(os.path.join(d, "replay.html"))})
+        if not wait_ready(b, time.monotonic()):
+            print("the page did not get ready")
+            return 1
+        if at is not None:
+            b.evaluate("(s => { s.value = %r; s.dispatchEvent(new Event('input')); })"
+                       "(document.getElementById('slider'))" % at)
+        if follow:
+            b.evaluate("document.getElementById('follow').click()")
+        box = b.evaluate("(r => [r.left + r.width / 2, r.top + r.height / 2])"
+                         "(document.querySelector('#view canvas').getBoundingClientRect())")
+        for _ in range(abs(zoom)):
+            b.send("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": box[0], "y": box[1],
+                                                "deltaX": 0, "deltaY": -100 if zoom > 0 else 100})
+        next_frames(b)
+        with open(png, "wb") as f:
+            f.write(base64.b64decode(b.send("Page.captureScreenshot", {"format": "png"})["data"]))
+        print(f"{png}: t = {b.evaluate('mmsReplay.time()'):.1f} s")
+    finally:
+        b.close()
+        log.close()
+    return 0
+
+
 def main():
     args = sys.argv[1:]
+    if args and args[0] == "shot" and len(args) >= 3:
+        def opt(name, default):
+            return type(default)(args[args.index(name) + 1]) if name in args else default
+        work = tempfile.mkdtemp(prefix="mms-replay-")
+        try:
+            return shot(work, args[1], args[2], opt("--t", -1.0) if "--t" in args else None,
+                        "--follow" in args, opt("--zoom", 0))
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
     if not args or args[0] not in ("bad-input", "browser"):
         print(__doc__, file=sys.stderr)
         return 2
