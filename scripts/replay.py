@@ -6,7 +6,8 @@ disk, with no server and no network): the terrain (terrain.csv) as a shaded surf
 path (path_dense.csv when present, else path.csv), the flown trajectory (trajectory.csv,
 decimated to <= 10 Hz) coloured by mode, the obstacles (obstacles.csv, optional) as spheres moving
 with their velocity, the aircraft, a time slider with play/pause, and the current mode, tracking
-error, features (sigma, zeta) and commands. Columns are looked up by name (docs: COMMON schema).
+error, features (sigma, zeta) and commands. Columns are looked up by name (the trajectory.csv
+schema of the closed-loop logger, include/mms/io/trajectory_csv.hpp); optional ones may be absent.
 A missing or malformed input gives one line on stderr, exit 2, and no page.
 Standard library only (python3), so it runs wherever the mission program does.
 """
@@ -26,7 +27,7 @@ THREE_FILES = ("three.min.js", "examples/js/controls/OrbitControls.js",
                  ("LineSegmentsGeometry", "LineGeometry", "LineMaterial", "LineSegments2", "Line2")))
 MAX_TERRAIN_SIDE = 256  # samples per side of the drawn terrain (issue 16: <= 256^2)
 MAX_RATE_HZ = 10.0      # trajectory samples per second kept in the page (issue 16: <= 10 Hz)
-MAX_PATH_POINTS = 5000  # a denser path is thinned (page size; 16-bit ribbon indices)
+MAX_PATH_POINTS = 5000  # a denser path is thinned (page size)
 MODES = {0: "tracking", 1: "avoiding", 2: "rejoining"}
 
 # Trajectory columns the page uses, with the decimals kept (0.1 m, 1e-4 rad ~ 0.006 deg).
@@ -59,7 +60,8 @@ def read_csv(path, required, finite=()):
     head = [h.strip() for h in rows[0]]
     missing = [c for c in required if c not in head]
     if missing:
-        raise BadInput(f"{path}: missing column(s) {', '.join(missing)} (header: {','.join(head)})")
+        shown = ",".join(head[:8]) + (",..." if len(head) > 8 else "")
+        raise BadInput(f"{path}: missing column(s) {', '.join(missing)} (header: {shown})")
     body = [r for r in rows[1:] if r]
     if not body:
         raise BadInput(f"{path}: header but no data rows")
@@ -109,7 +111,7 @@ def read_events(path):
 
 
 def read_summary(path):
-    """summary.json (optional): its status and a few top-level scalars for the page's header."""
+    """summary.json (optional): its program and status, for the page's header."""
     if not os.path.exists(path):
         return {}
     try:
@@ -119,7 +121,7 @@ def read_summary(path):
         raise BadInput(f"{path}: not valid JSON ({e})") from None
     if not isinstance(s, dict):
         raise BadInput(f"{path}: not a JSON object")
-    return {k: v for k, v in s.items() if isinstance(v, (str, int, float, bool)) and not isinstance(v, bool)}
+    return {k: s[k] for k in ("program", "status") if isinstance(s.get(k), (str, int, float))}
 
 
 def even_indices(n, m):
