@@ -28,6 +28,7 @@ THREE_FILES = ("three.min.js", "examples/js/controls/OrbitControls.js",
 MAX_TERRAIN_SIDE = 256  # samples per side of the drawn terrain (issue 16: <= 256^2)
 MAX_RATE_HZ = 10.0      # trajectory samples per second kept in the page (issue 16: <= 10 Hz)
 MAX_PATH_POINTS = 5000  # a denser path is thinned (page size)
+MAX_TRAJ_POINTS = 20000  # a flight longer than 2000 s is kept at a lower rate (page < 5 MB)
 MODES = {0: "tracking", 1: "avoiding", 2: "rejoining"}
 
 # Trajectory columns the page uses, with the decimals kept (0.1 m, 1e-4 rad ~ 0.006 deg).
@@ -155,10 +156,12 @@ def terrain_grid(path):
 
 
 def decimate(t, mode):
-    """Rows kept: the first, one every >= 1/MAX_RATE_HZ s, each mode change, and the last."""
+    """Rows kept: the first, one every >= 1/MAX_RATE_HZ s (longer for very long flights), each
+    mode change, and the last."""
+    period = max(1.0 / MAX_RATE_HZ, (t[-1] - t[0]) / MAX_TRAJ_POINTS) - 1e-9
     keep, last = [0], t[0]
     for i in range(1, len(t)):
-        if t[i] - last >= 1.0 / MAX_RATE_HZ - 1e-9 or mode[i] != mode[keep[-1]]:
+        if t[i] - last >= period or mode[i] != mode[keep[-1]]:
             keep.append(i)
             last = t[i]
     if keep[-1] != len(t) - 1:
@@ -622,7 +625,10 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
     get points() { return state.points; },
     get playing() { return state.playing; },
     t0: t0, tEnd: tEnd,
-    time: function () { return state.t; }
+    time: function () { return state.t; },
+    camera: function () {
+      return { distance: camera.position.distanceTo(controls.target), position: camera.position.toArray() };
+    }
   });
 })();
 </script>

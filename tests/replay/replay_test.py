@@ -343,6 +343,27 @@ def browser_checks(b, d, expect, shot):
         b.send("Input.dispatchKeyEvent", {"type": kind, "key": "End", "code": "End", "windowsVirtualKeyCode": 35})
     next_frames(b)
 
+    # Mouse: the wheel zooms in (closer to the orbit centre), a left drag orbits (same distance).
+    box = b.evaluate("(r => [r.left + r.width / 2, r.top + r.height / 2])"
+                     "(document.querySelector('#view canvas').getBoundingClientRect())")
+    cam0 = b.evaluate("mmsReplay.camera()")
+    for _ in range(5):
+        b.send("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": box[0], "y": box[1], "deltaX": 0, "deltaY": -100})
+    cam1 = b.evaluate("mmsReplay.camera()")
+    mouse = {"button": "left", "clickCount": 1}
+    b.send("Input.dispatchMouseEvent", {"type": "mousePressed", "x": box[0], "y": box[1], **mouse})
+    for k in range(1, 6):
+        b.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": box[0] + 30 * k, "y": box[1], "buttons": 1, **mouse})
+    b.send("Input.dispatchMouseEvent", {"type": "mouseReleased", "x": box[0] + 150, "y": box[1], **mouse})
+    cam2 = b.evaluate("mmsReplay.camera()")
+    moved = sum((a - c) ** 2 for a, c in zip(cam1["position"], cam2["position"])) ** 0.5
+    check(cam1["distance"] < 0.9 * cam0["distance"], f"wheel zooms in: {cam0['distance']:.0f} -> {cam1['distance']:.0f} m")
+    check(moved > 0.05 * cam1["distance"] and abs(cam2["distance"] - cam1["distance"]) < 1e-3 * cam1["distance"],
+          f"drag orbits: camera moved {moved:.0f} m at distance {cam2['distance']:.0f} m")
+    for _ in range(5):  # back out, for the screenshot
+        b.send("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": box[0], "y": box[1], "deltaX": 0, "deltaY": 100})
+    next_frames(b)
+
     st = b.evaluate(CANVAS_STATS)
     check(st["colours"] > 50, f"canvas {st['w']}x{st['h']} drawn: {st['colours']} distinct colours")
     want = expect["modes_visible"]
