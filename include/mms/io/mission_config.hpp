@@ -180,7 +180,9 @@ void apply_mission_config(std::string_view bytes, MissionOptions& o, GivenOnComm
     }
     MMS_CHECK(doc.is_object(), source, ": the top level must be a JSON object {...}, got ", doc.type_name());
     const auto& keys = mission_config_keys();
-    for (const auto& [name, value] : doc.items()) {
+    for (auto entry = doc.begin(); entry != doc.end(); ++entry) {
+        const std::string& name = entry.key(); // not a structured binding: clang 14 cannot capture one
+        const Json& value = entry.value();
         const auto it = std::find_if(keys.begin(), keys.end(), [&](const MissionConfigKey& k) { return name == k.key; });
         if (it == keys.end()) {
             std::string known;
