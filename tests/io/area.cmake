@@ -29,3 +29,21 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
       PROPERTIES ENVIRONMENT "MMS_SHARED_DATA_DIR=${MMS_SHARED_DATA_DIR}" SKIP_REGULAR_EXPRESSION "^skipped:")
   endforeach()
 endif()
+
+# The mission program's own runs: the embedded valley and the real Aosta tile (skipped with a
+# message without ../shared, failed under CI=true), each checked file by file.
+if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+  set(_mms_mission_runs
+    "valley|the default mission completes; every output present and parsing back"
+    "aosta|the mission on the real Aosta tile completes; exports in WGS84")
+  foreach(_run IN LISTS _mms_mission_runs)
+    string(REPLACE "|" ";" _run "${_run}")
+    list(GET _run 0 _case)
+    list(GET _run 1 _what)
+    add_test(NAME "io: mission ${_case}: ${_what}"
+      COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/mission_run.sh $<TARGET_FILE:mission>
+        ${CMAKE_CURRENT_BINARY_DIR}/out/mission_run ${_case} ${MMS_MISSION_TEST_ARGS})
+    set_tests_properties("io: mission ${_case}: ${_what}" PROPERTIES
+      ENVIRONMENT "MMS_SHARED_DATA_DIR=${MMS_SHARED_DATA_DIR}" SKIP_REGULAR_EXPRESSION "^skipped:")
+  endforeach()
+endif()

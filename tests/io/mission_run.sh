@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# tests/io/mission_run.sh MISSION WORKDIR CASE [ARGS...] — runs the mission program on one case
+# (valley: the embedded terrain; aosta: the real SRTM tile from ../shared, skipped with a message
+# when absent, failed under CI=true) with ARGS (e.g. a shortened --duration-s), expects exit 0,
+# and checks the output with check_mission_output.py.
+set -u
+prog=$1 work=$2 case=$3
+shift 3
+here=$(cd "$(dirname "$0")" && pwd)
+out=$work/$case
+rm -rf "$out"
+mkdir -p "$work"
+geo=()
+case $case in
+  valley*) args=() ;;
+  aosta*)
+    dem=${MMS_SHARED_DATA_DIR:-}/dem/N45E007_srtm3/N45E007.hgt
+    if [ ! -f "$dem" ]; then
+      if [ "${CI:-}" = true ]; then echo "FAIL: shared data $dem missing, and CI must have it"; exit 1; fi
+      echo "skipped: shared data $dem not present (a clone without ../shared)"; exit 0
+    fi
+    args=(--dem "$dem"); geo=(--geographic) ;;
+  *) echo "FAIL: unknown case $case"; exit 1 ;;
+esac
+"$prog" "${args[@]}" "$@" --out "$out" 2>"$work/$case.stderr"
+rc=$?
+[ "$rc" -eq 0 ] || { echo "FAIL: exit $rc"; cat "$work/$case.stderr"; exit 1; }
+flown=()
+[ -f "$out/trajectory.csv" ] && flown=(--flown)
+exec /usr/bin/python3 "$here/check_mission_output.py" "$out" "${geo[@]}" "${flown[@]}"
