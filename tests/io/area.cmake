@@ -34,8 +34,8 @@ endif()
 # message without ../shared, failed under CI=true), each checked file by file.
 if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
   set(_mms_mission_runs
-    "valley|the default mission completes; every output present and parsing back"
-    "aosta|the mission on the real Aosta tile completes; exports in WGS84")
+    "valley|the default mission completes, every output present and parsing back"
+    "aosta|the mission on the real Aosta tile completes, exports in WGS84")
   foreach(_run IN LISTS _mms_mission_runs)
     string(REPLACE "|" ";" _run "${_run}")
     list(GET _run 0 _case)
