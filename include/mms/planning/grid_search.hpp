@@ -17,6 +17,7 @@
 
 #include "mms/core/error.hpp"
 #include "mms/planning/detail/lattice_table.hpp"
+#include "mms/planning/detail/search_core.hpp"
 #include "mms/planning/goal_region.hpp"
 #include "mms/planning/path.hpp"
 #include "mms/planning/plan_result.hpp"
@@ -86,85 +87,53 @@ public:
         levels_ = std::max(1, static_cast<int>(std::floor((top_ - z0_) / s_.altitude_step_m)) + 1);
         GridPlanResult res;
         SearchStats& st = res.stats;
-        nodes_.clear();
-        open_.clear();
-        table_.clear();
-        nodes_.push_back({start, no_parent, 0.0});
         LatticeKey root_key;
         root_key.extra = 1; // the exact start is a node of its own
-        table_.insert(root_key).node = 0;
-        open_.push_back({h(start, goal), 0.0, 0});
         const std::array<int, 3> snap = nearest(start);
-
-        std::optional<std::uint32_t> goal_node;
-        PlanStatus status = PlanStatus::exhausted;
-        while (!open_.empty()) {
-            std::pop_heap(open_.begin(), open_.end(), later);
-            const Open top = open_.back();
-            open_.pop_back();
-            const Node cur = nodes_[top.node];
-            LatticeTable::Slot* slot = table_.find(top.node == 0 ? root_key : key_of(cur.p));
-            if (slot == nullptr || slot->node != top.node || slot->closed) continue;
-            slot->closed = true;
-            if (goal.contains(cur.p, goal.heading.value_or(0.0))) {
-                goal_node = top.node;
-                status = PlanStatus::found;
-                break;
-            }
-            if (st.expansions >= s_.max_expansions) {
-                status = PlanStatus::expansion_limit;
-                break;
-            }
-            if (s_.time_budget_s && (st.expansions & 1023u) == 0 &&
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > *s_.time_budget_s) {
-                status = PlanStatus::timeout;
-                break;
-            }
-            ++st.expansions;
-            const std::array<int, 3> base = top.node == 0 ? snap : index_of(cur.p);
+        auto is_goal = [&](const Core::Node& n) { return goal.contains(n.data, goal.heading.value_or(0.0)); };
+        auto expand = [&](std::uint32_t cur_i) {
+            const Core::Node cur = core_.node(cur_i);
+            const std::array<int, 3> base = cur_i == 0 ? snap : index_of(cur.data);
             for (int dl = -1; dl <= 1; ++dl)
                 for (int dr = -1; dr <= 1; ++dr)
                     for (int dc = -1; dc <= 1; ++dc) {
-                        if (top.node != 0 && dl == 0 && dr == 0 && dc == 0) continue;
+                        if (cur_i != 0 && dl == 0 && dr == 0 && dc == 0) continue;
                         const int r = base[0] + dr, c = base[1] + dc, l = base[2] + dl;
                         if (r < 0 || r >= rows_ || c < 0 || c >= cols_ || l < 0 || l >= levels_) continue;
                         ++st.generated;
                         const Vec3 q = point(r, c, l);
-                        LatticeKey key{r, c, l, 0, 0};
-                        LatticeTable::Slot* cs = table_.find(key);
-                        if (cs != nullptr && cs->closed) {
+                        const LatticeKey key{r, c, l, 0, 0};
+                        LatticeTable::Slot* cs = core_.find(key);
+                        if (Core::closed(cs)) {
                             ++st.duplicates;
                             continue;
                         }
                         // Theta*: try the grandparent first (path 2 of Basic Theta*).
-                        std::uint32_t parent = top.node;
-                        double g = cur.g + (q - cur.p).norm();
+                        std::uint32_t parent = cur_i;
+                        double g = cur.g + (q - cur.data).norm();
                         bool checked = false;
-                        if (any_angle_ && cur.parent != no_parent) {
-                            const Node& gp = nodes_[cur.parent];
-                            const double g2 = gp.g + (q - gp.p).norm();
-                            if ((cs == nullptr || g2 < nodes_[cs->node].g) && edge_valid(gp.p, q)) {
+                        if (any_angle_ && cur.parent != Core::no_parent) {
+                            const Core::Node& gp = core_.node(cur.parent);
+                            const double g2 = gp.g + (q - gp.data).norm();
+                            if ((cs == nullptr || g2 < core_.g_of(cs)) && edge_valid(gp.data, q)) {
                                 parent = cur.parent;
                                 g = g2;
                                 checked = true;
                             }
                         }
-                        if (cs != nullptr && g >= nodes_[cs->node].g) {
+                        if (cs != nullptr && g >= core_.g_of(cs)) {
                             ++st.duplicates;
                             continue;
                         }
-                        if (!checked && !edge_valid(cur.p, q)) {
+                        if (!checked && !edge_valid(cur.data, q)) {
                             ++st.invalid;
                             continue;
                         }
-                        const auto idx = static_cast<std::uint32_t>(nodes_.size());
-                        nodes_.push_back({q, parent, g});
-                        (cs != nullptr ? *cs : table_.insert(key)).node = idx;
-                        open_.push_back({g + h(q, goal), g, idx});
-                        std::push_heap(open_.begin(), open_.end(), later);
+                        core_.push(cs, key, q, parent, 0, g, g + h(q, goal));
                     }
-        }
-        res.status = status;
+        };
+        const SearchLimits lim{s_.max_expansions, s_.time_budget_s};
+        const auto goal_node = core_.run(start, root_key, h(start, goal), lim, st, res.status, is_goal, expand);
         if (goal_node) build(*goal_node, res);
         st.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return res;
@@ -183,22 +152,7 @@ public:
     }
 
 private:
-    static constexpr std::uint32_t no_parent = 0xffffffffu;
-    struct Node {
-        Vec3 p;
-        std::uint32_t parent;
-        double g;
-    };
-    struct Open {
-        double f, g;
-        std::uint32_t node;
-    };
-    static bool later(const Open& a, const Open& b) noexcept
-    {
-        if (a.f != b.f) return a.f > b.f;
-        if (a.g != b.g) return a.g < b.g;
-        return a.node > b.node;
-    }
+    using Core = SearchCore<Vec3>;
     static double h(const Vec3& p, const GoalRegion& goal) noexcept
     {
         const double dh = std::max(0.0, goal.horizontal_distance(p) - goal.tolerance_m);
@@ -235,16 +189,12 @@ private:
         i[2] = std::clamp(i[2], 0, levels_ - 1);
         return i;
     }
-    LatticeKey key_of(const Vec3& p) const noexcept
-    {
-        const auto i = index_of(p);
-        return {i[0], i[1], i[2], 0, 0};
-    }
     void build(std::uint32_t last, GridPlanResult& r) const
     {
+        std::vector<std::uint32_t> chain;
+        core_.chain(last, chain);
         std::vector<Vec3> pts;
-        for (std::uint32_t i = last; i != no_parent; i = nodes_[i].parent) pts.push_back(nodes_[i].p);
-        std::reverse(pts.begin(), pts.end());
+        for (std::uint32_t i : chain) pts.push_back(core_.node(i).data);
         std::vector<Waypoint> w(pts.size());
         double t = 0.0;
         for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -256,7 +206,7 @@ private:
             w[i].gamma = std::atan2(d.z(), std::hypot(d.x(), d.y()));
             w[i].speed = s_.speed_mps;
         }
-        r.cost = nodes_[last].g;
+        r.cost = core_.node(last).g;
         r.path = Path(w, w);
     }
 
@@ -265,9 +215,7 @@ private:
     bool any_angle_;
     int rows_ = 0, cols_ = 0, levels_ = 0;
     double dn_ = 1.0, de_ = 1.0, z0_ = 0.0, tan_climb_ = 0.0, top_ = 0.0;
-    std::vector<Node> nodes_;
-    std::vector<Open> open_;
-    LatticeTable table_;
+    Core core_;
 };
 
 } // namespace detail

@@ -22,6 +22,7 @@
 #include "mms/core/error.hpp"
 #include "mms/planning/concepts.hpp"
 #include "mms/planning/detail/lattice_table.hpp"
+#include "mms/planning/detail/search_core.hpp"
 #include "mms/planning/goal_region.hpp"
 #include "mms/planning/path.hpp"
 #include "mms/planning/plan_result.hpp"
@@ -117,57 +118,29 @@ public:
                  goal.position.z(), ") is invalid", why(goal.position));
 
         Result result;
-        nodes_.clear();
-        open_.clear();
-        table_.clear();
         origin_ = p0 - Vec3(0.5 * settings_.lattice.cell_m, 0.5 * settings_.lattice.cell_m,
                             0.5 * settings_.lattice.altitude_cell_m);
-
-        nodes_.push_back({start, no_parent, 0, 0.0});
-        table_.insert(key_of(start)).node = 0;
-        open_.push_back({0.0, 0.0, 0});
-
         const auto commands = model_.commands();
         const std::size_t n_commands = std::ranges::size(commands);
         SearchStats& st = result.stats;
-        std::optional<std::uint32_t> goal_node;
-        PlanStatus status = PlanStatus::exhausted;
-        while (!open_.empty()) {
-            std::pop_heap(open_.begin(), open_.end(), later);
-            const OpenEntry top = open_.back();
-            open_.pop_back();
-            detail::LatticeTable::Slot* slot = table_.find(key_of(nodes_[top.node].state));
-            if (slot == nullptr || slot->node != top.node || slot->closed) continue; // stale
-            slot->closed = true;
-            const State s = nodes_[top.node].state;
-            const double g = nodes_[top.node].g;
-            if (goal.contains(model_.position(s), model_.heading(s))) {
-                goal_node = top.node;
-                status = PlanStatus::found;
-                break;
-            }
-            if (st.expansions >= settings_.max_expansions) {
-                status = PlanStatus::expansion_limit;
-                break;
-            }
-            if (settings_.time_budget_s && (st.expansions & 255u) == 0 &&
-                seconds_since(t0) > *settings_.time_budget_s) {
-                status = PlanStatus::timeout;
-                break;
-            }
-            ++st.expansions;
+        auto is_goal = [&](const typename Core::Node& n) {
+            return goal.contains(model_.position(n.data), model_.heading(n.data));
+        };
+        auto expand = [&](std::uint32_t parent) {
+            const State s = core_.node(parent).data;
+            const double g = core_.node(parent).g;
             for (std::size_t ci = 0; ci < n_commands; ++ci) {
                 const Command& c = commands[ci];
                 ++st.generated;
                 State child = model_.step(s, c);
                 const detail::LatticeKey key = key_of(child);
-                detail::LatticeTable::Slot* cs = table_.find(key);
+                detail::LatticeTable::Slot* cs = core_.find(key);
                 if (cs != nullptr && (cs->closed || !Cost::replace_cheaper_duplicates)) {
                     ++st.duplicates;
                     continue;
                 }
                 const double gc = g + static_cast<double>(cost_.edge_cost(model_, s, c, child, goal));
-                if (cs != nullptr && gc >= nodes_[cs->node].g) {
+                if (cs != nullptr && gc >= core_.g_of(cs)) {
                     ++st.duplicates;
                     continue;
                 }
@@ -176,14 +149,11 @@ public:
                     continue;
                 }
                 const double f = static_cast<double>(cost_.priority(model_, child, c, gc, goal));
-                const auto idx = static_cast<std::uint32_t>(nodes_.size());
-                nodes_.push_back({std::move(child), top.node, static_cast<std::uint32_t>(ci), gc});
-                (cs != nullptr ? *cs : table_.insert(key)).node = idx;
-                open_.push_back({f, gc, idx});
-                std::push_heap(open_.begin(), open_.end(), later);
+                core_.push(cs, key, std::move(child), parent, static_cast<std::uint32_t>(ci), gc, f);
             }
-        }
-        result.status = status;
+        };
+        const detail::SearchLimits lim{settings_.max_expansions, settings_.time_budget_s};
+        const auto goal_node = core_.run(start, key_of(start), 0.0, lim, st, result.status, is_goal, expand);
         if (goal_node) build(*goal_node, result);
         st.time_s = seconds_since(t0);
         return result;
@@ -208,25 +178,7 @@ public:
     }
 
 private:
-    static constexpr std::uint32_t no_parent = 0xffffffffu;
-    struct Node {
-        State state;
-        std::uint32_t parent;
-        std::uint32_t command;
-        double g;
-    };
-    struct OpenEntry {
-        double f;
-        double g;
-        std::uint32_t node;
-    };
-    /// Heap order: lowest f first; ties to the deeper node (larger g), then the older node.
-    static bool later(const OpenEntry& a, const OpenEntry& b) noexcept
-    {
-        if (a.f != b.f) return a.f > b.f;
-        if (a.g != b.g) return a.g < b.g;
-        return a.node > b.node;
-    }
+    using Core = detail::SearchCore<State>;
     static std::int32_t cell(double x) noexcept
     {
         const double f = std::floor(x);
@@ -246,18 +198,12 @@ private:
             return {};
         }
     }
-    void reserve(std::size_t n)
-    {
-        nodes_.reserve(n);
-        open_.reserve(n);
-        table_.reserve(n);
-    }
+    void reserve(std::size_t n) { core_.reserve(n); }
 
     void build(std::uint32_t last, Result& r) const
     {
         std::vector<std::uint32_t> chain;
-        for (std::uint32_t i = last; i != no_parent; i = nodes_[i].parent) chain.push_back(i);
-        std::reverse(chain.begin(), chain.end());
+        core_.chain(last, chain);
         const auto commands = model_.commands();
         const double T = model_.step_time();
         const int sub = std::max(1, static_cast<int>(std::ceil(T / settings_.densify_dt_s - 1e-9)));
@@ -267,21 +213,21 @@ private:
         wps.reserve(chain.size());
         dense.reserve((chain.size() - 1) * sub + 1);
         for (std::size_t i = 0; i < chain.size(); ++i) {
-            const Node& n = nodes_[chain[i]];
-            r.states.push_back(n.state);
-            wps.push_back(waypoint(n.state, i * T));
+            const auto& n = core_.node(chain[i]);
+            r.states.push_back(n.data);
+            wps.push_back(waypoint(n.data, i * T));
             if (i == 0) {
                 dense.push_back(wps.back());
                 continue;
             }
-            const Command& c = commands[n.command];
+            const Command& c = commands[n.tag];
             r.commands.push_back(c);
-            const State& from = nodes_[chain[i - 1]].state;
+            const State& from = core_.node(chain[i - 1]).data;
             for (int k = 1; k < sub; ++k)
                 dense.push_back(waypoint(model_.propagate(from, c, k * T / sub), (i - 1) * T + k * T / sub));
             dense.push_back(wps.back());
         }
-        r.cost = nodes_[last].g;
+        r.cost = core_.node(last).g;
         r.path = Path(std::move(wps), std::move(dense));
     }
     Waypoint waypoint(const State& s, double t) const
@@ -301,9 +247,7 @@ private:
     SearchSettings settings_;
     double inv_cell_ = 1.0, inv_alt_cell_ = 1.0, inv_bin_ = 1.0;
     Vec3 origin_ = Vec3::Zero();
-    std::vector<Node> nodes_;
-    std::vector<OpenEntry> open_;
-    detail::LatticeTable table_;
+    Core core_;
 };
 
 } // namespace mms::planning
