@@ -276,7 +276,7 @@ window.addEventListener("error", function (e) { window.mmsReplayErrors.push(Stri
 html, body { margin: 0; height: 100%; overflow: hidden; background: #1b232e; color: #e8edf2;
   font: 13px/1.35 system-ui, -apple-system, "Segoe UI", "DejaVu Sans", sans-serif; }
 #view { position: absolute; left: 0; top: 0; right: 300px; bottom: 46px; }
-#view canvas { display: block; }
+#view canvas { display: block; outline: none; }
 #panel { position: absolute; top: 0; right: 0; width: 300px; bottom: 0; box-sizing: border-box;
   padding: 12px 14px; background: #111820; border-left: 1px solid #2c3a48; overflow-y: auto; }
 #panel h1 { font-size: 15px; margin: 0 0 2px; } #panel h2 { font-size: 12px; margin: 12px 0 4px;

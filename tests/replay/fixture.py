@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """tests/replay/fixture.py DIR — writes a small synthetic mission output (COMMON.md schema) for
-the replay test: terrain.csv (a valley, 300 x 280 samples so the page must downsample it),
+the replay test: terrain.csv (a valley, 300 x 120 samples so the page must downsample it),
 path.csv, trajectory.csv (40 Hz, tracking -> avoiding -> rejoining -> tracking, with feature
 columns), events.csv, obstacles.csv (one static obstacle, one moving intruder), summary.json.
 Trajectory columns are written in a shuffled order, so a reader that indexes them by position
@@ -12,8 +12,8 @@ import math
 import os
 import sys
 
-NORTH, EAST = 300, 280          # terrain samples
-SPACING_M = 20.0
+NORTH, EAST = 300, 120          # terrain samples: more than 256 north, so the page must thin them
+SPACING_N_M, SPACING_E_M = 20.0, 30.0  # 6 km north x 3.6 km east
 RATE_HZ = 40.0
 DURATION_S = 200.0
 SPEED_MPS = 25.0
@@ -94,10 +94,9 @@ def write(d, features=True, obstacles=True, dense_path=False, small=False):
     (drawn whole) and 60 s of flight (tracking only), for the quick checks."""
     os.makedirs(d, exist_ok=True)
     north, east, duration = (60, 50, 60.0) if small else (NORTH, EAST, DURATION_S)
-    spacing = SPACING_M * NORTH / north
+    sn, se = SPACING_N_M * NORTH / north, SPACING_E_M * EAST / east
     write_csv(os.path.join(d, "terrain.csv"), ["x_m", "y_m", "z_m"],
-              [[i * spacing, j * spacing, ground(i * spacing, j * spacing)]
-               for i in range(north) for j in range(east)])
+              [[i * sn, j * se, ground(i * sn, j * se)] for i in range(north) for j in range(east)])
     wps = [[t, *planned(t), 0.0, 0.0, SPEED_MPS] for t in range(0, int(duration) + 1, 10)]
     write_csv(os.path.join(d, "path.csv"), ["t_s", "x_m", "y_m", "z_m", "chi_rad", "gamma_rad", "V_mps"], wps)
     if dense_path:

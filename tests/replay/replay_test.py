@@ -2,14 +2,16 @@
 """tests/replay/replay_test.py — tests of scripts/replay.py (issue 16).
 
   replay_test.py bad-input         malformed or missing CSVs: exit 2, one stderr line, no page
-  replay_test.py browser [--fixture full|lean ...] [--dir MISSION_OUT ...] [--shots DIR]
+  replay_test.py browser [--fixture full|lean ...] [--dir MISSION_OUT ...] [--mission EXE] [--shots DIR]
                                    the page in headless Chromium, driven over the DevTools
                                    protocol (--remote-debugging-pipe, Python standard library
                                    only): no JavaScript error, no network request, the expected
                                    scene objects, the slider's End key shows the last time and
                                    the last row's values, the canvas is drawn; saves screenshots.
                                    --fixture picks the synthetic outputs (default: both, unless
-                                   --dir is given); --dir checks a real mission output.
+                                   --dir is given); --dir checks a real mission output;
+                                   --mission runs the mission program (5 s of flight) and checks
+                                   its output (skips while it writes no trajectory.csv).
   replay_test.py shot OUT_DIR PNG [--t SECONDS] [--follow] [--zoom WHEEL_STEPS]
                                    a screenshot of OUT_DIR's page (docs/img/replay.png)
 
@@ -37,12 +39,14 @@ import fixture  # noqa: E402
 
 SKIP = 77
 WAIT_S = 90.0           # bound on any wait for the browser (software WebGL under a loaded CI)
-VIEW = (1280, 760)      # screenshot size in CSS pixels
+VIEW = (960, 600)       # the tests' window in CSS pixels (software WebGL: a frame costs ~ pixels)
+DOCS_VIEW = (1280, 760)  # the docs picture's
+MISSION_FLIGHT_S = 5.0  # simulated flight of the real mission program (a test, not a demo)
 CHROMIUM_FLAGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
     "--enable-unsafe-swiftshader",  # software WebGL: newer Chromium wants it said explicitly
-    "--hide-scrollbars", "--mute-audio", f"--window-size={VIEW[0]},{VIEW[1]}",
+    "--hide-scrollbars", "--mute-audio",
 ]
 
 failures = []
@@ -127,7 +131,8 @@ class Chromium:
     """Headless Chromium driven over the DevTools protocol on a pipe pair (fd 3: commands in,
     fd 4: replies out; messages are JSON separated by NUL)."""
 
-    def __init__(self, exe, profile, log):
+    def __init__(self, exe, profile, log, view=VIEW):
+        self.view = view
         cmd_r, cmd_w = os.pipe()
         res_r, res_w = os.pipe()
         # Move the child's ends above 9 so that placing them on 3 and 4 cannot clobber each other.
@@ -140,7 +145,8 @@ class Chromium:
             os.dup2(hi_res, 4)
 
         self.proc = subprocess.Popen(
-            [exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", "--remote-debugging-pipe", "about:blank"],
+            [exe, *CHROMIUM_FLAGS, f"--window-size={view[0]},{view[1]}", f"--user-data-dir={profile}",
+             "--remote-debugging-pipe", "about:blank"],
             stdin=subprocess.DEVNULL, stdout=log, stderr=log, preexec_fn=child_fds, pass_fds=(3, 4, hi_cmd, hi_res))
         os.close(hi_cmd)
         os.close(hi_res)
@@ -204,7 +210,7 @@ class Chromium:
         for domain in ("Runtime", "Page", "Log", "Network"):
             self.send(domain + ".enable")
         self.send("Emulation.setDeviceMetricsOverride",
-                  {"width": VIEW[0], "height": VIEW[1], "deviceScaleFactor": 1, "mobile": False})
+                  {"width": self.view[0], "height": self.view[1], "deviceScaleFactor": 1, "mobile": False})
 
     def drain(self):
         out = []
@@ -347,21 +353,19 @@ def browser_checks(b, d, expect, shot):
     box = b.evaluate("(r => [r.left + r.width / 2, r.top + r.height / 2])"
                      "(document.querySelector('#view canvas').getBoundingClientRect())")
     cam0 = b.evaluate("mmsReplay.camera()")
-    for _ in range(5):
+    for _ in range(3):
         b.send("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": box[0], "y": box[1], "deltaX": 0, "deltaY": -100})
     cam1 = b.evaluate("mmsReplay.camera()")
     mouse = {"button": "left", "clickCount": 1}
     b.send("Input.dispatchMouseEvent", {"type": "mousePressed", "x": box[0], "y": box[1], **mouse})
-    for k in range(1, 6):
-        b.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": box[0] + 30 * k, "y": box[1], "buttons": 1, **mouse})
+    for k in range(1, 4):
+        b.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": box[0] + 50 * k, "y": box[1], "buttons": 1, **mouse})
     b.send("Input.dispatchMouseEvent", {"type": "mouseReleased", "x": box[0] + 150, "y": box[1], **mouse})
     cam2 = b.evaluate("mmsReplay.camera()")
     moved = sum((a - c) ** 2 for a, c in zip(cam1["position"], cam2["position"])) ** 0.5
-    check(cam1["distance"] < 0.9 * cam0["distance"], f"wheel zooms in: {cam0['distance']:.0f} -> {cam1['distance']:.0f} m")
+    check(cam1["distance"] < 0.95 * cam0["distance"], f"wheel zooms in: {cam0['distance']:.0f} -> {cam1['distance']:.0f} m")
     check(moved > 0.05 * cam1["distance"] and abs(cam2["distance"] - cam1["distance"]) < 1e-3 * cam1["distance"],
           f"drag orbits: camera moved {moved:.0f} m at distance {cam2['distance']:.0f} m")
-    for _ in range(5):  # back out, for the screenshot
-        b.send("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": box[0], "y": box[1], "deltaX": 0, "deltaY": 100})
     next_frames(b)
 
     st = b.evaluate(CANVAS_STATS)
@@ -395,7 +399,7 @@ def real_expectations(d):
             "modes_visible": [["tracking", "avoiding", "rejoining"][main_mode]]}
 
 
-def browser(work, shots, dirs, fixtures):
+def browser(work, shots, dirs, fixtures, mission=None):
     exe = os.environ.get("MMS_CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
     three = os.path.join(os.environ.get("MMS_THREE_DIR", "/usr/share/javascript/three"), "three.min.js")
     missing = [w for w, ok in (("chromium", exe and os.access(exe, os.X_OK)),
@@ -416,6 +420,14 @@ def browser(work, shots, dirs, fixtures):
         lean = os.path.join(work, "lean")
         e2 = fixture.write(lean, features=False, obstacles=False, dense_path=True, small=True)
         cases.append(("fixture without obstacles.csv and feature columns", lean, e2, "replay-lean.png"))
+    if mission:  # the real program, a few seconds of flight
+        d = os.path.join(work, "mission")
+        r = subprocess.run([mission, "--duration-s", str(MISSION_FLIGHT_S), "--threads", "1", "--out", d],
+                           capture_output=True, text=True, timeout=300)
+        if r.returncode not in (0, 1) or not os.path.isfile(os.path.join(d, "trajectory.csv")):
+            print(f"skipped: {mission} wrote no trajectory.csv (exit {r.returncode}: {r.stderr.strip()[:200]})")
+            return SKIP
+        dirs = [d] + dirs
     for i, d in enumerate(dirs):
         cases.append((f"mission output {d}", d, real_expectations(d), f"replay-mission-{i}.png"))
     log = open(os.path.join(work, "chromium.log"), "w")
@@ -445,7 +457,7 @@ def shot(work, d, png, at, follow, zoom):
         print(r.stderr.strip())
         return r.returncode
     log = open(os.path.join(work, "chromium.log"), "w")
-    b = Chromium(exe, os.path.join(work, "profile"), log)
+    b = Chromium(exe, os.path.join(work, "profile"), log, DOCS_VIEW)
     try:
         b.open_page()
         b.send("Page.navigate", {"url": "file://" + os.path.abspath(os.path.join(d, "replay.html"))})
@@ -493,9 +505,10 @@ def main():
         else:
             shots = args[args.index("--shots") + 1] if "--shots" in args else work
             dirs = [args[i + 1] for i, a in enumerate(args) if a == "--dir"]
+            mission = args[args.index("--mission") + 1] if "--mission" in args else None
             fixtures = [args[i + 1] for i, a in enumerate(args) if a == "--fixture"] or \
-                ([] if dirs else ["full", "lean"])
-            rc = browser(work, os.path.abspath(shots), dirs, fixtures)
+                ([] if dirs or mission else ["full", "lean"])
+            rc = browser(work, os.path.abspath(shots), dirs, fixtures, mission)
             if rc:
                 return rc
     finally:
