@@ -9,6 +9,7 @@
 #include "mms/dynamics/fixed_wing.hpp"
 #include "mms/dynamics/integrators.hpp"
 #include "mms/dynamics/linearize.hpp"
+#include "mms/dynamics/performance_envelope.hpp"
 #include "mms/dynamics/point_mass.hpp"
 #include "mms/dynamics/propulsion.hpp"
 #include "mms/dynamics/trim.hpp"
