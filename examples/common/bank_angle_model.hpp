@@ -2,7 +2,9 @@
 // against the public planning::VehicleModel concept only: a coordinated-turn aircraft whose bank
 // angle is a state that rolls towards the commanded bank at a finite roll rate, so the turn rate
 // g tan(phi) / V builds up gradually (the paper's model jumps to V/R u at once).
-// Used by examples/custom_vehicle.cpp and by tests/planning/custom_model.test.cpp.
+// Used by examples/custom_vehicle.cpp and tests/planning/verifier_baselines.test.cpp ("custom
+// model"), and checked by tests/testing/vehicle_model_kit.test.cpp
+// (mms::testing::check_vehicle_model: the contract kit a user runs on a model like this one).
 #pragma once
 
 #include <algorithm>
@@ -75,24 +77,36 @@ public:
         return std::abs(d) <= reach ? target : phi0 + std::copysign(reach, d);
     }
 
-    /// RK4 of (x, y, z, chi) with the bank profile known in closed form.
+    /// RK4 of (x, y, z, chi) with the bank profile known in closed form. The roll stops when the
+    /// bank reaches its target (a kink in chi_dot), so the arc is integrated in two pieces split
+    /// there: each piece is smooth and keeps RK4's 4th order (one piece across the kink would
+    /// be 2nd order, ~5 mm off at 0.25 s steps).
     State propagate(const State& s, const Command& c, double t) const noexcept
     {
         const double v = s_.speed_mps, gamma = s_.max_climb_rad * c.w;
-        const int n = std::max(1, static_cast<int>(std::ceil(t / s_.integration_dt_s)));
-        const double h = t / n;
+        const double vh = v * std::cos(gamma), vz = v * std::sin(gamma);
         auto chi_dot = [&](double tau) { return g0 * std::tan(bank_at(s.phi, c, tau)) / v; };
         Vec3 p = s.position;
         double chi = s.chi;
-        const double vh = v * std::cos(gamma), vz = v * std::sin(gamma);
-        for (int i = 0; i < n; ++i) {
-            const double t0 = i * h;
-            const double k1 = chi_dot(t0), k2 = chi_dot(t0 + 0.5 * h), k4 = chi_dot(t0 + h);
-            const double c1 = chi, c2 = chi + 0.5 * h * k1, c3 = chi + 0.5 * h * k2, c4 = chi + h * k2;
-            p.x() += h / 6.0 * vh * (std::cos(c1) + 2 * std::cos(c2) + 2 * std::cos(c3) + std::cos(c4));
-            p.y() += h / 6.0 * vh * (std::sin(c1) + 2 * std::sin(c2) + 2 * std::sin(c3) + std::sin(c4));
-            p.z() += h * vz;
-            chi += h / 6.0 * (k1 + 4 * k2 + k4);
+        auto piece = [&](double ta, double tb) {
+            const int n = std::max(1, static_cast<int>(std::ceil((tb - ta) / s_.integration_dt_s)));
+            const double h = (tb - ta) / n;
+            for (int i = 0; i < n; ++i) {
+                const double t0 = ta + i * h;
+                const double k1 = chi_dot(t0), k2 = chi_dot(t0 + 0.5 * h), k4 = chi_dot(t0 + h);
+                const double c1 = chi, c2 = chi + 0.5 * h * k1, c3 = chi + 0.5 * h * k2, c4 = chi + h * k2;
+                p.x() += h / 6.0 * vh * (std::cos(c1) + 2 * std::cos(c2) + 2 * std::cos(c3) + std::cos(c4));
+                p.y() += h / 6.0 * vh * (std::sin(c1) + 2 * std::sin(c2) + 2 * std::sin(c3) + std::sin(c4));
+                p.z() += h * vz;
+                chi += h / 6.0 * (k1 + 4 * k2 + k4);
+            }
+        };
+        const double t_roll = std::abs(c.u * s_.max_bank_rad - s.phi) / s_.roll_rate_radps;
+        if (t_roll > 0.0 && t_roll < t) {
+            piece(0.0, t_roll);
+            piece(t_roll, t);
+        } else {
+            piece(0.0, t);
         }
         return {p, wrap_pi(chi), gamma, bank_at(s.phi, c, t)};
     }

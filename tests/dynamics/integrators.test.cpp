@@ -1,51 +1,16 @@
 // Integrators and rollouts (issue #5 checks): RK4 converges at 4th order on a smooth manoeuvre
 // (error ratio ~16 when dt halves), Euler at 1st order (~2); rollout equals stepping, uses the
-// profile at the RK4 stage times, batches equal single steps, and nothing allocates.
+// profile at the RK4 stage times, batches equal single steps, and nothing allocates (malloc
+// counted, so Eigen's heap use would be seen).
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "dynamics/helpers.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-// Counting global allocator (only this test binary): rollouts must not touch the heap.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void* operator new(std::size_t n)
-{
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
-void* operator new[](std::size_t n)
-{
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept
-{
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept
-{
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    return std::malloc(n ? n : 1);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-// Every non-aligned form is replaced, so new/delete pairs stay matched (ASan checks that).
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// This TU installs the program's malloc counter (mms/testing/count_allocations.hpp): Eigen
+// allocates through malloc, so counting operator new alone could never catch a heap rollout.
+#include "mms/testing/count_allocations.hpp"
 
 using namespace mms::dynamics;
 
@@ -123,10 +88,10 @@ TEST_CASE("rollout writes every state, equals stepping and does not allocate", "
     const auto r = trim(m, TrimTarget{});
     const Manoeuvre prof{r.control};
     std::vector<Aerosonde::State> buf(41);
-    const long before = g_allocations.load();
-    const auto xf = rollout(m, r.state, prof, 0.025, 40, std::span(buf));
-    const long after = g_allocations.load();
-    CHECK(after == before);
+    REQUIRE(mms::testing::allocations_counted());
+    Aerosonde::State xf;
+    const auto allocs = mms::testing::allocations_during([&] { xf = rollout(m, r.state, prof, 0.025, 40, std::span(buf)); });
+    CHECK(allocs == 0);
     CHECK(buf[0] == r.state);
     CHECK(buf[40] == xf);
     Aerosonde::State x = r.state;
@@ -161,9 +126,7 @@ TEST_CASE("batch derivative and batch RK4 equal the single-state versions", "[dy
     for (int k = 0; k < n; ++k) CHECK(xd.col(k) == m.derivative(x.col(k), u.col(k)));
     Rk4Batch<Aerosonde> integ(n);
     Aerosonde::StateBatch xb = x;
-    const long before = g_allocations.load();
-    integ.step(m, xb, u, 0.025);
-    CHECK(g_allocations.load() == before);
+    CHECK(mms::testing::allocations_during([&] { integ.step(m, xb, u, 0.025); }) == 0);
     for (int k = 0; k < n; ++k) CHECK((xb.col(k) - rk4_step(m, Aerosonde::State(x.col(k)), Aerosonde::Control(u.col(k)), 0.025)).norm() < 1e-12);
     // The point mass has no batch member: the generic loop is used.
     const PointMass pm;

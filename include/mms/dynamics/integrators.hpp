@@ -3,7 +3,9 @@
 // horizon (40 Hz, 1 s in the paper: 40 RK4 steps per candidate command profile).
 #pragma once
 
+#include <concepts>
 #include <span>
+#include <type_traits>
 
 #include "mms/core/error.hpp"
 #include "mms/dynamics/concepts.hpp"
@@ -63,12 +65,33 @@ struct Euler {
     }
 };
 
-/// An integrator is any type with the step overloads of Rk4 / Euler.
-template <class I, class M>
-concept Integrator = Dynamics<M> && requires(const I& i, const M& m, const typename M::State& x,
-                                             const typename M::Control& u, double dt) {
-    { i.step(m, x, u, dt) } -> std::convertible_to<typename M::State>;
+namespace detail {
+/// The weakest control profile rollout/integrate hand to an integrator: a callable t -> Control
+/// passed as an lvalue (a user's integrator must accept any such callable, e.g. as a template).
+template <class M>
+struct ControlProfileArchetype {
+    typename M::Control operator()(double) const { return M::Control::Zero(); }
 };
+} // namespace detail
+
+/// An integrator of model M: both step forms of Rk4 / Euler, because rollout/integrate call the
+/// time-varying one and the NMPC's zero-order-hold paths call the fixed-control one:
+///   `step(m, x, u, dt)`          one step of dt with u held, and
+///   `step(m, x, t, dt, u_of_t)`  one step of dt from time t under the profile u_of_t(t).
+template <class I, class M>
+concept Integrator =
+    Dynamics<M> &&
+    requires(const I& i, const M& m, const typename M::State& x, const typename M::Control& u,
+             double t, double dt, detail::ControlProfileArchetype<M>& u_of_t) {
+        { i.step(m, x, u, dt) } -> std::convertible_to<typename M::State>;
+        { i.step(m, x, t, dt, u_of_t) } -> std::convertible_to<typename M::State>;
+    };
+
+/// A control profile for model M: callable as u_of_t(t) and returning (something convertible
+/// to) M::Control.
+template <class F, class M>
+concept ControlProfile = Dynamics<M> && std::invocable<F&, double> &&
+                         std::convertible_to<std::invoke_result_t<F&, double>, typename M::Control>;
 
 template <Dynamics M>
 typename M::State rk4_step(const M& m, const typename M::State& x, const typename M::Control& u, double dt)
@@ -86,8 +109,7 @@ typename M::State euler_step(const M& m, const typename M::State& x, const typen
 /// Integrates `steps` steps of `dt` from x0 (at time t0) under the control profile `u_of_t(t)`
 /// (a callable double -> Control) and writes x0, x1, ..., x_steps into `out` (size >= steps + 1).
 /// Returns the final state. No allocation: `out` is the caller's buffer, states are fixed-size.
-template <Dynamics M, class ControlFn, class Integ = Rk4>
-    requires std::invocable<ControlFn&, double>
+template <Dynamics M, ControlProfile<M> ControlFn, Integrator<M> Integ = Rk4>
 typename M::State rollout(const M& m, const typename M::State& x0, ControlFn&& u_of_t, double dt,
                           int steps, std::span<typename M::State> out, double t0 = 0.0,
                           const Integ& integ = {})
@@ -106,8 +128,7 @@ typename M::State rollout(const M& m, const typename M::State& x0, ControlFn&& u
 }
 
 /// Same, keeping only the final state.
-template <Dynamics M, class ControlFn, class Integ = Rk4>
-    requires std::invocable<ControlFn&, double>
+template <Dynamics M, ControlProfile<M> ControlFn, Integrator<M> Integ = Rk4>
 typename M::State integrate(const M& m, const typename M::State& x0, ControlFn&& u_of_t, double dt,
                             int steps, double t0 = 0.0, const Integ& integ = {})
 {

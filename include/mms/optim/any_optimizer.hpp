@@ -38,12 +38,22 @@ private:
 };
 
 /// Holds any Optimizer by value (copying an AnyOptimizer copies the optimizer).
+/// The converting constructor accepts any type and checks the concept in its body, so a type
+/// that is not an Optimizer fails right there with the concept's name and the signature it
+/// lacks (a constrained constructor would only say "conversion requested" and list vector
+/// constructors). The price: std::is_convertible_v<T, AnyOptimizer> is true for every T.
 class AnyOptimizer {
 public:
     template <class O>
-        requires(Optimizer<O> && !std::is_same_v<O, AnyOptimizer>)
-    AnyOptimizer(O optimizer) : impl_(std::make_unique<Model<O>>(std::move(optimizer)))
+        requires(!std::is_same_v<std::remove_cvref_t<O>, AnyOptimizer>)
+    AnyOptimizer(O optimizer)
     {
+        static_assert(Optimizer<O>,
+                      "mms::optim::AnyOptimizer needs an mms::optim::Optimizer: a member "
+                      "`OptimResult minimize(F& batch_objective, const Bounds&, const Eigen::VectorXd& "
+                      "warm_start, const Budget&)` callable with any BatchObjective F (see "
+                      "mms/optim/concepts.hpp)");
+        if constexpr (Optimizer<O>) impl_ = std::make_unique<Model<O>>(std::move(optimizer));
     }
 
     AnyOptimizer(const AnyOptimizer& other) : impl_(other.impl_->clone()) {}

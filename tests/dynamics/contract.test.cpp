@@ -1,0 +1,40 @@
+// Every dynamics model in mms passes the contract kit users run on theirs
+// (mms::testing::check_dynamics): finite pure derivative, batch == scalar, sensible control
+// bounds, finite rollouts that never allocate (malloc counted: see integrators.test.cpp).
+#include <catch2/catch.hpp>
+
+#include "dynamics/helpers.hpp"
+#include "mms/testing/dynamics_contract.hpp"
+
+using namespace mms::dynamics;
+
+TEST_CASE("dynamics contract: the Aerosonde (AeroSim) keeps every rule at trim", "[dynamics][contract]")
+{
+    const auto m = make_aerosonde(2.0);
+    const auto t = trim(m, TrimTarget{});
+    REQUIRE(t);
+    const auto rep = mms::testing::check_dynamics(m, t.state, t.control, "Aerosonde");
+    INFO(rep.to_string());
+    CHECK(rep.ok());
+    CHECK(rep.skipped_count() == 0); // batch, bounds and the allocation count all checked
+    CHECK(rep.held("dynamics.rollout.no_allocation"));
+    CHECK(rep.held("dynamics.batch.no_allocation"));
+}
+
+TEST_CASE("dynamics contract: the B&M Aerosonde and the point mass keep every rule", "[dynamics][contract]")
+{
+    const auto bm = make_aerosonde_bm2();
+    const auto t = trim(bm, TrimTarget{});
+    REQUIRE(t);
+    const auto rb = mms::testing::check_dynamics(bm, t.state, t.control, "AerosondeBM2");
+    INFO(rb.to_string());
+    CHECK(rb.ok());
+    CHECK(rb.held("dynamics.rollout.no_allocation"));
+
+    const PointMass pm;
+    const auto rp = mms::testing::check_dynamics(pm, PointMass::State(0, 0, -100, 20, 0, 0),
+                                                 PointMass::Control(0.1, 1.0, 0.5), "PointMass");
+    INFO(rp.to_string());
+    CHECK(rp.ok());
+    CHECK(rp.held("dynamics.rollout.no_allocation"));
+}

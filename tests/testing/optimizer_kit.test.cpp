@@ -1,0 +1,116 @@
+// check_optimizer (mms/testing/optimizer_contract.hpp) names each broken rule of a flawed
+// optimizer (the library's own optimizers run the same kit in tests/optim).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
+#include "mms/core/random.hpp"
+#include "mms/optim.hpp"
+#include "mms/testing/optimizer_contract.hpp"
+
+using namespace mms;
+using namespace mms::optim;
+using mms::testing::check_optimizer;
+
+namespace {
+
+enum class Flaw { none, leaves_box, reports_last, overspends, scores_nan_best, ignores_warm_start };
+
+/// Uniform random search in batches of 16, correct unless `flaw` breaks one rule.
+template <Flaw flaw>
+struct RandomSearch {
+    std::uint64_t seed = 0;
+
+    template <class F>
+        requires BatchObjective<std::remove_reference_t<F>>
+    OptimResult minimize(F&& f, const Bounds& b, const Eigen::VectorXd& warm, const Budget& budget) const
+    {
+        budget.validate();
+        MMS_CHECK(warm.size() == 0 || warm.size() == b.dim(), "RandomSearch: warm start size ", warm.size());
+        MMS_CHECK(warm.allFinite(), "RandomSearch: warm start must be finite");
+        OptimResult r;
+        r.x = warm.size() ? Eigen::VectorXd(warm.cwiseMax(b.lower()).cwiseMin(b.upper())) : Eigen::VectorXd(b.lower());
+        if (budget.max_evaluations == 0) return r;
+        Rng rng(seed);
+        Eigen::MatrixXd pop(b.dim(), 16);
+        Eigen::VectorXd cost(16);
+        const std::int64_t cap = flaw == Flaw::overspends ? budget.max_evaluations + 16 : budget.max_evaluations;
+        for (std::int64_t g = 0; r.evaluations < cap; ++g) {
+            const auto m = static_cast<Eigen::Index>(std::min<std::int64_t>(16, cap - r.evaluations));
+            for (Eigen::Index j = 0; j < m; ++j)
+                for (Eigen::Index i = 0; i < b.dim(); ++i)
+                    pop(i, j) = rng.uniform(b.lower(i), b.upper(i)) + (flaw == Flaw::leaves_box ? 1e-3 : 0.0);
+            if (g == 0 && warm.size() && flaw != Flaw::ignores_warm_start) pop.col(0) = r.x;
+            f(pop.leftCols(m), cost.head(m));
+            r.evaluations += m;
+            ++r.generations;
+            for (Eigen::Index j = 0; j < m; ++j) {
+                const bool finite = std::isfinite(cost[j]);
+                if (!finite) ++r.nan_count;
+                // The flaw: a NaN beats everything and, once kept, nothing beats it.
+                const bool better = flaw == Flaw::scores_nan_best && std::isnan(cost[j]) ? !std::isnan(r.cost)
+                                                                                          : (finite && cost[j] < r.cost);
+                if (better || flaw == Flaw::reports_last) {
+                    r.cost = cost[j];
+                    if (flaw != Flaw::reports_last) r.x = pop.col(j);
+                }
+            }
+            r.status = std::isfinite(r.cost) ? OptimStatus::max_evaluations : OptimStatus::no_finite_cost;
+            if (r.cost <= budget.target_cost) {
+                r.status = OptimStatus::target_reached;
+                break;
+            }
+            if (budget.deadline && Budget::Clock::now() >= *budget.deadline) {
+                r.status = OptimStatus::deadline;
+                break;
+            }
+        }
+        return r;
+    }
+};
+
+template <Flaw flaw>
+auto factory()
+{
+    return [](std::uint64_t seed) { return RandomSearch<flaw>{seed}; };
+}
+
+} // namespace
+
+static_assert(Optimizer<RandomSearch<Flaw::none>>);
+
+TEST_CASE("optimizer kit: a correct random search keeps every rule", "[testing][optimizer]")
+{
+    const auto rep = check_optimizer(factory<Flaw::none>(), "random search");
+    INFO(rep.to_string());
+    CHECK(rep.ok());
+    CHECK(rep.held_count() >= 20);
+}
+
+TEST_CASE("optimizer kit: each broken rule is named", "[testing][optimizer]")
+{
+    const auto box = check_optimizer(factory<Flaw::leaves_box>());
+    CHECK(box.broke("optimizer.bounds.evaluated_inside"));
+    CHECK(box.broke("optimizer.bounds.result_inside"));
+    const auto last = check_optimizer(factory<Flaw::reports_last>());
+    CHECK(last.broke("optimizer.result.cost_is_objective"));
+    const auto spend = check_optimizer(factory<Flaw::overspends>());
+    CHECK(spend.broke("optimizer.budget.max_evaluations"));
+    CHECK(spend.broke("optimizer.budget.odd_max_evaluations"));
+    const auto nan = check_optimizer(factory<Flaw::scores_nan_best>());
+    CHECK(nan.broke("optimizer.nan.never_chosen"));
+    const auto warm = check_optimizer(factory<Flaw::ignores_warm_start>());
+    CHECK(warm.broke("optimizer.warm_start.scored"));
+    CHECK(warm.broke("optimizer.warm_start.clipped"));
+    // A deterministic optimizer may say so: the seed rule is then skipped, not broken.
+    mms::testing::OptimizerCheckSettings s;
+    s.seed_changes_result = false;
+    const auto fixed = check_optimizer([](std::uint64_t) { return RandomSearch<Flaw::none>{42}; }, "fixed seed", s);
+    INFO(fixed.to_string());
+    CHECK(fixed.ok());
+    CHECK(fixed.skipped_count() == 1);
+    CHECK(check_optimizer([](std::uint64_t) { return RandomSearch<Flaw::none>{42}; })
+              .broke("optimizer.determinism.seed_matters"));
+}
