@@ -419,7 +419,10 @@ def browser(work, shots, dirs, fixtures, mission=None):
     if "lean" in fixtures:
         lean = os.path.join(work, "lean")
         e2 = fixture.write(lean, features=False, obstacles=False, dense_path=True, small=True)
-        cases.append(("fixture without obstacles.csv and feature columns", lean, e2, "replay-lean.png"))
+        for optional in ("events.csv", "summary.json"):
+            os.remove(os.path.join(lean, optional))
+        cases.append(("fixture without obstacles.csv, events.csv, summary.json, feature columns",
+                      lean, e2, "replay-lean.png"))
     if mission:  # the real program, a few seconds of flight
         d = os.path.join(work, "mission")
         r = subprocess.run([mission, "--duration-s", str(MISSION_FLIGHT_S), "--threads", "1", "--out", d],
