@@ -348,7 +348,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   function terrainMesh() {
     var pos = new Float32Array(nx * ny * 3), col = new Float32Array(nx * ny * 3);
     var stops = [[0, 0.20, 0.38, 0.20], [0.3, 0.42, 0.53, 0.27], [0.55, 0.55, 0.46, 0.31],
-                 [0.82, 0.60, 0.58, 0.55], [1, 0.92, 0.92, 0.94]];
+                 [0.82, 0.58, 0.56, 0.52], [1, 0.86, 0.86, 0.88]];
     for (var i = 0; i < nx; i++) for (var j = 0; j < ny; j++) {
       var v = i * ny + j, h = Z[v], p = W(G.x_m[i], G.y_m[j], h);
       pos[3 * v] = p.x; pos[3 * v + 1] = p.y; pos[3 * v + 2] = p.z;
@@ -442,7 +442,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
     scene.add(s); return s;
   });
 
-  var plane = aircraft(1), PLANE_SHARE = 0.045;
+  var plane = aircraft(1), PLANE_SHARE = 0.03;
   scene.add(plane);
   var dropGeom = new THREE.BufferGeometry();
   dropGeom.setAttribute("position", new THREE.BufferAttribute(new Float32Array(6), 3));
