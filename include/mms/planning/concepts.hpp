@@ -25,7 +25,9 @@ concept HasStateAndCommand = requires {
     typename M::Command;
 } && std::copyable<typename M::State> && std::copyable<typename M::Command>;
 
-/// A finite, indexable set of commands the search tries from every state.
+/// A finite, indexable set of commands the search tries from every state. KA* stores command
+/// INDICES in its nodes and looks them up again later, so commands() must return the same
+/// commands in the same order on every call (a stored member, not a freshly shuffled list).
 template <class M>
 concept HasCommandSet = requires(const M& m) {
     { m.commands() } -> std::ranges::random_access_range;
@@ -33,7 +35,12 @@ concept HasCommandSet = requires(const M& m) {
     { *std::ranges::begin(m.commands()) } -> std::convertible_to<const typename M::Command&>;
 };
 
-/// step(s, c): the state after one model step under c; propagate(s, c, t): after t in [0, step].
+/// step(s, c): the state after one model step under c; propagate(s, c, t): the state t seconds
+/// into that step, t in [0, step_time()], with step(s, c) == propagate(s, c, step_time()) and
+/// propagate(s, c, 0) at s's position. KA* calls propagate only from states it reached at a step
+/// end (the start or a step() result), never from a mid-step state; what it needs from the
+/// result is that its waypoint quantities are those of the real motion at t, because the
+/// densified path and TerrainValidity's clearance along the arc are built from them.
 template <class M>
 concept Propagates = requires(const M& m, const typename M::State& s,
                               const typename M::Command& c, double t) {
@@ -53,10 +60,15 @@ concept ReportsWaypoint = requires(const M& m, const typename M::State& s) {
 
 } // namespace detail
 
-/// What KA* expands: a state, a finite command set, a propagation over one step (and within it,
-/// for the densified path and the clearance along the arc), and the waypoint quantities.
-/// Optional capabilities, detected where used:
-///   `max_acceleration(command)` bound on |d^2 p / dt^2| within a step (TerrainValidity needs it),
+/// What KA* expands: `State` and `Command` (copyable), `commands()` (finite, stable order),
+/// `step(s, c)`, `propagate(s, c, t)` and `step_time()` (one step and points within it), and
+/// the waypoint quantities `position` (local frame, z up), `heading` (course, rad from north
+/// towards east), `climb_angle` (rad, up positive) and `speed` (m/s) of the motion itself.
+/// mms::testing::check_vehicle_model (mms/testing/vehicle_model_contract.hpp) checks these rules.
+/// Capabilities detected where used:
+///   `max_acceleration(command)`: a bound on |d^2 p / dt^2| within a step. Optional for KA*
+///   itself but REQUIRED by the default validity, TerrainValidity (its clearance bound along the
+///   arc: see BoundedAcceleration); a model without it must come with its own Validity;
 ///   `max_climb_angle()` (sharpens the A* heuristic), `extra_key(state) -> int` (one more lattice
 ///   coordinate for duplicate detection, e.g. a bank-angle bin), `max_altitude()` (the vehicle's
 ///   ceiling, m: KA* refuses a start or goal above it); for the verifier (StatesLimits in

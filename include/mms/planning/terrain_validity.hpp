@@ -113,10 +113,16 @@ public:
     }
 
     /// True when the whole arc from `from` under `c` over one step (ending at `to`) is clear.
-    template <BoundedAcceleration M>
+    /// Needs BoundedAcceleration (the arc bound); checked here, not in the signature, so a model
+    /// without max_acceleration fails with that concept's name rather than only "Validity".
+    template <VehicleModel M>
     bool transition_valid(const M& m, const typename M::State& from, const typename M::Command& c,
                           const typename M::State& to) const
     {
+        static_assert(BoundedAcceleration<M>,
+                      "planning::TerrainValidity (the default Validity of KinematicAStar) needs a "
+                      "planning::BoundedAcceleration model: add `double max_acceleration(const Command&) "
+                      "const` (a bound on |d^2 position / dt^2| within a step), or pass your own Validity");
         const double T = m.step_time();
         const double a = std::max(0.0, static_cast<double>(m.max_acceleration(c)));
         int n = 1;
