@@ -17,6 +17,7 @@ import csv
 import json
 import math
 import os
+import re
 import sys
 
 # Where Debian's libjs-three puts three.js (r111 in bookworm); MMS_THREE_DIR overrides it.
@@ -235,8 +236,10 @@ def three_js():
 
 
 def script_safe(text):
-    """Text that cannot close the <script> element it is inlined in."""
-    return text.replace("</", "<\\/")
+    """JavaScript that cannot close the <script> element it is inlined in: "</script"
+    becomes "<\\/script", the same text inside a string, regex or comment (where alone it can
+    occur)."""
+    return re.sub(r"</(script)", r"<\\/\1", text, flags=re.IGNORECASE)
 
 
 def collect(d):
@@ -256,7 +259,9 @@ def collect(d):
 def page(data):
     if array.array("f").itemsize != 4 or sys.byteorder != "little":
         raise BadInput("replay: this platform's float is not little-endian 32-bit")
-    blob = script_safe(json.dumps(data, separators=(",", ":"), allow_nan=False))
+    # "<" only occurs inside JSON strings, where \u003c is the same character: no markup can
+    # end the data's <script> element.
+    blob = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("<", "\\u003c")
     return (PAGE.replace("/*@THREE@*/", script_safe(three_js()), 1)
                     .replace("@DATA@", blob, 1)
                     .replace("@TITLE@", data["name"].replace("<", "&lt;"), 1))

@@ -26,6 +26,9 @@ TRAJ_COLUMNS = [
     "aileron_rad", "rudder_rad", "throttle", "cost", "solve_ms", "evaluations", "clearance_m",
     "sigma_rad", "zeta_rad", "sigma_ref_rad", "zeta_ref_rad", "feature_err_rad", "obstacle_range_m"]
 FEATURE_COLUMNS = TRAJ_COLUMNS[-6:]
+# Markup and quotes in a detail must reach the page as text, and not end its <script>.
+EVENT_DETAIL = 'obstacle 1 at 400 m, "</script><b>bold?</b>"'
+
 
 
 def ground(x, y):
@@ -106,7 +109,7 @@ def write(d, features=True, obstacles=True, dense_path=False, small=False):
     order = list(reversed(range(len(cols))))  # columns by name, not by position
     write_csv(os.path.join(d, "trajectory.csv"), [cols[i] for i in order],
               [[r[i] for i in order] for r in rows])
-    events = [[AVOID[0], "detection", "obstacle 1 at 400 m"], [AVOID[0], "mode", "avoiding"],
+    events = [[AVOID[0], "detection", EVENT_DETAIL], [AVOID[0], "mode", "avoiding"],
               [AVOID[1], "mode", "rejoining"], [AVOID[2], "mode", "tracking"]]
     write_csv(os.path.join(d, "events.csv"), ["t_s", "kind", "detail"],
               [e for e in events if e[0] <= duration] + [[duration, "stop", "goal reached"]])

@@ -331,6 +331,9 @@ def browser_checks(b, d, expect, shot):
         check(thr == f"{last['throttle'] * 100:.0f} %", f"throttle shown {thr!r} == last row's {last['throttle']:.3f}")
         ele = b.evaluate("document.getElementById('val-ele').textContent")
         check(ele == f"{last['elevator_rad'] * 57.29577951308232:.1f} °", f"elevator shown {ele!r} (last row {last['elevator_rad']:.4f} rad)")
+        if "event_detail" in expect:
+            events = b.evaluate("document.getElementById('events').textContent")
+            check(expect["event_detail"] in events, "an event detail with markup is shown as text")
         has_sig = b.evaluate("!!document.getElementById('row-sig')")
         check(has_sig == expect["features"], f"feature rows shown: {has_sig} (run has features: {expect['features']})")
 
@@ -415,7 +418,8 @@ def browser(work, shots, dirs, fixtures, mission=None):
     cases = []
     if "full" in fixtures:
         full = os.path.join(work, "fixture")
-        cases.append(("synthetic fixture, every file and column", full, fixture.write(full), "replay-fixture.png"))
+        e1 = dict(fixture.write(full), event_detail=fixture.EVENT_DETAIL)
+        cases.append(("synthetic fixture, every file and column", full, e1, "replay-fixture.png"))
     if "lean" in fixtures:
         lean = os.path.join(work, "lean")
         e2 = fixture.write(lean, features=False, obstacles=False, dense_path=True, small=True)
