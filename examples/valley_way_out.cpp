@@ -41,6 +41,8 @@ struct Options {
     int heading_bins = 36;
     double heuristic_weight = 1.3; // weighted A*: within 1.3x of the lattice optimum, ~30x fewer expansions on the valley
     double arc_margin_m = 1.0;
+    std::string heuristic = "flat";
+    std::size_t anytime_expansions = 60000;
     std::optional<double> ceiling_m;
     std::string planner = "kastar";
     std::string out = "out/valley_way_out";
@@ -153,8 +155,21 @@ Outcome run_planner(const Options& o, const Scenario& sc, const pl::KinematicMod
     if (o.planner == "kastar") {
         pl::AStarCostSettings cs;
         cs.heuristic_weight = o.heuristic_weight;
+        cs.terrain_heuristic = o.heuristic == "terrain";
         pl::KinematicAStar p(model, pl::AStarCost(cs), pl::TerrainValidity(sc.grid, vs), ss);
         take(p.plan(start, goal));
+    } else if (o.planner == "kastar-anytime") {
+        pl::AnytimeSettings as;
+        as.search = ss;
+        as.cost.terrain_heuristic = o.heuristic == "terrain";
+        as.total_expansions = o.anytime_expansions;
+        auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, vs), start, goal, as);
+        for (const auto& st : r.stages)
+            std::printf("  stage %-12s %-15s %7zu expansions %8.1f ms  A* cost %.0f%s\n", st.name.c_str(),
+                        std::string(pl::to_string(st.status)).c_str(), st.expansions, 1e3 * st.time_s,
+                        st.astar_cost, st.improved ? "  (best)" : "");
+        r.best.stats.expansions = r.expansions;
+        take(r.best);
     } else if (o.planner == "kastar-greedy") {
         pl::KinematicAStar p(model, pl::GreedyPaperCost{}, pl::TerrainValidity(sc.grid, vs), ss);
         take(p.plan(start, goal));
@@ -229,6 +244,7 @@ int run(const Options& opts, const CLI::App& app)
                        {"lattice", {{"cell_m", o.cell_m}, {"altitude_cell_m", o.altitude_cell_m},
                                     {"heading_bins", o.heading_bins}}},
                        {"heuristic_weight", o.heuristic_weight},
+                       {"heuristic", o.heuristic},
                        {"arc_margin_m", o.arc_margin_m},
                        {"ceiling_m", o.ceiling_m ? io::Json(*o.ceiling_m) : io::Json(nullptr)},
                        {"commands_u", ms.turn_commands},
@@ -288,10 +304,13 @@ int main(int argc, char** argv)
     app.add_option("--altitude-cell-m", o.altitude_cell_m, "KA* lattice altitude cell")->capture_default_str();
     app.add_option("--heading-bins", o.heading_bins, "KA* lattice heading bins")->capture_default_str();
     app.add_option("--heuristic-weight", o.heuristic_weight, "A* heuristic weight (1 = optimal on the lattice; 1.5 for the default Aosta run)")->capture_default_str();
+    app.add_option("--heuristic", o.heuristic, "A* cost-to-go bound: terrain (per-goal backward Dijkstra, climb-aware) | flat (straight line and climb)")
+        ->check(CLI::IsMember({"terrain", "flat"}))->capture_default_str();
     app.add_option("--arc-margin-m", o.arc_margin_m, "largest clearance margin of the conservative arc check")->capture_default_str();
     app.add_option("--ceiling-m", o.ceiling_m, "absolute altitude ceiling (default none; 1300 m for the default Aosta run)");
-    app.add_option("--planner", o.planner, "kastar | kastar-greedy | astar | thetastar")
-        ->check(CLI::IsMember({"kastar", "kastar-greedy", "astar", "thetastar"}))
+    app.add_option("--anytime-expansions", o.anytime_expansions, "kastar-anytime: expansion budget over all its stages")->capture_default_str();
+    app.add_option("--planner", o.planner, "kastar | kastar-anytime (greedy, then A* at falling weights within a budget) | kastar-greedy | astar | thetastar")
+        ->check(CLI::IsMember({"kastar", "kastar-anytime", "kastar-greedy", "astar", "thetastar"}))
         ->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();
     return mms::examples::run_example(app, argc, argv, [&] { return run(o, app); });

@@ -3,6 +3,7 @@
 // Theta* baselines, paths and the feasibility verifier.
 #pragma once
 
+#include "mms/planning/anytime_kastar.hpp"
 #include "mms/planning/concepts.hpp"
 #include "mms/planning/feasibility.hpp"
 #include "mms/planning/goal_region.hpp"
@@ -12,5 +13,6 @@
 #include "mms/planning/path.hpp"
 #include "mms/planning/plan_result.hpp"
 #include "mms/planning/search_costs.hpp"
+#include "mms/planning/terrain_heuristic.hpp"
 #include "mms/planning/terrain_validity.hpp"
 #include "mms/planning/waypoint_thinning.hpp"

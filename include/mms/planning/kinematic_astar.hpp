@@ -117,6 +117,8 @@ public:
             fail("KA*: goal (", goal.position.x(), ", ", goal.position.y(), ", ",
                  goal.position.z(), ") is invalid", why(goal.position));
 
+        if constexpr (requires { cost_.prepare(model_, validity_, goal, p0); })
+            cost_.prepare(model_, validity_, goal, p0); // e.g. the per-goal terrain heuristic table
         Result result;
         origin_ = p0 - Vec3(0.5 * settings_.lattice.cell_m, 0.5 * settings_.lattice.cell_m,
                             0.5 * settings_.lattice.altitude_cell_m);

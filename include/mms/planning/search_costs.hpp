@@ -9,11 +9,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <memory>
 
 #include "mms/core/error.hpp"
 #include "mms/planning/concepts.hpp"
 #include "mms/planning/goal_region.hpp"
 #include "mms/planning/kinematic_model.hpp"
+#include "mms/planning/terrain_heuristic.hpp"
 
 namespace mms::planning {
 
@@ -75,6 +78,10 @@ struct AStarCostSettings {
     /// Multiplies the heuristic; 1 keeps it admissible (optimal on the lattice), > 1 is weighted
     /// A* (faster, cost within that factor of the optimum).
     double heuristic_weight = 1.0;
+    /// Also bound the cost-to-go by a terrain- and climb-aware table (terrain_heuristic.hpp),
+    /// built once per goal from the validity's grid, h_min and ceiling, and shared by copies.
+    bool terrain_heuristic = false;
+    TerrainHeuristicSettings terrain;
 };
 
 /// Arc length plus command effort. Needs a model of constant speed over a step (arc length =
@@ -93,7 +100,30 @@ public:
         MMS_CHECK(std::isfinite(s.heuristic_weight) && s.heuristic_weight >= 1.0,
                   "A* cost heuristic_weight must be finite and >= 1, got ", s.heuristic_weight);
     }
+    /// Settings s, sharing `other`'s terrain table (anytime stages, re-planning to one goal).
+    AStarCost(const AStarCostSettings& s, const AStarCost& other) : AStarCost(s) { table_ = other.table_; }
+
     const AStarCostSettings& settings() const noexcept { return s_; }
+
+    /// Builds the terrain table for `goal` unless it is cached (called by KA* before a search).
+    /// Needs a validity with grid(), settings().min_clearance_m and ceiling() (TerrainValidity).
+    template <VehicleModel M, class Valid>
+    void prepare(const M& m, const Valid& v, const GoalRegion& goal, const Vec3& start)
+    {
+        if (!s_.terrain_heuristic) return;
+        if constexpr (requires { v.grid(); v.settings().min_clearance_m; v.ceiling(); m.max_climb_angle(); }) {
+            if (!table_) table_ = std::make_shared<TerrainHeuristic>();
+            if (table_->built_for(goal)) return;
+            const double up = static_cast<double>(m.max_climb_angle());
+            double down = up;
+            if constexpr (requires { { m.min_climb_angle() } -> std::convertible_to<double>; })
+                down = -static_cast<double>(m.min_climb_angle());
+            table_->build(v.grid(), v.settings().min_clearance_m, v.ceiling(), up, down, goal, start,
+                          s_.terrain);
+        }
+    }
+    /// The terrain table, when built (shared by the copies of this cost).
+    const TerrainHeuristic* terrain_table() const noexcept { return table_.get(); }
 
     template <VehicleModel M>
     double edge_cost(const M& m, const typename M::State& from, const typename M::Command& c,
@@ -124,6 +154,10 @@ public:
                 if (p.z() > goal.position.z()) limit = -static_cast<double>(m.min_climb_angle());
             h = std::max(h, dz / std::sin(limit));
         }
+        if (table_ && table_->built_for(goal)) {
+            const double t = table_->bound(p);
+            if (t != std::numeric_limits<double>::infinity()) h = std::max(h, t);
+        }
         return h;
     }
 
@@ -136,6 +170,7 @@ public:
 
 private:
     AStarCostSettings s_;
+    std::shared_ptr<TerrainHeuristic> table_;
 };
 
 static_assert(SearchCost<GreedyPaperCost, KinematicModel>);

@@ -1,0 +1,130 @@
+// mms/planning/anytime_kastar.hpp — anytime Kinematic A* (paper section 2's planner, run in
+// stages): the paper's greedy functional first (eq. 2-4: fast, a path early), then the A*-cost
+// search with decreasing heuristic weights, each stage bounded by what is left of a common
+// expansion budget (ARA*-style, without reusing the open list between stages). The best path
+// found so far under the A* cost is returned, so the A*-cost result never fails where the greedy
+// search succeeds, and the work is bounded by the budget whatever the terrain.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mms/core/error.hpp"
+#include "mms/planning/concepts.hpp"
+#include "mms/planning/goal_region.hpp"
+#include "mms/planning/kinematic_astar.hpp"
+#include "mms/planning/search_costs.hpp"
+
+namespace mms::planning {
+
+struct AnytimeSettings {
+    SearchSettings search;                   ///< lattice, densification (max_expansions: per stage cap)
+    AStarCostSettings cost;                  ///< penalties (its weight is set per stage)
+    std::vector<double> weights{3.0, 2.0, 1.5, 1.3, 1.0}; ///< A* stages, each >= 1, decreasing
+    bool greedy_first = true;                ///< stage 0: GreedyPaperCost (needs PaperCommand)
+    std::size_t total_expansions = 60000;    ///< budget over all stages (deterministic)
+    std::optional<double> time_budget_s;     ///< optional wall-clock budget over all stages
+};
+
+/// A stage's outcome, for reports.
+struct AnytimeStage {
+    std::string name;        ///< "greedy" or "astar w=..."
+    PlanStatus status = PlanStatus::exhausted;
+    std::size_t expansions = 0;
+    double time_s = 0.0;
+    double astar_cost = 0.0; ///< of its path under the A* cost (0 when none)
+    bool improved = false;   ///< became the incumbent
+};
+
+template <VehicleModel M>
+struct AnytimeResult {
+    PlanResult<M> best;              ///< the incumbent (status found when any stage found a path)
+    std::vector<AnytimeStage> stages;
+    double astar_cost = 0.0;         ///< of best under the A* cost
+    std::size_t expansions = 0;      ///< over all stages
+    double time_s = 0.0;
+    explicit operator bool() const noexcept { return static_cast<bool>(best); }
+};
+
+/// The A* cost (cost-to-come) of a path KA* returned.
+template <VehicleModel M>
+double astar_cost_of(const M& m, const AStarCost& cost, const PlanResult<M>& r, const GoalRegion& goal)
+{
+    double c = 0.0;
+    for (std::size_t i = 0; i < r.commands.size(); ++i)
+        c += cost.edge_cost(m, r.states[i], r.commands[i], r.states[i + 1], goal);
+    return c;
+}
+
+/// Plans in stages (see the header). Throws mms::Error like KinematicAStar::plan on a bad start
+/// or goal, and on bad settings.
+template <VehicleModel M, Validity<M> Valid>
+AnytimeResult<M> plan_anytime(const M& model, const Valid& validity, const typename M::State& start,
+                              const GoalRegion& goal, const AnytimeSettings& s = {})
+{
+    MMS_CHECK(s.total_expansions >= 1, "anytime KA*: total_expansions must be >= 1");
+    for (std::size_t i = 0; i < s.weights.size(); ++i)
+        MMS_CHECK(s.weights[i] >= 1.0 && (i == 0 || s.weights[i] <= s.weights[i - 1]),
+                  "anytime KA*: weights must be >= 1 and non-increasing, got ", s.weights[i]);
+    if (s.time_budget_s) require_positive(*s.time_budget_s, "anytime KA* time_budget_s");
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    AnytimeResult<M> out;
+    const AStarCost measure(s.cost); // the A* cost every stage's path is compared under
+    auto stage_settings = [&]() -> std::optional<SearchSettings> {
+        if (out.expansions >= s.total_expansions) return std::nullopt;
+        SearchSettings ss = s.search;
+        ss.max_expansions = std::min(ss.max_expansions, s.total_expansions - out.expansions);
+        if (s.time_budget_s) {
+            const double left = *s.time_budget_s - elapsed();
+            if (left <= 0.0) return std::nullopt;
+            ss.time_budget_s = ss.time_budget_s ? std::min(*ss.time_budget_s, left) : left;
+        }
+        return ss;
+    };
+    auto take = [&](PlanResult<M>&& r, std::string name) {
+        AnytimeStage st{std::move(name), r.status, r.stats.expansions, r.stats.time_s, 0.0, false};
+        out.expansions += r.stats.expansions;
+        if (r) {
+            st.astar_cost = astar_cost_of(model, measure, r, goal);
+            if (!out.best || st.astar_cost < out.astar_cost) {
+                out.best = std::move(r);
+                out.astar_cost = st.astar_cost;
+                st.improved = true;
+            }
+        }
+        out.stages.push_back(std::move(st));
+    };
+    if constexpr (PaperCommand<typename M::Command>) {
+        if (s.greedy_first) {
+            if (auto ss = stage_settings()) {
+                KinematicAStar<M, GreedyPaperCost, Valid> greedy(model, GreedyPaperCost{}, validity, *ss);
+                take(greedy.plan(start, goal), "greedy");
+            }
+        }
+    }
+    AStarCost cost(s.cost); // one cost object: a terrain table built for the goal is reused
+    for (double w : s.weights) {
+        const auto ss = stage_settings();
+        if (!ss) break;
+        AStarCostSettings cs = s.cost;
+        cs.heuristic_weight = w;
+        cost = AStarCost(cs, cost);
+        KinematicAStar<M, AStarCost, Valid> astar(model, cost, validity, *ss);
+        auto r = astar.plan(start, goal);
+        cost = astar.cost(); // keeps the table built in this stage
+        const bool optimal_done = r && w == 1.0;
+        take(std::move(r), "astar w=" + std::to_string(w).substr(0, 4));
+        if (optimal_done) break; // optimal on the lattice: nothing left to improve
+    }
+    if (!out.best && !out.stages.empty()) out.best.status = out.stages.back().status;
+    out.time_s = elapsed();
+    out.best.stats.time_s = out.time_s;
+    return out;
+}
+
+} // namespace mms::planning
