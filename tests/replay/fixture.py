@@ -5,6 +5,7 @@ path.csv, trajectory.csv (40 Hz, tracking -> avoiding -> rejoining -> tracking, 
 columns), events.csv, obstacles.csv (one static obstacle, one moving intruder), summary.json.
 Trajectory columns are written in a shuffled order, so a reader that indexes them by position
 instead of by name shows wrong values. Deterministic: no random numbers.
+--along DIR adds a synthetic demo-sized flight to a planning-only mission output (page size).
 """
 import csv
 import json
@@ -129,8 +130,39 @@ def write(d, features=True, obstacles=True, dense_path=False, small=False):
             "last": last}
 
 
+def along(d):
+    """A demo-sized flight for measuring the page: trajectory.csv (40 Hz, every column), an
+    avoidance from 300 s, one static obstacle and one intruder, along the planned path a
+    planning-only run wrote into d (path_dense.csv, terrain.csv)."""
+    with open(os.path.join(d, "path_dense.csv"), newline="") as f:
+        p = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    k, rows, t_end = 0, [], p[-1]["t_s"]
+    for s in range(int(t_end * RATE_HZ) + 1):
+        t = s / RATE_HZ
+        while k + 2 < len(p) and p[k + 1]["t_s"] <= t:
+            k += 1
+        a = (t - p[k]["t_s"]) / (p[k + 1]["t_s"] - p[k]["t_s"])
+        x, y, z = (p[k][c] + a * (p[k + 1][c] - p[k][c]) for c in ("x_m", "y_m", "z_m"))
+        mode = 1 if 300 <= t < 340 else 2 if 340 <= t < 380 else 0
+        off = 120.0 * math.sin(math.pi * (t - 300) / 80) if 300 <= t < 380 else 0.0
+        r = {c: 0.01 * math.sin(t + i) for i, c in enumerate(TRAJ_COLUMNS)}
+        r.update(t_s=t, mode=mode, x_ref_m=x, y_ref_m=y, z_ref_m=z, x_m=x + off, y_m=y + off,
+                 z_m=z + 2.0 * math.sin(t), err_3d_m=abs(off) * 1.4, airspeed_mps=25.0, throttle=0.5)
+        rows.append([r[c] for c in TRAJ_COLUMNS])
+    write_csv(os.path.join(d, "trajectory.csv"), TRAJ_COLUMNS, rows)
+    o = min(p, key=lambda q: abs(q["t_s"] - 320))
+    write_csv(os.path.join(d, "obstacles.csv"), ["id", "x_m", "y_m", "z_m", "radius_m", "vx_mps", "vy_mps", "vz_mps"],
+              [[1, o["x_m"], o["y_m"], o["z_m"], 80.0, 0.0, 0.0, 0.0],
+               [2, o["x_m"] + 2000, o["y_m"] - 1000, o["z_m"] + 30, 50.0, -8.0, 3.0, 0.0]])
+    write_csv(os.path.join(d, "events.csv"), ["t_s", "kind", "detail"],
+              [[300.0, "mode", "avoiding"], [340.0, "mode", "rejoining"], [380.0, "mode", "tracking"]])
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        print("usage: tests/replay/fixture.py DIR", file=sys.stderr)
+    if len(sys.argv) == 3 and sys.argv[1] == "--along":
+        along(sys.argv[2])
+    elif len(sys.argv) == 2:
+        print(json.dumps(write(sys.argv[1])["last"]))
+    else:
+        print("usage: tests/replay/fixture.py DIR | --along PLANNED_OUT_DIR", file=sys.stderr)
         sys.exit(2)
-    print(json.dumps(write(sys.argv[1])["last"]))
