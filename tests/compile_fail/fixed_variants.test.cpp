@@ -1,0 +1,72 @@
+// The controls of the compile-fail suite: every wrong program of tests/compile_fail, with its
+// mistake fixed (MMS_CF_FIXED), compiles and models its concept, so each ctest case
+// compile_fail.<point>.<mistake> fails for that mistake and nothing else. Each case is
+// included in a namespace of its own (its #includes are already done above: #pragma once).
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstdint>
+
+#include "mms/dynamics/integrators.hpp"
+#include "mms/optim/any_optimizer.hpp"
+#include "mms/optim/batch_objective.hpp"
+#include "mms/optim/genetic_algorithm.hpp"
+#include "mms/optim/random_shooting.hpp"
+#include "mms/planning/kinematic_astar.hpp"
+#include "mms/planning/kinematic_model.hpp"
+#include "mms/testing/optimizer_contract.hpp"
+
+#define MMS_CF_FIXED 1
+// clang-format off
+namespace cf_batch_costs { 
+#include "batch_objective.costs_by_value.cpp"
+}
+namespace cf_batch_point {
+#include "batch_objective.point_function.cpp"
+}
+namespace cf_dyn_size {
+#include "dynamics.dynamic_size_state.cpp"
+}
+namespace cf_dyn_derivative {
+#include "dynamics.missing_derivative.cpp"
+}
+namespace cf_integ_hold {
+#include "integrator.hold_step_only.cpp"
+}
+namespace cf_integ_profile {
+#include "integrator.profile_wrong_type.cpp"
+}
+namespace cf_opt_not {
+#include "optimizer.not_an_optimizer.cpp"
+}
+namespace cf_opt_result {
+#include "optimizer.wrong_result_type.cpp"
+}
+namespace cf_vm_propagate {
+#include "vehicle_model.missing_propagate.cpp"
+}
+namespace cf_vm_accel {
+#include "vehicle_model.no_max_acceleration.cpp"
+}
+// clang-format on
+
+static_assert(mms::optim::BatchObjective<cf_batch_costs::Costs>);
+static_assert(mms::dynamics::Dynamics<cf_dyn_size::Oscillator>);
+static_assert(mms::dynamics::Dynamics<cf_dyn_derivative::Oscillator>);
+static_assert(mms::dynamics::Integrator<cf_integ_hold::MyEuler, cf_integ_hold::Oscillator>);
+static_assert(mms::optim::Optimizer<cf_opt_not::PatternSearch>);
+static_assert(mms::optim::Optimizer<cf_opt_result::PatternSearch>);
+static_assert(mms::planning::VehicleModel<cf_vm_propagate::Model>);
+static_assert(mms::planning::BoundedAcceleration<cf_vm_accel::Model>);
+
+TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]")
+{
+    // Referencing each use() makes the compiler instantiate everything the wrong program did.
+    const std::array<const void*, 10> uses{
+        reinterpret_cast<const void*>(&cf_batch_costs::use),   reinterpret_cast<const void*>(&cf_batch_point::use),
+        reinterpret_cast<const void*>(&cf_dyn_size::use),      reinterpret_cast<const void*>(&cf_dyn_derivative::use),
+        reinterpret_cast<const void*>(&cf_integ_hold::use),    reinterpret_cast<const void*>(&cf_integ_profile::use),
+        reinterpret_cast<const void*>(&cf_opt_not::use),       reinterpret_cast<const void*>(&cf_opt_result::use),
+        reinterpret_cast<const void*>(&cf_vm_propagate::use),  reinterpret_cast<const void*>(&cf_vm_accel::use)};
+    for (const void* u : uses) CHECK(u != nullptr);
+}
