@@ -1,0 +1,116 @@
+// Anytime KA* (greedy first, then A* at falling weights within a budget) and the terrain- and
+// climb-aware cost-to-go table of AStarCost.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "planning_test_support.hpp"
+
+using namespace mms;
+using namespace mms::planning;
+using namespace mms::planning::test;
+
+namespace {
+
+/// 4 km x 4 km at 50 m: flat ground at 0 with a 300 m ridge across the middle (east >= 1000 m).
+terrain::ElevationGrid ridge_map()
+{
+    return make_grid(81, 81, 50.0, [](double n, double e) {
+        return (n >= 1900 && n <= 2100 && e >= 1000) ? 300.0 : 0.0;
+    });
+}
+
+GoalRegion goal_at(const Vec3& p)
+{
+    GoalRegion g;
+    g.position = p;
+    g.tolerance_m = 150.0;
+    g.altitude_tolerance_m = 60.0;
+    return g;
+}
+
+} // namespace
+
+TEST_CASE("anytime KA*: greedy first, never worse than any stage, bounded by its budget", "[planning][anytime]")
+{
+    const auto grid = ridge_map();
+    const KinematicModel model;
+    const TerrainValidity valid(grid, vs(100.0, 1200.0));
+    const KinematicModel::State s0{Vec3(500, 2500, 300), 0.0, 0.0};
+    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    AnytimeSettings as;
+    as.total_expansions = 15000;
+    const auto r = plan_anytime(model, valid, s0, goal, as);
+    REQUIRE(r);
+    REQUIRE(r.stages.size() >= 2);
+    CHECK(r.stages.front().name == "greedy");
+    CHECK(r.expansions <= as.total_expansions);
+    std::size_t sum = 0;
+    for (const auto& st : r.stages) {
+        sum += st.expansions;
+        if (st.status == PlanStatus::found) CHECK(r.astar_cost <= st.astar_cost);
+    }
+    CHECK(sum == r.expansions);
+    CHECK(r.astar_cost == Approx(astar_cost_of(model, AStarCost(as.cost), r.best, goal)));
+    const auto rep = require_feasible(r.best.path, grid, limits_of(model, 100.0), s0.position, goal);
+    CHECK(rep.min_clearance_m >= 100.0);
+
+    SECTION("a budget too small for any A* stage still returns the greedy path")
+    {
+        KinematicAStar greedy(model, GreedyPaperCost{}, valid);
+        const auto g = greedy.plan(s0, goal);
+        REQUIRE(g);
+        AnytimeSettings tight = as;
+        tight.total_expansions = g.stats.expansions + 5;
+        const auto t = plan_anytime(model, valid, s0, goal, tight);
+        REQUIRE(t);
+        CHECK(t.expansions <= tight.total_expansions);
+        CHECK(t.best.path.length() == Approx(g.path.length()));
+    }
+    SECTION("bad settings are errors")
+    {
+        AnytimeSettings bad = as;
+        bad.weights = {1.5, 2.0};
+        CHECK_THROWS_AS(plan_anytime(model, valid, s0, goal, bad), Error);
+        bad = as;
+        bad.total_expansions = 0;
+        CHECK_THROWS_AS(plan_anytime(model, valid, s0, goal, bad), Error);
+    }
+}
+
+TEST_CASE("terrain heuristic: knows the mesa and the climb, stays below every path's cost", "[planning][heuristic]")
+{
+    // A 1.2 km deep mesa 600 m high across the straight line, open at its west end.
+    const auto grid = make_grid(81, 81, 50.0, [](double n, double e) {
+        return (n >= 1500 && n <= 2700 && e >= 1200) ? 600.0 : 0.0;
+    });
+    const KinematicModel model;
+    const TerrainValidity valid(grid, vs(100.0, 1200.0));
+    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    AStarCostSettings cs;
+    cs.terrain_heuristic = true;
+    cs.terrain.cell_m = 200.0;
+    cs.terrain.level_m = 20.0;
+    AStarCost with_table(cs);
+    const AStarCost flat{};
+    // To go north the aircraft climbs over the mesa (600 + 100 m) or flies round its west end:
+    // the table knows, the straight-line bound does not.
+    const Vec3 p(500, 2500, 300);
+    with_table.prepare(model, valid, goal, p);
+    REQUIRE(with_table.terrain_table() != nullptr);
+    REQUIRE(with_table.terrain_table()->built_for(goal));
+    const double h_flat = flat.heuristic(model, p, goal), h_table = with_table.heuristic(model, p, goal);
+    CHECK(h_table > 1.1 * h_flat);
+    // A lower bound: never above the A* cost of a path actually found, from several starts.
+    AnytimeSettings as;
+    as.total_expansions = 3000;
+    for (const Vec3& s : {Vec3(3000, 3800, 900), Vec3(600, 500, 300), Vec3(1000, 800, 400), Vec3(2900, 1500, 400)}) {
+        INFO("start " << s.transpose());
+        const auto r = plan_anytime(model, valid, KinematicModel::State{s, 0.0, 0.0}, goal, as);
+        REQUIRE(r);
+        CHECK(with_table.terrain_table()->bound(s) <= r.astar_cost);
+        CHECK(with_table.heuristic(model, s, goal) >= flat.heuristic(model, s, goal));
+    }
+    // A goal it was not built for is not served from the cache.
+    CHECK_FALSE(with_table.terrain_table()->built_for(goal_at(Vec3(3500, 2000, 300))));
+}
