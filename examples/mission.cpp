@@ -24,7 +24,9 @@
 #include <CLI/CLI.hpp>
 
 #include "common/example_main.hpp"
+#include "mms/dynamics/fixed_wing.hpp"
 #include "mms/io.hpp"
+#include "mms/mission/planner_limits.hpp"
 #include "mms/planning.hpp"
 #include "mms/terrain.hpp"
 #include "mms/terrain/dem_file.hpp"
@@ -45,8 +47,8 @@ constexpr double aosta_goal[3] = {45.7450, 7.6200, 850.0};
 struct PlanningSettings {
     double clearance_m = 100.0;
     double goal_tolerance_m = 300.0, goal_altitude_tolerance_m = 150.0;
-    double heuristic_weight = 1.3;
-    std::size_t max_expansions = 400000;
+    bool terrain_heuristic = true; ///< per-goal terrain/climb-aware cost-to-go (search_costs.hpp): the maze needs it
+    std::size_t max_expansions = 60000; ///< anytime KA*: over all its stages
     double crop_margin_m = 5000.0; ///< terrain kept around start and goal on a loaded tile
     double dem_spacing_m = 90.0;
     std::optional<double> ceiling_m;
@@ -216,36 +218,57 @@ struct PlanOutcome {
     pl::Path path;
     double cost = 0.0;
     pl::KinematicModelSettings model;
+    mission::PlannerLimits limits;
+    double limits_time_s = 0.0;
+    io::Json stages = io::Json::array();
 };
 
-/// The planner's kinematic limits (V, R, gamma_max of eq. 1).
-pl::KinematicModelSettings planning_model()
+/// The planner's kinematic limits (V, R, gamma_max and the descent limit of eq. 1) from the
+/// Aerosonde's steady envelope over the altitudes this mission flies: from 300 m below the lower
+/// of start and goal to 500 m above the higher (or the ceiling), with planner_limits' margins.
+mission::PlannerLimits aircraft_limits(const Scenario& sc, const PlanningSettings& ps)
 {
-    return pl::KinematicModelSettings{};
+    mission::PlannerLimitSettings ls;
+    ls.altitude_min_m = std::max(0.0, std::min(sc.start.z(), sc.goal.z()) - 300.0);
+    ls.altitude_max_m = ps.ceiling_m ? *ps.ceiling_m + 100.0 : std::max(sc.start.z(), sc.goal.z()) + 500.0;
+    ls.altitude_max_m = std::max(ls.altitude_max_m, ls.altitude_min_m + ls.altitude_step_m);
+    return mission::planner_limits(dynamics::make_aerosonde(), ls);
 }
 
 PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
 {
     PlanOutcome out;
-    out.model = planning_model();
+    const auto t0 = std::chrono::steady_clock::now();
+    out.limits = aircraft_limits(sc, ps);
+    out.limits_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.model = out.limits.model;
     const pl::KinematicModel model(out.model);
     pl::TerrainValiditySettings vs;
     vs.min_clearance_m = ps.clearance_m;
     vs.ceiling_m = ps.ceiling_m;
-    pl::SearchSettings ss;
-    ss.max_expansions = ps.max_expansions;
-    pl::AStarCostSettings cs;
-    cs.heuristic_weight = ps.heuristic_weight;
     pl::GoalRegion goal;
     goal.position = sc.goal;
     goal.tolerance_m = ps.goal_tolerance_m;
     goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
-    pl::KinematicAStar p(model, pl::AStarCost(cs), pl::TerrainValidity(sc.grid, vs), ss);
-    auto r = p.plan({sc.start, sc.start_heading, 0.0}, goal);
-    out.status = r.status;
-    out.stats = r.stats;
-    out.path = std::move(r.path);
-    out.cost = r.cost;
+    // Anytime KA*: the paper's greedy cost finds a path in a few hundred expansions, then A* at
+    // falling weights improves it within one deterministic expansion budget.
+    pl::AnytimeSettings as;
+    as.cost.terrain_heuristic = ps.terrain_heuristic;
+    as.total_expansions = ps.max_expansions;
+    auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, vs), {sc.start, sc.start_heading, 0.0}, goal, as);
+    for (const auto& st : r.stages)
+        out.stages.push_back({{"stage", st.name},
+                              {"status", std::string(pl::to_string(st.status))},
+                              {"expansions", st.expansions},
+                              {"time_s", st.time_s},
+                              {"astar_cost", st.astar_cost},
+                              {"improved", st.improved}});
+    out.status = r.best.status;
+    out.stats = r.best.stats;
+    out.stats.expansions = r.expansions;
+    out.stats.time_s = r.time_s;
+    out.path = std::move(r.best.path);
+    out.cost = r.astar_cost;
     return out;
 }
 
@@ -316,18 +339,36 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
             {"duration_s", o.duration_s},
             {"threads", o.threads},
             {"planner",
-             {{"algorithm", "kinematic A* (A* cost)"},
+             {{"algorithm", "anytime kinematic A* (greedy eq. 2-4, then A* cost at weights 3, 2, 1.5, 1.3, 1)"},
               {"speed_mps", m.speed_mps},
               {"turn_radius_m", m.turn_radius_m},
               {"max_climb_rad", m.max_climb_rad},
+              {"max_descent_rad", m.max_descent_rad ? io::Json(*m.max_descent_rad) : io::Json(nullptr)},
               {"step_s", m.step_s},
               {"clearance_m", ps.clearance_m},
               {"goal_tolerance_m", ps.goal_tolerance_m},
               {"goal_altitude_tolerance_m", ps.goal_altitude_tolerance_m},
-              {"heuristic_weight", ps.heuristic_weight},
+              {"terrain_heuristic", ps.terrain_heuristic},
               {"max_expansions", ps.max_expansions},
               {"ceiling_m", ps.ceiling_m ? io::Json(*ps.ceiling_m) : io::Json(nullptr)},
               {"thin_tolerance_m", ps.thin_tolerance_m}}}};
+}
+
+/// The envelope figures behind the planner's limits.
+io::Json limits_json(const PlanOutcome& r)
+{
+    const auto& c = r.limits.chosen;
+    const auto& s = r.limits.settings;
+    return {{"aircraft", r.limits.aircraft},
+            {"altitude_band_m", {s.altitude_min_m, s.altitude_max_m}},
+            {"speed_mps", r.model.speed_mps},
+            {"steepest_climb_rad", io::number(c.climb_rad)},
+            {"steepest_descent_rad", io::number(c.descent_rad)},
+            {"min_turn_radius_m", io::number(c.turn_radius_m)},
+            {"turn_bank_rad", io::number(c.turn_bank_rad)},
+            {"margins", {{"climb", s.climb_margin}, {"descent", s.descent_margin}, {"turn", s.turn_margin}}},
+            {"time_s", r.limits_time_s},
+            {"description", r.limits.description()}};
 }
 
 /// Writes the plan, its exports and the planning figures into `j`.
@@ -338,6 +379,7 @@ void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOu
     lim.speed_mps = r.model.speed_mps;
     lim.max_turn_rate_radps = model.max_turn_rate();
     lim.max_climb_rad = model.max_climb_angle();
+    lim.max_descent_rad = r.model.max_descent_rad;
     lim.min_clearance_m = ps.clearance_m;
     pl::GoalRegion goal;
     goal.position = sc.goal;
@@ -350,8 +392,10 @@ void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOu
         thin_clearance = std::min(thin_clearance, terrain::min_clearance_along(sc.grid, thin.waypoints[i - 1].position,
                                                                                thin.waypoints[i].position));
     j["planning"] = {{"status", std::string(pl::to_string(r.status))},
+                     {"limits", limits_json(r)},
                      {"time_s", r.stats.time_s},
                      {"search", io::to_json(r.stats)},
+                     {"stages", r.stages},
                      {"length_m", r.path.length()},
                      {"duration_s", r.path.duration()},
                      {"straight_line_m", (sc.goal - sc.start).norm()},
@@ -410,7 +454,8 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     if (planned) {
         write_plan(out, j, sc, r, ps);
     } else {
-        j["planning"] = {{"status", std::string(pl::to_string(r.status))}, {"search", io::to_json(r.stats)}};
+        j["planning"] = {{"status", std::string(pl::to_string(r.status))},
+                     {"limits", limits_json(r)}, {"search", io::to_json(r.stats)}};
     }
     j["timing"] = {{"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
     io::write_json(out.file("summary.json"), j);
