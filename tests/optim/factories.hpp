@@ -40,8 +40,7 @@ struct GaG3 {
         optim::GeneticAlgorithmSettings s;
         s.seed = seed;
         s.stop_on_convergence = !run_to_budget;
-        s.population = 100; // as published: with 48 the population collapses too early
-        return optim::GeneticAlgorithm<optim::PcxG3>(s);
+        return optim::GeneticAlgorithm<optim::PcxG3>(s); // the defaults (population 100, as published)
     }
 };
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "mms/optim/batch_objective.hpp"
 #include "mms/optim/genetic_algorithm.hpp"
 #include "mms/optim/operators.hpp"
 
@@ -203,6 +204,34 @@ TEST_CASE("GA convergence: stops when the best improves by less than the toleran
     CHECK(g0.status == OptimStatus::max_generations);
 }
 
+TEST_CASE("each GA scheme's default population: the paper's 48 for SBX, the published 100 for G3-PCX",
+          "[optim][settings]")
+{
+    CHECK(GeneticAlgorithm<SbxPolynomial>().settings().population == 48);
+    CHECK(GeneticAlgorithm<PcxG3>().settings().population == 100);
+    GeneticAlgorithmSettings s;
+    s.population = 60; // an explicit size wins
+    CHECK(GeneticAlgorithm<PcxG3>(s).settings().population == 60);
+    // With its defaults G3-PCX reaches 1e-6 on 4-D Rosenbrock within 20,000 evaluations (issue 15:
+    // population 48 stalled at ~0.9); 48 individuals stall on the same run.
+    auto f = make_batch_objective([](const Eigen::VectorXd& x) {
+        double v = 0.0;
+        for (Eigen::Index i = 0; i + 1 < x.size(); ++i)
+            v += 100.0 * std::pow(x[i + 1] - x[i] * x[i], 2) + std::pow(1.0 - x[i], 2);
+        return v;
+    });
+    Budget b = Budget::evaluations(20000);
+    b.target_cost = 1e-6;
+    GeneticAlgorithmSettings run;
+    run.stop_on_convergence = false;
+    run.seed = 3;
+    const auto def = GeneticAlgorithm<PcxG3>(run).minimize(f, Bounds::uniform(4, -5.0, 5.0), Eigen::VectorXd(), b);
+    CHECK(def.status == OptimStatus::target_reached);
+    run.population = 48;
+    const auto small = GeneticAlgorithm<PcxG3>(run).minimize(f, Bounds::uniform(4, -5.0, 5.0), Eigen::VectorXd(), b);
+    CHECK(small.cost > 1e-6);
+}
+
 TEST_CASE("settings are validated once, with the field named", "[optim][settings]")
 {
     GeneticAlgorithmSettings s;
@@ -212,7 +241,7 @@ TEST_CASE("settings are validated once, with the field named", "[optim][settings
     bad.elites = 48;
     CHECK_THROWS_WITH(GeneticAlgorithm<>({}, bad), Catch::Contains("elites"));
     PcxG3 g3;
-    g3.families = 30;
+    g3.families = 60; // 60 * replaced 2 > the default population 100
     CHECK_THROWS_WITH(GeneticAlgorithm<PcxG3>({}, g3), Catch::Contains("families"));
     CHECK_THROWS_WITH(Bounds(Eigen::Vector3d(0, 2, 0), Eigen::Vector3d(1, 1, 1)), Catch::Contains("index 1"));
     CHECK_THROWS_WITH(Bounds(Eigen::Vector2d(0, 0), Eigen::Vector3d(1, 1, 1)), Catch::Contains("entries"));

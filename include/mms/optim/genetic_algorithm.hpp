@@ -47,6 +47,9 @@ inline Eigen::Index argmin_cost(const Eigen::VectorXd& cost)
 /// generation. Bound handling: the bounded operators cannot leave the box (sensing-and-ga.md
 /// §2.6, "bounded operators"), plus a clip against round-off; zero-width genes stay fixed.
 struct SbxPolynomial {
+    /// Population when the settings leave it at 0: the paper's 48 individuals (section 6).
+    static constexpr Eigen::Index default_population = 48;
+
     Eigen::Index tournament_size = 2;
     Eigen::Index elites = 2;
     double crossover_probability = 0.9;      ///< per pair of parents
@@ -152,6 +155,13 @@ enum class BoundRepair { reflect, clip };
 /// bigger batches; 1 is the published algorithm. One GA generation is ceil(population /
 /// (children * families)) steps, about one population's worth of evaluations.
 struct PcxG3 {
+    /// Population when the settings leave it at 0: 100, as published (Deb, Anand, Joshi 2002,
+    /// with mu = 3, lambda = 2, r = 2, sigma = 0.1). With the paper's 48 the population
+    /// collapses early: 4-D Rosenbrock in [-5, 5]^4, 20,000 evaluations, 10 seeds: 0/10 reach
+    /// 1e-6 with 48 (10/10 with 100); 10-D, 60,000: 0/10 with 48, 9/10 with 100 (the tenth in
+    /// the local minimum 3.99).
+    static constexpr Eigen::Index default_population = 100;
+
     Eigen::Index parents = 3;   ///< mu
     Eigen::Index children = 2;  ///< lambda, per family
     Eigen::Index replaced = 2;  ///< r
@@ -273,7 +283,9 @@ private:
 
 /// GA settings (validated once, by the constructor).
 struct GeneticAlgorithmSettings {
-    Eigen::Index population = 48; ///< the paper's 48 individuals
+    /// Individuals; 0 (the default) takes the scheme's default_population: 48 for
+    /// SbxPolynomial (the paper's), 100 for PcxG3 (the published G3-PCX; 48 collapses early).
+    Eigen::Index population = 0;
     /// Converged when the best cost improved by <= tolerance * max(1, |best|) over the last
     /// `window` generations (absolute for costs below 1, relative above). The paper: 1e-3.
     double tolerance = 1e-3;
@@ -306,6 +318,7 @@ public:
     explicit GeneticAlgorithm(Settings settings = {}, Scheme scheme = {})
         : settings_(settings), scheme_(std::move(scheme))
     {
+        if (settings_.population == 0) settings_.population = Scheme::default_population;
         settings_.validate();
         scheme_.validate(settings_.population);
     }
