@@ -19,3 +19,10 @@ if(MMS_CONSUMER_MODE STREQUAL "find_package")
 else()
   target_compile_definitions(consumer PRIVATE MMS_CONSUMER_VERSION="subdir")
 endif()
+
+# A user's own contract test: mms::testing's kits run on the user's plug-ins, as a ctest case
+# (`ctest --test-dir <build>` runs it; it exits 1 naming every broken rule).
+enable_testing()
+add_executable(kit_test kit_test.cpp)
+target_link_libraries(kit_test PRIVATE mms::mms)
+add_test(NAME kit_test COMMAND kit_test)
