@@ -42,8 +42,8 @@ TEST_CASE("static obstacle on the path: avoid at detection, rejoin once behind, 
         if (before == AvoidanceMode::avoiding && m == AvoidanceMode::rejoining) rejoin_t = t;
         if (before == AvoidanceMode::rejoining && m == AvoidanceMode::tracking) track_t = t;
     }
-    // Behind = CPA past: the own ship passes x = 1500 at t = 60 s; the first update after is 60.5.
-    CHECK(rejoin_t == Approx(60.5));
+    // Behind = 150 m past the CPA (behind_distance_m): x = 1650 at t = 66 s (0.5 s steps).
+    CHECK(rejoin_t == Approx(66.0));
     // Back on the path: |y| < 10 m first at t = 80 + 290/15 = 99.33 -> the 99.5 update.
     CHECK(track_t == Approx(99.5));
     const auto& log = logic.transitions();
@@ -141,4 +141,30 @@ TEST_CASE("avoidance logic bad input throws mms::Error", "[guidance][avoidance][
     CHECK_THROWS_AS(logic.update(0.0, {}, std::numeric_limits<double>::infinity()), mms::Error);
     logic.update(5.0, {}, 0.0);
     CHECK_THROWS_WITH(logic.update(4.0, {}, 0.0), Catch::Contains("backwards"));
+}
+
+TEST_CASE("passing bearing: the collision-cone edge for static obstacles, the velocity-obstacle edge for intruders",
+          "[guidance][avoidance]")
+{
+    const Vec3 v(25, 0, 0);
+    // Static, 800 m ahead, pass at 200 m: asin(200 / 800) either side.
+    CHECK(passing_bearing(Vec3(800, 0, 0), Vec3::Zero(), v, 200.0, 1.0) == Approx(std::asin(0.25)).margin(1e-5));
+    CHECK(passing_bearing(Vec3(800, 0, 0), Vec3::Zero(), v, 200.0, -1.0) == Approx(-std::asin(0.25)).margin(1e-5));
+    // The bearing is relative to the line of sight, whatever the own heading: obstacle 800 m east.
+    CHECK(passing_bearing(Vec3(0, 800, 0), Vec3::Zero(), v, 200.0, 1.0) == Approx(std::asin(0.25)).margin(1e-5));
+    // Already passing (offset 45 deg > asin(1/4)): the bearing is still the cone edge (the nearest
+    // heading), not the current one.
+    CHECK(passing_bearing(Vec3(600, 600, 0), Vec3::Zero(), v, 200.0, 1.0) ==
+          Approx(std::asin(200.0 / std::hypot(600.0, 600.0))).margin(1e-5));
+    // Inside the passing distance: aft of abeam.
+    CHECK(passing_bearing(Vec3(100, 0, 0), Vec3::Zero(), v, 200.0, 1.0) ==
+          Approx(mms::pi / 2 + std::acos(0.5)).margin(1e-12));
+    // Head-on intruder at 20 m/s: the heading offset must exceed the static cone, and flying it
+    // passes the intruder at 200 m.
+    const Vec3 r(1800, 0, 0), vo(-20, 0, 0);
+    const double b = passing_bearing(r, vo, v, 200.0, 1.0);
+    CHECK(b > std::asin(200.0 / 1800.0) * 1.5);
+    const Vec3 vown = 25.0 * Vec3(std::cos(-b), std::sin(-b), 0.0); // obstacle to the right at bearing b
+    CHECK(mms::sensing::closest_approach(r, vo - vown).distance_m == Approx(200.0).margin(0.01));
+    CHECK_THROWS_AS(passing_bearing(r, vo, v, -1.0, 1.0), mms::Error);
 }

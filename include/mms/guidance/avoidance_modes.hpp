@@ -6,9 +6,14 @@
 //   tracking  -> avoiding : a detected obstacle is on a collision course — its closest point of
 //                           approach (CPA) lies ahead within `look_ahead_s` and passes inside
 //                           `safety_radius_m` of its surface.
-//   avoiding  -> rejoining: no obstacle on a collision course, and the one being avoided is behind
-//                           (its CPA is past: the range is opening) and clear (its surface farther
-//                           than the safety radius), or it is no longer detected.
+//   avoiding  -> rejoining: the one being avoided is behind — its CPA is past (the range is
+//                           opening) by at least `behind_distance_m` of relative travel — and clear
+//                           (no obstacle on a collision course), or it is no longer detected.
+//                           Why a distance past the CPA: the rejoin cuts back towards the path, and
+//                           a cut started abeam would head back into the safety circle. Why not a
+//                           separation test: once the range opens the closest approach is over,
+//                           and an aircraft told to keep avoiding there would orbit the obstacle.
+//                           If rejoining turns back into a collision course, avoiding resumes.
 //   rejoining -> tracking : the cross-track error to the path is below `rejoin_cross_track_m`.
 //   rejoining -> avoiding : a (new) collision course, as from tracking.
 // The logic only decides the mode; what each mode does (weights, feature reference) is the
@@ -63,6 +68,10 @@ struct AvoidanceSettings {
     /// detection range at the 25 m/s cruise (80 s), so an obstacle on the path is a threat as soon
     /// as it is seen (paper 5.2), while a slow distant crossing does not trigger a manoeuvre.
     double look_ahead_s = 90.0;
+    /// Relative travel past the CPA before the rejoin starts [m]. The default, one safety radius,
+    /// keeps a rejoin that cuts back at right angles from re-entering the safety circle (its line
+    /// then passes the obstacle at least this far away).
+    double behind_distance_m = 150.0;
     /// Cross-track error below which the path is rejoined [m] (issue 10: "back below 10 m").
     double rejoin_cross_track_m = 10.0;
 
@@ -71,6 +80,8 @@ struct AvoidanceSettings {
         require_positive(safety_radius_m, "avoidance safety_radius_m");
         require_positive(look_ahead_s, "avoidance look_ahead_s");
         require_positive(rejoin_cross_track_m, "avoidance rejoin_cross_track_m");
+        MMS_CHECK(std::isfinite(behind_distance_m) && behind_distance_m >= 0.0,
+                  "avoidance behind_distance_m must be finite and >= 0, got ", behind_distance_m);
     }
 };
 
@@ -81,8 +92,11 @@ struct Threat {
     double separation_m = 0.0;     ///< now, to the surface
     sensing::ClosestApproach cpa{}; ///< of the centre
     double radius_m = 0.0;
+    double relative_speed_mps = 0.0; ///< |obstacle velocity - own velocity|
 
     double cpa_separation_m() const noexcept { return cpa.distance_m - radius_m; }
+    /// Relative travel since the CPA [m] (negative before it).
+    double past_cpa_m() const noexcept { return -cpa.time_s * relative_speed_mps; }
 };
 
 /// The threat for a relative state: obstacle centre minus own CG and velocities, NED.
@@ -93,8 +107,51 @@ inline Threat assess_threat(int obstacle_id, const Vec3& relative_ned, const Vec
     t.obstacle_id = obstacle_id;
     t.radius_m = radius_m;
     t.cpa = sensing::closest_approach(relative_ned, obstacle_velocity_ned - own_velocity_ned);
+    t.relative_speed_mps = (obstacle_velocity_ned - own_velocity_ned).norm();
     t.separation_m = relative_ned.norm() - radius_m;
     return t;
+}
+
+/// The obstacle bearing (from the nose, horizontal, positive right) that the nearest heading
+/// passing it at `pass_m` would give: the heading offset delta in [0, pi] from the line of sight,
+/// turned away on `side` (+1: keep the obstacle to the right, -1: to the left), the smallest one
+/// whose horizontal CPA with the relative velocity is >= pass_m (or whose range opens). Returns
+/// side * delta. A static obstacle gives asin(pass / R) (the edge of its collision cone); a moving
+/// one the velocity-obstacle edge for the own ground speed. Inside pass_m (R < pass_m) the offset
+/// moves aft, to pi/2 + acos(R / pass), so the aircraft opens the range instead of circling.
+inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_velocity_ned,
+                              const Vec3& own_velocity_ned, double pass_m, double side)
+{
+    const Eigen::Vector2d r = relative_ned.head<2>(), vo = obstacle_velocity_ned.head<2>();
+    const double range = r.norm(), speed = own_velocity_ned.head<2>().norm();
+    MMS_CHECK(std::isfinite(range) && vo.allFinite() && std::isfinite(speed) && pass_m > 0.0,
+              "passing_bearing: non-finite geometry or pass distance ", pass_m);
+    if (range < pass_m) return side * (0.5 * pi + std::acos(range / pass_m));
+    if (speed <= 0.0) return side * std::asin(pass_m / range);
+    const double los = std::atan2(r.y(), r.x());
+    const auto passes = [&](double delta) {
+        const double h = los - side * delta;
+        const Eigen::Vector2d vrel = vo - speed * Eigen::Vector2d(std::cos(h), std::sin(h));
+        const double vv = vrel.squaredNorm();
+        const double t = vv > 1e-12 ? -r.dot(vrel) / vv : 0.0;
+        return t <= 0.0 || (r + t * vrel).norm() >= pass_m;
+    };
+    // Scan in 1-degree steps for the first passing offset, then bisect it to 1e-6 rad.
+    constexpr int scan = 180;
+    double lo = 0.0;
+    if (passes(0.0)) return 0.0;
+    for (int k = 1; k <= scan; ++k) {
+        double hi = pi * k / scan;
+        if (passes(hi)) {
+            for (int it = 0; it < 30 && hi - lo > 1e-6; ++it) {
+                const double mid = 0.5 * (lo + hi);
+                (passes(mid) ? hi : lo) = mid;
+            }
+            return side * hi;
+        }
+        lo = hi;
+    }
+    return side * pi; // nothing passes (an intruder faster than us, dead astern): put it behind
 }
 
 /// One logged change of mode.
@@ -153,12 +210,12 @@ public:
                 const Threat* act = find(threats, *active_);
                 if (act == nullptr) {
                     change(t_s, AvoidanceMode::rejoining, *active_, "obstacle no longer detected");
-                } else if (act->cpa.time_s < 0.0 && act->separation_m >= s_.safety_radius_m) {
+                } else if (act->cpa.time_s < 0.0 && act->past_cpa_m() >= s_.behind_distance_m) {
                     change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
                            mms::detail::concat("obstacle behind (CPA ", detail::one_decimal(-act->cpa.time_s),
-                                               " s ago) and clear (separation ",
-                                               detail::one_decimal(act->separation_m), " m >= ",
-                                               s_.safety_radius_m, " m)"));
+                                               " s, ", detail::one_decimal(act->past_cpa_m()),
+                                               " m ago) and clear (separation ",
+                                               detail::one_decimal(act->separation_m), " m, no collision course)"));
                 }
             }
             break;
