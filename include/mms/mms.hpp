@@ -4,8 +4,11 @@
 // mms/optim/adapters/ (need pagmo2 / NLopt).
 #pragma once
 
+#include "mms/control.hpp"
 #include "mms/core.hpp"
 #include "mms/dynamics.hpp"
+#include "mms/guidance.hpp"
+#include "mms/mission.hpp"
 #include "mms/optim.hpp"
 #include "mms/planning.hpp"
 #include "mms/sensing.hpp"

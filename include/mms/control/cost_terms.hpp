@@ -1,0 +1,272 @@
+// mms/control/cost_terms.hpp — the NMPC cost (paper eq. 10-11): J = integral over T_p of
+// e^T Q e + u^T R u, built from composable `CostTerm`s, each scoring one predicted step against
+// the reference point of the same time: 3-D position (eq. 11, Q diagonal), course/climb,
+// airspeed hold, sideslip, rate and attitude bounds as penalties, command effort and slope (R),
+// terrain clearance as a barrier. A user's term (e.g. sense & avoid's feature term) joins through
+// the concept, with no edit to the controller. CostSum composes terms with typed access, so a
+// caller can change one term's weights between solves.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <concepts>
+#include <cstddef>
+#include <limits>
+#include <span>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "mms/control/flight_sample.hpp"
+#include "mms/core/angles.hpp"
+#include "mms/core/error.hpp"
+#include "mms/guidance/reference.hpp"
+#include "mms/terrain/elevation_grid.hpp"
+
+namespace mms::control {
+
+/// One predicted step k (1..steps) of one candidate, as the cost terms see it. `control` is the
+/// command applied over the step that ended at k, `slope` the segment slope in force then.
+/// Terms must be pure functions of the Stage (they are called concurrently from several threads).
+struct Stage {
+    int k = 0;             ///< step index, 1..steps
+    int steps = 0;         ///< steps in the horizon
+    double t_s = 0.0;      ///< absolute (loop) time of the step
+    double dt = 0.0;       ///< integration step, s (the NMPC multiplies each stage cost by it)
+    const FlightSample& flight;
+    std::span<const double> state;   ///< the model's raw state (for model-specific terms)
+    std::span<const double> control;
+    std::span<const double> slope;
+    const guidance::ReferencePoint& ref;
+};
+
+/// A cost term: `term.stage(stage) -> double` (>= 0 by convention; +inf allowed as a hard
+/// barrier). Optional: `term.validate()` throwing mms::Error on bad weights (the NMPC calls it
+/// before every solve, so a weight changed between solves is checked too).
+template <class T>
+concept CostTerm = requires(const T& t, const Stage& s) {
+    { t.stage(s) } -> std::convertible_to<double>;
+};
+
+namespace detail {
+inline void check_weight(double w, const char* what)
+{
+    MMS_CHECK(!std::isnan(w) && w >= 0.0, what, " must be >= 0 (inf allowed), got ", w);
+}
+template <class T>
+void validate_term(const T& t)
+{
+    if constexpr (requires { t.validate(); }) t.validate();
+}
+/// w * e^2 with w = inf and e = 0 counted as 0 (an infinite weight forbids, it does not poison).
+inline double weighted_square(double w, double e) noexcept { return e == 0.0 ? 0.0 : w * e * e; }
+} // namespace detail
+
+/// Eq. 10-11 position part: Q-weighted squared NED error (north, east, down weights).
+struct PositionTracking {
+    Vec3 weight = Vec3(1.0, 1.0, 1.0);
+    void validate() const
+    {
+        for (int i = 0; i < 3; ++i) detail::check_weight(weight[i], "PositionTracking: weight");
+    }
+    double stage(const Stage& s) const noexcept
+    {
+        const Vec3 e = s.flight.position_ned - s.ref.position_ned;
+        return detail::weighted_square(weight.x(), e.x()) + detail::weighted_square(weight.y(), e.y()) +
+               detail::weighted_square(weight.z(), e.z());
+    }
+};
+
+/// Course and climb angle (of the ground velocity) against the reference's, rad^2.
+struct CourseClimbTracking {
+    double course_weight = 0.0, climb_weight = 0.0;
+    void validate() const
+    {
+        detail::check_weight(course_weight, "CourseClimbTracking: course_weight");
+        detail::check_weight(climb_weight, "CourseClimbTracking: climb_weight");
+    }
+    double stage(const Stage& s) const noexcept
+    {
+        const Vec3& v = s.flight.velocity_ned;
+        const double h = std::hypot(v.x(), v.y());
+        const double course = std::atan2(v.y(), v.x()), climb = std::atan2(-v.z(), h);
+        return detail::weighted_square(course_weight, angle_diff(course, s.ref.course)) +
+               detail::weighted_square(climb_weight, climb - s.ref.climb);
+    }
+};
+
+/// Airspeed hold at the reference speed (the paper: "keep this speed constant"), (m/s)^2.
+struct AirspeedHold {
+    double weight = 0.0;
+    void validate() const { detail::check_weight(weight, "AirspeedHold: weight"); }
+    double stage(const Stage& s) const noexcept { return detail::weighted_square(weight, s.flight.airspeed - s.ref.airspeed); }
+};
+
+/// Sideslip driven to zero (the paper's coordinated turns), rad^2.
+struct SideslipPenalty {
+    double weight = 0.0;
+    void validate() const { detail::check_weight(weight, "SideslipPenalty: weight"); }
+    double stage(const Stage& s) const noexcept { return detail::weighted_square(weight, s.flight.beta); }
+};
+
+/// Body rates beyond |p|, |q|, |r| limits (the paper bounds them "to avoid aggressive
+/// manoeuvres"): weight * sum of squared excess, (rad/s)^2.
+struct RateLimits {
+    Vec3 limit_radps = Vec3(1.0, 0.5, 0.5);
+    double weight = 0.0;
+    void validate() const
+    {
+        detail::check_weight(weight, "RateLimits: weight");
+        for (int i = 0; i < 3; ++i) detail::check_weight(limit_radps[i], "RateLimits: limit_radps");
+    }
+    double stage(const Stage& s) const noexcept
+    {
+        double c = 0.0;
+        for (int i = 0; i < 3; ++i)
+            c += detail::weighted_square(weight, std::max(0.0, std::abs(s.flight.rates_body[i]) - limit_radps[i]));
+        return c;
+    }
+};
+
+/// Bank and pitch beyond limits: weight * squared excess, rad^2.
+struct AttitudeLimits {
+    double max_bank_rad = 0.7, max_pitch_rad = 0.35;
+    double weight = 0.0;
+    void validate() const
+    {
+        detail::check_weight(weight, "AttitudeLimits: weight");
+        detail::check_weight(max_bank_rad, "AttitudeLimits: max_bank_rad");
+        detail::check_weight(max_pitch_rad, "AttitudeLimits: max_pitch_rad");
+    }
+    double stage(const Stage& s) const noexcept
+    {
+        return detail::weighted_square(weight, std::max(0.0, std::abs(s.flight.phi) - max_bank_rad)) +
+               detail::weighted_square(weight, std::max(0.0, std::abs(s.flight.theta) - max_pitch_rad));
+    }
+};
+
+/// Eq. 10's u^T R u, about a nominal command (the paper's form is nominal = 0; a trim nominal
+/// keeps the throttle from being penalised for holding level flight). One weight per control.
+struct CommandEffort {
+    Eigen::VectorXd weight;  ///< R diagonal, empty = no effort cost
+    Eigen::VectorXd nominal; ///< empty = zeros
+    void validate() const
+    {
+        for (Eigen::Index i = 0; i < weight.size(); ++i) detail::check_weight(weight[i], "CommandEffort: weight");
+        MMS_CHECK(nominal.size() == 0 || nominal.size() == weight.size(), "CommandEffort: nominal has ",
+                  nominal.size(), " entries, weight has ", weight.size());
+        MMS_CHECK(nominal.allFinite(), "CommandEffort: nominal must be finite");
+    }
+    double stage(const Stage& s) const
+    {
+        if (weight.size() == 0) return 0.0;
+        MMS_CHECK(static_cast<std::size_t>(weight.size()) == s.control.size(), "CommandEffort: ", weight.size(),
+                  " weights for ", s.control.size(), " controls");
+        double c = 0.0;
+        for (Eigen::Index i = 0; i < weight.size(); ++i)
+            c += detail::weighted_square(weight[i], s.control[static_cast<std::size_t>(i)] - (nominal.size() ? nominal[i] : 0.0));
+        return c;
+    }
+};
+
+/// Command rate cost: weight_i * A_i^2 on the slopes (eq. 13's A). An infinite weight forbids
+/// any change: the commands are held.
+struct SlopeEffort {
+    Eigen::VectorXd weight; ///< one per control, empty = none
+    void validate() const
+    {
+        for (Eigen::Index i = 0; i < weight.size(); ++i) detail::check_weight(weight[i], "SlopeEffort: weight");
+    }
+    double stage(const Stage& s) const
+    {
+        if (weight.size() == 0) return 0.0;
+        MMS_CHECK(static_cast<std::size_t>(weight.size()) == s.slope.size(), "SlopeEffort: ", weight.size(),
+                  " weights for ", s.slope.size(), " controls");
+        double c = 0.0;
+        for (Eigen::Index i = 0; i < weight.size(); ++i) c += detail::weighted_square(weight[i], s.slope[static_cast<std::size_t>(i)]);
+        return c;
+    }
+};
+
+/// Terrain clearance barrier along the prediction: zero above `margin_m`, then
+/// weight * (margin - clearance)^2, and +inf below `min_clearance_m` (the loop's stop limit).
+/// Off the map: no penalty (the grid says nothing there). No grid: no term.
+struct TerrainClearance {
+    const terrain::ElevationGrid* grid = nullptr;
+    double margin_m = 60.0;
+    double min_clearance_m = 0.0;
+    double weight = 1.0;
+    void validate() const
+    {
+        detail::check_weight(weight, "TerrainClearance: weight");
+        MMS_CHECK(std::isfinite(margin_m) && std::isfinite(min_clearance_m) && min_clearance_m <= margin_m,
+                  "TerrainClearance: need finite min_clearance_m <= margin_m, got ", min_clearance_m, " and ", margin_m);
+    }
+    double stage(const Stage& s) const noexcept
+    {
+        if (!grid) return 0.0;
+        const Vec3& p = s.flight.position_ned;
+        if (!grid->contains(p.x(), p.y())) return 0.0;
+        const double c = -p.z() - grid->elevation_unchecked(p.x(), p.y());
+        if (c >= margin_m) return 0.0;
+        if (c < min_clearance_m) return std::numeric_limits<double>::infinity();
+        return detail::weighted_square(weight, margin_m - c);
+    }
+};
+
+/// A sum of cost terms with typed access: `cost.get<PositionTracking>().weight = ...` or
+/// `cost.get<0>()` between solves.
+template <CostTerm... Terms>
+class CostSum {
+public:
+    CostSum() = default;
+    explicit CostSum(Terms... terms) : terms_(std::move(terms)...) {}
+
+    double stage(const Stage& s) const
+    {
+        return std::apply([&s](const auto&... t) { return (0.0 + ... + static_cast<double>(t.stage(s))); }, terms_);
+    }
+    void validate() const
+    {
+        std::apply([](const auto&... t) { (detail::validate_term(t), ...); }, terms_);
+    }
+
+    template <std::size_t I>
+    [[nodiscard]] auto& get() noexcept { return std::get<I>(terms_); }
+    template <std::size_t I>
+    [[nodiscard]] const auto& get() const noexcept { return std::get<I>(terms_); }
+    template <class T>
+    [[nodiscard]] T& get() noexcept { return std::get<T>(terms_); }
+    template <class T>
+    [[nodiscard]] const T& get() const noexcept { return std::get<T>(terms_); }
+
+    /// Each term's stage cost at s, in order (for diagnostics and tests).
+    [[nodiscard]] std::array<double, sizeof...(Terms)> breakdown(const Stage& s) const
+    {
+        return std::apply([&s](const auto&... t) { return std::array<double, sizeof...(Terms)>{static_cast<double>(t.stage(s))...}; },
+                          terms_);
+    }
+
+    [[nodiscard]] std::tuple<Terms...>& terms() noexcept { return terms_; }
+    [[nodiscard]] const std::tuple<Terms...>& terms() const noexcept { return terms_; }
+
+private:
+    std::tuple<Terms...> terms_;
+};
+
+/// A CostSum extended by one more term (how sense & avoid adds its feature term to a tracking
+/// cost without editing it): `with_term(tracking_cost(...), FeatureTerm{...})`.
+template <CostTerm... Terms, CostTerm Extra>
+[[nodiscard]] CostSum<Terms..., Extra> with_term(const CostSum<Terms...>& sum, Extra extra)
+{
+    return std::apply([&extra](const auto&... t) { return CostSum<Terms..., Extra>(t..., std::move(extra)); }, sum.terms());
+}
+
+/// The tracking cost of the paper's tracking task, term by term (weights set by the caller).
+using TrackingCost = CostSum<PositionTracking, CourseClimbTracking, AirspeedHold, SideslipPenalty, RateLimits,
+                             AttitudeLimits, CommandEffort, SlopeEffort, TerrainClearance>;
+
+} // namespace mms::control

@@ -1,0 +1,76 @@
+// mms/control/flight_sample.hpp — what the NMPC's cost terms and the closed-loop logger read from
+// a model state: position and velocity (NED), body speeds and rates, attitude, air data (paper
+// Fig. 5-8 signals). A model plugs in by an ADL-found `flight_sample(model, state)`; the
+// Aerosonde (FixedWing) and the point mass have theirs here.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+
+#include "mms/core/frames.hpp"
+#include "mms/dynamics/concepts.hpp"
+#include "mms/dynamics/fixed_wing.hpp"
+#include "mms/dynamics/point_mass.hpp"
+
+namespace mms::control {
+
+/// One state seen as an aircraft. Air data relative to the model's (frozen) wind.
+struct FlightSample {
+    Vec3 position_ned = Vec3::Zero();  ///< m
+    Vec3 velocity_ned = Vec3::Zero();  ///< m/s, ground-relative
+    Vec3 velocity_body = Vec3::Zero(); ///< u v w, m/s, ground-relative, body axes
+    Vec3 rates_body = Vec3::Zero();    ///< p q r, rad/s
+    double phi = 0.0, theta = 0.0, psi = 0.0; ///< rad, 3-2-1
+    double airspeed = 0.0;             ///< m/s
+    double alpha = 0.0, beta = 0.0;    ///< rad
+    double propeller_radps = 0.0;      ///< 0 when the model has none
+};
+
+/// The 6-DOF fixed-wing state (eq. 18) as a flight sample; air data against the model's wind.
+template <class Prop>
+FlightSample flight_sample(const dynamics::FixedWing<Prop>& m, const typename dynamics::FixedWing<Prop>::State& x)
+{
+    namespace ix = dynamics::idx;
+    FlightSample f;
+    const Eigen::Matrix3d r = ned_from_body(x[ix::phi], x[ix::theta], x[ix::psi]);
+    f.position_ned = Vec3(x[ix::x], x[ix::y], x[ix::z]);
+    f.velocity_body = Vec3(x[ix::u], x[ix::v], x[ix::w]);
+    f.velocity_ned = r * f.velocity_body;
+    f.rates_body = Vec3(x[ix::p], x[ix::q], x[ix::r]);
+    f.phi = x[ix::phi];
+    f.theta = x[ix::theta];
+    f.psi = x[ix::psi];
+    const auto& wind = m.environment().wind;
+    const Vec3 va = f.velocity_body - r.transpose() * wind.steady_ned - wind.gust_body;
+    f.airspeed = va.norm();
+    f.alpha = std::atan2(va.z(), va.x());
+    f.beta = f.airspeed > 0.0 ? std::asin(std::clamp(va.y() / f.airspeed, -1.0, 1.0)) : 0.0;
+    f.propeller_radps = x[ix::omega];
+    return f;
+}
+
+/// The 3-DOF point mass (x y z V chi gamma) as a flight sample: attitude (0, gamma, chi), no rates.
+inline FlightSample flight_sample(const dynamics::PointMass&, const dynamics::PointMass::State& x)
+{
+    FlightSample f;
+    f.position_ned = Vec3(x[0], x[1], x[2]);
+    const double v = x[3], chi = x[4], gamma = x[5];
+    f.velocity_ned = Vec3(v * std::cos(gamma) * std::cos(chi), v * std::cos(gamma) * std::sin(chi), -v * std::sin(gamma));
+    f.velocity_body = Vec3(v, 0.0, 0.0);
+    f.theta = gamma;
+    f.psi = chi;
+    f.airspeed = v;
+    return f;
+}
+
+/// A model the cost terms and the logger can read: `flight_sample(model, state)` found by ADL
+/// (declare yours in your model's namespace, returning mms::control::FlightSample).
+template <class M>
+concept FlightObservable = dynamics::Dynamics<M> && requires(const M& m, const typename M::State& x) {
+    { flight_sample(m, x) } -> std::same_as<FlightSample>;
+};
+
+static_assert(FlightObservable<dynamics::Aerosonde> && FlightObservable<dynamics::PointMass>);
+
+} // namespace mms::control

@@ -1,0 +1,353 @@
+// mms/control/nmpc.hpp — the Flight Management System's nonlinear model predictive controller
+// (paper section 4, eq. 10-20): at each solve, from the measured state, every candidate slope
+// vector (eq. 13-17) is rolled out through the dynamics over T_p (eq. 20) and scored by the cost
+// (eq. 10-11); any optim::Optimizer picks the best, warm-started from the shifted previous
+// solution; the commands until the next solve follow the chosen profile.
+//
+// Batch path: the population is rolled out in fixed blocks of candidates with dynamics::Rk4Batch
+// (the model's derivative_batch when it has one, one column per candidate), the blocks spread
+// over a ThreadPool; each candidate's cost depends on its own column only, so results are
+// bit-identical whatever the thread count. All scratch is held by the controller: no allocation
+// per solve after the first (the optimizer's own buffers are the optimizer's business).
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mms/control/command_profile.hpp"
+#include "mms/control/cost_terms.hpp"
+#include "mms/control/flight_sample.hpp"
+#include "mms/core/error.hpp"
+#include "mms/core/thread_pool.hpp"
+#include "mms/dynamics/concepts.hpp"
+#include "mms/dynamics/integrators.hpp"
+#include "mms/guidance/reference.hpp"
+#include "mms/optim/concepts.hpp"
+#include "mms/optim/problem.hpp"
+
+namespace mms::control {
+
+/// NMPC settings. Defaults: the paper's section 5 (T_p = T_c = 1 s, 1 Hz commands, 40 Hz
+/// integration); the slope bounds (eq. 16-17) must be given (one entry per control); the command
+/// bounds (eq. 12) default to the model's when it publishes them (dynamics::BoundedControls).
+struct NmpcSettings {
+    Horizon horizon{};
+    Eigen::VectorXd slope_lower, slope_upper;     ///< eq. 16-17, per second
+    Eigen::VectorXd command_lower, command_upper; ///< eq. 12; empty: the model's bounds
+    optim::Budget budget = optim::Budget::generations(60);
+    /// Candidates rolled out together (one Rk4Batch): the unit of work spread over threads.
+    Eigen::Index block_size = 16;
+
+    void validate() const
+    {
+        horizon.validate();
+        budget.validate();
+        MMS_CHECK(block_size >= 1 && block_size <= 4096, "NmpcSettings: block_size must be in [1, 4096], got ", block_size);
+    }
+};
+
+/// One solve's outcome: the optimizer's result (slopes, cost, evaluations, status), the chosen
+/// command profile's predicted trajectory (steps + 1 states from the measured one) and commands
+/// (the value applied over each step), and the wall time the solve took.
+template <dynamics::Dynamics M>
+struct NmpcSolution {
+    double t_s = 0.0;
+    optim::OptimResult result{};
+    std::vector<typename M::State> predicted;
+    std::vector<typename M::Control> commands;
+    double solve_time_s = 0.0;
+    bool held = false; ///< no finite cost was found: the current command is held
+};
+
+template <dynamics::Dynamics M, optim::Optimizer O, CostTerm Cost>
+    requires FlightObservable<M>
+class Nmpc {
+public:
+    using Model = M;
+    using Optimizer = O;
+    using CostType = Cost;
+    using State = typename M::State;
+    using Control = typename M::Control;
+    static constexpr int nx = dynamics::state_dim_v<M>;
+    static constexpr int nu = dynamics::control_dim_v<M>;
+    using Profile = CommandProfile<nu>;
+    using Solution = NmpcSolution<M>;
+
+    /// `pool` (optional) spreads the rollouts; it must outlive the controller.
+    Nmpc(M model, O optimizer, Cost cost, NmpcSettings settings, ThreadPool* pool = nullptr)
+        : model_(std::move(model)), optimizer_(std::move(optimizer)), cost_(std::move(cost)),
+          settings_(std::move(settings)), pool_(pool), profile_(make_limits(model_, settings_), settings_.horizon),
+          bounds_(profile_.decision_bounds())
+    {
+        settings_.validate();
+        detail::validate_term(cost_);
+        steps_ = settings_.horizon.steps();
+        dt_ = settings_.horizon.dt();
+        decision_.setZero(profile_.decision_dim());
+        warm_.setZero(profile_.decision_dim());
+        scratch_.resize(pool_ ? pool_->size() : 1);
+        for (auto& s : scratch_) s.init(profile_, settings_.block_size);
+        record_.resize(static_cast<std::size_t>(steps_) + 1);
+        sol_.predicted.resize(static_cast<std::size_t>(steps_) + 1);
+        sol_.commands.resize(static_cast<std::size_t>(steps_));
+        profile_.hold(Control::Zero());
+    }
+
+    [[nodiscard]] M& model() noexcept { return model_; }
+    [[nodiscard]] const M& model() const noexcept { return model_; }
+    [[nodiscard]] Cost& cost() noexcept { return cost_; }
+    [[nodiscard]] const Cost& cost() const noexcept { return cost_; }
+    [[nodiscard]] O& optimizer() noexcept { return optimizer_; }
+    [[nodiscard]] const NmpcSettings& settings() const noexcept { return settings_; }
+    [[nodiscard]] const Horizon& horizon() const noexcept { return settings_.horizon; }
+    [[nodiscard]] const Profile& profile() const noexcept { return profile_; }
+    [[nodiscard]] const optim::Bounds& decision_bounds() const noexcept { return bounds_; }
+    [[nodiscard]] const Solution& last_solution() const noexcept { return sol_; }
+    [[nodiscard]] int steps() const noexcept { return steps_; }
+    [[nodiscard]] double dt() const noexcept { return dt_; }
+
+    /// Starts (or restarts) from the command applied at time t (e.g. the trim), held until the
+    /// first solve; forgets the previous solution.
+    void reset(double t, const Control& applied)
+    {
+        require_finite(t, "Nmpc::reset: time");
+        MMS_CHECK(applied.allFinite(), "Nmpc::reset: the applied command must be finite");
+        profile_.hold(applied);
+        t_profile_ = t;
+        decision_.setZero();
+        solved_ = false;
+    }
+
+    /// The command of the current profile at time t (continuous in t).
+    [[nodiscard]] Control command(double t) const { return profile_.at(t - t_profile_); }
+    /// The command sampled for the integration step [t, t + dt] (its midpoint value: what the
+    /// prediction applies over that step, so plant and prediction see the same input).
+    [[nodiscard]] Control command_for_step(double t) const { return command(t + 0.5 * dt_); }
+
+    /// One NMPC solve at time t from the measured state x, tracking `ref` (steps + 1 points at
+    /// dt from t, see guidance::PathReference::fill). Throws mms::Error on a non-finite state or
+    /// time, a window of the wrong size, or a cost term with bad weights.
+    const Solution& solve(double t, const State& x, const guidance::ReferenceWindow& ref)
+    {
+        const auto t_start = std::chrono::steady_clock::now();
+        require_finite(t, "Nmpc::solve: time");
+        MMS_CHECK(x.allFinite(), "Nmpc::solve: the measured state has a non-finite element");
+        MMS_CHECK(ref.steps() == steps_, "Nmpc::solve: the reference window has ", ref.points.size(),
+                  " points, the horizon needs steps + 1 = ", steps_ + 1);
+        MMS_CHECK(std::abs(ref.dt - dt_) <= 1e-12 * dt_, "Nmpc::solve: the reference window's dt ", ref.dt,
+                  " s differs from the integration step ", dt_, " s");
+        detail::validate_term(cost_);
+
+        u0_ = command(t);
+        shift_warm_start(t);
+        x0_ = x;
+        t0_ = t;
+        ref_ = &ref;
+        Objective objective{this};
+        sol_.result = optimizer_.minimize(objective, bounds_, warm_, settings_.budget);
+        sol_.held = !static_cast<bool>(sol_.result);
+        if (sol_.held)
+            decision_.setZero();
+        else
+            decision_ = sol_.result.x;
+        profile_.set(u0_, decision_);
+        t_profile_ = t;
+        record_prediction();
+        ref_ = nullptr;
+        solved_ = true;
+        sol_.t_s = t;
+        sol_.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        return sol_;
+    }
+
+    /// The horizon cost of one decision vector from (t, x) against `ref` (for tests and tools;
+    /// the same code path as the optimizer's objective).
+    double evaluate(double t, const State& x, const guidance::ReferenceWindow& ref, const Eigen::VectorXd& decision)
+    {
+        MMS_CHECK(decision.size() == profile_.decision_dim(), "Nmpc::evaluate: decision has ", decision.size(),
+                  " entries, expected ", profile_.decision_dim());
+        MMS_CHECK(ref.steps() == steps_, "Nmpc::evaluate: reference window of ", ref.points.size(), " points, need ",
+                  steps_ + 1);
+        u0_ = command(t);
+        x0_ = x;
+        t0_ = t;
+        ref_ = &ref;
+        double c = 0.0;
+        Eigen::Map<const Eigen::MatrixXd> pop(decision.data(), decision.size(), 1);
+        run_block(pop, 0, 1, scratch_[0], &c, nullptr);
+        ref_ = nullptr;
+        return c;
+    }
+
+private:
+    /// Per-thread rollout buffers for one block of candidates.
+    struct Scratch {
+        dynamics::StateBatch<M> x;
+        dynamics::ControlBatch<M> u, slope;
+        dynamics::Rk4Batch<M> rk;
+        std::vector<Profile> profiles;
+        Eigen::VectorXd cost;
+
+        void init(const Profile& proto, Eigen::Index b)
+        {
+            x.resize(nx, b);
+            u.resize(nu, b);
+            slope.resize(nu, b);
+            rk.resize(b);
+            profiles.assign(static_cast<std::size_t>(b), proto);
+            cost.resize(b);
+        }
+    };
+
+    /// The BatchObjective handed to the optimizer: blocks of candidates, inline or on the pool.
+    struct Objective {
+        Nmpc* self;
+        void operator()(Eigen::Ref<const Eigen::MatrixXd> pop, Eigen::Ref<Eigen::VectorXd> costs)
+        {
+            self->score(pop, costs);
+        }
+    };
+    static_assert(optim::BatchObjective<Objective>);
+
+    static CommandLimits<nu> make_limits(const M& m, const NmpcSettings& s)
+    {
+        CommandLimits<nu> lim;
+        auto take = [](const Eigen::VectorXd& v, const char* what) {
+            MMS_CHECK(v.size() == nu, "NmpcSettings: ", what, " has ", v.size(), " entries, the model has ", nu,
+                      " controls");
+            return Control(v);
+        };
+        lim.slope_lower = take(s.slope_lower, "slope_lower");
+        lim.slope_upper = take(s.slope_upper, "slope_upper");
+        if (s.command_lower.size() == 0 && s.command_upper.size() == 0) {
+            if constexpr (dynamics::BoundedControls<M>) {
+                lim.lower = m.control_lower();
+                lim.upper = m.control_upper();
+            } else {
+                fail("NmpcSettings: the model publishes no control bounds: set command_lower and command_upper");
+            }
+        } else {
+            lim.lower = take(s.command_lower, "command_lower");
+            lim.upper = take(s.command_upper, "command_upper");
+        }
+        return lim;
+    }
+
+    void shift_warm_start(double t)
+    {
+        warm_.setZero();
+        if (!solved_) return;
+        const int nc = profile_.segments();
+        const auto shift = static_cast<int>(std::lround((t - t_profile_) / settings_.horizon.segment_s()));
+        for (int k = 0; k + shift < nc; ++k)
+            if (shift >= 0) warm_.segment<nu>(Eigen::Index{k} * nu) = decision_.segment<nu>(Eigen::Index{k + shift} * nu);
+    }
+
+    void score(Eigen::Ref<const Eigen::MatrixXd> pop, Eigen::Ref<Eigen::VectorXd> costs)
+    {
+        MMS_CHECK(pop.rows() == profile_.decision_dim() && costs.size() == pop.cols(), "Nmpc objective: population ",
+                  pop.rows(), " x ", pop.cols(), " with ", costs.size(), " costs");
+        const Eigen::Index b = settings_.block_size, m = pop.cols();
+        const auto blocks = static_cast<std::size_t>((m + b - 1) / b);
+        auto body = [&](std::size_t i, std::size_t worker) {
+            const Eigen::Index j0 = static_cast<Eigen::Index>(i) * b;
+            run_block_safe(pop, j0, std::min(b, m - j0), scratch_[worker], costs.data() + j0);
+        };
+        if (pool_)
+            pool_->parallel_for(blocks, body);
+        else
+            for (std::size_t i = 0; i < blocks; ++i) body(i, 0);
+    }
+
+    /// A block whose rollout throws (a candidate drove the model to a non-finite state) is
+    /// re-run candidate by candidate; the failing ones cost +inf. Same arithmetic either way.
+    void run_block_safe(const Eigen::Ref<const Eigen::MatrixXd>& pop, Eigen::Index j0, Eigen::Index count, Scratch& s,
+                        double* costs)
+    {
+        try {
+            run_block(pop, j0, count, s, costs, nullptr);
+        } catch (const Error&) {
+            for (Eigen::Index c = 0; c < count; ++c) {
+                try {
+                    run_block(pop, j0 + c, 1, s, costs + c, nullptr);
+                } catch (const Error&) {
+                    costs[c] = std::numeric_limits<double>::infinity();
+                }
+            }
+        }
+    }
+
+    /// Rolls out candidates j0 .. j0 + count - 1 (count <= block size; the rest of the block
+    /// repeats the last one) and writes their costs; `record` gets candidate j0's states.
+    void run_block(const Eigen::Ref<const Eigen::MatrixXd>& pop, Eigen::Index j0, Eigen::Index count, Scratch& s,
+                   double* costs, std::vector<State>* record) const
+    {
+        const Eigen::Index b = s.x.cols();
+        for (Eigen::Index c = 0; c < b; ++c) {
+            s.profiles[static_cast<std::size_t>(c)].set(u0_, pop.col(j0 + std::min(c, count - 1)));
+            s.x.col(c) = x0_;
+            s.cost[c] = 0.0;
+        }
+        if (record) (*record)[0] = x0_;
+        for (int k = 0; k < steps_; ++k) {
+            const double tau = (k + 0.5) * dt_;
+            for (Eigen::Index c = 0; c < b; ++c) {
+                const Profile& p = s.profiles[static_cast<std::size_t>(c)];
+                s.u.col(c) = p.at(tau);
+                s.slope.col(c) = p.slope_at(tau);
+            }
+            s.rk.step(model_, s.x, s.u, dt_);
+            const guidance::ReferencePoint& r = ref_->points[static_cast<std::size_t>(k) + 1];
+            for (Eigen::Index c = 0; c < count; ++c) {
+                const State xc = s.x.col(c);
+                const FlightSample f = flight_sample(model_, xc);
+                const Stage st{k + 1, steps_, t0_ + (k + 1) * dt_, dt_, f,
+                               std::span<const double>(s.x.col(c).data(), nx),
+                               std::span<const double>(s.u.col(c).data(), nu),
+                               std::span<const double>(s.slope.col(c).data(), nu), r};
+                s.cost[c] += dt_ * static_cast<double>(cost_.stage(st));
+            }
+            if (record) (*record)[static_cast<std::size_t>(k) + 1] = s.x.col(0);
+        }
+        for (Eigen::Index c = 0; c < count; ++c) costs[c] = s.cost[c];
+    }
+
+    void record_prediction()
+    {
+        double c = 0.0;
+        Eigen::Map<const Eigen::MatrixXd> pop(decision_.data(), decision_.size(), 1);
+        try {
+            run_block(pop, 0, 1, scratch_[0], &c, &record_);
+            for (std::size_t k = 0; k < record_.size(); ++k) sol_.predicted[k] = record_[k];
+        } catch (const Error&) {
+            for (auto& p : sol_.predicted) p = x0_; // the held command diverged: nothing to show
+        }
+        for (int k = 0; k < steps_; ++k) sol_.commands[static_cast<std::size_t>(k)] = profile_.at((k + 0.5) * dt_);
+    }
+
+    M model_;
+    O optimizer_;
+    Cost cost_;
+    NmpcSettings settings_;
+    ThreadPool* pool_;
+    Profile profile_;
+    optim::Bounds bounds_;
+    int steps_ = 0;
+    double dt_ = 0.0;
+    double t_profile_ = 0.0; ///< the time the current profile starts at
+    bool solved_ = false;
+    Eigen::VectorXd decision_, warm_;
+    Control u0_ = Control::Zero();
+    State x0_ = State::Zero();
+    double t0_ = 0.0;
+    const guidance::ReferenceWindow* ref_ = nullptr;
+    std::vector<Scratch> scratch_;
+    std::vector<State> record_;
+    Solution sol_;
+};
+
+} // namespace mms::control

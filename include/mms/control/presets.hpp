@@ -1,0 +1,60 @@
+// mms/control/presets.hpp — the paper's NMPC settings for the Aerosonde (section 5: T_p = T_c =
+// 1 s, 1 Hz commands, 40 Hz integration, slopes +-1 rad/s and +-1 /s, surfaces +-0.5 rad from the
+// model, throttle 0..1) and the tracking cost whose weights were tuned on the tracking task
+// (examples/tracking_task.cpp): one starting point for the examples, the bench and the mission.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "mms/control/cost_terms.hpp"
+#include "mms/control/nmpc.hpp"
+#include "mms/terrain/elevation_grid.hpp"
+
+namespace mms::control {
+
+/// Section 5's NMPC settings (command bounds come from the model: +-0.5 rad, throttle 0..1).
+inline NmpcSettings paper_nmpc_settings(int max_generations = 60)
+{
+    NmpcSettings s;
+    s.horizon = Horizon{1.0, 1.0, 1.0, 40.0};
+    s.slope_lower = Eigen::Vector4d(-1.0, -1.0, -1.0, -1.0); // rad/s (surfaces), 1/s (throttle)
+    s.slope_upper = -s.slope_lower;
+    s.budget = optim::Budget::generations(max_generations);
+    return s;
+}
+
+/// Weights of the Aerosonde tracking cost (per second of horizon; units in the names).
+struct AerosondeTrackingWeights {
+    Vec3 position_per_m2 = Vec3(1.0, 1.0, 2.0);     ///< NED: north, east, down
+    double course_per_rad2 = 0.0, climb_per_rad2 = 0.0;
+    double airspeed_per_mps2 = 0.5;
+    double sideslip_per_rad2 = 3000.0;              ///< 1 deg of beta costs ~0.9 per s
+    Vec3 rate_limit_radps = Vec3(0.6, 0.4, 0.3);
+    double rate_excess_per_radps2 = 200.0;
+    double max_bank_rad = 0.7, max_pitch_rad = 0.35, attitude_excess_per_rad2 = 200.0;
+    Eigen::Vector4d effort_per_unit2 = Eigen::Vector4d(0.5, 0.5, 0.5, 0.05); ///< about the trim command
+    Eigen::Vector4d slope_per_unit2 = Eigen::Vector4d(0.05, 0.05, 0.05, 0.01);
+    double clearance_margin_m = 50.0, clearance_per_m2 = 1.0;
+};
+
+/// The tracking cost for the Aerosonde about `trim_command` (the effort nominal); `grid` (may be
+/// null) switches on the terrain barrier with +inf below `min_clearance_m`.
+inline TrackingCost aerosonde_tracking_cost(const Eigen::Vector4d& trim_command,
+                                            const terrain::ElevationGrid* grid = nullptr,
+                                            double min_clearance_m = 0.0, const AerosondeTrackingWeights& w = {})
+{
+    TrackingCost c;
+    c.get<PositionTracking>().weight = w.position_per_m2;
+    c.get<CourseClimbTracking>() = {w.course_per_rad2, w.climb_per_rad2};
+    c.get<AirspeedHold>().weight = w.airspeed_per_mps2;
+    c.get<SideslipPenalty>().weight = w.sideslip_per_rad2;
+    c.get<RateLimits>() = {w.rate_limit_radps, w.rate_excess_per_radps2};
+    c.get<AttitudeLimits>() = {w.max_bank_rad, w.max_pitch_rad, w.attitude_excess_per_rad2};
+    c.get<CommandEffort>() = {w.effort_per_unit2, trim_command};
+    c.get<SlopeEffort>().weight = w.slope_per_unit2;
+    c.get<TerrainClearance>() = {grid, w.clearance_margin_m, min_clearance_m, w.clearance_per_m2};
+    c.validate();
+    return c;
+}
+
+} // namespace mms::control

@@ -1,0 +1,5 @@
+// mms/guidance.hpp — the guidance unit (paper section 2 and 5): the receding reference window
+// taken from the planned path (the one local -> NED conversion of the reference).
+#pragma once
+
+#include "mms/guidance/reference.hpp"

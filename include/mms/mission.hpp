@@ -1,0 +1,6 @@
+// mms/mission.hpp — the mission unit: the closed-loop simulator (plant, NMPC, supervisor hooks,
+// stop conditions) and the flight log with the tracking summary (paper section 5).
+#pragma once
+
+#include "mms/mission/closed_loop.hpp"
+#include "mms/mission/flight_log.hpp"

@@ -1,0 +1,325 @@
+// mms/mission/closed_loop.hpp — the closed-loop simulator of the FMS (paper section 5): a plant
+// (any Dynamics, the controller's model or another, for model-mismatch studies; wind and Dryden
+// turbulence on the plant only) integrated at the NMPC's integration rate (RK4, commands sampled
+// per step), the controller called at its solve rate on a receding reference window, a logger of
+// every signal of Fig. 5-8, and stop conditions that say why the flight ended.
+//
+// THE loop of mms: sense & avoid and the mission program extend it through two policies, not by
+// writing another one.
+//  - Supervisor (SupervisorFor): `s.before_solve(ctx)` runs before every solve with
+//    ctx = {t, plant state, measured model state, plant flight sample, the reference window
+//    (mutable), the PathReference (re-sync), the controller (mutable: cost().get<Term>() weights,
+//    model()), the event log}. Optional members, detected: `int mode() const` (the mode column),
+//    `std::vector<std::string> columns() const` + `void log(const StepView&, std::span<double>)`
+//    (extra trajectory columns, e.g. sigma_rad), `std::optional<std::string> stop(const StepView&)`
+//    (an extra stop condition, e.g. obstacle collision). NoSupervisor is the default.
+//  - Observation (ObservationFor): `obs.observe(plant, x_plant) -> Model::State` (exactly), what
+//    the controller measures. IdentityObservation (default) only fits a plant whose State is the
+//    model's: any other plant without an observation does not compile, naming ObservationFor.
+//    Optional `obs.actuate(u_model) -> Plant::Control` when the control types differ.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mms/control/flight_sample.hpp"
+#include "mms/control/nmpc.hpp"
+#include "mms/core/error.hpp"
+#include "mms/core/frames.hpp"
+#include "mms/dynamics/integrators.hpp"
+#include "mms/dynamics/wind.hpp"
+#include "mms/guidance/reference.hpp"
+#include "mms/mission/flight_log.hpp"
+#include "mms/terrain/elevation_grid.hpp"
+
+namespace mms::mission {
+
+/// What the controller measures of the plant: `obs.observe(plant, x) -> Model::State`.
+template <class Obs, class Plant, class Model>
+concept ObservationFor = dynamics::Dynamics<Plant> && dynamics::Dynamics<Model> &&
+                         requires(const Obs& o, const Plant& p, const typename Plant::State& x) {
+                             { o.observe(p, x) } -> std::same_as<typename Model::State>;
+                         };
+
+/// The plant's state is the model's (same State type).
+struct IdentityObservation {
+    template <dynamics::Dynamics Plant>
+    typename Plant::State observe(const Plant&, const typename Plant::State& x) const
+    {
+        return x;
+    }
+};
+
+/// Everything a supervisor sees and may change before a solve.
+template <class Controller, class Plant>
+struct SupervisorContext {
+    double t_s;
+    const typename Plant::State& plant_state;
+    const typename Controller::State& measured;
+    const control::FlightSample& flight; ///< of the plant (truth), local air data
+    guidance::ReferenceWindow& reference;
+    guidance::PathReference& path_reference;
+    Controller& controller;
+    EventLog& events;
+};
+
+/// What a supervisor sees at every integration step (for its log columns and stop condition).
+template <class Plant>
+struct StepView {
+    double t_s;
+    const typename Plant::State& plant_state;
+    const control::FlightSample& flight;
+    const guidance::ReferencePoint& reference;
+};
+
+template <class S, class Controller, class Plant>
+concept SupervisorFor = requires(S& s, SupervisorContext<Controller, Plant>& ctx) { s.before_solve(ctx); };
+
+/// The default supervisor: pure tracking, mode 0.
+struct NoSupervisor {
+    template <class Ctx>
+    void before_solve(Ctx&) noexcept
+    {
+    }
+};
+
+struct ClosedLoopSettings {
+    double duration_s = 120.0;  ///< time limit
+    double solve_hz = 1.0;      ///< controller rate (the paper: 1 Hz); f_int / solve_hz must be whole
+    double settle_s = 5.0;      ///< the summary's tracking figures start here (the paper: after 5 s)
+    const terrain::ElevationGrid* terrain = nullptr; ///< clearance log and stop condition
+    double min_clearance_m = 0.0; ///< stop when the clearance falls below this (0: terrain contact)
+    bool stop_at_path_end = true;
+    dynamics::Wind wind{};      ///< steady wind on the plant only
+    std::optional<dynamics::DrydenParams> turbulence{}; ///< Dryden gusts on the plant only
+    std::uint64_t seed = 0;     ///< turbulence seed
+    int log_every = 1;          ///< keep every n-th step in the trajectory (summary uses all)
+    guidance::ReferenceSettings reference{};
+
+    void validate() const
+    {
+        require_positive(duration_s, "ClosedLoopSettings: duration_s");
+        require_positive(solve_hz, "ClosedLoopSettings: solve_hz");
+        MMS_CHECK(std::isfinite(settle_s) && settle_s >= 0.0, "ClosedLoopSettings: settle_s must be >= 0, got ", settle_s);
+        require_finite(min_clearance_m, "ClosedLoopSettings: min_clearance_m");
+        MMS_CHECK(log_every >= 1, "ClosedLoopSettings: log_every must be >= 1, got ", log_every);
+        MMS_CHECK(duration_s <= 1e6, "ClosedLoopSettings: duration_s above 1e6 s: ", duration_s);
+        wind.validate();
+        if (turbulence) turbulence->validate();
+        reference.validate();
+    }
+};
+
+/// Flies `controller` (an Nmpc) against `plant` along `path` from (x0, u0).
+template <class Controller, dynamics::Dynamics Plant, class Supervisor = NoSupervisor,
+          class Observation = IdentityObservation>
+    requires ObservationFor<Observation, Plant, typename Controller::Model> &&
+             SupervisorFor<Supervisor, Controller, Plant> && control::FlightObservable<Plant>
+class ClosedLoop {
+public:
+    using Model = typename Controller::Model;
+    using PlantState = typename Plant::State;
+    using PlantControl = typename Plant::Control;
+
+    ClosedLoop(Plant plant, Controller& controller, const planning::Path& path, ClosedLoopSettings settings,
+               Supervisor supervisor = {}, Observation observation = {})
+        : plant_(std::move(plant)), ctl_(controller), path_(path), settings_(settings),
+          supervisor_(std::move(supervisor)), obs_(std::move(observation))
+    {
+        settings_.validate();
+        MMS_CHECK(!path.empty(), "ClosedLoop: the reference path is empty");
+        MMS_CHECK(path.duration() >= ctl_.horizon().prediction_s,
+                  "ClosedLoop: the reference path lasts ", path.duration(), " s, shorter than the prediction horizon ",
+                  ctl_.horizon().prediction_s, " s");
+        const double per = ctl_.horizon().integration_hz / settings_.solve_hz;
+        MMS_CHECK(control::Horizon::whole(per) && per >= 1.0, "ClosedLoop: integration rate ",
+                  ctl_.horizon().integration_hz, " Hz / solve rate ", settings_.solve_hz,
+                  " Hz must be a whole number >= 1");
+        steps_per_solve_ = static_cast<int>(std::lround(per));
+        if constexpr (!requires(Plant& p, const dynamics::Wind& w) { p.set_wind(w); })
+            MMS_CHECK(settings_.wind.steady_ned.isZero() && !settings_.turbulence,
+                      "ClosedLoop: the plant has no set_wind(): wind and turbulence need a plant that takes them");
+    }
+
+    [[nodiscard]] Supervisor& supervisor() noexcept { return supervisor_; }
+    [[nodiscard]] const Plant& plant() const noexcept { return plant_; }
+
+    /// Flies from state x0 with command u0 applied (e.g. a trim) at t = 0, path time
+    /// `start_path_t_s`. Throws mms::Error on a non-finite x0/u0.
+    FlightLog run(const PlantState& x0, const typename Model::Control& u0, double start_path_t_s = 0.0)
+    {
+        MMS_CHECK(x0.allFinite() && u0.allFinite(), "ClosedLoop::run: non-finite initial state or command");
+        const double dt = ctl_.dt();
+        guidance::PathReference pref(path_, settings_.reference, start_path_t_s);
+        guidance::ReferenceWindow window;
+        FlightLog log;
+        log.command_columns = command_column_names<Plant>();
+        if constexpr (requires { supervisor_.columns(); }) log.extra_columns = supervisor_.columns();
+        SummaryAccumulator acc(settings_.settle_s);
+        std::optional<dynamics::DrydenTurbulence> dryden;
+        if (settings_.turbulence) dryden.emplace(*settings_.turbulence, settings_.seed);
+
+        ctl_.reset(0.0, u0);
+        Plant plant = plant_;
+        set_plant_wind(plant, Vec3::Zero());
+        PlantState x = x0;
+        int last_solve = -1;
+        double cost = std::numeric_limits<double>::quiet_NaN(), solve_ms = cost;
+        std::int64_t evaluations = 0;
+        std::vector<double> extra(log.extra_columns.size());
+        const auto max_steps = static_cast<std::int64_t>(std::floor(settings_.duration_s / dt + 1e-9));
+        for (std::int64_t i = 0;; ++i) {
+            const double t = static_cast<double>(i) * dt;
+            const control::FlightSample f = control::flight_sample(plant, x);
+            const Vec3 pos = local_from_ned(f.position_ned);
+            const double clearance = clearance_at(pos);
+            std::optional<std::pair<StopReason, std::string>> stop;
+            if (clearance < settings_.min_clearance_m)
+                stop.emplace(StopReason::terrain, "clearance " + fmt(clearance) + " m below " + fmt(settings_.min_clearance_m) + " m");
+            else if (settings_.stop_at_path_end && pref.finished(t))
+                stop.emplace(StopReason::path_end, "end of the reference path");
+            else if (i >= max_steps)
+                stop.emplace(StopReason::time_limit, "time limit " + fmt(settings_.duration_s) + " s");
+            const auto since = static_cast<std::size_t>(i - last_solve);
+            if (!stop) {
+                const guidance::ReferencePoint prev =
+                    (last_solve >= 0 && since < window.points.size()) ? window.points[since] : pref.at(t);
+                const StepView<Plant> view{t, x, f, prev};
+                if constexpr (requires { supervisor_.stop(view); })
+                    if (auto why = supervisor_.stop(view)) stop.emplace(StopReason::supervisor, *why);
+            }
+            const bool solve_now = !stop && i % steps_per_solve_ == 0;
+            if (solve_now) {
+                try {
+                    const typename Model::State xm = obs_.observe(plant, x);
+                    const Vec3 mpos = control::flight_sample(ctl_.model(), xm).position_ned;
+                    if (pref.fill(t, mpos, ctl_.steps(), dt, window))
+                        log.events.add(t, "resync", "path time offset " + fmt(pref.offset()) + " s");
+                    SupervisorContext<Controller, Plant> ctx{t, x, xm, f, window, pref, ctl_, log.events};
+                    supervisor_.before_solve(ctx);
+                    const auto& sol = ctl_.solve(t, xm, window);
+                    cost = sol.result.cost;
+                    evaluations = sol.result.evaluations;
+                    solve_ms = 1e3 * sol.solve_time_s;
+                    acc.add_solve(solve_ms, cost, evaluations);
+                    if (sol.held) log.events.add(t, "hold", std::string(optim::to_string(sol.result.status)));
+                    last_solve = static_cast<int>(i);
+                } catch (const Error& e) {
+                    stop.emplace(StopReason::error, e.what());
+                }
+            }
+            const auto j = static_cast<std::size_t>(i - last_solve);
+            const guidance::ReferencePoint ref =
+                (last_solve >= 0 && j < window.points.size()) ? window.points[j] : pref.at(t);
+            const typename Model::Control u = ctl_.command_for_step(t);
+            const Vec3 rpos = local_from_ned(ref.position_ned);
+            acc.add_step(t, pos - rpos, pref.distance_near(f.position_ned, pref.path_time(t)), f.beta, clearance);
+            if (i % settings_.log_every == 0 || stop) {
+                if constexpr (requires { supervisor_.columns(); }) {
+                    const StepView<Plant> view{t, x, f, ref};
+                    supervisor_.log(view, std::span<double>(extra));
+                }
+                log.add_row(make_row(t, mode(), rpos, pos, f, u, cost, solve_now ? solve_ms : 0.0,
+                                     solve_now ? evaluations : 0, clearance),
+                            extra);
+            }
+            if (stop) {
+                log.stop = stop->first;
+                log.stop_detail = stop->second;
+                log.events.add(t, "stop", std::string(to_string(stop->first)) + ": " + stop->second);
+                break;
+            }
+            try {
+                if (dryden) set_plant_wind(plant, dryden->step(dt, std::max(f.airspeed, 1.0)));
+                x = dynamics::Rk4{}.step(plant, x, actuate(u), dt);
+                if (!x.allFinite()) fail("the plant state became non-finite");
+            } catch (const Error& e) {
+                log.stop = StopReason::error;
+                log.stop_detail = e.what();
+                log.events.add(t, "stop", std::string("error: ") + e.what());
+                break;
+            }
+        }
+        log.summary = acc.finish(log.stop, log.stop_detail, pref.resyncs());
+        return log;
+    }
+
+private:
+    static std::string fmt(double v) { return std::to_string(v); }
+
+    int mode() const
+    {
+        if constexpr (requires { supervisor_.mode(); })
+            return static_cast<int>(supervisor_.mode());
+        else
+            return 0;
+    }
+
+    PlantControl actuate(const typename Model::Control& u) const
+    {
+        if constexpr (requires { obs_.actuate(u); }) {
+            return obs_.actuate(u);
+        } else {
+            static_assert(std::same_as<PlantControl, typename Model::Control>,
+                          "ClosedLoop: plant and model controls differ: give the observation an actuate(u) member");
+            return u;
+        }
+    }
+
+    void set_plant_wind(Plant& p, const Vec3& gust_body) const
+    {
+        if constexpr (requires(Plant& q, const dynamics::Wind& w) { q.set_wind(w); })
+            p.set_wind(dynamics::Wind{settings_.wind.steady_ned, gust_body});
+    }
+
+    double clearance_at(const Vec3& pos) const
+    {
+        const auto* g = settings_.terrain;
+        if (!g || !g->contains(pos.x(), pos.y())) return std::numeric_limits<double>::infinity();
+        return pos.z() - g->elevation_unchecked(pos.x(), pos.y());
+    }
+
+    TrajectoryRow make_row(double t, int mode, const Vec3& rpos, const Vec3& pos, const control::FlightSample& f,
+                           const typename Model::Control& u, double cost, double solve_ms, std::int64_t evals,
+                           double clearance) const
+    {
+        TrajectoryRow r;
+        r.t_s = t;
+        r.mode = mode;
+        r.reference = rpos;
+        r.position = pos;
+        r.velocity_body = f.velocity_body;
+        r.rates_body = f.rates_body;
+        r.euler = Vec3(f.phi, f.theta, f.psi);
+        r.airspeed = f.airspeed;
+        r.alpha = f.alpha;
+        r.beta = f.beta;
+        r.propeller_radps = f.propeller_radps;
+        const auto n = std::min<Eigen::Index>(u.size(), TrajectoryRow::max_commands);
+        for (Eigen::Index k = 0; k < n; ++k) r.command[static_cast<std::size_t>(k)] = u[k];
+        r.commands = static_cast<int>(n);
+        r.cost = cost;
+        r.solve_ms = solve_ms;
+        r.evaluations = evals;
+        r.clearance_m = clearance;
+        return r;
+    }
+
+    Plant plant_;
+    Controller& ctl_;
+    const planning::Path& path_;
+    ClosedLoopSettings settings_;
+    Supervisor supervisor_;
+    Observation obs_;
+    int steps_per_solve_ = 1;
+};
+
+} // namespace mms::mission

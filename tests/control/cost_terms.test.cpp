@@ -1,0 +1,116 @@
+// Cost terms (paper eq. 10-11): closed-form values on hand-made stages, the inf-weight rule,
+// typed access and extension of a CostSum, and bad weights as a clear mms::Error.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "mms/control/cost_terms.hpp"
+
+using namespace mms;
+using namespace mms::control;
+
+namespace {
+
+struct StageData {
+    FlightSample f;
+    guidance::ReferencePoint ref;
+    std::array<double, 4> state{}, u{0.1, -0.2, 0.05, 0.6}, slope{0.5, 0.0, -0.25, 0.1};
+    Stage stage() const { return Stage{1, 40, 0.025, 0.025, f, state, u, slope, ref}; }
+};
+
+/// A user's own term: no edit to the controller, only the concept.
+struct AltitudeBand {
+    double floor_m = 900.0, weight = 2.0;
+    double stage(const Stage& s) const { return std::max(0.0, floor_m + s.flight.position_ned.z()) * weight; }
+};
+
+} // namespace
+
+TEST_CASE("cost terms: closed-form values", "[control][cost]")
+{
+    StageData d;
+    d.f.position_ned = Vec3(10.0, -3.0, -1002.0);
+    d.ref.position_ned = Vec3(8.0, 1.0, -1000.0);
+    d.f.velocity_ned = Vec3(20.0, 20.0, -2.0);
+    d.ref.course = 0.0;
+    d.ref.climb = 0.0;
+    d.f.airspeed = 27.0;
+    d.ref.airspeed = 25.0;
+    d.f.beta = 0.02;
+    d.f.rates_body = Vec3(1.5, -0.1, 0.8);
+    d.f.phi = -0.9;
+    d.f.theta = 0.1;
+    const Stage s = d.stage();
+    CHECK(PositionTracking{Vec3(1, 2, 3)}.stage(s) == Approx(4.0 + 2 * 16.0 + 3 * 4.0));
+    const double course = pi / 4, climb = std::atan2(2.0, std::hypot(20.0, 20.0));
+    CHECK(CourseClimbTracking{2.0, 3.0}.stage(s) == Approx(2 * course * course + 3 * climb * climb));
+    CHECK(AirspeedHold{0.5}.stage(s) == Approx(0.5 * 4.0));
+    CHECK(SideslipPenalty{100.0}.stage(s) == Approx(100.0 * 0.0004));
+    CHECK(RateLimits{Vec3(1.0, 0.5, 0.5), 10.0}.stage(s) == Approx(10.0 * (0.25 + 0.09)));
+    CHECK(AttitudeLimits{0.7, 0.35, 5.0}.stage(s) == Approx(5.0 * 0.04));
+    CommandEffort e{Eigen::Vector4d(1, 1, 1, 2), Eigen::Vector4d(0, 0, 0, 0.5)};
+    CHECK(e.stage(s) == Approx(0.01 + 0.04 + 0.0025 + 2 * 0.01));
+    CHECK(SlopeEffort{Eigen::Vector4d(1, 1, 1, 1)}.stage(s) == Approx(0.25 + 0.0625 + 0.01));
+    // An infinite weight on a zero slope costs nothing; on a non-zero one, +inf.
+    CHECK(SlopeEffort{Eigen::Vector4d(0, std::numeric_limits<double>::infinity(), 0, 0)}.stage(s) == 0.0);
+    CHECK(std::isinf(SlopeEffort{Eigen::Vector4d::Constant(std::numeric_limits<double>::infinity())}.stage(s)));
+}
+
+TEST_CASE("cost terms: terrain clearance barrier", "[control][cost]")
+{
+    terrain::GridGeometry g;
+    g.rows = g.cols = 2;
+    g.origin_north_m = g.origin_east_m = 0.0;
+    g.spacing_north_m = g.spacing_east_m = 1000.0;
+    const terrain::ElevationGrid ground(g, std::vector<float>(4, 500.0f));
+    const TerrainClearance tc{&ground, 60.0, 10.0, 2.0};
+    StageData d;
+    d.f.position_ned = Vec3(100.0, 100.0, -600.0); // 100 m clearance
+    CHECK(tc.stage(d.stage()) == 0.0);
+    d.f.position_ned.z() = -540.0; // 40 m: 20 m inside the margin
+    CHECK(tc.stage(d.stage()) == Approx(2.0 * 400.0));
+    d.f.position_ned.z() = -505.0; // below the hard limit
+    CHECK(std::isinf(tc.stage(d.stage())));
+    d.f.position_ned = Vec3(-100.0, 100.0, -505.0); // off the map: no information, no cost
+    CHECK(tc.stage(d.stage()) == 0.0);
+    CHECK(TerrainClearance{}.stage(d.stage()) == 0.0);
+}
+
+TEST_CASE("cost terms: a CostSum sums its terms, gives typed access and takes a user's term", "[control][cost]")
+{
+    StageData d;
+    d.f.position_ned = Vec3(1.0, 0.0, -880.0);
+    d.ref.position_ned = Vec3(0.0, 0.0, -880.0);
+    d.f.airspeed = 24.0;
+    d.ref.airspeed = 25.0;
+    CostSum<PositionTracking, AirspeedHold> c(PositionTracking{Vec3(1, 1, 1)}, AirspeedHold{3.0});
+    CHECK(c.stage(d.stage()) == Approx(1.0 + 3.0));
+    c.get<AirspeedHold>().weight = 0.0; // changed between solves
+    CHECK(c.stage(d.stage()) == Approx(1.0));
+    c.get<0>().weight.x() = 5.0;
+    CHECK(c.stage(d.stage()) == Approx(5.0));
+    static_assert(CostTerm<AltitudeBand>);
+    const auto c2 = with_term(c, AltitudeBand{});
+    CHECK(c2.stage(d.stage()) == Approx(5.0 + 2.0 * 20.0));
+    const auto parts = c2.breakdown(d.stage());
+    CHECK(parts[0] == Approx(5.0));
+    CHECK(parts[2] == Approx(40.0));
+}
+
+TEST_CASE("cost terms: negative or NaN weights are a clear mms::Error", "[control][cost][bad_input]")
+{
+    CHECK_THROWS_WITH(PositionTracking{Vec3(1, -1, 1)}.validate(), Catch::Contains("PositionTracking: weight must be >= 0"));
+    CHECK_THROWS_AS(AirspeedHold{std::nan("")}.validate(), Error);
+    CHECK_THROWS_AS(SideslipPenalty{-2.0}.validate(), Error);
+    CHECK_THROWS_AS((RateLimits{Vec3(1, 1, -1), 1.0}.validate()), Error);
+    CHECK_THROWS_AS((CommandEffort{Eigen::Vector2d(1, 1), Eigen::Vector3d(0, 0, 0)}.validate()), Error);
+    CHECK_THROWS_AS((TerrainClearance{nullptr, 10.0, 20.0, 1.0}.validate()), Error);
+    CostSum<PositionTracking, SlopeEffort> c;
+    c.get<SlopeEffort>().weight = Eigen::Vector4d(1, 1, -1, 1);
+    CHECK_THROWS_WITH(c.validate(), Catch::Contains("SlopeEffort"));
+    StageData d;
+    const CommandEffort three{Eigen::Vector3d(1, 1, 1), {}}; // 3 weights, 4 controls
+    CHECK_THROWS_AS(three.stage(d.stage()), Error);
+}

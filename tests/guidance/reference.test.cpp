@@ -1,0 +1,78 @@
+// Receding reference window (guidance::PathReference): sampled by time along the path, converted
+// once from the planner's local frame (z up) to NED, re-synced to the closest point when the
+// aircraft falls behind, not when it is merely off to the side; bad input is an mms::Error.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "control/fixtures.hpp"
+#include "mms/guidance/reference.hpp"
+
+using namespace mms;
+using namespace mms::guidance;
+namespace t = mms::test;
+
+TEST_CASE("reference: the window samples the path by time, in NED", "[guidance][reference]")
+{
+    const auto path = t::straight_path(Vec3(100, 50, 1200), 0.5, 0.05, 25.0, 60.0);
+    PathReference ref(path);
+    ReferenceWindow w;
+    const Vec3 on_path = ned_from_local(path.sample(10.0).position);
+    CHECK_FALSE(ref.fill(10.0, on_path, 40, 0.025, w));
+    REQUIRE(w.points.size() == 41);
+    CHECK(w.steps() == 40);
+    CHECK(w.dt == 0.025);
+    for (int k = 0; k <= 40; k += 8) {
+        const auto& p = w.points[static_cast<std::size_t>(k)];
+        const planning::Waypoint wp = path.sample(10.0 + k * 0.025);
+        CHECK(p.t_s == Approx(10.0 + k * 0.025));
+        CHECK(p.position_ned.x() == Approx(wp.position.x()));
+        CHECK(p.position_ned.y() == Approx(wp.position.y()));
+        CHECK(p.position_ned.z() == Approx(-wp.position.z())); // z up -> down
+        CHECK(p.course == Approx(0.5));
+        CHECK(p.climb == Approx(0.05));
+        CHECK(p.airspeed == Approx(25.0));
+    }
+    CHECK_FALSE(ref.finished(59.0));
+    CHECK(ref.finished(60.0));
+}
+
+TEST_CASE("reference: re-sync when behind, not when offset sideways", "[guidance][reference]")
+{
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 25.0, 100.0);
+    ReferenceSettings rs;
+    rs.resync_distance_m = 30.0;
+    PathReference ref(path, rs);
+    ReferenceWindow w;
+    // 25 m to the right of the timed point: no re-sync (the closest point is the timed one).
+    CHECK_FALSE(ref.fill(20.0, Vec3(500.0, 25.0, -1000.0), 10, 0.1, w));
+    // 60 m to the side: still the same time along the path (closest point not markedly nearer).
+    CHECK_FALSE(ref.fill(20.0, Vec3(500.0, 60.0, -1000.0), 10, 0.1, w));
+    // 200 m behind (at the point of t = 12 s): re-synced to that time.
+    CHECK(ref.fill(20.0, Vec3(300.0, 0.0, -1000.0), 10, 0.1, w));
+    CHECK(ref.path_time(20.0) == Approx(12.0));
+    CHECK(w.points[0].position_ned.x() == Approx(300.0));
+    CHECK(ref.resyncs() == 1);
+    // The new timing persists: one second later the reference has moved on by 25 m.
+    CHECK_FALSE(ref.fill(21.0, Vec3(325.0, 0.0, -1000.0), 10, 0.1, w));
+    CHECK(w.points[0].position_ned.x() == Approx(325.0));
+    CHECK(ref.distance_to_path(Vec3(325.0, 7.0, -1003.0)) == Approx(std::hypot(7.0, 3.0)));
+}
+
+TEST_CASE("reference: bad input is a clear mms::Error", "[guidance][reference][bad_input]")
+{
+    const planning::Path empty;
+    CHECK_THROWS_WITH(PathReference(empty), Catch::Contains("empty"));
+    const planning::Waypoint one{0.0, Vec3(0, 0, 1000), 0.0, 0.0, 25.0};
+    const planning::Path single({one}, {one});
+    CHECK_THROWS_WITH(PathReference(single), Catch::Contains(">= 2 samples"));
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 25.0, 10.0);
+    PathReference ref(path);
+    ReferenceWindow w;
+    CHECK_THROWS_AS(ref.fill(0.0, Vec3(0, 0, -1000), 0, 0.025, w), Error);
+    CHECK_THROWS_AS(ref.fill(0.0, Vec3(0, 0, -1000), 40, 0.0, w), Error);
+    CHECK_THROWS_AS(ref.fill(0.0, Vec3(0, std::nan(""), -1000), 40, 0.025, w), Error);
+    ReferenceSettings bad;
+    bad.resync_distance_m = -1.0;
+    CHECK_THROWS_AS(PathReference(path, bad), Error);
+}
