@@ -5,6 +5,7 @@
 
 #include "mms/control/command_profile.hpp"
 #include "mms/control/cost_terms.hpp"
+#include "mms/control/feature_term.hpp"
 #include "mms/control/flight_sample.hpp"
 #include "mms/control/nmpc.hpp"
 #include "mms/control/presets.hpp"

@@ -2,4 +2,5 @@
 // taken from the planned path (the one local -> NED conversion of the reference).
 #pragma once
 
+#include "mms/guidance/avoidance_modes.hpp"
 #include "mms/guidance/reference.hpp"

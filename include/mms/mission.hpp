@@ -4,3 +4,4 @@
 
 #include "mms/mission/closed_loop.hpp"
 #include "mms/mission/flight_log.hpp"
+#include "mms/mission/sense_and_avoid.hpp"

@@ -1,0 +1,362 @@
+// mms/mission/sense_and_avoid.hpp — the sense & avoid supervisor of the closed loop (paper Fig. 1
+// and section 5.2): before every NMPC solve it observes the obstacles with the spherical camera
+// (sensing/detection.hpp), runs the mode logic (guidance/avoidance_modes.hpp) and sets the cost:
+// tracking weights down and the feature term (control/feature_term.hpp) on while avoiding, both
+// back when rejoining (with a re-sync of the reference to the closest point of the path). It plugs
+// into mission::ClosedLoop through its Supervisor hook (no second loop), adds the trajectory
+// columns sigma_rad, zeta_rad, sigma_ref_rad, zeta_ref_rad, feature_err_rad, obstacle_range_m,
+// mode/detection events, and a collision stop (the CG inside an obstacle's sphere).
+//
+// The controller's cost must hold a control::FeatureTerm (control::with_term adds one); its
+// PositionTracking / CourseClimbTracking terms, when present, are scaled while avoiding.
+// The sensor sees the plant's true state (the paper's noise-free navigation system); the range
+// behind the prediction comes from the RangePolicy (sensing/detection.hpp; default: true range).
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "mms/control/cost_terms.hpp"
+#include "mms/control/feature_term.hpp"
+#include "mms/control/flight_sample.hpp"
+#include "mms/core/angles.hpp"
+#include "mms/core/error.hpp"
+#include "mms/guidance/avoidance_modes.hpp"
+#include "mms/mission/flight_log.hpp"
+#include "mms/sensing/detection.hpp"
+#include "mms/terrain/elevation_grid.hpp"
+
+namespace mms::mission {
+
+namespace detail {
+template <class T, class Tuple>
+struct tuple_has : std::false_type {};
+template <class T, class... Ts>
+struct tuple_has<T, std::tuple<Ts...>> : std::bool_constant<(std::is_same_v<T, Ts> || ...)> {};
+} // namespace detail
+
+/// A cost with typed term access (control::CostSum) that holds term T.
+template <class Cost, class T>
+concept CostWithTerm = requires(Cost& c) { c.terms(); } &&
+                       detail::tuple_has<T, std::remove_cvref_t<decltype(std::declval<Cost&>().terms())>>::value;
+
+/// Which abeam side the feature reference puts the obstacle on.
+enum class AvoidanceSide {
+    fixed,   ///< the configured reference as given (the paper: (90, 90) deg, starboard)
+    nearest, ///< zeta* = +-|zeta_ref| on the side the obstacle is seen at when avoidance starts
+};
+
+/// How the feature reference is set while avoiding.
+enum class FeatureReferencePolicy {
+    /// The configured reference throughout (the paper: f* = (90, 90) deg). Keeping an obstacle
+    /// abeam at the range it was seen at holds that range: the aircraft turns ~90 deg at once and
+    /// would circle the obstacle if tracking did not pull it back.
+    constant,
+    /// zeta* = the bearing the obstacle has from the nearest heading that passes it at
+    /// R_c = radius + cone_margin * safety radius (guidance::passing_bearing, from the range
+    /// policy's relative state): for a static obstacle asin(R_c / R), the edge of its collision
+    /// cone (a tangent to the passing circle), reaching the paper's 90 deg at R = R_c (abeam at the
+    /// passing distance) and moving aft inside it; for an intruder the velocity-obstacle edge.
+    /// sigma* stays the configured one (the paper's 90 deg: level with the obstacle). zeta* is a
+    /// bound here (FeatureTerm::zeta_one_sided): an obstacle already farther aft costs nothing, so
+    /// the aircraft flies the tangent and passes instead of holding the obstacle abeam.
+    safety_cone,
+};
+
+struct SenseAndAvoidSettings {
+    sensing::SensorSettings sensor{};
+    sensing::RangePolicy range{};
+    guidance::AvoidanceSettings modes{};
+    sensing::Feature reference = control::paper_feature_reference;
+    AvoidanceSide side = AvoidanceSide::fixed;
+    FeatureReferencePolicy reference_policy = FeatureReferencePolicy::constant;
+    double cone_margin = 1.25; ///< safety_cone: passing distance / safety radius (> 1: margin)
+    double sigma_weight = 1.0, zeta_weight = 1.0; ///< the feature term's weights while avoiding
+    /// Factor on the tracking terms' weights while avoiding ("tracking down"); 1 when tracking and
+    /// rejoining.
+    double tracking_scale_avoiding = 0.0;
+    /// false: detect, run the modes and log, but never touch the cost (the no-avoidance baseline).
+    bool steer = true;
+
+    void validate() const
+    {
+        sensor.validate();
+        range.validate();
+        modes.validate();
+        MMS_CHECK(std::isfinite(tracking_scale_avoiding) && tracking_scale_avoiding >= 0.0,
+                  "sense & avoid: tracking_scale_avoiding must be finite and >= 0, got ", tracking_scale_avoiding);
+        MMS_CHECK(std::isfinite(cone_margin) && cone_margin >= 1.0,
+                  "sense & avoid: cone_margin must be finite and >= 1, got ", cone_margin);
+        control::FeatureTerm probe;
+        probe.reference = reference;
+        probe.sigma_weight = sigma_weight;
+        probe.zeta_weight = zeta_weight;
+        probe.validate();
+    }
+};
+
+/// What the avoidance did, for summary.json and the closing note.
+struct SenseAndAvoidSummary {
+    double min_separation_m = std::numeric_limits<double>::infinity(); ///< to any obstacle's surface
+    int min_separation_obstacle = -1;
+    double min_separation_t_s = 0.0;
+    double first_detection_t_s = std::numeric_limits<double>::quiet_NaN();
+    double avoid_start_t_s = std::numeric_limits<double>::quiet_NaN();
+    double rejoin_start_t_s = std::numeric_limits<double>::quiet_NaN(); ///< avoiding -> rejoining
+    double tracking_again_t_s = std::numeric_limits<double>::quiet_NaN(); ///< rejoining -> tracking
+    bool collided = false;
+    /// Feature error norm [rad] at each solve while avoiding (t, error): the paper's Fig. 10.
+    std::vector<std::pair<double, double>> avoiding_feature_error;
+};
+
+/// The supervisor. `obstacles` in the local frame; `terrain` (optional) occludes the camera.
+class SenseAndAvoid {
+public:
+    SenseAndAvoid(std::vector<sensing::Obstacle> obstacles, SenseAndAvoidSettings settings = {},
+                  const terrain::ElevationGrid* terrain = nullptr)
+        : obstacles_(std::move(obstacles)), s_(std::move(settings)), terrain_(terrain), logic_(s_.modes)
+    {
+        s_.validate();
+        for (const auto& o : obstacles_) o.validate();
+        seen_.assign(obstacles_.size(), false);
+        reference_ = s_.reference;
+    }
+
+    [[nodiscard]] guidance::AvoidanceMode mode() const noexcept { return logic_.mode(); }
+    [[nodiscard]] const guidance::AvoidanceModeLogic& logic() const noexcept { return logic_; }
+    [[nodiscard]] const SenseAndAvoidSummary& summary() const noexcept { return sum_; }
+    [[nodiscard]] const std::vector<sensing::Obstacle>& obstacles() const noexcept { return obstacles_; }
+    [[nodiscard]] const SenseAndAvoidSettings& settings() const noexcept { return s_; }
+    /// The feature reference in force (after the side choice).
+    [[nodiscard]] const sensing::Feature& reference() const noexcept { return reference_; }
+
+    /// The ClosedLoop hook: detect, run the mode logic, set the cost for this solve.
+    template <class Ctx>
+    void before_solve(Ctx& ctx)
+    {
+        using Cost = std::remove_cvref_t<decltype(ctx.controller.cost())>;
+        static_assert(CostWithTerm<Cost, control::FeatureTerm>,
+                      "SenseAndAvoid: the controller's cost needs a control::FeatureTerm (control::with_term)");
+        const sensing::OwnShip own = own_ship(ctx.flight);
+        threats_.clear();
+        detections_.clear();
+        for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+            const sensing::Obstacle& ob = obstacles_[i];
+            const sensing::Detection d = sensing::observe(ob, ctx.t_s, own, s_.sensor, terrain_);
+            if (d.detected() != seen_[i]) {
+                seen_[i] = d.detected();
+                ctx.events.add(ctx.t_s, "detection",
+                               mms::detail::concat("obstacle ", ob.id, d.detected() ? " detected" : " lost (",
+                                                   d.detected() ? "" : sensing::to_string(d.visibility),
+                                                   d.detected() ? "" : ")", " at ",
+                                                   guidance::detail::one_decimal(d.true_range_m), " m"));
+                if (d.detected() && std::isnan(sum_.first_detection_t_s)) sum_.first_detection_t_s = ctx.t_s;
+            }
+            if (!d.detected()) continue;
+            const sensing::RelativeEstimate e = sensing::estimate_relative(d, own, s_.range);
+            threats_.push_back(guidance::assess_threat(ob.id, e.relative_ned, e.velocity_ned, own.velocity_ned(),
+                                                       ob.radius_m));
+            detections_.push_back({d, e, i});
+        }
+        const double cross_track = ctx.path_reference.distance_near(own.position_ned, ctx.path_reference.path_time(ctx.t_s));
+        const std::size_t before = logic_.transitions().size();
+        const guidance::AvoidanceMode from = logic_.mode();
+        logic_.update(ctx.t_s, threats_, cross_track);
+        for (std::size_t k = before; k < logic_.transitions().size(); ++k) log_transition(ctx, logic_.transitions()[k]);
+        const guidance::AvoidanceMode to = logic_.mode();
+        if (from == guidance::AvoidanceMode::avoiding && to == guidance::AvoidanceMode::rejoining) {
+            // Back to the path from where the aircraft is, not from where the timed reference went.
+            ctx.path_reference.resync(ctx.t_s, own.position_ned);
+            ctx.path_reference.fill(ctx.t_s, own.position_ned, ctx.controller.steps(), ctx.controller.dt(), ctx.reference);
+            ctx.events.add(ctx.t_s, "resync", "rejoin from the closest point of the path");
+        }
+        configure_cost(ctx, own, from, to);
+    }
+
+    /// Extra trajectory columns (COMMON.md schema).
+    [[nodiscard]] std::vector<std::string> columns() const
+    {
+        return {"sigma_rad", "zeta_rad", "sigma_ref_rad", "zeta_ref_rad", "feature_err_rad", "obstacle_range_m"};
+    }
+
+    /// Per-step log: the feature of the obstacle being avoided (else the nearest detected one; NaN
+    /// when none is detected), the reference, the error norm, and the true range.
+    template <class View>
+    void log(const View& v, std::span<double> out)
+    {
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        for (double& x : out) x = nan;
+        out[2] = reference_.sigma;
+        out[3] = reference_.zeta;
+        const sensing::OwnShip own = own_ship(v.flight);
+        const std::optional<std::size_t> i = logged_obstacle(v.t_s, own);
+        if (!i) return;
+        const sensing::Detection d = sensing::observe(obstacles_[*i], v.t_s, own, s_.sensor, terrain_);
+        out[0] = d.feature.sigma;
+        out[1] = d.feature.zeta;
+        out[4] = sensing::feature_error(d.feature, reference_).norm();
+        out[5] = d.true_range_m;
+    }
+
+    /// Collision stop: the CG inside an obstacle's sphere (truth). Also tracks the minimum separation.
+    template <class View>
+    std::optional<std::string> stop(const View& v)
+    {
+        const Vec3 cg = v.flight.position_ned;
+        for (const auto& ob : obstacles_) {
+            const double sep = (ned_from_local(ob.position_at(v.t_s)) - cg).norm() - ob.radius_m;
+            if (sep < sum_.min_separation_m) {
+                sum_.min_separation_m = sep;
+                sum_.min_separation_obstacle = ob.id;
+                sum_.min_separation_t_s = v.t_s;
+            }
+            if (sep < 0.0) {
+                sum_.collided = true;
+                return mms::detail::concat("collision with obstacle ", ob.id, " (", guidance::detail::one_decimal(-sep),
+                                           " m inside its ", ob.radius_m, " m radius)");
+            }
+        }
+        return std::nullopt;
+    }
+
+private:
+    struct Seen {
+        sensing::Detection detection;
+        sensing::RelativeEstimate estimate;
+        std::size_t index;
+    };
+
+    static sensing::OwnShip own_ship(const control::FlightSample& f) noexcept
+    {
+        sensing::OwnShip o;
+        o.position_ned = f.position_ned;
+        o.phi = f.phi;
+        o.theta = f.theta;
+        o.psi = f.psi;
+        o.velocity_body = f.velocity_body;
+        o.rates_body = f.rates_body;
+        return o;
+    }
+
+    std::optional<std::size_t> logged_obstacle(double t, const sensing::OwnShip& own) const
+    {
+        if (const auto id = logic_.active_obstacle())
+            for (std::size_t i = 0; i < obstacles_.size(); ++i)
+                if (obstacles_[i].id == *id) return i;
+        std::optional<std::size_t> best;
+        double best_r = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+            const double r = (ned_from_local(obstacles_[i].position_at(t)) - own.position_ned).norm();
+            if (seen_[i] && r < best_r) {
+                best_r = r;
+                best = i;
+            }
+        }
+        return best;
+    }
+
+    template <class Ctx>
+    void log_transition(Ctx& ctx, const guidance::ModeTransition& tr)
+    {
+        ctx.events.add(tr.t_s, "mode",
+                       mms::detail::concat(guidance::to_string(tr.from), " -> ", guidance::to_string(tr.to), ": ",
+                                           tr.reason));
+        if (tr.to == guidance::AvoidanceMode::avoiding && std::isnan(sum_.avoid_start_t_s)) sum_.avoid_start_t_s = tr.t_s;
+        if (tr.to == guidance::AvoidanceMode::rejoining) sum_.rejoin_start_t_s = tr.t_s;
+        if (tr.from == guidance::AvoidanceMode::rejoining && tr.to == guidance::AvoidanceMode::tracking)
+            sum_.tracking_again_t_s = tr.t_s;
+    }
+
+    template <class Ctx>
+    void configure_cost(Ctx& ctx, const sensing::OwnShip& own, guidance::AvoidanceMode from, guidance::AvoidanceMode to)
+    {
+        auto& cost = ctx.controller.cost();
+        control::FeatureTerm& ft = cost.template get<control::FeatureTerm>();
+        using Cost = std::remove_cvref_t<decltype(cost)>;
+        if (!nominal_saved_) {
+            if constexpr (CostWithTerm<Cost, control::PositionTracking>)
+                nominal_position_ = cost.template get<control::PositionTracking>().weight;
+            if constexpr (CostWithTerm<Cost, control::CourseClimbTracking>) {
+                nominal_course_ = cost.template get<control::CourseClimbTracking>().course_weight;
+                nominal_climb_ = cost.template get<control::CourseClimbTracking>().climb_weight;
+            }
+            nominal_saved_ = true;
+        }
+        const bool avoiding = s_.steer && to == guidance::AvoidanceMode::avoiding;
+        const double scale = avoiding ? s_.tracking_scale_avoiding : 1.0;
+        if constexpr (CostWithTerm<Cost, control::PositionTracking>)
+            cost.template get<control::PositionTracking>().weight = scale * nominal_position_;
+        if constexpr (CostWithTerm<Cost, control::CourseClimbTracking>) {
+            cost.template get<control::CourseClimbTracking>().course_weight = scale * nominal_course_;
+            cost.template get<control::CourseClimbTracking>().climb_weight = scale * nominal_climb_;
+        }
+        ft.active = false;
+        if (!avoiding) return;
+        const Seen* act = active_seen();
+        if (act == nullptr) return;
+        if (from != guidance::AvoidanceMode::avoiding) choose_side(act->detection.feature);
+        update_reference(*act, own);
+        ft.active = true;
+        ft.t0_s = ctx.t_s;
+        ft.obstacle_ned = own.position_ned + act->estimate.relative_ned;
+        ft.obstacle_velocity_ned = act->estimate.velocity_ned;
+        ft.obstacle_radius_m = obstacles_[act->index].radius_m;
+        ft.reference = reference_;
+        ft.sigma_weight = s_.sigma_weight;
+        ft.zeta_weight = s_.zeta_weight;
+        ft.zeta_one_sided = s_.reference_policy == FeatureReferencePolicy::safety_cone;
+        sum_.avoiding_feature_error.emplace_back(ctx.t_s,
+                                                 sensing::feature_error(act->detection.feature, reference_).norm());
+    }
+
+    const Seen* active_seen() const noexcept
+    {
+        const auto id = logic_.active_obstacle();
+        if (!id) return nullptr;
+        for (const auto& s : detections_)
+            if (obstacles_[s.index].id == *id) return &s;
+        return nullptr;
+    }
+
+    /// The side of the avoidance, fixed when it starts (so the reference never flips mid-way).
+    void choose_side(const sensing::Feature& seen) noexcept
+    {
+        side_sign_ = s_.reference.zeta < 0.0 ? -1.0 : 1.0;
+        // An obstacle within ~0.6 deg of the nose counts as starboard (the paper's side).
+        if (s_.side == AvoidanceSide::nearest) side_sign_ = seen.zeta < -1e-2 ? -1.0 : 1.0;
+    }
+
+    void update_reference(const Seen& act, const sensing::OwnShip& own)
+    {
+        reference_ = s_.reference;
+        reference_.zeta = side_sign_ * std::abs(s_.reference.zeta);
+        if (s_.reference_policy == FeatureReferencePolicy::safety_cone) {
+            const double rc = obstacles_[act.index].radius_m + s_.cone_margin * s_.modes.safety_radius_m;
+            reference_.zeta = guidance::passing_bearing(act.estimate.relative_ned, act.estimate.velocity_ned,
+                                                        own.velocity_ned(), rc, side_sign_);
+        }
+    }
+
+    std::vector<sensing::Obstacle> obstacles_;
+    SenseAndAvoidSettings s_;
+    const terrain::ElevationGrid* terrain_;
+    guidance::AvoidanceModeLogic logic_;
+    std::vector<bool> seen_;
+    std::vector<guidance::Threat> threats_;
+    std::vector<Seen> detections_;
+    sensing::Feature reference_{};
+    double side_sign_ = 1.0;
+    SenseAndAvoidSummary sum_;
+    bool nominal_saved_ = false;
+    Vec3 nominal_position_ = Vec3::Zero();
+    double nominal_course_ = 0.0, nominal_climb_ = 0.0;
+};
+
+} // namespace mms::mission

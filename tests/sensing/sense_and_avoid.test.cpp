@@ -1,0 +1,163 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "control/fixtures.hpp"
+#include "mms/control/feature_term.hpp"
+#include "mms/mission/closed_loop.hpp"
+#include "mms/mission/sense_and_avoid.hpp"
+
+using mms::Vec3;
+using namespace mms;
+
+// The supervisor in THE closed loop (mission::ClosedLoop), on the point mass: cheap enough for a
+// test (a 90 s flight with a small GA runs in about a second). The Aerosonde runs are in
+// examples/collision_avoidance.cpp.
+
+namespace {
+
+using PointMassSaaCost = control::CostSum<control::PositionTracking, control::AirspeedHold, control::AttitudeLimits,
+                                          control::SlopeEffort, control::FeatureTerm>;
+
+PointMassSaaCost point_mass_saa_cost()
+{
+    PointMassSaaCost c;
+    c.get<control::PositionTracking>().weight = Vec3(1.0, 1.0, 1.0);
+    c.get<control::AirspeedHold>().weight = 30.0;
+    c.get<control::AttitudeLimits>().weight = 1e5; // keeps the point mass out of steep climbs
+    c.get<control::AttitudeLimits>().max_pitch_rad = 0.2;
+    c.get<control::SlopeEffort>().weight = Eigen::Vector3d::Constant(1e-2);
+    return c;
+}
+
+mission::SenseAndAvoidSettings point_mass_sas()
+{
+    mission::SenseAndAvoidSettings s;
+    s.sigma_weight = 1e4;
+    s.zeta_weight = 1e4;
+    s.tracking_scale_avoiding = 0.05;
+    s.reference_policy = mission::FeatureReferencePolicy::safety_cone;
+    return s;
+}
+
+struct Flight {
+    mission::FlightLog log;
+    mission::SenseAndAvoidSummary summary;
+    std::vector<guidance::ModeTransition> transitions;
+};
+
+/// A point mass flying north at 25 m/s along y = 0 at 1000 m for `duration` s.
+Flight fly(const std::vector<sensing::Obstacle>& obstacles, const mission::SenseAndAvoidSettings& sas,
+           double duration)
+{
+    const planning::Path path = test::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 25.0, duration + 30.0);
+    dynamics::PointMass pm;
+    control::Nmpc nmpc(pm, test::small_ga(24, 3), point_mass_saa_cost(), test::point_mass_settings(20));
+    mission::ClosedLoopSettings cl;
+    cl.duration_s = duration;
+    cl.log_every = 4;
+    mission::ClosedLoop loop(pm, nmpc, path, cl, mission::SenseAndAvoid(obstacles, sas));
+    const double thr = test::point_mass_level_throttle(pm, 25.0, 1000.0);
+    Flight f;
+    f.log = loop.run(test::point_mass_state(Vec3(0, 0, 1000), 25.0, 0.0), dynamics::PointMass::Control(0.0, 1.0, thr));
+    f.summary = loop.supervisor().summary();
+    f.transitions = loop.supervisor().logic().transitions();
+    return f;
+}
+
+sensing::Obstacle sphere(const Vec3& p, double r, const Vec3& v = Vec3::Zero())
+{
+    sensing::Obstacle o;
+    o.id = 1;
+    o.position_m = p;
+    o.radius_m = r;
+    o.velocity_mps = v;
+    return o;
+}
+
+std::size_t column(const mission::FlightLog& log, const std::string& name)
+{
+    for (std::size_t i = 0; i < log.extra_columns.size(); ++i)
+        if (log.extra_columns[i] == name) return i;
+    FAIL("no column " << name);
+    return 0;
+}
+
+} // namespace
+
+TEST_CASE("sense & avoid in the closed loop: a static obstacle on the path is passed outside the safety radius "
+          "and the path rejoined",
+          "[sensing][sense-and-avoid]")
+{
+    const Flight f = fly({sphere(Vec3(800, 0, 1000), 20.0)}, point_mass_sas(), 60.0);
+    CHECK(f.log.stop == mission::StopReason::time_limit);
+    CHECK_FALSE(f.summary.collided);
+    CHECK(f.summary.first_detection_t_s == 0.0);
+    CHECK(f.summary.avoid_start_t_s == 0.0);
+    CHECK(f.summary.min_separation_m >= 150.0);
+    REQUIRE(f.transitions.size() >= 3);
+    CHECK(f.transitions.front().to == guidance::AvoidanceMode::avoiding);
+    CHECK(f.transitions.back().to == guidance::AvoidanceMode::tracking);
+    // The mode column follows the logic and the feature columns are filled while the obstacle is seen.
+    const std::size_t sig = column(f.log, "sigma_rad"), err = column(f.log, "feature_err_rad"),
+                      rng = column(f.log, "obstacle_range_m");
+    CHECK(f.log.extra_columns.size() == 6);
+    CHECK(f.log.rows.front().mode == 1);
+    CHECK(f.log.rows.back().mode == 0);
+    CHECK(std::isfinite(f.log.extra[sig]));
+    CHECK(f.log.extra[rng] == Approx(800.0));
+    CHECK(std::isfinite(f.log.extra[err]));
+    // Mode and detection events are in the flight's event log.
+    int modes = 0, detections = 0;
+    for (const auto& e : f.log.events.events) {
+        modes += e.kind == "mode";
+        detections += e.kind == "detection";
+    }
+    CHECK(modes == static_cast<int>(f.transitions.size()));
+    CHECK(detections >= 1);
+    // The feature error shrinks from its first value while avoiding (the paper's Fig. 10).
+    REQUIRE(f.summary.avoiding_feature_error.size() > 5);
+    CHECK(f.summary.avoiding_feature_error[5].second < f.summary.avoiding_feature_error.front().second);
+}
+
+TEST_CASE("sense & avoid in the closed loop: without the feature term the aircraft hits the obstacle and the "
+          "collision stop ends the flight",
+          "[sensing][sense-and-avoid]")
+{
+    mission::SenseAndAvoidSettings sas = point_mass_sas();
+    sas.steer = false; // detect and log only: the path goes straight through the obstacle
+    const Flight f = fly({sphere(Vec3(400, 0, 1000), 30.0)}, sas, 40.0);
+    CHECK(f.log.stop == mission::StopReason::supervisor);
+    CHECK_THAT(f.log.stop_detail, Catch::Contains("collision with obstacle 1"));
+    CHECK(f.summary.collided);
+    CHECK(f.summary.min_separation_m < 0.0);
+    CHECK(f.log.summary.flown_s == Approx((400.0 - 30.0) / 25.0).margin(1.5));
+}
+
+TEST_CASE("sense & avoid in the closed loop: a head-on intruder closing at 45 m/s is avoided",
+          "[sensing][sense-and-avoid]")
+{
+    const Flight f = fly({sphere(Vec3(1800, 0, 1000), 10.0, Vec3(-20, 0, 0))}, point_mass_sas(), 40.0);
+    CHECK_FALSE(f.summary.collided);
+    CHECK(f.summary.avoid_start_t_s == 0.0);
+    CHECK(f.summary.min_separation_m >= 150.0);
+}
+
+TEST_CASE("sense & avoid settings: bad input throws mms::Error", "[sensing][sense-and-avoid][bad-input]")
+{
+    mission::SenseAndAvoidSettings s;
+    s.tracking_scale_avoiding = -1.0;
+    CHECK_THROWS_AS(mission::SenseAndAvoid({}, s), Error);
+    s = {};
+    s.sigma_weight = -2.0;
+    CHECK_THROWS_AS(mission::SenseAndAvoid({}, s), Error);
+    s = {};
+    s.cone_margin = 0.5;
+    CHECK_THROWS_AS(mission::SenseAndAvoid({}, s), Error);
+    s = {};
+    s.sensor.max_range_m = 0.0;
+    CHECK_THROWS_AS(mission::SenseAndAvoid({}, s), Error);
+    CHECK_THROWS_AS(mission::SenseAndAvoid({sphere(Vec3(1, 2, 3), -4.0)}, {}), Error);
+}
