@@ -177,7 +177,7 @@ TEST_CASE("envelope: ceiling and minimum turn radius", "[dynamics][envelope]")
         CHECK(c.binding_control == idx::throttle);
         CHECK(c.ceiling_m > 2000.0); // 94 % throttle at 2000 m
         CHECK(c.ceiling_m < 2400.0);
-        CHECK(c.level.control[idx::throttle] == Approx(1.0).margin(1e-3));
+        CHECK(c.trim.control[idx::throttle] == Approx(1.0).margin(1e-3));
         CHECK(trim_flight_path(m, 25.0, c.ceiling_m - 10.0, 0.0));
         CHECK_FALSE(trim_flight_path(m, 25.0, c.ceiling_m + 10.0, 0.0));
         // The steepest climb shrinks to zero there.

@@ -134,7 +134,7 @@ struct CeilingResult {
     /// m: highest altitude where level flight trims inside the bounds (NaN if none in range;
     /// with limited_by == search_range the ceiling is above ceiling_max_m).
     double ceiling_m = std::numeric_limits<double>::quiet_NaN();
-    TrimResult<M> level{};     ///< the level trim at ceiling_m
+    TrimResult<M> trim{};      ///< the level trim at ceiling_m
     LimitedBy limited_by = LimitedBy::no_steady_flight;
     int binding_control = -1;
     int trims = 0;
@@ -427,7 +427,7 @@ CeilingResult<M> ceiling(const M& m, double airspeed, const EnvelopeSettings& s 
     ++out.trims;
     if (detail::trim_inside(m, top)) {
         out.ceiling_m = s.ceiling_max_m;
-        out.level = top;
+        out.trim = top;
         out.limited_by = LimitedBy::search_range;
         return out;
     }
@@ -438,9 +438,9 @@ CeilingResult<M> ceiling(const M& m, double airspeed, const EnvelopeSettings& s 
         out.limited_by = LimitedBy::no_steady_flight;
         return out;
     }
-    out.level = bottom;
+    out.trim = bottom;
     detail::bisect_feasible(m, eval, s.ceiling_min_m, s.ceiling_max_m, s.ceiling_tolerance_m, s.max_bisections,
-                            out.ceiling_m, out.level, out.limited_by, out.binding_control, out.trims);
+                            out.ceiling_m, out.trim, out.limited_by, out.binding_control, out.trims);
     return out;
 }
 
