@@ -1,18 +1,26 @@
 // bench_planning — the path planner's speed (paper section 2): the valley way out on the embedded
 // synthetic valley (90 m spacing) for KA* with both cost policies, grid A* and Theta*, side by
-// side; then KA*'s scaling with map size and with obstacle density.
+// side; start/goal pairs on the real Aosta tile (../shared/data, skipped when absent) planned on
+// the conservative 90 m grid and verified on the SOURCE tile; then KA*'s scaling with map size
+// and with obstacle density.
 //
 // Reproduce: bench_planning --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// Counters: expansions, path length (m), found (1/0), length / straight line.
+//            bench_planning --benchmark_filter=RealTile   (the real-tile table)
+// Counters: expansions, path length (m), found (1/0), length / straight line, and on the real
+// tile source_clearance_m (minimum clearance on the source DEM) and feasible (source verifier).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "mms/core/random.hpp"
 #include "mms/planning.hpp"
 #include "mms/terrain.hpp"
+#include "mms/terrain/planning_terrain.hpp"
+#include "mms_build_paths.hpp"
 
 namespace {
 
@@ -121,6 +129,116 @@ BENCHMARK(BM_Valley_KAStar_AStar)->Arg(13)->Arg(11)->Unit(benchmark::kMillisecon
     ->ArgName("weight_x10");
 BENCHMARK(BM_Valley_GridAStar)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Valley_ThetaStar)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+
+// --- real tile N45E007: side valleys to the main valley and along it -------------------------
+
+struct TilePair {
+    const char* name;
+    double lat0, lon0, alt0, lat1, lon1, alt1;
+    std::optional<double> ceiling_m;
+};
+// Our choice of places (floors from the tile): start/goal altitudes 300-900 m above the floor.
+const TilePair tile_pairs[] = {
+    {"Aosta-PontStMartin_ceil1300", 45.7370, 7.3200, 950, 45.5980, 7.7950, 750, 1300.0},
+    {"Cervinia-Chatillon", 45.930, 7.630, 2400, 45.750, 7.617, 900, std::nullopt},
+    {"Cogne-Aosta", 45.608, 7.356, 1900, 45.737, 7.320, 950, std::nullopt},
+    {"Gressoney-PontStMartin", 45.776, 7.826, 1700, 45.598, 7.795, 750, std::nullopt},
+    {"Valpelline-Aosta", 45.826, 7.328, 1300, 45.737, 7.320, 950, std::nullopt},
+    {"Arvier-Aosta", 45.700, 7.165, 1100, 45.737, 7.320, 950, std::nullopt},
+    {"Aosta-Chatillon", 45.737, 7.320, 950, 45.750, 7.617, 900, std::nullopt},
+};
+constexpr int n_tile_pairs = static_cast<int>(sizeof(tile_pairs) / sizeof(tile_pairs[0]));
+
+/// The tile around all pairs on the conservative 90 m planning grid, or nullptr when absent.
+const terrain::PlanningTerrain* tile()
+{
+    static std::optional<terrain::PlanningTerrain> t;
+    static bool tried = false;
+    if (!tried) {
+        tried = true;
+        const auto file = std::filesystem::path(MMS_SHARED_DATA_DIR) / "dem/N45E007_srtm3/N45E007.hgt";
+        if (std::filesystem::exists(file)) {
+            terrain::TerrainLoadOptions o;
+            o.crop_latlon = terrain::LatLonWindow{45.50, 46.0, 7.05, 7.95};
+            o.origin = terrain::Geodetic{45.737, 7.320, 0.0};
+            o.spacing_m = 90.0;
+            t = terrain::load_planning_terrain(file, o);
+        }
+    }
+    return t ? &*t : nullptr;
+}
+
+template <class Plan>
+void run_tile(benchmark::State& st, Plan&& plan)
+{
+    const terrain::PlanningTerrain* t = tile();
+    if (t == nullptr) {
+        st.SkipWithError("skipped: ../shared/data/dem/N45E007_srtm3/N45E007.hgt not present");
+        return;
+    }
+    const TilePair& p = tile_pairs[st.range(0)];
+    st.SetLabel(p.name);
+    const pl::KinematicModel model;
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = 100.0;
+    vs.ceiling_m = p.ceiling_m;
+    const pl::TerrainValidity valid(t->grid, vs);
+    const Vec3 a = t->geo->to_local(p.lat0, p.lon0, p.alt0), b = t->geo->to_local(p.lat1, p.lon1, p.alt1);
+    const pl::KinematicModel::State s0{a, std::atan2(b.y() - a.y(), b.x() - a.x()), 0.0};
+    const pl::GoalRegion goal = goal_at(b);
+    pl::PlanResult<pl::KinematicModel> r;
+    std::size_t expansions = 0;
+    for (auto _ : st) {
+        r = plan(model, valid, s0, goal, expansions);
+        benchmark::DoNotOptimize(r.cost);
+    }
+    st.counters["expansions"] = static_cast<double>(expansions);
+    st.counters["found"] = r ? 1.0 : 0.0;
+    st.counters["length_m"] = r ? r.path.length() : 0.0;
+    if (r) {
+        const auto rep = pl::verify_path(r.path, t->source, model, 100.0, a, goal, p.ceiling_m);
+        st.counters["source_clearance_m"] = rep.min_clearance_m;
+        st.counters["feasible"] = rep.feasible ? 1.0 : 0.0;
+    }
+}
+
+void BM_RealTile_KAStar_Greedy(benchmark::State& st)
+{
+    run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
+        pl::SearchSettings ss;
+        ss.max_expansions = 400000;
+        pl::KinematicAStar p(m, pl::GreedyPaperCost{}, v, ss);
+        auto r = p.plan(s0, goal);
+        e = r.stats.expansions;
+        return r;
+    });
+}
+void BM_RealTile_KAStar_AStar(benchmark::State& st)
+{
+    run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
+        pl::SearchSettings ss;
+        ss.max_expansions = 400000;
+        pl::KinematicAStar p(m, weighted(1.5), v, ss);
+        auto r = p.plan(s0, goal);
+        e = r.stats.expansions;
+        return r;
+    });
+}
+void BM_RealTile_KAStar_Anytime(benchmark::State& st)
+{
+    run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
+        pl::AnytimeSettings as;
+        as.total_expansions = 4000; // ~50 ms of KA* on this machine
+        as.search.max_expansions = 400000;
+        auto r = pl::plan_anytime(m, v, s0, goal, as);
+        e = r.expansions;
+        return std::move(r.best);
+    });
+}
+BENCHMARK(BM_RealTile_KAStar_Greedy)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RealTile_KAStar_AStar)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // --- scaling with map size: the synthetic valley at 256^2, 512^2, 1201^2 samples (90 m) ------
 

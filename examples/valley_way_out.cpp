@@ -308,7 +308,7 @@ int main(int argc, char** argv)
         ->check(CLI::IsMember({"terrain", "flat"}))->capture_default_str();
     app.add_option("--arc-margin-m", o.arc_margin_m, "largest clearance margin of the conservative arc check")->capture_default_str();
     app.add_option("--ceiling-m", o.ceiling_m, "absolute altitude ceiling (default none; 1300 m for the default Aosta run)");
-    app.add_option("--anytime-expansions", o.anytime_expansions, "kastar-anytime: expansion budget over all its stages")->capture_default_str();
+    app.add_option("--anytime-expansions", o.anytime_expansions, "kastar-anytime: expansion budget of its A* stages (the greedy stage has --max-expansions)")->capture_default_str();
     app.add_option("--planner", o.planner, "kastar | kastar-anytime (greedy, then A* at falling weights within a budget) | kastar-greedy | astar | thetastar")
         ->check(CLI::IsMember({"kastar", "kastar-anytime", "kastar-greedy", "astar", "thetastar"}))
         ->capture_default_str();

@@ -44,7 +44,7 @@ TEST_CASE("anytime KA*: greedy first, never worse than any stage, bounded by its
     REQUIRE(r);
     REQUIRE(r.stages.size() >= 2);
     CHECK(r.stages.front().name == "greedy");
-    CHECK(r.expansions <= as.total_expansions);
+    CHECK(r.expansions <= r.stages.front().expansions + as.total_expansions);
     std::size_t sum = 0;
     for (const auto& st : r.stages) {
         sum += st.expansions;
@@ -55,16 +55,16 @@ TEST_CASE("anytime KA*: greedy first, never worse than any stage, bounded by its
     const auto rep = require_feasible(r.best.path, grid, limits_of(model, 100.0), s0.position, goal);
     CHECK(rep.min_clearance_m >= 100.0);
 
-    SECTION("a budget too small for any A* stage still returns the greedy path")
+    SECTION("an improvement budget too small for any A* stage still returns the greedy path")
     {
         KinematicAStar greedy(model, GreedyPaperCost{}, valid);
         const auto g = greedy.plan(s0, goal);
         REQUIRE(g);
         AnytimeSettings tight = as;
-        tight.total_expansions = g.stats.expansions + 5;
+        tight.total_expansions = 5;
         const auto t = plan_anytime(model, valid, s0, goal, tight);
         REQUIRE(t);
-        CHECK(t.expansions <= tight.total_expansions);
+        CHECK(t.expansions <= g.stats.expansions + 5);
         CHECK(t.best.path.length() == Approx(g.path.length()));
     }
     SECTION("bad settings are errors")

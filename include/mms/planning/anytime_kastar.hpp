@@ -1,9 +1,10 @@
 // mms/planning/anytime_kastar.hpp — anytime Kinematic A* (paper section 2's planner, run in
 // stages): the paper's greedy functional first (eq. 2-4: fast, a path early), then the A*-cost
 // search with decreasing heuristic weights, each stage bounded by what is left of a common
-// expansion budget (ARA*-style, without reusing the open list between stages). The best path
-// found so far under the A* cost is returned, so the A*-cost result never fails where the greedy
-// search succeeds, and the work is bounded by the budget whatever the terrain.
+// improvement budget (ARA*-style, without reusing the open list between stages). The greedy
+// stage has its own bound (search.max_expansions), so the result never fails where the greedy
+// search succeeds; the best path so far under the A* cost is returned, and the work is bounded
+// by the two budgets whatever the terrain.
 #pragma once
 
 #include <chrono>
@@ -22,12 +23,14 @@
 namespace mms::planning {
 
 struct AnytimeSettings {
-    SearchSettings search;                   ///< lattice, densification (max_expansions: per stage cap)
+    SearchSettings search;                   ///< lattice, densification; max_expansions bounds each stage
     AStarCostSettings cost;                  ///< penalties (its weight is set per stage)
     std::vector<double> weights{3.0, 2.0, 1.5, 1.3, 1.0}; ///< A* stages, each >= 1, decreasing
     bool greedy_first = true;                ///< stage 0: GreedyPaperCost (needs PaperCommand)
-    std::size_t total_expansions = 60000;    ///< budget over all stages (deterministic)
-    std::optional<double> time_budget_s;     ///< optional wall-clock budget over all stages
+    /// Budget over the improving A* stages (deterministic); the greedy stage has its own bound,
+    /// search.max_expansions, so a greedy path is never lost to this budget.
+    std::size_t total_expansions = 60000;
+    std::optional<double> time_budget_s;     ///< optional wall-clock budget over the A* stages
 };
 
 /// A stage's outcome, for reports.
@@ -75,10 +78,11 @@ AnytimeResult<M> plan_anytime(const M& model, const Valid& validity, const typen
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     AnytimeResult<M> out;
     const AStarCost measure(s.cost); // the A* cost every stage's path is compared under
+    std::size_t improving = 0; // expansions spent in the A* stages
     auto stage_settings = [&]() -> std::optional<SearchSettings> {
-        if (out.expansions >= s.total_expansions) return std::nullopt;
+        if (improving >= s.total_expansions) return std::nullopt;
         SearchSettings ss = s.search;
-        ss.max_expansions = std::min(ss.max_expansions, s.total_expansions - out.expansions);
+        ss.max_expansions = std::min(ss.max_expansions, s.total_expansions - improving);
         if (s.time_budget_s) {
             const double left = *s.time_budget_s - elapsed();
             if (left <= 0.0) return std::nullopt;
@@ -101,10 +105,8 @@ AnytimeResult<M> plan_anytime(const M& model, const Valid& validity, const typen
     };
     if constexpr (PaperCommand<typename M::Command>) {
         if (s.greedy_first) {
-            if (auto ss = stage_settings()) {
-                KinematicAStar<M, GreedyPaperCost, Valid> greedy(model, GreedyPaperCost{}, validity, *ss);
-                take(greedy.plan(start, goal), "greedy");
-            }
+            KinematicAStar<M, GreedyPaperCost, Valid> greedy(model, GreedyPaperCost{}, validity, s.search);
+            take(greedy.plan(start, goal), "greedy");
         }
     }
     AStarCost cost(s.cost); // one cost object: a terrain table built for the goal is reused
@@ -116,6 +118,7 @@ AnytimeResult<M> plan_anytime(const M& model, const Valid& validity, const typen
         cost = AStarCost(cs, cost);
         KinematicAStar<M, AStarCost, Valid> astar(model, cost, validity, *ss);
         auto r = astar.plan(start, goal);
+        improving += r.stats.expansions;
         cost = astar.cost(); // keeps the table built in this stage
         const bool optimal_done = r && w == 1.0;
         take(std::move(r), "astar w=" + std::to_string(w).substr(0, 4));
