@@ -178,7 +178,8 @@ public:
         const auto max_steps = static_cast<std::int64_t>(std::floor(settings_.duration_s / dt + 1e-9));
         for (std::int64_t i = 0;; ++i) {
             const double t = static_cast<double>(i) * dt;
-            const control::FlightSample f = control::flight_sample(plant, x);
+            using control::flight_sample; // unqualified below: a user's model's overload is found by ADL
+            const control::FlightSample f = flight_sample(plant, x);
             const Vec3 pos = local_from_ned(f.position_ned);
             const double clearance = clearance_at(pos);
             std::optional<std::pair<StopReason, std::string>> stop;
@@ -200,7 +201,7 @@ public:
             if (solve_now) {
                 try {
                     const typename Model::State xm = obs_.observe(plant, x);
-                    const Vec3 mpos = control::flight_sample(ctl_.model(), xm).position_ned;
+                    const Vec3 mpos = flight_sample(ctl_.model(), xm).position_ned;
                     if (pref.fill(t, mpos, ctl_.steps(), dt, window))
                         log.events.add(t, "resync", "path time offset " + fmt(pref.offset()) + " s");
                     SupervisorContext<Controller, Plant> ctx{t, x, xm, f, window, pref, ctl_, log.events};
