@@ -24,9 +24,15 @@
 #include <CLI/CLI.hpp>
 
 #include "common/example_main.hpp"
-#include "mms/dynamics/fixed_wing.hpp"
+#include "mms/control.hpp"
+#include "mms/core/thread_pool.hpp"
+#include "mms/dynamics.hpp"
 #include "mms/io.hpp"
+#include "mms/io/trajectory_csv.hpp"
+#include "mms/mission/closed_loop.hpp"
 #include "mms/mission/planner_limits.hpp"
+#include "mms/mission/sense_and_avoid.hpp"
+#include "mms/optim.hpp"
 #include "mms/planning.hpp"
 #include "mms/terrain.hpp"
 #include "mms/terrain/dem_file.hpp"
@@ -272,6 +278,166 @@ PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
     return out;
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Flying the plan: the Aerosonde under the NMPC (mission::ClosedLoop) with sense & avoid.
+
+/// The flight's settings (recorded in summary.json).
+struct FlightSettings {
+    int max_generations = 60;        ///< GA generations per 1 Hz solve (the paper's budget scale)
+    double solve_hz = 1.0;           ///< the paper: commands at 1 Hz, 40 Hz integration
+    double default_obstacle_radius_m = 60.0;
+    double default_obstacle_ahead_m = 2500.0; ///< on the path, this far along it (detected at 2 km)
+    double time_margin_s = 30.0;     ///< duration-s 0: the path's duration plus this
+    int log_every = 2;               ///< trajectory.csv at 20 Hz (the summary uses every step)
+};
+
+/// Wraps the sense & avoid supervisor to print a progress line on stderr before each solve
+/// (sim time, mode, tracking error, real-time factor), only when stderr is a terminal.
+template <class Inner>
+struct ProgressSupervisor {
+    Inner inner;
+    bool show = ::isatty(::fileno(stderr)) != 0;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    double last_print_s = -1.0;
+
+    template <class Ctx>
+    void before_solve(Ctx& ctx)
+    {
+        inner.before_solve(ctx);
+        if (!show || ctx.t_s <= 0.0) return;
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (wall - last_print_s < 0.5) return;
+        last_print_s = wall;
+        const double err = ctx.reference.points.empty()
+                               ? 0.0
+                               : (ctx.flight.position_ned - ctx.reference.points.front().position_ned).norm();
+        std::fprintf(stderr, "\rmission: t %6.1f s  %-9s  tracking error %6.1f m  %5.1fx real time ", ctx.t_s,
+                     guidance::to_string(inner.mode()), err, wall > 0.0 ? ctx.t_s / wall : 0.0);
+        std::fflush(stderr);
+    }
+    void finish() const
+    {
+        if (show) std::fprintf(stderr, "\n");
+    }
+    int mode() const { return static_cast<int>(inner.mode()); }
+    std::vector<std::string> columns() const { return inner.columns(); }
+    template <class View>
+    void log(const View& v, std::span<double> out)
+    {
+        inner.log(v, out);
+    }
+    template <class View>
+    std::optional<std::string> stop(const View& v)
+    {
+        return inner.stop(v);
+    }
+};
+
+/// The horizon optimizer chosen by --optimizer, seeded from the run's seed.
+optim::AnyOptimizer make_optimizer(const std::string& name, std::uint64_t seed)
+{
+    const std::uint64_t s = Rng::stream(seed, 1)();
+    if (name == "pcx") {
+        optim::GeneticAlgorithmSettings g;
+        g.seed = s;
+        return optim::AnyOptimizer(optim::GeneticAlgorithm<optim::PcxG3>(g));
+    }
+    if (name == "rs") {
+        optim::RandomShootingSettings r;
+        r.samples = 48;
+        r.seed = s;
+        return optim::AnyOptimizer(optim::RandomShooting(r));
+    }
+    if (name == "cem") {
+        optim::CrossEntropySettings c;
+        c.seed = s;
+        return optim::AnyOptimizer(optim::CrossEntropy(c));
+    }
+    optim::GeneticAlgorithmSettings g;
+    g.seed = s;
+    return optim::AnyOptimizer(optim::GeneticAlgorithm<>(g));
+}
+
+/// Steady wind from --wind-mps / --wind-from-deg (NED velocity of the air: blowing FROM the
+/// direction, so towards its opposite).
+dynamics::Wind mission_wind(const io::MissionOptions& o)
+{
+    dynamics::Wind w;
+    const double from = deg_to_rad(o.wind_from_deg);
+    w.steady_ned = Vec3(-o.wind_mps * std::cos(from), -o.wind_mps * std::sin(from), 0.0);
+    return w;
+}
+
+struct FlightOutcome {
+    mission::FlightLog log;
+    mission::SenseAndAvoidSummary sa;
+    double wall_s = 0.0;
+    double trim_throttle = 0.0;
+};
+
+FlightOutcome fly(const Scenario& sc, const pl::Path& path, const io::MissionOptions& o, const FlightSettings& fs,
+                  const PlanningSettings& ps)
+{
+    const auto model = dynamics::make_aerosonde();
+    const pl::Waypoint w0 = path.dense().front();
+    dynamics::TrimTarget tt;
+    tt.airspeed = w0.speed;
+    tt.altitude = w0.position.z();
+    tt.flight_path = w0.gamma;
+    tt.heading = w0.chi;
+    const auto trim = dynamics::trim(model, tt);
+    MMS_CHECK(static_cast<bool>(trim), "no trim of the Aerosonde at the start (", w0.speed, " m/s, ",
+              w0.position.z(), " m): ", dynamics::to_string(trim.status));
+    auto x0 = trim.state;
+    const Vec3 ned = ned_from_local(w0.position);
+    x0[dynamics::idx::x] = ned.x();
+    x0[dynamics::idx::y] = ned.y();
+    x0[dynamics::idx::z] = ned.z();
+
+    std::vector<sensing::Obstacle> obstacles;
+    for (const auto& r : sc.obstacles) obstacles.push_back({r.id, r.position, r.radius_m, r.velocity});
+    const auto cost = control::with_term(
+        control::aerosonde_tracking_cost(trim.control, &sc.grid, 0.5 * ps.clearance_m), control::FeatureTerm{});
+    ThreadPool pool(o.threads == 0 ? 0 : static_cast<std::size_t>(o.threads));
+    control::Nmpc ctl(model, make_optimizer(o.optimizer, o.seed), cost,
+                      control::paper_nmpc_settings(fs.max_generations), &pool);
+    mission::ClosedLoopSettings cs;
+    cs.duration_s = o.duration_s > 0.0 ? o.duration_s : path.duration() + fs.time_margin_s;
+    cs.solve_hz = fs.solve_hz;
+    cs.terrain = &sc.grid;
+    cs.wind = mission_wind(o);
+    if (o.turbulence == "light") cs.turbulence = dynamics::DrydenParams::medium_altitude_light();
+    if (o.turbulence == "moderate") cs.turbulence = dynamics::DrydenParams::medium_altitude_moderate();
+    cs.seed = Rng::stream(o.seed, 2)();
+    cs.log_every = fs.log_every;
+    using Sup = ProgressSupervisor<mission::SenseAndAvoid>;
+    mission::ClosedLoop loop(model, ctl, path, cs, Sup{mission::SenseAndAvoid(obstacles, {}, &sc.grid)});
+    FlightOutcome out;
+    const auto t0 = std::chrono::steady_clock::now();
+    out.log = loop.run(x0, trim.control);
+    out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    loop.supervisor().finish();
+    out.sa = loop.supervisor().inner.summary();
+    out.trim_throttle = trim.control[dynamics::idx::throttle];
+    return out;
+}
+
+/// The default static obstacle: on the path, fs.default_obstacle_ahead_m along it (or half way).
+io::ObstacleRecord default_obstacle(const pl::Path& path, const FlightSettings& fs)
+{
+    const auto& d = path.dense();
+    double s = 0.0;
+    std::size_t k = 0;
+    const double want = std::min(fs.default_obstacle_ahead_m, 0.5 * path.length());
+    for (; k + 1 < d.size() && s < want; ++k) s += (d[k + 1].position - d[k].position).norm();
+    io::ObstacleRecord r;
+    r.id = 1;
+    r.position = d[k].position;
+    r.radius_m = fs.default_obstacle_radius_m;
+    return r;
+}
+
 /// Files of one run, written into a temporary folder inside --out and moved in place by commit();
 /// without commit() (an exception) the folder is removed, and stale results of an earlier run are
 /// never mixed with a new one.
@@ -417,6 +583,44 @@ void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOu
     io::write_geojson(out.file("path.geojson"), thin.waypoints, sc.obstacles, sc.geo);
 }
 
+/// The flight's figures into j["flight"] / j["avoidance"]; returns the status: "ok" when the
+/// flight ended at the path's end inside the goal region, above the terrain and clear of every
+/// obstacle, else what went wrong.
+std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc, const pl::Path& path,
+                        const PlanningSettings& ps)
+{
+    const auto& sum = f.log.summary;
+    const Vec3 end = f.log.rows.empty() ? Vec3::Constant(std::nan("")) : f.log.rows.back().position;
+    const double goal_h = (end - sc.goal).head<2>().norm(), goal_v = std::abs(end.z() - sc.goal.z());
+    const bool goal_reached = goal_h <= ps.goal_tolerance_m && goal_v <= ps.goal_altitude_tolerance_m;
+    const bool terrain_ok = sum.min_clearance_m > 0.0;
+    const bool obstacles_ok = !f.sa.collided && f.sa.min_separation_m > 0.0;
+    j["flight"] = io::to_json(sum);
+    j["flight"]["wall_s"] = f.wall_s;
+    j["flight"]["real_time_factor"] = sum.flown_s / std::max(f.wall_s, 1e-9);
+    j["flight"]["path_duration_s"] = path.duration();
+    j["flight"]["goal_horizontal_error_m"] = io::number(goal_h);
+    j["flight"]["goal_altitude_error_m"] = io::number(goal_v);
+    j["flight"]["goal_reached"] = goal_reached;
+    j["flight"]["terrain_violation"] = !terrain_ok;
+    j["flight"]["trim_throttle"] = f.trim_throttle;
+    j["avoidance"] = {{"obstacles", sc.obstacles.size()},
+                      {"min_separation_m", io::number(f.sa.min_separation_m)},
+                      {"min_separation_obstacle", f.sa.min_separation_obstacle},
+                      {"min_separation_t_s", f.sa.min_separation_t_s},
+                      {"first_detection_t_s", io::number(f.sa.first_detection_t_s)},
+                      {"avoid_start_t_s", io::number(f.sa.avoid_start_t_s)},
+                      {"rejoin_start_t_s", io::number(f.sa.rejoin_start_t_s)},
+                      {"tracking_again_t_s", io::number(f.sa.tracking_again_t_s)},
+                      {"collided", f.sa.collided},
+                      {"obstacle_violation", !obstacles_ok}};
+    if (!terrain_ok) return "terrain violation";
+    if (!obstacles_ok) return "obstacle violation";
+    if (sum.stop != mission::StopReason::path_end) return "stopped: " + std::string(mission::to_string(sum.stop));
+    if (!goal_reached) return "goal not reached";
+    return "ok";
+}
+
 int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
 {
     const auto t0 = std::chrono::steady_clock::now();
@@ -438,8 +642,9 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     OutputFolder out(o.out);
     const PlanOutcome r = plan(sc, ps);
     const bool planned = r.status == pl::PlanStatus::found;
+    const FlightSettings fs;
+    if (planned && sc.obstacles.empty()) sc.obstacles.push_back(default_obstacle(r.path, fs));
     io::Json j;
-    j["status"] = planned ? "ok" : "planning failed";
     j["program"] = "mission";
     j["terrain"] = {{"source", sc.source},
                     {"georeferenced", sc.geo.has_value()},
@@ -448,26 +653,44 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
                     {"spacing_north_m", sc.grid.geometry().spacing_north_m},
                     {"spacing_east_m", sc.grid.geometry().spacing_east_m}};
     if (sc.geo) j["terrain"]["origin_deg"] = {sc.geo->origin().lat_deg, sc.geo->origin().lon_deg};
-    j["parameters"] = parameters_json(o, ps, sc, r.model);
     io::write_terrain_csv(out.file("terrain.csv"), sc.grid);
-    io::write_obstacles_csv(out.file("obstacles.csv"), sc.obstacles);
+    std::string status = "planning failed";
     if (planned) {
         write_plan(out, j, sc, r, ps);
+        const FlightOutcome f = fly(sc, r.path, o, fs, ps);
+        status = flight_json(j, f, sc, r.path, ps);
+        io::write_trajectory_csv(out.file("trajectory.csv"), f.log);
+        io::write_events_csv(out.file("events.csv"), f.log.events);
+        std::printf("mission: %s: planned %.0f m in %.2f s (%zu export waypoints); flew %.0f s in %.1f s "
+                    "(%.1fx real time), RMS tracking %.1f m, min clearance %.0f m, obstacle passed at %.0f m\n",
+                    status.c_str(), r.path.length(), r.stats.time_s,
+                    static_cast<std::size_t>(j["export"]["waypoints"]), f.log.summary.flown_s, f.wall_s,
+                    f.log.summary.flown_s / std::max(f.wall_s, 1e-9), f.log.summary.rms_3d_m,
+                    f.log.summary.min_clearance_m, f.sa.min_separation_m);
     } else {
         j["planning"] = {{"status", std::string(pl::to_string(r.status))},
-                     {"limits", limits_json(r)}, {"search", io::to_json(r.stats)}};
+                         {"limits", limits_json(r)},
+                         {"search", io::to_json(r.stats)}};
+        std::printf("mission: planning failed (%s) after %zu expansions\n", std::string(pl::to_string(r.status)).c_str(),
+                    r.stats.expansions);
     }
+    io::write_obstacles_csv(out.file("obstacles.csv"), sc.obstacles);
+    j["status"] = status;
+    j["parameters"] = parameters_json(o, ps, sc, r.model);
+    j["parameters"]["flight"] = {{"aircraft", "AeroSim Aerosonde (6-DOF, piston engine)"},
+                                 {"nmpc", "paper section 5: T_p = T_c = 1 s, 40 Hz integration, 1 Hz solves"},
+                                 {"max_generations", fs.max_generations},
+                                 {"solve_hz", fs.solve_hz},
+                                 {"trajectory_every_n_steps", fs.log_every},
+                                 {"time_margin_s", fs.time_margin_s},
+                                 {"default_obstacle_radius_m", fs.default_obstacle_radius_m},
+                                 {"default_obstacle_ahead_m", fs.default_obstacle_ahead_m}};
     j["timing"] = {{"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+    if (j.contains("flight")) j["timing"]["flight_wall_s"] = j["flight"]["wall_s"];
     io::write_json(out.file("summary.json"), j);
     out.commit(output_names);
-    if (planned)
-        std::printf("mission: planned %.0f m (%.0f s of flight, %zu export waypoints) in %.2f s; wrote %s\n",
-                    r.path.length(), r.path.duration(), static_cast<std::size_t>(j["export"]["waypoints"]),
-                    r.stats.time_s, out.dir().string().c_str());
-    else
-        std::printf("mission: planning failed (%s) after %zu expansions; wrote %s\n",
-                    std::string(pl::to_string(r.status)).c_str(), r.stats.expansions, out.dir().string().c_str());
-    return planned ? examples::exit_ok : examples::exit_failed;
+    std::printf("mission: wrote %s\n", out.dir().string().c_str());
+    return status == "ok" ? examples::exit_ok : examples::exit_failed;
 }
 
 } // namespace
