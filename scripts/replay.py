@@ -447,7 +447,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
     scene.add(s); return s;
   });
 
-  var plane = aircraft(1), PLANE_SHARE = 0.03;
+  var plane = aircraft(1), PLANE_SHARE = 0.03, REF_SHARE = 0.002;  // the reference point: a small dot
   scene.add(plane);
   var dropGeom = new THREE.BufferGeometry();
   dropGeom.setAttribute("position", new THREE.BufferAttribute(new Float32Array(6), 3));
@@ -455,7 +455,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   scene.add(drop);
   var refMark = null;
   if (T.x_ref_m) {
-    refMark = new THREE.Mesh(new THREE.SphereBufferGeometry(ext / 400, 12, 8), new THREE.MeshBasicMaterial({ color: PATH_COLOR }));
+    refMark = new THREE.Mesh(new THREE.SphereBufferGeometry(1, 12, 8), new THREE.MeshBasicMaterial({ color: PATH_COLOR }));
     scene.add(refMark);
   }
 
@@ -464,9 +464,9 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   sun.position.set(-1, 1.4, -1);  // from the north-west, the hill-shading convention
   scene.add(sun);
 
-  // Camera frames the flight (path and trajectory), seen from the south-east, 35 deg up.
+  // Camera frames what was flown (a run stopped early is not lost in its whole plan), seen from
+  // the south-east, 38 deg up.
   var box = new THREE.Box3();
-  for (k = 0; k < P.x_m.length; k++) box.expandByPoint(W(P.x_m[k], P.y_m[k], P.z_m[k]));
   for (k = 0; k < n; k++) box.expandByPoint(W(T.x_m[k], T.y_m[k], T.z_m[k]));
   var centre = box.getCenter(new THREE.Vector3()), radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, ext / 20);
   var camera = new THREE.PerspectiveCamera(40, 1, radius / 500, ext * 20);
@@ -613,6 +613,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
     last = now;
     if (state.dirty) {
       plane.scale.setScalar(PLANE_SHARE * camera.position.distanceTo(plane.position));
+      if (refMark) refMark.scale.setScalar(REF_SHARE * camera.position.distanceTo(refMark.position));
       renderer.render(scene, camera); state.dirty = false;
     }  // only on change: idle costs nothing
     if (!state.ready) { state.ready = true; state.loadMs = performance.now(); }
