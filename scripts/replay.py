@@ -468,7 +468,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   // the south-east, 38 deg up.
   var box = new THREE.Box3();
   for (k = 0; k < n; k++) box.expandByPoint(W(T.x_m[k], T.y_m[k], T.z_m[k]));
-  var centre = box.getCenter(new THREE.Vector3()), radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, ext / 20);
+  var centre = box.getCenter(new THREE.Vector3()), radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, ext / 50);
   var camera = new THREE.PerspectiveCamera(40, 1, radius / 500, ext * 20);
   var dist = radius / Math.sin(THREE.Math.degToRad(20)) * 0.8, el = THREE.Math.degToRad(38), az = THREE.Math.degToRad(25);
   camera.position.set(centre.x + dist * Math.cos(el) * Math.sin(az), centre.y + dist * Math.sin(el),

@@ -428,6 +428,9 @@ def browser(work, shots, dirs, fixtures, mission=None):
         cases.append(("fixture without obstacles.csv, events.csv, summary.json, feature columns",
                       lean, e2, "replay-lean.png"))
     if mission:  # the real program, a few seconds of flight
+        if not os.access(mission, os.X_OK):
+            check(False, f"the mission program {mission} is not built")
+            return 0
         d = os.path.join(work, "mission")
         r = subprocess.run([mission, "--duration-s", str(MISSION_FLIGHT_S), "--threads", "1", "--out", d],
                            capture_output=True, text=True, timeout=300)
