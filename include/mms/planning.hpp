@@ -12,6 +12,7 @@
 #include "mms/planning/kinematic_model.hpp"
 #include "mms/planning/path.hpp"
 #include "mms/planning/plan_result.hpp"
+#include "mms/planning/replanning.hpp"
 #include "mms/planning/search_costs.hpp"
 #include "mms/planning/terrain_heuristic.hpp"
 #include "mms/planning/terrain_validity.hpp"

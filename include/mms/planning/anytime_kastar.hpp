@@ -63,11 +63,12 @@ double astar_cost_of(const M& m, const AStarCost& cost, const PlanResult<M>& r, 
     return c;
 }
 
-/// Plans in stages (see the header). Throws mms::Error like KinematicAStar::plan on a bad start
-/// or goal, and on bad settings.
+/// plan_anytime with the A* stages sharing `shared`'s terrain table (built once per goal and
+/// reused by re-planning, replanning.hpp); s.cost gives the penalties and the table settings.
 template <VehicleModel M, Validity<M> Valid>
-AnytimeResult<M> plan_anytime(const M& model, const Valid& validity, const typename M::State& start,
-                              const GoalRegion& goal, const AnytimeSettings& s = {})
+AnytimeResult<M> plan_anytime_with(const M& model, const Valid& validity,
+                                   const typename M::State& start, const GoalRegion& goal,
+                                   const AnytimeSettings& s, const AStarCost& shared)
 {
     MMS_CHECK(s.total_expansions >= 1, "anytime KA*: total_expansions must be >= 1");
     for (std::size_t i = 0; i < s.weights.size(); ++i)
@@ -109,7 +110,7 @@ AnytimeResult<M> plan_anytime(const M& model, const Valid& validity, const typen
             take(greedy.plan(start, goal), "greedy");
         }
     }
-    AStarCost cost(s.cost); // one cost object: a terrain table built for the goal is reused
+    AStarCost cost(s.cost, shared); // one table: built for the goal once, reused by every stage
     for (double w : s.weights) {
         const auto ss = stage_settings();
         if (!ss) break;
@@ -128,6 +129,15 @@ AnytimeResult<M> plan_anytime(const M& model, const Valid& validity, const typen
     out.time_s = elapsed();
     out.best.stats.time_s = out.time_s;
     return out;
+}
+
+/// Plans in stages (see the header). Throws mms::Error like KinematicAStar::plan on a bad start
+/// or goal, and on bad settings.
+template <VehicleModel M, Validity<M> Valid>
+AnytimeResult<M> plan_anytime(const M& model, const Valid& validity, const typename M::State& start,
+                              const GoalRegion& goal, const AnytimeSettings& s = {})
+{
+    return plan_anytime_with(model, validity, start, goal, s, AStarCost(s.cost));
 }
 
 } // namespace mms::planning
