@@ -293,7 +293,7 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
 .key { display: inline-block; width: 18px; height: 4px; vertical-align: middle; margin-right: 6px; }
 .dot { display: inline-block; width: 10px; height: 10px; border-radius: 50%; vertical-align: middle; margin: 0 10px 0 4px; }
 #legend div { margin: 2px 0; } #events { max-height: 160px; overflow-y: auto; color: #b8c6d4; }
-#events div.now { color: #fff; }
+#events div { white-space: nowrap; overflow: hidden; text-overflow: ellipsis; } #events div.now { color: #fff; }
 #bar { position: absolute; left: 0; right: 300px; bottom: 0; height: 46px; box-sizing: border-box;
   display: flex; align-items: center; gap: 10px; padding: 0 12px; background: #111820; border-top: 1px solid #2c3a48; }
 #bar button, #bar select { background: #243242; color: #e8edf2; border: 1px solid #3a4d61; border-radius: 4px; padding: 4px 10px; font: inherit; }
@@ -470,9 +470,19 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   for (k = 0; k < n; k++) box.expandByPoint(W(T.x_m[k], T.y_m[k], T.z_m[k]));
   var centre = box.getCenter(new THREE.Vector3()), radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, ext / 50);
   var camera = new THREE.PerspectiveCamera(40, 1, radius / 500, ext * 20);
-  var dist = radius / Math.sin(THREE.Math.degToRad(20)) * 0.8, el = THREE.Math.degToRad(38), az = THREE.Math.degToRad(25);
-  camera.position.set(centre.x + dist * Math.cos(el) * Math.sin(az), centre.y + dist * Math.sin(el),
-                      centre.z + dist * Math.cos(el) * Math.cos(az));
+  var dist = radius / Math.sin(THREE.Math.degToRad(20)) * 0.8, az = THREE.Math.degToRad(25);
+  function groundBelow(p) { return heightAt(cN - p.z, p.x + cE) - zmin; }  // three.js point -> terrain
+  function clearView(el) {  // the line of sight from the camera to the centre stays above the terrain
+    camera.position.set(centre.x + dist * Math.cos(el) * Math.sin(az), centre.y + dist * Math.sin(el),
+                        centre.z + dist * Math.cos(el) * Math.cos(az));
+    for (var q = 0; q <= 24; q++) {
+      var p = centre.clone().lerp(camera.position, q / 24);
+      if (q > 0 && p.y < groundBelow(p) + 0.02 * dist) return false;
+    }
+    return true;
+  }
+  // In a deep valley a low view looks into a mountainside: steepen until the view is clear.
+  for (var el = 38; el < 88 && !clearView(THREE.Math.degToRad(el)); el += 6) {}
   var controls = new THREE.OrbitControls(camera, renderer.domElement);
   controls.target.copy(centre);
   controls.screenSpacePanning = true;
@@ -541,7 +551,8 @@ td { text-align: right; font-variant-numeric: tabular-nums; } th { color: #b8c6d
   var evBox = document.getElementById("events");
   evBox.innerHTML = D.events.length ? D.events.map(function (e, i) {
     var div = document.createElement("div"); div.id = "ev-" + i;
-    div.textContent = e[0].toFixed(1) + " s  " + e[1] + (e[2] ? ": " + e[2] : ""); return div.outerHTML; }).join("") : "none";
+    div.textContent = e[0].toFixed(1) + " s  " + e[1] + (e[2] ? ": " + e[2] : ""); div.title = div.textContent;
+    return div.outerHTML; }).join("") : "none";
 
   var slider = document.getElementById("slider"), timeEl = document.getElementById("time"),
       modeEl = document.getElementById("mode"), playBtn = document.getElementById("play"), speedSel = document.getElementById("speed"),
