@@ -272,9 +272,12 @@ CANVAS_STATS = """(() => {
 
 
 def wait_ready(b, t_start):
+    """True once the page reports its scene drawn; False at once on an uncaught error."""
     while time.monotonic() - t_start < WAIT_S:
-        if b.evaluate("!!(window.mmsReplay && window.mmsReplay.ready)"):
-            return True
+        state = b.evaluate("window.mmsReplay && window.mmsReplay.ready ? 'ready' :"
+                           " (window.mmsReplayErrors || []).length ? 'error' : 'wait'")
+        if state != "wait":
+            return state == "ready"
         time.sleep(0.05)
     return False
 
@@ -293,7 +296,7 @@ def browser_checks(b, d, expect, shot):
     b.drain()
     t_start = time.monotonic()
     b.send("Page.navigate", {"url": url})
-    ready = check(wait_ready(b, t_start), f"scene ready within {WAIT_S:.0f} s")
+    ready = check(wait_ready(b, t_start), f"scene ready within {WAIT_S:.0f} s, no uncaught error")
     load_s = time.monotonic() - t_start
     if not ready:
         print("   events:", problems(b.drain(), url)[:5])
