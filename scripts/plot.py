@@ -239,10 +239,16 @@ def plot_avoidance_plane(d, traj, obstacles):
     ox = np.array([o[0] for o in obstacles])
     oy = np.array([o[1] for o in obstacles])
     rmax = max(o[3] for o in obstacles)
-    # Window: the obstacles plus 12 radii (at least 600 m) around them.
-    half = max(600.0, 12 * rmax)
-    north = (ox.min() - half, ox.max() + half)
-    east = (oy.min() - half, oy.max() + half)
+    # Window: the obstacles (plus 6 radii, at least 300 m) and the flown track within 2 km of one.
+    half = max(300.0, 6 * rmax)
+    near = np.zeros(len(traj["x_m"]), dtype=bool)
+    for x, y, _, r in obstacles:
+        near |= np.hypot(traj["x_m"] - x, traj["y_m"] - y) < 2000.0 + r
+    xs = np.concatenate([ox - half, ox + half, traj["x_m"][near]])
+    ys = np.concatenate([oy - half, oy + half, traj["y_m"][near]])
+    pad = 0.05 * max(np.ptp(xs), np.ptp(ys), 1.0)
+    north = (xs.min() - pad, xs.max() + pad)
+    east = (ys.min() - pad, ys.max() + pad)
     if has(traj, "x_ref_m", "y_ref_m"):
         ax.plot(traj["y_ref_m"], traj["x_ref_m"], "k--", lw=1.0, label="reference")
     mode = traj.get("mode")
