@@ -104,6 +104,24 @@ void BM_Valley_KAStar_AStar(benchmark::State& st)
     run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted(st.range(0) / 10.0));
 }
 
+void BM_Valley_KAStar_Anytime(benchmark::State& st)
+{
+    const auto& v = valley(0);
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = 100.0;
+    pl::AnytimeSettings as;
+    as.total_expansions = static_cast<std::size_t>(st.range(0));
+    const pl::TerrainValidity valid(v.v.grid, vs);
+    pl::AnytimeResult<pl::KinematicModel> r;
+    for (auto _ : st) {
+        r = pl::plan_anytime(pl::KinematicModel{}, valid, {v.v.start, v.heading, 0.0}, goal_at(v.v.exit), as);
+        benchmark::DoNotOptimize(r.astar_cost);
+    }
+    report(st, r.best, v.v.start, v.v.exit);
+    st.counters["expansions"] = static_cast<double>(r.expansions);
+}
+BENCHMARK(BM_Valley_KAStar_Anytime)->Arg(4000)->ArgName("astar_budget")->Unit(benchmark::kMillisecond);
+
 template <class Planner>
 void run_grid(benchmark::State& st, bool climb_limit)
 {
@@ -239,6 +257,77 @@ void BM_RealTile_KAStar_Anytime(benchmark::State& st)
 BENCHMARK(BM_RealTile_KAStar_Greedy)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AStar)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// --- re-planning: one new obstacle on the path of the embedded valley ------------------------
+// The first plan; a 300 m no-fly sphere at 40% of its states, the aircraft at 20%. Replan reuses
+// the goal's terrain table (Replanner::replan); Fresh builds everything anew with the sphere known.
+
+struct ReplanCase {
+    pl::AnytimeSettings as;
+    pl::KinematicModel::State now;
+    pl::NoFlySphere obstacle;
+    pl::GoalRegion goal;
+};
+const ReplanCase& replan_case()
+{
+    static std::optional<ReplanCase> c;
+    if (!c) {
+        const auto& v = valley(0);
+        ReplanCase rc;
+        rc.as.total_expansions = 4000;
+        rc.as.cost.terrain_heuristic = true;
+        rc.goal = goal_at(v.v.exit);
+        pl::TerrainValiditySettings vs;
+        vs.min_clearance_m = 100.0;
+        pl::Replanner planner(pl::KinematicModel{}, pl::TerrainValidity(v.v.grid, vs), rc.as);
+        const auto first = planner.plan({v.v.start, v.heading, 0.0}, rc.goal);
+        const auto& st = first.best.states;
+        rc.obstacle = {st[st.size() * 2 / 5].position, 300.0};
+        rc.now = st[st.size() / 5];
+        c = rc;
+    }
+    return *c;
+}
+void BM_Replan_OneObstacle(benchmark::State& st)
+{
+    const auto& v = valley(0);
+    const ReplanCase& rc = replan_case();
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = 100.0;
+    pl::Replanner planner(pl::KinematicModel{}, pl::TerrainValidity(v.v.grid, vs), rc.as);
+    (void)planner.plan({v.v.start, v.heading, 0.0}, rc.goal); // builds the goal's table
+    const pl::NoFlySphere added[] = {rc.obstacle};
+    pl::AnytimeResult<pl::KinematicModel> r;
+    for (auto _ : st) {
+        r = planner.replan(rc.now, added);
+        benchmark::DoNotOptimize(r.astar_cost);
+    }
+    st.counters["found"] = r ? 1.0 : 0.0;
+    st.counters["length_m"] = r ? r.best.path.length() : 0.0;
+    st.counters["expansions"] = static_cast<double>(r.expansions);
+}
+void BM_Replan_FreshPlan(benchmark::State& st)
+{
+    const auto& v = valley(0);
+    const ReplanCase& rc = replan_case();
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = 100.0;
+    pl::AnytimeResult<pl::KinematicModel> r;
+    const pl::KinematicModel model;
+    const pl::TerrainValidity ground(v.v.grid, vs);
+    for (auto _ : st) {
+        pl::AStarCost cost(rc.as.cost); // a fresh table, built for the goal in this iteration
+        cost.prepare(model, ground, rc.goal, rc.now.position);
+        r = pl::plan_anytime_with(model, pl::NoFlyValidity<pl::TerrainValidity>(ground, {rc.obstacle}),
+                                  rc.now, rc.goal, rc.as, cost);
+        benchmark::DoNotOptimize(r.astar_cost);
+    }
+    st.counters["found"] = r ? 1.0 : 0.0;
+    st.counters["length_m"] = r ? r.best.path.length() : 0.0;
+    st.counters["expansions"] = static_cast<double>(r.expansions);
+}
+BENCHMARK(BM_Replan_OneObstacle)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Replan_FreshPlan)->Unit(benchmark::kMillisecond);
 
 // --- scaling with map size: the synthetic valley at 256^2, 512^2, 1201^2 samples (90 m) ------
 
