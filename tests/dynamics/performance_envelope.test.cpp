@@ -232,7 +232,15 @@ TEST_CASE("envelope: the Beard & McLain airframe works through the same concept"
     const auto up = steepest_flight_path(m, 25.0, 0.0, +1);
     REQUIRE(up.found());
     CHECK(up.trim.status == TrimStatus::converged);
-    CHECK(up.flight_path_rad > 0.0);
+    // B&M's parabolic polar with CDp = 0 has almost no drag: a ~20 deg climb, still at full throttle.
+    CHECK(up.flight_path_rad > deg_to_rad(10.0));
+    CHECK(up.limited_by == LimitedBy::control);
+    CHECK(up.binding_control == idx::throttle);
+    CHECK(up.trim.control[idx::throttle] == Approx(1.0).margin(2e-3));
+    const auto turn = min_turn_radius(m, 25.0, 0.0);
+    REQUIRE(turn.found());
+    CHECK(turn.limited_by == LimitedBy::bank_limit);
+    CHECK(turn.radius_m == Approx(25.0 * 25.0 / (9.81 * std::tan(deg_to_rad(30.0)))).epsilon(0.02));
 }
 
 TEST_CASE("envelope: bad input is an mms::Error naming the problem", "[dynamics][envelope]")
