@@ -91,7 +91,7 @@ TEST_CASE("sense & avoid in the closed loop: a static obstacle on the path is pa
           "and the path rejoined",
           "[sensing][sense-and-avoid]")
 {
-    const Flight f = fly({sphere(Vec3(800, 0, 1000), 20.0)}, point_mass_sas(), 60.0);
+    const Flight f = fly({sphere(Vec3(800, 0, 1000), 20.0)}, point_mass_sas(), 80.0);
     CHECK(f.log.stop == mission::StopReason::time_limit);
     CHECK_FALSE(f.summary.collided);
     CHECK(f.summary.first_detection_t_s == 0.0);

@@ -78,13 +78,21 @@ struct FeatureTerm {
         return f;
     }
 
+    /// The error the term weighs for feature f: (sigma - sigma*, wrapped zeta - zeta*), the zeta
+    /// part 0 at the pole and, when one-sided, on the clear side of zeta*.
+    Eigen::Vector2d error(const sensing::Feature& f) const noexcept
+    {
+        Eigen::Vector2d e = sensing::feature_error(f, reference);
+        if (zeta_one_sided && (reference.zeta >= 0.0 ? e(1) > 0.0 : e(1) < 0.0)) e(1) = 0.0;
+        return e;
+    }
+
     double stage(const Stage& s) const noexcept
     {
         if (!active) return 0.0;
         const Vec3 p = predicted_body_point(s.flight, s.t_s);
         if (p.norm() <= obstacle_radius_m) return std::numeric_limits<double>::infinity();
-        Eigen::Vector2d e = sensing::feature_error(predicted_feature(s.flight, s.t_s), reference);
-        if (zeta_one_sided && (reference.zeta >= 0.0 ? e(1) > 0.0 : e(1) < 0.0)) e(1) = 0.0;
+        const Eigen::Vector2d e = error(predicted_feature(s.flight, s.t_s));
         return detail::weighted_square(sigma_weight, e(0)) + detail::weighted_square(zeta_weight, e(1));
     }
 };

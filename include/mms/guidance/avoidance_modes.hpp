@@ -7,7 +7,8 @@
 //                           approach (CPA) lies ahead within `look_ahead_s` and passes inside
 //                           `safety_radius_m` of its surface.
 //   avoiding  -> rejoining: the one being avoided is behind — its CPA is past (the range is
-//                           opening) by at least `behind_distance_m` of relative travel — and clear
+//                           opening), also for a flight along the path's course, by at least
+//                           `behind_distance_m` of relative travel along that course — and clear
 //                           (no obstacle on a collision course), or it is no longer detected.
 //                           Why a distance past the CPA: the rejoin cuts back towards the path, and
 //                           a cut started abeam would head back into the safety circle. Why not a
@@ -92,22 +93,31 @@ struct Threat {
     double separation_m = 0.0;     ///< now, to the surface
     sensing::ClosestApproach cpa{}; ///< of the centre
     double radius_m = 0.0;
-    double relative_speed_mps = 0.0; ///< |obstacle velocity - own velocity|
+    /// The CPA and relative speed if the aircraft flew the path's course instead (what the rejoin
+    /// will do); the same as `cpa` when no path velocity was given.
+    sensing::ClosestApproach path_cpa{};
+    double path_relative_speed_mps = 0.0;
 
     double cpa_separation_m() const noexcept { return cpa.distance_m - radius_m; }
-    /// Relative travel since the CPA [m] (negative before it).
-    double past_cpa_m() const noexcept { return -cpa.time_s * relative_speed_mps; }
+    /// Relative travel since the CPA along the path's course [m] (negative before it).
+    double past_cpa_m() const noexcept { return -path_cpa.time_s * path_relative_speed_mps; }
 };
 
 /// The threat for a relative state: obstacle centre minus own CG and velocities, NED.
+/// `path_velocity_ned` (optional) is the velocity along the path's course at the own speed: the
+/// "behind" test of the rejoin uses it, so an aircraft that turned away is not taken as past the
+/// obstacle because it flies away from it.
 inline Threat assess_threat(int obstacle_id, const Vec3& relative_ned, const Vec3& obstacle_velocity_ned,
-                            const Vec3& own_velocity_ned, double radius_m)
+                            const Vec3& own_velocity_ned, double radius_m,
+                            const std::optional<Vec3>& path_velocity_ned = std::nullopt)
 {
     Threat t;
     t.obstacle_id = obstacle_id;
     t.radius_m = radius_m;
     t.cpa = sensing::closest_approach(relative_ned, obstacle_velocity_ned - own_velocity_ned);
-    t.relative_speed_mps = (obstacle_velocity_ned - own_velocity_ned).norm();
+    const Vec3 vp = obstacle_velocity_ned - path_velocity_ned.value_or(own_velocity_ned);
+    t.path_cpa = sensing::closest_approach(relative_ned, vp);
+    t.path_relative_speed_mps = vp.norm();
     t.separation_m = relative_ned.norm() - radius_m;
     return t;
 }
@@ -210,9 +220,10 @@ public:
                 const Threat* act = find(threats, *active_);
                 if (act == nullptr) {
                     change(t_s, AvoidanceMode::rejoining, *active_, "obstacle no longer detected");
-                } else if (act->cpa.time_s < 0.0 && act->past_cpa_m() >= s_.behind_distance_m) {
+                } else if (act->cpa.time_s < 0.0 && act->path_cpa.time_s < 0.0 &&
+                           act->past_cpa_m() >= s_.behind_distance_m) {
                     change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
-                           mms::detail::concat("obstacle behind (CPA ", detail::one_decimal(-act->cpa.time_s),
+                           mms::detail::concat("obstacle behind (path CPA ", detail::one_decimal(-act->path_cpa.time_s),
                                                " s, ", detail::one_decimal(act->past_cpa_m()),
                                                " m ago) and clear (separation ",
                                                detail::one_decimal(act->separation_m), " m, no collision course)"));

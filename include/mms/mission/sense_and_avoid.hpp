@@ -76,14 +76,28 @@ struct SenseAndAvoidSettings {
     guidance::AvoidanceSettings modes{};
     sensing::Feature reference = control::paper_feature_reference;
     AvoidanceSide side = AvoidanceSide::fixed;
-    FeatureReferencePolicy reference_policy = FeatureReferencePolicy::constant;
+    /// Default safety_cone: the paper's constant (90, 90) deg was measured to turn ~90 deg at
+    /// detection and then chatter between avoiding and rejoining or circle the obstacle
+    /// (examples/collision_avoidance.cpp --reference paper; tests/sensing/sense_and_avoid.test.cpp).
+    FeatureReferencePolicy reference_policy = FeatureReferencePolicy::safety_cone;
     double cone_margin = 1.25; ///< safety_cone: passing distance / safety radius (> 1: margin)
-    double sigma_weight = 1.0, zeta_weight = 1.0; ///< the feature term's weights while avoiding
+    /// The feature term's weights while avoiding [per rad^2], against position tracking weights of
+    /// ~1 per m^2 (control::aerosonde_tracking_cost) scaled by tracking_scale_avoiding. 300 and 0.2
+    /// were chosen on the Aerosonde (examples/collision_avoidance.cpp sweep: 1e3-1e4 throws it into
+    /// violent manoeuvres against its rate and attitude penalties, 30 lets tracking cut the cone).
+    double sigma_weight = 300.0, zeta_weight = 300.0;
     /// Factor on the tracking terms' weights while avoiding ("tracking down"); 1 when tracking and
-    /// rejoining.
-    double tracking_scale_avoiding = 0.0;
+    /// rejoining. Not 0: with the cone bound satisfied, tracking is what keeps the heading (at 0
+    /// the heading wanders, measured on the point mass; at 0.05 the Aerosonde flew on away).
+    double tracking_scale_avoiding = 0.2;
     /// false: detect, run the modes and log, but never touch the cost (the no-avoidance baseline).
     bool steer = true;
+    /// Rejoin glide: while rejoining, the reference window is the path shifted by the offset the
+    /// aircraft had from it when the rejoin started, decaying as exp(-t / tau) [s]; 0: the path
+    /// itself. Why: with the paper's 1 s horizon the NMPC sees a 200 m step back to the path as
+    /// one huge position error and weaves across the path (measured on the Aerosonde); a glide
+    /// keeps the error small. tau = 8 s brings a 200 m offset under 10 m in ~24 s.
+    double rejoin_time_constant_s = 8.0;
 
     void validate() const
     {
@@ -92,6 +106,8 @@ struct SenseAndAvoidSettings {
         modes.validate();
         MMS_CHECK(std::isfinite(tracking_scale_avoiding) && tracking_scale_avoiding >= 0.0,
                   "sense & avoid: tracking_scale_avoiding must be finite and >= 0, got ", tracking_scale_avoiding);
+        MMS_CHECK(std::isfinite(rejoin_time_constant_s) && rejoin_time_constant_s >= 0.0,
+                  "sense & avoid: rejoin_time_constant_s must be finite and >= 0, got ", rejoin_time_constant_s);
         MMS_CHECK(std::isfinite(cone_margin) && cone_margin >= 1.0,
                   "sense & avoid: cone_margin must be finite and >= 1, got ", cone_margin);
         control::FeatureTerm probe;
@@ -112,7 +128,8 @@ struct SenseAndAvoidSummary {
     double rejoin_start_t_s = std::numeric_limits<double>::quiet_NaN(); ///< avoiding -> rejoining
     double tracking_again_t_s = std::numeric_limits<double>::quiet_NaN(); ///< rejoining -> tracking
     bool collided = false;
-    /// Feature error norm [rad] at each solve while avoiding (t, error): the paper's Fig. 10.
+    /// Feature error norm [rad] at each solve while avoiding (t, error), as the term weighs it
+    /// (one-sided under the cone policy): the paper's Fig. 10.
     std::vector<std::pair<double, double>> avoiding_feature_error;
 };
 
@@ -147,6 +164,9 @@ public:
         const sensing::OwnShip own = own_ship(ctx.flight);
         threats_.clear();
         detections_.clear();
+        // The path's course at the own ground speed: what the rejoin will fly.
+        const guidance::ReferencePoint& r0 = ctx.reference.points.front();
+        const Vec3 path_velocity = own.velocity_ned().norm() * ned_from_local(direction_local(r0.course, r0.climb));
         for (std::size_t i = 0; i < obstacles_.size(); ++i) {
             const sensing::Obstacle& ob = obstacles_[i];
             const sensing::Detection d = sensing::observe(ob, ctx.t_s, own, s_.sensor, terrain_);
@@ -162,7 +182,7 @@ public:
             if (!d.detected()) continue;
             const sensing::RelativeEstimate e = sensing::estimate_relative(d, own, s_.range);
             threats_.push_back(guidance::assess_threat(ob.id, e.relative_ned, e.velocity_ned, own.velocity_ned(),
-                                                       ob.radius_m));
+                                                       ob.radius_m, path_velocity));
             detections_.push_back({d, e, i});
         }
         const double cross_track = ctx.path_reference.distance_near(own.position_ned, ctx.path_reference.path_time(ctx.t_s));
@@ -176,7 +196,12 @@ public:
             ctx.path_reference.resync(ctx.t_s, own.position_ned);
             ctx.path_reference.fill(ctx.t_s, own.position_ned, ctx.controller.steps(), ctx.controller.dt(), ctx.reference);
             ctx.events.add(ctx.t_s, "resync", "rejoin from the closest point of the path");
+            rejoin_t0_ = ctx.t_s;
+            rejoin_offset_ned_ = own.position_ned - ctx.reference.points.front().position_ned;
         }
+        if (s_.steer && to == guidance::AvoidanceMode::rejoining && s_.rejoin_time_constant_s > 0.0)
+            for (auto& p : ctx.reference.points)
+                p.position_ned += std::exp(-(p.t_s - rejoin_t0_) / s_.rejoin_time_constant_s) * rejoin_offset_ned_;
         configure_cost(ctx, own, from, to);
     }
 
@@ -201,7 +226,7 @@ public:
         const sensing::Detection d = sensing::observe(obstacles_[*i], v.t_s, own, s_.sensor, terrain_);
         out[0] = d.feature.sigma;
         out[1] = d.feature.zeta;
-        out[4] = sensing::feature_error(d.feature, reference_).norm();
+        out[4] = shown_error(d.feature);
         out[5] = d.true_range_m;
     }
 
@@ -312,8 +337,16 @@ private:
         ft.sigma_weight = s_.sigma_weight;
         ft.zeta_weight = s_.zeta_weight;
         ft.zeta_one_sided = s_.reference_policy == FeatureReferencePolicy::safety_cone;
-        sum_.avoiding_feature_error.emplace_back(ctx.t_s,
-                                                 sensing::feature_error(act->detection.feature, reference_).norm());
+        sum_.avoiding_feature_error.emplace_back(ctx.t_s, ft.error(act->detection.feature).norm());
+    }
+
+    /// The feature error as the term weighs it (one-sided under the cone policy), norm [rad].
+    double shown_error(const sensing::Feature& f) const noexcept
+    {
+        control::FeatureTerm t;
+        t.reference = reference_;
+        t.zeta_one_sided = s_.reference_policy == FeatureReferencePolicy::safety_cone;
+        return t.error(f).norm();
     }
 
     const Seen* active_seen() const noexcept
@@ -354,6 +387,8 @@ private:
     sensing::Feature reference_{};
     double side_sign_ = 1.0;
     SenseAndAvoidSummary sum_;
+    double rejoin_t0_ = 0.0;
+    Vec3 rejoin_offset_ned_ = Vec3::Zero();
     bool nominal_saved_ = false;
     Vec3 nominal_position_ = Vec3::Zero();
     double nominal_course_ = 0.0, nominal_climb_ = 0.0;
