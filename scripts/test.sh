@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # scripts/test.sh — the whole test suite, as CI runs it: installs what is missing, then
 #   1. release build (g++, -Werror) + ctest      2. ASan+UBSan build + ctest
-#   3. clang++ build (-Werror) + ctest            4. libFuzzer targets, MMS_FUZZ_SECONDS each (30)
+#   3. clang++ build (-Werror) + ctest            3b. TSan build of the threaded tests + ctest
+#   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30)
 #   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
 # Ends with one line "test.sh: N passed, M failed". Exit 0 only if everything passed.
 set -euo pipefail
@@ -60,6 +61,12 @@ ctest_stage() {
 ctest_stage release
 ctest_stage asan
 ctest_stage clang
+
+# ThreadSanitizer: only the tests whose code runs on a ThreadPool (optimizers, NMPC, closed loop),
+# built alone (the tsan build preset lists those targets) and filtered by the tsan test preset.
+tsan_t0=$(date +%s)
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest_stage tsan
+echo "   tsan stage: $(( $(date +%s) - tsan_t0 )) s"
 
 # Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time.
 echo "== fuzz: ${fuzz_seconds}s per target"
