@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 
+#include "mms/control/nmpc.hpp"
 #include "mms/dynamics/integrators.hpp"
 #include "mms/optim/any_optimizer.hpp"
 #include "mms/optim/batch_objective.hpp"
@@ -23,6 +24,9 @@ namespace cf_batch_costs {
 }
 namespace cf_batch_point {
 #include "batch_objective.point_function.cpp"
+}
+namespace cf_cost_term {
+#include "cost_term.misnamed_stage.cpp"
 }
 namespace cf_dyn_size {
 #include "dynamics.dynamic_size_state.cpp"
@@ -51,6 +55,7 @@ namespace cf_vm_accel {
 // clang-format on
 
 static_assert(mms::optim::BatchObjective<cf_batch_costs::Costs>);
+static_assert(mms::control::CostTerm<cf_cost_term::AltitudeHold>);
 static_assert(mms::dynamics::Dynamics<cf_dyn_size::Oscillator>);
 static_assert(mms::dynamics::Dynamics<cf_dyn_derivative::Oscillator>);
 static_assert(mms::dynamics::Integrator<cf_integ_hold::MyEuler, cf_integ_hold::Oscillator>);
@@ -62,7 +67,7 @@ static_assert(mms::planning::BoundedAcceleration<cf_vm_accel::Model>);
 TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]")
 {
     // Referencing each use() makes the compiler instantiate everything the wrong program did.
-    const std::array<const void*, 10> uses{
+    const std::array<const void*, 11> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
         reinterpret_cast<const void*>(&cf_batch_costs::use),   reinterpret_cast<const void*>(&cf_batch_point::use),
         reinterpret_cast<const void*>(&cf_dyn_size::use),      reinterpret_cast<const void*>(&cf_dyn_derivative::use),
         reinterpret_cast<const void*>(&cf_integ_hold::use),    reinterpret_cast<const void*>(&cf_integ_profile::use),
