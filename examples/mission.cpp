@@ -164,8 +164,12 @@ Scenario load_scenario(const io::MissionOptions& o, const PlanningSettings& ps)
         s.source = "embedded synthetic valley (make_synthetic_valley defaults)";
         st = o.start.empty() ? std::vector<double>{v.start.x(), v.start.y(), v.start.z()}
                              : parse_numbers(o.start, 3, "--start", metric);
-        gl = o.goal.empty() ? std::vector<double>{v.exit.x(), v.exit.y(), v.exit.z()}
-                            : parse_numbers(o.goal, 3, "--goal", metric);
+        // Default goal: down the valley on its centreline ~10 km from the head (centreline point
+        // 2), start_agl_m above the floor: ~500 s of flight, so the demo flies it in well under a
+        // minute. The whole way out is --goal 5522,24110,706 (the valley's exit, ~1200 s).
+        const Vec3 mid = v.centreline.size() > 2 ? v.centreline[2] : v.exit;
+        const double mid_z = s.grid.elevation(mid.x(), mid.y()) + terrain::SyntheticValleyParams{}.start_agl_m;
+        gl = o.goal.empty() ? std::vector<double>{mid.x(), mid.y(), mid_z} : parse_numbers(o.goal, 3, "--goal", metric);
         if (o.start.empty() && v.centreline.size() >= 2) {
             const Vec3 d = v.centreline[1] - v.centreline[0];
             s.start_heading = std::atan2(d.y(), d.x());
