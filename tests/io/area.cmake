@@ -30,20 +30,24 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
   endforeach()
 endif()
 
-# The mission program's own runs: the embedded valley and the real Aosta tile (skipped with a
-# message without ../shared, failed under CI=true), each checked file by file.
+# The mission program's own runs, each a short leg (a few seconds in release; the demo flies the
+# long one): the embedded valley; a time-limit stop (exit 1, outputs still complete); the real
+# Aosta tile (skipped with a message without ../shared, failed under CI=true). Each output is
+# checked file by file (tests/io/check_mission_output.py).
 if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
-  set(_mms_mission_runs
-    "valley|the default mission completes, every output present and parsing back"
-    "aosta|the mission on the real Aosta tile completes, exports in WGS84")
-  foreach(_run IN LISTS _mms_mission_runs)
-    string(REPLACE "|" ";" _run "${_run}")
-    list(GET _run 0 _case)
-    list(GET _run 1 _what)
-    add_test(NAME "io: mission ${_case}: ${_what}"
+  set(_mms_short_valley --goal 18887,7126,882 --obstacle 19644,6969,882,30)
+  set(_mms_run_valley 0 ok ${_mms_short_valley})
+  set(_mms_run_valley-stop 1 "stopped: time_limit" ${_mms_short_valley} --duration-s 10)
+  set(_mms_run_aosta 0 ok --start 45.7370,7.3200,950 --goal 45.7370,7.3330,950 --obstacle 45.7415,7.3265,950,30)
+  set(_mms_what_valley "a short leg of the embedded valley completes, every output present and parsing back")
+  set(_mms_what_valley-stop "a time-limit stop exits 1 with the outputs complete and the stop logged")
+  set(_mms_what_aosta "a short leg on the real Aosta tile completes, exports in WGS84")
+  foreach(_case valley valley-stop aosta)
+    set(_name "io: mission ${_case}: ${_mms_what_${_case}}")
+    add_test(NAME "${_name}"
       COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/mission_run.sh $<TARGET_FILE:mission>
-        ${CMAKE_CURRENT_BINARY_DIR}/out/mission_run ${_case} ${MMS_MISSION_TEST_ARGS})
-    set_tests_properties("io: mission ${_case}: ${_what}" PROPERTIES
+        ${CMAKE_CURRENT_BINARY_DIR}/out/mission_run ${_case} ${_mms_run_${_case}})
+    set_tests_properties("${_name}" PROPERTIES
       ENVIRONMENT "MMS_SHARED_DATA_DIR=${MMS_SHARED_DATA_DIR}" SKIP_REGULAR_EXPRESSION "^skipped:")
   endforeach()
 endif()

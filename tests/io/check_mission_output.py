@@ -1,7 +1,7 @@
 #!/usr/bin/python3
-"""tests/io/check_mission_output.py OUT_DIR [--flown] [--geographic] — checks a mission run's output.
+"""tests/io/check_mission_output.py OUT_DIR [--status S] [--flown] [--geographic] — checks a run's output.
 
-Every file is there; summary.json has status "ok" and the figures; the exports parse back (the
+Every file is there; summary.json has status S (default "ok") and the figures; the exports parse back (the
 QGC plan fields QGC reads, 12 tab-separated fields per WPL line, a GeoJSON FeatureCollection whose
 path matches path.csv's ends); with --flown trajectory.csv has every column of the schema and no
 NaN, events.csv has its header and a stop event. No leftover temporary folder. Exit 0 or 1.
@@ -34,6 +34,7 @@ def main():
     d = sys.argv[1]
     flown = "--flown" in sys.argv
     geographic = "--geographic" in sys.argv
+    want = sys.argv[sys.argv.index("--status") + 1] if "--status" in sys.argv else "ok"
     files = ["path.csv", "path_dense.csv", "terrain.csv", "obstacles.csv", "summary.json", "path.plan",
              "path.waypoints", "path.geojson"] + (["trajectory.csv", "events.csv"] if flown else [])
     for f in files:
@@ -43,9 +44,9 @@ def main():
     if left:
         fail("temporary folder left: %s" % left)
     s = json.load(open(os.path.join(d, "summary.json")))
-    if s.get("status") != "ok":
-        fail("status %r" % s.get("status"))
-    for key in ("planning", "export", "parameters", "terrain", "timing"):
+    if s.get("status") != want:
+        fail("status %r, expected %r" % (s.get("status"), want))
+    for key in ("planning", "export", "parameters", "terrain", "timing") + (("flight", "avoidance") if flown else ()):
         if key not in s:
             fail("summary.json lacks %s" % key)
     if "seed" not in s["parameters"]:
@@ -114,6 +115,16 @@ def main():
             fail("events.csv header %s" % eh)
         if not any(e[1] == "stop" for e in ev):
             fail("events.csv has no stop event")
+        stop = s["flight"]["stop"]
+        if not any(e[1] == "stop" and e[2].startswith(stop) for e in ev):
+            fail("events.csv has no stop event for %s" % stop)
+        if want == "ok" and not (s["flight"]["goal_reached"] and stop == "path_end"):
+            fail("status ok but the goal was not reached at the path's end")
+        if s["flight"]["terrain_violation"] or s["avoidance"]["obstacle_violation"]:
+            fail("terrain or obstacle violation")
+        last = float(traj[-1][th.index("t_s")])
+        if abs(last - s["flight"]["flown_s"]) > 0.05:
+            fail("trajectory.csv ends at %.3f s, the summary says %.3f s" % (last, s["flight"]["flown_s"]))
     print("ok: %s (%d export waypoints%s)" % (d, len(m["items"]), ", flown" if flown else ""))
     return 0
 

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# tests/io/mission_run.sh MISSION WORKDIR CASE [ARGS...] — runs the mission program on one case
-# (valley: the embedded terrain; aosta: the real SRTM tile from ../shared, skipped with a message
-# when absent, failed under CI=true) with ARGS (e.g. a shortened --duration-s), expects exit 0,
-# and checks the output with check_mission_output.py.
+# tests/io/mission_run.sh MISSION WORKDIR CASE EXIT STATUS [ARGS...] — runs the mission program on
+# one case (valley*: the embedded terrain; aosta*: the real SRTM tile from ../shared, skipped with
+# a message when absent, failed under CI=true) with ARGS (a short leg), expects exit code EXIT and
+# summary status STATUS, and checks the output with check_mission_output.py.
 set -u
-prog=$1 work=$2 case=$3
-shift 3
+prog=$1 work=$2 case=$3 want_rc=$4 want_status=$5
+shift 5
 here=$(cd "$(dirname "$0")" && pwd)
 out=$work/$case
 rm -rf "$out"
@@ -24,7 +24,7 @@ case $case in
 esac
 "$prog" "${args[@]}" "$@" --out "$out" 2>"$work/$case.stderr"
 rc=$?
-[ "$rc" -eq 0 ] || { echo "FAIL: exit $rc"; cat "$work/$case.stderr"; exit 1; }
+[ "$rc" -eq "$want_rc" ] || { echo "FAIL: exit $rc, expected $want_rc"; cat "$work/$case.stderr"; exit 1; }
 flown=()
 [ -f "$out/trajectory.csv" ] && flown=(--flown)
-exec /usr/bin/python3 "$here/check_mission_output.py" "$out" "${geo[@]}" "${flown[@]}"
+exec /usr/bin/python3 "$here/check_mission_output.py" "$out" --status "$want_status" "${geo[@]}" "${flown[@]}"
