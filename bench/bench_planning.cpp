@@ -10,8 +10,12 @@
 // tile source_clearance_m (minimum clearance on the source DEM) and feasible (source verifier).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 #include <map>
 #include <memory>
 #include <optional>
@@ -257,6 +261,320 @@ void BM_RealTile_KAStar_Anytime(benchmark::State& st)
 BENCHMARK(BM_RealTile_KAStar_Greedy)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AStar)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// --- OMPL side by side (Debian libompl-dev, optional) ------------------------------------------
+// The same start, goal region, clearance and climb limit: a Dubins (x, y, yaw) x altitude state
+// space (turn radius R), a motion validator that checks the climb angle over the edge's Dubins
+// length and the clearance along it (chords of at most 20 m, widened by the chord-to-arc bound
+// times the terrain's slope bound, like TerrainValidity), and the same planning grid; then the
+// path (interpolated every ~6 m) goes through the same verifier on the SOURCE DEM.
+// OMPL 1.5.2's Dubins code asserts on long pairs (a precision check in dubinsLSR, reached by any
+// distance or interpolation between far states): guarded by GuardedDubins, which answers pairs
+// more than ompl_guard_m apart with the straight line (distance: the Euclidean lower bound;
+// interpolation: along the chord, heading its bearing) and never asks Dubins about them; edges
+// are bounded to ompl_max_edge_m (< guard) by the planners' range (RRTConnect, Informed RRT*) and
+// by the motion validator (BIT*, and all), so every edge that is kept is a true Dubins path.
+#ifdef MMS_BENCH_HAVE_OMPL
+}  // namespace
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+namespace {
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+constexpr double ompl_max_edge_m = 1200.0;
+constexpr double ompl_guard_m = 1800.0; // 2e6 random pairs up to 2000 m (R 150 m) never assert; 3000 m does
+constexpr double ompl_chord_m = 20.0;
+
+Vec3 ompl_pos(const ob::State* s)
+{
+    const auto* c = s->as<ob::CompoundState>();
+    const auto* se2 = c->as<ob::SE2StateSpace::StateType>(0);
+    return {se2->getX(), se2->getY(), c->as<ob::RealVectorStateSpace::StateType>(1)->values[0]};
+}
+double ompl_yaw(const ob::State* s)
+{
+    return s->as<ob::CompoundState>()->as<ob::SE2StateSpace::StateType>(0)->getYaw();
+}
+
+class GuardedDubins : public ob::DubinsStateSpace {
+public:
+    using ob::DubinsStateSpace::DubinsStateSpace;
+    using ob::DubinsStateSpace::interpolate;
+    double distance(const ob::State* a, const ob::State* b) const override
+    {
+        const double e = euclid(a, b);
+        return e > ompl_guard_m ? e : ob::DubinsStateSpace::distance(a, b);
+    }
+    void interpolate(const ob::State* a, const ob::State* b, double t, ob::State* out) const override
+    {
+        if (euclid(a, b) <= ompl_guard_m) return ob::DubinsStateSpace::interpolate(a, b, t, out);
+        const auto* sa = a->as<StateType>();
+        const auto* sb = b->as<StateType>();
+        auto* so = out->as<StateType>();
+        so->setXY(sa->getX() + t * (sb->getX() - sa->getX()), sa->getY() + t * (sb->getY() - sa->getY()));
+        so->setYaw(std::atan2(sb->getY() - sa->getY(), sb->getX() - sa->getX()));
+    }
+
+private:
+    static double euclid(const ob::State* a, const ob::State* b)
+    {
+        const auto* sa = a->as<StateType>();
+        const auto* sb = b->as<StateType>();
+        return std::hypot(sb->getX() - sa->getX(), sb->getY() - sa->getY());
+    }
+};
+
+class ClimbClearanceValidator : public ob::MotionValidator {
+public:
+    ClimbClearanceValidator(const ob::SpaceInformationPtr& si, const pl::TerrainValidity& v,
+                            const pl::KinematicModel& m)
+        : ob::MotionValidator(si), v_(v), tan_up_(std::tan(m.max_climb_angle())),
+          tan_down_(std::tan(-m.min_climb_angle())), r_(m.settings().turn_radius_m)
+    {
+    }
+    bool checkMotion(const ob::State* a, const ob::State* b) const override
+    {
+        const auto* space = si_->getStateSpace()->as<ob::CompoundStateSpace>();
+        const double lh = space->getSubspace(0)->distance(a->as<ob::CompoundState>()->components[0],
+                                                          b->as<ob::CompoundState>()->components[0]);
+        if (lh > ompl_max_edge_m) return false;
+        const Vec3 pa = ompl_pos(a), pb = ompl_pos(b);
+        const double dz = pb.z() - pa.z();
+        if (dz > lh * tan_up_ + 1e-9 || -dz > lh * tan_down_ + 1e-9) return false;
+        const int n = std::max(1, static_cast<int>(std::ceil(lh / ompl_chord_m)));
+        const double chord = lh / n;
+        const double need = v_.settings().min_clearance_m +
+                            std::sqrt(1.0 + v_.slope_bound() * v_.slope_bound()) * chord * chord / (8.0 * r_);
+        ob::State* tmp = si_->allocState();
+        Vec3 prev = pa;
+        bool ok = true;
+        for (int k = 1; k <= n && ok; ++k) {
+            si_->getStateSpace()->interpolate(a, b, static_cast<double>(k) / n, tmp);
+            const Vec3 p = ompl_pos(tmp);
+            ok = v_.point_valid(p) && terrain::min_clearance_along(v_.grid(), prev, p) >= need;
+            prev = p;
+        }
+        si_->freeState(tmp);
+        if (ok) ++valid_;
+        else ++invalid_;
+        return ok;
+    }
+    bool checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& last) const override
+    {
+        const bool ok = checkMotion(a, b);
+        if (!ok && last.first != nullptr) {
+            si_->copyState(last.first, a);
+            last.second = 0.0;
+        }
+        return ok;
+    }
+
+private:
+    const pl::TerrainValidity& v_;
+    double tan_up_, tan_down_, r_;
+};
+
+class CylinderGoal : public ob::GoalSampleableRegion {
+public:
+    CylinderGoal(const ob::SpaceInformationPtr& si, const pl::GoalRegion& g) : ob::GoalSampleableRegion(si), g_(g)
+    {
+        setThreshold(1e-9);
+    }
+    double distanceGoal(const ob::State* s) const override
+    {
+        const Vec3 p = ompl_pos(s);
+        return std::max(0.0, g_.horizontal_distance(p) - g_.tolerance_m) +
+               std::max(0.0, std::abs(p.z() - g_.position.z()) - g_.altitude_tolerance_m);
+    }
+    void sampleGoal(ob::State* s) const override
+    {
+        auto* c = s->as<ob::CompoundState>();
+        auto* se2 = c->as<ob::SE2StateSpace::StateType>(0);
+        const double r = g_.tolerance_m * std::sqrt(rng_.uniform01()), a = rng_.uniformReal(-pi, pi);
+        se2->setXY(g_.position.x() + r * std::cos(a), g_.position.y() + r * std::sin(a));
+        se2->setYaw(rng_.uniformReal(-pi, pi));
+        c->as<ob::RealVectorStateSpace::StateType>(1)->values[0] =
+            g_.position.z() + rng_.uniformReal(-g_.altitude_tolerance_m, g_.altitude_tolerance_m);
+    }
+    unsigned int maxSampleCount() const override { return 1u << 30; }
+
+private:
+    pl::GoalRegion g_;
+    mutable ompl::RNG rng_;
+};
+
+/// The path as a mms::planning::Path: time = 3-D chord length / V, course = yaw, gamma per chord.
+pl::Path ompl_to_path(og::PathGeometric path, double speed)
+{
+    path.interpolate(static_cast<unsigned>(std::max(2.0, std::ceil(path.length() / 6.0))));
+    std::vector<pl::Waypoint> w(path.getStateCount());
+    double t = 0.0;
+    for (std::size_t i = 0; i < w.size(); ++i) {
+        const Vec3 p = ompl_pos(path.getState(i));
+        if (i > 0) t += (p - w[i - 1].position).norm() / speed;
+        w[i].t_s = t;
+        w[i].position = p;
+        w[i].chi = ompl_yaw(path.getState(i));
+        w[i].speed = speed;
+    }
+    for (std::size_t i = 0; i < w.size(); ++i) {
+        const Vec3 d = i + 1 < w.size() ? Vec3(w[i + 1].position - w[i].position) : Vec3(w[i].position - w[i - 1].position);
+        w[i].gamma = std::atan2(d.z(), std::hypot(d.x(), d.y()));
+    }
+    // Drop repeated samples (zero-length pieces) so time strictly increases.
+    std::vector<pl::Waypoint> u;
+    for (const auto& x : w)
+        if (u.empty() || x.t_s > u.back().t_s + 1e-9) u.push_back(x);
+    return pl::Path(u, u);
+}
+
+/// One OMPL run: planner kind 0 RRTConnect+simplify, 1 BIT*, 2 Informed RRT*; scenario as
+/// run_tile's pairs, or -1 for the embedded valley.
+void BM_OMPL(benchmark::State& st)
+{
+    const int kind = static_cast<int>(st.range(0)), scenario = static_cast<int>(st.range(1));
+    const double budget_s = static_cast<double>(st.range(2));
+    const terrain::ElevationGrid* grid = nullptr;
+    const terrain::SourceSurface* source = nullptr;
+    static std::optional<terrain::SourceSurface> valley_source;
+    Vec3 a, b;
+    std::optional<double> ceiling;
+    std::string name;
+    if (scenario < 0) {
+        const auto& v = valley(0);
+        grid = &v.v.grid;
+        if (!valley_source) valley_source.emplace(v.v.grid);
+        source = &*valley_source;
+        a = v.v.start;
+        b = v.v.exit;
+        name = "valley";
+    } else {
+        const terrain::PlanningTerrain* t = tile();
+        if (t == nullptr) {
+            st.SkipWithError("skipped: ../shared/data/dem/N45E007_srtm3/N45E007.hgt not present");
+            return;
+        }
+        const TilePair& p = tile_pairs[scenario];
+        grid = &t->grid;
+        source = &t->source;
+        a = t->geo->to_local(p.lat0, p.lon0, p.alt0);
+        b = t->geo->to_local(p.lat1, p.lon1, p.alt1);
+        ceiling = p.ceiling_m;
+        name = p.name;
+    }
+    static const char* kinds[] = {"RRTConnect+simplify", "BIT*", "InformedRRT*"};
+    st.SetLabel(std::string(kinds[kind]) + " " + name);
+    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+    ompl::RNG::setSeed(42);
+    const pl::KinematicModel model;
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = 100.0;
+    vs.ceiling_m = ceiling;
+    const pl::TerrainValidity valid(*grid, vs);
+    auto dubins = std::make_shared<GuardedDubins>(model.settings().turn_radius_m);
+    ob::RealVectorBounds xy(2);
+    xy.setLow(0, grid->north_min());
+    xy.setHigh(0, grid->north_max());
+    xy.setLow(1, grid->east_min());
+    xy.setHigh(1, grid->east_max());
+    dubins->setBounds(xy);
+    auto alt = std::make_shared<ob::RealVectorStateSpace>(1);
+    alt->setBounds(grid->min_elevation() + vs.min_clearance_m, valid.ceiling());
+    auto space = std::make_shared<ob::CompoundStateSpace>();
+    space->addSubspace(dubins, 1.0);
+    space->addSubspace(alt, 1.0);
+    space->lock();
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([&](const ob::State* s) { return valid.point_valid(ompl_pos(s)); });
+    si->setMotionValidator(std::make_shared<ClimbClearanceValidator>(si, valid, model));
+    si->setup();
+    double first_s = -1.0, length = 0.0, clearance = 0.0, feasible = 0.0;
+    for (auto _ : st) {
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        ob::ScopedState<> s0(space);
+        auto* c = s0->as<ob::CompoundState>();
+        c->as<ob::SE2StateSpace::StateType>(0)->setXY(a.x(), a.y());
+        c->as<ob::SE2StateSpace::StateType>(0)->setYaw(std::atan2(b.y() - a.y(), b.x() - a.x()));
+        c->as<ob::RealVectorStateSpace::StateType>(1)->values[0] = a.z();
+        pdef->addStartState(s0);
+        pl::GoalRegion goal = goal_at(b);
+        pdef->setGoal(std::make_shared<CylinderGoal>(si, goal));
+        pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+        const auto t0 = std::chrono::steady_clock::now();
+        auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+        pdef->setIntermediateSolutionCallback([&](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost&) {
+            if (first_s < 0.0) first_s = since();
+        });
+        ob::PlannerPtr planner;
+        if (kind == 0) {
+            auto p = std::make_shared<og::RRTConnect>(si);
+            p->setRange(ompl_max_edge_m);
+            planner = p;
+        } else if (kind == 1) {
+            planner = std::make_shared<og::BITstar>(si);
+        } else {
+            auto p = std::make_shared<og::InformedRRTstar>(si);
+            p->setRange(ompl_max_edge_m);
+            planner = p;
+        }
+        planner->setProblemDefinition(pdef);
+        planner->setup();
+        const ob::PlannerStatus status = planner->solve(budget_s);
+        if (status == ob::PlannerStatus::EXACT_SOLUTION) {
+            if (first_s < 0.0) first_s = since();
+            og::PathGeometric path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+            if (kind == 0) {
+                og::PathSimplifier simplifier(si);
+                simplifier.simplify(path, std::max(0.1, budget_s - since()));
+            }
+            const pl::Path mp = ompl_to_path(path, model.settings().speed_mps);
+            const auto rep = pl::verify_path(mp, *source, model, 100.0, a, goal, ceiling);
+            length = mp.length();
+            clearance = rep.min_clearance_m;
+            feasible = rep.feasible ? 1.0 : 0.0;
+        }
+    }
+    st.counters["found"] = length > 0.0 ? 1.0 : 0.0;
+    st.counters["first_solution_s"] = first_s;
+    st.counters["length_m"] = length;
+    st.counters["source_clearance_m"] = clearance;
+    st.counters["feasible"] = feasible;
+}
+void ompl_args(benchmark::internal::Benchmark* b)
+{
+    for (int scenario = -1; scenario < n_tile_pairs; ++scenario)
+        for (int kind = 0; kind < 3; ++kind)
+            for (int t : {1, 5, 20}) b->Args({kind, scenario, t});
+}
+// Registered only with MMS_BENCH_OMPL=1 in the environment: Debian's 1.5.2 still aborts on its
+// Dubins assertion inside RRTConnect's nearest-neighbour queries for some pairs closer than the
+// guard (seen on the valley, seed 42), which would end the whole program.
+[[maybe_unused]] const bool ompl_registered = [] {
+    const char* e = std::getenv("MMS_BENCH_OMPL");
+    if (e != nullptr && std::string(e) == "1")
+        benchmark::RegisterBenchmark("BM_OMPL", BM_OMPL)->Apply(ompl_args)->ArgNames({"planner", "scenario", "seconds"})->Iterations(1)->Unit(benchmark::kSecond);
+    return true;
+}();
+#else
+void BM_OMPL(benchmark::State& st)
+{
+    st.SkipWithError("skipped: OMPL not found at configure time (Debian libompl-dev); no OMPL comparison");
+}
+BENCHMARK(BM_OMPL);
+#endif
 
 // --- re-planning: one new obstacle on the path of the embedded valley ------------------------
 // The first plan; a 300 m no-fly sphere at 40% of its states, the aircraft at 20%. Replan reuses
