@@ -43,10 +43,11 @@ using namespace mms;
 namespace fs = std::filesystem;
 namespace pl = mms::planning;
 
-// Default Aosta leg on a .hgt tile (our choice): east of Aosta town down the Dora Baltea to
-// Chatillon, ~20 km along the valley floor (570 m -> 500 m), 300-400 m above it.
+// Default leg on a .hgt tile (our choice, for the N45E007 tile): from above Aosta town east down
+// the Dora Baltea towards Nus, ~10 km along the valley floor (~580 m -> ~530 m), 300-400 m above
+// it: ~500 s of flight, like the embedded valley's default.
 constexpr double aosta_start[3] = {45.7370, 7.3200, 950.0};
-constexpr double aosta_goal[3] = {45.7450, 7.6200, 850.0};
+constexpr double aosta_goal[3] = {45.7400, 7.4500, 900.0};
 
 /// Planner settings of the mission (recorded in summary.json). Clearance 100 m and the lattice
 /// as valley_way_out; the ceiling keeps the Aosta path in the valley (the spurs reach 2000+ m).
