@@ -181,7 +181,7 @@ TEST_CASE("KA* and the grid baselines refuse a start or goal above the ceiling",
     high.position.z() = 5000.0;
     CHECK_THROWS_WITH(planner.plan(high, goal_at(Vec3(3000, 3000, 800))), Catch::Contains("ceiling"));
     // Below the ceiling the same goal plans.
-    CHECK(planner.plan(s0, goal_at(Vec3(3000, 3000, 1000))));
+    CHECK(planner.plan(s0, goal_at(Vec3(3000, 3000, 800))));
     // An explicit ceiling wins, and the grid baselines refuse the same way.
     KinematicAStar low(model, AStarCost{}, TerrainValidity(grid, vs(100.0, 1000.0)));
     CHECK_THROWS_WITH(low.plan(s0, goal_at(Vec3(3000, 3000, 1200))), Catch::Contains("ceiling 1000"));
