@@ -132,6 +132,9 @@ inline Detection observe(const Obstacle& obstacle, double t_s, const OwnShip& ow
                          const SensorSettings& sensor, const terrain::ElevationGrid* terrain = nullptr)
 {
     require_finite(t_s, "observation time [s]");
+    obstacle.validate(); // bad input named as such, not as a NaN camera point further down
+    own.validate();
+    sensor.validate();
     const Vec3 centre_ned = ned_from_local(obstacle.position_at(t_s));
     Detection d;
     d.obstacle_id = obstacle.id;
