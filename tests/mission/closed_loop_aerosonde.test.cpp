@@ -27,7 +27,7 @@ FlightLog fly_level(const Trimmed& tr, Opt opt, double duration, ThreadPool* poo
 {
     REQUIRE(static_cast<bool>(tr.trim));
     auto st = paper_nmpc_settings(30);
-    Nmpc ctl(tr.model, std::move(opt), aerosonde_tracking_cost(tr.trim.control), st, pool);
+    Nmpc ctl(tr.model, std::move(opt), aerosonde_tracking_cost(tr.trim.control, nullptr, 0.0, {}, tr.trim.alpha), st, pool);
     const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 25.0, duration + 5.0);
     ClosedLoopSettings cs;
     cs.duration_s = duration;
@@ -49,6 +49,16 @@ TEST_CASE("closed loop (Aerosonde): a straight level path flown from trim stays 
     CHECK(log.summary.max_3d_m < 1.0);
     CHECK(log.summary.mean_abs_beta_rad < deg_to_rad(0.5));
     CHECK(log.summary.solves == 30);
+}
+
+TEST_CASE("closed loop (Aerosonde): the paper's 2 m altitude offset is recovered", "[mission][closed_loop][aerosonde]")
+{
+    const Trimmed tr;
+    const auto log = fly_level(tr, t::small_ga(32), 15.0, nullptr, 2.0);
+    REQUIRE(log.stop == StopReason::time_limit);
+    CHECK(std::abs(log.rows.front().error().z() + 2.0) < 1e-9);
+    CHECK(std::abs(log.rows.back().error().z()) < 0.5);
+    CHECK(log.summary.max_3d_m < 2.5);
 }
 
 TEST_CASE("closed loop (Aerosonde): the same seed gives the same flight with 1 and 2 threads",

@@ -98,6 +98,29 @@ struct CourseClimbTracking {
     }
 };
 
+/// Attitude against the reference's (eq. 10's Q on phi and theta): the coordinated bank of the
+/// path's turn, phi* = atan(V chi_dot / g), and theta* = gamma + pitch_offset (the trim angle of
+/// attack). With a 1 s horizon this is what keeps the prediction from ending in a bank or pitch
+/// the next solve cannot take back (the paper weights the whole state, eq. 18).
+struct AttitudeTracking {
+    double bank_weight = 0.0, pitch_weight = 0.0;
+    double pitch_offset_rad = 0.0;
+    double gravity = 9.81;
+    void validate() const
+    {
+        detail::check_weight(bank_weight, "AttitudeTracking: bank_weight");
+        detail::check_weight(pitch_weight, "AttitudeTracking: pitch_weight");
+        require_finite(pitch_offset_rad, "AttitudeTracking: pitch_offset_rad");
+        require_positive(gravity, "AttitudeTracking: gravity");
+    }
+    double stage(const Stage& s) const noexcept
+    {
+        const double bank = std::atan(s.ref.airspeed * s.ref.course_rate / gravity);
+        return detail::weighted_square(bank_weight, wrap_pi(s.flight.phi - bank)) +
+               detail::weighted_square(pitch_weight, s.flight.theta - s.ref.climb - pitch_offset_rad);
+    }
+};
+
 /// Airspeed hold at the reference speed (the paper: "keep this speed constant"), (m/s)^2.
 struct AirspeedHold {
     double weight = 0.0;
@@ -266,7 +289,7 @@ template <CostTerm... Terms, CostTerm Extra>
 }
 
 /// The tracking cost of the paper's tracking task, term by term (weights set by the caller).
-using TrackingCost = CostSum<PositionTracking, CourseClimbTracking, AirspeedHold, SideslipPenalty, RateLimits,
-                             AttitudeLimits, CommandEffort, SlopeEffort, TerrainClearance>;
+using TrackingCost = CostSum<PositionTracking, CourseClimbTracking, AttitudeTracking, AirspeedHold, SideslipPenalty,
+                             RateLimits, AttitudeLimits, CommandEffort, SlopeEffort, TerrainClearance>;
 
 } // namespace mms::control

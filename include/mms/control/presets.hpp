@@ -23,29 +23,38 @@ inline NmpcSettings paper_nmpc_settings(int max_generations = 60)
     return s;
 }
 
-/// Weights of the Aerosonde tracking cost (per second of horizon; units in the names).
+/// Weights of the Aerosonde tracking cost (per second of horizon; units in the names), tuned on
+/// the tracking task (examples/tracking_task.cpp, 1 Hz, first 240 s of the valley path). With the
+/// paper's 1 s horizon the prediction ends at the next solve, so what it leaves behind must be
+/// weighted: course/climb and the coordinated-turn attitude act as the "D" of the position "P",
+/// and rate damping on p, q, r (limit 0) is essential: at 20 instead of 50 the loop diverges
+/// (RMS 33 m), at 200 it is sluggish (17 m).
 struct AerosondeTrackingWeights {
-    Vec3 position_per_m2 = Vec3(1.0, 1.0, 2.0);     ///< NED: north, east, down
-    double course_per_rad2 = 0.0, climb_per_rad2 = 0.0;
+    Vec3 position_per_m2 = Vec3(1.0, 1.0, 1.0);     ///< NED: north, east, down
+    double course_per_rad2 = 1000.0, climb_per_rad2 = 500.0;
+    double bank_per_rad2 = 300.0, pitch_per_rad2 = 100.0; ///< AttitudeTracking (pitch about gamma + trim alpha)
     double airspeed_per_mps2 = 0.5;
     double sideslip_per_rad2 = 3000.0;              ///< 1 deg of beta costs ~0.9 per s
-    Vec3 rate_limit_radps = Vec3(0.6, 0.4, 0.3);
-    double rate_excess_per_radps2 = 200.0;
-    double max_bank_rad = 0.7, max_pitch_rad = 0.35, attitude_excess_per_rad2 = 200.0;
+    Vec3 rate_limit_radps = Vec3(0.0, 0.0, 0.0);    ///< 0: every rate is damped
+    double rate_excess_per_radps2 = 50.0;
+    double max_bank_rad = 0.7, max_pitch_rad = 0.35, attitude_excess_per_rad2 = 50.0;
     Eigen::Vector4d effort_per_unit2 = Eigen::Vector4d(0.5, 0.5, 0.5, 0.05); ///< about the trim command
-    Eigen::Vector4d slope_per_unit2 = Eigen::Vector4d(0.05, 0.05, 0.05, 0.01);
+    Eigen::Vector4d slope_per_unit2 = Eigen::Vector4d(0.5, 0.5, 0.5, 0.1);
     double clearance_margin_m = 50.0, clearance_per_m2 = 1.0;
 };
 
 /// The tracking cost for the Aerosonde about `trim_command` (the effort nominal); `grid` (may be
-/// null) switches on the terrain barrier with +inf below `min_clearance_m`.
+/// null) switches on the terrain barrier with +inf below `min_clearance_m`; `trim_alpha_rad` is the
+/// pitch offset of the attitude reference.
 inline TrackingCost aerosonde_tracking_cost(const Eigen::Vector4d& trim_command,
                                             const terrain::ElevationGrid* grid = nullptr,
-                                            double min_clearance_m = 0.0, const AerosondeTrackingWeights& w = {})
+                                            double min_clearance_m = 0.0, const AerosondeTrackingWeights& w = {},
+                                            double trim_alpha_rad = 0.0)
 {
     TrackingCost c;
     c.get<PositionTracking>().weight = w.position_per_m2;
     c.get<CourseClimbTracking>() = {w.course_per_rad2, w.climb_per_rad2};
+    c.get<AttitudeTracking>() = {w.bank_per_rad2, w.pitch_per_rad2, trim_alpha_rad, 9.81};
     c.get<AirspeedHold>().weight = w.airspeed_per_mps2;
     c.get<SideslipPenalty>().weight = w.sideslip_per_rad2;
     c.get<RateLimits>() = {w.rate_limit_radps, w.rate_excess_per_radps2};

@@ -27,6 +27,7 @@ struct ReferencePoint {
     double course = 0.0;    ///< chi, rad
     double climb = 0.0;     ///< gamma, rad
     double airspeed = 0.0;  ///< V, m/s
+    double course_rate = 0.0; ///< chi_dot, rad/s (the path's turn rate: a coordinated bank reference)
 };
 
 /// The window one NMPC solve tracks: points[k] at t0 + k * dt, k = 0..steps (steps + 1 points).
@@ -88,8 +89,19 @@ public:
     /// True once the path time at t has reached the end of the path.
     [[nodiscard]] bool finished(double t) const noexcept { return path_time(t) >= path_->duration(); }
 
-    /// The reference at loop time t (no re-sync).
-    [[nodiscard]] ReferencePoint at(double t) const { return reference_from_waypoint(path_->sample(path_time(t)), t); }
+    /// The reference at loop time t (no re-sync); the course rate by a central difference over
+    /// +-course_rate_half_span_s.
+    [[nodiscard]] ReferencePoint at(double t) const
+    {
+        const double tp = path_time(t);
+        ReferencePoint r = reference_from_waypoint(path_->sample(tp), t);
+        const double h = course_rate_half_span_s;
+        r.course_rate = angle_diff(path_->sample(tp + h).chi, path_->sample(tp - h).chi) / (2.0 * h);
+        return r;
+    }
+
+    /// Half-span of the course-rate difference: 1 s spans a few dense samples of a KA* path.
+    static constexpr double course_rate_half_span_s = 1.0;
 
     /// Re-syncs on the aircraft's position (NED) if needed (see ReferenceSettings), then fills
     /// `out` with steps + 1 points from t at dt. Returns true when it re-synced. `out.points`

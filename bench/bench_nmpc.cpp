@@ -1,0 +1,127 @@
+// bench_nmpc — one NMPC solve at the paper's settings (section 5: GA 48 individuals, tolerance
+// 1e-3, T_p = T_c = 1 s, 40 Hz, 1 Hz commands, slopes +-1) on the AeroSim Aerosonde, tracking a
+// 103 m radius turn from 2 m below and 3 m outside it. Floor (issue 9): median < 50 ms on one core.
+// Each repetition is one solve from the same situation (controller reset), so the spread is the
+// machine's; run with --benchmark_repetitions=50 for the median and p99 (the "p99" statistic).
+// Counters: generations and rollouts (evaluations) per solve, rollouts/s.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "mms/control.hpp"
+#include "mms/dynamics.hpp"
+#include "mms/guidance/reference.hpp"
+#include "mms/optim.hpp"
+
+using namespace mms;
+
+namespace {
+
+struct Situation {
+    dynamics::Aerosonde model = dynamics::make_aerosonde();
+    planning::Path path;
+    dynamics::TrimResult<dynamics::Aerosonde> trim;
+    dynamics::Aerosonde::State x0;
+
+    Situation()
+    {
+        const double v = 20.0, r = 103.4; // the envelope's cruise speed and planning radius
+        std::vector<planning::Waypoint> w;
+        for (double t = 0.0; t <= 60.0; t += 0.25) {
+            const double chi = v * t / r;
+            w.push_back({t, Vec3(r * std::sin(chi), r * (1.0 - std::cos(chi)), 1000.0), wrap_pi(chi), 0.0, v});
+        }
+        path = planning::Path(w, w);
+        dynamics::TrimTarget tt;
+        tt.airspeed = v;
+        tt.altitude = 1000.0;
+        tt.turn_radius = r;
+        trim = dynamics::trim(model, tt);
+        x0 = trim.state;
+        x0[dynamics::idx::x] = 0.0;
+        x0[dynamics::idx::y] = -3.0;   // 3 m outside the turn
+        x0[dynamics::idx::z] = -998.0; // 2 m low
+    }
+};
+
+const Situation& situation()
+{
+    static const Situation s;
+    return s;
+}
+
+double p99(const std::vector<double>& v)
+{
+    std::vector<double> s = v;
+    std::sort(s.begin(), s.end());
+    return s[static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(s.size()))) - 1];
+}
+
+template <class Optimizer>
+void solve_bench(benchmark::State& st, Optimizer opt, std::size_t threads)
+{
+    const auto& s = situation();
+    ThreadPool pool(threads);
+    control::AerosondeTrackingWeights w; // the tuned defaults of the tracking task
+    control::Nmpc ctl(s.model, std::move(opt),
+                      control::aerosonde_tracking_cost(s.trim.control, nullptr, 0.0, w, s.trim.alpha),
+                      control::paper_nmpc_settings(), &pool);
+    guidance::PathReference ref(s.path);
+    guidance::ReferenceWindow window;
+    ref.fill(0.0, Vec3(s.x0[9], s.x0[10], s.x0[11]), ctl.steps(), ctl.dt(), window);
+    double evaluations = 0.0, generations = 0.0, solves = 0.0;
+    for (auto _ : st) {
+        ctl.reset(0.0, s.trim.control);
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto& sol = ctl.solve(0.0, s.x0, window);
+        st.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        evaluations += static_cast<double>(sol.result.evaluations);
+        generations += static_cast<double>(sol.result.generations);
+        solves += 1.0;
+        benchmark::DoNotOptimize(sol.result.cost);
+    }
+    st.counters["rollouts"] = evaluations / solves;
+    st.counters["generations"] = generations / solves;
+    st.counters["rollouts_per_s"] = benchmark::Counter(evaluations, benchmark::Counter::kIsRate);
+}
+
+optim::GeneticAlgorithm<> paper_ga()
+{
+    optim::GeneticAlgorithmSettings g;
+    g.population = 48;
+    g.tolerance = 1e-3;
+    g.seed = 1;
+    return optim::GeneticAlgorithm<>(g);
+}
+
+} // namespace
+
+static void NmpcSolve_PaperGA(benchmark::State& st) { solve_bench(st, paper_ga(), static_cast<std::size_t>(st.range(0))); }
+BENCHMARK(NmpcSolve_PaperGA)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p99", p99);
+
+static void NmpcSolve_PCX(benchmark::State& st)
+{
+    optim::GeneticAlgorithmSettings g;
+    g.population = 48;
+    g.seed = 1;
+    solve_bench(st, optim::GeneticAlgorithm<optim::PcxG3>(g), 1);
+}
+BENCHMARK(NmpcSolve_PCX)->UseManualTime()->Unit(benchmark::kMillisecond)->ComputeStatistics("p99", p99);
+
+static void NmpcSolve_CEM(benchmark::State& st)
+{
+    optim::CrossEntropySettings c;
+    c.samples = 48;
+    c.seed = 1;
+    solve_bench(st, optim::CrossEntropy(c), 1);
+}
+BENCHMARK(NmpcSolve_CEM)->UseManualTime()->Unit(benchmark::kMillisecond)->ComputeStatistics("p99", p99);

@@ -1,0 +1,350 @@
+// tracking_task — the paper's tracking task (section 5.1, Fig. 5-8): Kinematic A* plans a path
+// through the embedded synthetic valley within the Aerosonde's performance envelope, and the
+// NMPC (GA, 48 individuals, tolerance 1e-3, 40 Hz integration, 1 Hz commands, T_p = T_c = 1 s,
+// surfaces +-0.5 rad, throttle 0..1, slopes +-1 rad/s and +-1 /s) flies it in closed loop with
+// the AeroSim Aerosonde as plant, starting trimmed 2 m below the path (the paper's offset).
+//
+// Writes to --out DIR: trajectory.csv (every signal of Fig. 5-8), events.csv, path.csv,
+// path_dense.csv, terrain.csv, summary.json (tracking figures after the first 5 s, the issue's
+// floors, planner limits, solve times). Exit: 0 flown and floors held, 1 mission failed or a floor
+// missed, 2 bad input.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "common/example_main.hpp"
+#include "mms/control.hpp"
+#include "mms/core/random.hpp"
+#include "mms/core/thread_pool.hpp"
+#include "mms/dynamics.hpp"
+#include "mms/io.hpp"
+#include "mms/io/trajectory_csv.hpp"
+#include "mms/mission.hpp"
+#include "mms/mission/planner_limits.hpp"
+#include "mms/optim.hpp"
+#include "mms/planning.hpp"
+#include "mms/planning/anytime_kastar.hpp"
+#include "mms/terrain.hpp"
+
+namespace {
+
+using namespace mms;
+namespace pl = mms::planning;
+
+struct Options {
+    std::string optimizer = "ga";
+    double solve_hz = 1.0;
+    int max_generations = 60;
+    std::uint64_t seed = 1;
+    std::size_t threads = 1;
+    double duration_s = 0.0; ///< 0: the path's duration
+    std::optional<double> max_climb_deg, max_descent_deg;
+    double clearance_m = 100.0, min_clearance_m = 30.0;
+    double altitude_offset_m = 2.0;
+    double wind_mps = 0.0, wind_from_deg = 0.0;
+    std::string turbulence = "none";
+    bool timing = true;
+    int log_every = 1;
+    std::size_t max_expansions = 200000;
+    // Cost weights (control::AerosondeTrackingWeights), for tuning.
+    std::vector<double> w_position, w_effort, w_slope;
+    std::optional<double> w_beta, w_speed, w_rates, w_course, w_climb, w_bank, w_pitch;
+    std::vector<double> rate_limit;
+    std::string out = "out/tracking_task";
+};
+
+/// The floors of issue 9 (tracking after the first 5 s).
+struct Floors {
+    double rms_3d_m = 5.0, max_3d_m = 15.0, mean_beta_deg = 1.0;
+    double rms_3d_fast_m = 2.0; ///< at 10 Hz solves
+};
+
+struct Planned {
+    terrain::SyntheticValley valley;
+    pl::KinematicModelSettings model;
+    std::string limits_text;
+    bool from_envelope = true;
+    pl::Path path;
+    pl::PlanStatus status = pl::PlanStatus::exhausted;
+    double plan_time_s = 0.0;
+};
+
+Planned plan(const Options& o)
+{
+    Planned p;
+    p.valley = terrain::make_synthetic_valley();
+    const auto& v = p.valley;
+    if (!o.max_climb_deg && !o.max_descent_deg) {
+        mission::PlannerLimitSettings ls;
+        ls.altitude_min_m = std::max(0.0, std::min(v.start.z(), v.exit.z()) - 300.0);
+        ls.altitude_max_m = std::max(v.start.z(), v.exit.z()) + 500.0;
+        const auto lim = mission::planner_limits(dynamics::make_aerosonde(), ls);
+        p.model = lim.model;
+        p.limits_text = lim.description();
+    } else {
+        // The planner's defaults (25 m/s, 150 m, 6 deg) with the given climb/descent limits.
+        p.from_envelope = false;
+        p.model.max_climb_rad = deg_to_rad(o.max_climb_deg.value_or(6.0));
+        p.model.max_descent_rad = deg_to_rad(o.max_descent_deg.value_or(o.max_climb_deg.value_or(6.0)));
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "planner limits from the flags: speed %.1f m/s, turn radius %.1f m, climb %.2f deg, descent %.2f deg\n",
+                      p.model.speed_mps, p.model.turn_radius_m, rad_to_deg(p.model.max_climb_rad),
+                      rad_to_deg(*p.model.max_descent_rad));
+        p.limits_text = buf;
+    }
+    const pl::KinematicModel model(p.model);
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = o.clearance_m;
+    vs.ceiling_m = 1300.0; // valley_way_out's ceiling: keeps the path inside the valley
+    pl::GoalRegion goal;
+    goal.position = v.exit;
+    goal.tolerance_m = 300.0;
+    goal.altitude_tolerance_m = 150.0;
+    double heading = std::atan2(v.exit.y() - v.start.y(), v.exit.x() - v.start.x());
+    if (v.centreline.size() >= 2) {
+        const Vec3 d = v.centreline[1] - v.centreline[0];
+        heading = std::atan2(d.y(), d.x());
+    }
+    pl::AnytimeSettings as;
+    as.search.max_expansions = o.max_expansions;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = pl::plan_anytime(model, pl::TerrainValidity(v.grid, vs), {v.start, heading, 0.0}, goal, as);
+    p.plan_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    p.status = r.best.status;
+    p.path = std::move(r.best.path);
+    return p;
+}
+
+optim::AnyOptimizer make_optimizer(const Options& o)
+{
+    const std::uint64_t s = Rng::stream(o.seed, 1)();
+    if (o.optimizer == "pcx") {
+        optim::GeneticAlgorithmSettings g;
+        g.population = 48;
+        g.seed = s;
+        return optim::AnyOptimizer(optim::GeneticAlgorithm<optim::PcxG3>(g));
+    }
+    if (o.optimizer == "rs") {
+        optim::RandomShootingSettings r;
+        r.samples = 48;
+        r.sampling = optim::Sampling::gaussian; // about the warm start: uniform draws over +-1 rad/s are mostly wasted
+        r.seed = s;
+        return optim::AnyOptimizer(optim::RandomShooting(r));
+    }
+    if (o.optimizer == "cem") {
+        optim::CrossEntropySettings c;
+        c.samples = 48;
+        c.seed = s;
+        return optim::AnyOptimizer(optim::CrossEntropy(c));
+    }
+    optim::GeneticAlgorithmSettings g; // the paper: 48 individuals, tolerance 1e-3
+    g.population = 48;
+    g.tolerance = 1e-3;
+    g.seed = s;
+    return optim::AnyOptimizer(optim::GeneticAlgorithm<>(g));
+}
+
+control::AerosondeTrackingWeights weights(const Options& o)
+{
+    control::AerosondeTrackingWeights w;
+    if (o.w_position.size() == 3) w.position_per_m2 = Vec3(o.w_position[0], o.w_position[1], o.w_position[2]);
+    if (o.w_effort.size() == 4) w.effort_per_unit2 = Eigen::Vector4d(o.w_effort.data());
+    if (o.w_slope.size() == 4) w.slope_per_unit2 = Eigen::Vector4d(o.w_slope.data());
+    if (o.w_beta) w.sideslip_per_rad2 = *o.w_beta;
+    if (o.w_speed) w.airspeed_per_mps2 = *o.w_speed;
+    if (o.w_rates) {
+        w.rate_excess_per_radps2 = *o.w_rates;
+        w.attitude_excess_per_rad2 = *o.w_rates;
+    }
+    if (o.w_course) w.course_per_rad2 = *o.w_course;
+    if (o.w_climb) w.climb_per_rad2 = *o.w_climb;
+    if (o.w_bank) w.bank_per_rad2 = *o.w_bank;
+    if (o.w_pitch) w.pitch_per_rad2 = *o.w_pitch;
+    if (o.rate_limit.size() == 3) w.rate_limit_radps = Vec3(o.rate_limit[0], o.rate_limit[1], o.rate_limit[2]);
+    return w;
+}
+
+io::Json weights_json(const control::AerosondeTrackingWeights& w)
+{
+    return {{"position_per_m2_ned", io::to_json(w.position_per_m2)},
+            {"course_per_rad2", w.course_per_rad2},
+            {"climb_per_rad2", w.climb_per_rad2},
+            {"bank_per_rad2", w.bank_per_rad2},
+            {"pitch_per_rad2", w.pitch_per_rad2},
+            {"airspeed_per_mps2", w.airspeed_per_mps2},
+            {"sideslip_per_rad2", w.sideslip_per_rad2},
+            {"rate_limit_radps", io::to_json(w.rate_limit_radps)},
+            {"rate_excess_per_radps2", w.rate_excess_per_radps2},
+            {"max_bank_rad", w.max_bank_rad},
+            {"max_pitch_rad", w.max_pitch_rad},
+            {"attitude_excess_per_rad2", w.attitude_excess_per_rad2},
+            {"effort_per_unit2", std::vector<double>(w.effort_per_unit2.data(), w.effort_per_unit2.data() + 4)},
+            {"slope_per_unit2", std::vector<double>(w.slope_per_unit2.data(), w.slope_per_unit2.data() + 4)},
+            {"clearance_margin_m", w.clearance_margin_m},
+            {"clearance_per_m2", w.clearance_per_m2}};
+}
+
+int run(const Options& o)
+{
+    MMS_CHECK(o.solve_hz > 0.0, "--solve-hz must be > 0, got ", o.solve_hz);
+    const auto dir = examples::prepare_output_dir(o.out);
+    const Planned p = plan(o);
+    std::printf("%s", p.limits_text.c_str());
+    io::Json j;
+    j["planner"] = {{"status", std::string(pl::to_string(p.status))},
+                    {"time_s", p.plan_time_s},
+                    {"limits_from", p.from_envelope ? "performance envelope" : "flags"},
+                    {"limits", p.limits_text},
+                    {"speed_mps", p.model.speed_mps},
+                    {"turn_radius_m", p.model.turn_radius_m},
+                    {"max_climb_deg", rad_to_deg(p.model.max_climb_rad)},
+                    {"max_descent_deg", rad_to_deg(p.model.max_descent_rad.value_or(p.model.max_climb_rad))},
+                    {"clearance_m", o.clearance_m}};
+    io::write_terrain_csv(dir / "terrain.csv", p.valley.grid);
+    if (p.status != pl::PlanStatus::found) {
+        j["status"] = "planning_failed";
+        io::write_json(dir / "summary.json", j);
+        std::printf("tracking_task: planning failed (%s)\n", std::string(pl::to_string(p.status)).c_str());
+        return examples::exit_failed;
+    }
+    io::write_path_csv(dir / "path.csv", p.path, std::nullopt);
+    io::write_path_csv(dir / "path_dense.csv", p.path, std::nullopt, true);
+    j["path"] = {{"length_m", p.path.length()}, {"duration_s", p.path.duration()},
+                 {"waypoints", p.path.waypoints().size()}};
+
+    // The plant starts trimmed on the path's first state, altitude_offset_m below it.
+    const auto model = dynamics::make_aerosonde();
+    const pl::Waypoint w0 = p.path.dense().front();
+    dynamics::TrimTarget tt;
+    tt.airspeed = w0.speed;
+    tt.altitude = w0.position.z();
+    tt.flight_path = w0.gamma;
+    tt.heading = w0.chi;
+    // Trimmed in the path's initial manoeuvre (its turn rate), as the paper starts "in trim".
+    const double chi_rate = angle_diff(p.path.sample(1.0).chi, w0.chi) / 1.0;
+    if (std::abs(chi_rate) > 1e-4) tt.turn_radius = w0.speed / chi_rate;
+    const auto trim = dynamics::trim(model, tt);
+    MMS_CHECK(static_cast<bool>(trim), "no trim of the Aerosonde at ", w0.speed, " m/s, ", w0.position.z(),
+              " m: ", dynamics::to_string(trim.status));
+    auto x0 = trim.state;
+    const Vec3 ned = ned_from_local(w0.position);
+    x0[dynamics::idx::x] = ned.x();
+    x0[dynamics::idx::y] = ned.y();
+    x0[dynamics::idx::z] = ned.z() + o.altitude_offset_m; // NED: down is +
+
+    const auto w = weights(o);
+    const auto cost = control::aerosonde_tracking_cost(trim.control, &p.valley.grid, o.min_clearance_m, w, trim.alpha);
+    ThreadPool pool(o.threads);
+    control::Nmpc ctl(model, make_optimizer(o), cost, control::paper_nmpc_settings(o.max_generations), &pool);
+    mission::ClosedLoopSettings cs;
+    cs.duration_s = o.duration_s > 0.0 ? o.duration_s : p.path.duration();
+    cs.solve_hz = o.solve_hz;
+    cs.terrain = &p.valley.grid;
+    cs.min_clearance_m = o.min_clearance_m;
+    const double from = deg_to_rad(o.wind_from_deg);
+    cs.wind.steady_ned = Vec3(-o.wind_mps * std::cos(from), -o.wind_mps * std::sin(from), 0.0);
+    if (o.turbulence == "light") cs.turbulence = dynamics::DrydenParams::low_altitude_light();
+    if (o.turbulence == "moderate") cs.turbulence = dynamics::DrydenParams::low_altitude_moderate();
+    cs.seed = Rng::stream(o.seed, 2)();
+    cs.log_every = o.log_every;
+    mission::ClosedLoop loop(model, ctl, p.path, cs);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto log = loop.run(x0, trim.control);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    io::TrajectoryCsvOptions to;
+    to.timing = o.timing;
+    io::write_trajectory_csv(dir / "trajectory.csv", log, to);
+    io::write_events_csv(dir / "events.csv", log.events);
+
+    const auto& s = log.summary;
+    const Floors fl;
+    const bool flown = s.stop == mission::StopReason::path_end || s.stop == mission::StopReason::time_limit;
+    const bool clear = s.min_clearance_m >= o.min_clearance_m;
+    const double rms_floor = o.solve_hz >= 10.0 ? fl.rms_3d_fast_m : fl.rms_3d_m;
+    const bool floors = s.rms_3d_m < rms_floor && s.max_3d_m < fl.max_3d_m &&
+                        rad_to_deg(s.mean_abs_beta_rad) < fl.mean_beta_deg && clear;
+    j["status"] = !flown ? "mission_failed" : (floors ? "ok" : "floors_missed");
+    j["tracking"] = io::to_json(s);
+    j["floors"] = {{"rms_3d_m", rms_floor},
+                   {"max_3d_m", fl.max_3d_m},
+                   {"mean_abs_beta_deg", fl.mean_beta_deg},
+                   {"min_clearance_m", o.min_clearance_m},
+                   {"held", floors}};
+    j["nmpc"] = {{"optimizer", o.optimizer},
+                 {"population", 48},
+                 {"max_generations", o.max_generations},
+                 {"solve_hz", o.solve_hz},
+                 {"integration_hz", 40.0},
+                 {"prediction_s", 1.0},
+                 {"command_s", 1.0},
+                 {"command_hz", 1.0},
+                 {"threads", o.threads},
+                 {"seed", o.seed},
+                 {"weights", weights_json(w)}};
+    j["start"] = {{"trim_status", std::string(dynamics::to_string(trim.status))},
+                  {"trim_control", std::vector<double>(trim.control.data(), trim.control.data() + 4)},
+                  {"altitude_offset_m", o.altitude_offset_m}};
+    j["wall_s"] = wall;
+    io::write_json(dir / "summary.json", j);
+    std::printf("tracking_task (%s, %.0f Hz): %s after %.1f s (%s); after %.0f s: RMS x %.2f y %.2f z %.2f 3-D %.2f m, "
+                "path %.2f m, max %.2f m, mean |beta| %.3f deg, min clearance %.0f m; solve p50 %.1f ms p99 %.1f ms, "
+                "%.0f evaluations, mean cost %.3g; wall %.1f s\n",
+                o.optimizer.c_str(), o.solve_hz, std::string(j["status"]).c_str(), s.flown_s,
+                std::string(mission::to_string(s.stop)).c_str(), s.settle_s, s.rms_x_m, s.rms_y_m, s.rms_z_m,
+                s.rms_3d_m, s.rms_path_distance_m, s.max_3d_m, rad_to_deg(s.mean_abs_beta_rad), s.min_clearance_m,
+                s.solve_ms_p50, s.solve_ms_p99, s.mean_evaluations, s.mean_cost, wall);
+    return flown && floors ? examples::exit_ok : examples::exit_failed;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    CLI::App app("The paper's tracking task: KA* path through the valley, flown by the NMPC (section 5.1, Fig. 5-8)",
+                 "tracking_task");
+    Options o;
+    app.add_option("--optimizer", o.optimizer, "horizon optimizer: ga (SBX/PM, the paper) | pcx (G3-PCX) | rs | cem")
+        ->check(CLI::IsMember({"ga", "pcx", "rs", "cem"}))
+        ->capture_default_str();
+    app.add_option("--solve-hz", o.solve_hz, "NMPC solve rate (the paper: 1 Hz; 40 / rate must be whole)")->capture_default_str();
+    app.add_option("--max-generations", o.max_generations, "generation cap per solve")->capture_default_str();
+    app.add_option("--seed", o.seed, "seed of the optimizer (and turbulence)")->capture_default_str();
+    app.add_option("--threads", o.threads, "threads for the rollouts (results do not depend on it)")->capture_default_str();
+    app.add_option("--duration-s", o.duration_s, "flight time limit (0: the path's duration)")->capture_default_str();
+    app.add_option("--max-climb-deg", o.max_climb_deg, "plan with this climb limit instead of the envelope's (e.g. 6)");
+    app.add_option("--max-descent-deg", o.max_descent_deg, "plan with this descent limit (default: the climb limit)");
+    app.add_option("--clearance-m", o.clearance_m, "planned terrain clearance")->capture_default_str();
+    app.add_option("--min-clearance-m", o.min_clearance_m, "clearance below which the flight stops (a violation)")
+        ->capture_default_str();
+    app.add_option("--altitude-offset-m", o.altitude_offset_m, "start this far below the path (the paper: 2 m)")
+        ->capture_default_str();
+    app.add_option("--wind-mps", o.wind_mps, "steady wind speed (plant only)")->capture_default_str();
+    app.add_option("--wind-from-deg", o.wind_from_deg, "direction the wind blows from")->capture_default_str();
+    app.add_option("--turbulence", o.turbulence, "Dryden turbulence on the plant: none | light | moderate")
+        ->check(CLI::IsMember({"none", "light", "moderate"}))
+        ->capture_default_str();
+    app.add_flag("!--no-timing", o.timing, "write solve_ms as 0 (byte-identical trajectory.csv across runs)");
+    app.add_option("--log-every", o.log_every, "keep every n-th 40 Hz step in trajectory.csv")->capture_default_str();
+    app.add_option("--max-expansions", o.max_expansions, "KA* expansion bound per stage")->capture_default_str();
+    auto* tune = app.add_option_group("tuning", "cost weights (control::AerosondeTrackingWeights)");
+    tune->add_option("--w-position", o.w_position, "N E D weights per m^2")->expected(3)->delimiter(',');
+    tune->add_option("--w-effort", o.w_effort, "command effort weights (about trim)")->expected(4)->delimiter(',');
+    tune->add_option("--w-slope", o.w_slope, "slope weights")->expected(4)->delimiter(',');
+    tune->add_option("--w-beta", o.w_beta, "sideslip weight per rad^2");
+    tune->add_option("--w-speed", o.w_speed, "airspeed weight per (m/s)^2");
+    tune->add_option("--w-rates", o.w_rates, "rate and attitude excess weight");
+    tune->add_option("--w-course", o.w_course, "course weight per rad^2");
+    tune->add_option("--w-climb", o.w_climb, "climb weight per rad^2");
+    tune->add_option("--w-bank", o.w_bank, "bank (coordinated-turn reference) weight per rad^2");
+    tune->add_option("--w-pitch", o.w_pitch, "pitch (gamma + trim alpha) weight per rad^2");
+    tune->add_option("--rate-limit", o.rate_limit, "p,q,r beyond which rates cost (0,0,0: damping on all)")->expected(3)->delimiter(',');
+    app.add_option("--out", o.out, "output directory")->capture_default_str();
+    return mms::examples::run_example(app, argc, argv, [&] { return run(o); });
+}
