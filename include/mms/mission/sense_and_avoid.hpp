@@ -64,9 +64,10 @@ enum class FeatureReferencePolicy {
     /// policy's relative state): for a static obstacle asin(R_c / R), the edge of its collision
     /// cone (a tangent to the passing circle), reaching the paper's 90 deg at R = R_c (abeam at the
     /// passing distance) and moving aft inside it; for an intruder the velocity-obstacle edge.
-    /// sigma* stays the configured one (the paper's 90 deg: level with the obstacle). zeta* is a
-    /// bound here (FeatureTerm::zeta_one_sided): an obstacle already farther aft costs nothing, so
-    /// the aircraft flies the tangent and passes instead of holding the obstacle abeam.
+    /// sigma is not weighed (the cone is horizontal; sigma* = 90 deg would steer the aircraft to
+    /// the obstacle's altitude). zeta* is a bound here (FeatureTerm::zeta_one_sided): an obstacle
+    /// already farther aft costs nothing, so the aircraft flies the tangent and passes instead of
+    /// holding the obstacle abeam.
     safety_cone,
 };
 
@@ -80,7 +81,9 @@ struct SenseAndAvoidSettings {
     /// detection and then chatter between avoiding and rejoining or circle the obstacle
     /// (examples/collision_avoidance.cpp --reference paper; tests/sensing/sense_and_avoid.test.cpp).
     FeatureReferencePolicy reference_policy = FeatureReferencePolicy::safety_cone;
-    double cone_margin = 1.25; ///< safety_cone: passing distance / safety radius (> 1: margin)
+    /// safety_cone: passing distance / safety radius (>= 1: margin). 1.5: at 1.25 the Aerosonde
+    /// passed obstacles 50 m off the path and detected at 1 km at 135-144 m (< 150 m).
+    double cone_margin = 1.5;
     /// The feature term's weights while avoiding [per rad^2], against position tracking weights of
     /// ~1 per m^2 (control::aerosonde_tracking_cost) scaled by tracking_scale_avoiding. 300 and 0.2
     /// were chosen on the Aerosonde (examples/collision_avoidance.cpp sweep: 1e3-1e4 throws it into
@@ -334,7 +337,9 @@ private:
         ft.obstacle_velocity_ned = act->estimate.velocity_ned;
         ft.obstacle_radius_m = obstacles_[act->index].radius_m;
         ft.reference = reference_;
-        ft.sigma_weight = s_.sigma_weight;
+        // The cone is horizontal: under it sigma is left free. Driving sigma to 90 deg steers the
+        // aircraft to the obstacle's altitude: measured, it flew into an obstacle 50 m below.
+        ft.sigma_weight = s_.reference_policy == FeatureReferencePolicy::safety_cone ? 0.0 : s_.sigma_weight;
         ft.zeta_weight = s_.zeta_weight;
         ft.zeta_one_sided = s_.reference_policy == FeatureReferencePolicy::safety_cone;
         sum_.avoiding_feature_error.emplace_back(ctx.t_s, ft.error(act->detection.feature).norm());
