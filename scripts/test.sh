@@ -98,11 +98,13 @@ run_consumer() {
   local mode=$1
   cmake -S tests/cmake_import -B "$prefix/$mode" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DMMS_CONSUMER_MODE="$mode" -DMMS_SOURCE_DIR="$root" -DCMAKE_PREFIX_PATH="$prefix/install" &&
-    cmake --build "$prefix/$mode" && "$prefix/$mode/consumer"
+    cmake --build "$prefix/$mode" && "$prefix/$mode/consumer" &&
+    ctest --test-dir "$prefix/$mode" --output-on-failure # a user's contract-kit test (kit_test)
 }
 for mode in find_package add_subdirectory; do
   if run_consumer "$mode" >"$logs/consumer-$mode.log" 2>&1; then
-    passed=$((passed + 1)); echo "   $mode: $(tail -n 1 "$logs/consumer-$mode.log")"
+    passed=$((passed + 1))
+    echo "   $mode: $(grep -E '^consumer' "$logs/consumer-$mode.log" | tail -n 1); kit_test: $(grep -E 'tests passed' "$logs/consumer-$mode.log" | tail -n 1)"
   else
     failed=$((failed + 1)); tail -n 30 "$logs/consumer-$mode.log"
     echo "test.sh: consumer ($mode) FAILED"
