@@ -123,7 +123,10 @@ TEST_CASE("batch derivative and batch RK4 equal the single-state versions", "[dy
         u(idx::elevator, k) += rng.uniform(-0.1, 0.1);
     }
     derivative_batch(m, x, u, xd);
-    for (int k = 0; k < n; ++k) CHECK(xd.col(k) == m.derivative(x.col(k), u.col(k)));
+    // The model's vectorised batch path equals the scalar one to a few ulp (issue 13: 1e-12 relative).
+    for (int k = 0; k < n; ++k)
+        CHECK((xd.col(k) - m.derivative(x.col(k), u.col(k))).cwiseAbs().maxCoeff() <=
+              1e-12 * m.derivative(x.col(k), u.col(k)).cwiseAbs().maxCoeff());
     Rk4Batch<Aerosonde> integ(n);
     Aerosonde::StateBatch xb = x;
     CHECK(mms::testing::allocations_during([&] { integ.step(m, xb, u, 0.025); }) == 0);

@@ -13,6 +13,7 @@
 // part of the model value: predictions see a frozen wind, the plant simulator calls set_wind().
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -21,6 +22,7 @@
 #include "mms/core/error.hpp"
 #include "mms/dynamics/airframe.hpp"
 #include "mms/dynamics/atmosphere.hpp"
+#include "mms/dynamics/batch_math.hpp"
 #include "mms/dynamics/concepts.hpp"
 #include "mms/dynamics/propulsion.hpp"
 #include "mms/dynamics/wind.hpp"
@@ -33,6 +35,31 @@ inline constexpr int u = 0, v = 1, w = 2, p = 3, q = 4, r = 5, phi = 6, theta = 
                      z = 11, omega = 12;
 inline constexpr int elevator = 0, aileron = 1, rudder = 2, throttle = 3;
 } // namespace idx
+
+/// The inertia terms of the rigid-body rotational equations with a body x-z plane of symmetry
+/// (Beard & McLain, Small Unmanned Aircraft, eq. 3.13, their Gamma_1..Gamma_8; Stevens & Lewis
+/// eq. 1.7-23 in other letters): with G = Jx Jz - Jxz^2,
+///   p_dot = G1 p q - G2 q r + G3 l + G4 n,  q_dot = G5 p r - G6 (p^2 - r^2) + m / Jy,
+///   r_dot = G7 p q - G1 q r + G4 l + G8 n.
+struct InertiaTerms {
+    double g1 = 0, g2 = 0, g3 = 0, g4 = 0, g5 = 0, g6 = 0, g7 = 0, g8 = 0, inv_jy = 0;
+
+    static InertiaTerms of(const MassProperties& m) noexcept
+    {
+        const double g = m.jx * m.jz - m.jxz * m.jxz;
+        InertiaTerms t;
+        t.g1 = (m.jx - m.jy + m.jz) * m.jxz / g;
+        t.g2 = (m.jz * (m.jz - m.jy) + m.jxz * m.jxz) / g;
+        t.g3 = m.jz / g;
+        t.g4 = m.jxz / g;
+        t.g5 = (m.jz - m.jx) / m.jy;
+        t.g6 = m.jxz / m.jy;
+        t.g7 = (m.jx * (m.jx - m.jy) + m.jxz * m.jxz) / g;
+        t.g8 = m.jx / g;
+        t.inv_jy = 1.0 / m.jy;
+        return t;
+    }
+};
 
 /// The environment of a model value.
 struct Environment {
@@ -67,16 +94,7 @@ public:
         prop_.validate();
         env_.wind.validate();
         m_ = a_.mass_properties();
-        const double g = m_.jx * m_.jz - m_.jxz * m_.jxz;
-        c1_ = ((m_.jy - m_.jz) * m_.jz - m_.jxz * m_.jxz) / g;
-        c2_ = (m_.jx - m_.jy + m_.jz) * m_.jxz / g;
-        c3_ = m_.jz / g;
-        c4_ = m_.jxz / g;
-        c5_ = (m_.jz - m_.jx) / m_.jy;
-        c6_ = m_.jxz / m_.jy;
-        c7_ = 1.0 / m_.jy;
-        c8_ = (m_.jx * (m_.jx - m_.jy) + m_.jxz * m_.jxz) / g;
-        c9_ = m_.jx / g;
+        gam_ = InertiaTerms::of(m_);
         r_ac_ = a_.aero_center - m_.cg;
         r_hub_ = a_.prop_hub - m_.cg;
         k_ = a_.induced_drag_factor();
@@ -87,6 +105,7 @@ public:
     const Prop& propulsion() const noexcept { return prop_; }
     const Environment& environment() const noexcept { return env_; }
     const MassProperties& mass_properties() const noexcept { return m_; }
+    const InertiaTerms& inertia_terms() const noexcept { return gam_; }
 
     void set_wind(const Wind& w)
     {
@@ -116,12 +135,19 @@ public:
     /// No checks and no clamping (trim and linearisation probe outside the bounds on purpose).
     State derivative_unclamped(const State& x, const Control& u) const noexcept { return eval(x, u, nullptr); }
 
-    /// Batch form (one column per sample) for population rollouts.
+    /// Batch form (one column per sample) for population rollouts: derivative() of every column,
+    /// equal to it to a few ulp (same clamping, same checks and errors, same engine/propeller and
+    /// ISA tables), computed structure-of-arrays lanes::width columns at a time with vectorised
+    /// sin/cos/atan2/sqrt/exp (fixed_wing_batch.hpp). xdot must be pre-sized; no allocation.
     void derivative_batch(const StateBatch& x, const ControlBatch& u, StateBatch& xdot) const
     {
         MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "FixedWing::derivative_batch: ", x.cols(),
                   " states, ", u.cols(), " controls, ", xdot.cols(), " outputs");
-        for (Eigen::Index k = 0; k < x.cols(); ++k) xdot.col(k) = derivative(State(x.col(k)), Control(u.col(k)));
+        if (!x.allFinite() || !u.allFinite()) [[unlikely]]
+            for (Eigen::Index k = 0; k < x.cols(); ++k)
+                check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::derivative_batch");
+        for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width)
+            eval_lanes(x, u, j0, std::min<Eigen::Index>(lanes::width, x.cols() - j0), xdot);
     }
 
     /// Air data, coefficients, forces and propulsion at (x, u) (controls clamped like derivative()).
@@ -172,9 +198,9 @@ private:
     State eval(const State& x, const Control& ctl, FlightOutputs* out) const noexcept
     {
         const auto& c = a_.aero;
-        const double u = x[0], v = x[1], w = x[2], p = x[3], q = x[4], r = x[5];
-        const double phi = x[6], theta = x[7], psi = x[8];
-        const double de = ctl[0], da = ctl[1], dr = ctl[2], dt = ctl[3];
+        const double u = x[idx::u], v = x[idx::v], w = x[idx::w], p = x[idx::p], q = x[idx::q], r = x[idx::r];
+        const double phi = x[idx::phi], theta = x[idx::theta], psi = x[idx::psi];
+        const double de = ctl[idx::elevator], da = ctl[idx::aileron], dr = ctl[idx::rudder], dt = ctl[idx::throttle];
         const double sf = std::sin(phi), cf = std::cos(phi);
         const double st = std::sin(theta), ct = std::cos(theta);
         const double sp = std::sin(psi), cp = std::cos(psi);
@@ -210,7 +236,7 @@ private:
         const double va_s = clamp(va, a_.va_min, a_.va_max);
         const double a_s = clamp(alpha, a_.alpha_min, a_.alpha_max);
         const double b_s = clamp(beta, a_.beta_min, a_.beta_max);
-        const AirState air = env_.atmosphere.at(-x[11]);
+        const AirState air = env_.atmosphere.at(-x[idx::z]);
         const double qs = 0.5 * air.density * va_s * va_s * a_.wing_area;
         const double inv_2va = 0.5 / va_s;
         const double c2v = a_.chord * inv_2va, b2v = a_.span * inv_2va;
@@ -226,23 +252,11 @@ private:
         }
         const double cl_nodot = cl_static + c.lift_de * de + c2v * c.lift_q * q;
         const double cy = c.side_beta * b_s + c.side_da * da + c.side_dr * dr + b2v * (c.side_p * p + c.side_r * r);
-        const PropulsionForces pf = prop_.evaluate(va_s, x[12], dt, air);
+        const PropulsionForces pf = prop_.evaluate(va_s, x[idx::omega], dt, air);
         const double g = a_.gravity;
         const double gx = -g * st, gy = g * ct * sf, gz = g * ct * cf;
         const bool wind_axes = a_.force_axes == ForceAxes::wind;
 
-        // Body force from lift, drag and side force (per the selected axes).
-        auto body_force = [&](double lift, double drag, double side, double& fx, double& fy, double& fz) {
-            if (wind_axes) {
-                fx = -drag * ca * cb - side * ca * sb + lift * sa;
-                fy = -drag * sb + side * cb;
-                fz = -drag * sa * cb - side * sa * sb - lift * ca;
-            } else {
-                fx = -drag * ca + lift * sa;
-                fy = side;
-                fz = -drag * sa - lift * ca;
-            }
-        };
 
         // alpha_dot terms (CL_alphadot, Cm_alphadot): alpha_dot depends on w_dot, which depends on
         // the lift, which depends on alpha_dot. Lift acts along [sin a, 0, -cos a] and drag/side
@@ -251,7 +265,7 @@ private:
         double alpha_dot = 0.0;
         if ((c.lift_alphadot != 0.0 || c.pitch_alphadot != 0.0) && vxz > 1e-9) {
             double fx, fy, fz;
-            body_force(qs * cl_nodot, 0.0, qs * cy, fx, fy, fz);
+            body_force(wind_axes, qs * cl_nodot, 0.0, qs * cy, ca, sa, cb, sb, fx, fy, fz);
             const double udot0 = r * v - q * w + (fx + pf.thrust) * inv_m_ + gx;
             const double wdot0 = q * u - p * v + fz * inv_m_ + gz;
             // d/dt of the steady wind in body axes is -omega x w_b (the gust is held per step).
@@ -264,7 +278,7 @@ private:
         const double cl = cl_nodot + c2v * c.lift_alphadot * alpha_dot;
         const double cd = drag_coeff(cl, cl_lin, de, da, dr, c2v, q);
         double fx, fy, fz;
-        body_force(qs * cl, qs * cd, qs * cy, fx, fy, fz);
+        body_force(wind_axes, qs * cl, qs * cd, qs * cy, ca, sa, cb, sb, fx, fy, fz);
 
         const double c_roll = c.roll_beta * b_s + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
         const double c_pitch = c.pitch0 + c.pitch_alpha * a_s + c.pitch_de * de +
@@ -277,20 +291,20 @@ private:
         const double mz = qs * a_.span * c_yaw + (r_ac_.x() * fy - r_ac_.y() * fx) - r_hub_.y() * t;
 
         State xd;
-        xd[0] = r * v - q * w + (fx + t) * inv_m_ + gx;
-        xd[1] = p * w - r * u + fy * inv_m_ + gy;
-        xd[2] = q * u - p * v + fz * inv_m_ + gz;
-        xd[3] = (c1_ * r + c2_ * p) * q + c3_ * mx + c4_ * mz;
-        xd[4] = c5_ * p * r - c6_ * (p * p - r * r) + c7_ * my;
-        xd[5] = (c8_ * p - c2_ * r) * q + c4_ * mx + c9_ * mz;
+        xd[idx::u] = r * v - q * w + (fx + t) * inv_m_ + gx;
+        xd[idx::v] = p * w - r * u + fy * inv_m_ + gy;
+        xd[idx::w] = q * u - p * v + fz * inv_m_ + gz;
+        xd[idx::p] = (gam_.g1 * p - gam_.g2 * r) * q + gam_.g3 * mx + gam_.g4 * mz;
+        xd[idx::q] = gam_.g5 * p * r - gam_.g6 * (p * p - r * r) + gam_.inv_jy * my;
+        xd[idx::r] = (gam_.g7 * p - gam_.g1 * r) * q + gam_.g4 * mx + gam_.g8 * mz;
         const double qsr = q * sf + r * cf, inv_ct = 1.0 / ct;
-        xd[6] = p + st * inv_ct * qsr;
-        xd[7] = q * cf - r * sf;
-        xd[8] = qsr * inv_ct;
-        xd[9] = r00 * u + r01 * v + r02 * w;
-        xd[10] = r10 * u + r11 * v + r12 * w;
-        xd[11] = r20 * u + r21 * v + r22 * w;
-        xd[12] = pf.omega_dot;
+        xd[idx::phi] = p + st * inv_ct * qsr;
+        xd[idx::theta] = q * cf - r * sf;
+        xd[idx::psi] = qsr * inv_ct;
+        xd[idx::x] = r00 * u + r01 * v + r02 * w;
+        xd[idx::y] = r10 * u + r11 * v + r12 * w;
+        xd[idx::z] = r20 * u + r21 * v + r22 * w;
+        xd[idx::omega] = pf.omega_dot;
 
         if (out) {
             out->airspeed = va;
@@ -309,11 +323,176 @@ private:
         return xd;
     }
 
+    /// Columns j0 .. j0 + count - 1 through eval()'s equations, one lane per column (lanes past
+    /// `count` repeat the last column and are not stored). Same arithmetic as eval() except the
+    /// transcendentals (lanes::) and sin/cos of the unsaturated alpha taken as w_r/V_xz, u_r/V_xz.
+    void eval_lanes(const StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
+                    StateBatch& xdot) const
+    {
+        using lanes::width;
+        using Lane = lanes::Lane;
+        const auto& c = a_.aero;
+        Lane X[13], U[4];
+        const Control lo = control_lower(), hi = control_upper();
+        for (int k = 0; k < width; ++k) {
+            const Eigen::Index j = j0 + std::min<Eigen::Index>(k, count - 1);
+            for (int i = 0; i < 13; ++i) X[i][k] = xb(i, j);
+            for (int i = 0; i < 4; ++i) U[i][k] = clamp(ub(i, j), lo[i], hi[i]);
+        }
+        Lane sf, cf, st, ct, sp, cp;
+        lanes::sincos(X[idx::phi], sf, cf);
+        lanes::sincos(X[idx::theta], st, ct);
+        lanes::sincos(X[idx::psi], sp, cp);
+        for (int k = 0; k < count; ++k) // |cos theta| > 2e-6 is clear of the scalar check's 1e-6
+            if (!(std::abs(ct[k]) > 2e-6)) [[unlikely]]
+                check_inputs(State(xb.col(j0 + k)), Control(ub.col(j0 + k)), "FixedWing::derivative_batch");
+
+        Lane R[9], ur, vr, wr, vxz2, va2, vxz, va;
+        const Vec3& wn = env_.wind.steady_ned;
+        const Vec3& gb = env_.wind.gust_body;
+        Lane wsx, wsy, wsz;
+        for (int k = 0; k < width; ++k) {
+            R[0][k] = ct[k] * cp[k], R[1][k] = sf[k] * st[k] * cp[k] - cf[k] * sp[k];
+            R[2][k] = cf[k] * st[k] * cp[k] + sf[k] * sp[k];
+            R[3][k] = ct[k] * sp[k], R[4][k] = sf[k] * st[k] * sp[k] + cf[k] * cp[k];
+            R[5][k] = cf[k] * st[k] * sp[k] - sf[k] * cp[k];
+            R[6][k] = -st[k], R[7][k] = sf[k] * ct[k], R[8][k] = cf[k] * ct[k];
+            wsx[k] = R[0][k] * wn.x() + R[3][k] * wn.y() + R[6][k] * wn.z();
+            wsy[k] = R[1][k] * wn.x() + R[4][k] * wn.y() + R[7][k] * wn.z();
+            wsz[k] = R[2][k] * wn.x() + R[5][k] * wn.y() + R[8][k] * wn.z();
+            ur[k] = X[idx::u][k] - wsx[k] - gb.x();
+            vr[k] = X[idx::v][k] - wsy[k] - gb.y();
+            wr[k] = X[idx::w][k] - wsz[k] - gb.z();
+            vxz2[k] = ur[k] * ur[k] + wr[k] * wr[k];
+            va2[k] = vxz2[k] + vr[k] * vr[k];
+        }
+        lanes::sqrt(vxz2, vxz);
+        lanes::sqrt(va2, va);
+        Lane alpha, beta, ca, sa, cb, sb;
+        lanes::atan2(wr, ur, alpha);
+        lanes::atan2(vr, vxz, beta); // = asin(v_r / V_a), better conditioned
+        Lane va_s, a_s, b_s, sn, cs, rho, thrust, roll_torque, omega_dot;
+        const double sin_amin = std::isfinite(a_.alpha_min) ? std::sin(a_.alpha_min) : 0.0;
+        const double cos_amin = std::isfinite(a_.alpha_min) ? std::cos(a_.alpha_min) : 1.0;
+        const double sin_amax = std::isfinite(a_.alpha_max) ? std::sin(a_.alpha_max) : 0.0;
+        const double cos_amax = std::isfinite(a_.alpha_max) ? std::cos(a_.alpha_max) : 1.0;
+        for (int k = 0; k < width; ++k) {
+            const bool has_xz = vxz[k] > 1e-9, has_v = va[k] > 1e-9;
+            const double inv = 1.0 / (has_xz ? vxz[k] : 1.0), inv_v = 1.0 / (has_v ? va[k] : 1.0);
+            ca[k] = has_xz ? ur[k] * inv : 1.0;
+            sa[k] = has_xz ? wr[k] * inv : 0.0;
+            alpha[k] = has_xz ? alpha[k] : 0.0;
+            sb[k] = has_v ? vr[k] * inv_v : 0.0;
+            cb[k] = has_v ? vxz[k] * inv_v : 1.0;
+            beta[k] = has_v ? beta[k] : 0.0;
+            va_s[k] = clamp(va[k], a_.va_min, a_.va_max);
+            a_s[k] = clamp(alpha[k], a_.alpha_min, a_.alpha_max);
+            b_s[k] = clamp(beta[k], a_.beta_min, a_.beta_max);
+            const bool below = alpha[k] < a_.alpha_min, above = alpha[k] > a_.alpha_max;
+            sn[k] = below ? sin_amin : (above ? sin_amax : sa[k]);
+            cs[k] = below ? cos_amin : (above ? cos_amax : ca[k]);
+        }
+        for (int k = 0; k < width; ++k) { // table look-ups: the scalar path's own code, per lane
+            const AirState air = env_.atmosphere.at(-X[idx::z][k]);
+            const PropulsionForces pf = prop_.evaluate(va_s[k], X[idx::omega][k], U[idx::throttle][k], air);
+            rho[k] = air.density;
+            thrust[k] = pf.thrust;
+            roll_torque[k] = pf.roll_torque;
+            omega_dot[k] = pf.omega_dot;
+        }
+        Lane cl_static;
+        for (int k = 0; k < width; ++k) cl_static[k] = c.lift0 + c.lift_alpha * a_s[k];
+        if (a_.lift_model == LiftModel::sigmoid_stall) {
+            Lane e1, e2;
+            for (int k = 0; k < width; ++k) {
+                e1[k] = -a_.stall_rate * (a_s[k] - a_.stall_alpha);
+                e2[k] = a_.stall_rate * (a_s[k] + a_.stall_alpha);
+            }
+            lanes::exp(e1, e1);
+            lanes::exp(e2, e2);
+            for (int k = 0; k < width; ++k) {
+                const double sigma = (1.0 + e1[k] + e2[k]) / ((1.0 + e1[k]) * (1.0 + e2[k]));
+                cl_static[k] = (1.0 - sigma) * cl_static[k] +
+                               sigma * 2.0 * (a_s[k] >= 0.0 ? 1.0 : -1.0) * sn[k] * sn[k] * cs[k];
+            }
+        }
+        const bool wind_axes = a_.force_axes == ForceAxes::wind;
+        const bool has_alphadot = c.lift_alphadot != 0.0 || c.pitch_alphadot != 0.0;
+        const double g = a_.gravity;
+        Lane xd[13];
+        for (int k = 0; k < width; ++k) {
+            const double u = X[idx::u][k], v = X[idx::v][k], w = X[idx::w][k];
+            const double p = X[idx::p][k], q = X[idx::q][k], r = X[idx::r][k];
+            const double de = U[idx::elevator][k], da = U[idx::aileron][k], dr = U[idx::rudder][k];
+            const double qs = 0.5 * rho[k] * va_s[k] * va_s[k] * a_.wing_area;
+            const double inv_2va = 0.5 / va_s[k];
+            const double c2v = a_.chord * inv_2va, b2v = a_.span * inv_2va;
+            const double cl_nodot = cl_static[k] + c.lift_de * de + c2v * c.lift_q * q;
+            const double cy = c.side_beta * b_s[k] + c.side_da * da + c.side_dr * dr + b2v * (c.side_p * p + c.side_r * r);
+            const double gx = -g * st[k], gy = g * ct[k] * sf[k], gz = g * ct[k] * cf[k];
+            double alpha_dot = 0.0, fx, fy, fz;
+            if (has_alphadot) {
+                body_force(wind_axes, qs * cl_nodot, 0.0, qs * cy, ca[k], sa[k], cb[k], sb[k], fx, fy, fz);
+                const double udot0 = r * v - q * w + (fx + thrust[k]) * inv_m_ + gx;
+                const double wdot0 = q * u - p * v + fz * inv_m_ + gz;
+                const double urdot = udot0 + (q * wsz[k] - r * wsy[k]);
+                const double wrdot = wdot0 + (p * wsy[k] - q * wsx[k]);
+                const double n0 = ur[k] * wrdot - wr[k] * urdot;
+                const double k_ad = qs * c2v * c.lift_alphadot;
+                const double ad = n0 / (vxz2[k] + k_ad * vxz[k] * inv_m_);
+                alpha_dot = vxz[k] > 1e-9 ? ad : 0.0;
+            }
+            const double cl = cl_nodot + c2v * c.lift_alphadot * alpha_dot;
+            const double cd = drag_coeff(cl, c.lift0 + c.lift_alpha * a_s[k], de, da, dr, c2v, q);
+            body_force(wind_axes, qs * cl, qs * cd, qs * cy, ca[k], sa[k], cb[k], sb[k], fx, fy, fz);
+            const double c_roll = c.roll_beta * b_s[k] + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
+            const double c_pitch = c.pitch0 + c.pitch_alpha * a_s[k] + c.pitch_de * de +
+                                   c2v * (c.pitch_q * q + c.pitch_alphadot * alpha_dot);
+            const double c_yaw = c.yaw_beta * b_s[k] + c.yaw_da * da + c.yaw_dr * dr + b2v * (c.yaw_p * p + c.yaw_r * r);
+            const double t = thrust[k];
+            const double mx = qs * a_.span * c_roll + (r_ac_.y() * fz - r_ac_.z() * fy) + roll_torque[k];
+            const double my = qs * a_.chord * c_pitch + (r_ac_.z() * fx - r_ac_.x() * fz) + r_hub_.z() * t;
+            const double mz = qs * a_.span * c_yaw + (r_ac_.x() * fy - r_ac_.y() * fx) - r_hub_.y() * t;
+            xd[idx::u][k] = r * v - q * w + (fx + t) * inv_m_ + gx;
+            xd[idx::v][k] = p * w - r * u + fy * inv_m_ + gy;
+            xd[idx::w][k] = q * u - p * v + fz * inv_m_ + gz;
+            xd[idx::p][k] = (gam_.g1 * p - gam_.g2 * r) * q + gam_.g3 * mx + gam_.g4 * mz;
+            xd[idx::q][k] = gam_.g5 * p * r - gam_.g6 * (p * p - r * r) + gam_.inv_jy * my;
+            xd[idx::r][k] = (gam_.g7 * p - gam_.g1 * r) * q + gam_.g4 * mx + gam_.g8 * mz;
+            const double qsr = q * sf[k] + r * cf[k], inv_ct = 1.0 / ct[k];
+            xd[idx::phi][k] = p + st[k] * inv_ct * qsr;
+            xd[idx::theta][k] = q * cf[k] - r * sf[k];
+            xd[idx::psi][k] = qsr * inv_ct;
+            xd[idx::x][k] = R[0][k] * u + R[1][k] * v + R[2][k] * w;
+            xd[idx::y][k] = R[3][k] * u + R[4][k] * v + R[5][k] * w;
+            xd[idx::z][k] = R[6][k] * u + R[7][k] * v + R[8][k] * w;
+            xd[idx::omega][k] = omega_dot[k];
+        }
+        for (int k = 0; k < count; ++k)
+            for (int i = 0; i < 13; ++i) xdot(i, j0 + k) = xd[i][k];
+    }
+
+    /// Body-axis force from lift, drag and side force (AeroSim: wind axes; Beard & McLain: the
+    /// stability-axis lift/drag with the side force along body y).
+    static void body_force(bool wind_axes, double lift, double drag, double side, double ca, double sa, double cb,
+                           double sb, double& fx, double& fy, double& fz) noexcept
+    {
+        if (wind_axes) {
+            fx = -drag * ca * cb - side * ca * sb + lift * sa;
+            fy = -drag * sb + side * cb;
+            fz = -drag * sa * cb - side * sa * sb - lift * ca;
+        } else {
+            fx = -drag * ca + lift * sa;
+            fy = side;
+            fz = -drag * sa - lift * ca;
+        }
+    }
+
     AirframeParams a_;
     Prop prop_;
     Environment env_;
     MassProperties m_;
-    double c1_ = 0, c2_ = 0, c3_ = 0, c4_ = 0, c5_ = 0, c6_ = 0, c7_ = 0, c8_ = 0, c9_ = 0;
+    InertiaTerms gam_{};
     Vec3 r_ac_ = Vec3::Zero(), r_hub_ = Vec3::Zero();
     double k_ = 0, inv_m_ = 0;
 };
