@@ -43,6 +43,11 @@ struct FeatureTerm {
     /// clear. The collision-cone reference of mission::SenseAndAvoid uses it, so holding the
     /// obstacle at the reference does not turn into circling it.
     bool zeta_one_sided = false;
+    /// false (the paper): the camera is the body frame. true: a roll/pitch-stabilised camera (the
+    /// heading frame), so zeta is the horizontal bearing from the heading and stays defined for an
+    /// obstacle passing below or above; the collision-cone reference uses it (in the body frame
+    /// an obstacle 50 m below swung through the pole and the aircraft flew over it, measured).
+    bool level_frame = false;
 
     void validate() const
     {
@@ -62,7 +67,9 @@ struct FeatureTerm {
     Vec3 predicted_body_point(const FlightSample& flight, double t_s) const noexcept
     {
         const Vec3 obs = obstacle_ned + (t_s - t0_s) * obstacle_velocity_ned;
-        return ned_from_body(flight.phi, flight.theta, flight.psi).transpose() * (obs - flight.position_ned);
+        const Eigen::Matrix3d c = level_frame ? ned_from_body(0.0, 0.0, flight.psi)
+                                              : ned_from_body(flight.phi, flight.theta, flight.psi);
+        return c.transpose() * (obs - flight.position_ned);
     }
 
     /// The feature the camera would see from `flight` at t (the NMPC's prediction of it). A point

@@ -67,7 +67,8 @@ enum class FeatureReferencePolicy {
     /// sigma is not weighed (the cone is horizontal; sigma* = 90 deg would steer the aircraft to
     /// the obstacle's altitude). zeta* is a bound here (FeatureTerm::zeta_one_sided): an obstacle
     /// already farther aft costs nothing, so the aircraft flies the tangent and passes instead of
-    /// holding the obstacle abeam.
+    /// holding the obstacle abeam; and the feature is taken in the heading frame
+    /// (FeatureTerm::level_frame), where the bearing of an obstacle below or above stays defined.
     safety_cone,
 };
 
@@ -342,6 +343,7 @@ private:
         ft.sigma_weight = s_.reference_policy == FeatureReferencePolicy::safety_cone ? 0.0 : s_.sigma_weight;
         ft.zeta_weight = s_.zeta_weight;
         ft.zeta_one_sided = s_.reference_policy == FeatureReferencePolicy::safety_cone;
+        ft.level_frame = s_.reference_policy == FeatureReferencePolicy::safety_cone;
         sum_.avoiding_feature_error.emplace_back(ctx.t_s, ft.error(act->detection.feature).norm());
     }
 
