@@ -146,3 +146,89 @@ static void BM_PointMassRollout40(benchmark::State& st)
     st.SetItemsProcessed(st.iterations());
 }
 BENCHMARK(BM_PointMassRollout40)->Unit(benchmark::kMicrosecond);
+
+// The NMPC's batch rollout (nmpc.hpp run_block): 48 candidates (the paper's GA population), a
+// different ramp each, 1 s = 40 RK4 steps at 40 Hz through Rk4Batch -> FixedWing::derivative_batch
+// (the structure-of-arrays lanes path). per_candidate_us is the figure the floor is on
+// (<= 2 us); the scalar figure is BM_AerosondeRollout40 / ScalarRollout/48 below.
+static void BM_BatchRollout(benchmark::State& st)
+{
+    const auto& s = setup();
+    const auto n = static_cast<Eigen::Index>(st.range(0));
+    Aerosonde::StateBatch x(13, n);
+    Aerosonde::ControlBatch u(4, n), slope(4, n);
+    mms::Rng rng(3);
+    for (Eigen::Index k = 0; k < n; ++k)
+        for (int i = 0; i < 4; ++i) slope(i, k) = rng.uniform(-0.2, 0.2);
+    Rk4Batch<Aerosonde> integ(n);
+    for (auto _ : st) {
+        x.colwise() = s.trimmed.state;
+        for (int k = 0; k < 40; ++k) {
+            const double tau = (k + 0.5) * 0.025;
+            for (Eigen::Index c = 0; c < n; ++c) u.col(c) = s.trimmed.control + tau * slope.col(c);
+            integ.step(s.model, x, u, 0.025);
+        }
+        benchmark::DoNotOptimize(x.data());
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations() * n);
+    st.counters["per_candidate_us"] =
+        benchmark::Counter(static_cast<double>(st.iterations() * n) * 1e-6,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    st.counters["derivatives_per_s"] =
+        benchmark::Counter(static_cast<double>(st.iterations() * n * 160), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_BatchRollout)->Name("BatchRollout")->Arg(48)->Arg(8)->Arg(16)->Unit(benchmark::kMicrosecond);
+
+// The same 48 candidates column by column through the scalar derivative (the pre-batch path).
+static void BM_ScalarRollout(benchmark::State& st)
+{
+    const auto& s = setup();
+    const auto n = static_cast<Eigen::Index>(st.range(0));
+    Aerosonde::StateBatch x(13, n);
+    Aerosonde::ControlBatch slope(4, n);
+    mms::Rng rng(3);
+    for (Eigen::Index k = 0; k < n; ++k)
+        for (int i = 0; i < 4; ++i) slope(i, k) = rng.uniform(-0.2, 0.2);
+    for (auto _ : st) {
+        for (Eigen::Index c = 0; c < n; ++c) {
+            Aerosonde::State xc = s.trimmed.state;
+            for (int k = 0; k < 40; ++k) {
+                const Aerosonde::Control uc = s.trimmed.control + ((k + 0.5) * 0.025) * slope.col(c);
+                xc = Rk4{}.step(s.model, xc, uc, 0.025);
+            }
+            x.col(c) = xc;
+        }
+        benchmark::DoNotOptimize(x.data());
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations() * n);
+    st.counters["per_candidate_us"] =
+        benchmark::Counter(static_cast<double>(st.iterations() * n) * 1e-6,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ScalarRollout)->Name("ScalarRollout")->Arg(48)->Unit(benchmark::kMicrosecond);
+
+// Arithmetic limit of this build: independent multiply-add chains, scalar and 2-wide (SSE2, the
+// baseline x86-64 target the project compiles for: no -march flag), 16 chains to cover latency.
+// flops_per_s = 2 flops (mul + add) x chains x lanes per iteration.
+template <int Lanes>
+static void BM_PeakMulAdd(benchmark::State& st)
+{
+    using V = Eigen::Array<double, Lanes, 1>;
+    std::array<V, 16> acc;
+    for (std::size_t i = 0; i < acc.size(); ++i) acc[i] = V::Constant(1.0 + 1e-3 * static_cast<double>(i));
+    V a = V::Constant(0.999999), b = V::Constant(1e-7);
+    benchmark::DoNotOptimize(a);
+    benchmark::DoNotOptimize(b);
+    constexpr int inner = 256;
+    for (auto _ : st) {
+        for (int r = 0; r < inner; ++r)
+            for (auto& v : acc) v = v * a + b;
+        benchmark::DoNotOptimize(acc);
+    }
+    st.counters["flops_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()) * inner * 16 * Lanes * 2,
+                                                    benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PeakMulAdd<1>)->Name("PeakMulAdd/scalar");
+BENCHMARK(BM_PeakMulAdd<2>)->Name("PeakMulAdd/simd2");
