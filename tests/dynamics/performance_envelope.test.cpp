@@ -269,6 +269,9 @@ TEST_CASE("envelope: bad input is an mms::Error naming the problem", "[dynamics]
     s.flight_path_tolerance_rad = not_a_number;
     CHECK_THROWS_AS(steepest_flight_path(m, 25.0, 1000.0, +1, s), mms::Error);
     s = {};
+    s.scan_step_rad = 1e-300; // would be an unbounded scan
+    CHECK_THROWS_WITH(steepest_flight_path(m, 25.0, 1000.0, +1, s), Catch::Contains("scan_step_rad"));
+    s = {};
     s.max_bisections = 0;
     CHECK_THROWS_WITH(steepest_flight_path(m, 25.0, 1000.0, +1, s), Catch::Contains("max_bisections"));
 }

@@ -121,6 +121,8 @@ TEST_CASE("planner limits: bad input", "[mission][limits]")
     CHECK_THROWS_WITH(planner_limits(m, bad([](auto& s) { s.altitude_max_m = 500.0; })), Catch::Contains("band"));
     CHECK_THROWS_AS(planner_limits(m, bad([&](auto& s) { s.altitude_min_m = nan; })), Error);
     CHECK_THROWS_AS(planner_limits(m, bad([](auto& s) { s.altitude_step_m = 0.0; })), Error);
+    CHECK_THROWS_WITH(planner_limits(m, bad([](auto& s) { s.altitude_step_m = 1e-300; })),
+                      Catch::Contains("band samples"));
     CHECK_THROWS_WITH(planner_limits(m, bad([](auto& s) { s.candidate_speeds_mps.clear(); })),
                       Catch::Contains("no candidate speeds"));
     CHECK_THROWS_WITH(planner_limits(m, bad([](auto& s) { s.climb_margin = 0.0; })), Catch::Contains("margins"));

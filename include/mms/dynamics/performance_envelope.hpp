@@ -58,7 +58,8 @@ struct EnvelopeSettings {
         MMS_CHECK(std::isfinite(max_flight_path_rad) && max_flight_path_rad > 0.0 && max_flight_path_rad < 1.2,
                   "EnvelopeSettings: max_flight_path_rad must be in (0, 1.2) (the trim's range), got ",
                   max_flight_path_rad);
-        require_positive(scan_step_rad, "EnvelopeSettings: scan_step_rad");
+        MMS_CHECK(std::isfinite(scan_step_rad) && scan_step_rad >= 1e-4,
+                  "EnvelopeSettings: scan_step_rad must be >= 1e-4 rad (bounded scan), got ", scan_step_rad);
         require_positive(flight_path_tolerance_rad, "EnvelopeSettings: flight_path_tolerance_rad");
         require_positive(bank_tolerance_rad, "EnvelopeSettings: bank_tolerance_rad");
         require_positive(ceiling_tolerance_m, "EnvelopeSettings: ceiling_tolerance_m");

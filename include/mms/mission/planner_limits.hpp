@@ -54,6 +54,9 @@ struct PlannerLimitSettings {
         MMS_CHECK(altitude_max_m >= altitude_min_m, "PlannerLimitSettings: altitude band [", altitude_min_m, ", ",
                   altitude_max_m, "] m is empty");
         require_positive(altitude_step_m, "PlannerLimitSettings: altitude_step_m");
+        MMS_CHECK((altitude_max_m - altitude_min_m) / altitude_step_m <= 1000.0,
+                  "PlannerLimitSettings: more than 1000 band samples (altitude_step_m ", altitude_step_m, " m over ",
+                  altitude_max_m - altitude_min_m, " m)");
         MMS_CHECK(speed_mps.has_value() || !candidate_speeds_mps.empty(),
                   "PlannerLimitSettings: no candidate speeds and no fixed speed_mps");
         if (speed_mps) require_positive(*speed_mps, "PlannerLimitSettings: speed_mps");
