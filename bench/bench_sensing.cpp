@@ -89,6 +89,7 @@ control::FeatureTerm active_feature(const Situation& s)
     f.obstacle_radius_m = 30.0;
     f.reference.zeta = std::asin(217.5 / 1500.0); // the collision-cone edge the supervisor would set
     f.zeta_one_sided = true;
+    f.level_frame = true;
     const mission::SenseAndAvoidSettings d;
     f.sigma_weight = d.sigma_weight;
     f.zeta_weight = d.zeta_weight;

@@ -122,6 +122,22 @@ TEST_CASE("feature term: the zeta error wraps across the tail and vanishes at th
     CHECK(std::isinf(stage_cost(term, level, 0.0)));
 }
 
+TEST_CASE("feature term: the level (heading) frame ignores roll and pitch", "[sensing][feature-term]")
+{
+    FeatureTerm term;
+    term.obstacle_ned = Vec3(300.0, 400.0, -950.0); // 500 m away horizontally, 50 m below (NED z down)
+    const FlightSample banked = flight_at(Vec3(0, 0, -1000), 0.6, 0.2, 0.3);
+    const FlightSample level = flight_at(Vec3(0, 0, -1000), 0.0, 0.0, 0.3);
+    term.level_frame = true;
+    const auto a = term.predicted_feature(banked, 0.0), b = term.predicted_feature(level, 0.0);
+    CHECK(a.sigma == Approx(b.sigma));
+    CHECK(a.zeta == Approx(b.zeta));
+    CHECK(a.zeta == Approx(std::atan2(400.0, 300.0) - 0.3));             // bearing from the heading
+    CHECK(a.sigma == Approx(mms::pi / 2 - std::atan2(50.0, 500.0)));   // below: sigma < 90 deg
+    term.level_frame = false; // the body frame sees the roll
+    CHECK(std::abs(term.predicted_feature(banked, 0.0).sigma - a.sigma) > 0.1);
+}
+
 TEST_CASE("feature term: the prediction is the integral of eq. 5 (static and moving obstacles)",
           "[sensing][feature-term]")
 {
