@@ -27,7 +27,6 @@ inline constexpr double pio2_mid = pio2 - pio2_hi;
 inline constexpr double pi_v = 3.141592653589793;
 
 inline double round_nearest(double v) noexcept { return (v + round_magic) - round_magic; }
-inline bool is_integer(double v) noexcept { return v == round_nearest(v); }
 
 // Taylor series of sin r / r and (cos r - 1 + r^2/2) / r^4 on |r| <= pi/4: the first omitted terms
 // are r^19/19! < 1e-19 and r^20/20! < 1e-20 relative.
@@ -99,12 +98,15 @@ inline void sincos(const Lane& x, Lane& s, Lane& c) noexcept
         const double n = round_nearest(x[k] * two_over_pi);
         const double r = ((x[k] - n * pio2_hi) - n * pio2_mid) - n * pio2_tail;
         const double sr = sin_poly(r), cr = cos_poly(r);
-        const bool odd = !is_integer(0.5 * n);                      // n = 1, 3 (mod 4)
-        const double half = odd ? 0.5 * n - 0.5 : 0.5 * n;          // floor(n / 2)
-        const bool upper = !is_integer(0.5 * half);                 // n = 2, 3 (mod 4)
-        const double sv = odd ? cr : sr, cv = odd ? sr : cr;
-        s[k] = upper ? -sv : sv;
-        c[k] = (odd != upper) ? -cv : cv;                           // n = 1, 2 (mod 4)
+        // Quadrant bits as 0/1 doubles, no comparison (so the loop vectorises): floor(v / 2) =
+        // round(v / 2 - 1/4) for an integer v; products with 0/1 and sums with 0 are exact.
+        const double half = round_nearest(0.5 * n - 0.25);
+        const double odd = n - 2.0 * half;                               // n = 1, 3 (mod 4)
+        const double upper = half - 2.0 * round_nearest(0.5 * half - 0.25); // n = 2, 3 (mod 4)
+        const double flip_c = odd + upper - 2.0 * odd * upper;          // n = 1, 2 (mod 4)
+        const double sv = sr * (1.0 - odd) + cr * odd, cv = cr * (1.0 - odd) + sr * odd;
+        s[k] = sv * (1.0 - 2.0 * upper);
+        c[k] = cv * (1.0 - 2.0 * flip_c);
     }
 }
 
