@@ -52,7 +52,7 @@ struct Options {
     std::string intruder = "none";
     double intruder_speed_mps = 20.0;
     std::string reference = "cone";
-    std::string side = "fixed";
+    std::string side = "behind";
     std::string range_policy = "true";
     double assumed_range_m = 1000.0;
     double feature_weight = 300.0; // mission::SenseAndAvoidSettings' defaults
@@ -122,7 +122,9 @@ mission::SenseAndAvoidSettings sa_settings(const Options& o)
     mission::SenseAndAvoidSettings s;
     s.reference_policy = o.reference == "paper" ? mission::FeatureReferencePolicy::constant
                                                 : mission::FeatureReferencePolicy::safety_cone;
-    s.side = o.side == "nearest" ? mission::AvoidanceSide::nearest : mission::AvoidanceSide::fixed;
+    s.side = o.side == "nearest" ? mission::AvoidanceSide::nearest
+             : o.side == "fixed"  ? mission::AvoidanceSide::fixed
+                                  : mission::AvoidanceSide::behind;
     s.range.source = o.range_policy == "assumed"     ? sensing::RangeSource::assumed
                      : o.range_policy == "estimated" ? sensing::RangeSource::estimated
                                                      : sensing::RangeSource::true_range;
@@ -315,8 +317,10 @@ int main(int argc, char** argv)
     app.add_option("--reference", o.reference, "feature reference: cone (collision-cone edge) | paper (constant 90, 90 deg)")
         ->check(CLI::IsMember({"cone", "paper"}))
         ->capture_default_str();
-    app.add_option("--side", o.side, "obstacle kept on: fixed (the reference's side, starboard) | nearest")
-        ->check(CLI::IsMember({"fixed", "nearest"}))
+    app.add_option("--side", o.side,
+                   "obstacle kept on: behind (behind an intruder crossing the line of sight, else starboard) | fixed "
+                   "(the reference's side, starboard) | nearest")
+        ->check(CLI::IsMember({"behind", "fixed", "nearest"}))
         ->capture_default_str();
     app.add_option("--range-policy", o.range_policy, "range behind the prediction: true | assumed | estimated")
         ->check(CLI::IsMember({"true", "assumed", "estimated"}))

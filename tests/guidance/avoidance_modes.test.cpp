@@ -168,3 +168,68 @@ TEST_CASE("passing bearing: the collision-cone edge for static obstacles, the ve
     CHECK(mms::sensing::closest_approach(r, vo - vown).distance_m == Approx(200.0).margin(0.01));
     CHECK_THROWS_AS(passing_bearing(r, vo, v, -1.0, 1.0), mms::Error);
 }
+
+namespace {
+/// The example's 90-degree crossing: own ship at the origin flying north at 25 m/s, an intruder at
+/// `speed` from the east (`from_right` = +1) or west (-1) that would meet it on the path after
+/// `range / closing` s.
+struct Crossing {
+    Vec3 relative, velocity;
+};
+Crossing crossing(double speed, double from_right, double range = 1900.0)
+{
+    const double tm = range / std::hypot(25.0, speed);
+    return {Vec3(25.0 * tm, from_right * speed * tm, 0.0), Vec3(0.0, -from_right * speed, 0.0)};
+}
+} // namespace
+
+TEST_CASE("passing side and bearing: behind a crossing intruder from either side, the velocity-obstacle edge "
+          "on both sides, starboard otherwise",
+          "[guidance][avoidance]")
+{
+    const Vec3 v(25, 0, 0);
+    const double pass = 245.0; // radius 20 m + 1.5 x 150 m, the supervisor's cone
+    for (const double speed : {20.0, 35.0, 54.5}) {       // closing 32, 43, 60 m/s
+        for (const double from_right : {1.0, -1.0}) {
+            CAPTURE(speed, from_right);
+            const Crossing c = crossing(speed, from_right);
+            const PassingSide p = choose_passing_side(c.relative, c.velocity, v, pass);
+            // Behind it: from the right keep it to port and turn right (towards where it came from).
+            CHECK(p.side == -from_right);
+            CHECK(p.across_mps == Approx(-from_right * speed * c.relative.x() / c.relative.norm()));
+            CHECK(p.bearing_rad == Approx(passing_bearing(c.relative, c.velocity, v, pass, p.side)));
+            // Both edges are real turns away from the (constant-bearing) collision course: flying
+            // either heading straight passes at the passing distance, on the side asked for. (The
+            // bearing of the line of sight was returned as 0 for both: no turn at all.)
+            for (const double side : {1.0, -1.0}) {
+                const double turn = side > 0 ? p.turn_starboard_rad : p.turn_port_rad;
+                CHECK(turn * side < -0.05); // starboard side: turn left; port: right
+                const Vec3 vown = 25.0 * Vec3(std::cos(turn), std::sin(turn), 0.0);
+                const auto cpa = mms::sensing::closest_approach(c.relative, c.velocity - vown);
+                CHECK(cpa.distance_m == Approx(pass).margin(0.5));
+                // It passes on that side: at the CPA it is to the right (side +1) of the own track.
+                const Vec3 at = c.relative + cpa.time_s * (c.velocity - vown);
+                CHECK((vown.x() * at.y() - vown.y() * at.x()) * side > 0.0);
+            }
+            // The chosen heading crosses the intruder's track after the intruder went by (behind it).
+            const double h = from_right > 0 ? p.turn_port_rad : p.turn_starboard_rad;
+            const Vec3 vown = 25.0 * Vec3(std::cos(h), std::sin(h), 0.0);
+            const double t_cross = c.relative.x() / vown.x();
+            const double intruder_y = c.relative.y() + c.velocity.y() * t_cross;
+            CHECK((vown.y() * t_cross - intruder_y) * from_right > 0.0);
+        }
+    }
+    // Static obstacle dead ahead or off the path, head-on and overtaken intruders: nothing crosses
+    // the line of sight: starboard, the paper's side.
+    CHECK(choose_passing_side(Vec3(1000, 0, 0), Vec3::Zero(), v, pass).side == 1.0);
+    CHECK(choose_passing_side(Vec3(1900, 0, 0), Vec3(-20, 0, 0), v, pass).side == 1.0);
+    CHECK(choose_passing_side(Vec3(1900, 0, 0), Vec3(10, 0, 0), v, pass).side == 1.0);
+    const Vec3 left(std::sqrt(1000.0 * 1000.0 - 50.0 * 50.0), -50.0, 0.0);
+    const PassingSide pl = choose_passing_side(left, Vec3::Zero(), v, pass);
+    CHECK(pl.side == 1.0);
+    CHECK(pl.turn_port_rad == Approx(std::asin(pass / 1000.0) - std::asin(0.05)).margin(1e-5));
+    CHECK(pl.turn_starboard_rad == Approx(-std::asin(pass / 1000.0) - std::asin(0.05)).margin(1e-5));
+    CHECK_THROWS_AS(choose_passing_side(Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0), Vec3::Zero(), v, pass),
+                    mms::Error);
+    CHECK_THROWS_AS(choose_passing_side(Vec3(1000, 0, 0), Vec3::Zero(), v, -1.0), mms::Error);
+}

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -143,6 +144,31 @@ TEST_CASE("sense & avoid in the closed loop: a head-on intruder closing at 45 m/
     CHECK_FALSE(f.summary.collided);
     CHECK(f.summary.avoid_start_t_s == 0.0);
     CHECK(f.summary.min_separation_m >= 150.0);
+}
+
+TEST_CASE("sense & avoid in the closed loop: an intruder crossing from the right is passed behind",
+          "[sensing][sense-and-avoid]")
+{
+    // 90-degree crossing from the east at 35 m/s (43 m/s closing) that meets the path 1000 m away.
+    // The fixed starboard side turned left, ahead of it (the Aerosonde: a collision); behind it is
+    // the turn right.
+    const double tm = 1000.0 / std::hypot(25.0, 35.0);
+    const Flight f = fly({sphere(Vec3(25.0 * tm, 35.0 * tm, 1000), 10.0, Vec3(0, -35, 0))}, point_mass_sas(), 40.0);
+    REQUIRE_FALSE(f.transitions.empty());
+    CHECK(f.transitions.front().to == guidance::AvoidanceMode::avoiding);
+    // The side is decided once, at the avoid transition, and logged in that mode event's reason.
+    const auto mode_event = std::find_if(f.log.events.events.begin(), f.log.events.events.end(),
+                                         [](const auto& e) { return e.kind == "mode"; });
+    REQUIRE(mode_event != f.log.events.events.end());
+    CHECK_THAT(mode_event->detail, Catch::Contains("-> avoiding") && Catch::Contains("to port") &&
+                                       Catch::Contains("behind it"));
+    CHECK_FALSE(f.summary.collided);
+    CHECK(f.summary.min_separation_m >= 150.0);
+    // It turned right (east, towards where the intruder came from) before the encounter.
+    double max_east = 0.0;
+    for (const auto& r : f.log.rows)
+        if (r.t_s < tm) max_east = std::max(max_east, r.position.y());
+    CHECK(max_east > 50.0);
 }
 
 TEST_CASE("sense & avoid settings: bad input throws mms::Error", "[sensing][sense-and-avoid][bad-input]")

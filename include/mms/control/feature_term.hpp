@@ -43,6 +43,10 @@ struct FeatureTerm {
     /// clear. The collision-cone reference of mission::SenseAndAvoid uses it, so holding the
     /// obstacle at the reference does not turn into circling it.
     bool zeta_one_sided = false;
+    /// One-sided: the clear side of zeta*, +1 larger zeta (the obstacle kept to the right), -1
+    /// smaller; 0: the sign of zeta*. Explicit because a velocity-obstacle edge on the port side
+    /// can lie at a positive bearing (an intruder crossing from the right, passed behind).
+    double zeta_clear_side = 0.0;
     /// false (the paper): the camera is the body frame. true: a roll/pitch-stabilised camera (the
     /// heading frame), so zeta is the horizontal bearing from the heading and stays defined for an
     /// obstacle passing below or above; the collision-cone reference uses it (in the body frame
@@ -90,7 +94,8 @@ struct FeatureTerm {
     Eigen::Vector2d error(const sensing::Feature& f) const noexcept
     {
         Eigen::Vector2d e = sensing::feature_error(f, reference);
-        if (zeta_one_sided && (reference.zeta >= 0.0 ? e(1) > 0.0 : e(1) < 0.0)) e(1) = 0.0;
+        const bool right = zeta_clear_side != 0.0 ? zeta_clear_side > 0.0 : reference.zeta >= 0.0;
+        if (zeta_one_sided && (right ? e(1) > 0.0 : e(1) < 0.0)) e(1) = 0.0;
         return e;
     }
 

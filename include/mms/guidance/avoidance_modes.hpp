@@ -30,6 +30,7 @@
 #include <utility>
 #include <vector>
 
+#include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/sensing/detection.hpp"
 
@@ -123,10 +124,11 @@ inline Threat assess_threat(int obstacle_id, const Vec3& relative_ned, const Vec
 }
 
 /// The obstacle bearing (from the nose, horizontal, positive right) that the nearest heading
-/// passing it at `pass_m` would give: the heading offset delta in [0, pi] from the line of sight,
-/// turned away on `side` (+1: keep the obstacle to the right, -1: to the left), the smallest one
-/// whose horizontal CPA with the relative velocity is >= pass_m (or whose range opens). Returns
-/// side * delta. A static obstacle gives asin(pass / R) (the edge of its collision cone); a moving
+/// passing it at `pass_m` would give: the heading offset delta in [0, pi] from the intercept
+/// heading (the line of sight for a static or head-on obstacle), turned away on `side` (+1: keep
+/// the obstacle to the right, -1: to the left), the smallest one whose horizontal CPA with the
+/// relative velocity is >= pass_m (or whose range opens). Returns the obstacle's bearing from that
+/// heading (side * delta when static). A static obstacle gives asin(pass / R) (the edge of its collision cone); a moving
 /// one the velocity-obstacle edge for the own ground speed. Inside pass_m (R < pass_m) the offset
 /// moves aft, to pi/2 + acos(R / pass), so the aircraft opens the range instead of circling.
 inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_velocity_ned,
@@ -139,8 +141,27 @@ inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_vel
     if (range < pass_m) return side * (0.5 * pi + std::acos(range / pass_m));
     if (speed <= 0.0) return side * std::asin(pass_m / range);
     const double los = std::atan2(r.y(), r.x());
+    // The scan starts inside the collision set: at the intercept heading (the relative velocity
+    // straight at the obstacle: the own velocity matches the obstacle's across the line of sight),
+    // which is the line of sight for a static or head-on one. Why not the line of sight itself:
+    // flying at a crossing intruder's present position passes behind it, so a scan from there
+    // stopped at once and returned a bearing of 0 on either side; a one-sided bound of 0 then let
+    // the aircraft hold the constant-bearing collision course (measured: 56-106 m and a collision
+    // at 32-60 m/s closing).
+    const Eigen::Vector2d u = r / range;
+    const double vo_along = vo.dot(u);
+    const Eigen::Vector2d vo_across = vo - vo_along * u;
+    double centre = los;
+    if (vo_across.norm() < speed) {
+        const double own_along = std::sqrt(speed * speed - vo_across.squaredNorm());
+        if (own_along > vo_along) {
+            const Eigen::Vector2d vi = vo_across + own_along * u;
+            centre = std::atan2(vi.y(), vi.x());
+        }
+    }
+    const auto bearing_at = [&](double delta) { return angle_diff(los, centre - side * delta); };
     const auto passes = [&](double delta) {
-        const double h = los - side * delta;
+        const double h = centre - side * delta;
         const Eigen::Vector2d vrel = vo - speed * Eigen::Vector2d(std::cos(h), std::sin(h));
         const double vv = vrel.squaredNorm();
         const double t = vv > 1e-12 ? -r.dot(vrel) / vv : 0.0;
@@ -149,7 +170,7 @@ inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_vel
     // Scan in 1-degree steps for the first passing offset, then bisect it to 1e-6 rad.
     constexpr int scan = 180;
     double lo = 0.0;
-    if (passes(0.0)) return 0.0;
+    if (passes(0.0)) return bearing_at(0.0);
     for (int k = 1; k <= scan; ++k) {
         double hi = pi * k / scan;
         if (passes(hi)) {
@@ -157,11 +178,55 @@ inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_vel
                 const double mid = 0.5 * (lo + hi);
                 (passes(mid) ? hi : lo) = mid;
             }
-            return side * hi;
+            return bearing_at(hi);
         }
         lo = hi;
     }
     return side * pi; // nothing passes (an intruder faster than us, dead astern): put it behind
+}
+
+/// The passing side chosen when avoidance starts, and the heading change each side's
+/// velocity-obstacle edge (passing_bearing) needs from the current course.
+struct PassingSide {
+    double side = 1.0;               ///< +1: keep the obstacle to the right, -1: to the left
+    double bearing_rad = 0.0;        ///< passing_bearing on that side
+    double across_mps = 0.0;         ///< obstacle velocity across the line of sight (+: to the right)
+    double turn_starboard_rad = 0.0; ///< heading change keeping it to the right (<0: turn left)
+    double turn_port_rad = 0.0;      ///< heading change keeping it to the left (>0: turn right)
+};
+
+/// Chooses the side of a passing once, when avoidance starts: behind an obstacle that moves across
+/// the line of sight faster than `across_tie_mps` (turn towards where it comes from: from the
+/// right, keep it to port), else starboard, the paper's side (f* = (90, 90) deg; static, head-on,
+/// overtaken). Why behind and not the smaller heading change: against a crossing intruder the edge
+/// ahead of it is the nearer one (the own velocity is closer to the velocity obstacle's apex
+/// there), but it means flying along with the intruder at a small relative speed, so the margin
+/// erodes with any lag of the turn; the fixed starboard side did that against traffic from the
+/// right (measured on the Aerosonde, 32-60 m/s closing: 56-106 m and a collision). Behind it the
+/// intruder moves away from the own track: a late or slow turn still passes.
+inline PassingSide choose_passing_side(const Vec3& relative_ned, const Vec3& obstacle_velocity_ned,
+                                       const Vec3& own_velocity_ned, double pass_m, double across_tie_mps = 1.0)
+{
+    const Eigen::Vector2d r = relative_ned.head<2>(), v = own_velocity_ned.head<2>(),
+                          vo = obstacle_velocity_ned.head<2>();
+    MMS_CHECK(r.allFinite() && v.allFinite() && vo.allFinite() && r.norm() > 0.0 && std::isfinite(across_tie_mps) &&
+                  across_tie_mps >= 0.0,
+              "choose_passing_side: non-finite or zero geometry, or a bad tie speed ", across_tie_mps);
+    PassingSide p;
+    // NED: x north, y east; a positive 2-D cross product of the line of sight and the velocity is
+    // a motion to the right of the line of sight.
+    const Eigen::Vector2d u = r.normalized();
+    p.across_mps = u.x() * vo.y() - u.y() * vo.x();
+    const double course = v.squaredNorm() > 0.0 ? std::atan2(v.y(), v.x()) : 0.0;
+    const double bearing = angle_diff(std::atan2(r.y(), r.x()), course);
+    const double b_stbd = passing_bearing(relative_ned, obstacle_velocity_ned, own_velocity_ned, pass_m, 1.0);
+    const double b_port = passing_bearing(relative_ned, obstacle_velocity_ned, own_velocity_ned, pass_m, -1.0);
+    p.turn_starboard_rad = angle_diff(bearing, b_stbd);
+    p.turn_port_rad = angle_diff(bearing, b_port);
+    // Moving to the left across the line of sight (came from the right): pass behind = keep it to port.
+    p.side = p.across_mps < -across_tie_mps ? -1.0 : 1.0;
+    p.bearing_rad = p.side > 0.0 ? b_stbd : b_port;
+    return p;
 }
 
 /// One logged change of mode.

@@ -51,6 +51,9 @@ concept CostWithTerm = requires(Cost& c) { c.terms(); } &&
 enum class AvoidanceSide {
     fixed,   ///< the configured reference as given (the paper: (90, 90) deg, starboard)
     nearest, ///< zeta* = +-|zeta_ref| on the side the obstacle is seen at when avoidance starts
+    /// Behind an intruder crossing the line of sight, else starboard, decided when avoidance starts
+    /// (guidance::choose_passing_side).
+    behind,
 };
 
 /// How the feature reference is set while avoiding.
@@ -77,7 +80,9 @@ struct SenseAndAvoidSettings {
     sensing::RangePolicy range{};
     guidance::AvoidanceSettings modes{};
     sensing::Feature reference = control::paper_feature_reference;
-    AvoidanceSide side = AvoidanceSide::fixed;
+    /// Default behind: with fixed (and nearest) the aircraft turned away ahead of an intruder
+    /// crossing from the right at 32-60 m/s closing and passed it at 56-106 m or hit it.
+    AvoidanceSide side = AvoidanceSide::behind;
     /// Default safety_cone: the paper's constant (90, 90) deg was measured to turn ~90 deg at
     /// detection and then chatter between avoiding and rejoining or circle the obstacle
     /// (examples/collision_avoidance.cpp --reference paper; tests/sensing/sense_and_avoid.test.cpp).
@@ -193,8 +198,16 @@ public:
         const std::size_t before = logic_.transitions().size();
         const guidance::AvoidanceMode from = logic_.mode();
         logic_.update(ctx.t_s, threats_, cross_track);
-        for (std::size_t k = before; k < logic_.transitions().size(); ++k) log_transition(ctx, logic_.transitions()[k]);
         const guidance::AvoidanceMode to = logic_.mode();
+        // The side is decided once, at the avoid transition (no flip mid-way), and logged with it.
+        std::string side_reason;
+        if (to == guidance::AvoidanceMode::avoiding && from != guidance::AvoidanceMode::avoiding)
+            if (const Seen* act = active_seen()) side_reason = choose_side(*act, own);
+        for (std::size_t k = before; k < logic_.transitions().size(); ++k) {
+            guidance::ModeTransition tr = logic_.transitions()[k];
+            if (tr.to == guidance::AvoidanceMode::avoiding && !side_reason.empty()) tr.reason += side_reason;
+            log_transition(ctx, tr);
+        }
         if (from == guidance::AvoidanceMode::avoiding && to == guidance::AvoidanceMode::rejoining) {
             // Back to the path from where the aircraft is, not from where the timed reference went.
             ctx.path_reference.resync(ctx.t_s, own.position_ned);
@@ -206,7 +219,7 @@ public:
         if (s_.steer && to == guidance::AvoidanceMode::rejoining && s_.rejoin_time_constant_s > 0.0)
             for (auto& p : ctx.reference.points)
                 p.position_ned += std::exp(-(p.t_s - rejoin_t0_) / s_.rejoin_time_constant_s) * rejoin_offset_ned_;
-        configure_cost(ctx, own, from, to);
+        configure_cost(ctx, own, to);
     }
 
     /// Extra trajectory columns (COMMON.md schema).
@@ -304,7 +317,7 @@ private:
     }
 
     template <class Ctx>
-    void configure_cost(Ctx& ctx, const sensing::OwnShip& own, guidance::AvoidanceMode from, guidance::AvoidanceMode to)
+    void configure_cost(Ctx& ctx, const sensing::OwnShip& own, guidance::AvoidanceMode to)
     {
         auto& cost = ctx.controller.cost();
         control::FeatureTerm& ft = cost.template get<control::FeatureTerm>();
@@ -330,7 +343,6 @@ private:
         if (!avoiding) return;
         const Seen* act = active_seen();
         if (act == nullptr) return;
-        if (from != guidance::AvoidanceMode::avoiding) choose_side(act->detection.feature);
         update_reference(*act, own);
         ft.active = true;
         ft.t0_s = ctx.t_s;
@@ -343,6 +355,7 @@ private:
         ft.sigma_weight = s_.reference_policy == FeatureReferencePolicy::safety_cone ? 0.0 : s_.sigma_weight;
         ft.zeta_weight = s_.zeta_weight;
         ft.zeta_one_sided = s_.reference_policy == FeatureReferencePolicy::safety_cone;
+        ft.zeta_clear_side = side_sign_;
         ft.level_frame = s_.reference_policy == FeatureReferencePolicy::safety_cone;
         sum_.avoiding_feature_error.emplace_back(ctx.t_s, ft.error(act->detection.feature).norm());
     }
@@ -353,6 +366,7 @@ private:
         control::FeatureTerm t;
         t.reference = reference_;
         t.zeta_one_sided = s_.reference_policy == FeatureReferencePolicy::safety_cone;
+        t.zeta_clear_side = side_sign_;
         return t.error(f).norm();
     }
 
@@ -365,12 +379,29 @@ private:
         return nullptr;
     }
 
-    /// The side of the avoidance, fixed when it starts (so the reference never flips mid-way).
-    void choose_side(const sensing::Feature& seen) noexcept
+    /// The side of the avoidance, fixed when it starts (so the reference never flips mid-way);
+    /// returns the clause for the mode event's reason.
+    std::string choose_side(const Seen& act, const sensing::OwnShip& own)
     {
         side_sign_ = s_.reference.zeta < 0.0 ? -1.0 : 1.0;
+        std::string why = "the configured side";
         // An obstacle within ~0.6 deg of the nose counts as starboard (the paper's side).
-        if (s_.side == AvoidanceSide::nearest) side_sign_ = seen.zeta < -1e-2 ? -1.0 : 1.0;
+        if (s_.side == AvoidanceSide::nearest) {
+            side_sign_ = act.detection.feature.zeta < -1e-2 ? -1.0 : 1.0;
+            why = "the side it is seen on";
+        } else if (s_.side == AvoidanceSide::behind) {
+            const double rc = obstacles_[act.index].radius_m + s_.cone_margin * s_.modes.safety_radius_m;
+            const guidance::PassingSide p = guidance::choose_passing_side(
+                act.estimate.relative_ned, act.estimate.velocity_ned, own.velocity_ned(), rc);
+            side_sign_ = p.side;
+            why = mms::detail::concat(p.side < 0.0 ? "behind it: " : "", "moving ",
+                                      guidance::detail::one_decimal(p.across_mps),
+                                      " m/s across the line of sight; heading change ",
+                                      guidance::detail::one_decimal(rad_to_deg(p.turn_starboard_rad)),
+                                      " deg keeping it to starboard, ",
+                                      guidance::detail::one_decimal(rad_to_deg(p.turn_port_rad)), " deg to port");
+        }
+        return mms::detail::concat("; pass with it to ", side_sign_ > 0.0 ? "starboard" : "port", " (", why, ")");
     }
 
     void update_reference(const Seen& act, const sensing::OwnShip& own)
