@@ -56,6 +56,8 @@ struct Options {
     std::vector<double> w_position, w_effort, w_slope;
     std::optional<double> w_beta, w_speed, w_rates, w_course, w_climb, w_bank, w_pitch;
     std::vector<double> rate_limit;
+    bool pitch_from_measured_alpha = true, effort_about_applied = false, rates_about_turn = true;
+    std::optional<double> convergence_s;
     std::string out = "out/tracking_task";
 };
 
@@ -166,6 +168,10 @@ control::AerosondeTrackingWeights weights(const Options& o)
     if (o.w_climb) w.climb_per_rad2 = *o.w_climb;
     if (o.w_bank) w.bank_per_rad2 = *o.w_bank;
     if (o.w_pitch) w.pitch_per_rad2 = *o.w_pitch;
+    w.pitch_from_measured_alpha = o.pitch_from_measured_alpha;
+    w.effort_about_applied = o.effort_about_applied;
+    w.rates_about_reference_turn = o.rates_about_turn;
+    if (o.convergence_s) w.convergence_time_s = *o.convergence_s;
     if (o.rate_limit.size() == 3) w.rate_limit_radps = Vec3(o.rate_limit[0], o.rate_limit[1], o.rate_limit[2]);
     return w;
 }
@@ -187,7 +193,11 @@ io::Json weights_json(const control::AerosondeTrackingWeights& w)
             {"effort_per_unit2", std::vector<double>(w.effort_per_unit2.data(), w.effort_per_unit2.data() + 4)},
             {"slope_per_unit2", std::vector<double>(w.slope_per_unit2.data(), w.slope_per_unit2.data() + 4)},
             {"clearance_margin_m", w.clearance_margin_m},
-            {"clearance_per_m2", w.clearance_per_m2}};
+            {"clearance_per_m2", w.clearance_per_m2},
+            {"pitch_from_measured_alpha", w.pitch_from_measured_alpha},
+            {"effort_about_applied", w.effort_about_applied},
+            {"rates_about_reference_turn", w.rates_about_reference_turn},
+            {"convergence_time_s", w.convergence_time_s}};
 }
 
 int run(const Options& o)
@@ -345,6 +355,16 @@ int main(int argc, char** argv)
     tune->add_option("--w-bank", o.w_bank, "bank (coordinated-turn reference) weight per rad^2");
     tune->add_option("--w-pitch", o.w_pitch, "pitch (gamma + trim alpha) weight per rad^2");
     tune->add_option("--rate-limit", o.rate_limit, "p,q,r beyond which rates cost (0,0,0: damping on all)")->expected(3)->delimiter(',');
+    tune->add_option("--pitch-from-measured-alpha", o.pitch_from_measured_alpha,
+                     "pitch reference gamma* + measured alpha at each solve (0: + the start trim's alpha)")
+        ->capture_default_str();
+    tune->add_option("--effort-about-applied", o.effort_about_applied,
+                     "command effort about the command applied at each solve (0: about the start trim)")
+        ->capture_default_str();
+    tune->add_option("--rates-about-turn", o.rates_about_turn,
+                     "rate damping about the reference turn's body rates (0: about zero)")
+        ->capture_default_str();
+    tune->add_option("--convergence-s", o.convergence_s, "course/climb references bent to close the offset in this time (0: off)");
     app.add_option("--out", o.out, "output directory")->capture_default_str();
     return mms::examples::run_example(app, argc, argv, [&] { return run(o); });
 }

@@ -48,7 +48,7 @@ TEST_CASE("cost terms: closed-form values", "[control][cost]")
     CHECK(CourseClimbTracking{2.0, 3.0}.stage(s) == Approx(2 * course * course + 3 * climb * climb));
     CHECK(AirspeedHold{0.5}.stage(s) == Approx(0.5 * 4.0));
     CHECK(SideslipPenalty{100.0}.stage(s) == Approx(100.0 * 0.0004));
-    CHECK(RateLimits{Vec3(1.0, 0.5, 0.5), 10.0}.stage(s) == Approx(10.0 * (0.25 + 0.09)));
+    CHECK(RateLimits{Vec3(1.0, 0.5, 0.5), 10.0, false}.stage(s) == Approx(10.0 * (0.25 + 0.09)));
     CHECK(AttitudeLimits{0.7, 0.35, 5.0}.stage(s) == Approx(5.0 * 0.04));
     CommandEffort e{Eigen::Vector4d(1, 1, 1, 2), Eigen::Vector4d(0, 0, 0, 0.5)};
     CHECK(e.stage(s) == Approx(0.01 + 0.04 + 0.0025 + 2 * 0.01));
@@ -104,8 +104,8 @@ TEST_CASE("cost terms: negative or NaN weights are a clear mms::Error", "[contro
     CHECK_THROWS_WITH(PositionTracking{Vec3(1, -1, 1)}.validate(), Catch::Contains("PositionTracking: weight must be >= 0"));
     CHECK_THROWS_AS(AirspeedHold{std::nan("")}.validate(), Error);
     CHECK_THROWS_AS(SideslipPenalty{-2.0}.validate(), Error);
-    CHECK_THROWS_AS((RateLimits{Vec3(1, 1, -1), 1.0}.validate()), Error);
-    CHECK_THROWS_AS((CommandEffort{Eigen::Vector2d(1, 1), Eigen::Vector3d(0, 0, 0)}.validate()), Error);
+    CHECK_THROWS_AS((RateLimits{Vec3(1, 1, -1), 1.0, false}.validate()), Error);
+    CHECK_THROWS_AS((CommandEffort{Eigen::Vector2d(1, 1), Eigen::Vector3d(0, 0, 0), false}.validate()), Error);
     CHECK_THROWS_AS((TerrainClearance{nullptr, 10.0, 20.0, 1.0}.validate()), Error);
     CostSum<PositionTracking, SlopeEffort> c;
     c.get<SlopeEffort>().weight = Eigen::Vector4d(1, 1, -1, 1);
@@ -113,4 +113,60 @@ TEST_CASE("cost terms: negative or NaN weights are a clear mms::Error", "[contro
     StageData d;
     const CommandEffort three{Eigen::Vector3d(1, 1, 1), {}}; // 3 weights, 4 controls
     CHECK_THROWS_AS(three.stage(d.stage()), Error);
+}
+
+TEST_CASE("cost terms: begin_solve re-centres the pitch offset and the effort nominal", "[control][cost]")
+{
+    StageData d;
+    d.f.alpha = 0.11;
+    d.f.theta = 0.02 + 0.11; // steady flight on a 0.02 rad climb at alpha 0.11
+    d.ref.climb = 0.02;
+    AttitudeTracking fixed{0.0, 100.0, 0.13, 9.81, false}; // offset from a trim elsewhere (a turn)
+    AttitudeTracking measured = fixed;
+    measured.offset_from_measured_alpha = true;
+    const std::array<double, 4> applied = d.u;
+    const SolveStart start{0.0, d.f, applied};
+    fixed.begin_solve(start);
+    measured.begin_solve(start);
+    CHECK(fixed.stage(d.stage()) == Approx(100.0 * 0.02 * 0.02));
+    CHECK(measured.stage(d.stage()) == Approx(0.0).margin(1e-15));
+
+    CommandEffort effort{Eigen::Vector4d(0.5, 0.5, 0.5, 0.05), Eigen::Vector4d(-0.3, 0.0, 0.0, 0.4), true};
+    effort.begin_solve(start);
+    CHECK(effort.stage(d.stage()) == Approx(0.0).margin(1e-15)); // holding the applied command is free
+    StageData moved = d;
+    moved.u[3] += 0.2;
+    CHECK(effort.stage(moved.stage()) == Approx(0.05 * 0.2 * 0.2));
+    const std::array<double, 2> short_cmd{0.0, 0.0};
+    CHECK_THROWS_AS(effort.begin_solve(SolveStart{0.0, d.f, short_cmd}), Error);
+
+    // A CostSum forwards begin_solve to the terms that have one.
+    CostSum<PositionTracking, AttitudeTracking> sum;
+    sum.get<PositionTracking>().weight = Vec3::Zero();
+    sum.get<AttitudeTracking>() = {0.0, 100.0, 0.0, 9.81, true};
+    sum.begin_solve(start);
+    CHECK(sum.get<AttitudeTracking>().pitch_offset_rad == 0.11);
+}
+
+TEST_CASE("cost terms: course and climb references converge on the reference point", "[control][cost]")
+{
+    StageData d;
+    d.ref.course = 0.0; // north
+    d.ref.climb = 0.0;
+    d.ref.airspeed = 20.0;
+    d.ref.position_ned = Vec3(0.0, 0.0, -1000.0);
+    d.f.position_ned = Vec3(0.0, 5.0, -995.0); // 5 m right of the course and 5 m below
+    const double a = std::atan(5.0 / (20.0 * 5.0));
+    CourseClimbTracking plain{2.0, 3.0, 0.0}, converging{2.0, 3.0, 5.0};
+    d.f.velocity_ned = Vec3(20.0, 0.0, 0.0); // parallel to the path
+    CHECK(plain.stage(d.stage()) == Approx(0.0).margin(1e-15));
+    CHECK(converging.stage(d.stage()) == Approx(2.0 * a * a + 3.0 * a * a));
+    // Heading back left and climbing, each at atan(offset / (V tau)), is what it asks for.
+    d.f.velocity_ned = 20.0 * Vec3(std::cos(a) * std::cos(-a), std::cos(a) * std::sin(-a), -std::sin(a));
+    CHECK(converging.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    // The pitch term follows the same converging climb.
+    d.f.theta = a + 0.1;
+    d.f.phi = 0.0;
+    CHECK(AttitudeTracking{0.0, 100.0, 0.1, 9.81, false, 5.0}.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    CHECK_THROWS_AS((CourseClimbTracking{1.0, 1.0, -1.0}.validate()), Error);
 }

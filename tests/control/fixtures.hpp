@@ -67,7 +67,7 @@ inline PointMassCost point_mass_cost(double slope_weight = 0.5)
     c.get<control::PositionTracking>().weight = Vec3(0.5, 0.5, 0.5);
     c.get<control::CourseClimbTracking>() = {50.0, 50.0};
     c.get<control::AirspeedHold>().weight = 1.0;
-    c.get<control::CommandEffort>() = {Eigen::Vector3d(1.0, 1.0, 0.0), Eigen::Vector3d(0.0, 1.0, 0.0)};
+    c.get<control::CommandEffort>() = {Eigen::Vector3d(1.0, 1.0, 0.0), Eigen::Vector3d(0.0, 1.0, 0.0), false};
     c.get<control::SlopeEffort>().weight = Eigen::Vector3d::Constant(slope_weight);
     return c;
 }

@@ -154,3 +154,40 @@ TEST_CASE("nmpc: bad input is a clear mms::Error", "[control][nmpc][bad_input]")
     neg.get<SlopeEffort>().weight[2] = -0.5;
     CHECK_THROWS_WITH(Nmpc(s.model, t::small_ga(), neg, t::point_mass_settings()), Catch::Contains("SlopeEffort"));
 }
+
+TEST_CASE("nmpc: steady flight on the path is free whatever trim the cost was built about", "[control][nmpc][bias]")
+{
+    // The cost's nominals come from a trim in a 100 m turn at 25 m/s; the aircraft flies a level
+    // straight trim at 20 m/s on a level straight path. A fixed trim alpha and effort nominal make
+    // holding that flight cost something (the steady tracking bias); re-centred at each solve
+    // (the preset's default) holding it costs ~0.
+    const auto model = dynamics::make_aerosonde();
+    dynamics::TrimTarget turn{25.0, 1000.0};
+    turn.turn_radius = 100.0;
+    const auto other = dynamics::trim(model, turn);
+    const auto level = dynamics::trim(model, dynamics::TrimTarget{20.0, 1000.0});
+    REQUIRE(static_cast<bool>(other));
+    REQUIRE(static_cast<bool>(level));
+    auto x0 = level.state;
+    x0[dynamics::idx::x] = 0.0;
+    x0[dynamics::idx::y] = 0.0;
+    x0[dynamics::idx::z] = -1000.0;
+    const planning::Path path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 20.0, 30.0);
+    auto hold_cost = [&](bool recentre) {
+        AerosondeTrackingWeights w;
+        w.pitch_from_measured_alpha = recentre;
+        w.effort_about_applied = recentre;
+        Nmpc ctl(model, t::small_ga(), aerosonde_tracking_cost(other.control, nullptr, 0.0, w, other.alpha),
+                 paper_nmpc_settings());
+        ctl.reset(0.0, level.control);
+        guidance::ReferenceWindow win;
+        guidance::PathReference ref(path);
+        ref.fill(0.0, Vec3(x0[0], x0[1], x0[2]), ctl.steps(), ctl.dt(), win);
+        return ctl.evaluate(0.0, x0, win, Eigen::VectorXd::Zero(4));
+    };
+    const double fixed = hold_cost(false), recentred = hold_cost(true);
+    CHECK(std::abs(other.alpha - level.alpha) > 0.005); // the two trims differ
+    CHECK(recentred < 1e-4);
+    CHECK(fixed > 100.0 * recentred);
+    CHECK(fixed > 1e-3);
+}

@@ -43,9 +43,19 @@ struct Stage {
     const guidance::ReferencePoint& ref;
 };
 
+/// What a term may read once at the start of a solve (before any stage is scored): the
+/// measured flight state and the command applied at that instant.
+struct SolveStart {
+    double t_s = 0.0;
+    const FlightSample& flight;
+    std::span<const double> command;
+};
+
 /// A cost term: `term.stage(stage) -> double` (>= 0 by convention; +inf allowed as a hard
 /// barrier). Optional: `term.validate()` throwing mms::Error on bad weights (the NMPC calls it
-/// before every solve, so a weight changed between solves is checked too).
+/// before every solve, so a weight changed between solves is checked too), and
+/// `term.begin_solve(const SolveStart&)` to re-centre a nominal on the measured state (called
+/// once per solve, before the concurrent stage calls).
 template <class T>
 concept CostTerm = requires(const T& t, const Stage& s) {
     { t.stage(s) } -> std::convertible_to<double>;
@@ -63,6 +73,11 @@ void validate_term(const T& t)
 }
 /// w * e^2 with w = inf and e = 0 counted as 0 (an infinite weight forbids, it does not poison).
 inline double weighted_square(double w, double e) noexcept { return e == 0.0 ? 0.0 : w * e * e; }
+template <class T>
+void begin_solve_term(T& t, const SolveStart& s)
+{
+    if constexpr (requires { t.begin_solve(s); }) t.begin_solve(s);
+}
 } // namespace detail
 
 /// Eq. 10-11 position part: Q-weighted squared NED error (north, east, down weights).
@@ -80,21 +95,44 @@ struct PositionTracking {
     }
 };
 
-/// Course and climb angle (of the ground velocity) against the reference's, rad^2.
+namespace detail {
+/// The reference course and climb bent towards the reference point so that the offset decays
+/// over `tau_s` (0: the path's own angles). Over a 1 s horizon the position term alone barely
+/// sees an offset (the aircraft cannot move it within the horizon), so the strong course/climb
+/// terms would otherwise hold a parallel track metres away: the steady bias of the tracking.
+inline std::pair<double, double> converging_course_climb(const Stage& s, double tau_s) noexcept
+{
+    if (!(tau_s > 0.0)) return {s.ref.course, s.ref.climb};
+    const Vec3 e = s.flight.position_ned - s.ref.position_ned;
+    const double reach = std::max(s.ref.airspeed, 1.0) * tau_s;
+    const double right = -std::sin(s.ref.course) * e.x() + std::cos(s.ref.course) * e.y();
+    // Bounded bends: a large offset (an avoidance manoeuvre) is the supervisor's business, and
+    // the Aerosonde climbs only ~2-4 deg (the envelope), so more would only be a wish.
+    constexpr double max_course_bend_rad = 0.3, max_climb_bend_rad = 0.05;
+    return {s.ref.course - std::clamp(std::atan(right / reach), -max_course_bend_rad, max_course_bend_rad),
+            s.ref.climb + std::clamp(std::atan(e.z() / reach), -max_climb_bend_rad, max_climb_bend_rad)}; // e.z > 0: below
+}
+} // namespace detail
+
+/// Course and climb angle (of the ground velocity) against the reference's, rad^2;
+/// `convergence_time_s` > 0 bends them towards the reference point (see converging_course_climb).
 struct CourseClimbTracking {
     double course_weight = 0.0, climb_weight = 0.0;
+    double convergence_time_s = 0.0;
     void validate() const
     {
         detail::check_weight(course_weight, "CourseClimbTracking: course_weight");
         detail::check_weight(climb_weight, "CourseClimbTracking: climb_weight");
+        detail::check_weight(convergence_time_s, "CourseClimbTracking: convergence_time_s");
     }
     double stage(const Stage& s) const noexcept
     {
         const Vec3& v = s.flight.velocity_ned;
         const double h = std::hypot(v.x(), v.y());
         const double course = std::atan2(v.y(), v.x()), climb = std::atan2(-v.z(), h);
-        return detail::weighted_square(course_weight, angle_diff(course, s.ref.course)) +
-               detail::weighted_square(climb_weight, climb - s.ref.climb);
+        const auto [course_ref, climb_ref] = detail::converging_course_climb(s, convergence_time_s);
+        return detail::weighted_square(course_weight, angle_diff(course, course_ref)) +
+               detail::weighted_square(climb_weight, climb - climb_ref);
     }
 };
 
@@ -102,22 +140,38 @@ struct CourseClimbTracking {
 /// path's turn, phi* = atan(V chi_dot / g), and theta* = gamma + pitch_offset (the trim angle of
 /// attack). With a 1 s horizon this is what keeps the prediction from ending in a bank or pitch
 /// the next solve cannot take back (the paper weights the whole state, eq. 18).
+/// A fixed pitch offset is a steady tracking bias wherever the trim alpha differs from it (other
+/// speed, altitude, bank): the climb term then settles against the pitch term, and the position
+/// term, weak over a 1 s horizon, leaves metres of altitude offset (2-5 m on the Aerosonde).
+/// `offset_from_measured_alpha` re-centres the offset on the measured alpha at every solve, so
+/// the pitch term asks for theta - alpha = gamma*, which steady flight on the path satisfies.
 struct AttitudeTracking {
     double bank_weight = 0.0, pitch_weight = 0.0;
     double pitch_offset_rad = 0.0;
     double gravity = 9.81;
+    bool offset_from_measured_alpha = false;
+    double convergence_time_s = 0.0; ///< pitch about the converging climb (CourseClimbTracking's)
+    void begin_solve(const SolveStart& s) noexcept
+    {
+        if (offset_from_measured_alpha && std::isfinite(s.flight.alpha)) pitch_offset_rad = s.flight.alpha;
+    }
     void validate() const
     {
         detail::check_weight(bank_weight, "AttitudeTracking: bank_weight");
         detail::check_weight(pitch_weight, "AttitudeTracking: pitch_weight");
         require_finite(pitch_offset_rad, "AttitudeTracking: pitch_offset_rad");
         require_positive(gravity, "AttitudeTracking: gravity");
+        detail::check_weight(convergence_time_s, "AttitudeTracking: convergence_time_s");
     }
     double stage(const Stage& s) const noexcept
     {
         const double bank = std::atan(s.ref.airspeed * s.ref.course_rate / gravity);
+        // Banked, gamma ~ theta - alpha cos(phi): the offset scaled so a steady banked turn on the
+        // path's climb is not asked for extra pitch (which it would pay for in altitude).
+        const double offset = offset_from_measured_alpha ? pitch_offset_rad * std::cos(s.flight.phi) : pitch_offset_rad;
+        const double climb = detail::converging_course_climb(s, convergence_time_s).second;
         return detail::weighted_square(bank_weight, wrap_pi(s.flight.phi - bank)) +
-               detail::weighted_square(pitch_weight, s.flight.theta - s.ref.climb - pitch_offset_rad);
+               detail::weighted_square(pitch_weight, s.flight.theta - climb - offset);
     }
 };
 
@@ -137,9 +191,13 @@ struct SideslipPenalty {
 
 /// Body rates beyond |p|, |q|, |r| limits (the paper bounds them "to avoid aggressive
 /// manoeuvres"): weight * sum of squared excess, (rad/s)^2.
+/// `about_reference_turn`: the excess is taken about the body rates of a steady turn at the
+/// reference's course rate (q = chi_dot sin(phi) cos(theta), r = chi_dot cos(phi) cos(theta)),
+/// so damping does not resist the turns the path asks for (a cross-track lag in every turn).
 struct RateLimits {
     Vec3 limit_radps = Vec3(1.0, 0.5, 0.5);
     double weight = 0.0;
+    bool about_reference_turn = false;
     void validate() const
     {
         detail::check_weight(weight, "RateLimits: weight");
@@ -147,9 +205,15 @@ struct RateLimits {
     }
     double stage(const Stage& s) const noexcept
     {
+        Vec3 nominal = Vec3::Zero();
+        if (about_reference_turn) {
+            const double w = s.ref.course_rate * std::cos(s.flight.theta);
+            nominal = Vec3(0.0, w * std::sin(s.flight.phi), w * std::cos(s.flight.phi));
+        }
         double c = 0.0;
         for (int i = 0; i < 3; ++i)
-            c += detail::weighted_square(weight, std::max(0.0, std::abs(s.flight.rates_body[i]) - limit_radps[i]));
+            c += detail::weighted_square(weight,
+                                         std::max(0.0, std::abs(s.flight.rates_body[i] - nominal[i]) - limit_radps[i]));
         return c;
     }
 };
@@ -173,9 +237,21 @@ struct AttitudeLimits {
 
 /// Eq. 10's u^T R u, about a nominal command (the paper's form is nominal = 0; a trim nominal
 /// keeps the throttle from being penalised for holding level flight). One weight per control.
+/// A fixed trim nominal is a bias wherever flight needs another command (a trim taken in a turn
+/// asks for its elevator and throttle on the straights); `nominal_from_applied` re-centres it on
+/// the command applied at each solve, so the term penalises departures, not the level needed.
 struct CommandEffort {
     Eigen::VectorXd weight;  ///< R diagonal, empty = no effort cost
     Eigen::VectorXd nominal; ///< empty = zeros
+    bool nominal_from_applied = false;
+    void begin_solve(const SolveStart& s)
+    {
+        if (!nominal_from_applied || weight.size() == 0) return;
+        MMS_CHECK(static_cast<std::size_t>(weight.size()) == s.command.size(), "CommandEffort: ", weight.size(),
+                  " weights for ", s.command.size(), " controls");
+        nominal.resize(weight.size()); // no allocation once sized
+        for (Eigen::Index i = 0; i < weight.size(); ++i) nominal[i] = s.command[static_cast<std::size_t>(i)];
+    }
     void validate() const
     {
         for (Eigen::Index i = 0; i < weight.size(); ++i) detail::check_weight(weight[i], "CommandEffort: weight");
@@ -255,6 +331,10 @@ public:
     void validate() const
     {
         std::apply([](const auto&... t) { (detail::validate_term(t), ...); }, terms_);
+    }
+    void begin_solve(const SolveStart& s)
+    {
+        std::apply([&s](auto&... t) { (detail::begin_solve_term(t, s), ...); }, terms_);
     }
 
     template <std::size_t I>

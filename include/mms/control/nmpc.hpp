@@ -147,6 +147,7 @@ public:
         x0_ = x;
         t0_ = t;
         ref_ = &ref;
+        begin_solve();
         Objective objective{this};
         sol_.result = optimizer_.minimize(objective, bounds_, warm_, settings_.budget);
         sol_.held = !static_cast<bool>(sol_.result);
@@ -176,6 +177,7 @@ public:
         x0_ = x;
         t0_ = t;
         ref_ = &ref;
+        begin_solve();
         double c = 0.0;
         Eigen::Map<const Eigen::MatrixXd> pop(decision.data(), decision.size(), 1);
         run_block(pop, 0, 1, scratch_[0], &c, nullptr);
@@ -235,6 +237,13 @@ private:
             lim.upper = take(s.command_upper, "command_upper");
         }
         return lim;
+    }
+
+    /// Lets the cost re-centre its nominals on the measured state and applied command.
+    void begin_solve()
+    {
+        const FlightSample f0 = flight_sample(model_, x0_);
+        detail::begin_solve_term(cost_, SolveStart{t0_, f0, std::span<const double>(u0_.data(), nu)});
     }
 
     void shift_warm_start(double t)

@@ -41,6 +41,14 @@ struct AerosondeTrackingWeights {
     Eigen::Vector4d effort_per_unit2 = Eigen::Vector4d(0.5, 0.5, 0.5, 0.05); ///< about the trim command
     Eigen::Vector4d slope_per_unit2 = Eigen::Vector4d(0.5, 0.5, 0.5, 0.1);
     double clearance_margin_m = 50.0, clearance_per_m2 = 1.0;
+    /// Re-centre the pitch offset on the measured alpha and the effort nominal on the applied
+    /// command at each solve (see AttitudeTracking, CommandEffort): without them the trim taken
+    /// at the start biases the tracking elsewhere on the path.
+    bool pitch_from_measured_alpha = true, effort_about_applied = false; ///< about applied: along-track 3.2 -> 4.1 m RMS at 1 Hz
+    bool rates_about_reference_turn = true; ///< RateLimits::about_reference_turn
+    /// CourseClimbTracking/AttitudeTracking::convergence_time_s: the tracking task's first 120 s
+    /// (10 Hz / 1 Hz RMS 3-D) 4.24 / 5.42 m without, 2.97 / 3.63 m at 5 s, 2.84 / 3.19 m at 3 s.
+    double convergence_time_s = 3.0;
 };
 
 /// The tracking cost for the Aerosonde about `trim_command` (the effort nominal); `grid` (may be
@@ -53,13 +61,14 @@ inline TrackingCost aerosonde_tracking_cost(const Eigen::Vector4d& trim_command,
 {
     TrackingCost c;
     c.get<PositionTracking>().weight = w.position_per_m2;
-    c.get<CourseClimbTracking>() = {w.course_per_rad2, w.climb_per_rad2};
-    c.get<AttitudeTracking>() = {w.bank_per_rad2, w.pitch_per_rad2, trim_alpha_rad, 9.81};
+    c.get<CourseClimbTracking>() = {w.course_per_rad2, w.climb_per_rad2, w.convergence_time_s};
+    c.get<AttitudeTracking>() = {w.bank_per_rad2, w.pitch_per_rad2, trim_alpha_rad, 9.81, w.pitch_from_measured_alpha,
+                                 w.convergence_time_s};
     c.get<AirspeedHold>().weight = w.airspeed_per_mps2;
     c.get<SideslipPenalty>().weight = w.sideslip_per_rad2;
-    c.get<RateLimits>() = {w.rate_limit_radps, w.rate_excess_per_radps2};
+    c.get<RateLimits>() = {w.rate_limit_radps, w.rate_excess_per_radps2, w.rates_about_reference_turn};
     c.get<AttitudeLimits>() = {w.max_bank_rad, w.max_pitch_rad, w.attitude_excess_per_rad2};
-    c.get<CommandEffort>() = {w.effort_per_unit2, trim_command};
+    c.get<CommandEffort>() = {w.effort_per_unit2, trim_command, w.effort_about_applied};
     c.get<SlopeEffort>().weight = w.slope_per_unit2;
     c.get<TerrainClearance>() = {grid, w.clearance_margin_m, min_clearance_m, w.clearance_per_m2};
     c.validate();
