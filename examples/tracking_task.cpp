@@ -56,7 +56,7 @@ struct Options {
     std::vector<double> w_position, w_effort, w_slope;
     std::optional<double> w_beta, w_speed, w_rates, w_course, w_climb, w_bank, w_pitch;
     std::vector<double> rate_limit;
-    bool pitch_from_measured_alpha = true, effort_about_applied = false, rates_about_turn = true;
+    bool pitch_from_measured_alpha = false, effort_about_applied = false, rates_about_turn = false;
     std::optional<double> convergence_s;
     std::string out = "out/tracking_task";
 };

@@ -44,11 +44,13 @@ struct AerosondeTrackingWeights {
     /// Re-centre the pitch offset on the measured alpha and the effort nominal on the applied
     /// command at each solve (see AttitudeTracking, CommandEffort): without them the trim taken
     /// at the start biases the tracking elsewhere on the path.
-    bool pitch_from_measured_alpha = true, effort_about_applied = false; ///< about applied: along-track 3.2 -> 4.1 m RMS at 1 Hz
-    bool rates_about_reference_turn = true; ///< RateLimits::about_reference_turn
+    bool pitch_from_measured_alpha = false, effort_about_applied = false; ///< about applied: along-track 3.2 -> 4.1 m RMS at 1 Hz
+    bool rates_about_reference_turn = false; ///< RateLimits::about_reference_turn
     /// CourseClimbTracking/AttitudeTracking::convergence_time_s: the tracking task's first 120 s
     /// (10 Hz / 1 Hz RMS 3-D) 4.24 / 5.42 m without, 2.97 / 3.63 m at 5 s, 2.84 / 3.19 m at 3 s.
-    double convergence_time_s = 3.0;
+    /// Off by default: on the full 1220 s valley path at 1 Hz the three re-centrings together gave
+    /// RMS 5.09 m, max 21.4 m (660-960 s) against 3.88 / 13.5 m without (not yet understood).
+    double convergence_time_s = 0.0;
 };
 
 /// The tracking cost for the Aerosonde about `trim_command` (the effort nominal); `grid` (may be
