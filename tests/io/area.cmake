@@ -35,7 +35,10 @@ endif()
 # Aosta tile (skipped with a message without ../shared, failed under CI=true). Each output is
 # checked file by file (tests/io/check_mission_output.py).
 if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
-  set(_mms_short_valley --goal 18887,7126,882 --obstacle 19644,6969,882,30)
+  # The obstacle is beside the 48 s leg, detected at the start but off any collision course: on
+  # so short a leg an avoidance leaves no time to rejoin before the path ends (goal not reached),
+  # which the demo's long leg and the sense & avoid tests cover instead.
+  set(_mms_short_valley --goal 18887,7126,882 --obstacle 19200,6300,882,30)
   set(_mms_run_valley 0 ok ${_mms_short_valley})
   set(_mms_run_valley-stop 1 "stopped: time_limit" ${_mms_short_valley} --duration-s 10)
   set(_mms_run_aosta 0 ok --start 45.7370,7.3200,950 --goal 45.7370,7.3330,950 --obstacle 45.7415,7.3265,950,30)
