@@ -402,8 +402,18 @@ FlightOutcome fly(const Scenario& sc, const pl::Path& path, const io::MissionOpt
 
     std::vector<sensing::Obstacle> obstacles;
     for (const auto& r : sc.obstacles) obstacles.push_back({r.id, r.position, r.radius_m, r.velocity});
+    // The mission trims once, level, at the start and flies hundreds of seconds at other
+    // altitudes, in turns and around obstacles: re-centre the pitch reference on the measured
+    // alpha, damp rates about the reference turn and bend the course/climb references towards the
+    // path (3 s), or the start trim holds the aircraft ~5 m below the path (default run: RMS z
+    // 1.4 m with them). The presets keep them off for the tracking task (see presets.hpp).
+    control::AerosondeTrackingWeights weights;
+    weights.pitch_from_measured_alpha = true;
+    weights.rates_about_reference_turn = true;
+    weights.convergence_time_s = 3.0;
     const auto cost = control::with_term(
-        control::aerosonde_tracking_cost(trim.control, &sc.grid, 0.5 * ps.clearance_m), control::FeatureTerm{});
+        control::aerosonde_tracking_cost(trim.control, &sc.grid, 0.5 * ps.clearance_m, weights),
+        control::FeatureTerm{});
     ThreadPool pool(o.threads == 0 ? 0 : static_cast<std::size_t>(o.threads));
     control::Nmpc ctl(model, make_optimizer(o.optimizer, o.seed), cost,
                       control::paper_nmpc_settings(fs.max_generations), &pool);
