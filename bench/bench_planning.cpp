@@ -6,6 +6,8 @@
 //
 // Reproduce: bench_planning --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //            bench_planning --benchmark_filter=RealTile   (the real-tile table)
+// The CI smoke run (bench/CMakeLists.txt) excludes the slow ones with
+// --benchmark_filter='-BM_OMPL|BM_RealTile|BM_MapSize_KAStar_AStar/1201' (seconds each).
 // Counters: expansions, path length (m), found (1/0), length / straight line, and on the real
 // tile source_clearance_m (minimum clearance on the source DEM) and feasible (source verifier).
 #include <benchmark/benchmark.h>
@@ -95,6 +97,22 @@ pl::AStarCost weighted(double w)
     return pl::AStarCost(s);
 }
 
+/// Weighted A* with the terrain/climb-aware table at the settings that find a path on every
+/// real-tile pair (180 m cells, 45 m slabs, a 6 km window, a sky slab 1.5 km above the start and
+/// the goal): the 600 m default cells see through the ridges between side valleys, so the search
+/// floods the Cogne valley below the pass it must climb to (400k expansions, no path).
+pl::AStarCost weighted_table(double w)
+{
+    pl::AStarCostSettings s;
+    s.heuristic_weight = w;
+    s.terrain_heuristic = true;
+    s.terrain.cell_m = 180.0;
+    s.terrain.level_m = 45.0;
+    s.terrain.window_margin_m = 6000.0;
+    s.terrain.sky_margin_m = 1500.0;
+    return pl::AStarCost(s);
+}
+
 // --- valley way out, side by side ------------------------------------------------------------
 
 void BM_Valley_KAStar_Greedy(benchmark::State& st)
@@ -149,6 +167,12 @@ void BM_Valley_ThetaStar(benchmark::State& st) { run_grid<pl::ThetaStar>(st, tru
 BENCHMARK(BM_Valley_KAStar_Greedy)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Valley_KAStar_AStar)->Arg(13)->Arg(11)->Unit(benchmark::kMillisecond)->Iterations(1)
     ->ArgName("weight_x10");
+void BM_Valley_KAStar_AStarTable(benchmark::State& st)
+{
+    const auto& v = valley(0);
+    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted_table(st.range(0) / 10.0));
+}
+BENCHMARK(BM_Valley_KAStar_AStarTable)->Arg(15)->Unit(benchmark::kMillisecond)->Iterations(1)->ArgName("weight_x10");
 BENCHMARK(BM_Valley_GridAStar)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Valley_ThetaStar)->Unit(benchmark::kMillisecond)->Iterations(1);
 
@@ -247,6 +271,17 @@ void BM_RealTile_KAStar_AStar(benchmark::State& st)
         return r;
     });
 }
+void BM_RealTile_KAStar_AStarTable(benchmark::State& st)
+{
+    run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
+        pl::SearchSettings ss;
+        ss.max_expansions = 400000;
+        pl::KinematicAStar p(m, weighted_table(1.5), v, ss); // the table is built inside plan()
+        auto r = p.plan(s0, goal);
+        e = r.stats.expansions;
+        return r;
+    });
+}
 void BM_RealTile_KAStar_Anytime(benchmark::State& st)
 {
     run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
@@ -260,6 +295,7 @@ void BM_RealTile_KAStar_Anytime(benchmark::State& st)
 }
 BENCHMARK(BM_RealTile_KAStar_Greedy)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AStar)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_RealTile_KAStar_AStarTable)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // --- OMPL side by side (Debian libompl-dev, optional) ------------------------------------------

@@ -114,3 +114,43 @@ TEST_CASE("terrain heuristic: knows the mesa and the climb, stays below every pa
     // A goal it was not built for is not served from the cache.
     CHECK_FALSE(with_table.terrain_table()->built_for(goal_at(Vec3(3500, 2000, 300))));
 }
+
+TEST_CASE("terrain heuristic: a window and a sky slab keep it a lower bound", "[planning][heuristic]")
+{
+    // The mesa of the test above; the window (800 m round the start and the goal) leaves out its
+    // open west end, so the way round it leaves the window: the detour bound must cover it. The
+    // sky slab (200 m above the goal band) lies below the mesa's top and is free over it.
+    const auto grid = make_grid(81, 81, 50.0, [](double n, double e) {
+        return (n >= 1500 && n <= 2700 && e >= 1200) ? 600.0 : 0.0;
+    });
+    const KinematicModel model;
+    const TerrainValidity valid(grid, vs(100.0, 1200.0));
+    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    const AStarCost flat{};
+    AnytimeSettings as;
+    as.total_expansions = 3000;
+    for (const double window : {800.0, 0.0}) {
+        for (const double sky : {200.0, 0.0}) {
+            INFO("window " << window << " sky " << sky);
+            AStarCostSettings cs;
+            cs.terrain_heuristic = true;
+            cs.terrain.cell_m = 200.0;
+            cs.terrain.level_m = 20.0;
+            cs.terrain.window_margin_m = window;
+            cs.terrain.sky_margin_m = sky;
+            AStarCost with_table(cs);
+            const Vec3 p(500, 2500, 300);
+            with_table.prepare(model, valid, goal, p);
+            REQUIRE(with_table.terrain_table() != nullptr);
+            // Still informed: the mesa or the detour round it is more than the straight line.
+            CHECK(with_table.heuristic(model, p, goal) > 1.05 * flat.heuristic(model, p, goal));
+            for (const Vec3& s : {p, Vec3(600, 2000, 300), Vec3(1000, 3200, 400), Vec3(3000, 1500, 400),
+                                  Vec3(600, 500, 300)}) {
+                INFO("start " << s.transpose());
+                const auto r = plan_anytime(model, valid, KinematicModel::State{s, 0.0, 0.0}, goal, as);
+                REQUIRE(r);
+                CHECK(with_table.terrain_table()->bound(s) <= r.astar_cost);
+            }
+        }
+    }
+}

@@ -13,9 +13,14 @@
 // reasoning, not a proof; AStarCost takes the max with its exact straight-line bound.
 // The Dijkstra stops once it passes `stop_factor` x the start's distance: every node not reached
 // is at least that far, so it keeps that value as its (still valid) bound.
+// The table covers a window: the box around the start and the goal widened by window_margin_m
+// (clipped to the map). A path from p that leaves the window crosses one of its inner edges, so
+// it is at least as long as the distance from p to the goal reflected in that edge; bound() is
+// the smaller of the windowed Dijkstra and that detour, a lower bound while the build stays cheap.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -37,6 +42,13 @@ struct TerrainHeuristicSettings {
     double level_m = 60.0;        ///< height of an altitude slab
     double metric_factor = 1.15;  ///< excess of the 26-connected metric (our bound, see the header)
     double stop_factor = 2.5;     ///< Dijkstra stops past this x the start's distance
+    /// Margin of the window around the start and the goal (<= 0: the whole map, the default,
+    /// whose build costs seconds on a 50 x 70 km tile at cell_m 180).
+    double window_margin_m = 0.0;
+    /// The table's top slab lies this far above the higher of the start and the goal and is free
+    /// over every cell (a relaxation: a path above it is still bounded); <= 0 (default): up to
+    /// the terrain's highest point.
+    double sky_margin_m = 0.0;
 };
 
 class TerrainHeuristic {
@@ -53,20 +65,25 @@ public:
         MMS_CHECK(s.stop_factor >= 1.0, "terrain heuristic stop_factor must be >= 1");
         s_ = s;
         goal_ = goal;
-        n0_ = grid.north_min();
-        e0_ = grid.east_min();
-        ni_ = std::max(1, static_cast<int>(std::ceil((grid.north_max() - n0_) / s.cell_m)));
-        nj_ = std::max(1, static_cast<int>(std::ceil((grid.east_max() - e0_) / s.cell_m)));
-        z0_ = grid.min_elevation() + h_min - s.level_m;
-        const double top = std::min(ceiling, std::max({grid.max_elevation() + h_min, start.z(),
-                                                       goal.position.z() + goal.altitude_tolerance_m}));
+        set_window(grid, goal, start);
+        double lo = inf, hi = -inf; // the window's terrain range
+        floor_.assign(static_cast<std::size_t>(ni_) * nj_, 0.0);
+        for (int i = 0; i < ni_; ++i)
+            for (int j = 0; j < nj_; ++j) {
+                const auto [mn, mx] = cell_range(grid, i, j);
+                floor_[i * nj_ + j] = mn + h_min;
+                lo = std::min(lo, mn);
+                hi = std::max(hi, mx);
+            }
+        z0_ = lo + h_min - s.level_m;
+        const double highest = std::max(start.z(), goal.position.z() + goal.altitude_tolerance_m);
+        double top = std::min(ceiling, std::max(hi + h_min, highest));
+        capped_ = s.sky_margin_m > 0.0 && highest + s.sky_margin_m < top;
+        if (capped_) top = highest + s.sky_margin_m;
         nk_ = std::max(1, static_cast<int>(std::ceil((top - z0_) / s.level_m)) + 1);
         const std::size_t n = static_cast<std::size_t>(ni_) * nj_ * nk_;
         MMS_CHECK(n <= (std::size_t{1} << 26), "terrain heuristic: ", ni_, "x", nj_, "x", nk_,
                   " nodes is too many; use a larger cell_m or level_m");
-        floor_.assign(static_cast<std::size_t>(ni_) * nj_, 0.0);
-        for (int i = 0; i < ni_; ++i)
-            for (int j = 0; j < nj_; ++j) floor_[i * nj_ + j] = cell_min(grid, i, j) + h_min;
         ceiling_ = ceiling;
         dist_.assign(n, inf);
         const double sin_up = std::sin(climb_rad), sin_down = std::sin(descent_rad);
@@ -87,9 +104,11 @@ public:
     /// Lower bound on the arc length from p into the goal region (+inf: no free coarse chain).
     double bound(const Vec3& p) const noexcept
     {
+        if (p.x() < n0_ || p.x() > n1_ || p.y() < e0_ || p.y() > e1_) return 0.0; // no information
         const double d = dist_[index(p)];
-        if (d == inf) return inf;
-        return std::max(0.0, (d - r_slack_) / s_.metric_factor);
+        const double detour = windowed_ ? detour_bound(p) : inf;
+        if (d == inf) return detour;
+        return std::min(detour, std::max(0.0, (d - r_slack_) / s_.metric_factor));
     }
 
 private:
@@ -102,22 +121,58 @@ private:
         const int k = std::clamp(static_cast<int>(std::floor((p.z() - z0_) / s_.level_m)), 0, nk_ - 1);
         return (static_cast<std::size_t>(k) * ni_ + i) * nj_ + j;
     }
-    /// Lowest sample of the grid cells touching coarse cell (i, j): <= the bilinear surface there.
-    double cell_min(const terrain::ElevationGrid& g, int i, int j) const
+    /// The window: the start/goal box widened by the margin, clipped to the map; inner_ marks
+    /// the window edges that are not the map's (a path may leave through them).
+    void set_window(const terrain::ElevationGrid& grid, const GoalRegion& goal, const Vec3& start)
+    {
+        const double m = s_.window_margin_m;
+        windowed_ = m > 0.0;
+        const Vec3& g = goal.position;
+        n0_ = windowed_ ? std::max(grid.north_min(), std::min(start.x(), g.x()) - m) : grid.north_min();
+        n1_ = windowed_ ? std::min(grid.north_max(), std::max(start.x(), g.x()) + m) : grid.north_max();
+        e0_ = windowed_ ? std::max(grid.east_min(), std::min(start.y(), g.y()) - m) : grid.east_min();
+        e1_ = windowed_ ? std::min(grid.east_max(), std::max(start.y(), g.y()) + m) : grid.east_max();
+        ni_ = std::max(1, static_cast<int>(std::ceil((n1_ - n0_) / s_.cell_m)));
+        nj_ = std::max(1, static_cast<int>(std::ceil((e1_ - e0_) / s_.cell_m)));
+        // The map's own edge cannot be crossed, so only the window's inner edges count.
+        inner_ = {n0_ > grid.north_min(), n1_ < grid.north_max(), e0_ > grid.east_min(), e1_ < grid.east_max()};
+        const double e = inner_[0] || inner_[1] || inner_[2] || inner_[3] ? 0.0 : inf;
+        if (e == inf) windowed_ = false; // the window is the whole map
+    }
+    /// Lower bound on a path from p (inside the window) that leaves it: through a point q of an
+    /// inner edge, |p - q| + |q - goal| >= |p - goal reflected in that edge's line|.
+    double detour_bound(const Vec3& p) const noexcept
+    {
+        const double gx = goal_.position.x(), gy = goal_.position.y();
+        double b = inf;
+        if (inner_[0]) b = std::min(b, std::hypot(p.x() - (2.0 * n0_ - gx), p.y() - gy));
+        if (inner_[1]) b = std::min(b, std::hypot(p.x() - (2.0 * n1_ - gx), p.y() - gy));
+        if (inner_[2]) b = std::min(b, std::hypot(p.x() - gx, p.y() - (2.0 * e0_ - gy)));
+        if (inner_[3]) b = std::min(b, std::hypot(p.x() - gx, p.y() - (2.0 * e1_ - gy)));
+        return std::max(0.0, b - goal_.tolerance_m);
+    }
+    /// Lowest and highest samples of the grid cells touching coarse cell (i, j): the lowest is
+    /// <= the bilinear surface there.
+    std::pair<double, double> cell_range(const terrain::ElevationGrid& g, int i, int j) const
     {
         const auto& geo = g.geometry();
-        const int r0 = std::max(0, static_cast<int>(std::floor(i * s_.cell_m / geo.spacing_north_m)));
-        const int r1 = std::min(g.rows() - 1, static_cast<int>(std::ceil((i + 1) * s_.cell_m / geo.spacing_north_m)));
-        const int c0 = std::max(0, static_cast<int>(std::floor(j * s_.cell_m / geo.spacing_east_m)));
-        const int c1 = std::min(g.cols() - 1, static_cast<int>(std::ceil((j + 1) * s_.cell_m / geo.spacing_east_m)));
-        double m = inf;
+        const double n_lo = n0_ - g.north_min() + i * s_.cell_m, e_lo = e0_ - g.east_min() + j * s_.cell_m;
+        const int r0 = std::max(0, static_cast<int>(std::floor(n_lo / geo.spacing_north_m)));
+        const int r1 = std::min(g.rows() - 1, static_cast<int>(std::ceil((n_lo + s_.cell_m) / geo.spacing_north_m)));
+        const int c0 = std::max(0, static_cast<int>(std::floor(e_lo / geo.spacing_east_m)));
+        const int c1 = std::min(g.cols() - 1, static_cast<int>(std::ceil((e_lo + s_.cell_m) / geo.spacing_east_m)));
+        double mn = inf, mx = -inf;
         for (int r = r0; r <= r1; ++r)
-            for (int c = c0; c <= c1; ++c) m = std::min(m, g.at(r, c));
-        return m;
+            for (int c = c0; c <= c1; ++c) {
+                mn = std::min(mn, g.at(r, c));
+                mx = std::max(mx, g.at(r, c));
+            }
+        return {mn, mx};
     }
     bool free(int i, int j, int k) const noexcept
     {
         const double bottom = z0_ + k * s_.level_m, top = bottom + s_.level_m;
+        if (capped_ && k == nk_ - 1) return bottom <= ceiling_; // the sky slab (see the settings)
         return top >= floor_[i * nj_ + j] && bottom <= ceiling_;
     }
     bool in_goal(int i, int j, int k) const noexcept
@@ -189,7 +244,10 @@ private:
 
     TerrainHeuristicSettings s_;
     GoalRegion goal_;
-    double n0_ = 0.0, e0_ = 0.0, z0_ = 0.0, ceiling_ = 0.0, r_slack_ = 0.0;
+    double n0_ = 0.0, e0_ = 0.0, n1_ = 0.0, e1_ = 0.0, z0_ = 0.0, ceiling_ = 0.0, r_slack_ = 0.0;
+    std::array<bool, 4> inner_{}; ///< north-min, north-max, east-min, east-max edges inside the map
+    bool windowed_ = false;
+    bool capped_ = false; ///< the top slab is the sky slab
     int ni_ = 1, nj_ = 1, nk_ = 1;
     std::vector<double> floor_, dist_;
     bool built_ = false;
