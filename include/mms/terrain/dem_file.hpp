@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <sstream>
@@ -42,9 +43,32 @@ struct LoadedTerrain {
     VoidReport voids;                     ///< voids met (and filled, under VoidPolicy::fill)
 };
 
-/// Loads `file` (.hgt or .asc, case-insensitive). Throws mms::Error naming the file on any problem.
-inline LoadedTerrain load_terrain(const std::filesystem::path& file,
-                                  const TerrainLoadOptions& options = {})
+namespace detail {
+
+/// Runs `op`; an mms::Error it throws comes back with the file name in front.
+template <class Op>
+auto with_file_name(const std::filesystem::path& file, Op&& op)
+{
+    try {
+        return op();
+    } catch (const Error& e) {
+        fail(file.string(), ": ", e.what());
+    }
+}
+
+/// A DEM file as read, before any resampling: the step load_terrain and load_planning_terrain
+/// share (they differ only in how they build the grid). A .hgt tile is geographic, cropped to
+/// crop_latlon, with the local frame's origin; an .asc grid is metric, already cropped to
+/// crop_metric.
+struct DemSource {
+    std::optional<GeoGrid> geographic;    ///< .hgt
+    std::optional<ElevationGrid> metric;  ///< .asc
+    std::optional<LocalTangentPlane> geo; ///< .hgt: the map frame's origin
+    VoidReport voids;
+    std::string description; ///< file, size, lat/lon crop, origin
+};
+
+inline DemSource read_dem_source(const std::filesystem::path& file, const TerrainLoadOptions& options)
 {
     std::string ext = file.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -52,37 +76,27 @@ inline LoadedTerrain load_terrain(const std::filesystem::path& file,
     MMS_CHECK(options.spacing_m == 0.0 || (options.spacing_m > 0.0 && std::isfinite(options.spacing_m)),
               file.string(), ": TerrainLoadOptions::spacing_m must be 0 (native) or positive, got ",
               options.spacing_m);
-    std::ostringstream src;
-    src.precision(10);
-    LoadedTerrain out;
-    // Errors of the grid operations get the file name in front.
-    auto named = [&](auto&& op) {
-        try {
-            return op();
-        } catch (const Error& e) {
-            fail(file.string(), ": ", e.what());
-        }
-    };
+    std::ostringstream d;
+    d.precision(10);
+    DemSource s;
     if (ext == ".hgt") {
         HgtReadOptions ro;
         ro.voids = options.voids;
         HgtTile tile = read_hgt(file, ro);
-        src << file.string() << " (SRTM " << tile.grid.rows() << "x" << tile.grid.cols() << ")";
+        d << file.string() << " (SRTM " << tile.grid.rows() << "x" << tile.grid.cols() << ")";
         GeoGrid g = std::move(tile.grid);
         if (options.crop_latlon) {
             const LatLonWindow& w = *options.crop_latlon;
-            g = named([&] { return crop(g, w); });
-            src << ", crop lat [" << w.lat_min_deg << ", " << w.lat_max_deg << "] lon ["
-                << w.lon_min_deg << ", " << w.lon_max_deg << "]";
+            g = with_file_name(file, [&] { return crop(g, w); });
+            d << ", crop lat [" << w.lat_min_deg << ", " << w.lat_max_deg << "] lon [" << w.lon_min_deg
+              << ", " << w.lon_max_deg << "]";
         }
         const Geodetic origin = options.origin.value_or(
             Geodetic{0.5 * (g.lat_min() + g.lat_max()), 0.5 * (g.lon_min() + g.lon_max()), 0.0});
-        named([&] { return out.geo.emplace(origin); });
-        out.grid = named([&] { return to_local_grid(g, *out.geo, LocalGridOptions{options.spacing_m}); });
-        src << ", origin (" << origin.lat_deg << ", " << origin.lon_deg << ") deg, spacing "
-            << out.grid.geometry().spacing_north_m << " m";
-        out.voids = std::move(tile.voids);
-        if (options.crop_metric) out.grid = named([&] { return crop(out.grid, *options.crop_metric); });
+        with_file_name(file, [&] { return s.geo.emplace(origin); });
+        d << ", origin (" << origin.lat_deg << ", " << origin.lon_deg << ") deg";
+        s.voids = std::move(tile.voids);
+        s.geographic.emplace(std::move(g));
     } else if (ext == ".asc") {
         MMS_CHECK(!options.crop_latlon && !options.origin, file.string(),
                   ": an .asc grid is metric and has no geographic reference; use crop_metric, "
@@ -90,25 +104,56 @@ inline LoadedTerrain load_terrain(const std::filesystem::path& file,
         EsriAsciiReadOptions ro;
         ro.voids = options.voids;
         EsriAsciiGrid a = read_esri_ascii(file, ro);
-        src << file.string() << " (ESRI ASCII " << a.grid.cols() << "x" << a.grid.rows() << ", cellsize "
-            << a.grid.geometry().spacing_east_m << " m)";
-        out.grid = std::move(a.grid);
-        out.voids = std::move(a.voids);
+        d << file.string() << " (ESRI ASCII " << a.grid.cols() << "x" << a.grid.rows() << ", cellsize "
+          << a.grid.geometry().spacing_east_m << " m)";
+        s.voids = std::move(a.voids);
+        if (options.crop_metric) a.grid = with_file_name(file, [&] { return crop(a.grid, *options.crop_metric); });
+        s.metric.emplace(std::move(a.grid));
+    } else {
+        fail(file.string(), ": unsupported terrain file extension '", ext, "' (expected .hgt or .asc)");
+    }
+    s.description = d.str();
+    return s;
+}
+
+/// The description's last part: the metric crop, when there is one.
+inline std::string describe_metric_crop(const TerrainLoadOptions& options)
+{
+    if (!options.crop_metric) return {};
+    const MetricWindow& w = *options.crop_metric;
+    std::ostringstream d;
+    d.precision(10);
+    d << ", metric crop [" << w.north_min_m << ", " << w.north_max_m << "] x [" << w.east_min_m << ", "
+      << w.east_max_m << "] m";
+    return d.str();
+}
+
+} // namespace detail
+
+/// Loads `file` (.hgt or .asc, case-insensitive). Throws mms::Error naming the file on any problem.
+inline LoadedTerrain load_terrain(const std::filesystem::path& file,
+                                  const TerrainLoadOptions& options = {})
+{
+    detail::DemSource s = detail::read_dem_source(file, options);
+    auto named = [&](auto&& op) { return detail::with_file_name(file, op); };
+    std::ostringstream d;
+    d.precision(10);
+    d << s.description;
+    LoadedTerrain out;
+    out.geo = s.geo;
+    out.voids = std::move(s.voids);
+    if (s.geographic) {
+        out.grid = named([&] { return to_local_grid(*s.geographic, *out.geo, LocalGridOptions{options.spacing_m}); });
+        d << ", spacing " << out.grid.geometry().spacing_north_m << " m";
         if (options.crop_metric) out.grid = named([&] { return crop(out.grid, *options.crop_metric); });
+    } else {
+        out.grid = std::move(*s.metric);
         if (options.spacing_m > 0.0 && options.spacing_m != out.grid.geometry().spacing_east_m) {
             out.grid = named([&] { return resample(out.grid, options.spacing_m); });
-            src << ", resampled to " << options.spacing_m << " m";
+            d << ", resampled to " << options.spacing_m << " m";
         }
-    } else {
-        fail(file.string(), ": unsupported terrain file extension '", ext,
-             "' (expected .hgt or .asc)");
     }
-    if (options.crop_metric) {
-        const MetricWindow& w = *options.crop_metric;
-        src << ", metric crop [" << w.north_min_m << ", " << w.north_max_m << "] x ["
-            << w.east_min_m << ", " << w.east_max_m << "] m";
-    }
-    out.source = src.str();
+    out.source = d.str() + detail::describe_metric_crop(options);
     return out;
 }
 
