@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/example_main.hpp"
+#include "common/situation_recording.hpp"
 #include "mms/control.hpp"
 #include "mms/control/presets.hpp"
 #include "mms/core/random.hpp"
@@ -68,6 +69,8 @@ struct Options {
     bool timing = true;
     int log_every = 1;
     std::string out = "out/collision_avoidance";
+    std::string record_dir; ///< --record-situations: every record_every-th solve as a SolveSituation file
+    int record_every = 10;
 };
 
 planning::Path straight_path(double duration_s)
@@ -209,18 +212,29 @@ int run(const Options& o)
     g.tolerance = 1e-3;
     g.seed = Rng::stream(o.seed, 1)();
     ThreadPool pool(o.threads);
-    control::Nmpc ctl(model, optim::GeneticAlgorithm<>(g), cost, control::paper_nmpc_settings(o.max_generations), &pool);
+    examples::SituationRecorder rec;
+    if (!o.record_dir.empty()) {
+        char src[200];
+        std::snprintf(src, sizeof src,
+                      "collision_avoidance --intruder %s --range-m %g --lateral-m %g --vertical-m %g --seed %llu --record-every %d",
+                      o.intruder.c_str(), o.range_m, o.lateral_m, o.vertical_m, static_cast<unsigned long long>(o.seed),
+                      o.record_every);
+        rec = examples::SituationRecorder(o.record_dir, "avoidance", src, o.record_every);
+    }
+    control::Nmpc ctl(model, examples::RecordingOptimizer<optim::GeneticAlgorithm<>>{optim::GeneticAlgorithm<>(g), &rec},
+                      cost, control::paper_nmpc_settings(o.max_generations), &pool);
     mission::ClosedLoopSettings cs;
     cs.duration_s = o.duration_s;
     cs.terrain = &ground;
     cs.min_clearance_m = min_clearance_m;
     cs.log_every = o.log_every;
     const auto sas = sa_settings(o);
-    mission::ClosedLoop loop(model, ctl, path, cs, mission::SenseAndAvoid({ob}, sas, &ground));
+    mission::ClosedLoop loop(model, ctl, path, cs,
+                             examples::RecordingSupervisor(mission::SenseAndAvoid({ob}, sas, &ground), &rec));
     const auto t0 = std::chrono::steady_clock::now();
     const auto log = loop.run(x0, trim.control);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto& sa = loop.supervisor().summary();
+    const auto& sa = loop.supervisor().inner().summary();
     const Figures f = figures(log, sa);
 
     io::TrajectoryCsvOptions to;
@@ -262,7 +276,7 @@ int run(const Options& o)
                       {"rejoin_cross_track_m", sas.modes.rejoin_cross_track_m},
                       {"max_cross_track_m", f.max_cross_track_m},
                       {"extra_path_m", f.extra_path_m},
-                      {"mode_changes", loop.supervisor().logic().transitions().size()},
+                      {"mode_changes", loop.supervisor().inner().logic().transitions().size()},
                       {"feature_error_rad", {{"first", number(f.feature_err_first)},
                                              {"last", number(f.feature_err_last)},
                                              {"min", number(f.feature_err_min)},
@@ -294,7 +308,7 @@ int run(const Options& o)
                 o.intruder.c_str(), o.range_m, o.lateral_m, o.vertical_m, closing, status.c_str(), sa.min_separation_m,
                 sa.min_separation_t_s, f.rejoin_s, f.avoid_to_track_s, f.extra_path_m, f.max_cross_track_m,
                 f.feature_err_first, f.feature_err_last, f.feature_err_slope, log.summary.min_clearance_m,
-                loop.supervisor().logic().transitions().size(), log.summary.solve_ms_p50, wall);
+                loop.supervisor().inner().logic().transitions().size(), log.summary.solve_ms_p50, wall);
     return status == "ok" ? examples::exit_ok : examples::exit_failed;
 }
 
@@ -344,5 +358,8 @@ int main(int argc, char** argv)
     app.add_flag("!--no-timing", o.timing, "write solve_ms as 0 (byte-identical trajectory.csv across runs)");
     app.add_option("--log-every", o.log_every, "keep every n-th 40 Hz step in trajectory.csv")->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();
+    app.add_option("--record-situations", o.record_dir,
+                   "write every --record-every-th NMPC solve to this directory as a situation file (bench/data)");
+    app.add_option("--record-every", o.record_every, "record every n-th solve")->capture_default_str();
     return mms::examples::run_example(app, argc, argv, [&] { return run(o); });
 }

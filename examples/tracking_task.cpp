@@ -19,6 +19,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/example_main.hpp"
+#include "common/situation_recording.hpp"
 #include "mms/control.hpp"
 #include "mms/core/random.hpp"
 #include "mms/core/thread_pool.hpp"
@@ -59,6 +60,8 @@ struct Options {
     bool pitch_from_measured_alpha = false, effort_about_applied = false, rates_about_turn = false;
     std::optional<double> convergence_s;
     std::string out = "out/tracking_task";
+    std::string record_dir; ///< --record-situations: every record_every-th solve as a SolveSituation file
+    int record_every = 10;
 };
 
 /// The floors of issue 9 (tracking after the first 5 s).
@@ -251,7 +254,15 @@ int run(const Options& o)
     const auto w = weights(o);
     const auto cost = control::aerosonde_tracking_cost(trim.control, &p.valley.grid, o.min_clearance_m, w, trim.alpha);
     ThreadPool pool(o.threads);
-    control::Nmpc ctl(model, make_optimizer(o), cost, control::paper_nmpc_settings(o.max_generations), &pool);
+    examples::SituationRecorder rec;
+    if (!o.record_dir.empty()) {
+        char src[160];
+        std::snprintf(src, sizeof src, "tracking_task --optimizer %s --solve-hz %g --seed %llu --record-every %d",
+                      o.optimizer.c_str(), o.solve_hz, static_cast<unsigned long long>(o.seed), o.record_every);
+        rec = examples::SituationRecorder(o.record_dir, "tracking", src, o.record_every);
+    }
+    control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{make_optimizer(o), &rec}, cost,
+                      control::paper_nmpc_settings(o.max_generations), &pool);
     mission::ClosedLoopSettings cs;
     cs.duration_s = o.duration_s > 0.0 ? o.duration_s : p.path.duration();
     cs.solve_hz = o.solve_hz;
@@ -263,7 +274,7 @@ int run(const Options& o)
     if (o.turbulence == "moderate") cs.turbulence = dynamics::DrydenParams::low_altitude_moderate();
     cs.seed = Rng::stream(o.seed, 2)();
     cs.log_every = o.log_every;
-    mission::ClosedLoop loop(model, ctl, p.path, cs);
+    mission::ClosedLoop loop(model, ctl, p.path, cs, examples::RecordingSupervisor<>({}, &rec));
     const auto t0 = std::chrono::steady_clock::now();
     const auto log = loop.run(x0, trim.control);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -366,5 +377,8 @@ int main(int argc, char** argv)
         ->capture_default_str();
     tune->add_option("--convergence-s", o.convergence_s, "course/climb references bent to close the offset in this time (0: off)");
     app.add_option("--out", o.out, "output directory")->capture_default_str();
+    app.add_option("--record-situations", o.record_dir,
+                   "write every --record-every-th NMPC solve to this directory as a situation file (bench/data)");
+    app.add_option("--record-every", o.record_every, "record every n-th solve")->capture_default_str();
     return mms::examples::run_example(app, argc, argv, [&] { return run(o); });
 }
