@@ -45,7 +45,7 @@ mms_need_packages() {
 MMS_PKGS_BUILD="g++ cmake ninja-build libeigen3-dev"
 MMS_PKGS_EXAMPLES="libcli11-dev nlohmann-json3-dev"
 MMS_PKGS_PLOTS="python3 python3-matplotlib libjs-three"
-MMS_PKGS_TESTS="ccache catch2 libbenchmark-dev clang libclang-rt-14-dev libpagmo-dev libnlopt-cxx-dev chromium libjs-three libompl-dev"
+MMS_PKGS_TESTS="ccache parallel catch2 libbenchmark-dev clang libclang-rt-14-dev libpagmo-dev libnlopt-cxx-dev chromium libjs-three libompl-dev"
 
 # Debian's python3 (has matplotlib); a python3 earlier on PATH (pyenv, venv) may not.
 MMS_PYTHON=${MMS_PYTHON:-/usr/bin/python3}

@@ -26,12 +26,45 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
     "goal-two-numbers|--goal needs 3 comma-separated numbers|--goal|1,2"
     "start-overflow|'1e999' is not a number|--start|1e999,0,900"
     "obstacle-nan-radius|'nan' is not a finite number|--obstacle|1,2,3,nan"
-    "intruder-six-numbers|--intruder needs 7 comma-separated numbers|--intruder|1000,1000,900,30,1,2")
+    "intruder-six-numbers|--intruder needs 7 comma-separated numbers|--intruder|1000,1000,900,30,1,2"
+    "seed-negative|must be a non-negative integer, got '-1'|--seed|-1"
+    "threads-negative|must be a non-negative integer, got '-1'|--threads|-1"
+    "wind-huge|wind-mps must be at most 100 m/s|--wind-mps|1e9"
+    "obstacle-huge-radius|the radius must be at most 10000 m|--obstacle|19200,6300,882,1e300"
+    "intruder-huge-speed|the speed must be at most 1000 m/s|--intruder|19200,6300,882,30,1e9,0,0"
+    "start-empty|--start was given an empty value|--start=")
   foreach(_cell IN LISTS _mms_cli_cases)
     string(REPLACE "|" ";" _cell "${_cell}")
     list(POP_FRONT _cell _case _needle)
     add_test(NAME "robustness: mission bad input ${_case}: exit 2, one stderr line naming it, no output"
       COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_bad_input.sh $<TARGET_FILE:mission>
+        ${CMAKE_CURRENT_BINARY_DIR}/out/cli_bad_input ${_case} ${_needle} ${_cell})
+  endforeach()
+endif()
+
+# The campaign (examples/campaign.cpp): 2 shards through GNU parallel merged by
+# scripts/campaign_merge.py equal one run byte for byte (wall-clock columns aside), and --replay
+# reproduces a mission's row. 4 missions on a 40 s leg: a few seconds per run in release.
+if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
+  set(_name "robustness: campaign 2 shards through GNU parallel merged == one run; replay reproduces a row")
+  add_test(NAME "${_name}"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_shards.sh $<TARGET_FILE:campaign>
+      ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_shards
+      --conditions light --missions 4 --leg-s 40)
+  set_tests_properties("${_name}" PROPERTIES SKIP_REGULAR_EXPRESSION "^skipped:")
+  # The campaign's own bad input: exit 2, one stderr line naming it, no output.
+  set(_mms_campaign_cases
+    "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"
+    "campaign-shard-zero|--shard must be i/n with 1 <= i <= n|--shard|0/2"
+    "campaign-missions-zero|--missions must be in [1, 1e8]|--missions|0"
+    "campaign-seed-negative|must be a non-negative integer, got '-1'|--seed|-1"
+    "campaign-leg-too-long|is not inside the planned path|--leg-s|1e6"
+    "campaign-conditions|--conditions: severe not in {calm,light,moderate}|--conditions|severe")
+  foreach(_cell IN LISTS _mms_campaign_cases)
+    string(REPLACE "|" ";" _cell "${_cell}")
+    list(POP_FRONT _cell _case _needle)
+    add_test(NAME "robustness: ${_case}: exit 2, one stderr line naming it, no output"
+      COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_bad_input.sh $<TARGET_FILE:campaign>
         ${CMAKE_CURRENT_BINARY_DIR}/out/cli_bad_input ${_case} ${_needle} ${_cell})
   endforeach()
 endif()

@@ -109,7 +109,11 @@ inline std::string json_type_name(const Json& v)
 /// "a,b,c" from a string or an array of numbers; throws naming `key` otherwise.
 inline std::string config_entry(const Json& v, const char* key, ConfigType type, std::string_view source)
 {
-    if (v.is_string()) return v.get<std::string>();
+    if (v.is_string()) {
+        // An empty position would read as "not given" and fly the default.
+        MMS_CHECK(!v.get<std::string>().empty(), source, ": key '", key, "' must be ", to_string(type), ", got \"\"");
+        return v.get<std::string>();
+    }
     if (v.is_array() && !v.empty() &&
         std::all_of(v.begin(), v.end(), [](const Json& e) { return e.is_number(); })) {
         std::string s;
@@ -209,6 +213,11 @@ void apply_mission_config_file(const std::filesystem::path& file, MissionOptions
     apply_mission_config(bytes, o, given_on_command_line, "config " + file.string());
 }
 
+/// Upper bounds of the mission's numbers (a value beyond them is a typo, not a mission).
+inline constexpr double max_wind_mps = 100.0;
+inline constexpr double max_obstacle_radius_m = 10000.0;
+inline constexpr double max_intruder_speed_mps = 1000.0;
+
 /// Checks the values that have a fixed set or range (after flags and config are merged).
 /// Throws mms::Error naming the option and the value.
 inline void validate_mission_options(const MissionOptions& o)
@@ -221,6 +230,9 @@ inline void validate_mission_options(const MissionOptions& o)
     MMS_CHECK(one_of(o.turbulence, {"none", "light", "moderate"}),
               "turbulence must be none, light or moderate, got '", o.turbulence, "'");
     MMS_CHECK(std::isfinite(o.wind_mps) && o.wind_mps >= 0.0, "wind-mps must be finite and >= 0, got ", o.wind_mps);
+    // Above the aircraft's own speed (~25 m/s) no mission can be flown; 100 m/s bounds the
+    // numbers the dynamics see (a typo like 1e9 is refused, not integrated).
+    MMS_CHECK(o.wind_mps <= max_wind_mps, "wind-mps must be at most ", max_wind_mps, " m/s, got ", o.wind_mps);
     MMS_CHECK(std::isfinite(o.wind_from_deg), "wind-from-deg must be finite, got ", o.wind_from_deg);
     MMS_CHECK(std::isfinite(o.duration_s) && o.duration_s >= 0.0, "duration-s must be finite and >= 0, got ",
               o.duration_s);

@@ -1,0 +1,370 @@
+// mms/mission/mission_setup.hpp — one mission of the paper's Fig. 1, shared by the mission program
+// (examples/mission.cpp) and the Monte Carlo campaign (examples/campaign.cpp): the scenario
+// (terrain, start, goal, obstacles), the plan (anytime Kinematic A*, section 2, eq. 1-4, within
+// the Aerosonde's envelope), the flight (mission::ClosedLoop: the NMPC of section 5, eq. 15-20, at
+// 1 Hz solves and 40 Hz integration, with sense & avoid, section 6), and the verdict.
+//
+// The flight takes its conditions as data (wind, Dryden turbulence, seed, initial-state offsets)
+// and optionally a plant distinct from the controller's model (model mismatch): the campaign
+// draws them, the mission program reads them from its flags, and both fly through fly() below.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <unistd.h>
+
+#include "mms/control.hpp"
+#include "mms/core/random.hpp"
+#include "mms/core/thread_pool.hpp"
+#include "mms/dynamics.hpp"
+#include "mms/mission/closed_loop.hpp"
+#include "mms/mission/planner_limits.hpp"
+#include "mms/mission/sense_and_avoid.hpp"
+#include "mms/optim.hpp"
+#include "mms/planning.hpp"
+#include "mms/terrain.hpp"
+
+namespace mms::mission {
+
+/// Planner settings of a mission. Clearance 100 m and the lattice as valley_way_out; the ceiling
+/// keeps the Aosta path in the valley (the spurs reach 2000+ m).
+struct PlanningSettings {
+    double clearance_m = 100.0;
+    double goal_tolerance_m = 300.0, goal_altitude_tolerance_m = 150.0;
+    bool terrain_heuristic = true; ///< per-goal terrain/climb-aware cost-to-go (search_costs.hpp): the maze needs it
+    std::size_t max_expansions = 60000; ///< anytime KA*: over all its stages
+    double crop_margin_m = 5000.0; ///< terrain kept around start and goal on a loaded tile
+    double dem_spacing_m = 90.0;
+    std::optional<double> ceiling_m;
+    double thin_tolerance_m = 5.0; ///< waypoint export: max 3-D deviation from the dense path
+};
+
+/// Where a mission flies: the terrain (local frame x north, y east, z up), start and goal, the
+/// start heading and the obstacles (static or moving at constant velocity).
+struct Scenario {
+    terrain::ElevationGrid grid;
+    std::optional<terrain::LocalTangentPlane> geo;
+    std::string source;
+    Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
+    double start_heading = 0.0;
+    std::vector<sensing::Obstacle> obstacles;
+};
+
+struct PlanOutcome {
+    planning::PlanStatus status = planning::PlanStatus::exhausted;
+    planning::SearchStats stats;
+    planning::Path path;
+    double cost = 0.0;
+    planning::KinematicModelSettings model;
+    PlannerLimits limits;
+    double limits_time_s = 0.0;
+    std::vector<planning::AnytimeStage> stages;
+};
+
+/// The planner's kinematic limits (V, R, gamma_max and the descent limit of eq. 1) from the
+/// Aerosonde's steady envelope over the altitudes this mission flies: from 300 m below the lower
+/// of start and goal to 500 m above the higher (or the ceiling), with planner_limits' margins.
+inline PlannerLimits aircraft_limits(const Scenario& sc, const PlanningSettings& ps)
+{
+    PlannerLimitSettings ls;
+    ls.altitude_min_m = std::max(0.0, std::min(sc.start.z(), sc.goal.z()) - 300.0);
+    ls.altitude_max_m = ps.ceiling_m ? *ps.ceiling_m + 100.0 : std::max(sc.start.z(), sc.goal.z()) + 500.0;
+    ls.altitude_max_m = std::max(ls.altitude_max_m, ls.altitude_min_m + ls.altitude_step_m);
+    return planner_limits(dynamics::make_aerosonde(), ls);
+}
+
+/// Plans start -> goal with anytime KA*: the paper's greedy cost finds a path in a few hundred
+/// expansions, then A* at falling weights improves it within one deterministic expansion budget.
+inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
+{
+    namespace pl = planning;
+    PlanOutcome out;
+    const auto t0 = std::chrono::steady_clock::now();
+    out.limits = aircraft_limits(sc, ps);
+    out.limits_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.model = out.limits.model;
+    const pl::KinematicModel model(out.model);
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = ps.clearance_m;
+    vs.ceiling_m = ps.ceiling_m;
+    pl::GoalRegion goal;
+    goal.position = sc.goal;
+    goal.tolerance_m = ps.goal_tolerance_m;
+    goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
+    pl::AnytimeSettings as;
+    as.cost.terrain_heuristic = ps.terrain_heuristic;
+    as.total_expansions = ps.max_expansions;
+    auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, vs), {sc.start, sc.start_heading, 0.0}, goal, as);
+    out.stages = r.stages;
+    out.status = r.best.status;
+    out.stats = r.best.stats;
+    out.stats.expansions = r.expansions;
+    out.stats.time_s = r.time_s;
+    out.path = std::move(r.best.path);
+    out.cost = r.astar_cost;
+    return out;
+}
+
+/// The flight's fixed settings (recorded in the mission's summary.json).
+struct FlightSettings {
+    int max_generations = 60;        ///< GA generations per 1 Hz solve (the paper's budget scale)
+    double solve_hz = 1.0;           ///< the paper: commands at 1 Hz, 40 Hz integration
+    double default_obstacle_radius_m = 60.0;
+    double default_obstacle_ahead_m = 2500.0; ///< on the path, this far along it (detected at 2 km)
+    double time_margin_s = 30.0;     ///< duration_s 0: the path's duration plus this
+    int log_every = 2;               ///< trajectory.csv at 20 Hz (the summary uses every step)
+};
+
+/// Offsets of the initial state from the trim at the path's start (the campaign's dispersions).
+struct InitialOffset {
+    Vec3 position_m = Vec3::Zero(); ///< local frame
+    double heading_rad = 0.0;
+    double airspeed_mps = 0.0;
+};
+
+/// What varies from one flight to the next.
+struct FlightConditions {
+    std::string optimizer = "ga";    ///< NMPC horizon search: ga | pcx | rs | cem
+    std::uint64_t seed = 1;          ///< optimizer stream 1, turbulence stream 2
+    double wind_mps = 0.0, wind_from_deg = 0.0; ///< steady wind, blowing FROM the direction
+    std::string turbulence = "none"; ///< none | light | moderate (Dryden, medium altitude)
+    double duration_s = 0.0;         ///< 0: the path's duration + FlightSettings::time_margin_s
+    std::size_t threads = 0;         ///< NMPC worker threads (0: the hardware's)
+    InitialOffset offset;
+    bool progress = false;           ///< a progress line on stderr (only when it is a terminal)
+};
+
+/// Wraps the sense & avoid supervisor to print a progress line on stderr before each solve
+/// (sim time, mode, tracking error, real-time factor), only when asked and stderr is a terminal.
+template <class Inner>
+struct ProgressSupervisor {
+    Inner inner;
+    bool show = false;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    double last_print_s = -1.0;
+
+    template <class Ctx>
+    void before_solve(Ctx& ctx)
+    {
+        inner.before_solve(ctx);
+        if (!show || ctx.t_s <= 0.0) return;
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (wall - last_print_s < 0.5) return;
+        last_print_s = wall;
+        const double err = ctx.reference.points.empty()
+                               ? 0.0
+                               : (ctx.flight.position_ned - ctx.reference.points.front().position_ned).norm();
+        std::fprintf(stderr, "\rmission: t %6.1f s  %-9s  tracking error %6.1f m  %5.1fx real time ", ctx.t_s,
+                     guidance::to_string(inner.mode()), err, wall > 0.0 ? ctx.t_s / wall : 0.0);
+        std::fflush(stderr);
+    }
+    void finish() const
+    {
+        if (show) std::fprintf(stderr, "\n");
+    }
+    int mode() const { return static_cast<int>(inner.mode()); }
+    std::vector<std::string> columns() const { return inner.columns(); }
+    template <class View>
+    void log(const View& v, std::span<double> out)
+    {
+        inner.log(v, out);
+    }
+    template <class View>
+    std::optional<std::string> stop(const View& v)
+    {
+        return inner.stop(v);
+    }
+};
+
+/// The horizon optimizer by name, seeded from the flight's seed.
+inline optim::AnyOptimizer make_optimizer(const std::string& name, std::uint64_t seed)
+{
+    const std::uint64_t s = Rng::stream(seed, 1)();
+    if (name == "pcx") {
+        optim::GeneticAlgorithmSettings g;
+        g.seed = s;
+        return optim::AnyOptimizer(optim::GeneticAlgorithm<optim::PcxG3>(g));
+    }
+    if (name == "rs") {
+        optim::RandomShootingSettings r;
+        r.samples = 48;
+        r.seed = s;
+        return optim::AnyOptimizer(optim::RandomShooting(r));
+    }
+    if (name == "cem") {
+        optim::CrossEntropySettings c;
+        c.seed = s;
+        return optim::AnyOptimizer(optim::CrossEntropy(c));
+    }
+    MMS_CHECK(name == "ga", "optimizer must be ga, pcx, rs or cem, got '", name, "'");
+    optim::GeneticAlgorithmSettings g;
+    g.seed = s;
+    return optim::AnyOptimizer(optim::GeneticAlgorithm<>(g));
+}
+
+/// Steady wind of `speed` blowing FROM `from_deg` (deg from north), i.e. the air moving towards
+/// the opposite direction (NED velocity of the air).
+inline dynamics::Wind steady_wind(double speed_mps, double from_deg)
+{
+    dynamics::Wind w;
+    const double from = deg_to_rad(from_deg);
+    w.steady_ned = Vec3(-speed_mps * std::cos(from), -speed_mps * std::sin(from), 0.0);
+    return w;
+}
+
+/// The Dryden parameters of a turbulence name (none: no turbulence).
+inline std::optional<dynamics::DrydenParams> turbulence_params(const std::string& name)
+{
+    if (name == "light") return dynamics::DrydenParams::medium_altitude_light();
+    if (name == "moderate") return dynamics::DrydenParams::medium_altitude_moderate();
+    MMS_CHECK(name == "none", "turbulence must be none, light or moderate, got '", name, "'");
+    return std::nullopt;
+}
+
+struct FlightOutcome {
+    FlightLog log;
+    SenseAndAvoidSummary sa;
+    double wall_s = 0.0;
+    double trim_throttle = 0.0;
+};
+
+/// The initial plant state: the trim at the path's start, moved by `off`, with the body
+/// velocity set so the airspeed is the trim's plus the offset in the steady wind (the aircraft
+/// starts flying in the air mass, not with a wind step at t = 0).
+inline dynamics::Aerosonde::State initial_state(const dynamics::TrimResult<dynamics::Aerosonde>& trim,
+                                                const planning::Waypoint& w0, const InitialOffset& off,
+                                                const dynamics::Wind& wind)
+{
+    auto x0 = trim.state;
+    const Vec3 ned = ned_from_local(w0.position + off.position_m);
+    x0[dynamics::idx::x] = ned.x();
+    x0[dynamics::idx::y] = ned.y();
+    x0[dynamics::idx::z] = ned.z();
+    if (off.heading_rad != 0.0) x0[dynamics::idx::psi] = wrap_pi(x0[dynamics::idx::psi] + off.heading_rad);
+    const Vec3 v_air_body(x0[dynamics::idx::u], x0[dynamics::idx::v], x0[dynamics::idx::w]);
+    const double va = v_air_body.norm();
+    const Vec3 v_air = v_air_body * ((va + off.airspeed_mps) / va);
+    const Eigen::Matrix3d r = ned_from_body(x0[dynamics::idx::phi], x0[dynamics::idx::theta], x0[dynamics::idx::psi]);
+    const Vec3 v_ground_body = v_air + r.transpose() * wind.steady_ned;
+    for (int k = 0; k < 3; ++k) x0[dynamics::idx::u + k] = v_ground_body[k];
+    return x0;
+}
+
+/// Flies `path` over the scenario with the NMPC (tracking cost with the terrain and feature
+/// terms) and sense & avoid. `plant`: the aircraft flown, when it is not the controller's model
+/// (model-mismatch studies); wind and turbulence act on the plant only.
+inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const FlightConditions& c,
+                         const FlightSettings& fs, const PlanningSettings& ps,
+                         const dynamics::Aerosonde* plant = nullptr)
+{
+    const auto model = dynamics::make_aerosonde();
+    const planning::Waypoint w0 = path.dense().front();
+    dynamics::TrimTarget tt;
+    tt.airspeed = w0.speed;
+    tt.altitude = w0.position.z();
+    tt.flight_path = w0.gamma;
+    tt.heading = w0.chi;
+    const auto trim = dynamics::trim(model, tt);
+    MMS_CHECK(static_cast<bool>(trim), "no trim of the Aerosonde at the start (", w0.speed, " m/s, ",
+              w0.position.z(), " m): ", dynamics::to_string(trim.status));
+    mission::ClosedLoopSettings cs;
+    cs.duration_s = c.duration_s > 0.0 ? c.duration_s : path.duration() + fs.time_margin_s;
+    cs.solve_hz = fs.solve_hz;
+    cs.terrain = &sc.grid;
+    cs.wind = steady_wind(c.wind_mps, c.wind_from_deg);
+    cs.turbulence = turbulence_params(c.turbulence);
+    cs.seed = Rng::stream(c.seed, 2)();
+    cs.log_every = fs.log_every;
+    const auto x0 = initial_state(trim, w0, c.offset, cs.wind);
+
+    // The mission trims once, level, at the start and flies hundreds of seconds at other
+    // altitudes, in turns and around obstacles: re-centre the pitch reference on the measured
+    // alpha, damp rates about the reference turn and bend the course/climb references towards the
+    // path (3 s), or the start trim holds the aircraft ~5 m below the path (default run: RMS z
+    // 1.4 m with them). The presets keep them off for the tracking task (see presets.hpp).
+    control::AerosondeTrackingWeights weights;
+    weights.pitch_from_measured_alpha = true;
+    weights.rates_about_reference_turn = true;
+    weights.convergence_time_s = 3.0;
+    const auto cost = control::with_term(
+        control::aerosonde_tracking_cost(trim.control, &sc.grid, 0.5 * ps.clearance_m, weights),
+        control::FeatureTerm{});
+    ThreadPool pool(c.threads);
+    control::Nmpc ctl(model, make_optimizer(c.optimizer, c.seed), cost,
+                      control::paper_nmpc_settings(fs.max_generations), &pool);
+    using Sup = ProgressSupervisor<SenseAndAvoid>;
+    Sup sup{SenseAndAvoid(sc.obstacles, {}, &sc.grid)};
+    sup.show = c.progress && ::isatty(::fileno(stderr)) != 0;
+    ClosedLoop loop(plant ? *plant : model, ctl, path, cs, std::move(sup));
+    FlightOutcome out;
+    const auto t0 = std::chrono::steady_clock::now();
+    out.log = loop.run(x0, trim.control);
+    out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    loop.supervisor().finish();
+    out.sa = loop.supervisor().inner.summary();
+    out.trim_throttle = trim.control[dynamics::idx::throttle];
+    return out;
+}
+
+/// A point on the path `along_m` metres along it (or half way when the path is shorter than
+/// twice that): where a mission's default obstacle sits.
+inline Vec3 point_along(const planning::Path& path, double along_m)
+{
+    const auto& d = path.dense();
+    double s = 0.0;
+    std::size_t k = 0;
+    const double want = std::min(along_m, 0.5 * path.length());
+    for (; k + 1 < d.size() && s < want; ++k) s += (d[k + 1].position - d[k].position).norm();
+    return d[k].position;
+}
+
+/// The default static obstacle: on the path, fs.default_obstacle_ahead_m along it (or half way).
+inline sensing::Obstacle default_obstacle(const planning::Path& path, const FlightSettings& fs)
+{
+    return {1, point_along(path, fs.default_obstacle_ahead_m), fs.default_obstacle_radius_m, Vec3::Zero()};
+}
+
+/// A mission's verdict. Success ("ok") = the flight ended at the path's end (no time limit, no
+/// error, no supervisor stop) inside the goal region (planner tolerances), the clearance above
+/// the terrain stayed > 0 (no contact) and no obstacle was entered (separation to its surface
+/// > 0, no collision flagged by sense & avoid).
+struct Verdict {
+    double goal_horizontal_error_m = 0.0, goal_altitude_error_m = 0.0;
+    bool goal_reached = false, terrain_ok = false, obstacles_ok = false;
+    std::string status; ///< "ok" or what went wrong first (terrain, obstacle, stop, goal)
+};
+
+inline Verdict judge(const FlightOutcome& f, const Scenario& sc, const PlanningSettings& ps)
+{
+    Verdict v;
+    const auto& sum = f.log.summary;
+    const Vec3 end = f.log.rows.empty() ? Vec3::Constant(std::nan("")) : f.log.rows.back().position;
+    v.goal_horizontal_error_m = (end - sc.goal).head<2>().norm();
+    v.goal_altitude_error_m = std::abs(end.z() - sc.goal.z());
+    v.goal_reached = v.goal_horizontal_error_m <= ps.goal_tolerance_m && v.goal_altitude_error_m <= ps.goal_altitude_tolerance_m;
+    v.terrain_ok = sum.min_clearance_m > 0.0;
+    v.obstacles_ok = !f.sa.collided && f.sa.min_separation_m > 0.0;
+    if (!v.terrain_ok)
+        v.status = "terrain violation";
+    else if (!v.obstacles_ok)
+        v.status = "obstacle violation";
+    else if (sum.stop != StopReason::path_end)
+        v.status = "stopped: " + std::string(to_string(sum.stop));
+    else if (!v.goal_reached)
+        v.status = "goal not reached";
+    else
+        v.status = "ok";
+    return v;
+}
+
+} // namespace mms::mission
