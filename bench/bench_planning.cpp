@@ -24,6 +24,7 @@
 
 #include "mms/core/random.hpp"
 #include "mms/planning.hpp"
+#include "mms/planning/dubins.hpp"
 #include "mms/terrain.hpp"
 #include "mms/terrain/planning_terrain.hpp"
 #include "mms_build_paths.hpp"
@@ -304,12 +305,12 @@ BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(ben
 // length and the clearance along it (chords of at most 20 m, widened by the chord-to-arc bound
 // times the terrain's slope bound, like TerrainValidity), and the same planning grid; then the
 // path (interpolated every ~6 m) goes through the same verifier on the SOURCE DEM.
-// OMPL 1.5.2's Dubins code asserts on long pairs (a precision check in dubinsLSR, reached by any
-// distance or interpolation between far states): guarded by GuardedDubins, which answers pairs
-// more than ompl_guard_m apart with the straight line (distance: the Euclidean lower bound;
-// interpolation: along the chord, heading its bearing) and never asks Dubins about them; edges
-// are bounded to ompl_max_edge_m (< guard) by the planners' range (RRTConnect, Informed RRT*) and
-// by the motion validator (BIT*, and all), so every edge that is kept is a true Dubins path.
+// OMPL 1.5.2's Dubins code asserts on some pairs (a precision check in dubinsLSR, reached by
+// distance and interpolation, far pairs and some near ones inside RRTConnect's nearest-neighbour
+// queries): MmsDubins overrides distance() and interpolate() with mms's closed-form Dubins path
+// (planning/dubins.hpp, tested against known lengths and end poses), so OMPL's Dubins code is
+// never called and nothing can assert; edges need no length bound for that (RRTConnect and
+// Informed RRT* keep their range, ompl_range_m, as their extension step).
 #ifdef MMS_BENCH_HAVE_OMPL
 }  // namespace
 #include <ompl/base/MotionValidator.h>
@@ -317,6 +318,7 @@ BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(ben
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/samplers/informed/RejectionInfSampler.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -330,8 +332,7 @@ namespace {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
-constexpr double ompl_max_edge_m = 1200.0;
-constexpr double ompl_guard_m = 1800.0; // 2e6 random pairs up to 2000 m (R 150 m) never assert; 3000 m does
+constexpr double ompl_range_m = 1200.0;
 constexpr double ompl_chord_m = 20.0;
 
 Vec3 ompl_pos(const ob::State* s)
@@ -345,32 +346,30 @@ double ompl_yaw(const ob::State* s)
     return s->as<ob::CompoundState>()->as<ob::SE2StateSpace::StateType>(0)->getYaw();
 }
 
-class GuardedDubins : public ob::DubinsStateSpace {
+/// OMPL's Dubins space with mms's Dubins path for distance and interpolation (x north, y east,
+/// yaw = course: the same closed form in either handedness).
+class MmsDubins : public ob::DubinsStateSpace {
 public:
-    using ob::DubinsStateSpace::DubinsStateSpace;
+    explicit MmsDubins(double r) : ob::DubinsStateSpace(r), r_(r) {}
     using ob::DubinsStateSpace::interpolate;
-    double distance(const ob::State* a, const ob::State* b) const override
-    {
-        const double e = euclid(a, b);
-        return e > ompl_guard_m ? e : ob::DubinsStateSpace::distance(a, b);
-    }
+    double distance(const ob::State* a, const ob::State* b) const override { return path(a, b).length(); }
     void interpolate(const ob::State* a, const ob::State* b, double t, ob::State* out) const override
     {
-        if (euclid(a, b) <= ompl_guard_m) return ob::DubinsStateSpace::interpolate(a, b, t, out);
-        const auto* sa = a->as<StateType>();
-        const auto* sb = b->as<StateType>();
+        const pl::DubinsPath p = path(a, b);
+        const Vec3 q = p.pose_at(t * p.length());
         auto* so = out->as<StateType>();
-        so->setXY(sa->getX() + t * (sb->getX() - sa->getX()), sa->getY() + t * (sb->getY() - sa->getY()));
-        so->setYaw(std::atan2(sb->getY() - sa->getY(), sb->getX() - sa->getX()));
+        so->setXY(q.x(), q.y());
+        so->setYaw(q.z());
     }
 
 private:
-    static double euclid(const ob::State* a, const ob::State* b)
+    pl::DubinsPath path(const ob::State* a, const ob::State* b) const
     {
         const auto* sa = a->as<StateType>();
         const auto* sb = b->as<StateType>();
-        return std::hypot(sb->getX() - sa->getX(), sb->getY() - sa->getY());
+        return pl::dubins_shortest(sa->getX(), sa->getY(), sa->getYaw(), sb->getX(), sb->getY(), sb->getYaw(), r_);
     }
+    double r_;
 };
 
 class ClimbClearanceValidator : public ob::MotionValidator {
@@ -386,7 +385,6 @@ public:
         const auto* space = si_->getStateSpace()->as<ob::CompoundStateSpace>();
         const double lh = space->getSubspace(0)->distance(a->as<ob::CompoundState>()->components[0],
                                                           b->as<ob::CompoundState>()->components[0]);
-        if (lh > ompl_max_edge_m) return false;
         const Vec3 pa = ompl_pos(a), pb = ompl_pos(b);
         const double dz = pb.z() - pa.z();
         if (dz > lh * tan_up_ + 1e-9 || -dz > lh * tan_down_ + 1e-9) return false;
@@ -445,11 +443,25 @@ public:
         c->as<ob::RealVectorStateSpace::StateType>(1)->values[0] =
             g_.position.z() + rng_.uniformReal(-g_.altitude_tolerance_m, g_.altitude_tolerance_m);
     }
-    unsigned int maxSampleCount() const override { return 1u << 30; }
+    // Finite: BIT*'s setup adds every goal sample the region offers (with 2^30 it never returned
+    // from setup); RRTConnect and Informed RRT* draw from these as they grow.
+    unsigned int maxSampleCount() const override { return 64; }
 
 private:
     pl::GoalRegion g_;
     mutable ompl::RNG rng_;
+};
+
+/// Path length with rejection sampling of the informed set: OMPL 1.5.2's direct informed sampler
+/// only knows RealVector, SE2 and SE3 spaces, not Dubins x altitude (it throws in BIT* and
+/// Informed RRT*).
+class LengthObjective : public ob::PathLengthOptimizationObjective {
+public:
+    using ob::PathLengthOptimizationObjective::PathLengthOptimizationObjective;
+    ob::InformedSamplerPtr allocInformedStateSampler(const ob::ProblemDefinitionPtr& pd, unsigned int max_calls) const override
+    {
+        return std::make_shared<ob::RejectionInfSampler>(pd, max_calls);
+    }
 };
 
 /// The path as a mms::planning::Path: time = 3-D chord length / V, course = yaw, gamma per chord.
@@ -520,7 +532,7 @@ void BM_OMPL(benchmark::State& st)
     vs.min_clearance_m = 100.0;
     vs.ceiling_m = ceiling;
     const pl::TerrainValidity valid(*grid, vs);
-    auto dubins = std::make_shared<GuardedDubins>(model.settings().turn_radius_m);
+    auto dubins = std::make_shared<MmsDubins>(model.settings().turn_radius_m);
     ob::RealVectorBounds xy(2);
     xy.setLow(0, grid->north_min());
     xy.setHigh(0, grid->north_max());
@@ -537,7 +549,7 @@ void BM_OMPL(benchmark::State& st)
     si->setStateValidityChecker([&](const ob::State* s) { return valid.point_valid(ompl_pos(s)); });
     si->setMotionValidator(std::make_shared<ClimbClearanceValidator>(si, valid, model));
     si->setup();
-    double first_s = -1.0, length = 0.0, clearance = 0.0, feasible = 0.0;
+    double first_s = -1.0, length = 0.0, clearance = 0.0, feasible = 0.0, solve_s = 0.0;
     for (auto _ : st) {
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
         ob::ScopedState<> s0(space);
@@ -548,7 +560,7 @@ void BM_OMPL(benchmark::State& st)
         pdef->addStartState(s0);
         pl::GoalRegion goal = goal_at(b);
         pdef->setGoal(std::make_shared<CylinderGoal>(si, goal));
-        pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+        pdef->setOptimizationObjective(std::make_shared<LengthObjective>(si));
         const auto t0 = std::chrono::steady_clock::now();
         auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
         pdef->setIntermediateSolutionCallback([&](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost&) {
@@ -557,18 +569,19 @@ void BM_OMPL(benchmark::State& st)
         ob::PlannerPtr planner;
         if (kind == 0) {
             auto p = std::make_shared<og::RRTConnect>(si);
-            p->setRange(ompl_max_edge_m);
+            p->setRange(ompl_range_m);
             planner = p;
         } else if (kind == 1) {
             planner = std::make_shared<og::BITstar>(si);
         } else {
             auto p = std::make_shared<og::InformedRRTstar>(si);
-            p->setRange(ompl_max_edge_m);
+            p->setRange(ompl_range_m);
             planner = p;
         }
         planner->setProblemDefinition(pdef);
         planner->setup();
         const ob::PlannerStatus status = planner->solve(budget_s);
+        solve_s = since(); // against budget_s: how far a planner overruns its limit
         if (status == ob::PlannerStatus::EXACT_SOLUTION) {
             if (first_s < 0.0) first_s = since();
             og::PathGeometric path = *pdef->getSolutionPath()->as<og::PathGeometric>();
@@ -588,6 +601,7 @@ void BM_OMPL(benchmark::State& st)
     st.counters["length_m"] = length;
     st.counters["source_clearance_m"] = clearance;
     st.counters["feasible"] = feasible;
+    st.counters["solve_wall_s"] = solve_s;
 }
 void ompl_args(benchmark::internal::Benchmark* b)
 {
@@ -595,15 +609,7 @@ void ompl_args(benchmark::internal::Benchmark* b)
         for (int kind = 0; kind < 3; ++kind)
             for (int t : {1, 5, 20}) b->Args({kind, scenario, t});
 }
-// Registered only with MMS_BENCH_OMPL=1 in the environment: Debian's 1.5.2 still aborts on its
-// Dubins assertion inside RRTConnect's nearest-neighbour queries for some pairs closer than the
-// guard (seen on the valley, seed 42), which would end the whole program.
-[[maybe_unused]] const bool ompl_registered = [] {
-    const char* e = std::getenv("MMS_BENCH_OMPL");
-    if (e != nullptr && std::string(e) == "1")
-        benchmark::RegisterBenchmark("BM_OMPL", BM_OMPL)->Apply(ompl_args)->ArgNames({"planner", "scenario", "seconds"})->Iterations(1)->Unit(benchmark::kSecond);
-    return true;
-}();
+BENCHMARK(BM_OMPL)->Apply(ompl_args)->ArgNames({"planner", "scenario", "seconds"})->Iterations(1)->Unit(benchmark::kSecond);
 #else
 void BM_OMPL(benchmark::State& st)
 {

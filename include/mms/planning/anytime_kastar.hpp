@@ -57,7 +57,7 @@ struct AnytimeResult {
 template <VehicleModel M>
 double astar_cost_of(const M& m, const AStarCost& cost, const PlanResult<M>& r, const GoalRegion& goal)
 {
-    double c = 0.0;
+    double c = r.shot_cost; // the Dubins shot's, when the search ended with one
     for (std::size_t i = 0; i < r.commands.size(); ++i)
         c += cost.edge_cost(m, r.states[i], r.commands[i], r.states[i + 1], goal);
     return c;

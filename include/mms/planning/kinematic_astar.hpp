@@ -23,6 +23,7 @@
 #include "mms/planning/concepts.hpp"
 #include "mms/planning/detail/lattice_table.hpp"
 #include "mms/planning/detail/search_core.hpp"
+#include "mms/planning/dubins_shot.hpp"
 #include "mms/planning/goal_region.hpp"
 #include "mms/planning/path.hpp"
 #include "mms/planning/plan_result.hpp"
@@ -44,6 +45,9 @@ struct SearchSettings {
     std::optional<double> time_budget_s; ///< off by default: a time budget is machine-dependent
     double densify_dt_s = 0.25;          ///< spacing of Path::dense() samples (at most)
     std::size_t reserve_nodes = std::size_t{1} << 15; ///< initial capacity of the containers
+    /// The analytic expansion to the goal (dubins_shot.hpp), off by default. Used when the model
+    /// states max_turn_rate() and max_climb_angle() and the validity has chord_valid().
+    DubinsShotSettings shot;
 };
 
 /// The result of KA*: status, statistics, and when found the path, its states, its commands
@@ -56,6 +60,10 @@ struct PlanResult {
     std::vector<typename M::State> states;
     std::vector<typename M::Command> commands;
     double cost = 0.0;
+    /// When the search ended with a Dubins shot: its length (m) and cost (already in `cost`);
+    /// `path` then goes on past states.back() along the shot, which has no model commands.
+    double shot_length_m = 0.0;
+    double shot_cost = 0.0;
 
     explicit operator bool() const noexcept { return status == PlanStatus::found; }
 };
@@ -125,8 +133,12 @@ public:
         const auto commands = model_.commands();
         const std::size_t n_commands = std::ranges::size(commands);
         SearchStats& st = result.stats;
+        std::optional<DubinsShot> shot;
         auto is_goal = [&](const typename Core::Node& n) {
-            return goal.contains(model_.position(n.data), model_.heading(n.data));
+            if (goal.contains(model_.position(n.data), model_.heading(n.data))) return true;
+            if (settings_.shot.every == 0 || st.expansions % settings_.shot.every != 0) return false;
+            shot = try_shot(n.data, goal);
+            return shot.has_value();
         };
         auto expand = [&](std::uint32_t parent) {
             const State s = core_.node(parent).data;
@@ -157,6 +169,7 @@ public:
         const detail::SearchLimits lim{settings_.max_expansions, settings_.time_budget_s};
         const auto goal_node = core_.run(start, key_of(start), 0.0, lim, st, result.status, is_goal, expand);
         if (goal_node) build(*goal_node, result);
+        if (goal_node && shot) append_shot(*shot, goal, result);
         st.time_s = seconds_since(t0);
         return result;
     }
@@ -201,6 +214,66 @@ private:
         }
     }
     void reserve(std::size_t n) { core_.reserve(n); }
+
+    /// A valid Dubins shot from s into the goal, when the model and validity allow one.
+    std::optional<DubinsShot> try_shot(const State& s, const GoalRegion& goal) const
+    {
+        if constexpr (requires(const Vec3& a) {
+                          { model_.max_turn_rate() } -> std::convertible_to<double>;
+                          { model_.max_climb_angle() } -> std::convertible_to<double>;
+                          { validity_.chord_valid(a, a, 0.0) } -> std::convertible_to<bool>;
+                      }) {
+            const Vec3 p = model_.position(s);
+            if (goal.horizontal_distance(p) > settings_.shot.range_m) return std::nullopt;
+            const double up = static_cast<double>(model_.max_climb_angle());
+            double down = up;
+            if constexpr (requires { { model_.min_climb_angle() } -> std::convertible_to<double>; })
+                down = -static_cast<double>(model_.min_climb_angle());
+            const double r = static_cast<double>(model_.speed(s)) / static_cast<double>(model_.max_turn_rate());
+            auto shot = dubins_shot(p, static_cast<double>(model_.heading(s)), goal, r, up, down, settings_.shot);
+            if (shot && dubins_shot_clear(*shot, settings_.shot, [&](const Vec3& a, const Vec3& b, double dev) {
+                    return validity_.chord_valid(a, b, dev);
+                }))
+                return shot;
+        }
+        return std::nullopt;
+    }
+    /// Extends the result's path along the shot (samples at most densify_dt apart in time) and
+    /// adds its length and cost.
+    void append_shot(const DubinsShot& shot, const GoalRegion& goal, Result& r) const
+    {
+        const double v = static_cast<double>(model_.speed(r.states.back()));
+        const double lh = shot.horizontal_length(), c = std::cos(shot.gamma);
+        std::vector<Waypoint> wps = r.path.waypoints(), dense = r.path.dense();
+        const double t0 = wps.back().t_s;
+        auto sample = [&](double s) {
+            Waypoint w;
+            w.position = shot.position_at(s, &w.chi);
+            w.t_s = t0 + s / c / v;
+            w.gamma = shot.gamma;
+            w.speed = v;
+            return w;
+        };
+        const int n_dense = std::max(1, static_cast<int>(std::ceil(lh / c / v / settings_.densify_dt_s)));
+        const int n_wp = std::max(1, static_cast<int>(std::ceil(lh / c / v / model_.step_time())));
+        for (int k = 1; k <= n_dense; ++k) dense.push_back(sample(k * lh / n_dense));
+        for (int k = 1; k <= n_wp; ++k) wps.push_back(sample(k * lh / n_wp));
+        r.shot_length_m = shot.length();
+        r.shot_cost = shot.length();
+        if constexpr (requires { cost_.segment_cost(1.0, 1.0, 1.0); }) {
+            // Turning on the arcs and loops (|u| = 1 at most), climbing at gamma throughout.
+            const double turning = (lh - shot.planar.length_m[1] * (shot.planar.word[1] == DubinsPath::Seg::S)) / c;
+            double w = 0.0;
+            if constexpr (requires { { model_.max_climb_angle() } -> std::convertible_to<double>; })
+                w = std::abs(shot.gamma) / static_cast<double>(model_.max_climb_angle());
+            if constexpr (requires { { model_.min_climb_angle() } -> std::convertible_to<double>; })
+                if (shot.gamma < 0.0) w = std::abs(shot.gamma / static_cast<double>(model_.min_climb_angle()));
+            r.shot_cost = cost_.segment_cost(turning, 1.0, w) + cost_.segment_cost(shot.length() - turning, 0.0, w);
+        }
+        (void)goal;
+        r.cost += r.shot_cost;
+        r.path = Path(std::move(wps), std::move(dense));
+    }
 
     void build(std::uint32_t last, Result& r) const
     {

@@ -138,6 +138,12 @@ public:
         return length * (1.0 + effort);
     }
 
+    /// The cost of `length` metres flown at |u| = u_abs, |w| = w_abs (the Dubins shot's pieces).
+    double segment_cost(double length, double u_abs, double w_abs) const noexcept
+    {
+        return length * (1.0 + s_.turn_penalty * u_abs + s_.climb_penalty * w_abs);
+    }
+
     /// Lower bound on the arc length from p into the goal region: at least the straight-line
     /// distance to the nearest point of the region, and, when the model bounds its climb angle,
     /// the height still to gain or lose divided by sin(gamma_max).

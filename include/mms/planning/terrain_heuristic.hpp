@@ -201,7 +201,18 @@ private:
         const std::size_t start_id = index(start);
         double stop = inf;
         std::vector<char> done(dist_.size(), 0);
-        const double c = s_.cell_m, h = s_.level_m;
+        // The 26 move lengths depend only on the offsets: computed once, not per relaxation.
+        // Backward: a move runs from (a, b, l) to (i, j, k); it climbs when dk < 0.
+        std::array<double, 27> step{};
+        for (int dk = -1; dk <= 1; ++dk)
+            for (int di = -1; di <= 1; ++di)
+                for (int dj = -1; dj <= 1; ++dj) {
+                    const double horiz = s_.cell_m * std::sqrt(double(di * di + dj * dj));
+                    const double vert = s_.level_m * std::abs(dk);
+                    step[(dk + 1) * 9 + (di + 1) * 3 + (dj + 1)] =
+                        std::max(std::hypot(horiz, vert), dk == 0 ? 0.0 : vert / (dk < 0 ? sin_up : sin_down));
+                }
+        const double c = s_.cell_m;
         while (!pq.empty()) {
             const auto [d, id] = pq.top();
             pq.pop();
@@ -223,15 +234,12 @@ private:
                         const int a = i + di, b = j + dj, l = k + dk;
                         if (a < 0 || a >= ni_ || b < 0 || b >= nj_ || l < 0 || l >= nk_) continue;
                         if (!free(a, b, l)) continue;
-                        // Backward: the move runs from (a, b, l) to (i, j, k); it climbs when dk < 0.
-                        const double horiz = c * std::sqrt(double(di * di + dj * dj));
-                        const double vert = h * std::abs(dk);
-                        const double step = std::max(std::hypot(horiz, vert),
-                                                     dk == 0 ? 0.0 : vert / (dk < 0 ? sin_up : sin_down));
+                        const double len = step[(dk + 1) * 9 + (di + 1) * 3 + (dj + 1)];
                         const std::size_t nid = (static_cast<std::size_t>(l) * ni_ + a) * nj_ + b;
-                        if (d + step < dist_[nid]) {
-                            dist_[nid] = d + step;
-                            pq.push({d + step, static_cast<std::uint32_t>(nid)});
+                        if (done[nid]) continue;
+                        if (d + len < dist_[nid]) {
+                            dist_[nid] = d + len;
+                            pq.push({d + len, static_cast<std::uint32_t>(nid)});
                         }
                     }
         }

@@ -132,16 +132,23 @@ public:
         }
         const double tau = T / n;
         const double dev = a * tau * tau / 8.0; // arc-to-chord distance bound
-        const double need_clear = settings_.min_clearance_m + lift_ * dev;
         Vec3 prev = m.position(from);
         for (int k = 1; k <= n; ++k) {
             const Vec3 p = k == n ? Vec3(m.position(to)) : Vec3(m.position(m.propagate(from, c, k * tau)));
-            if (!inside(p, dev)) return false;
-            if (std::max(p.z(), prev.z()) + dev > ceiling_) return false;
-            if (terrain::min_clearance_along(*grid_, prev, p) < need_clear) return false;
+            if (!chord_valid(prev, p, dev)) return false;
             prev = p;
         }
         return true;
+    }
+
+    /// True when every curve within `dev` metres of the chord prev -> p (at the same parameter)
+    /// is inside the map, below the ceiling and h_min above the terrain: the test transition_valid
+    /// applies to each sub-arc, also used for the analytic (Dubins) shot to the goal.
+    bool chord_valid(const Vec3& prev, const Vec3& p, double dev) const
+    {
+        if (!inside(p, dev)) return false; // prev: the previous chord's end, or a valid start
+        if (std::max(p.z(), prev.z()) + dev > ceiling_) return false;
+        return terrain::min_clearance_along(*grid_, prev, p) >= settings_.min_clearance_m + lift_ * dev;
     }
 
 private:
