@@ -8,13 +8,13 @@
 //    objective is rebuilt through the same control::Nmpc and cost terms the mission flies
 //    (control::make_nmpc): the optimizer is handed the recorded warm start and the budget, and the
 //    whole Nmpc::solve is timed. Counters: cost_median (final cost, median over situations and
-//    seeds), excess_median_pct / excess_p90_pct (final cost above the situation's best known,
-//    percent), within_1pct (fraction of runs that got within 1 % of the best known),
-//    evals_to_1pct_median and ms_to_1pct_median (over the runs that got there), ms_per_solve_median
-//    (wall time of one solve), evals_used_mean, runs, beat_best_known (runs below the stored best:
-//    the stored figure is stale, rerun --refine_best_known). The best known cost of a situation is
-//    the best over every optimizer, seed and budget of this program (and the live decision),
-//    stored in the situation file by `bench_optimizers --refine_best_known`.
+//    seeds), ms_per_solve_median (wall time of one whole solve), evals_used_mean, runs, and,
+//    against each situation's best known cost: excess_median_pct / excess_p90_pct (final cost
+//    above it, percent), within_1pct (fraction of runs that got within 1 %), evals_to_1pct_median
+//    and ms_to_1pct_median (over the runs that got there), runs_at_best_known. The best known cost
+//    of a situation is the best over every optimizer, seed and budget run by this invocation, the
+//    live decision and the best stored in the file (--write_best_known stores it): the reports
+//    are held back until every benchmark has run, so each row is judged against the same figure.
 //    One thread; pointwise optimizers (pagmo, NLopt: one candidate per call) get NMPC blocks of 1
 //    candidate, the batch ones blocks of 16.
 //    Fast mode (CI smoke): --benchmark_min_time below 0.1 (or --mms_quick) runs budget 480 only, on
@@ -41,9 +41,13 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <unistd.h>
 
 #include "mms/control/solve_situation.hpp"
 #include "mms/optim.hpp"
@@ -358,37 +362,26 @@ struct ReplayOptimizer {
 static_assert(Optimizer<ReplayOptimizer>);
 
 struct Run {
-    double cost = 0.0, ms = 0.0, ms_to_target = -1.0;
-    std::int64_t evals = 0, evals_to_target = -1;
+    std::size_t situation = 0;
+    double cost = 0.0, ms = 0.0;
+    std::int64_t evals = 0;
     Eigen::VectorXd x;
+    Trace trace;
 };
-
-/// The reference of a situation's excess: its best known cost (the live one when none is stored).
-double reference_cost(const SolveSituation& s)
-{
-    return std::isnan(s.best_known_cost) ? s.recorded_cost : s.best_known_cost;
-}
 
 Run run_one(const SolveSituation& s, const Entry& e, std::uint64_t seed, std::int64_t budget)
 {
-    Trace tr;
+    Run r;
+    Trace& tr = r.trace;
     const Budget b = Budget::evaluations(budget);
     auto ctl = mms::control::make_nmpc(s, ReplayOptimizer{e.make(seed), s.warm_start, b, &tr}, b, nullptr,
                                        e.pointwise ? 1 : 16);
     tr.t0 = Clock::now();
     const auto& sol = ctl.solve(s.t_s, s.state, s.reference);
-    Run r;
     r.ms = std::chrono::duration<double, std::milli>(Clock::now() - tr.t0).count();
     r.cost = sol.result.cost;
     r.evals = sol.result.evaluations;
     r.x = sol.result.x;
-    const double ref = reference_cost(s), target = ref + 0.01 * std::abs(ref);
-    for (std::size_t k = 0; k < tr.at_best.size(); ++k)
-        if (tr.at_best[k] <= target) {
-            r.evals_to_target = tr.at_evals[k];
-            r.ms_to_target = tr.at_ms[k];
-            break;
-        }
     return r;
 }
 
@@ -408,100 +401,164 @@ struct Config {
     bool quick = false;
 };
 
-void NmpcOptim(benchmark::State& state, const Entry* e, std::vector<const SolveSituation*> set, std::int64_t budget,
-               int seeds)
+/// Everything the NmpcOptim benchmarks of this invocation ran: the best known cost of a situation
+/// is only known once all of them have (see DeferredReporter).
+struct Store {
+    std::vector<SolveSituation> situations;
+    std::vector<std::filesystem::path> files;
+    std::map<std::string, std::vector<Run>> runs; ///< by benchmark name (without /iterations:1)
+    /// Per situation: the stored best known (or the live decision), improved by every run.
+    std::vector<double> best;
+    std::vector<Eigen::VectorXd> best_x;
+    std::vector<std::string> best_by;
+};
+Store& store()
 {
-    std::vector<double> cost, excess, evals_to, ms_to, ms;
-    double evals = 0.0;
-    int within = 0, beat = 0;
-    for (auto _ : state) {
-        cost.clear(), excess.clear(), evals_to.clear(), ms_to.clear(), ms.clear();
-        evals = 0.0;
-        within = beat = 0;
-        for (const SolveSituation* s : set)
-            for (int seed = 0; seed < seeds; ++seed) {
-                const Run r = run_one(*s, *e, static_cast<std::uint64_t>(seed), budget);
-                const double ref = reference_cost(*s);
-                cost.push_back(r.cost);
-                excess.push_back(100.0 * (r.cost - ref) / std::abs(ref));
-                ms.push_back(r.ms);
-                evals += static_cast<double>(r.evals);
-                if (r.evals_to_target >= 0) {
-                    ++within;
-                    evals_to.push_back(static_cast<double>(r.evals_to_target));
-                    ms_to.push_back(r.ms_to_target);
-                }
-                if (r.cost < ref * (1.0 - 1e-12)) ++beat;
-            }
-    }
-    const double runs = static_cast<double>(cost.size());
-    state.counters["cost_median"] = quantile(cost, 0.5);
-    state.counters["excess_median_pct"] = quantile(excess, 0.5);
-    state.counters["excess_p90_pct"] = quantile(excess, 0.9);
-    state.counters["within_1pct"] = within / runs;
-    state.counters["evals_to_1pct_median"] = quantile(evals_to, 0.5);
-    state.counters["ms_to_1pct_median"] = quantile(ms_to, 0.5);
-    state.counters["ms_per_solve_median"] = quantile(ms, 0.5);
-    state.counters["evals_used_mean"] = evals / runs;
-    state.counters["runs"] = runs;
-    state.counters["beat_best_known"] = beat;
+    static Store s;
+    return s;
 }
 
-void register_all(const std::vector<SolveSituation>& all, const Config& c)
+void NmpcOptim(benchmark::State& state, const Entry* e, std::string key, std::vector<std::size_t> set,
+               std::int64_t budget, int seeds)
+{
+    Store& st = store();
+    std::vector<Run> runs;
+    for (auto _ : state) {
+        runs.clear();
+        for (const std::size_t i : set)
+            for (int seed = 0; seed < seeds; ++seed) {
+                Run r = run_one(st.situations[i], *e, static_cast<std::uint64_t>(seed), budget);
+                r.situation = i;
+                if (r.cost < st.best[i]) {
+                    st.best[i] = r.cost;
+                    st.best_x[i] = r.x;
+                    st.best_by[i] = e->name + " seed " + std::to_string(seed) + " budget " + std::to_string(budget);
+                }
+                runs.push_back(std::move(r));
+            }
+    }
+    std::vector<double> cost, ms;
+    double evals = 0.0;
+    for (const Run& r : runs) {
+        cost.push_back(r.cost);
+        ms.push_back(r.ms);
+        evals += static_cast<double>(r.evals);
+    }
+    const double n = static_cast<double>(runs.size());
+    state.counters["cost_median"] = quantile(cost, 0.5);
+    state.counters["ms_per_solve_median"] = quantile(ms, 0.5);
+    state.counters["evals_used_mean"] = evals / n;
+    state.counters["runs"] = n;
+    std::fprintf(stderr, "%s: %zu solves\n", key.c_str(), runs.size()); // progress: the reports come at the end
+    st.runs[key] = std::move(runs); // the relative counters follow in DeferredReporter::Finalize
+}
+
+/// The counters that need the best known cost of every situation, from the runs of `key`.
+void relative_counters(const std::vector<Run>& runs, benchmark::UserCounters& c)
+{
+    const Store& st = store();
+    std::vector<double> excess, evals_to, ms_to;
+    int at_best = 0;
+    for (const Run& r : runs) {
+        const double best = st.best[r.situation], target = best + 0.01 * std::abs(best);
+        excess.push_back(100.0 * (r.cost - best) / std::abs(best));
+        if (r.cost <= best + 1e-12 * std::abs(best)) ++at_best;
+        for (std::size_t k = 0; k < r.trace.at_best.size(); ++k)
+            if (r.trace.at_best[k] <= target) {
+                evals_to.push_back(static_cast<double>(r.trace.at_evals[k]));
+                ms_to.push_back(r.trace.at_ms[k]);
+                break;
+            }
+    }
+    const double n = static_cast<double>(runs.size());
+    c["excess_median_pct"] = quantile(excess, 0.5);
+    c["excess_p90_pct"] = quantile(excess, 0.9);
+    c["within_1pct"] = static_cast<double>(evals_to.size()) / n;
+    c["evals_to_1pct_median"] = quantile(evals_to, 0.5);
+    c["ms_to_1pct_median"] = quantile(ms_to, 0.5);
+    c["runs_at_best_known"] = at_best;
+}
+
+/// Holds every report back until all benchmarks have run, then adds the relative counters of the
+/// NmpcOptim rows (best known = the best of the whole invocation and the stored one) and passes
+/// everything on to the real reporter.
+class DeferredReporter : public benchmark::BenchmarkReporter {
+public:
+    explicit DeferredReporter(std::unique_ptr<benchmark::BenchmarkReporter> inner) : inner_(std::move(inner)) {}
+    bool ReportContext(const Context& context) override
+    {
+        inner_->SetOutputStream(&GetOutputStream());
+        inner_->SetErrorStream(&GetErrorStream());
+        return inner_->ReportContext(context);
+    }
+    void ReportRuns(const std::vector<Run>& report) override { held_.push_back(report); }
+    void Finalize() override
+    {
+        for (auto& report : held_) {
+            for (auto& run : report) {
+                std::string name = run.benchmark_name();
+                if (const auto cut = name.find("/iterations:"); cut != std::string::npos) name.resize(cut);
+                const auto it = store().runs.find(name);
+                if (it != store().runs.end() && !run.error_occurred) relative_counters(it->second, run.counters);
+            }
+            inner_->ReportRuns(report);
+        }
+        inner_->Finalize();
+    }
+
+private:
+    std::unique_ptr<benchmark::BenchmarkReporter> inner_;
+    std::vector<std::vector<Run>> held_;
+};
+
+std::unique_ptr<benchmark::BenchmarkReporter> make_reporter(std::string_view format, bool display)
+{
+    if (format == "json") return std::make_unique<benchmark::JSONReporter>();
+    return std::make_unique<benchmark::ConsoleReporter>(display && isatty(1) ? benchmark::ConsoleReporter::OO_ColorTabular
+                                                                             : benchmark::ConsoleReporter::OO_Tabular);
+}
+
+void register_all(const Config& c)
 {
     static const std::vector<Entry> entries = optimizers(); // outlives the benchmarks
-    std::map<std::string, std::vector<const SolveSituation*>> sets;
-    for (const auto& s : all) {
-        auto& set = sets[s.mode == "tracking" ? "tracking" : "avoiding"];
-        if (!c.quick || set.empty()) set.push_back(&s);
+    std::map<std::string, std::vector<std::size_t>> sets;
+    const auto& all = store().situations;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        auto& set = sets[all[i].mode == "tracking" ? "tracking" : "avoiding"];
+        if (!c.quick || set.empty()) set.push_back(i);
     }
     for (const Entry& e : entries)
         for (const auto& [name, set] : sets)
-            for (const std::int64_t b : c.budgets)
-                benchmark::RegisterBenchmark(("NmpcOptim/" + e.name + "/" + name + "/" + std::to_string(b)).c_str(),
-                                             NmpcOptim, &e, set, b, c.seeds)
+            for (const std::int64_t b : c.budgets) {
+                const std::string key = "NmpcOptim/" + e.name + "/" + name + "/" + std::to_string(b);
+                benchmark::RegisterBenchmark(key.c_str(), NmpcOptim, &e, key, set, b, c.seeds)
                     ->Iterations(1)
                     ->Unit(benchmark::kMillisecond);
+            }
 }
 
-/// Writes each situation's best known cost: the best over every optimizer and seed of the
-/// benchmark, and the live decision. Only the largest budget is run: for every optimizer here a
-/// smaller budget is a prefix of the same run (same seed; the budget only stops it), so its best
-/// cannot be lower (the benchmark's beat_best_known counter would show it if it were).
-int refine_best_known(std::vector<SolveSituation>& all, const std::vector<std::filesystem::path>& files,
-                      const Config& c)
+/// Stores each situation's best known cost and decision where this invocation improved on the
+/// file (checked to replay to the same cost, as the test will).
+int write_best_known()
 {
-    const std::vector<Entry> entries = optimizers();
-    for (std::size_t i = 0; i < all.size(); ++i) {
-        SolveSituation& s = all[i];
-        double best = s.recorded_cost;
-        Eigen::VectorXd x = s.decision;
-        std::string who = "live controller";
-        const auto t0 = Clock::now();
-        for (const Entry& e : entries)
-            for (int seed = 0; seed < c.seeds; ++seed)
-                for (const std::int64_t b : {c.budgets.back()}) {
-                    const Run r = run_one(s, e, static_cast<std::uint64_t>(seed), b);
-                    if (r.cost < best) {
-                        best = r.cost;
-                        x = r.x;
-                        who = e.name + " seed " + std::to_string(seed) + " budget " + std::to_string(b);
-                    }
-                }
-        // The stored decision must reproduce the stored cost through the replay (the test checks it).
-        const double check = mms::control::replay_cost(s, x);
-        if (!(std::abs(check - best) <= 1e-12 * std::abs(best))) {
-            std::fprintf(stderr, "bench_optimizers: %s: best decision replays to %.17g, not %.17g\n",
-                         files[i].string().c_str(), check, best);
+    Store& st = store();
+    for (std::size_t i = 0; i < st.situations.size(); ++i) {
+        SolveSituation& s = st.situations[i];
+        // Only what a run of this invocation improved (several invocations may share the files,
+        // each running its own situations).
+        if (st.best_by[i] == "stored" || st.best_by[i] == "live controller") continue;
+        const double check = mms::control::replay_cost(s, st.best_x[i]);
+        if (!(std::abs(check - st.best[i]) <= 1e-12 * std::abs(st.best[i]))) {
+            std::fprintf(stderr, "bench_optimizers: %s: the best decision replays to %.17g, not %.17g\n",
+                         st.files[i].string().c_str(), check, st.best[i]);
             return 1;
         }
-        s.best_known_cost = best;
-        s.best_known_decision = x;
-        mms::control::write_situation(files[i], s);
-        std::printf("%s: best known %.10g (live %.10g, %+.3f %%) by %s [%.1f s]\n", files[i].filename().string().c_str(),
-                    best, s.recorded_cost, 100.0 * (best - s.recorded_cost) / std::abs(s.recorded_cost), who.c_str(),
-                    std::chrono::duration<double>(Clock::now() - t0).count());
-        std::fflush(stdout);
+        s.best_known_cost = st.best[i];
+        s.best_known_decision = st.best_x[i];
+        mms::control::write_situation(st.files[i], s);
+        std::fprintf(stderr, "%s: best known %.10g (live %.10g, %+.3f %%) by %s\n", st.files[i].filename().string().c_str(),
+                     s.best_known_cost, s.recorded_cost, 100.0 * (s.best_known_cost - s.recorded_cost) / std::abs(s.recorded_cost),
+                     st.best_by[i].c_str());
     }
     return 0;
 }
@@ -510,28 +567,31 @@ int refine_best_known(std::vector<SolveSituation>& all, const std::vector<std::f
 
 /// Google Benchmark's main plus this program's own flags (removed before it parses the rest):
 ///   --situations=DIR       the recorded situations (default: the checkout's bench/data)
-///   --mms_quick            the CI smoke mode (also when --benchmark_min_time is below 0.1 s)
-///   --refine_best_known    compute and store each situation's best known cost, then exit
 ///   --situation_filter=S   only the situation files whose name contains S
+///   --mms_quick            the CI smoke mode (also when --benchmark_min_time is below 0.1 s)
+///   --write_best_known     after the run, store in the files each situation's best known cost
+///                          where this run improved on it (run every NmpcOptim benchmark for it)
 int main(int argc, char** argv)
 {
     std::filesystem::path dir = std::filesystem::path(MMS_SOURCE_DIR) / "bench" / "data";
     nmpc_bench::Config config;
-    bool refine = false;
-    std::string filter;
+    bool write_best = false;
+    std::string filter, format = "console", out_format = "json";
     std::vector<char*> rest{argv[0]};
     for (int i = 1; i < argc; ++i) {
         const std::string_view a = argv[i];
         if (a.rfind("--situations=", 0) == 0) {
             dir = std::string(a.substr(13));
-        } else if (a == "--mms_quick") {
-            config.quick = true;
         } else if (a.rfind("--situation_filter=", 0) == 0) {
             filter = std::string(a.substr(19));
-        } else if (a == "--refine_best_known") {
-            refine = true;
+        } else if (a == "--mms_quick") {
+            config.quick = true;
+        } else if (a == "--write_best_known") {
+            write_best = true;
         } else {
             if (a.rfind("--benchmark_min_time=", 0) == 0 && std::strtod(argv[i] + 21, nullptr) < 0.1) config.quick = true;
+            if (a.rfind("--benchmark_format=", 0) == 0) format = std::string(a.substr(19));
+            if (a.rfind("--benchmark_out_format=", 0) == 0) out_format = std::string(a.substr(23));
             rest.push_back(argv[i]);
         }
     }
@@ -539,25 +599,36 @@ int main(int argc, char** argv)
         config.budgets = {480};
         config.seeds = 1;
     }
-    std::vector<mms::control::SolveSituation> situations;
-    std::vector<std::filesystem::path> files;
+    auto& st = nmpc_bench::store();
     try {
-        files = mms::control::situation_files(dir);
-        std::erase_if(files, [&](const auto& f) { return f.filename().string().find(filter) == std::string::npos; });
-        for (const auto& f : files) situations.push_back(mms::control::read_situation(f));
+        st.files = mms::control::situation_files(dir);
+        std::erase_if(st.files, [&](const auto& f) { return f.filename().string().find(filter) == std::string::npos; });
+        for (const auto& f : st.files) {
+            st.situations.push_back(mms::control::read_situation(f));
+            const auto& s = st.situations.back();
+            const bool stored = !std::isnan(s.best_known_cost) && s.best_known_cost < s.recorded_cost;
+            st.best.push_back(stored ? s.best_known_cost : s.recorded_cost);
+            st.best_x.push_back(stored ? s.best_known_decision : s.decision);
+            st.best_by.push_back(stored ? "stored" : "live controller");
+        }
     } catch (const mms::Error& e) {
         std::fprintf(stderr, "bench_optimizers: %s\n", e.what());
         return 2;
     }
-    if (refine) return nmpc_bench::refine_best_known(situations, files, config);
-    nmpc_bench::register_all(situations, config);
+    nmpc_bench::register_all(config);
+    // Before Initialize, which removes the flags it knows from rest.
+    const bool to_file = std::any_of(rest.begin() + 1, rest.end(),
+                                     [](const char* a) { return std::string_view(a).rfind("--benchmark_out=", 0) == 0; });
     int n = static_cast<int>(rest.size());
     benchmark::Initialize(&n, rest.data());
     if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 1;
-    benchmark::AddCustomContext("nmpc_situations", dir.string() + " (" + std::to_string(situations.size()) + " files)");
+    benchmark::AddCustomContext("nmpc_situations", dir.string() + " (" + std::to_string(st.situations.size()) + " files)");
     benchmark::AddCustomContext("nmpc_mode", config.quick ? "quick (budget 480, 1 situation per set, 1 seed)"
                                                           : "full (budgets 480 2400 9600, all situations, 2 seeds)");
-    benchmark::RunSpecifiedBenchmarks();
+    nmpc_bench::DeferredReporter display(nmpc_bench::make_reporter(format, true));
+    std::optional<nmpc_bench::DeferredReporter> file;
+    if (to_file) file.emplace(nmpc_bench::make_reporter(out_format, false));
+    benchmark::RunSpecifiedBenchmarks(&display, file ? &*file : nullptr);
     benchmark::Shutdown();
-    return 0;
+    return write_best ? nmpc_bench::write_best_known() : 0;
 }

@@ -2,9 +2,9 @@
 """bench_table.py — the optimizer table of bench_optimizers (issue 13) from its JSON output.
 
     bench_optimizers --benchmark_filter=NmpcOptim --benchmark_out=opt.json --benchmark_out_format=json
-    scripts/bench_table.py opt.json [--md opt.md] [--png opt.png]
+    scripts/bench_table.py opt.json [more.json ...] [--md opt.md] [--png opt.png]
 
-Reads the NmpcOptim/<optimizer>/<set>/<budget> rows (their counters, see bench/bench_optimizers.cpp),
+Reads (and merges, e.g. the tracking and avoiding halves run as two processes) the NmpcOptim/<optimizer>/<set>/<budget> rows (their counters, see bench/bench_optimizers.cpp),
 prints a Markdown table per situation set (tracking, avoiding): one row per optimizer and budget,
 and which optimizer reaches the best cost per millisecond; writes the same Markdown to --md and a
 PNG to --png: median excess over the best known cost against the evaluation budget, one curve per
@@ -23,8 +23,14 @@ COLUMNS = [  # counter, header, format
     ("evals_to_1pct_median", "evals to 1 % (median)", "{:.0f}"),
     ("ms_to_1pct_median", "ms to 1 % (median)", "{:.1f}"),
     ("ms_per_solve_median", "ms per solve (median)", "{:.1f}"),
+    ("cpu_ms_per_solve", "CPU ms per solve (mean)", "{:.1f}"),
+    ("cpu_ms_to_1pct", "CPU ms to 1 % (est.)", "{:.1f}"),
     ("evals_used_mean", "evals used", "{:.0f}"),
 ]
+# Derived from Google Benchmark's own times (one thread: CPU time is what an idle core would take;
+# wall times on a loaded machine are not): CPU ms per solve = cpu_time / runs, and the wall time
+# to 1 % scaled by the benchmark's CPU share (cpu_time / real_time).
+DERIVED = ("cpu_ms_per_solve", "cpu_ms_to_1pct")
 
 
 def fail(msg):
@@ -50,10 +56,15 @@ def load(path):
             budget = int(parts[3])
         except ValueError:
             fail(f"{path}: benchmark '{name}' has no integer budget")
-        missing = [c for c, _, _ in COLUMNS if c not in b]
+        missing = [c for c, _, _ in COLUMNS if c not in b and c not in DERIVED]
         if missing:
             fail(f"{path}: benchmark '{name}' lacks counters {', '.join(missing)}")
-        rows.append(dict(b, optimizer=parts[1], set=parts[2], budget=budget))
+        scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}.get(b.get("time_unit", "ns"), 1e-6)
+        runs = max(b.get("runs", 1.0), 1.0)
+        cpu_ms, real_ms = b["cpu_time"] * scale, b["real_time"] * scale
+        share = cpu_ms / real_ms if real_ms > 0 else 1.0
+        rows.append(dict(b, optimizer=parts[1], set=parts[2], budget=budget, cpu_ms_per_solve=cpu_ms / runs,
+                         cpu_ms_to_1pct=b["ms_to_1pct_median"] * min(share, 1.0)))
     if not rows:
         fail(f"{path}: no NmpcOptim/<optimizer>/<set>/<budget> benchmarks")
     return doc.get("context", {}), rows
@@ -68,13 +79,14 @@ def fmt(fmt_str, v):
 def best_per_ms(rows):
     """The optimizer whose median time to within 1 % of the best known cost is the shortest, among
     rows where at least half the runs got there (else: lowest median excess per ms of solve)."""
-    ok = [r for r in rows if r["within_1pct"] >= 0.5 and not math.isnan(r["ms_to_1pct_median"])]
+    ok = [r for r in rows if r["within_1pct"] >= 0.5 and not math.isnan(r["cpu_ms_to_1pct"])]
     if ok:
-        r = min(ok, key=lambda r: r["ms_to_1pct_median"])
+        r = min(ok, key=lambda r: r["cpu_ms_to_1pct"])
         return (f"**{r['optimizer']}** reaches within 1 % of the best known cost fastest: median "
-                f"{r['ms_to_1pct_median']:.1f} ms ({r['evals_to_1pct_median']:.0f} evaluations; budget "
-                f"{r['budget']}, {r['within_1pct']:.0%} of runs get there)")
-    r = min(rows, key=lambda r: r["excess_median_pct"] * max(r["ms_per_solve_median"], 1e-9))
+                f"{r['cpu_ms_to_1pct']:.1f} ms of one core ({r['ms_to_1pct_median']:.1f} ms wall here; "
+                f"{r['evals_to_1pct_median']:.0f} evaluations; budget {r['budget']}, "
+                f"{r['within_1pct']:.0%} of runs get there)")
+    r = min(rows, key=lambda r: r["excess_median_pct"] * max(r["cpu_ms_per_solve"], 1e-9))
     return f"no optimizer gets half its runs within 1 %; lowest excess x time: **{r['optimizer']}**"
 
 
@@ -128,11 +140,13 @@ def plot(rows, path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("json", help="bench_optimizers --benchmark_out=FILE --benchmark_out_format=json")
+    ap.add_argument("json", nargs="+", help="bench_optimizers --benchmark_out=FILE --benchmark_out_format=json")
     ap.add_argument("--md", help="also write the Markdown here")
     ap.add_argument("--png", help="write the cost-vs-evaluations plot here")
     a = ap.parse_args()
-    context, rows = load(a.json)
+    context, rows = load(a.json[0])
+    for extra in a.json[1:]:
+        rows += load(extra)[1]
     md = markdown(context, rows)
     print(md)
     if a.md:
