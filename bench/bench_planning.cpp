@@ -74,13 +74,15 @@ void report(benchmark::State& st, const Result& r, const Vec3& a, const Vec3& b)
 
 template <class Cost>
 void run_kastar(benchmark::State& st, const terrain::ElevationGrid& grid, const Vec3& start,
-                double heading, const Vec3& goal, Cost cost, std::size_t max_exp = 400000)
+                double heading, const Vec3& goal, Cost cost, std::size_t max_exp = 400000,
+                std::size_t shot_every = 0)
 {
     const pl::KinematicModel model;
     pl::TerrainValiditySettings vs;
     vs.min_clearance_m = 100.0;
     pl::SearchSettings ss;
     ss.max_expansions = max_exp;
+    ss.shot.every = shot_every;
     pl::KinematicAStar planner(model, cost, pl::TerrainValidity(grid, vs), ss);
     const pl::KinematicModel::State s0{start, heading, 0.0};
     pl::PlanResult<pl::KinematicModel> r;
@@ -98,6 +100,8 @@ pl::AStarCost weighted(double w)
     return pl::AStarCost(s);
 }
 
+/// A Dubins shot every 20 expansions, within 6 km of the goal (dubins_shot.hpp).
+constexpr std::size_t shot_every = 20;
 /// Weighted A* with the terrain/climb-aware table at the settings that find a path on every
 /// real-tile pair (180 m cells, 45 m slabs, a 6 km window, a sky slab 1.5 km above the start and
 /// the goal): the 600 m default cells see through the ridges between side valleys, so the search
@@ -171,7 +175,7 @@ BENCHMARK(BM_Valley_KAStar_AStar)->Arg(13)->Arg(11)->Unit(benchmark::kMillisecon
 void BM_Valley_KAStar_AStarTable(benchmark::State& st)
 {
     const auto& v = valley(0);
-    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted_table(st.range(0) / 10.0));
+    run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted_table(st.range(0) / 10.0), 400000, shot_every);
 }
 BENCHMARK(BM_Valley_KAStar_AStarTable)->Arg(15)->Unit(benchmark::kMillisecond)->Iterations(1)->ArgName("weight_x10");
 BENCHMARK(BM_Valley_GridAStar)->Unit(benchmark::kMillisecond)->Iterations(1);
@@ -243,6 +247,7 @@ void run_tile(benchmark::State& st, Plan&& plan)
     st.counters["expansions"] = static_cast<double>(expansions);
     st.counters["found"] = r ? 1.0 : 0.0;
     st.counters["length_m"] = r ? r.path.length() : 0.0;
+    st.counters["shot_m"] = r.shot_length_m;
     if (r) {
         const auto rep = pl::verify_path(r.path, t->source, model, 100.0, a, goal, p.ceiling_m);
         st.counters["source_clearance_m"] = rep.min_clearance_m;
@@ -277,6 +282,7 @@ void BM_RealTile_KAStar_AStarTable(benchmark::State& st)
     run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
         pl::SearchSettings ss;
         ss.max_expansions = 400000;
+        ss.shot.every = shot_every;
         pl::KinematicAStar p(m, weighted_table(1.5), v, ss); // the table is built inside plan()
         auto r = p.plan(s0, goal);
         e = r.stats.expansions;
