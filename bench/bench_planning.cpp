@@ -578,7 +578,11 @@ void BM_OMPL(benchmark::State& st)
             p->setRange(ompl_range_m);
             planner = p;
         } else if (kind == 1) {
-            planner = std::make_shared<og::BITstar>(si);
+            auto p = std::make_shared<og::BITstar>(si);
+            // 1.5.2 dereferences a pruned vertex in publishSolution on Aosta-Chatillon with
+            // pruning on (segfault in bestPathFromGoalToStart): pruning off.
+            p->setPruning(false);
+            planner = p;
         } else {
             auto p = std::make_shared<og::InformedRRTstar>(si);
             p->setRange(ompl_range_m);
