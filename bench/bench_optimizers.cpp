@@ -4,7 +4,7 @@
 // On the real NMPC horizon cost (the point of the program):
 //  - NmpcOptim/<optimizer>/<tracking|avoiding>/<budget>: every optimizer at the same evaluation
 //    budget (480, 2400, 9600) on the recorded solve situations of bench/data (tracking_task and
-//    collision_avoidance runs, control/solve_situation.hpp), 2 seeds each. Each situation's
+//    collision_avoidance runs, control/solve_situation.hpp), 2 seeds each (--mms_seeds). Each situation's
 //    objective is rebuilt through the same control::Nmpc and cost terms the mission flies
 //    (control::make_nmpc): the optimizer is handed the recorded warm start and the budget, and the
 //    whole Nmpc::solve is timed. Counters: cost_median (final cost, median over situations and
@@ -568,6 +568,7 @@ int write_best_known()
 /// Google Benchmark's main plus this program's own flags (removed before it parses the rest):
 ///   --situations=DIR       the recorded situations (default: the checkout's bench/data)
 ///   --situation_filter=S   only the situation files whose name contains S
+///   --mms_seeds=N          seeds per situation (default 2)
 ///   --mms_quick            the CI smoke mode (also when --benchmark_min_time is below 0.1 s)
 ///   --write_best_known     after the run, store in the files each situation's best known cost
 ///                          where this run improved on it (run every NmpcOptim benchmark for it)
@@ -584,6 +585,8 @@ int main(int argc, char** argv)
             dir = std::string(a.substr(13));
         } else if (a.rfind("--situation_filter=", 0) == 0) {
             filter = std::string(a.substr(19));
+        } else if (a.rfind("--mms_seeds=", 0) == 0) {
+            config.seeds = std::max(1, std::atoi(argv[i] + 12));
         } else if (a == "--mms_quick") {
             config.quick = true;
         } else if (a == "--write_best_known") {
@@ -624,7 +627,8 @@ int main(int argc, char** argv)
     if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 1;
     benchmark::AddCustomContext("nmpc_situations", dir.string() + " (" + std::to_string(st.situations.size()) + " files)");
     benchmark::AddCustomContext("nmpc_mode", config.quick ? "quick (budget 480, 1 situation per set, 1 seed)"
-                                                          : "full (budgets 480 2400 9600, all situations, 2 seeds)");
+                                                          : "full (budgets 480 2400 9600, all situations, " +
+                                                                std::to_string(config.seeds) + " seed(s))");
     nmpc_bench::DeferredReporter display(nmpc_bench::make_reporter(format, true));
     std::optional<nmpc_bench::DeferredReporter> file;
     if (to_file) file.emplace(nmpc_bench::make_reporter(out_format, false));

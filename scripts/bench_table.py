@@ -17,8 +17,8 @@ import sys
 
 COLUMNS = [  # counter, header, format
     ("cost_median", "cost (median)", "{:.4g}"),
-    ("excess_median_pct", "above best, median %", "{:.2f}"),
-    ("excess_p90_pct", "above best, p90 %", "{:.2f}"),
+    ("excess_median_pct", "above best, median %", "{:.3f}"),
+    ("excess_p90_pct", "above best, p90 %", "{:.3f}"),
     ("within_1pct", "runs within 1 %", "{:.0%}"),
     ("evals_to_1pct_median", "evals to 1 % (median)", "{:.0f}"),
     ("ms_to_1pct_median", "ms to 1 % (median)", "{:.1f}"),
@@ -76,18 +76,28 @@ def fmt(fmt_str, v):
     return fmt_str.format(v)
 
 
-def best_per_ms(rows):
-    """The optimizer whose median time to within 1 % of the best known cost is the shortest, among
-    rows where at least half the runs got there (else: lowest median excess per ms of solve)."""
-    ok = [r for r in rows if r["within_1pct"] >= 0.5 and not math.isnan(r["cpu_ms_to_1pct"])]
+def best_per_ms(rows, near_pct=0.1):
+    """Which optimizer reaches the best cost per millisecond: the row with the least CPU time per
+    solve whose final cost is within `near_pct` % of the best known in 90 % of the runs (p90
+    excess). Also the fastest to within 1 % (the issue's criterion): on the NMPC horizon cost the
+    warm start (hold the applied command) is often within 1 % already, so that one mostly times the
+    first batch."""
+    out = []
+    near = [r for r in rows if r["excess_p90_pct"] <= near_pct]
+    if near:
+        r = min(near, key=lambda r: r["cpu_ms_per_solve"])
+        out.append(f"**{r['optimizer']}** at budget {r['budget']}: {r['cpu_ms_per_solve']:.1f} CPU ms per solve for a "
+                   f"final cost within {near_pct:g} % of the best known in 90 % of the runs (median "
+                   f"{r['excess_median_pct']:.3f} %, p90 {r['excess_p90_pct']:.3f} %)")
+    else:
+        out.append(f"no row gets 90 % of its runs within {near_pct:g} % of the best known")
+    ok = [r for r in rows if r["within_1pct"] >= 0.9 and not math.isnan(r["cpu_ms_to_1pct"])]
     if ok:
         r = min(ok, key=lambda r: r["cpu_ms_to_1pct"])
-        return (f"**{r['optimizer']}** reaches within 1 % of the best known cost fastest: median "
-                f"{r['cpu_ms_to_1pct']:.1f} ms of one core ({r['ms_to_1pct_median']:.1f} ms wall here; "
-                f"{r['evals_to_1pct_median']:.0f} evaluations; budget {r['budget']}, "
-                f"{r['within_1pct']:.0%} of runs get there)")
-    r = min(rows, key=lambda r: r["excess_median_pct"] * max(r["cpu_ms_per_solve"], 1e-9))
-    return f"no optimizer gets half its runs within 1 %; lowest excess x time: **{r['optimizer']}**"
+        out.append(f"fastest to within 1 %: {r['optimizer']} (budget {r['budget']}), median {r['cpu_ms_to_1pct']:.1f} "
+                   f"CPU ms ({r['ms_to_1pct_median']:.1f} ms wall here, {r['evals_to_1pct_median']:.0f} evaluations, "
+                   f"{r['within_1pct']:.0%} of runs get there)")
+    return "; ".join(out)
 
 
 def markdown(context, rows):
@@ -122,10 +132,12 @@ def plot(rows, path):
     fig, axes = plt.subplots(1, len(sets), figsize=(6.5 * len(sets), 4.8), squeeze=False)
     for ax, s in zip(axes[0], sets):
         sub = [r for r in rows if r["set"] == s]
-        for name in sorted({r["optimizer"] for r in sub}):
+        markers = "osD^v<>pXh*P"
+        for i, name in enumerate(sorted({r["optimizer"] for r in sub})):
             pts = sorted((r["budget"], r["excess_median_pct"]) for r in sub if r["optimizer"] == name)
             # log axis: an excess of 0 (the best known itself) is drawn at 1e-3 %
-            ax.plot([p[0] for p in pts], [max(p[1], 1e-3) for p in pts], marker="o", label=name)
+            ax.plot([p[0] for p in pts], [max(p[1], 1e-3) for p in pts], marker=markers[i % len(markers)],
+                    color=plt.cm.tab20(i % 20), label=name)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("evaluation budget")
