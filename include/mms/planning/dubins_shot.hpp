@@ -59,11 +59,19 @@ inline std::optional<DubinsShot> dubins_shot(const Vec3& p, double chi, const Go
                                              double gamma_up, double gamma_down, const DubinsShotSettings& s)
 {
     const Vec3& g = goal.position;
-    // End course: the goal's when it asks for one, else the bearing to the goal (a turn, then
-    // straight in); the end point is the centre of the region.
-    const double end_chi = goal.heading ? *goal.heading : std::atan2(g.y() - p.y(), g.x() - p.x());
+    // End point: with a required course, the region's centre; else the point halfway in from
+    // the region's edge towards p (the lattice search stops at the edge too, so a shot to the
+    // centre would be up to a tolerance longer), reached on the bearing to it.
+    double ex = g.x(), ey = g.y();
+    const double dist = goal.horizontal_distance(p);
+    if (!goal.heading && dist > 0.0) {
+        const double in = std::min(dist, 0.5 * goal.tolerance_m) / dist;
+        ex += (p.x() - g.x()) * in;
+        ey += (p.y() - g.y()) * in;
+    }
+    const double end_chi = goal.heading ? *goal.heading : std::atan2(ey - p.y(), ex - p.x());
     DubinsShot shot;
-    shot.planar = dubins_shortest(p.x(), p.y(), chi, g.x(), g.y(), end_chi, r);
+    shot.planar = dubins_shortest(p.x(), p.y(), chi, ex, ey, end_chi, r);
     shot.z0 = p.z();
     // Into the inner half of the altitude band, the least change of height.
     const double half = 0.5 * goal.altitude_tolerance_m;
