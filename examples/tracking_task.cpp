@@ -57,7 +57,7 @@ struct Options {
     std::vector<double> w_position, w_effort, w_slope;
     std::optional<double> w_beta, w_speed, w_rates, w_course, w_climb, w_bank, w_pitch;
     std::vector<double> rate_limit;
-    bool pitch_from_measured_alpha = false, effort_about_applied = false, rates_about_turn = false;
+    std::optional<bool> pitch_from_measured_alpha, effort_about_applied, rates_about_turn; ///< unset: the preset's
     std::optional<double> convergence_s;
     std::string out = "out/tracking_task";
     std::string record_dir; ///< --record-situations: every record_every-th solve as a SolveSituation file
@@ -157,7 +157,9 @@ optim::AnyOptimizer make_optimizer(const Options& o)
 
 control::AerosondeTrackingWeights weights(const Options& o)
 {
-    control::AerosondeTrackingWeights w;
+    // The preset for the solve rate (the damped 1 Hz set, or the receding set from 10 Hz on);
+    // each flag given overrides it.
+    auto w = control::AerosondeTrackingWeights::for_solve_rate(o.solve_hz);
     if (o.w_position.size() == 3) w.position_per_m2 = Vec3(o.w_position[0], o.w_position[1], o.w_position[2]);
     if (o.w_effort.size() == 4) w.effort_per_unit2 = Eigen::Vector4d(o.w_effort.data());
     if (o.w_slope.size() == 4) w.slope_per_unit2 = Eigen::Vector4d(o.w_slope.data());
@@ -171,10 +173,10 @@ control::AerosondeTrackingWeights weights(const Options& o)
     if (o.w_climb) w.climb_per_rad2 = *o.w_climb;
     if (o.w_bank) w.bank_per_rad2 = *o.w_bank;
     if (o.w_pitch) w.pitch_per_rad2 = *o.w_pitch;
-    w.pitch_from_measured_alpha = o.pitch_from_measured_alpha;
-    w.effort_about_applied = o.effort_about_applied;
-    w.rates_about_reference_turn = o.rates_about_turn;
-    if (o.convergence_s) w.convergence_time_s = *o.convergence_s;
+    if (o.pitch_from_measured_alpha) w.pitch_from_measured_alpha = *o.pitch_from_measured_alpha;
+    if (o.effort_about_applied) w.effort_about_applied = *o.effort_about_applied;
+    if (o.rates_about_turn) w.rates_about_reference_turn = *o.rates_about_turn;
+    if (o.convergence_s) w.convergence_time_s = w.airspeed_convergence_time_s = *o.convergence_s;
     if (o.rate_limit.size() == 3) w.rate_limit_radps = Vec3(o.rate_limit[0], o.rate_limit[1], o.rate_limit[2]);
     return w;
 }
@@ -200,7 +202,8 @@ io::Json weights_json(const control::AerosondeTrackingWeights& w)
             {"pitch_from_measured_alpha", w.pitch_from_measured_alpha},
             {"effort_about_applied", w.effort_about_applied},
             {"rates_about_reference_turn", w.rates_about_reference_turn},
-            {"convergence_time_s", w.convergence_time_s}};
+            {"convergence_time_s", w.convergence_time_s},
+            {"airspeed_convergence_time_s", w.airspeed_convergence_time_s}};
 }
 
 int run(const Options& o)
@@ -365,17 +368,14 @@ int main(int argc, char** argv)
     tune->add_option("--w-climb", o.w_climb, "climb weight per rad^2");
     tune->add_option("--w-bank", o.w_bank, "bank (coordinated-turn reference) weight per rad^2");
     tune->add_option("--w-pitch", o.w_pitch, "pitch (gamma + trim alpha) weight per rad^2");
-    tune->add_option("--rate-limit", o.rate_limit, "p,q,r beyond which rates cost (0,0,0: damping on all)")->expected(3)->delimiter(',');
+    tune->add_option("--rate-limit", o.rate_limit, "p,q,r beyond which rates cost (0,0,0: damping on all; default: the preset for --solve-hz)")->expected(3)->delimiter(',');
     tune->add_option("--pitch-from-measured-alpha", o.pitch_from_measured_alpha,
-                     "pitch reference gamma* + measured alpha at each solve (0: + the start trim's alpha)")
-        ->capture_default_str();
+                     "pitch reference gamma* + measured alpha at each solve (0: + the start trim's alpha; default: the preset for --solve-hz)");
     tune->add_option("--effort-about-applied", o.effort_about_applied,
-                     "command effort about the command applied at each solve (0: about the start trim)")
-        ->capture_default_str();
+                     "command effort about the command applied at each solve (0: about the start trim; default: the preset)");
     tune->add_option("--rates-about-turn", o.rates_about_turn,
-                     "rate damping about the reference turn's body rates (0: about zero)")
-        ->capture_default_str();
-    tune->add_option("--convergence-s", o.convergence_s, "course/climb references bent to close the offset in this time (0: off)");
+                     "rate damping about the reference turn's body rates (0: about zero; default: the preset for --solve-hz)");
+    tune->add_option("--convergence-s", o.convergence_s, "course/climb/airspeed references bent to close the offset in this time (0: off; default: the preset for --solve-hz)");
     app.add_option("--out", o.out, "output directory")->capture_default_str();
     app.add_option("--record-situations", o.record_dir,
                    "write every --record-every-th NMPC solve to this directory as a situation file (bench/data)");

@@ -170,3 +170,27 @@ TEST_CASE("cost terms: course and climb references converge on the reference poi
     CHECK(AttitudeTracking{0.0, 100.0, 0.1, 9.81, false, 5.0}.stage(d.stage()) == Approx(0.0).margin(1e-12));
     CHECK_THROWS_AS((CourseClimbTracking{1.0, 1.0, -1.0}.validate()), Error);
 }
+
+TEST_CASE("cost terms: the airspeed reference converges on the reference point along the track", "[control][cost]")
+{
+    StageData d;
+    d.ref.course = pi / 2; // east
+    d.ref.airspeed = 20.0;
+    d.ref.position_ned = Vec3(0.0, 0.0, -1000.0);
+    d.f.position_ned = Vec3(4.0, -3.0, -1000.0); // 3 m behind along the course, 4 m to its left
+    d.f.airspeed = 20.0;
+    AirspeedHold plain{2.0, 0.0}, converging{2.0, 3.0};
+    CHECK(plain.stage(d.stage()) == Approx(0.0).margin(1e-15));
+    // Closing 3 m in 3 s asks for 1 m/s more; the cross-track part asks for nothing.
+    CHECK(converging.stage(d.stage()) == Approx(2.0 * 1.0));
+    d.f.airspeed = 21.0;
+    CHECK(converging.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    // Ahead of the point: slower. A large lag (an avoidance detour) asks for at most 2 m/s.
+    d.f.position_ned = Vec3(0.0, 6.0, -1000.0);
+    d.f.airspeed = 18.0;
+    CHECK(converging.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    d.f.position_ned = Vec3(0.0, -300.0, -1000.0);
+    d.f.airspeed = 22.0;
+    CHECK(converging.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    CHECK_THROWS_AS((AirspeedHold{1.0, -1.0}.validate()), Error);
+}

@@ -151,7 +151,7 @@ TEST_CASE("control: a malformed situation file is an mms::Error naming the file 
     CHECK_THROWS_WITH(parse(with_line(text, "attitude_tracking", "attitude_tracking 300 100 0 9.81 2 0")),
                       Contains(at("attitude_tracking")) && Contains("0 or 1"));
     // A value the cost itself refuses: the file named, and the term's own message.
-    CHECK_THROWS_WITH(parse(with_line(text, "airspeed_hold", "airspeed_hold -1")),
+    CHECK_THROWS_WITH(parse(with_line(text, "airspeed_hold", "airspeed_hold -1 0")),
                       Contains("x.situation:") && Contains("AirspeedHold: weight"));
     CHECK_THROWS_WITH(parse(with_line(text, "horizon", "horizon 1 2 1 40")), Contains("x.situation:") && Contains("T_c"));
     CHECK_THROWS_WITH(read_situation("/nonexistent/a.situation"), Contains("/nonexistent/a.situation") && Contains("cannot open"));

@@ -112,6 +112,20 @@ inline std::pair<double, double> converging_course_climb(const Stage& s, double 
     return {s.ref.course - std::clamp(std::atan(right / reach), -max_course_bend_rad, max_course_bend_rad),
             s.ref.climb + std::clamp(std::atan(e.z() / reach), -max_climb_bend_rad, max_climb_bend_rad)}; // e.z > 0: below
 }
+
+/// The airspeed that closes the along-track offset to the reference point over `tau_s` (0: the
+/// reference's own): converging_course_climb's along-track counterpart. The position term sees a
+/// timing lag as little as an offset within a 1 s horizon, so holding the reference speed alone
+/// lets a lag built in a turn persist (measured: metres of along-track error at 10 Hz).
+inline double converging_airspeed(const Stage& s, double tau_s) noexcept
+{
+    if (!(tau_s > 0.0)) return s.ref.airspeed;
+    const Vec3 e = s.ref.position_ned - s.flight.position_ned;
+    const double ahead = std::cos(s.ref.course) * e.x() + std::sin(s.ref.course) * e.y(); // > 0: behind it
+    // ~10% of the Aerosonde's cruise: inside the envelope's speed band, so the bend stays flyable.
+    constexpr double max_speed_bend_mps = 2.0;
+    return s.ref.airspeed + std::clamp(ahead / tau_s, -max_speed_bend_mps, max_speed_bend_mps);
+}
 } // namespace detail
 
 /// Course and climb angle (of the ground velocity) against the reference's, rad^2;
@@ -175,11 +189,20 @@ struct AttitudeTracking {
     }
 };
 
-/// Airspeed hold at the reference speed (the paper: "keep this speed constant"), (m/s)^2.
+/// Airspeed hold at the reference speed (the paper: "keep this speed constant"), (m/s)^2;
+/// `convergence_time_s` > 0 bends it to close an along-track lag (see converging_airspeed).
 struct AirspeedHold {
     double weight = 0.0;
-    void validate() const { detail::check_weight(weight, "AirspeedHold: weight"); }
-    double stage(const Stage& s) const noexcept { return detail::weighted_square(weight, s.flight.airspeed - s.ref.airspeed); }
+    double convergence_time_s = 0.0;
+    void validate() const
+    {
+        detail::check_weight(weight, "AirspeedHold: weight");
+        detail::check_weight(convergence_time_s, "AirspeedHold: convergence_time_s");
+    }
+    double stage(const Stage& s) const noexcept
+    {
+        return detail::weighted_square(weight, s.flight.airspeed - detail::converging_airspeed(s, convergence_time_s));
+    }
 };
 
 /// Sideslip driven to zero (the paper's coordinated turns), rad^2.

@@ -51,6 +51,33 @@ struct AerosondeTrackingWeights {
     /// Off by default: on the full 1220 s valley path at 1 Hz the three re-centrings together gave
     /// RMS 5.09 m, max 21.4 m (660-960 s) against 3.88 / 13.5 m without (not yet understood).
     double convergence_time_s = 0.0;
+    /// AirspeedHold::convergence_time_s: the airspeed bent to close an along-track lag (0: off).
+    double airspeed_convergence_time_s = 0.0;
+
+    /// The weights for a solve rate. Up to a few Hz, the weights above: the prediction ends at
+    /// the next solve, so every body rate is damped. From 10 Hz on only the first tenth of each
+    /// prediction is flown and the next solve takes over long before the horizon ends, so the
+    /// roll rate may run free up to 0.3 rad/s, and the three re-centrings (with an along-track
+    /// airspeed bend, AirspeedHold) close the offsets the damped set leaves. Measured on the
+    /// tracking task (first 240 s of the valley path at 10 Hz, examples/tracking_task.cpp):
+    /// RMS 3-D 2.61 m with the damped set and the re-centrings, 0.85 m with the roll free
+    /// (max 3.6 m, mean |beta| 0.03 deg). At 1 Hz the free roll fails (RMS 7.6 m, |beta| 4.3 deg
+    /// on the full path): the prediction's last roll rate is what the next solve inherits.
+    static AerosondeTrackingWeights for_solve_rate(double solve_hz)
+    {
+        AerosondeTrackingWeights w;
+        if (solve_hz >= receding_solve_hz) {
+            w.rate_limit_radps = Vec3(0.3, 0.0, 0.0);
+            w.pitch_from_measured_alpha = true;
+            w.rates_about_reference_turn = true;
+            w.convergence_time_s = 3.0;
+            w.airspeed_convergence_time_s = 3.0;
+            w.airspeed_per_mps2 = 2.0;
+        }
+        return w;
+    }
+    /// The solve rate from which for_solve_rate gives the receding set (the rate it was tuned at).
+    static constexpr double receding_solve_hz = 10.0;
 };
 
 /// The tracking cost for the Aerosonde about `trim_command` (the effort nominal); `grid` (may be
@@ -66,7 +93,7 @@ inline TrackingCost aerosonde_tracking_cost(const Eigen::Vector4d& trim_command,
     c.get<CourseClimbTracking>() = {w.course_per_rad2, w.climb_per_rad2, w.convergence_time_s};
     c.get<AttitudeTracking>() = {w.bank_per_rad2, w.pitch_per_rad2, trim_alpha_rad, 9.81, w.pitch_from_measured_alpha,
                                  w.convergence_time_s};
-    c.get<AirspeedHold>().weight = w.airspeed_per_mps2;
+    c.get<AirspeedHold>() = {w.airspeed_per_mps2, w.airspeed_convergence_time_s};
     c.get<SideslipPenalty>().weight = w.sideslip_per_rad2;
     c.get<RateLimits>() = {w.rate_limit_radps, w.rate_excess_per_radps2, w.rates_about_reference_turn};
     c.get<AttitudeLimits>() = {w.max_bank_rad, w.max_pitch_rad, w.attitude_excess_per_rad2};

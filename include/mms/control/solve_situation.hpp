@@ -455,7 +455,10 @@ inline void read_cost(const Parsed& p, SolveSituation& s)
         const auto v = p.numbers(l, "attitude_tracking", 6);
         c.get<AttitudeTracking>() = {v[0], v[1], v[2], v[3], p.flag(l, "attitude_tracking", 4), v[5]};
     }
-    c.get<AirspeedHold>().weight = p.numbers("airspeed_hold", 1)[0];
+    {
+        const auto v = p.numbers("airspeed_hold", 2);
+        c.get<AirspeedHold>() = {v[0], v[1]};
+    }
     c.get<SideslipPenalty>().weight = p.numbers("sideslip_penalty", 1)[0];
     {
         const Line& l = p.get("rate_limits");
@@ -545,7 +548,7 @@ inline void read_cost(const Parsed& p, SolveSituation& s)
     const auto& at = c.get<AttitudeTracking>();
     line(o, "attitude_tracking", at.bank_weight, at.pitch_weight, at.pitch_offset_rad, at.gravity,
          at.offset_from_measured_alpha, at.convergence_time_s);
-    line(o, "airspeed_hold", c.get<AirspeedHold>().weight);
+    line(o, "airspeed_hold", c.get<AirspeedHold>().weight, c.get<AirspeedHold>().convergence_time_s);
     line(o, "sideslip_penalty", c.get<SideslipPenalty>().weight);
     const auto& rl = c.get<RateLimits>();
     line(o, "rate_limits", rl.limit_radps.x(), rl.limit_radps.y(), rl.limit_radps.z(), rl.weight, rl.about_reference_turn);
