@@ -17,6 +17,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -29,9 +30,7 @@
 #include "mms/dynamics.hpp"
 #include "mms/io.hpp"
 #include "mms/io/trajectory_csv.hpp"
-#include "mms/mission/closed_loop.hpp"
-#include "mms/mission/planner_limits.hpp"
-#include "mms/mission/sense_and_avoid.hpp"
+#include "mms/mission/mission_setup.hpp"
 #include "mms/optim.hpp"
 #include "mms/planning.hpp"
 #include "mms/terrain.hpp"
@@ -42,34 +41,17 @@ namespace {
 using namespace mms;
 namespace fs = std::filesystem;
 namespace pl = mms::planning;
+using mission::FlightOutcome;
+using mission::FlightSettings;
+using mission::PlanOutcome;
+using mission::PlanningSettings;
+using mission::Scenario;
 
 // Default leg on a .hgt tile (our choice, for the N45E007 tile): from above Aosta town east down
 // the Dora Baltea towards Nus, ~10 km along the valley floor (~580 m -> ~530 m), 300-400 m above
 // it: ~500 s of flight, like the embedded valley's default.
 constexpr double aosta_start[3] = {45.7370, 7.3200, 950.0};
 constexpr double aosta_goal[3] = {45.7400, 7.4500, 900.0};
-
-/// Planner settings of the mission (recorded in summary.json). Clearance 100 m and the lattice
-/// as valley_way_out; the ceiling keeps the Aosta path in the valley (the spurs reach 2000+ m).
-struct PlanningSettings {
-    double clearance_m = 100.0;
-    double goal_tolerance_m = 300.0, goal_altitude_tolerance_m = 150.0;
-    bool terrain_heuristic = true; ///< per-goal terrain/climb-aware cost-to-go (search_costs.hpp): the maze needs it
-    std::size_t max_expansions = 60000; ///< anytime KA*: over all its stages
-    double crop_margin_m = 5000.0; ///< terrain kept around start and goal on a loaded tile
-    double dem_spacing_m = 90.0;
-    std::optional<double> ceiling_m;
-    double thin_tolerance_m = 5.0; ///< waypoint export: max 3-D deviation from the dense path
-};
-
-struct Scenario {
-    terrain::ElevationGrid grid;
-    std::optional<terrain::LocalTangentPlane> geo;
-    std::string source;
-    Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
-    double start_heading = 0.0;
-    std::vector<io::ObstacleRecord> obstacles; ///< from --obstacle / --intruder
-};
 
 /// "a,b,c,..." into exactly n finite numbers; `flag` names the option in the error.
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const char* flag, const char* form)
@@ -211,246 +193,60 @@ void add_obstacles(Scenario& s, const io::MissionOptions& o)
         const std::string form = std::string(pos) + ",radius_m" + (moving ? ",vn_mps,ve_mps,vu_mps" : "");
         const auto v = parse_numbers(text, moving ? 7 : 4, flag, form.c_str());
         MMS_CHECK(v[3] > 0.0, flag, " ", text, ": the radius must be positive, got ", v[3], " m");
-        io::ObstacleRecord r;
+        MMS_CHECK(v[3] <= io::max_obstacle_radius_m, flag, " ", text, ": the radius must be at most ",
+                  io::max_obstacle_radius_m, " m, got ", num(v[3]), " m");
+        if (moving) {
+            const double speed = Vec3(v[4], v[5], v[6]).norm();
+            MMS_CHECK(speed <= io::max_intruder_speed_mps, flag, " ", text, ": the speed must be at most ",
+                      io::max_intruder_speed_mps, " m/s, got ", num(speed), " m/s");
+        }
+        sensing::Obstacle r;
         r.id = id++;
-        r.position = to_local(v, s);
+        r.position_m = to_local(v, s);
         r.radius_m = v[3];
-        if (moving) r.velocity = Vec3(v[4], v[5], v[6]);
-        MMS_CHECK(s.grid.contains(r.position.x(), r.position.y()), flag, " ", text, " is outside the terrain");
+        if (moving) r.velocity_mps = Vec3(v[4], v[5], v[6]);
+        MMS_CHECK(s.grid.contains(r.position_m.x(), r.position_m.y()), flag, " ", text, " is outside the terrain");
         s.obstacles.push_back(r);
     };
     for (const auto& t : o.obstacles) add(t, false);
     for (const auto& t : o.intruders) add(t, true);
 }
 
-struct PlanOutcome {
-    pl::PlanStatus status = pl::PlanStatus::exhausted;
-    pl::SearchStats stats;
-    pl::Path path;
-    double cost = 0.0;
-    pl::KinematicModelSettings model;
-    mission::PlannerLimits limits;
-    double limits_time_s = 0.0;
+/// The mission's flight conditions from its options (the flight itself: mission::fly).
+mission::FlightConditions flight_conditions(const io::MissionOptions& o)
+{
+    mission::FlightConditions c;
+    c.optimizer = o.optimizer;
+    c.seed = o.seed;
+    c.wind_mps = o.wind_mps;
+    c.wind_from_deg = o.wind_from_deg;
+    c.turbulence = o.turbulence;
+    c.duration_s = o.duration_s;
+    c.threads = static_cast<std::size_t>(o.threads);
+    c.progress = true;
+    return c;
+}
+
+/// The anytime KA* stages for summary.json.
+io::Json stages_json(const PlanOutcome& r)
+{
     io::Json stages = io::Json::array();
-};
-
-/// The planner's kinematic limits (V, R, gamma_max and the descent limit of eq. 1) from the
-/// Aerosonde's steady envelope over the altitudes this mission flies: from 300 m below the lower
-/// of start and goal to 500 m above the higher (or the ceiling), with planner_limits' margins.
-mission::PlannerLimits aircraft_limits(const Scenario& sc, const PlanningSettings& ps)
-{
-    mission::PlannerLimitSettings ls;
-    ls.altitude_min_m = std::max(0.0, std::min(sc.start.z(), sc.goal.z()) - 300.0);
-    ls.altitude_max_m = ps.ceiling_m ? *ps.ceiling_m + 100.0 : std::max(sc.start.z(), sc.goal.z()) + 500.0;
-    ls.altitude_max_m = std::max(ls.altitude_max_m, ls.altitude_min_m + ls.altitude_step_m);
-    return mission::planner_limits(dynamics::make_aerosonde(), ls);
-}
-
-PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
-{
-    PlanOutcome out;
-    const auto t0 = std::chrono::steady_clock::now();
-    out.limits = aircraft_limits(sc, ps);
-    out.limits_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.model = out.limits.model;
-    const pl::KinematicModel model(out.model);
-    pl::TerrainValiditySettings vs;
-    vs.min_clearance_m = ps.clearance_m;
-    vs.ceiling_m = ps.ceiling_m;
-    pl::GoalRegion goal;
-    goal.position = sc.goal;
-    goal.tolerance_m = ps.goal_tolerance_m;
-    goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
-    // Anytime KA*: the paper's greedy cost finds a path in a few hundred expansions, then A* at
-    // falling weights improves it within one deterministic expansion budget.
-    pl::AnytimeSettings as;
-    as.cost.terrain_heuristic = ps.terrain_heuristic;
-    as.total_expansions = ps.max_expansions;
-    auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, vs), {sc.start, sc.start_heading, 0.0}, goal, as);
     for (const auto& st : r.stages)
-        out.stages.push_back({{"stage", st.name},
-                              {"status", std::string(pl::to_string(st.status))},
-                              {"expansions", st.expansions},
-                              {"time_s", st.time_s},
-                              {"astar_cost", st.astar_cost},
-                              {"improved", st.improved}});
-    out.status = r.best.status;
-    out.stats = r.best.stats;
-    out.stats.expansions = r.expansions;
-    out.stats.time_s = r.time_s;
-    out.path = std::move(r.best.path);
-    out.cost = r.astar_cost;
-    return out;
+        stages.push_back({{"stage", st.name},
+                          {"status", std::string(pl::to_string(st.status))},
+                          {"expansions", st.expansions},
+                          {"time_s", st.time_s},
+                          {"astar_cost", st.astar_cost},
+                          {"improved", st.improved}});
+    return stages;
 }
 
-
-// ---------------------------------------------------------------------------------------------
-// Flying the plan: the Aerosonde under the NMPC (mission::ClosedLoop) with sense & avoid.
-
-/// The flight's settings (recorded in summary.json).
-struct FlightSettings {
-    int max_generations = 60;        ///< GA generations per 1 Hz solve (the paper's budget scale)
-    double solve_hz = 1.0;           ///< the paper: commands at 1 Hz, 40 Hz integration
-    double default_obstacle_radius_m = 60.0;
-    double default_obstacle_ahead_m = 2500.0; ///< on the path, this far along it (detected at 2 km)
-    double time_margin_s = 30.0;     ///< duration-s 0: the path's duration plus this
-    int log_every = 2;               ///< trajectory.csv at 20 Hz (the summary uses every step)
-};
-
-/// Wraps the sense & avoid supervisor to print a progress line on stderr before each solve
-/// (sim time, mode, tracking error, real-time factor), only when stderr is a terminal.
-template <class Inner>
-struct ProgressSupervisor {
-    Inner inner;
-    bool show = ::isatty(::fileno(stderr)) != 0;
-    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-    double last_print_s = -1.0;
-
-    template <class Ctx>
-    void before_solve(Ctx& ctx)
-    {
-        inner.before_solve(ctx);
-        if (!show || ctx.t_s <= 0.0) return;
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        if (wall - last_print_s < 0.5) return;
-        last_print_s = wall;
-        const double err = ctx.reference.points.empty()
-                               ? 0.0
-                               : (ctx.flight.position_ned - ctx.reference.points.front().position_ned).norm();
-        std::fprintf(stderr, "\rmission: t %6.1f s  %-9s  tracking error %6.1f m  %5.1fx real time ", ctx.t_s,
-                     guidance::to_string(inner.mode()), err, wall > 0.0 ? ctx.t_s / wall : 0.0);
-        std::fflush(stderr);
-    }
-    void finish() const
-    {
-        if (show) std::fprintf(stderr, "\n");
-    }
-    int mode() const { return static_cast<int>(inner.mode()); }
-    std::vector<std::string> columns() const { return inner.columns(); }
-    template <class View>
-    void log(const View& v, std::span<double> out)
-    {
-        inner.log(v, out);
-    }
-    template <class View>
-    std::optional<std::string> stop(const View& v)
-    {
-        return inner.stop(v);
-    }
-};
-
-/// The horizon optimizer chosen by --optimizer, seeded from the run's seed.
-optim::AnyOptimizer make_optimizer(const std::string& name, std::uint64_t seed)
+/// The obstacles as the exports write them.
+std::vector<io::ObstacleRecord> obstacle_records(const Scenario& sc)
 {
-    const std::uint64_t s = Rng::stream(seed, 1)();
-    if (name == "pcx") {
-        optim::GeneticAlgorithmSettings g;
-        g.seed = s;
-        return optim::AnyOptimizer(optim::GeneticAlgorithm<optim::PcxG3>(g));
-    }
-    if (name == "rs") {
-        optim::RandomShootingSettings r;
-        r.samples = 48;
-        r.seed = s;
-        return optim::AnyOptimizer(optim::RandomShooting(r));
-    }
-    if (name == "cem") {
-        optim::CrossEntropySettings c;
-        c.seed = s;
-        return optim::AnyOptimizer(optim::CrossEntropy(c));
-    }
-    optim::GeneticAlgorithmSettings g;
-    g.seed = s;
-    return optim::AnyOptimizer(optim::GeneticAlgorithm<>(g));
-}
-
-/// Steady wind from --wind-mps / --wind-from-deg (NED velocity of the air: blowing FROM the
-/// direction, so towards its opposite).
-dynamics::Wind mission_wind(const io::MissionOptions& o)
-{
-    dynamics::Wind w;
-    const double from = deg_to_rad(o.wind_from_deg);
-    w.steady_ned = Vec3(-o.wind_mps * std::cos(from), -o.wind_mps * std::sin(from), 0.0);
-    return w;
-}
-
-struct FlightOutcome {
-    mission::FlightLog log;
-    mission::SenseAndAvoidSummary sa;
-    double wall_s = 0.0;
-    double trim_throttle = 0.0;
-};
-
-FlightOutcome fly(const Scenario& sc, const pl::Path& path, const io::MissionOptions& o, const FlightSettings& fs,
-                  const PlanningSettings& ps)
-{
-    const auto model = dynamics::make_aerosonde();
-    const pl::Waypoint w0 = path.dense().front();
-    dynamics::TrimTarget tt;
-    tt.airspeed = w0.speed;
-    tt.altitude = w0.position.z();
-    tt.flight_path = w0.gamma;
-    tt.heading = w0.chi;
-    const auto trim = dynamics::trim(model, tt);
-    MMS_CHECK(static_cast<bool>(trim), "no trim of the Aerosonde at the start (", w0.speed, " m/s, ",
-              w0.position.z(), " m): ", dynamics::to_string(trim.status));
-    auto x0 = trim.state;
-    const Vec3 ned = ned_from_local(w0.position);
-    x0[dynamics::idx::x] = ned.x();
-    x0[dynamics::idx::y] = ned.y();
-    x0[dynamics::idx::z] = ned.z();
-
-    std::vector<sensing::Obstacle> obstacles;
-    for (const auto& r : sc.obstacles) obstacles.push_back({r.id, r.position, r.radius_m, r.velocity});
-    // The mission trims once, level, at the start and flies hundreds of seconds at other
-    // altitudes, in turns and around obstacles: re-centre the pitch reference on the measured
-    // alpha, damp rates about the reference turn and bend the course/climb references towards the
-    // path (3 s), or the start trim holds the aircraft ~5 m below the path (default run: RMS z
-    // 1.4 m with them). The presets keep them off for the tracking task (see presets.hpp).
-    control::AerosondeTrackingWeights weights;
-    weights.pitch_from_measured_alpha = true;
-    weights.rates_about_reference_turn = true;
-    weights.convergence_time_s = 3.0;
-    const auto cost = control::with_term(
-        control::aerosonde_tracking_cost(trim.control, &sc.grid, 0.5 * ps.clearance_m, weights),
-        control::FeatureTerm{});
-    ThreadPool pool(o.threads == 0 ? 0 : static_cast<std::size_t>(o.threads));
-    control::Nmpc ctl(model, make_optimizer(o.optimizer, o.seed), cost,
-                      control::paper_nmpc_settings(fs.max_generations), &pool);
-    mission::ClosedLoopSettings cs;
-    cs.duration_s = o.duration_s > 0.0 ? o.duration_s : path.duration() + fs.time_margin_s;
-    cs.solve_hz = fs.solve_hz;
-    cs.terrain = &sc.grid;
-    cs.wind = mission_wind(o);
-    if (o.turbulence == "light") cs.turbulence = dynamics::DrydenParams::medium_altitude_light();
-    if (o.turbulence == "moderate") cs.turbulence = dynamics::DrydenParams::medium_altitude_moderate();
-    cs.seed = Rng::stream(o.seed, 2)();
-    cs.log_every = fs.log_every;
-    using Sup = ProgressSupervisor<mission::SenseAndAvoid>;
-    mission::ClosedLoop loop(model, ctl, path, cs, Sup{mission::SenseAndAvoid(obstacles, {}, &sc.grid)});
-    FlightOutcome out;
-    const auto t0 = std::chrono::steady_clock::now();
-    out.log = loop.run(x0, trim.control);
-    out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    loop.supervisor().finish();
-    out.sa = loop.supervisor().inner.summary();
-    out.trim_throttle = trim.control[dynamics::idx::throttle];
-    return out;
-}
-
-/// The default static obstacle: on the path, fs.default_obstacle_ahead_m along it (or half way).
-io::ObstacleRecord default_obstacle(const pl::Path& path, const FlightSettings& fs)
-{
-    const auto& d = path.dense();
-    double s = 0.0;
-    std::size_t k = 0;
-    const double want = std::min(fs.default_obstacle_ahead_m, 0.5 * path.length());
-    for (; k + 1 < d.size() && s < want; ++k) s += (d[k + 1].position - d[k].position).norm();
-    io::ObstacleRecord r;
-    r.id = 1;
-    r.position = d[k].position;
-    r.radius_m = fs.default_obstacle_radius_m;
-    return r;
+    std::vector<io::ObstacleRecord> v;
+    for (const auto& b : sc.obstacles) v.push_back({b.id, b.position_m, b.radius_m, b.velocity_mps});
+    return v;
 }
 
 /// Files of one run, written into a temporary folder inside --out and moved in place by commit();
@@ -501,8 +297,8 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
 {
     io::Json obstacles = io::Json::array();
     for (const auto& r : sc.obstacles)
-        obstacles.push_back({{"id", r.id}, {"position_m", io::to_json(r.position)}, {"radius_m", r.radius_m},
-                             {"velocity_mps", io::to_json(r.velocity)}});
+        obstacles.push_back({{"id", r.id}, {"position_m", io::to_json(r.position_m)}, {"radius_m", r.radius_m},
+                             {"velocity_mps", io::to_json(r.velocity_mps)}});
     return {{"dem", o.dem.empty() ? io::Json(nullptr) : io::Json(o.dem)},
             {"start", o.start},
             {"goal", o.goal},
@@ -576,7 +372,7 @@ void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOu
                      {"limits", limits_json(r)},
                      {"time_s", r.stats.time_s},
                      {"search", io::to_json(r.stats)},
-                     {"stages", r.stages},
+                     {"stages", stages_json(r)},
                      {"length_m", r.path.length()},
                      {"duration_s", r.path.duration()},
                      {"straight_line_m", (sc.goal - sc.start).norm()},
@@ -595,29 +391,25 @@ void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOu
     qs.cruise_speed_mps = r.model.speed_mps;
     io::write_qgc_plan(out.file("path.plan"), thin.waypoints, sc.start, sc.geo, qs);
     io::write_wpl(out.file("path.waypoints"), thin.waypoints, sc.start, sc.geo);
-    io::write_geojson(out.file("path.geojson"), thin.waypoints, sc.obstacles, sc.geo);
+    io::write_geojson(out.file("path.geojson"), thin.waypoints, obstacle_records(sc), sc.geo);
 }
 
-/// The flight's figures into j["flight"] / j["avoidance"]; returns the status: "ok" when the
-/// flight ended at the path's end inside the goal region, above the terrain and clear of every
-/// obstacle, else what went wrong.
+/// The flight's figures into j["flight"] / j["avoidance"]; returns mission::judge's status: "ok"
+/// when the flight ended at the path's end inside the goal region, above the terrain and clear of
+/// every obstacle, else what went wrong.
 std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc, const pl::Path& path,
                         const PlanningSettings& ps)
 {
     const auto& sum = f.log.summary;
-    const Vec3 end = f.log.rows.empty() ? Vec3::Constant(std::nan("")) : f.log.rows.back().position;
-    const double goal_h = (end - sc.goal).head<2>().norm(), goal_v = std::abs(end.z() - sc.goal.z());
-    const bool goal_reached = goal_h <= ps.goal_tolerance_m && goal_v <= ps.goal_altitude_tolerance_m;
-    const bool terrain_ok = sum.min_clearance_m > 0.0;
-    const bool obstacles_ok = !f.sa.collided && f.sa.min_separation_m > 0.0;
+    const mission::Verdict v = mission::judge(f, sc, ps);
     j["flight"] = io::to_json(sum);
     j["flight"]["wall_s"] = f.wall_s;
     j["flight"]["real_time_factor"] = sum.flown_s / std::max(f.wall_s, 1e-9);
     j["flight"]["path_duration_s"] = path.duration();
-    j["flight"]["goal_horizontal_error_m"] = io::number(goal_h);
-    j["flight"]["goal_altitude_error_m"] = io::number(goal_v);
-    j["flight"]["goal_reached"] = goal_reached;
-    j["flight"]["terrain_violation"] = !terrain_ok;
+    j["flight"]["goal_horizontal_error_m"] = io::number(v.goal_horizontal_error_m);
+    j["flight"]["goal_altitude_error_m"] = io::number(v.goal_altitude_error_m);
+    j["flight"]["goal_reached"] = v.goal_reached;
+    j["flight"]["terrain_violation"] = !v.terrain_ok;
     j["flight"]["trim_throttle"] = f.trim_throttle;
     j["avoidance"] = {{"obstacles", sc.obstacles.size()},
                       {"min_separation_m", io::number(f.sa.min_separation_m)},
@@ -628,12 +420,8 @@ std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc,
                       {"rejoin_start_t_s", io::number(f.sa.rejoin_start_t_s)},
                       {"tracking_again_t_s", io::number(f.sa.tracking_again_t_s)},
                       {"collided", f.sa.collided},
-                      {"obstacle_violation", !obstacles_ok}};
-    if (!terrain_ok) return "terrain violation";
-    if (!obstacles_ok) return "obstacle violation";
-    if (sum.stop != mission::StopReason::path_end) return "stopped: " + std::string(mission::to_string(sum.stop));
-    if (!goal_reached) return "goal not reached";
-    return "ok";
+                      {"obstacle_violation", !v.obstacles_ok}};
+    return v.status;
 }
 
 int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
@@ -647,6 +435,9 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
         io::apply_mission_config_file(config, o, [&](std::string_view key) {
             return app.count(std::string("--") + std::string(key)) > 0;
         });
+    // "--start=" (or "start": "") would otherwise read as "not given" and fly the default.
+    for (const auto& [flag, value] : {std::pair{"--dem", &o.dem}, std::pair{"--start", &o.start}, std::pair{"--goal", &o.goal}})
+        MMS_CHECK(app.count(flag) == 0 || !value->empty(), flag, " was given an empty value (omit the flag for the default)");
     io::validate_mission_options(o);
     PlanningSettings ps;
     if (!o.dem.empty() && o.start.empty() && o.goal.empty()) ps.ceiling_m = 1300.0; // default Aosta leg
@@ -658,7 +449,7 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     const PlanOutcome r = plan(sc, ps);
     const bool planned = r.status == pl::PlanStatus::found;
     const FlightSettings fs;
-    if (planned && sc.obstacles.empty()) sc.obstacles.push_back(default_obstacle(r.path, fs));
+    if (planned && sc.obstacles.empty()) sc.obstacles.push_back(mission::default_obstacle(r.path, fs));
     io::Json j;
     j["program"] = "mission";
     j["terrain"] = {{"source", sc.source},
@@ -672,7 +463,7 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     std::string status = "planning failed";
     if (planned) {
         write_plan(out, j, sc, r, ps);
-        const FlightOutcome f = fly(sc, r.path, o, fs, ps);
+        const FlightOutcome f = mission::fly(sc, r.path, flight_conditions(o), fs, ps);
         status = flight_json(j, f, sc, r.path, ps);
         io::write_trajectory_csv(out.file("trajectory.csv"), f.log);
         io::write_events_csv(out.file("events.csv"), f.log.events);
@@ -689,7 +480,7 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
         std::printf("mission: planning failed (%s) after %zu expansions\n", std::string(pl::to_string(r.status)).c_str(),
                     r.stats.expansions);
     }
-    io::write_obstacles_csv(out.file("obstacles.csv"), sc.obstacles);
+    io::write_obstacles_csv(out.file("obstacles.csv"), obstacle_records(sc));
     j["status"] = status;
     j["parameters"] = parameters_json(o, ps, sc, r.model);
     j["parameters"]["flight"] = {{"aircraft", "AeroSim Aerosonde (6-DOF, piston engine)"},
@@ -724,7 +515,14 @@ int main(int argc, char** argv)
     app.add_option("--optimizer", o.optimizer, "NMPC horizon search: ga | pcx | rs | cem")
         ->check(CLI::IsMember({"ga", "pcx", "rs", "cem"}))
         ->capture_default_str();
-    app.add_option("--seed", o.seed, "random seed (same seed, same run)")->capture_default_str();
+    // CLI11 reads "-1" into a uint64 as 2^64 - 1: a count with a sign is refused instead.
+    const auto unsigned_count = [](const std::string& v) {
+        return v.find_first_of("-+") == std::string::npos ? std::string()
+                                                            : "must be a non-negative integer, got '" + v + "'";
+    };
+    app.add_option("--seed", o.seed, "random seed (same seed, same run)")
+        ->check(CLI::Validator(unsigned_count, "UINT"))
+        ->capture_default_str();
     app.add_option("--obstacle", o.obstacles,
                    "static obstacle lat,lon,alt_m,radius_m (x,y,z,r on metric terrain); repeatable")
         ->allow_extra_args(false);
@@ -738,7 +536,19 @@ int main(int argc, char** argv)
         ->check(CLI::IsMember({"none", "light", "moderate"}))
         ->capture_default_str();
     app.add_option("--duration-s", o.duration_s, "simulated flight time (0: until the goal)")->capture_default_str();
-    app.add_option("--threads", o.threads, "worker threads (0: the hardware's)")->capture_default_str();
+    app.add_option("--threads", o.threads, "worker threads (0: the hardware's)")
+        ->check(CLI::Validator(unsigned_count, "UINT"))
+        ->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();
+    // CLI11 reads "--start=" as a flag still waiting for its value and takes the next argument
+    // (e.g. "--out"), which then reports a misleading error: an empty "--flag=" is refused here.
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg.size() > 3 && arg.rfind("--", 0) == 0 && arg.back() == '=' && arg.find('=') == arg.size() - 1) {
+            std::fprintf(stderr, "mission: error: %s was given an empty value (omit the flag for the default)\n",
+                         arg.substr(0, arg.size() - 1).c_str());
+            return mms::examples::exit_bad_input;
+        }
+    }
     return mms::examples::run_example(app, argc, argv, [&] { return run(o, config, app); });
 }

@@ -44,13 +44,14 @@ endif()
 
 # The campaign (examples/campaign.cpp): 2 shards through GNU parallel merged by
 # scripts/campaign_merge.py equal one run byte for byte (wall-clock columns aside), and --replay
-# reproduces a mission's row. 4 missions on a 40 s leg: a few seconds per run in release.
+# reproduces a mission's row. 3 missions on a 30 s leg (the mechanics, not the outcomes): ~20 s in
+# release on an idle machine (7 runs, each planning the valley once).
 if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
   set(_name "robustness: campaign 2 shards through GNU parallel merged == one run; replay reproduces a row")
   add_test(NAME "${_name}"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_shards.sh $<TARGET_FILE:campaign>
       ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_shards
-      --conditions light --missions 4 --leg-s 40)
+      --conditions light --missions 3 --leg-s 30)
   set_tests_properties("${_name}" PROPERTIES SKIP_REGULAR_EXPRESSION "^skipped:")
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
