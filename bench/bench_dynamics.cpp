@@ -1,6 +1,15 @@
 // bench_dynamics — derivative evaluations/s of the Aerosonde (one state, a batch of 48 = the
 // paper's GA population), and 40-step RK4 rollouts/s (the paper's 1 s horizon at 40 Hz, §5).
-// Floor (issue #5): one 40-step Aerosonde rollout < 20 us on one core.
+// Floors: issue #5, one 40-step Aerosonde rollout < 20 us on one core; issue #13, the same inside
+// a batch of 48 (BatchRollout/48, counter per_candidate_us) <= 2 us per candidate, next to the
+// scalar figure (ScalarRollout/48) and the arithmetic limit (PeakMulAdd/*: flops_per_s).
+// flops_per_derivative: executed floating-point operations per column of derivative_batch,
+// counted from the compiled code by bench/count_flops.py (straight-line code: static = dynamic
+// count; every SSE/AVX arithmetic instruction counts its lanes, an FMA 2 per lane, divisions and
+// square roots 1 per lane; compares, selects, moves and conversions 0), divided by the 8 columns
+// of one lane block (lanes_lift counted as its linear-lift part: 16 of its 616, the stall model is
+// skipped for the AeroSim airframe). The figure below is that count for the default build (SSE2);
+// with -march=native (MMS_NATIVE_ARCH) FMA contraction lowers the instruction count, not the work.
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -150,7 +159,10 @@ BENCHMARK(BM_PointMassRollout40)->Unit(benchmark::kMicrosecond);
 // The NMPC's batch rollout (nmpc.hpp run_block): 48 candidates (the paper's GA population), a
 // different ramp each, 1 s = 40 RK4 steps at 40 Hz through Rk4Batch -> FixedWing::derivative_batch
 // (the structure-of-arrays lanes path). per_candidate_us is the figure the issue's floor is on
-// (<= 2 us); the scalar figure is BM_AerosondeRollout40 / ScalarRollout/48 below.
+// (<= 2 us); the scalar figure is BM_AerosondeRollout40 / ScalarRollout/48 below. flops_per_s =
+// derivatives_per_s x flops_per_derivative: divide by PeakMulAdd's flops_per_s for the fraction
+// of the arithmetic limit.
+constexpr double flops_per_derivative = 682.0; // (2875 + 762 + 1800 + 16) / 8, default AeroSim Aerosonde, SSE2 build
 static void BM_BatchRollout(benchmark::State& st)
 {
     const auto& s = setup();
@@ -177,6 +189,10 @@ static void BM_BatchRollout(benchmark::State& st)
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
     st.counters["derivatives_per_s"] =
         benchmark::Counter(static_cast<double>(st.iterations() * n * 160), benchmark::Counter::kIsRate);
+    st.counters["rollouts_per_s"] = benchmark::Counter(static_cast<double>(st.iterations() * n), benchmark::Counter::kIsRate);
+    st.counters["flops_per_derivative"] = flops_per_derivative;
+    st.counters["flops_per_s"] = benchmark::Counter(static_cast<double>(st.iterations() * n * 160) * flops_per_derivative,
+                                                    benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_BatchRollout)->Name("BatchRollout")->Arg(48)->Arg(8)->Arg(16)->Unit(benchmark::kMicrosecond);
 
@@ -206,12 +222,16 @@ static void BM_ScalarRollout(benchmark::State& st)
     st.counters["per_candidate_us"] =
         benchmark::Counter(static_cast<double>(st.iterations() * n) * 1e-6,
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    st.counters["derivatives_per_s"] =
+        benchmark::Counter(static_cast<double>(st.iterations() * n * 160), benchmark::Counter::kIsRate);
+    st.counters["rollouts_per_s"] = benchmark::Counter(static_cast<double>(st.iterations() * n), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ScalarRollout)->Name("ScalarRollout")->Arg(48)->Unit(benchmark::kMicrosecond);
 
-// Arithmetic limit of this build: independent multiply-add chains, scalar and 2-wide (SSE2, the
-// baseline x86-64 target the project compiles for: no -march flag), 16 chains to cover latency.
-// flops_per_s = 2 flops (mul + add) x chains x lanes per iteration.
+// Arithmetic limit of this build: independent multiply-add chains, scalar and 2/4/8-wide (2 =
+// SSE2, the baseline x86-64 target; 4 = AVX2, 8 = AVX-512 under -march=native, else split into
+// SSE2 halves), 16 chains to cover latency. flops_per_s = 2 flops (mul + add, or one FMA) x
+// chains x lanes per iteration. "scalar" is scalar source: the compiler may still pack it.
 template <int Lanes>
 static void BM_PeakMulAdd(benchmark::State& st)
 {
@@ -232,3 +252,5 @@ static void BM_PeakMulAdd(benchmark::State& st)
 }
 BENCHMARK(BM_PeakMulAdd<1>)->Name("PeakMulAdd/scalar");
 BENCHMARK(BM_PeakMulAdd<2>)->Name("PeakMulAdd/simd2");
+BENCHMARK(BM_PeakMulAdd<4>)->Name("PeakMulAdd/simd4");
+BENCHMARK(BM_PeakMulAdd<8>)->Name("PeakMulAdd/simd8");

@@ -5,6 +5,19 @@ add_library(mms_warnings INTERFACE)
 target_compile_options(mms_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${MMS_WERROR}>:-Werror>)
 
+# MMS_NATIVE_ARCH (opt-in): compile the targets that link mms_native_arch (the benchmarks, the
+# dynamics tests that check the batch path against the scalar one under the same flags) for this
+# machine's CPU. Never part of mms::mms or the installed package: a header-only library must not
+# decide its users' target ISA, and a -march=native binary may not run on another machine.
+option(MMS_NATIVE_ARCH "Compile mms's benchmarks (and the dynamics tests) with -march=native" OFF)
+add_library(mms_native_arch INTERFACE)
+if(MMS_NATIVE_ARCH)
+  # GCC 12 warns (maybe-)uninitialized inside its own avx512fintrin.h (__Y in _mm512_* helpers) when it
+  # inlines Eigen's AVX-512 GEMM packing: a false positive that -Werror would turn into a failure.
+  target_compile_options(mms_native_arch INTERFACE -march=native
+    "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized;-Wno-uninitialized>")
+endif()
+
 # Where the shared real data live (DEMs): ../shared/data beside the checkout, found at run time.
 # A user's clone has none; the tests that need it say so and skip (and fail under CI=true).
 set(MMS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH

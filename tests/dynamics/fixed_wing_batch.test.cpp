@@ -118,6 +118,62 @@ TEST_CASE("derivative_batch equals derivative: sigmoid stall, alpha/beta saturat
     check_batch_equals_scalar(m, 48, 22u);
 }
 
+TEST_CASE("derivative_batch equals derivative: every eval_lanes instantiation, constant density, a user propulsion policy", "[dynamics][batch]")
+{
+    // The force axes and the alpha_dot loop select the instantiation; each with both drag forms.
+    for (bool wind : {true, false})
+        for (bool alphadot : {true, false})
+            for (bool signed_drag : {false, true}) {
+                AirframeParams a = aerosim_aerosonde_airframe(2.0);
+                a.force_axes = wind ? ForceAxes::wind : ForceAxes::stability;
+                if (!alphadot) a.aero.lift_alphadot = 0.0, a.aero.pitch_alphadot = 0.0;
+                if (alphadot && a.aero.lift_alphadot == 0.0) a.aero.lift_alphadot = 1.5, a.aero.pitch_alphadot = -4.0;
+                a.signed_control_drag = signed_drag;
+                INFO("wind axes " << wind << ", alpha_dot " << alphadot << ", signed drag " << signed_drag);
+                check_batch_equals_scalar(Aerosonde(a, PistonPropeller()), 17, 31u);
+            }
+    const Aerosonde rho_const(aerosim_aerosonde_airframe(2.0), PistonPropeller(),
+                              Environment{Atmosphere::constant_density(1.1), Wind{}});
+    check_batch_equals_scalar(rho_const, 24, 32u);
+    // A propulsion policy without evaluate_lanes goes through its scalar evaluate() per lane.
+    struct FixedThrust {
+        PropulsionForces evaluate(double va, double omega, double throttle, const AirState& air) const noexcept
+        {
+            PropulsionForces f;
+            f.thrust = 40.0 * throttle * air.density / 1.225 - 0.05 * va;
+            f.omega_dot = -omega;
+            return f;
+        }
+        void validate() const {}
+    };
+    const FixedWing<FixedThrust> user(aerosim_aerosonde_airframe(2.0), FixedThrust{});
+    check_batch_equals_scalar(user, 16, 33u);
+}
+
+TEST_CASE("air_data_batch equals control::flight_sample's air data and NED velocity", "[dynamics][batch]")
+{
+    Aerosonde m = make_aerosonde(2.0);
+    m.set_wind(Wind{Vec3(6.0, -4.0, 1.0), Vec3(1.5, -0.7, 0.4)});
+    std::mt19937_64 rng(41);
+    Aerosonde::StateBatch x(13, 21);
+    Aerosonde::ControlBatch u(4, 21);
+    random_batch(rng, m, x, u);
+    Aerosonde::AirDataBatch air(6, 21);
+    m.air_data_batch(x, air);
+    for (Eigen::Index k = 0; k < x.cols(); ++k) {
+        const Aerosonde::State xs = x.col(k);
+        const Eigen::Matrix3d r = mms::ned_from_body(xs[idx::phi], xs[idx::theta], xs[idx::psi]);
+        const Vec3 vb(xs[idx::u], xs[idx::v], xs[idx::w]);
+        const Vec3 vn = r * vb;
+        const Vec3 va = vb - r.transpose() * m.environment().wind.steady_ned - m.environment().wind.gust_body;
+        using row = Aerosonde::air_row;
+        for (int i = 0; i < 3; ++i) CHECK(close(air(row::vn + i, k), vn[i], 1e-12, vn.norm() * 1e-3));
+        CHECK(close(air(row::airspeed, k), va.norm(), 1e-12, 1e-300));
+        CHECK(close(air(row::alpha, k), std::atan2(va.z(), va.x()), 1e-12, 1e-12));
+        CHECK(close(air(row::beta, k), std::asin(va.y() / va.norm()), 1e-12, 1e-12));
+    }
+}
+
 TEST_CASE("Rk4Batch over derivative_batch follows the scalar RK4 over a 40-step rollout to 1e-12", "[dynamics][batch]")
 {
     const Aerosonde m = make_aerosonde(2.0);

@@ -63,6 +63,44 @@ struct NmpcSolution {
     bool held = false; ///< no finite cost was found: the current command is held
 };
 
+namespace detail {
+/// The flight samples of a block of rolled-out states for the cost terms: flight_sample() per
+/// column, or, for the fixed-wing model, its air-data lanes (FixedWing::air_data_batch: the same
+/// sample to a few ulp, without three libm sin/cos, an atan2 and an asin per column).
+template <class M>
+struct BlockSampler {
+    void init(Eigen::Index) {}
+    void sample(const M& m, const dynamics::StateBatch<M>& x, Eigen::Index count, std::vector<FlightSample>& out)
+    {
+        for (Eigen::Index c = 0; c < count; ++c)
+            out[static_cast<std::size_t>(c)] = flight_sample(m, typename M::State(x.col(c)));
+    }
+};
+
+template <class Prop>
+struct BlockSampler<dynamics::FixedWing<Prop>> {
+    using Model = dynamics::FixedWing<Prop>;
+    typename Model::AirDataBatch air;
+    void init(Eigen::Index b) { air.resize(6, b); }
+    void sample(const Model& m, const typename Model::StateBatch& x, Eigen::Index, std::vector<FlightSample>& out)
+    {
+        namespace ix = dynamics::idx;
+        using row = typename Model::air_row;
+        m.air_data_batch(x, air);
+        for (Eigen::Index c = 0; c < x.cols(); ++c) {
+            FlightSample& f = out[static_cast<std::size_t>(c)];
+            f.position_ned = Vec3(x(ix::x, c), x(ix::y, c), x(ix::z, c));
+            f.velocity_ned = Vec3(air(row::vn, c), air(row::ve, c), air(row::vd, c));
+            f.velocity_body = Vec3(x(ix::u, c), x(ix::v, c), x(ix::w, c));
+            f.rates_body = Vec3(x(ix::p, c), x(ix::q, c), x(ix::r, c));
+            f.phi = x(ix::phi, c), f.theta = x(ix::theta, c), f.psi = x(ix::psi, c);
+            f.airspeed = air(row::airspeed, c), f.alpha = air(row::alpha, c), f.beta = air(row::beta, c);
+            f.propeller_radps = x(ix::omega, c);
+        }
+    }
+};
+} // namespace detail
+
 template <dynamics::Dynamics M, optim::Optimizer O, CostTerm Cost>
     requires FlightObservable<M>
 class Nmpc {
@@ -193,6 +231,8 @@ private:
         dynamics::Rk4Batch<M> rk;
         std::vector<Profile> profiles;
         Eigen::VectorXd cost;
+        detail::BlockSampler<M> sampler;
+        std::vector<FlightSample> samples;
 
         void init(const Profile& proto, Eigen::Index b)
         {
@@ -202,6 +242,8 @@ private:
             rk.resize(b);
             profiles.assign(static_cast<std::size_t>(b), proto);
             cost.resize(b);
+            sampler.init(b);
+            samples.resize(static_cast<std::size_t>(b));
         }
     };
 
@@ -311,9 +353,9 @@ private:
             }
             s.rk.step(model_, s.x, s.u, dt_);
             const guidance::ReferencePoint& r = ref_->points[static_cast<std::size_t>(k) + 1];
+            s.sampler.sample(model_, s.x, count, s.samples);
             for (Eigen::Index c = 0; c < count; ++c) {
-                const State xc = s.x.col(c);
-                const FlightSample f = flight_sample(model_, xc);
+                const FlightSample& f = s.samples[static_cast<std::size_t>(c)];
                 const Stage st{k + 1, steps_, t0_ + (k + 1) * dt_, dt_, f,
                                std::span<const double>(s.x.col(c).data(), nx),
                                std::span<const double>(s.u.col(c).data(), nu),

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "mms/core/error.hpp"
+#include "mms/dynamics/batch_math.hpp"
 
 namespace mms::dynamics {
 
@@ -74,6 +75,36 @@ public:
         const double p = (1.0 + 2.0 * u) * v * v * p_[k] + u * v * v * node_spacing * dp_[k] +
                          u * u * (3.0 - 2.0 * u) * p_[k + 1] - u * u * v * node_spacing * dp_[k + 1];
         return {p / (gas_constant * t), p, t};
+    }
+
+    /// at() over a lane of altitudes (the batch derivative, batch_math.hpp): the same clamp, node
+    /// index and Hermite arithmetic as at() on every lane, the node values gathered by index, so
+    /// equal to at() lane by lane.
+    void at_lanes(const lanes::V& h, lanes::V& rho, lanes::V& pressure, lanes::V& temperature) const noexcept
+    {
+        const lanes::V zero{};
+        if (constant_) {
+            rho = zero + rho_, pressure = zero + sea_level_pressure, temperature = zero + sea_level_temperature;
+            return;
+        }
+        const lanes::V hc = h < min_altitude ? zero + min_altitude : (h > max_altitude ? zero + max_altitude : h);
+        const lanes::V t = sea_level_temperature - lapse_rate * hc;
+        const lanes::V s = (hc - min_altitude) * (1.0 / node_spacing);
+        // s is in [0, nodes - 1] after the clamp; a NaN lane takes node 0 (the scalar path is never
+        // reached with one: derivative() checks its inputs first).
+        const lanes::V sc = s > zero ? (s < double(nodes - 2) ? s : zero + double(nodes - 2)) : zero;
+        const lanes::Mask i = __builtin_convertvector(sc, lanes::Mask);
+        lanes::V p0, p1, d0, d1;
+        for (int k = 0; k < lanes::width; ++k) {
+            const auto n = static_cast<std::size_t>(i[k]);
+            p0[k] = p_[n], p1[k] = p_[n + 1], d0[k] = dp_[n], d1[k] = dp_[n + 1];
+        }
+        const lanes::V u = s - __builtin_convertvector(i, lanes::V), v = 1.0 - u;
+        const lanes::V p = (1.0 + 2.0 * u) * v * v * p0 + u * v * v * node_spacing * d0 +
+                           u * u * (3.0 - 2.0 * u) * p1 - u * u * v * node_spacing * d1;
+        rho = p / (gas_constant * t);
+        pressure = p;
+        temperature = t;
     }
 
 private:

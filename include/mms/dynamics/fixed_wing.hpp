@@ -146,8 +146,49 @@ public:
         if (!x.allFinite() || !u.allFinite()) [[unlikely]]
             for (Eigen::Index k = 0; k < x.cols(); ++k)
                 check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::derivative_batch");
+        const LanesFn fn = lanes_fn();
         for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width)
-            eval_lanes(x, u, j0, std::min<Eigen::Index>(lanes::width, x.cols() - j0), xdot);
+            (this->*fn)(x, u, j0, std::min<Eigen::Index>(lanes::width, x.cols() - j0), xdot);
+    }
+
+    /// Rows of air_data_batch(): the NED velocity, then the air data against the model's wind.
+    using AirDataBatch = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+    struct air_row {
+        static constexpr int vn = 0, ve = 1, vd = 2, airspeed = 3, alpha = 4, beta = 5;
+    };
+
+    /// For every column of x: the ground velocity in NED and the airspeed, alpha = atan2(w_r, u_r)
+    /// and beta = asin(v_r / V_a) relative to the model's wind (what control::flight_sample
+    /// computes from one state, here through the lanes: equal to a few ulp). `out` must be
+    /// pre-sized (6 x x.cols()); no allocation, no input checks (the rollout checked the states).
+    void air_data_batch(const StateBatch& x, AirDataBatch& out) const
+    {
+        MMS_CHECK(out.cols() == x.cols(), "FixedWing::air_data_batch: ", x.cols(), " states, ", out.cols(), " outputs");
+        for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width) {
+            const Eigen::Index count = std::min<Eigen::Index>(lanes::width, x.cols() - j0);
+            LaneBlock L;
+            for (int k = 0; k < lanes::width; ++k) {
+                const Eigen::Index j = j0 + std::min<Eigen::Index>(k, count - 1);
+                for (int i = 0; i < 13; ++i) L.X[i][k] = x(i, j);
+            }
+            lanes_attitude(L);
+            lanes::V va, alpha, beta, vxz;
+            lanes::sqrt(L.vxz2, vxz);
+            lanes::sqrt(lanes::V(L.vxz2 + L.vr * L.vr), va);
+            lanes::atan2(L.wr, L.ur, alpha);
+            lanes::atan2(L.vr, vxz, beta);
+            const lanes::V zero{};
+            beta = va > zero ? beta : zero;
+            const lanes::V &u = L.X[idx::u], &v = L.X[idx::v], &w = L.X[idx::w];
+            const lanes::V vn = L.R[0] * u + L.R[1] * v + L.R[2] * w;
+            const lanes::V ve = L.R[3] * u + L.R[4] * v + L.R[5] * w;
+            const lanes::V vd = L.R[6] * u + L.R[7] * v + L.R[8] * w;
+            for (Eigen::Index k = 0; k < count; ++k) {
+                out(air_row::vn, j0 + k) = vn[k], out(air_row::ve, j0 + k) = ve[k], out(air_row::vd, j0 + k) = vd[k];
+                out(air_row::airspeed, j0 + k) = va[k], out(air_row::alpha, j0 + k) = alpha[k];
+                out(air_row::beta, j0 + k) = beta[k];
+            }
+        }
     }
 
     /// Air data, coefficients, forces and propulsion at (x, u) (controls clamped like derivative()).
@@ -323,153 +364,239 @@ private:
         return xd;
     }
 
+    /// The lanes of one block of columns: inputs, air data and propulsion, in the order eval()
+    /// computes them. Lanes past the block's count repeat its last column (computed, not stored).
+    struct LaneBlock {
+        using V = lanes::V;
+        V X[13], U[4];
+        V sf, cf, st, ct, sp, cp, R[9], wsx, wsy, wsz;
+        V ur, vr, wr, vxz2, vxz, va, ca, sa, cb, sb;
+        V va_s, a_s, b_s, sn, cs, cl_static;
+        V rho, pressure, temperature, thrust, roll_torque, omega_dot;
+    };
+
+    /// Which eval_lanes instantiation the airframe needs: the force axes and the alpha_dot loop
+    /// change the shape of the force code, so they are template arguments decided once per batch.
+    using LanesFn = void (FixedWing::*)(const StateBatch&, const ControlBatch&, Eigen::Index, Eigen::Index,
+                                        StateBatch&) const;
+    LanesFn lanes_fn() const noexcept
+    {
+        const bool wind = a_.force_axes == ForceAxes::wind;
+        const bool ad = a_.aero.lift_alphadot != 0.0 || a_.aero.pitch_alphadot != 0.0;
+        if (wind) return ad ? &FixedWing::eval_lanes<true, true> : &FixedWing::eval_lanes<true, false>;
+        return ad ? &FixedWing::eval_lanes<false, true> : &FixedWing::eval_lanes<false, false>;
+    }
+
     /// Columns j0 .. j0 + count - 1 through eval()'s equations, one lane per column (lanes past
     /// `count` repeat the last column and are not stored). Same arithmetic as eval() except the
     /// transcendentals (lanes::) and sin/cos of the unsaturated alpha taken as w_r/V_xz, u_r/V_xz.
+    template <bool WindAxes, bool AlphaDot>
     void eval_lanes(const StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
                     StateBatch& xdot) const
     {
-        using lanes::width;
-        using Lane = lanes::Lane;
-        const auto& c = a_.aero;
-        Lane X[13], U[4];
-        const Control lo = control_lower(), hi = control_upper();
-        for (int k = 0; k < width; ++k) {
-            const Eigen::Index j = j0 + std::min<Eigen::Index>(k, count - 1);
-            for (int i = 0; i < 13; ++i) X[i][k] = xb(i, j);
-            for (int i = 0; i < 4; ++i) U[i][k] = clamp(ub(i, j), lo[i], hi[i]);
-        }
-        Lane sf, cf, st, ct, sp, cp;
-        lanes::sincos(X[idx::phi], sf, cf);
-        lanes::sincos(X[idx::theta], st, ct);
-        lanes::sincos(X[idx::psi], sp, cp);
-        for (int k = 0; k < count; ++k) // |cos theta| > 2e-6 is clear of the scalar check's 1e-6
-            if (!(std::abs(ct[k]) > 2e-6)) [[unlikely]]
-                check_inputs(State(xb.col(j0 + k)), Control(ub.col(j0 + k)), "FixedWing::derivative_batch");
+        LaneBlock L;
+        load_lanes(xb, ub, j0, count, L);
+        lanes_attitude(L);
+        double min_ct = 1.0;
+        for (int k = 0; k < lanes::width; ++k) min_ct = std::min(min_ct, std::abs(L.ct[k]));
+        if (!(min_ct > 2e-6)) [[unlikely]] // |cos theta| > 2e-6 is clear of the scalar check's 1e-6
+            for (Eigen::Index k = 0; k < count; ++k)
+                if (!(std::abs(L.ct[k]) > 2e-6))
+                    check_inputs(State(xb.col(j0 + k)), Control(ub.col(j0 + k)), "FixedWing::derivative_batch");
+        lanes_air_data(L);
+        env_.atmosphere.at_lanes(lanes::V(-L.X[idx::z]), L.rho, L.pressure, L.temperature);
+        lanes_propulsion(L);
+        lanes_lift(L);
+        lanes::V xd[13];
+        lanes_forces<WindAxes, AlphaDot>(L, xd);
+        for (Eigen::Index k = 0; k < count; ++k)
+            for (int i = 0; i < 13; ++i) xdot(i, j0 + k) = xd[i][k];
+    }
 
-        Lane R[9], ur, vr, wr, vxz2, va2, vxz, va;
+    void load_lanes(const StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
+                    LaneBlock& L) const noexcept
+    {
+        for (int k = 0; k < lanes::width; ++k) {
+            const Eigen::Index j = j0 + std::min<Eigen::Index>(k, count - 1);
+            for (int i = 0; i < 13; ++i) L.X[i][k] = xb(i, j);
+            for (int i = 0; i < 4; ++i) L.U[i][k] = ub(i, j);
+        }
+        const Control lo = control_lower(), hi = control_upper();
+        for (int i = 0; i < 4; ++i) clamp(L.U[i], lo[i], hi[i], L.U[i]);
+    }
+
+    void lanes_attitude(LaneBlock& L) const noexcept
+    {
+        using V = lanes::V;
+        lanes::sincos(L.X[idx::phi], L.sf, L.cf);
+        lanes::sincos(L.X[idx::theta], L.st, L.ct);
+        lanes::sincos(L.X[idx::psi], L.sp, L.cp);
         const Vec3& wn = env_.wind.steady_ned;
         const Vec3& gb = env_.wind.gust_body;
-        Lane wsx, wsy, wsz;
-        for (int k = 0; k < width; ++k) {
-            R[0][k] = ct[k] * cp[k], R[1][k] = sf[k] * st[k] * cp[k] - cf[k] * sp[k];
-            R[2][k] = cf[k] * st[k] * cp[k] + sf[k] * sp[k];
-            R[3][k] = ct[k] * sp[k], R[4][k] = sf[k] * st[k] * sp[k] + cf[k] * cp[k];
-            R[5][k] = cf[k] * st[k] * sp[k] - sf[k] * cp[k];
-            R[6][k] = -st[k], R[7][k] = sf[k] * ct[k], R[8][k] = cf[k] * ct[k];
-            wsx[k] = R[0][k] * wn.x() + R[3][k] * wn.y() + R[6][k] * wn.z();
-            wsy[k] = R[1][k] * wn.x() + R[4][k] * wn.y() + R[7][k] * wn.z();
-            wsz[k] = R[2][k] * wn.x() + R[5][k] * wn.y() + R[8][k] * wn.z();
-            ur[k] = X[idx::u][k] - wsx[k] - gb.x();
-            vr[k] = X[idx::v][k] - wsy[k] - gb.y();
-            wr[k] = X[idx::w][k] - wsz[k] - gb.z();
-            vxz2[k] = ur[k] * ur[k] + wr[k] * wr[k];
-            va2[k] = vxz2[k] + vr[k] * vr[k];
-        }
-        lanes::sqrt(vxz2, vxz);
-        lanes::sqrt(va2, va);
-        Lane alpha, beta, ca, sa, cb, sb;
-        lanes::atan2(wr, ur, alpha);
-        lanes::atan2(vr, vxz, beta); // = asin(v_r / V_a), better conditioned
-        Lane va_s, a_s, b_s, sn, cs, rho, thrust, roll_torque, omega_dot;
+        const V &sf = L.sf, &cf = L.cf, &st = L.st, &ct = L.ct, &sp = L.sp, &cp = L.cp;
+        L.R[0] = ct * cp, L.R[1] = sf * st * cp - cf * sp, L.R[2] = cf * st * cp + sf * sp;
+        L.R[3] = ct * sp, L.R[4] = sf * st * sp + cf * cp, L.R[5] = cf * st * sp - sf * cp;
+        L.R[6] = -st, L.R[7] = sf * ct, L.R[8] = cf * ct;
+        L.wsx = L.R[0] * wn.x() + L.R[3] * wn.y() + L.R[6] * wn.z();
+        L.wsy = L.R[1] * wn.x() + L.R[4] * wn.y() + L.R[7] * wn.z();
+        L.wsz = L.R[2] * wn.x() + L.R[5] * wn.y() + L.R[8] * wn.z();
+        L.ur = L.X[idx::u] - L.wsx - gb.x();
+        L.vr = L.X[idx::v] - L.wsy - gb.y();
+        L.wr = L.X[idx::w] - L.wsz - gb.z();
+        L.vxz2 = L.ur * L.ur + L.wr * L.wr;
+    }
+
+    /// Airspeed, alpha, beta and their sines/cosines, saturated as eval() saturates them.
+    void lanes_air_data(LaneBlock& L) const noexcept
+    {
+        using V = lanes::V;
+        const V zero{}, one = zero + 1.0;
+        V alpha, beta;
+        lanes::sqrt(L.vxz2, L.vxz);
+        lanes::sqrt(V(L.vxz2 + L.vr * L.vr), L.va);
+        lanes::atan2(L.wr, L.ur, alpha);
+        lanes::atan2(L.vr, L.vxz, beta); // = asin(v_r / V_a), better conditioned
+        const lanes::Mask has_xz = L.vxz > 1e-9, has_v = L.va > 1e-9;
+        const V inv = 1.0 / (has_xz ? L.vxz : one), inv_v = 1.0 / (has_v ? L.va : one);
+        L.ca = has_xz ? L.ur * inv : one;
+        L.sa = has_xz ? L.wr * inv : zero;
+        alpha = has_xz ? alpha : zero;
+        L.sb = has_v ? L.vr * inv_v : zero;
+        L.cb = has_v ? L.vxz * inv_v : one;
+        beta = has_v ? beta : zero;
+        clamp(L.va, a_.va_min, a_.va_max, L.va_s);
+        clamp(alpha, a_.alpha_min, a_.alpha_max, L.a_s);
+        clamp(beta, a_.beta_min, a_.beta_max, L.b_s);
         const double sin_amin = std::isfinite(a_.alpha_min) ? std::sin(a_.alpha_min) : 0.0;
         const double cos_amin = std::isfinite(a_.alpha_min) ? std::cos(a_.alpha_min) : 1.0;
         const double sin_amax = std::isfinite(a_.alpha_max) ? std::sin(a_.alpha_max) : 0.0;
         const double cos_amax = std::isfinite(a_.alpha_max) ? std::cos(a_.alpha_max) : 1.0;
-        for (int k = 0; k < width; ++k) {
-            const bool has_xz = vxz[k] > 1e-9, has_v = va[k] > 1e-9;
-            const double inv = 1.0 / (has_xz ? vxz[k] : 1.0), inv_v = 1.0 / (has_v ? va[k] : 1.0);
-            ca[k] = has_xz ? ur[k] * inv : 1.0;
-            sa[k] = has_xz ? wr[k] * inv : 0.0;
-            alpha[k] = has_xz ? alpha[k] : 0.0;
-            sb[k] = has_v ? vr[k] * inv_v : 0.0;
-            cb[k] = has_v ? vxz[k] * inv_v : 1.0;
-            beta[k] = has_v ? beta[k] : 0.0;
-            va_s[k] = clamp(va[k], a_.va_min, a_.va_max);
-            a_s[k] = clamp(alpha[k], a_.alpha_min, a_.alpha_max);
-            b_s[k] = clamp(beta[k], a_.beta_min, a_.beta_max);
-            const bool below = alpha[k] < a_.alpha_min, above = alpha[k] > a_.alpha_max;
-            sn[k] = below ? sin_amin : (above ? sin_amax : sa[k]);
-            cs[k] = below ? cos_amin : (above ? cos_amax : ca[k]);
-        }
-        for (int k = 0; k < width; ++k) { // table look-ups: the scalar path's own code, per lane
-            const AirState air = env_.atmosphere.at(-X[idx::z][k]);
-            const PropulsionForces pf = prop_.evaluate(va_s[k], X[idx::omega][k], U[idx::throttle][k], air);
-            rho[k] = air.density;
-            thrust[k] = pf.thrust;
-            roll_torque[k] = pf.roll_torque;
-            omega_dot[k] = pf.omega_dot;
-        }
-        Lane cl_static;
-        for (int k = 0; k < width; ++k) cl_static[k] = c.lift0 + c.lift_alpha * a_s[k];
-        if (a_.lift_model == LiftModel::sigmoid_stall) {
-            Lane e1, e2;
-            for (int k = 0; k < width; ++k) {
-                e1[k] = -a_.stall_rate * (a_s[k] - a_.stall_alpha);
-                e2[k] = a_.stall_rate * (a_s[k] + a_.stall_alpha);
-            }
-            lanes::exp(e1, e1);
-            lanes::exp(e2, e2);
-            for (int k = 0; k < width; ++k) {
-                const double sigma = (1.0 + e1[k] + e2[k]) / ((1.0 + e1[k]) * (1.0 + e2[k]));
-                cl_static[k] = (1.0 - sigma) * cl_static[k] +
-                               sigma * 2.0 * (a_s[k] >= 0.0 ? 1.0 : -1.0) * sn[k] * sn[k] * cs[k];
+        const lanes::Mask below = alpha < a_.alpha_min, above = alpha > a_.alpha_max;
+        L.sn = below ? zero + sin_amin : (above ? zero + sin_amax : L.sa);
+        L.cs = below ? zero + cos_amin : (above ? zero + cos_amax : L.ca);
+    }
+
+    static void clamp(const lanes::V& v, double lo, double hi, lanes::V& out) noexcept
+    {
+        const lanes::V zero{};
+        out = v < lo ? zero + lo : (v > hi ? zero + hi : v);
+    }
+
+    /// The propulsion policy's lanes form when it has one (PistonPropeller, QuasiSteadyMotor),
+    /// else its scalar evaluate() per lane (a user's policy).
+    void lanes_propulsion(LaneBlock& L) const noexcept
+    {
+        if constexpr (requires {
+                          prop_.evaluate_lanes(L.va_s, L.X[idx::omega], L.U[idx::throttle], L.rho, L.pressure,
+                                               L.temperature, L.thrust, L.roll_torque, L.omega_dot);
+                      }) {
+            prop_.evaluate_lanes(L.va_s, L.X[idx::omega], L.U[idx::throttle], L.rho, L.pressure, L.temperature,
+                                 L.thrust, L.roll_torque, L.omega_dot);
+        } else {
+            for (int k = 0; k < lanes::width; ++k) {
+                const AirState air{L.rho[k], L.pressure[k], L.temperature[k]};
+                const PropulsionForces pf = prop_.evaluate(L.va_s[k], L.X[idx::omega][k], L.U[idx::throttle][k], air);
+                L.thrust[k] = pf.thrust;
+                L.roll_torque[k] = pf.roll_torque;
+                L.omega_dot[k] = pf.omega_dot;
             }
         }
-        const bool wind_axes = a_.force_axes == ForceAxes::wind;
-        const bool has_alphadot = c.lift_alphadot != 0.0 || c.pitch_alphadot != 0.0;
+    }
+
+    /// The static lift coefficient: linear, or blended into flat-plate lift past the stall.
+    void lanes_lift(LaneBlock& L) const noexcept
+    {
+        using V = lanes::V;
+        const auto& c = a_.aero;
+        L.cl_static = c.lift0 + c.lift_alpha * L.a_s;
+        if (a_.lift_model != LiftModel::sigmoid_stall) return;
+        V e1, e2;
+        lanes::exp(V(-a_.stall_rate * (L.a_s - a_.stall_alpha)), e1);
+        lanes::exp(V(a_.stall_rate * (L.a_s + a_.stall_alpha)), e2);
+        const V sigma = (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2));
+        const V zero{};
+        const V sign = L.a_s >= zero ? zero + 1.0 : zero - 1.0;
+        L.cl_static = (1.0 - sigma) * L.cl_static + sigma * 2.0 * sign * L.sn * L.sn * L.cs;
+    }
+
+    /// Coefficients, forces, moments and the 13 state rates (eval()'s second half) on whole lanes:
+    /// the airframe options are template arguments or uniform selects.
+    template <bool WindAxes, bool AlphaDot>
+    void lanes_forces(const LaneBlock& L, lanes::V (&xd)[13]) const noexcept
+    {
+        using V = lanes::V;
+        const auto& c = a_.aero;
         const double g = a_.gravity;
-        Lane xd[13];
-        for (int k = 0; k < width; ++k) {
-            const double u = X[idx::u][k], v = X[idx::v][k], w = X[idx::w][k];
-            const double p = X[idx::p][k], q = X[idx::q][k], r = X[idx::r][k];
-            const double de = U[idx::elevator][k], da = U[idx::aileron][k], dr = U[idx::rudder][k];
-            const double qs = 0.5 * rho[k] * va_s[k] * va_s[k] * a_.wing_area;
-            const double inv_2va = 0.5 / va_s[k];
-            const double c2v = a_.chord * inv_2va, b2v = a_.span * inv_2va;
-            const double cl_nodot = cl_static[k] + c.lift_de * de + c2v * c.lift_q * q;
-            const double cy = c.side_beta * b_s[k] + c.side_da * da + c.side_dr * dr + b2v * (c.side_p * p + c.side_r * r);
-            const double gx = -g * st[k], gy = g * ct[k] * sf[k], gz = g * ct[k] * cf[k];
-            double alpha_dot = 0.0, fx, fy, fz;
-            if (has_alphadot) {
-                body_force(wind_axes, qs * cl_nodot, 0.0, qs * cy, ca[k], sa[k], cb[k], sb[k], fx, fy, fz);
-                const double udot0 = r * v - q * w + (fx + thrust[k]) * inv_m_ + gx;
-                const double wdot0 = q * u - p * v + fz * inv_m_ + gz;
-                const double urdot = udot0 + (q * wsz[k] - r * wsy[k]);
-                const double wrdot = wdot0 + (p * wsy[k] - q * wsx[k]);
-                const double n0 = ur[k] * wrdot - wr[k] * urdot;
-                const double k_ad = qs * c2v * c.lift_alphadot;
-                const double ad = n0 / (vxz2[k] + k_ad * vxz[k] * inv_m_);
-                alpha_dot = vxz[k] > 1e-9 ? ad : 0.0;
-            }
-            const double cl = cl_nodot + c2v * c.lift_alphadot * alpha_dot;
-            const double cd = drag_coeff(cl, c.lift0 + c.lift_alpha * a_s[k], de, da, dr, c2v, q);
-            body_force(wind_axes, qs * cl, qs * cd, qs * cy, ca[k], sa[k], cb[k], sb[k], fx, fy, fz);
-            const double c_roll = c.roll_beta * b_s[k] + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
-            const double c_pitch = c.pitch0 + c.pitch_alpha * a_s[k] + c.pitch_de * de +
-                                   c2v * (c.pitch_q * q + c.pitch_alphadot * alpha_dot);
-            const double c_yaw = c.yaw_beta * b_s[k] + c.yaw_da * da + c.yaw_dr * dr + b2v * (c.yaw_p * p + c.yaw_r * r);
-            const double t = thrust[k];
-            const double mx = qs * a_.span * c_roll + (r_ac_.y() * fz - r_ac_.z() * fy) + roll_torque[k];
-            const double my = qs * a_.chord * c_pitch + (r_ac_.z() * fx - r_ac_.x() * fz) + r_hub_.z() * t;
-            const double mz = qs * a_.span * c_yaw + (r_ac_.x() * fy - r_ac_.y() * fx) - r_hub_.y() * t;
-            xd[idx::u][k] = r * v - q * w + (fx + t) * inv_m_ + gx;
-            xd[idx::v][k] = p * w - r * u + fy * inv_m_ + gy;
-            xd[idx::w][k] = q * u - p * v + fz * inv_m_ + gz;
-            xd[idx::p][k] = (gam_.g1 * p - gam_.g2 * r) * q + gam_.g3 * mx + gam_.g4 * mz;
-            xd[idx::q][k] = gam_.g5 * p * r - gam_.g6 * (p * p - r * r) + gam_.inv_jy * my;
-            xd[idx::r][k] = (gam_.g7 * p - gam_.g1 * r) * q + gam_.g4 * mx + gam_.g8 * mz;
-            const double qsr = q * sf[k] + r * cf[k], inv_ct = 1.0 / ct[k];
-            xd[idx::phi][k] = p + st[k] * inv_ct * qsr;
-            xd[idx::theta][k] = q * cf[k] - r * sf[k];
-            xd[idx::psi][k] = qsr * inv_ct;
-            xd[idx::x][k] = R[0][k] * u + R[1][k] * v + R[2][k] * w;
-            xd[idx::y][k] = R[3][k] * u + R[4][k] * v + R[5][k] * w;
-            xd[idx::z][k] = R[6][k] * u + R[7][k] * v + R[8][k] * w;
-            xd[idx::omega][k] = omega_dot[k];
+        const V &u = L.X[idx::u], &v = L.X[idx::v], &w = L.X[idx::w];
+        const V &p = L.X[idx::p], &q = L.X[idx::q], &r = L.X[idx::r];
+        const V &de = L.U[idx::elevator], &da = L.U[idx::aileron], &dr = L.U[idx::rudder];
+        const V qs = 0.5 * L.rho * L.va_s * L.va_s * a_.wing_area;
+        const V inv_2va = 0.5 / L.va_s;
+        const V c2v = a_.chord * inv_2va, b2v = a_.span * inv_2va;
+        const V cl_nodot = L.cl_static + c.lift_de * de + c2v * c.lift_q * q;
+        const V cy = c.side_beta * L.b_s + c.side_da * da + c.side_dr * dr + b2v * (c.side_p * p + c.side_r * r);
+        const V &st = L.st, &ct = L.ct, &sf = L.sf, &cf = L.cf;
+        const V gx = -g * st, gy = g * ct * sf, gz = g * ct * cf;
+        const V &t = L.thrust;
+        V alpha_dot{}, fx, fy, fz;
+        if constexpr (AlphaDot) {
+            body_force_lanes<WindAxes>(V(qs * cl_nodot), V{}, V(qs * cy), L, fx, fy, fz);
+            const V udot0 = r * v - q * w + (fx + t) * inv_m_ + gx;
+            const V wdot0 = q * u - p * v + fz * inv_m_ + gz;
+            const V urdot = udot0 + (q * L.wsz - r * L.wsy);
+            const V wrdot = wdot0 + (p * L.wsy - q * L.wsx);
+            const V n0 = L.ur * wrdot - L.wr * urdot;
+            const V k_ad = qs * c2v * c.lift_alphadot;
+            const V ad = n0 / (L.vxz2 + k_ad * L.vxz * inv_m_);
+            alpha_dot = L.vxz > 1e-9 ? ad : V{};
         }
-        for (int k = 0; k < count; ++k)
-            for (int i = 0; i < 13; ++i) xdot(i, j0 + k) = xd[i][k];
+        const V cl = cl_nodot + c2v * c.lift_alphadot * alpha_dot;
+        const V cl_lin = c.lift0 + c.lift_alpha * L.a_s;
+        const V base = (a_.drag_polar == DragPolar::total_lift ? cl : cl_lin) - c.lift_min_drag;
+        const V ed = c.drag_de * de, ea = c.drag_da * da, er = c.drag_dr * dr;
+        const V zero{};
+        const V cd_ctl = a_.signed_control_drag ? V(ed + ea + er)
+                                                : V((ed < zero ? -ed : ed) + (ea < zero ? -ea : ea) + (er < zero ? -er : er));
+        const V cd = c.drag_min + k_ * base * base + c.drag_q * c2v * q + cd_ctl;
+        body_force_lanes<WindAxes>(V(qs * cl), V(qs * cd), V(qs * cy), L, fx, fy, fz);
+        const V c_roll = c.roll_beta * L.b_s + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
+        const V c_pitch = c.pitch0 + c.pitch_alpha * L.a_s + c.pitch_de * de +
+                          c2v * (c.pitch_q * q + c.pitch_alphadot * alpha_dot);
+        const V c_yaw = c.yaw_beta * L.b_s + c.yaw_da * da + c.yaw_dr * dr + b2v * (c.yaw_p * p + c.yaw_r * r);
+        const V mx = qs * a_.span * c_roll + (r_ac_.y() * fz - r_ac_.z() * fy) + L.roll_torque;
+        const V my = qs * a_.chord * c_pitch + (r_ac_.z() * fx - r_ac_.x() * fz) + r_hub_.z() * t;
+        const V mz = qs * a_.span * c_yaw + (r_ac_.x() * fy - r_ac_.y() * fx) - r_hub_.y() * t;
+        xd[idx::u] = r * v - q * w + (fx + t) * inv_m_ + gx;
+        xd[idx::v] = p * w - r * u + fy * inv_m_ + gy;
+        xd[idx::w] = q * u - p * v + fz * inv_m_ + gz;
+        xd[idx::p] = (gam_.g1 * p - gam_.g2 * r) * q + gam_.g3 * mx + gam_.g4 * mz;
+        xd[idx::q] = gam_.g5 * p * r - gam_.g6 * (p * p - r * r) + gam_.inv_jy * my;
+        xd[idx::r] = (gam_.g7 * p - gam_.g1 * r) * q + gam_.g4 * mx + gam_.g8 * mz;
+        const V qsr = q * sf + r * cf, inv_ct = 1.0 / ct;
+        xd[idx::phi] = p + st * inv_ct * qsr;
+        xd[idx::theta] = q * cf - r * sf;
+        xd[idx::psi] = qsr * inv_ct;
+        xd[idx::x] = L.R[0] * u + L.R[1] * v + L.R[2] * w;
+        xd[idx::y] = L.R[3] * u + L.R[4] * v + L.R[5] * w;
+        xd[idx::z] = L.R[6] * u + L.R[7] * v + L.R[8] * w;
+        xd[idx::omega] = L.omega_dot;
+    }
+
+    /// body_force() on lanes (same arithmetic).
+    template <bool WindAxes>
+    static void body_force_lanes(const lanes::V& lift, const lanes::V& drag, const lanes::V& side, const LaneBlock& L,
+                                 lanes::V& fx, lanes::V& fy, lanes::V& fz) noexcept
+    {
+        const lanes::V &ca = L.ca, &sa = L.sa, &cb = L.cb, &sb = L.sb;
+        if constexpr (WindAxes) {
+            fx = -drag * ca * cb - side * ca * sb + lift * sa;
+            fy = -drag * sb + side * cb;
+            fz = -drag * sa * cb - side * sa * sb - lift * ca;
+        } else {
+            fx = -drag * ca + lift * sa;
+            fy = side;
+            fz = -drag * sa - lift * ca;
+        }
     }
 
     /// Body-axis force from lift, drag and side force (AeroSim: wind axes; Beard & McLain: the

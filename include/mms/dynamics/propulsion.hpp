@@ -8,9 +8,12 @@
 #include <cmath>
 #include <concepts>
 
+#include <Eigen/Core>
+
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/dynamics/atmosphere.hpp"
+#include "mms/dynamics/batch_math.hpp"
 
 namespace mms::dynamics {
 
@@ -63,6 +66,51 @@ inline double interp2(const std::array<double, R>& xs, const std::array<double, 
     const double a = table[i][j] + ty * (table[i][j + 1] - table[i][j]);
     const double b = table[i + 1][j] + ty * (table[i + 1][j + 1] - table[i + 1][j]);
     return a + tx * (b - a);
+}
+
+/// segment() over a lane, as a count of the interior breakpoints below x (equal to the scalar
+/// search for increasing breakpoints; a NaN gives 0 in both): branch-free.
+template <std::size_t N>
+inline void segment_lanes(const std::array<double, N>& xs, const lanes::V& x, lanes::Mask& i) noexcept
+{
+    i = lanes::Mask{};
+    for (std::size_t m = 1; m + 1 < N; ++m) i -= x > xs[m]; // a true comparison is -1
+}
+
+/// interp1() over a lane given its segments: the same arithmetic, the breakpoints gathered.
+template <std::size_t N>
+inline void lerp_lanes(const std::array<double, N>& xs, const std::array<double, N>& ys, const lanes::Mask& i,
+                       const lanes::V& x, lanes::V& out) noexcept
+{
+    lanes::V x0, x1, y0, y1;
+    for (int k = 0; k < lanes::width; ++k) {
+        const auto n = static_cast<std::size_t>(i[k]);
+        x0[k] = xs[n], x1[k] = xs[n + 1], y0[k] = ys[n], y1[k] = ys[n + 1];
+    }
+    const lanes::V t = (x - x0) / (x1 - x0);
+    out = y0 + t * (y1 - y0);
+}
+
+/// interp2() over a lane: the same arithmetic, the cells gathered by index.
+template <std::size_t R, std::size_t C>
+inline void interp2_lanes(const std::array<double, R>& xs, const std::array<double, C>& ys,
+                          const std::array<std::array<double, C>, R>& table, const lanes::V& x, const lanes::V& y,
+                          lanes::V& out) noexcept
+{
+    lanes::Mask i, j;
+    segment_lanes(xs, x, i);
+    segment_lanes(ys, y, j);
+    lanes::V x0, x1, y0, y1, t00, t01, t10, t11;
+    for (int k = 0; k < lanes::width; ++k) {
+        const auto a = static_cast<std::size_t>(i[k]), b = static_cast<std::size_t>(j[k]);
+        x0[k] = xs[a], x1[k] = xs[a + 1], y0[k] = ys[b], y1[k] = ys[b + 1];
+        t00[k] = table[a][b], t01[k] = table[a][b + 1], t10[k] = table[a + 1][b], t11[k] = table[a + 1][b + 1];
+    }
+    const lanes::V tx = (x - x0) / (x1 - x0);
+    const lanes::V ty = (y - y0) / (y1 - y0);
+    const lanes::V lo = t00 + ty * (t01 - t00);
+    const lanes::V hi = t10 + ty * (t11 - t10);
+    out = lo + tx * (hi - lo);
 }
 
 template <std::size_t N>
@@ -197,6 +245,34 @@ public:
         return f;
     }
 
+    /// evaluate() over a lane (FixedWing::derivative_batch): thrust, roll torque and omega_dot
+    /// only, with evaluate()'s arithmetic (table cells gathered by index), so equal lane by lane.
+    void evaluate_lanes(const lanes::V& va, const lanes::V& omega, const lanes::V& throttle, const lanes::V& rho,
+                        const lanes::V& pressure, const lanes::V& temperature, lanes::V& thrust,
+                        lanes::V& roll_torque, lanes::V& omega_dot) const noexcept
+    {
+        const lanes::V zero{};
+        const lanes::V om = omega > p_.min_omega ? omega : zero + p_.min_omega;
+        const lanes::V j = pi * va / (om * p_.prop_radius);
+        const double lo = p_.map_kpa[0];
+        const lanes::V m = throttle * (pressure / 1000.0 - lo) + lo;
+        const lanes::V map = m > lo ? m : zero + lo;
+        lanes::Mask seg;
+        lanes::V ct, cp, power, sqrt_t;
+        detail::segment_lanes(p_.advance_ratio, j, seg); // shared by CT and CP
+        detail::lerp_lanes(p_.advance_ratio, p_.thrust_coeff, seg, j, ct);
+        detail::lerp_lanes(p_.advance_ratio, p_.power_coeff, seg, j, cp);
+        detail::interp2_lanes(p_.rpm, p_.map_kpa, p_.power_w, lanes::V(om * (30.0 / pi)), map, power);
+        lanes::sqrt(temperature, sqrt_t);
+        const lanes::V rho_om2 = rho * om * om;
+        thrust = thrust_k_ * rho_om2 * ct;
+        const lanes::V q_prop = -torque_k_ * rho_om2 * cp;
+        const lanes::V q_eng = power * sqrt_tsl_ / sqrt_t / om;
+        const lanes::V od = (q_eng + q_prop) * inv_inertia_;
+        omega_dot = ((omega <= zero) & (od < zero)) ? zero : od; // AeroSim's integrator floor at 0
+        roll_torque = -q_eng;
+    }
+
     /// Fuel flow [kg/s] at propeller speed omega and throttle (reported, not integrated: the
     /// paper's state has no fuel, the mass is fixed per run).
     double fuel_flow(double omega, double throttle, const AirState& air) const noexcept
@@ -278,6 +354,35 @@ public:
         f.shaft_power = q * om;
         f.advance_ratio = j;
         return f;
+    }
+
+    /// evaluate() over a lane (FixedWing::derivative_batch): thrust, roll torque and omega_dot,
+    /// evaluate()'s arithmetic (fmax as a select, Eigen's packet sqrt), so equal lane by lane.
+    void evaluate_lanes(const lanes::V& va, const lanes::V& omega, const lanes::V& throttle, const lanes::V& rho,
+                        const lanes::V&, const lanes::V&, lanes::V& thrust, lanes::V& roll_torque,
+                        lanes::V& omega_dot) const noexcept
+    {
+        const lanes::V zero{};
+        const double d = p_.prop_diameter;
+        const double d3 = d * d * d, d4 = d3 * d, d5 = d4 * d;
+        const lanes::V v_in = p_.max_voltage * throttle;
+        const lanes::V a = rho * d5 * p_.cq0 / (two_pi * two_pi);
+        const lanes::V b = rho * d4 * p_.cq1 * va / two_pi + p_.motor_kq * p_.motor_kv / p_.resistance;
+        const lanes::V c = rho * d3 * p_.cq2 * va * va - p_.motor_kq * v_in / p_.resistance +
+                           p_.motor_kq * p_.no_load_current;
+        const lanes::V disc = b * b - 4.0 * a * c;
+        lanes::V root;
+        lanes::sqrt(lanes::V(disc > zero ? disc : zero), root);
+        const lanes::V eq = (-b + root) / (2.0 * a);
+        const lanes::V om = eq > 1e-3 ? eq : zero + 1e-3;
+        const lanes::V j = two_pi * va / (om * d);
+        const lanes::V ct = (p_.ct2 * j + p_.ct1) * j + p_.ct0;
+        const lanes::V cq = (p_.cq2 * j + p_.cq1) * j + p_.cq0;
+        const lanes::V n = om / two_pi;
+        const lanes::V rho_n2 = rho * n * n;
+        thrust = rho_n2 * d * d * d * d * ct;
+        roll_torque = -(rho_n2 * d * d * d * d * d * cq);
+        omega_dot = (om - omega) / p_.time_constant;
     }
 
 private:
