@@ -49,7 +49,7 @@ struct Options {
     std::string shard;          ///< "i/n", 1-based; empty: all missions
     std::optional<std::uint64_t> replay;
     std::uint64_t threads = 0;  ///< missions in parallel (0: the hardware's)
-    double leg_start_s = 0.0, leg_s = 150.0;
+    double leg_start_s = 0.0, leg_s = 120.0; // see docs/campaign.md "Runtime"
     std::string out = "out/campaign";
 };
 
@@ -76,7 +76,7 @@ Conditions conditions_of(const std::string& name)
 }
 
 /// The shared leg: the embedded valley's default mission path (start to the centreline's second
-/// interior point, ~500 s), planned once, cut to [leg_start_s, leg_start_s + leg_s].
+/// interior point, 380 s of flight), planned once, cut to [leg_start_s, leg_start_s + leg_s].
 struct Leg {
     mission::Scenario scenario; ///< goal = the leg's end
     mission::PlanningSettings planning;
