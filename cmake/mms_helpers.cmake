@@ -12,10 +12,11 @@ target_compile_options(mms_warnings INTERFACE -Wall -Wextra -Wpedantic
 option(MMS_NATIVE_ARCH "Compile mms's benchmarks (and the dynamics tests) with -march=native" OFF)
 add_library(mms_native_arch INTERFACE)
 if(MMS_NATIVE_ARCH)
-  # GCC 12 warns (maybe-)uninitialized inside its own avx512fintrin.h (__Y in _mm512_* helpers) when it
-  # inlines Eigen's AVX-512 GEMM packing: a false positive that -Werror would turn into a failure.
+  # GCC 12 warns (maybe-)uninitialized and array-bounds inside its own avx512fintrin.h when it
+  # inlines Eigen's AVX-512 packet code (GEMM packing, Vector4d loads): false positives that
+  # -Werror would turn into failures. Only these targets, only under this option.
   target_compile_options(mms_native_arch INTERFACE -march=native
-    "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized;-Wno-uninitialized>")
+    "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized;-Wno-uninitialized;-Wno-array-bounds>")
 endif()
 
 # Where the shared real data live (DEMs): ../shared/data beside the checkout, found at run time.
