@@ -1,9 +1,13 @@
 // Closed loop with the AeroSim Aerosonde as plant and prediction model at the paper's NMPC
 // settings (T_p = T_c = 1 s, 1 Hz, 40 Hz, slopes +-1): a straight level path flown from trim stays
-// within 1 m for 30 s, and the flight log is bit-identical with 1 and 2 threads.
+// within 1 m for 30 s, the flight log is bit-identical with 1 and 2 threads, and at 10 Hz the
+// receding weight set flies a turn reversal far closer than the damped 1 Hz set.
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <initializer_list>
+#include <utility>
+#include <vector>
 
 #include "control/fixtures.hpp"
 #include "mms/control.hpp"
@@ -18,9 +22,50 @@ namespace t = mms::test;
 namespace {
 
 struct Trimmed {
+    explicit Trimmed(double airspeed = 25.0) : trim(dynamics::trim(model, dynamics::TrimTarget{airspeed, 1000.0})) {}
     dynamics::Aerosonde model = dynamics::make_aerosonde();
-    dynamics::TrimResult<dynamics::Aerosonde> trim = dynamics::trim(model, dynamics::TrimTarget{25.0, 1000.0});
+    dynamics::TrimResult<dynamics::Aerosonde> trim;
 };
+
+/// A level path of constant-curvature pieces {duration s, turn rate rad/s (> 0: right)} at speed v
+/// from `start` heading north; positions integrated with the exact arc chord per 0.01 s.
+planning::Path piecewise_path(const Vec3& start, double v, std::initializer_list<std::pair<double, double>> pieces)
+{
+    constexpr double dt = 0.01, every_s = 0.25;
+    std::vector<planning::Waypoint> w{{0.0, start, 0.0, 0.0, v}};
+    Vec3 p = start;
+    double chi = 0.0, t = 0.0;
+    for (const auto& [duration, rate] : pieces)
+        for (int k = 0; k < static_cast<int>(std::lround(duration / dt)); ++k) {
+            const double mid = chi + 0.5 * rate * dt;
+            p += v * dt * Vec3(std::cos(mid), std::sin(mid), 0.0);
+            chi += rate * dt;
+            t += dt;
+            if (std::abs(std::remainder(t, every_s)) < 0.5 * dt) w.push_back({t, p, wrap_pi(chi), 0.0, v});
+        }
+    return planning::Path(w, w);
+}
+
+FlightLog fly_s_turn(const Trimmed& tr, const AerosondeTrackingWeights& w, double solve_hz)
+{
+    REQUIRE(static_cast<bool>(tr.trim));
+    optim::GeneticAlgorithmSettings ga; // the paper's: 48 individuals, tolerance 1e-3
+    ga.population = 48;
+    ga.tolerance = 1e-3;
+    ga.seed = 5;
+    Nmpc ctl(tr.model, optim::GeneticAlgorithm<>(ga),
+             aerosonde_tracking_cost(tr.trim.control, nullptr, 0.0, w, tr.trim.alpha), paper_nmpc_settings(), nullptr);
+    // The curvature reversal a KA* path's zigzag of arcs asks for, at the Aerosonde's cruise
+    // (20 m/s) and the planner's envelope turn radius (103 m): straight, right, left, straight.
+    const double rate = 20.0 / 103.0;
+    const auto path = piecewise_path(Vec3(0, 0, 1000), 20.0, {{2.0, 0.0}, {5.0, rate}, {5.0, -rate}, {1.5, 0.0}});
+    ClosedLoopSettings cs;
+    cs.duration_s = 13.0; // inside the 13.5 s path: the flight ends on the time limit
+    cs.settle_s = 2.0;    // from the first turn on
+    cs.solve_hz = solve_hz;
+    ClosedLoop loop(tr.model, ctl, path, cs);
+    return loop.run(tr.trim.state, tr.trim.control);
+}
 
 template <class Opt>
 FlightLog fly_level(const Trimmed& tr, Opt opt, double duration, ThreadPool* pool, double altitude_offset = 0.0)
@@ -79,4 +124,18 @@ TEST_CASE("closed loop (Aerosonde): the same seed gives the same flight with 1 a
         REQUIRE(ra.cost == rb.cost);
         REQUIRE(ra.evaluations == rb.evaluations);
     }
+}
+
+TEST_CASE("closed loop (Aerosonde): at 10 Hz the receding preset flies a turn reversal closer than the damped one",
+          "[mission][closed_loop][aerosonde]")
+{
+    const Trimmed tr(20.0);
+    const auto damped = fly_s_turn(tr, AerosondeTrackingWeights::for_solve_rate(1.0), 10.0);
+    const auto receding = fly_s_turn(tr, AerosondeTrackingWeights::for_solve_rate(10.0), 10.0);
+    REQUIRE(receding.stop == StopReason::time_limit);
+    INFO("RMS 3-D damped " << damped.summary.rms_3d_m << " m, receding " << receding.summary.rms_3d_m << " m");
+    // The damped set holds the roll rate near zero, so it rolls into the reversal late.
+    CHECK(receding.summary.rms_3d_m < 0.5 * damped.summary.rms_3d_m);
+    CHECK(receding.summary.rms_3d_m < 2.5); // measured: 1.37 m (damped: 5.43 m)
+    CHECK(receding.summary.mean_abs_beta_rad < deg_to_rad(0.5));
 }
