@@ -18,15 +18,17 @@
 
 namespace mms::dynamics::lanes {
 
-/// Lanes processed together: one AVX-512 register (8 doubles) when the target has it, else 4
-/// doubles (one AVX register, or two SSE2 halves): the force code keeps ~40 lanes live, and a
-/// lane wider than the registers allow spills them all (measured: 8 lanes on SSE2 ran slower than
-/// the scalar path). The width is a property of the build: every translation unit of one program
+/// Lanes processed together: one register's worth of doubles (AVX-512: 8, AVX: 4, SSE2: 2): the
+/// force code keeps ~40 lanes live, and a lane wider than the registers allow spills them all
+/// (measured on SSE2, BatchRollout/48 per candidate on one core: 8 lanes slower than the scalar
+/// path, 4 lanes 32 us, 2 lanes 25.8 us against 25.2 us scalar). The width is a property of the build: every translation unit of one program
 /// must be compiled for the same ISA (as for any -march choice).
 #if defined(__AVX512F__)
 inline constexpr int width = 8;
-#else
+#elif defined(__AVX__)
 inline constexpr int width = 4;
+#else
+inline constexpr int width = 2; // SSE2 (x86-64's baseline): 4 lanes there ran 25% slower than 2
 #endif
 using Lane = double[width];
 using LaneArray = Eigen::Array<double, width, 1>;

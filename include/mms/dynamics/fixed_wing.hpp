@@ -167,10 +167,7 @@ public:
         for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width) {
             const Eigen::Index count = std::min<Eigen::Index>(lanes::width, x.cols() - j0);
             LaneBlock L;
-            for (int k = 0; k < lanes::width; ++k) {
-                const Eigen::Index j = j0 + std::min<Eigen::Index>(k, count - 1);
-                for (int i = 0; i < 13; ++i) L.X[i][k] = x(i, j);
-            }
+            load_state_lanes(x, j0, count, L);
             lanes_attitude(L);
             lanes::V va, alpha, beta, vxz;
             lanes::sqrt(L.vxz2, vxz);
@@ -413,13 +410,26 @@ private:
             for (int i = 0; i < 13; ++i) xdot(i, j0 + k) = xd[i][k];
     }
 
+    /// Columns j0 .. j0 + count - 1 of x into the state lanes; a short group repeats its last
+    /// column. Whole-vector loads: lane-by-lane writes read as uses of uninitialised vectors to
+    /// GCC 12's -Wmaybe-uninitialized on 2-lane builds.
+    static void load_state_lanes(const StateBatch& x, Eigen::Index j0, Eigen::Index count, LaneBlock& L) noexcept
+    {
+        for (int i = 0; i < 13; ++i) {
+            lanes::Lane in;
+            for (int k = 0; k < lanes::width; ++k) in[k] = x(i, j0 + std::min<Eigen::Index>(k, count - 1));
+            lanes::load(in, L.X[i]);
+        }
+    }
+
     void load_lanes(const StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
                     LaneBlock& L) const noexcept
     {
-        for (int k = 0; k < lanes::width; ++k) {
-            const Eigen::Index j = j0 + std::min<Eigen::Index>(k, count - 1);
-            for (int i = 0; i < 13; ++i) L.X[i][k] = xb(i, j);
-            for (int i = 0; i < 4; ++i) L.U[i][k] = ub(i, j);
+        load_state_lanes(xb, j0, count, L);
+        for (int i = 0; i < 4; ++i) {
+            lanes::Lane in;
+            for (int k = 0; k < lanes::width; ++k) in[k] = ub(i, j0 + std::min<Eigen::Index>(k, count - 1));
+            lanes::load(in, L.U[i]);
         }
         const Control lo = control_lower(), hi = control_upper();
         for (int i = 0; i < 4; ++i) clamp(L.U[i], lo[i], hi[i], L.U[i]);
