@@ -387,7 +387,9 @@ std::pair<std::uint64_t, std::uint64_t> shard_range(const Options& o)
 int run_campaign(const Options& o)
 {
     const auto t0 = std::chrono::steady_clock::now();
-    const auto [begin, end] = shard_range(o);
+    // Plain variables, not a structured binding: clang 14 refuses to capture a binding in a lambda.
+    const auto range = shard_range(o);
+    const std::uint64_t begin = range.first, end = range.second;
     const Leg leg = make_leg(o);
     const Dispersions d;
     std::vector<Row> rows(end - begin);
