@@ -30,3 +30,8 @@ endforeach()
 
 # Script tests that are not Catch2 executables (scripts/replay.py in headless Chromium).
 include(${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.cmake)
+
+# The fuzz targets' seed corpora, replayed without libFuzzer (tests/fuzz/replay.cmake).
+if(NOT MMS_BUILD_FUZZERS)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay.cmake)
+endif()

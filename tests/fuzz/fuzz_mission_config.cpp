@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include "mms/io/mission_config.hpp"
 
@@ -23,12 +24,22 @@ bool same(const MissionOptions& a, const MissionOptions& b)
            a.duration_s == b.duration_s && a.threads == b.threads && a.out == b.out;
 }
 
-/// The options as a config document, one key per option, through the same key table.
+/// The options as a config document, one key per option, through the same key table. An empty
+/// string means "not given" (the reader rejects "" so that it cannot fly a default by accident), so
+/// it is left out, as a user writing the document would.
 Json to_config(const MissionOptions& o)
 {
     Json j = Json::object();
     for (const auto& k : mms::io::mission_config_keys()) {
-        std::visit([&](auto member) { j[k.key] = o.*member; }, k.member);
+        std::visit(
+            [&](auto member) {
+                const auto& value = o.*member;
+                if constexpr (std::is_same_v<std::decay_t<decltype(value)>, std::string>) {
+                    if (value.empty()) return;
+                }
+                j[k.key] = value;
+            },
+            k.member);
     }
     return j;
 }

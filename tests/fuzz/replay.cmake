@@ -1,0 +1,18 @@
+# Each libFuzzer target of tests/fuzz, linked with replay_corpus.cpp instead of libFuzzer, replays
+# its seed corpus as a ctest in every build that does not build the fuzzers themselves.
+file(GLOB _mms_fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/fuzz_*.cpp)
+foreach(_src IN LISTS _mms_fuzzers)
+  get_filename_component(_name ${_src} NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "" _corpus ${_name})
+  file(READ ${_src} _text)
+  string(FIND "${_text}" "mms/io/" _uses_io)
+  if(NOT _uses_io EQUAL -1 AND NOT MMS_HAVE_IO)
+    continue() # the target reads through mms::io (nlohmann-json), absent here
+  endif()
+  mms_add_program(replay_${_name} SOURCES ${_src} ${CMAKE_CURRENT_LIST_DIR}/replay_corpus.cpp)
+  if(NOT _uses_io EQUAL -1)
+    target_link_libraries(replay_${_name} PRIVATE mms::io)
+  endif()
+  add_test(NAME "fuzz corpus: ${_corpus}: every seed input keeps the target's invariants"
+    COMMAND replay_${_name} ${CMAKE_CURRENT_LIST_DIR}/corpus/${_corpus})
+endforeach()
