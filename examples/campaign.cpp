@@ -50,6 +50,10 @@ struct Options {
     std::optional<std::uint64_t> replay;
     std::uint64_t threads = 0;  ///< missions in parallel (0: the hardware's)
     double leg_start_s = 0.0, leg_s = 120.0; // see docs/campaign.md "Runtime"
+    /// NMPC solves per second: 1 is the paper's; 10 flies the receding weight set (presets.hpp),
+    /// which holds the path under gusts and mismatch where 1 Hz falls into a limit cycle
+    /// (docs/campaign.md, "Results"), at ~7x the CPU time.
+    double solve_hz = 1.0;
     std::string out = "out/campaign";
 };
 
@@ -234,7 +238,8 @@ Flown fly_one(const Leg& leg, const Options& o, std::uint64_t i, const Dispersio
     c.threads = 1; // missions run in parallel, each on one thread (results do not depend on it)
     c.offset = w.offset;
     const auto plant = mismatched_plant(w);
-    const mission::FlightSettings fs;
+    mission::FlightSettings fs;
+    fs.solve_hz = o.solve_hz;
     try {
         f.flight = mission::fly(f.scenario, leg.path, c, fs, leg.planning, &plant);
         f.row.outcome = mission::judge(f.flight, f.scenario, leg.planning).status;
@@ -295,7 +300,7 @@ std::string replay_command(const Options& o, std::uint64_t i)
 {
     std::ostringstream s;
     s << "campaign --conditions " << o.conditions << " --seed " << o.seed << " --leg-start-s " << fixed(o.leg_start_s, 1)
-      << " --leg-s " << fixed(o.leg_s, 1) << " --replay " << i << " --out out/campaign-replay/" << o.conditions
+      << " --leg-s " << fixed(o.leg_s, 1) << " --solve-hz " << fixed(o.solve_hz, 1) << " --replay " << i << " --out out/campaign-replay/" << o.conditions
       << "-" << i;
     return s.str();
 }
@@ -350,6 +355,7 @@ io::Json summary_from_lines(const std::vector<std::string>& lines, const Options
             {"worst_tracking", worst},
             {"tracking_rms_m", {{"p50", rank(0.5)}, {"p95", rank(0.95)}, {"max", rank(1.0)}}},
             {"leg", {{"start_s", o.leg_start_s}, {"duration_s", o.leg_s}}},
+            {"solve_hz", o.solve_hz},
             {"success_definition", "the flight ends at the path's end (no time limit, error or supervisor stop) "
                                    "inside the goal region (300 m horizontal, 150 m vertical), with terrain "
                                    "clearance > 0 throughout and no obstacle entered (separation to its surface > 0)"}};
@@ -447,6 +453,11 @@ int run(Options o)
     MMS_CHECK(o.threads <= 1024, "--threads must be at most 1024, got ", o.threads);
     MMS_CHECK(std::isfinite(o.leg_start_s) && o.leg_start_s >= 0.0, "--leg-start-s must be >= 0, got ", o.leg_start_s);
     MMS_CHECK(std::isfinite(o.leg_s) && o.leg_s >= 10.0, "--leg-s must be >= 10 s, got ", o.leg_s);
+    // The loop integrates at the paper's 40 Hz: a solve must fall on a whole number of steps.
+    const double steps_per_solve = control::paper_nmpc_settings().horizon.integration_hz / o.solve_hz;
+    MMS_CHECK(std::isfinite(o.solve_hz) && o.solve_hz > 0.0 && o.solve_hz <= 40.0 &&
+                  std::abs(steps_per_solve - std::round(steps_per_solve)) < 1e-9,
+              "--solve-hz must divide the 40 Hz integration rate (1, 2, 4, 5, 8, 10, 20, 40), got ", o.solve_hz);
     MMS_CHECK(!o.out.empty(), "--out must name a directory");
     shard_range(o);
     if (o.replay) {
@@ -485,6 +496,8 @@ int main(int argc, char** argv)
     app.add_option("--leg-start-s", o.leg_start_s, "the leg starts this far along the valley's path")
         ->capture_default_str();
     app.add_option("--leg-s", o.leg_s, "the leg's duration")->capture_default_str();
+    app.add_option("--solve-hz", o.solve_hz, "NMPC solves per second (1: the paper's; 10: the receding weight set)")
+        ->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();
     return mms::examples::run_example(app, argc, argv, [&] {
         if (rp->count() > 0) o.replay = replay;

@@ -3,7 +3,7 @@
 
 usage: scripts/campaign_merge.py --out DIR SHARD_DIR [SHARD_DIR ...]
 
-Every shard must come from the same campaign (conditions, seed, mission count, leg), the shards
+Every shard must come from the same campaign (conditions, seed, mission count, leg, solve rate), the shards
 must be disjoint and together cover missions 0..N-1. The rows are sorted by mission index and the
 summary is recomputed from them exactly as examples/campaign.cpp computes it
 (summary_from_lines), so the merge equals a single run of the whole campaign byte for byte, apart
@@ -16,7 +16,7 @@ import math
 import os
 import sys
 
-SAME = ("program", "conditions", "campaign_seed", "missions", "leg", "success_definition")
+SAME = ("program", "conditions", "campaign_seed", "missions", "leg", "solve_hz", "success_definition")
 
 
 def fail(msg):
@@ -52,9 +52,10 @@ def fixed1(v):
 def replay_command(s, mission):
     leg = s["leg"]
     c = s["conditions"]
-    return ("campaign --conditions %s --seed %d --leg-start-s %s --leg-s %s --replay %d "
+    return ("campaign --conditions %s --seed %d --leg-start-s %s --leg-s %s --solve-hz %s --replay %d "
             "--out out/campaign-replay/%s-%d" % (c, s["campaign_seed"], fixed1(leg["start_s"]),
-                                                  fixed1(leg["duration_s"]), mission, c, mission))
+                                                  fixed1(leg["duration_s"]), fixed1(s["solve_hz"]), mission,
+                                                  c, mission))
 
 
 def nearest_rank(sorted_values, p):

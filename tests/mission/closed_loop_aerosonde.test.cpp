@@ -13,6 +13,7 @@
 #include "mms/control.hpp"
 #include "mms/dynamics.hpp"
 #include "mms/mission.hpp"
+#include "mms/mission/mission_setup.hpp"
 
 using namespace mms;
 using namespace mms::control;
@@ -138,4 +139,17 @@ TEST_CASE("closed loop (Aerosonde): at 10 Hz the receding preset flies a turn re
     CHECK(receding.summary.rms_3d_m < 0.5 * damped.summary.rms_3d_m);
     CHECK(receding.summary.rms_3d_m < 2.5); // measured: 1.37 m (damped: 5.43 m)
     CHECK(receding.summary.mean_abs_beta_rad < deg_to_rad(0.5));
+}
+
+TEST_CASE("mission setup: the default time limit is the path's duration at the ground speed a full headwind leaves",
+          "[mission][time_limit]")
+{
+    // 25 m/s for 100 s (2.5 km): in still air 100 s; into 5 m/s, 2.5 km at 20 m/s = 125 s; a wind
+    // above half the airspeed is capped at half the airspeed (2x), so the limit stays bounded.
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.3, 0.0, 25.0, 100.0);
+    REQUIRE(path.duration() == Approx(100.0));
+    CHECK(mission::default_time_limit_s(path, 0.0, 30.0) == Approx(130.0));
+    CHECK(mission::default_time_limit_s(path, 5.0, 30.0) == Approx(155.0));
+    CHECK(mission::default_time_limit_s(path, -5.0, 30.0) == Approx(155.0)); // a speed, whatever its sign
+    CHECK(mission::default_time_limit_s(path, 20.0, 0.0) == Approx(200.0));
 }

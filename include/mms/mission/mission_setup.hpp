@@ -118,12 +118,26 @@ inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
 /// The flight's fixed settings (recorded in the mission's summary.json).
 struct FlightSettings {
     int max_generations = 60;        ///< GA generations per 1 Hz solve (the paper's budget scale)
-    double solve_hz = 1.0;           ///< the paper: commands at 1 Hz, 40 Hz integration
+    double solve_hz = 1.0;           ///< the paper: commands at 1 Hz, 40 Hz integration (40 / solve_hz whole)
     double default_obstacle_radius_m = 60.0;
     double default_obstacle_ahead_m = 2500.0; ///< on the path, this far along it (detected at 2 km)
-    double time_margin_s = 30.0;     ///< duration_s 0: the path's duration plus this
+    double time_margin_s = 30.0;     ///< duration_s 0: default_time_limit_s (the path's duration in the wind) plus this
     int log_every = 2;               ///< trajectory.csv at 20 Hz (the summary uses every step)
 };
+
+/// The flight's time limit when none is given: the path's duration at the ground speed the full
+/// steady wind leaves as a headwind (at least half the airspeed), plus the margin. The planner's
+/// speeds are airspeeds in still air, and the NMPC holds the airspeed: a 5 m/s headwind makes a
+/// 20 m/s leg a third longer. A limit that ignored the wind stopped missions on their way (the
+/// light campaign: 43 of its 53 failures were time limits, at a mean headwind of 3.1 m/s along
+/// the leg, against 0.1 m/s for the missions that succeeded).
+inline double default_time_limit_s(const planning::Path& path, double wind_mps, double margin_s)
+{
+    double v = std::numeric_limits<double>::infinity();
+    for (const auto& w : path.dense()) v = std::min(v, w.speed);
+    const double ground = std::max(v - std::abs(wind_mps), 0.5 * v);
+    return path.duration() * v / ground + margin_s;
+}
 
 /// Offsets of the initial state from the trim at the path's start (the campaign's dispersions).
 struct InitialOffset {
@@ -138,7 +152,7 @@ struct FlightConditions {
     std::uint64_t seed = 1;          ///< optimizer stream 1, turbulence stream 2
     double wind_mps = 0.0, wind_from_deg = 0.0; ///< steady wind, blowing FROM the direction
     std::string turbulence = "none"; ///< none | light | moderate (Dryden, medium altitude)
-    double duration_s = 0.0;         ///< 0: the path's duration + FlightSettings::time_margin_s
+    double duration_s = 0.0;         ///< 0: default_time_limit_s
     std::size_t threads = 0;         ///< NMPC worker threads (0: the hardware's)
     InitialOffset offset;
     bool progress = false;           ///< a progress line on stderr (only when it is a terminal)
@@ -278,7 +292,7 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     MMS_CHECK(static_cast<bool>(trim), "no trim of the Aerosonde at the start (", w0.speed, " m/s, ",
               w0.position.z(), " m): ", dynamics::to_string(trim.status));
     mission::ClosedLoopSettings cs;
-    cs.duration_s = c.duration_s > 0.0 ? c.duration_s : path.duration() + fs.time_margin_s;
+    cs.duration_s = c.duration_s > 0.0 ? c.duration_s : default_time_limit_s(path, c.wind_mps, fs.time_margin_s);
     cs.solve_hz = fs.solve_hz;
     cs.terrain = &sc.grid;
     cs.wind = steady_wind(c.wind_mps, c.wind_from_deg);
@@ -291,8 +305,9 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     // altitudes, in turns and around obstacles: re-centre the pitch reference on the measured
     // alpha, damp rates about the reference turn and bend the course/climb references towards the
     // path (3 s), or the start trim holds the aircraft ~5 m below the path (default run: RMS z
-    // 1.4 m with them). The presets keep them off for the tracking task (see presets.hpp).
-    control::AerosondeTrackingWeights weights;
+    // 1.4 m with them). The presets keep them off for the tracking task (see presets.hpp). From
+    // 10 Hz on, the receding set of for_solve_rate (which has all three and frees the roll rate).
+    auto weights = control::AerosondeTrackingWeights::for_solve_rate(fs.solve_hz);
     weights.pitch_from_measured_alpha = true;
     weights.rates_about_reference_turn = true;
     weights.convergence_time_s = 3.0;
