@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <vector>
 
 #include "planning_test_support.hpp"
 
@@ -151,6 +152,51 @@ TEST_CASE("terrain heuristic: a window and a sky slab keep it a lower bound", "[
                 REQUIRE(r);
                 CHECK(with_table.terrain_table()->bound(s) <= r.astar_cost);
             }
+        }
+    }
+}
+
+TEST_CASE("terrain heuristic: the lazy backward search answers in any order, a lower bound past its cap",
+          "[planning][heuristic]")
+{
+    // The mesa again. The table is settled on demand (reverse resumable A*): the bound of a point
+    // must not depend on which points were asked for before it, and with stop_factor 1 most of
+    // the map lies past the cap, where the bound is top f less the distance to the start.
+    const auto grid = make_grid(81, 81, 50.0, [](double n, double e) {
+        return (n >= 1500 && n <= 2700 && e >= 1200) ? 600.0 : 0.0;
+    });
+    const KinematicModel model;
+    const TerrainValidity valid(grid, vs(100.0, 1200.0));
+    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    const Vec3 p(500, 2500, 300);
+    std::vector<Vec3> queries;
+    for (double n = 100; n < 4000; n += 300)
+        for (double e = 100; e < 4000; e += 300)
+            for (double z = 150; z < 1200; z += 250) queries.emplace_back(n, e, z);
+    AnytimeSettings as;
+    as.total_expansions = 3000;
+    for (const double stop : {1.0, 2.5}) {
+        INFO("stop_factor " << stop);
+        AStarCostSettings cs;
+        cs.terrain_heuristic = true;
+        cs.terrain.cell_m = 200.0;
+        cs.terrain.level_m = 20.0;
+        cs.terrain.stop_factor = stop;
+        AStarCost forward(cs), backward(cs);
+        forward.prepare(model, valid, goal, p);
+        backward.prepare(model, valid, goal, p);
+        const TerrainHeuristic& a = *forward.terrain_table();
+        const TerrainHeuristic& b = *backward.terrain_table();
+        CHECK(a.settled() < a.nodes()); // the build settles the corridor only
+        std::vector<double> fa, fb(queries.size());
+        for (const Vec3& q : queries) fa.push_back(a.bound(q));
+        for (std::size_t i = queries.size(); i-- > 0;) fb[i] = b.bound(queries[i]);
+        CHECK(fa == fb);
+        for (const Vec3& s : {Vec3(3000, 3800, 900), Vec3(600, 500, 300), Vec3(1000, 3200, 400)}) {
+            INFO("start " << s.transpose());
+            const auto r = plan_anytime(model, valid, KinematicModel::State{s, 0.0, 0.0}, goal, as);
+            REQUIRE(r);
+            CHECK(a.bound(s) <= r.astar_cost);
         }
     }
 }

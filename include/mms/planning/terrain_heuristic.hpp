@@ -1,5 +1,5 @@
 // mms/planning/terrain_heuristic.hpp — a cost-to-go table for the A*-cost KA* that knows the
-// terrain and the climb limit (paper section 2: KA* on a DEM): a backward Dijkstra from the goal
+// terrain and the climb limit (paper section 2: KA* on a DEM): a backward search from the goal
 // region on a coarse (north, east, altitude) grid, built once per goal and reused (re-planning).
 //
 // Coarse nodes are cell x altitude-slab boxes; a node is free when some point of it may be valid
@@ -11,12 +11,16 @@
 // excess over the continuous one (a 26-connected chain is up to ~13% longer than a straight
 // line). This makes the table a lower bound up to that grid-metric argument, which is our
 // reasoning, not a proof; AStarCost takes the max with its exact straight-line bound.
-// The Dijkstra stops once it passes `stop_factor` x the start's distance: every node not reached
-// is at least that far, so it keeps that value as its (still valid) bound.
+// The backward search is lazy (Silver's reverse resumable A*, 2005): build() runs it only until
+// the start's node is settled, an A* towards the start; bound() resumes it until the node asked
+// for is settled, so the search settles the corridor the forward search explores, not the whole
+// window (the full Dijkstra settled it all: 50-100 ms per goal on the Aosta tile). It stops for
+// good once its f passes `stop_factor` x the start's distance; an unsettled node then keeps
+// (top f - its distance to the start), still a lower bound.
 // The table covers a window: the box around the start and the goal widened by window_margin_m
 // (clipped to the map). A path from p that leaves the window crosses one of its inner edges, so
 // it is at least as long as the distance from p to the goal reflected in that edge; bound() is
-// the smaller of the windowed Dijkstra and that detour, a lower bound while the build stays cheap.
+// the smaller of the windowed search and that detour, a lower bound while the build stays cheap.
 #pragma once
 
 #include <algorithm>
@@ -26,7 +30,6 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
-#include <queue>
 #include <utility>
 #include <vector>
 
@@ -41,7 +44,7 @@ struct TerrainHeuristicSettings {
     double cell_m = 600.0;        ///< horizontal size of a coarse cell
     double level_m = 60.0;        ///< height of an altitude slab
     double metric_factor = 1.15;  ///< excess of the 26-connected metric (our bound, see the header)
-    double stop_factor = 2.5;     ///< Dijkstra stops past this x the start's distance
+    double stop_factor = 2.5;     ///< the backward search stops past this x the start's distance
     /// Margin of the window around the start and the goal (<= 0: the whole map, the default,
     /// whose build costs seconds on a 50 x 70 km tile at cell_m 180).
     double window_margin_m = 0.0;
@@ -86,14 +89,30 @@ public:
                   " nodes is too many; use a larger cell_m or level_m");
         ceiling_ = ceiling;
         dist_.assign(n, inf);
+        closed_.assign(n, 0);
+        open_.clear();
+        settled_ = 0;
         const double sin_up = std::sin(climb_rad), sin_down = std::sin(descent_rad);
         r_slack_ = 2.0 * std::sqrt(0.5 * s.cell_m * s.cell_m + 0.25 * s.level_m * s.level_m) +
                    s.level_m / std::min(sin_up, sin_down);
-        dijkstra(sin_up, sin_down, start);
+        set_moves(sin_up, sin_down);
+        const std::uint32_t start_id = static_cast<std::uint32_t>(index(start));
+        const auto sc = coords(start_id);
+        si_ = sc[0];
+        sj_ = sc[1];
+        sk_ = sc[2];
+        seed();
+        cap_ = inf;
+        const double d_start = settle(start_id);
+        if (d_start != inf) cap_ = s.stop_factor * d_start + 4.0 * s.cell_m;
         built_ = true;
     }
 
     bool built() const noexcept { return built_; }
+    /// Nodes of the table, and those the backward search has settled so far (it grows as
+    /// bound() asks for nodes it has not reached).
+    std::size_t nodes() const noexcept { return dist_.size(); }
+    std::size_t settled() const noexcept { return settled_; }
     /// True when the table was built for this goal region (the cache key).
     bool built_for(const GoalRegion& g) const noexcept
     {
@@ -105,7 +124,7 @@ public:
     double bound(const Vec3& p) const noexcept
     {
         if (p.x() < n0_ || p.x() > n1_ || p.y() < e0_ || p.y() > e1_) return 0.0; // no information
-        const double d = dist_[index(p)];
+        const double d = settle(static_cast<std::uint32_t>(index(p)));
         const double detour = windowed_ ? detour_bound(p) : inf;
         if (d == inf) return detour;
         return std::min(detour, std::max(0.0, (d - r_slack_) / s_.metric_factor));
@@ -186,70 +205,100 @@ private:
                bottom <= goal_.position.z() + goal_.altitude_tolerance_m;
     }
 
-    void dijkstra(double sin_up, double sin_down, const Vec3& start)
+    /// The 26 moves: index offsets and lengths (a lower bound on the arc between the centres:
+    /// max(distance, |dz| / sin(gamma))). Backward, a move runs from the successor to the node
+    /// settled, so a move down in the table (dk < 0) is a climb of the aircraft.
+    void set_moves(double sin_up, double sin_down)
     {
-        using Item = std::pair<double, std::uint32_t>;
-        std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-        for (int k = 0; k < nk_; ++k)
-            for (int i = 0; i < ni_; ++i)
-                for (int j = 0; j < nj_; ++j)
-                    if (free(i, j, k) && in_goal(i, j, k)) {
-                        const std::size_t id = (static_cast<std::size_t>(k) * ni_ + i) * nj_ + j;
-                        dist_[id] = 0.0;
-                        pq.push({0.0, static_cast<std::uint32_t>(id)});
-                    }
-        const std::size_t start_id = index(start);
-        double stop = inf;
-        std::vector<char> done(dist_.size(), 0);
-        // The 26 move lengths depend only on the offsets: computed once, not per relaxation.
-        // Backward: a move runs from (a, b, l) to (i, j, k); it climbs when dk < 0.
-        std::array<double, 27> step{};
+        int m = 0;
         for (int dk = -1; dk <= 1; ++dk)
             for (int di = -1; di <= 1; ++di)
                 for (int dj = -1; dj <= 1; ++dj) {
+                    if (!dk && !di && !dj) continue;
                     const double horiz = s_.cell_m * std::sqrt(double(di * di + dj * dj));
                     const double vert = s_.level_m * std::abs(dk);
-                    step[(dk + 1) * 9 + (di + 1) * 3 + (dj + 1)] =
-                        std::max(std::hypot(horiz, vert), dk == 0 ? 0.0 : vert / (dk < 0 ? sin_up : sin_down));
+                    moves_[m++] = {di, dj, dk,
+                                   std::max(std::hypot(horiz, vert), dk == 0 ? 0.0 : vert / (dk < 0 ? sin_up : sin_down))};
                 }
-        const double c = s_.cell_m;
-        while (!pq.empty()) {
-            const auto [d, id] = pq.top();
-            pq.pop();
-            if (done[id]) continue;
-            if (d > stop) {
-                // Every node not settled is at least d away: keep d as its bound.
-                for (std::size_t q = 0; q < dist_.size(); ++q)
-                    if (!done[q] && free_id(q)) dist_[q] = d;
-                return;
-            }
-            done[id] = 1;
-            if (id == start_id) stop = s_.stop_factor * d + 4.0 * c;
-            const int k = static_cast<int>(id / (static_cast<std::size_t>(ni_) * nj_));
-            const int i = static_cast<int>((id / nj_) % ni_), j = static_cast<int>(id % nj_);
-            for (int dk = -1; dk <= 1; ++dk)
-                for (int di = -1; di <= 1; ++di)
-                    for (int dj = -1; dj <= 1; ++dj) {
-                        if (!dk && !di && !dj) continue;
-                        const int a = i + di, b = j + dj, l = k + dk;
-                        if (a < 0 || a >= ni_ || b < 0 || b >= nj_ || l < 0 || l >= nk_) continue;
-                        if (!free(a, b, l)) continue;
-                        const double len = step[(dk + 1) * 9 + (di + 1) * 3 + (dj + 1)];
-                        const std::size_t nid = (static_cast<std::size_t>(l) * ni_ + a) * nj_ + b;
-                        if (done[nid]) continue;
-                        if (d + len < dist_[nid]) {
-                            dist_[nid] = d + len;
-                            pq.push({d + len, static_cast<std::uint32_t>(nid)});
-                        }
+        inv_sin_ = 1.0 / std::max(sin_up, sin_down);
+    }
+    /// The backward search's heuristic: a lower bound on the grid distance from node id to the
+    /// start's node, consistent because a move is at least as long as its horizontal offset and,
+    /// when it changes slab, at least level / max(sin(gamma)) (so each term changes by at most a
+    /// move's length).
+    double to_start(std::uint32_t id) const noexcept
+    {
+        const auto [i, j, k] = coords(id);
+        const double horiz = s_.cell_m * std::hypot(double(i - si_), double(j - sj_));
+        return std::max(horiz, s_.level_m * std::abs(k - sk_) * inv_sin_);
+    }
+    std::array<int, 3> coords(std::uint32_t id) const noexcept
+    {
+        const auto layer = static_cast<std::uint32_t>(ni_) * static_cast<std::uint32_t>(nj_);
+        return {static_cast<int>((id % layer) / nj_), static_cast<int>(id % nj_), static_cast<int>(id / layer)};
+    }
+    std::uint32_t id_of(int i, int j, int k) const noexcept
+    {
+        return static_cast<std::uint32_t>((static_cast<std::size_t>(k) * ni_ + i) * nj_ + j);
+    }
+    /// Queues the free goal nodes (only the cells and slabs the goal region can touch).
+    void seed()
+    {
+        const Vec3& g = goal_.position;
+        const double r = goal_.tolerance_m;
+        const int i0 = std::max(0, static_cast<int>(std::floor((g.x() - r - n0_) / s_.cell_m)));
+        const int i1 = std::min(ni_ - 1, static_cast<int>(std::floor((g.x() + r - n0_) / s_.cell_m)));
+        const int j0 = std::max(0, static_cast<int>(std::floor((g.y() - r - e0_) / s_.cell_m)));
+        const int j1 = std::min(nj_ - 1, static_cast<int>(std::floor((g.y() + r - e0_) / s_.cell_m)));
+        for (int k = 0; k < nk_; ++k)
+            for (int i = i0; i <= i1; ++i)
+                for (int j = j0; j <= j1; ++j)
+                    if (free(i, j, k) && in_goal(i, j, k)) {
+                        const std::uint32_t id = id_of(i, j, k);
+                        dist_[id] = 0.0;
+                        open_.push_back({to_start(id), id});
+                        std::push_heap(open_.begin(), open_.end(), std::greater<>{});
                     }
+    }
+    /// Lower bound on the grid distance from node id to the goal: the exact one once the search
+    /// has settled id, resuming it until then (an A* towards the build's start, so a query near
+    /// the start-goal corridor settles few nodes: Silver's reverse resumable A*). Past the cap
+    /// the search stops for good; an unsettled node then keeps top-f minus its distance to the
+    /// start, a lower bound because the heuristic is consistent. +inf: no free chain.
+    double settle(std::uint32_t id) const
+    {
+        while (!closed_[id]) {
+            if (open_.empty()) return inf;
+            const auto [f, top] = open_.front();
+            if (f > cap_) return std::max(0.0, f - to_start(id));
+            std::pop_heap(open_.begin(), open_.end(), std::greater<>{});
+            open_.pop_back();
+            if (closed_[top]) continue; // stale
+            closed_[top] = 1;
+            ++settled_;
+            expand(top);
+        }
+        return dist_[id];
+    }
+    void expand(std::uint32_t id) const
+    {
+        const auto [i, j, k] = coords(id);
+        const double d = dist_[id];
+        for (const Move& m : moves_) {
+            const int a = i + m.di, b = j + m.dj, l = k + m.dk;
+            if (a < 0 || a >= ni_ || b < 0 || b >= nj_ || l < 0 || l >= nk_ || !free(a, b, l)) continue;
+            const std::uint32_t nid = id_of(a, b, l);
+            if (closed_[nid] || d + m.len >= dist_[nid]) continue;
+            dist_[nid] = d + m.len;
+            open_.push_back({d + m.len + to_start(nid), nid});
+            std::push_heap(open_.begin(), open_.end(), std::greater<>{});
         }
     }
-    bool free_id(std::size_t id) const noexcept
-    {
-        const int k = static_cast<int>(id / (static_cast<std::size_t>(ni_) * nj_));
-        return free(static_cast<int>((id / nj_) % ni_), static_cast<int>(id % nj_), k);
-    }
 
+    struct Move {
+        int di, dj, dk;
+        double len;
+    };
     TerrainHeuristicSettings s_;
     GoalRegion goal_;
     double n0_ = 0.0, e0_ = 0.0, n1_ = 0.0, e1_ = 0.0, z0_ = 0.0, ceiling_ = 0.0, r_slack_ = 0.0;
@@ -257,7 +306,16 @@ private:
     bool windowed_ = false;
     bool capped_ = false; ///< the top slab is the sky slab
     int ni_ = 1, nj_ = 1, nk_ = 1;
-    std::vector<double> floor_, dist_;
+    int si_ = 0, sj_ = 0, sk_ = 0; ///< the build start's node (the backward search's target)
+    double cap_ = inf, inv_sin_ = 1.0;
+    std::array<Move, 26> moves_{};
+    std::vector<double> floor_;
+    // The resumable search (bound() resumes it, so a const table still changes: not for
+    // concurrent use; copies of an AStarCost share one table and so one thread).
+    mutable std::vector<double> dist_;
+    mutable std::vector<std::uint8_t> closed_;
+    mutable std::vector<std::pair<double, std::uint32_t>> open_;
+    mutable std::size_t settled_ = 0;
     bool built_ = false;
 };
 
