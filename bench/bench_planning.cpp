@@ -106,7 +106,7 @@ constexpr std::size_t shot_every = 20;
 /// real-tile pair (180 m cells, 45 m slabs, a 6 km window, a sky slab 1.5 km above the start and
 /// the goal): the 600 m default cells see through the ridges between side valleys, so the search
 /// floods the Cogne valley below the pass it must climb to (400k expansions, no path).
-pl::AStarCost weighted_table(double w)
+pl::AStarCostSettings table_settings(double w)
 {
     pl::AStarCostSettings s;
     s.heuristic_weight = w;
@@ -115,7 +115,19 @@ pl::AStarCost weighted_table(double w)
     s.terrain.level_m = 45.0;
     s.terrain.window_margin_m = 6000.0;
     s.terrain.sky_margin_m = 1500.0;
-    return pl::AStarCost(s);
+    return s;
+}
+pl::AStarCost weighted_table(double w) { return pl::AStarCost(table_settings(w)); }
+/// Anytime KA* (greedy, then A* stages within 4000 expansions, ~50 ms) with the table and the
+/// shot in every stage.
+pl::AnytimeSettings anytime_table()
+{
+    pl::AnytimeSettings as;
+    as.total_expansions = 4000;
+    as.search.max_expansions = 400000;
+    as.search.shot.every = shot_every;
+    as.cost = table_settings(1.0);
+    return as;
 }
 
 // --- valley way out, side by side ------------------------------------------------------------
@@ -148,6 +160,21 @@ void BM_Valley_KAStar_Anytime(benchmark::State& st)
     st.counters["expansions"] = static_cast<double>(r.expansions);
 }
 BENCHMARK(BM_Valley_KAStar_Anytime)->Arg(4000)->ArgName("astar_budget")->Unit(benchmark::kMillisecond);
+void BM_Valley_KAStar_AnytimeTable(benchmark::State& st)
+{
+    const auto& v = valley(0);
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = 100.0;
+    const pl::TerrainValidity valid(v.v.grid, vs);
+    pl::AnytimeResult<pl::KinematicModel> r;
+    for (auto _ : st) {
+        r = pl::plan_anytime(pl::KinematicModel{}, valid, {v.v.start, v.heading, 0.0}, goal_at(v.v.exit), anytime_table());
+        benchmark::DoNotOptimize(r.astar_cost);
+    }
+    report(st, r.best, v.v.start, v.v.exit);
+    st.counters["expansions"] = static_cast<double>(r.expansions);
+}
+BENCHMARK(BM_Valley_KAStar_AnytimeTable)->Unit(benchmark::kMillisecond);
 
 template <class Planner>
 void run_grid(benchmark::State& st, bool climb_limit)
@@ -300,10 +327,19 @@ void BM_RealTile_KAStar_Anytime(benchmark::State& st)
         return std::move(r.best);
     });
 }
+void BM_RealTile_KAStar_AnytimeTable(benchmark::State& st)
+{
+    run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
+        auto r = pl::plan_anytime(m, v, s0, goal, anytime_table());
+        e = r.expansions;
+        return std::move(r.best);
+    });
+}
 BENCHMARK(BM_RealTile_KAStar_Greedy)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AStar)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_AStarTable)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RealTile_KAStar_AnytimeTable)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // --- OMPL side by side (Debian libompl-dev, optional) ------------------------------------------
 // The same start, goal region, clearance and climb limit: a Dubins (x, y, yaw) x altitude state

@@ -51,6 +51,18 @@ TEST_CASE("real tile: KA* paths keep h_min on the source DEM", "[planning][real]
         cs.heuristic_weight = 2.0;
         pl::KinematicAStar greedy(model, pl::GreedyPaperCost{}, pl::TerrainValidity(t.grid, vs), ss);
         pl::KinematicAStar astar(model, pl::AStarCost(cs), pl::TerrainValidity(t.grid, vs), ss);
+        // The A*-cost policy with the terrain table and the Dubins shot (the shot is checked by
+        // the arcs' chord test: it must keep h_min on the source too); the bench's settings.
+        pl::AStarCostSettings ts;
+        ts.heuristic_weight = 1.5;
+        ts.terrain_heuristic = true;
+        ts.terrain.cell_m = 180.0;
+        ts.terrain.level_m = 45.0;
+        ts.terrain.window_margin_m = 6000.0;
+        ts.terrain.sky_margin_m = 1500.0;
+        pl::SearchSettings tss = ss;
+        tss.shot.every = 20;
+        pl::KinematicAStar table(model, pl::AStarCost(ts), pl::TerrainValidity(t.grid, vs), tss);
         int astar_found = 0;
         for (const Pair& p : pairs) {
             INFO(p.name << " at " << spacing << " m");
@@ -74,6 +86,11 @@ TEST_CASE("real tile: KA* paths keep h_min on the source DEM", "[planning][real]
                 ++astar_found;
                 check_on_source(ra.path);
             }
+            const auto rt = table.plan(s0, goal);
+            REQUIRE(rt); // on every pair
+            check_on_source(rt.path);
+            // The table is a lower bound on the cost of the path it found (lazy or not).
+            CHECK(table.cost().terrain_table()->bound(a) <= rt.cost);
         }
         CHECK(astar_found >= 3);
     }

@@ -27,6 +27,10 @@ struct DubinsShotSettings {
     double range_m = 6000.0;    ///< only from states this close (horizontally) to the goal
     double chord_m = 25.0;      ///< the clearance test's chord length along the shot
     int max_loops = 8;          ///< full circles allowed to lose or gain height
+    /// The shot ends this fraction of the goal's tolerances inside its edges (our choice: a
+    /// margin for sampling round-off; the lattice search stops at the edge, so a shot aimed
+    /// deeper is up to that much longer: halfway in cost ~100 m against OMPL's BIT* on the tile).
+    double goal_inset = 0.1;
 };
 
 /// A shot: the planar path, the constant climb angle, the loops appended at the end.
@@ -59,13 +63,13 @@ inline std::optional<DubinsShot> dubins_shot(const Vec3& p, double chi, const Go
                                              double gamma_up, double gamma_down, const DubinsShotSettings& s)
 {
     const Vec3& g = goal.position;
-    // End point: with a required course, the region's centre; else the point halfway in from
-    // the region's edge towards p (the lattice search stops at the edge too, so a shot to the
-    // centre would be up to a tolerance longer), reached on the bearing to it.
+    // End point: with a required course, the region's centre; else the point just inside the
+    // region's edge towards p (goal_inset), reached on the bearing to it.
     double ex = g.x(), ey = g.y();
     const double dist = goal.horizontal_distance(p);
+    const double keep = 1.0 - std::clamp(s.goal_inset, 0.0, 1.0);
     if (!goal.heading && dist > 0.0) {
-        const double in = std::min(dist, 0.5 * goal.tolerance_m) / dist;
+        const double in = std::min(dist, keep * goal.tolerance_m) / dist;
         ex += (p.x() - g.x()) * in;
         ey += (p.y() - g.y()) * in;
     }
@@ -73,8 +77,8 @@ inline std::optional<DubinsShot> dubins_shot(const Vec3& p, double chi, const Go
     DubinsShot shot;
     shot.planar = dubins_shortest(p.x(), p.y(), chi, ex, ey, end_chi, r);
     shot.z0 = p.z();
-    // Into the inner half of the altitude band, the least change of height.
-    const double half = 0.5 * goal.altitude_tolerance_m;
+    // Into the altitude band less its inset, the least change of height.
+    const double half = keep * goal.altitude_tolerance_m;
     const double z1 = std::clamp(p.z(), g.z() - half, g.z() + half);
     const double dz = z1 - p.z(), up = std::tan(gamma_up), down = std::tan(gamma_down);
     const double need = dz >= 0.0 ? dz / up : -dz / down; // horizontal length the climb needs

@@ -88,6 +88,8 @@ public:
         MMS_CHECK(settings_.max_expansions >= 1, "KA* max_expansions must be >= 1");
         if (settings_.time_budget_s) require_positive(*settings_.time_budget_s, "KA* time_budget_s");
         require_positive(settings_.densify_dt_s, "KA* densify_dt_s");
+        MMS_CHECK(settings_.shot.goal_inset >= 0.0 && settings_.shot.goal_inset < 1.0,
+                  "KA* shot.goal_inset must be in [0, 1), got ", settings_.shot.goal_inset);
         require_positive(static_cast<double>(model_.step_time()), "vehicle model step_time()");
         MMS_CHECK(std::ranges::size(model_.commands()) > 0, "KA*: the vehicle model has no commands");
         inv_cell_ = 1.0 / l.cell_m;
@@ -238,6 +240,23 @@ private:
         }
         return std::nullopt;
     }
+    /// The shot's cost under Cost (its length when Cost has no segment_cost).
+    double shot_cost(const DubinsShot& shot) const
+    {
+        if constexpr (requires { cost_.segment_cost(1.0, 1.0, 1.0); }) {
+            // Turning on the arcs and loops (|u| = 1 at most), climbing at gamma throughout.
+            const double lh = shot.horizontal_length(), c = std::cos(shot.gamma);
+            const double turning = (lh - shot.planar.length_m[1] * (shot.planar.word[1] == DubinsPath::Seg::S)) / c;
+            double w = 0.0;
+            if constexpr (requires { { model_.max_climb_angle() } -> std::convertible_to<double>; })
+                w = std::abs(shot.gamma) / static_cast<double>(model_.max_climb_angle());
+            if constexpr (requires { { model_.min_climb_angle() } -> std::convertible_to<double>; })
+                if (shot.gamma < 0.0) w = std::abs(shot.gamma / static_cast<double>(model_.min_climb_angle()));
+            return cost_.segment_cost(turning, 1.0, w) + cost_.segment_cost(shot.length() - turning, 0.0, w);
+        } else {
+            return shot.length();
+        }
+    }
     /// Extends the result's path along the shot (samples at most densify_dt apart in time) and
     /// adds its length and cost.
     void append_shot(const DubinsShot& shot, const GoalRegion& goal, Result& r) const
@@ -259,17 +278,7 @@ private:
         for (int k = 1; k <= n_dense; ++k) dense.push_back(sample(k * lh / n_dense));
         for (int k = 1; k <= n_wp; ++k) wps.push_back(sample(k * lh / n_wp));
         r.shot_length_m = shot.length();
-        r.shot_cost = shot.length();
-        if constexpr (requires { cost_.segment_cost(1.0, 1.0, 1.0); }) {
-            // Turning on the arcs and loops (|u| = 1 at most), climbing at gamma throughout.
-            const double turning = (lh - shot.planar.length_m[1] * (shot.planar.word[1] == DubinsPath::Seg::S)) / c;
-            double w = 0.0;
-            if constexpr (requires { { model_.max_climb_angle() } -> std::convertible_to<double>; })
-                w = std::abs(shot.gamma) / static_cast<double>(model_.max_climb_angle());
-            if constexpr (requires { { model_.min_climb_angle() } -> std::convertible_to<double>; })
-                if (shot.gamma < 0.0) w = std::abs(shot.gamma / static_cast<double>(model_.min_climb_angle()));
-            r.shot_cost = cost_.segment_cost(turning, 1.0, w) + cost_.segment_cost(shot.length() - turning, 0.0, w);
-        }
+        r.shot_cost = shot_cost(shot);
         (void)goal;
         r.cost += r.shot_cost;
         r.path = Path(std::move(wps), std::move(dense));
