@@ -28,7 +28,11 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <functional>
+#include <memory>
+#include <type_traits>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -39,6 +43,48 @@
 #include "mms/terrain/elevation_grid.hpp"
 
 namespace mms::planning {
+
+namespace detail {
+/// A zero-filled array from calloc: a large one comes as untouched zero pages, so only the pages
+/// the lazy search writes cost a page fault (filling the table's 0.4-1 M doubles cost ~20 ms
+/// of faults per goal on the Aosta tile, as much as the search). T: zero bits are a value.
+template <class T>
+class ZeroedArray {
+    static_assert(std::is_trivially_copyable_v<T>, "ZeroedArray holds plain values");
+
+public:
+    ZeroedArray() = default;
+    ZeroedArray(const ZeroedArray& o) { copy(o); }
+    ZeroedArray& operator=(const ZeroedArray& o)
+    {
+        if (this != &o) copy(o);
+        return *this;
+    }
+    ZeroedArray(ZeroedArray&&) noexcept = default;
+    ZeroedArray& operator=(ZeroedArray&&) noexcept = default;
+    void reset(std::size_t n)
+    {
+        p_.reset(static_cast<T*>(std::calloc(std::max<std::size_t>(n, 1), sizeof(T))));
+        MMS_CHECK(p_ != nullptr, "terrain heuristic: out of memory for ", n, " nodes");
+        n_ = n;
+    }
+    std::size_t size() const noexcept { return n_; }
+    T& operator[](std::size_t i) noexcept { return p_.get()[i]; }
+    const T& operator[](std::size_t i) const noexcept { return p_.get()[i]; }
+
+private:
+    struct Free {
+        void operator()(T* p) const noexcept { std::free(p); }
+    };
+    void copy(const ZeroedArray& o)
+    {
+        reset(o.n_);
+        if (o.n_ > 0) std::memcpy(p_.get(), o.p_.get(), o.n_ * sizeof(T));
+    }
+    std::unique_ptr<T, Free> p_;
+    std::size_t n_ = 0;
+};
+} // namespace detail
 
 struct TerrainHeuristicSettings {
     double cell_m = 600.0;        ///< horizontal size of a coarse cell
@@ -88,8 +134,9 @@ public:
         MMS_CHECK(n <= (std::size_t{1} << 26), "terrain heuristic: ", ni_, "x", nj_, "x", nk_,
                   " nodes is too many; use a larger cell_m or level_m");
         ceiling_ = ceiling;
-        dist_.assign(n, inf);
-        closed_.assign(n, 0);
+        set_free_ranges();
+        dist_.reset(n);
+        state_.reset(n);
         open_.clear();
         settled_ = 0;
         const double sin_up = std::sin(climb_rad), sin_down = std::sin(descent_rad);
@@ -188,11 +235,38 @@ private:
             }
         return {mn, mx};
     }
-    bool free(int i, int j, int k) const noexcept
+    bool free_slab(int i, int j, int k) const noexcept
     {
         const double bottom = z0_ + k * s_.level_m, top = bottom + s_.level_m;
         if (capped_ && k == nk_ - 1) return bottom <= ceiling_; // the sky slab (see the settings)
         return top >= floor_[i * nj_ + j] && bottom <= ceiling_;
+    }
+    /// free_slab as two slab indices per cell (the search's inner loop asks it 26 times a node).
+    bool free(int i, int j, int k) const noexcept
+    {
+        const auto& [lo, hi] = free_k_[static_cast<std::size_t>(i) * nj_ + j];
+        return k >= lo && k <= hi;
+    }
+    /// The free slabs of each cell are one range [lo, hi]: below the sky slab free_slab is
+    /// "top above the floor" (rising in k) and "bottom below the ceiling" (falling), and a free
+    /// sky slab has every slab below it under the ceiling. Found with free_slab itself, so the
+    /// two agree exactly.
+    void set_free_ranges()
+    {
+        free_k_.assign(floor_.size(), {nk_, -1});
+        for (int i = 0; i < ni_; ++i)
+            for (int j = 0; j < nj_; ++j) {
+                const int last = capped_ ? nk_ - 2 : nk_ - 1;
+                auto& [lo, hi] = free_k_[static_cast<std::size_t>(i) * nj_ + j];
+                for (int k = 0; k <= last && lo == nk_; ++k)
+                    if (free_slab(i, j, k)) lo = k;
+                for (int k = last; k >= lo && hi < 0; --k)
+                    if (free_slab(i, j, k)) hi = k;
+                if (capped_ && free_slab(i, j, nk_ - 1)) {
+                    hi = nk_ - 1;
+                    lo = std::min(lo, nk_ - 1);
+                }
+            }
     }
     bool in_goal(int i, int j, int k) const noexcept
     {
@@ -229,7 +303,8 @@ private:
     double to_start(std::uint32_t id) const noexcept
     {
         const auto [i, j, k] = coords(id);
-        const double horiz = s_.cell_m * std::hypot(double(i - si_), double(j - sj_));
+        const double di = i - si_, dj = j - sj_;
+        const double horiz = s_.cell_m * std::sqrt(di * di + dj * dj);
         return std::max(horiz, s_.level_m * std::abs(k - sk_) * inv_sin_);
     }
     std::array<int, 3> coords(std::uint32_t id) const noexcept
@@ -256,6 +331,7 @@ private:
                     if (free(i, j, k) && in_goal(i, j, k)) {
                         const std::uint32_t id = id_of(i, j, k);
                         dist_[id] = 0.0;
+                        state_[id] = open_node;
                         open_.push_back({to_start(id), id});
                         std::push_heap(open_.begin(), open_.end(), std::greater<>{});
                     }
@@ -267,18 +343,18 @@ private:
     /// start, a lower bound because the heuristic is consistent. +inf: no free chain.
     double settle(std::uint32_t id) const
     {
-        while (!closed_[id]) {
+        while (state_[id] != closed_node) {
             if (open_.empty()) return inf;
             const auto [f, top] = open_.front();
             if (f > cap_) return std::max(0.0, f - to_start(id));
             std::pop_heap(open_.begin(), open_.end(), std::greater<>{});
             open_.pop_back();
-            if (closed_[top]) continue; // stale
-            closed_[top] = 1;
+            if (state_[top] == closed_node) continue; // stale
+            state_[top] = closed_node;
             ++settled_;
             expand(top);
         }
-        return dist_[id];
+        return dist_[id]; // closed, so reached
     }
     void expand(std::uint32_t id) const
     {
@@ -288,8 +364,9 @@ private:
             const int a = i + m.di, b = j + m.dj, l = k + m.dk;
             if (a < 0 || a >= ni_ || b < 0 || b >= nj_ || l < 0 || l >= nk_ || !free(a, b, l)) continue;
             const std::uint32_t nid = id_of(a, b, l);
-            if (closed_[nid] || d + m.len >= dist_[nid]) continue;
+            if (state_[nid] == closed_node || (state_[nid] == open_node && d + m.len >= dist_[nid])) continue;
             dist_[nid] = d + m.len;
+            state_[nid] = open_node;
             open_.push_back({d + m.len + to_start(nid), nid});
             std::push_heap(open_.begin(), open_.end(), std::greater<>{});
         }
@@ -310,10 +387,12 @@ private:
     double cap_ = inf, inv_sin_ = 1.0;
     std::array<Move, 26> moves_{};
     std::vector<double> floor_;
+    std::vector<std::pair<int, int>> free_k_; ///< per cell, the free slabs' index range
     // The resumable search (bound() resumes it, so a const table still changes: not for
     // concurrent use; copies of an AStarCost share one table and so one thread).
-    mutable std::vector<double> dist_;
-    mutable std::vector<std::uint8_t> closed_;
+    static constexpr std::uint8_t open_node = 1, closed_node = 2; // 0: not reached (+inf)
+    mutable detail::ZeroedArray<double> dist_; ///< valid where state_ is not 0
+    mutable detail::ZeroedArray<std::uint8_t> state_;
     mutable std::vector<std::pair<double, std::uint32_t>> open_;
     mutable std::size_t settled_ = 0;
     bool built_ = false;
