@@ -118,8 +118,8 @@ pl::AStarCostSettings table_settings(double w)
     return s;
 }
 pl::AStarCost weighted_table(double w) { return pl::AStarCost(table_settings(w)); }
-/// Anytime KA* (greedy, then A* stages within 4000 expansions, ~50 ms) with the table and the
-/// shot in every stage.
+/// Anytime KA* (A* stages within 4000 expansions, then greedy only if they found nothing) with
+/// the table and the shot in every stage.
 pl::AnytimeSettings anytime_table()
 {
     pl::AnytimeSettings as;
@@ -127,6 +127,7 @@ pl::AnytimeSettings anytime_table()
     as.search.max_expansions = 400000;
     as.search.shot.every = shot_every;
     as.cost = table_settings(1.0);
+    as.greedy_first = false; // the A* stages first (the first, w = 3, is fast with the table)
     return as;
 }
 
@@ -204,7 +205,7 @@ void BM_Valley_KAStar_AStarTable(benchmark::State& st)
     const auto& v = valley(0);
     run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted_table(st.range(0) / 10.0), 400000, shot_every);
 }
-BENCHMARK(BM_Valley_KAStar_AStarTable)->Arg(15)->Unit(benchmark::kMillisecond)->Iterations(1)->ArgName("weight_x10");
+BENCHMARK(BM_Valley_KAStar_AStarTable)->Arg(15)->Arg(30)->Unit(benchmark::kMillisecond)->Iterations(1)->ArgName("weight_x10");
 BENCHMARK(BM_Valley_GridAStar)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Valley_ThetaStar)->Unit(benchmark::kMillisecond)->Iterations(1);
 
@@ -306,11 +307,12 @@ void BM_RealTile_KAStar_AStar(benchmark::State& st)
 }
 void BM_RealTile_KAStar_AStarTable(benchmark::State& st)
 {
-    run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
+    const double w = static_cast<double>(st.range(1)) / 10.0;
+    run_tile(st, [w](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
         pl::SearchSettings ss;
         ss.max_expansions = 400000;
         ss.shot.every = shot_every;
-        pl::KinematicAStar p(m, weighted_table(1.5), v, ss); // the table is built inside plan()
+        pl::KinematicAStar p(m, weighted_table(w), v, ss); // the table is built inside plan()
         auto r = p.plan(s0, goal);
         e = r.stats.expansions;
         return r;
@@ -337,7 +339,8 @@ void BM_RealTile_KAStar_AnytimeTable(benchmark::State& st)
 }
 BENCHMARK(BM_RealTile_KAStar_Greedy)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AStar)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_RealTile_KAStar_AStarTable)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_RealTile_KAStar_AStarTable)->ArgsProduct({benchmark::CreateDenseRange(0, n_tile_pairs - 1, 1), {15, 30}})
+    ->ArgNames({"", "weight_x10"})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AnytimeTable)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 

@@ -68,6 +68,19 @@ TEST_CASE("anytime KA*: greedy first, never worse than any stage, bounded by its
         CHECK(t.expansions <= g.stats.expansions + 5);
         CHECK(t.best.path.length() == Approx(g.path.length()));
     }
+    SECTION("greedy last: the A* stages first, greedy only when none of them found a path")
+    {
+        AnytimeSettings last = as;
+        last.greedy_first = false;
+        const auto a = plan_anytime(model, valid, s0, goal, last);
+        REQUIRE(a);
+        for (const auto& st : a.stages) CHECK(st.name != "greedy");
+        last.total_expansions = 5; // too few for any A* stage
+        const auto g = plan_anytime(model, valid, s0, goal, last);
+        REQUIRE(g);
+        CHECK(g.stages.back().name == "greedy");
+        CHECK(g.stages.back().improved);
+    }
     SECTION("bad settings are errors")
     {
         AnytimeSettings bad = as;

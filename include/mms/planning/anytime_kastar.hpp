@@ -26,7 +26,11 @@ struct AnytimeSettings {
     SearchSettings search;                   ///< lattice, densification; max_expansions bounds each stage
     AStarCostSettings cost;                  ///< penalties (its weight is set per stage)
     std::vector<double> weights{3.0, 2.0, 1.5, 1.3, 1.0}; ///< A* stages, each >= 1, decreasing
-    bool greedy_first = true;                ///< stage 0: GreedyPaperCost (needs PaperCommand)
+    /// Stage 0: GreedyPaperCost (needs PaperCommand). false: the A* stages first and the greedy
+    /// stage only when none of them found a path, so a greedy path is still never lost (with
+    /// the terrain table the first A* stage is often faster than greedy and shorter: Aosta ->
+    /// Pont-St-Martin on the Aosta tile, greedy 97k expansions and 53.7 km, A* w=3 1k and 45.9).
+    bool greedy_first = true;
     /// Budget over the improving A* stages (deterministic); the greedy stage has its own bound,
     /// search.max_expansions, so a greedy path is never lost to this budget.
     std::size_t total_expansions = 60000;
@@ -104,12 +108,13 @@ AnytimeResult<M> plan_anytime_with(const M& model, const Valid& validity,
         }
         out.stages.push_back(std::move(st));
     };
-    if constexpr (PaperCommand<typename M::Command>) {
-        if (s.greedy_first) {
-            KinematicAStar<M, GreedyPaperCost, Valid> greedy(model, GreedyPaperCost{}, validity, s.search);
-            take(greedy.plan(start, goal), "greedy");
+    auto greedy = [&] {
+        if constexpr (PaperCommand<typename M::Command>) {
+            KinematicAStar<M, GreedyPaperCost, Valid> g(model, GreedyPaperCost{}, validity, s.search);
+            take(g.plan(start, goal), "greedy");
         }
-    }
+    };
+    if (s.greedy_first) greedy();
     AStarCost cost(s.cost, shared); // one table: built for the goal once, reused by every stage
     for (double w : s.weights) {
         const auto ss = stage_settings();
@@ -125,6 +130,7 @@ AnytimeResult<M> plan_anytime_with(const M& model, const Valid& validity,
         take(std::move(r), "astar w=" + std::to_string(w).substr(0, 4));
         if (optimal_done) break; // optimal on the lattice: nothing left to improve
     }
+    if (!s.greedy_first && !out.best) greedy();
     if (!out.best && !out.stages.empty()) out.best.status = out.stages.back().status;
     out.time_s = elapsed();
     out.best.stats.time_s = out.time_s;
