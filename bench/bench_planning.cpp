@@ -106,30 +106,14 @@ constexpr std::size_t shot_every = 20;
 /// real-tile pair (180 m cells, 45 m slabs, a 6 km window, a sky slab 1.5 km above the start and
 /// the goal): the 600 m default cells see through the ridges between side valleys, so the search
 /// floods the Cogne valley below the pass it must climb to (400k expansions, no path).
-pl::AStarCostSettings table_settings(double w)
-{
-    pl::AStarCostSettings s;
-    s.heuristic_weight = w;
-    s.terrain_heuristic = true;
-    s.terrain.cell_m = 180.0;
-    s.terrain.level_m = 45.0;
-    s.terrain.window_margin_m = 6000.0;
-    s.terrain.sky_margin_m = 1500.0;
-    return s;
-}
-pl::AStarCost weighted_table(double w) { return pl::AStarCost(table_settings(w)); }
-/// Anytime KA* (A* stages within 4000 expansions, then greedy only if they found nothing) with
-/// the table and the shot in every stage.
-pl::AnytimeSettings anytime_table()
-{
-    pl::AnytimeSettings as;
-    as.total_expansions = 4000;
-    as.search.max_expansions = 400000;
-    as.search.shot.every = shot_every;
-    as.cost = table_settings(1.0);
-    as.greedy_first = false; // the A* stages first (the first, w = 3, is fast with the table)
-    return as;
-}
+/// Weighted A* with the terrain/climb-aware table at the settings that find a path on every
+/// real-tile pair (pl::terrain_astar_cost: 180 m cells, 45 m slabs, a 6 km window, a sky slab
+/// 1.5 km above the start and the goal): the 600 m default cells see through the ridges between
+/// side valleys, so the search floods the Cogne valley below the pass it must climb to.
+pl::AStarCost weighted_table(double w) { return pl::AStarCost(pl::terrain_astar_cost(w)); }
+/// Anytime KA* with the table and the shot in every stage (pl::terrain_anytime_settings: A*
+/// stages from weight 5 within 4000 expansions, then greedy only if they found nothing).
+pl::AnytimeSettings anytime_table() { return pl::terrain_anytime_settings(); }
 
 // --- valley way out, side by side ------------------------------------------------------------
 
@@ -205,7 +189,7 @@ void BM_Valley_KAStar_AStarTable(benchmark::State& st)
     const auto& v = valley(0);
     run_kastar(st, v.v.grid, v.v.start, v.heading, v.v.exit, weighted_table(st.range(0) / 10.0), 400000, shot_every);
 }
-BENCHMARK(BM_Valley_KAStar_AStarTable)->Arg(15)->Arg(30)->Unit(benchmark::kMillisecond)->Iterations(1)->ArgName("weight_x10");
+BENCHMARK(BM_Valley_KAStar_AStarTable)->Arg(15)->Arg(30)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1)->ArgName("weight_x10");
 BENCHMARK(BM_Valley_GridAStar)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Valley_ThetaStar)->Unit(benchmark::kMillisecond)->Iterations(1);
 
@@ -339,7 +323,7 @@ void BM_RealTile_KAStar_AnytimeTable(benchmark::State& st)
 }
 BENCHMARK(BM_RealTile_KAStar_Greedy)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AStar)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_RealTile_KAStar_AStarTable)->ArgsProduct({benchmark::CreateDenseRange(0, n_tile_pairs - 1, 1), {15, 30}})
+BENCHMARK(BM_RealTile_KAStar_AStarTable)->ArgsProduct({benchmark::CreateDenseRange(0, n_tile_pairs - 1, 1), {15, 30, 50}})
     ->ArgNames({"", "weight_x10"})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AnytimeTable)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);

@@ -53,13 +53,7 @@ TEST_CASE("real tile: KA* paths keep h_min on the source DEM", "[planning][real]
         pl::KinematicAStar astar(model, pl::AStarCost(cs), pl::TerrainValidity(t.grid, vs), ss);
         // The A*-cost policy with the terrain table and the Dubins shot (the shot is checked by
         // the arcs' chord test: it must keep h_min on the source too); the bench's settings.
-        pl::AStarCostSettings ts;
-        ts.heuristic_weight = 1.5;
-        ts.terrain_heuristic = true;
-        ts.terrain.cell_m = 180.0;
-        ts.terrain.level_m = 45.0;
-        ts.terrain.window_margin_m = 6000.0;
-        ts.terrain.sky_margin_m = 1500.0;
+        const pl::AStarCostSettings ts = pl::terrain_astar_cost();
         pl::SearchSettings tss = ss;
         tss.shot.every = 20;
         pl::KinematicAStar table(model, pl::AStarCost(ts), pl::TerrainValidity(t.grid, vs), tss);
@@ -91,6 +85,11 @@ TEST_CASE("real tile: KA* paths keep h_min on the source DEM", "[planning][real]
             check_on_source(rt.path);
             // The table is a lower bound on the cost of the path it found (lazy or not).
             CHECK(table.cost().terrain_table()->bound(a) <= rt.cost);
+            // Anytime KA* with the table and the shot in its A* stages: a path on every pair.
+            const auto rn = pl::plan_anytime(model, pl::TerrainValidity(t.grid, vs), s0, goal,
+                                             pl::terrain_anytime_settings());
+            REQUIRE(rn);
+            check_on_source(rn.best.path);
         }
         CHECK(astar_found >= 3);
     }

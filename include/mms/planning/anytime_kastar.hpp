@@ -67,6 +67,21 @@ double astar_cost_of(const M& m, const AStarCost& cost, const PlanResult<M>& r, 
     return c;
 }
 
+/// Anytime KA* on real terrain: A* stages at weights 5, 3, 2, 1.5, 1.3, 1 with the terrain table
+/// (terrain_astar_cost) and the Dubins shot every 20 expansions, within 4000 expansions (~50 ms
+/// on the Aosta tile), then greedy only if they found nothing (greedy_first = false).
+inline AnytimeSettings terrain_anytime_settings()
+{
+    AnytimeSettings as;
+    as.weights = {5.0, 3.0, 2.0, 1.5, 1.3, 1.0};
+    as.greedy_first = false;
+    as.total_expansions = 4000;
+    as.search.max_expansions = 400000;
+    as.search.shot.every = 20;
+    as.cost = terrain_astar_cost(1.0); // the weight is set per stage
+    return as;
+}
+
 /// plan_anytime with the A* stages sharing `shared`'s terrain table (built once per goal and
 /// reused by re-planning, replanning.hpp); s.cost gives the penalties and the table settings.
 template <VehicleModel M, Validity<M> Valid>

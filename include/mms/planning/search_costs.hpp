@@ -179,6 +179,25 @@ private:
     std::shared_ptr<TerrainHeuristic> table_;
 };
 
+/// The A*-cost policy on real terrain (measured on the Aosta tile, bench_planning, issue 12): the
+/// terrain table at 180 m cells and 45 m slabs (600 m cells see through the ridges between side
+/// valleys), a 6 km window, a sky slab 1.5 km above the start and the goal, and weight 5 by
+/// default: the table is tight enough that weight 5 costs under 2% of length against 1.5 on every
+/// pair (Cogne -> Aosta 24.5 against 21.6 km, still under BIT*'s 26.8 after 20 s) and keeps every
+/// pair under 50 ms (1.5: Cogne 1 s, Aosta -> Pont-St-Martin 0.3 s). Pair it with the Dubins shot
+/// (SearchSettings::shot.every = 20). Weighted A*: the bound on the cost is weight x the optimum.
+inline AStarCostSettings terrain_astar_cost(double heuristic_weight = 5.0)
+{
+    AStarCostSettings s;
+    s.heuristic_weight = heuristic_weight;
+    s.terrain_heuristic = true;
+    s.terrain.cell_m = 180.0;
+    s.terrain.level_m = 45.0;
+    s.terrain.window_margin_m = 6000.0;
+    s.terrain.sky_margin_m = 1500.0;
+    return s;
+}
+
 static_assert(SearchCost<GreedyPaperCost, KinematicModel>);
 static_assert(SearchCost<AStarCost, KinematicModel>);
 
