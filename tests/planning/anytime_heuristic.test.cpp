@@ -80,6 +80,14 @@ TEST_CASE("anytime KA*: greedy first, never worse than any stage, bounded by its
         REQUIRE(g);
         CHECK(g.stages.back().name == "greedy");
         CHECK(g.stages.back().improved);
+        // A greedy probe first, bounded by its own expansions; too few here, so the full greedy
+        // stage still runs last and finds the path.
+        last.greedy_probe_expansions = 3;
+        const auto p = plan_anytime(model, valid, s0, goal, last);
+        REQUIRE(p);
+        CHECK(p.stages.front().name == "greedy probe");
+        CHECK(p.stages.front().expansions <= 3);
+        CHECK(p.stages.back().name == "greedy");
     }
     SECTION("bad settings are errors")
     {

@@ -31,6 +31,10 @@ struct AnytimeSettings {
     /// the terrain table the first A* stage is often faster than greedy and shorter: Aosta ->
     /// Pont-St-Martin on the Aosta tile, greedy 97k expansions and 53.7 km, A* w=3 1k and 45.9).
     bool greedy_first = true;
+    /// With greedy_first false: first a greedy stage bounded by this many expansions (0: none),
+    /// cheap where greedy is fast and sometimes shorter than the weighted A* stages (Cervinia ->
+    /// Chatillon on the Aosta tile: 22.4 km in ~460 expansions, the table-guided stages 25.5 km).
+    std::size_t greedy_probe_expansions = 0;
     /// Budget over the improving A* stages (deterministic); the greedy stage has its own bound,
     /// search.max_expansions, so a greedy path is never lost to this budget.
     std::size_t total_expansions = 60000;
@@ -68,14 +72,16 @@ double astar_cost_of(const M& m, const AStarCost& cost, const PlanResult<M>& r, 
 }
 
 /// Anytime KA* on real terrain: A* stages at weights 5, 3, 2, 1.5, 1.3, 1 with the terrain table
-/// (terrain_astar_cost) and the Dubins shot every 20 expansions, within 4000 expansions (~50 ms
-/// on the Aosta tile), then greedy only if they found nothing (greedy_first = false).
+/// (terrain_astar_cost) and the Dubins shot every 20 expansions, within 3000 expansions (with
+/// the probe ~50 ms on the Aosta tile), after a greedy probe of 1000 expansions and before a full greedy stage
+/// only if nothing was found (greedy_first = false).
 inline AnytimeSettings terrain_anytime_settings()
 {
     AnytimeSettings as;
     as.weights = {5.0, 3.0, 2.0, 1.5, 1.3, 1.0};
     as.greedy_first = false;
-    as.total_expansions = 4000;
+    as.greedy_probe_expansions = 1000;
+    as.total_expansions = 3000;
     as.search.max_expansions = 400000;
     as.search.shot.every = 20;
     as.cost = terrain_astar_cost(1.0); // the weight is set per stage
@@ -123,13 +129,16 @@ AnytimeResult<M> plan_anytime_with(const M& model, const Valid& validity,
         }
         out.stages.push_back(std::move(st));
     };
-    auto greedy = [&] {
+    auto greedy = [&](std::size_t bound, const char* name) {
         if constexpr (PaperCommand<typename M::Command>) {
-            KinematicAStar<M, GreedyPaperCost, Valid> g(model, GreedyPaperCost{}, validity, s.search);
-            take(g.plan(start, goal), "greedy");
+            SearchSettings gs = s.search;
+            gs.max_expansions = std::min(gs.max_expansions, bound);
+            KinematicAStar<M, GreedyPaperCost, Valid> g(model, GreedyPaperCost{}, validity, gs);
+            take(g.plan(start, goal), name);
         }
     };
-    if (s.greedy_first) greedy();
+    if (s.greedy_first) greedy(s.search.max_expansions, "greedy");
+    else if (s.greedy_probe_expansions > 0) greedy(s.greedy_probe_expansions, "greedy probe");
     AStarCost cost(s.cost, shared); // one table: built for the goal once, reused by every stage
     for (double w : s.weights) {
         const auto ss = stage_settings();
@@ -145,7 +154,7 @@ AnytimeResult<M> plan_anytime_with(const M& model, const Valid& validity,
         take(std::move(r), "astar w=" + std::to_string(w).substr(0, 4));
         if (optimal_done) break; // optimal on the lattice: nothing left to improve
     }
-    if (!s.greedy_first && !out.best) greedy();
+    if (!s.greedy_first && !out.best) greedy(s.search.max_expansions, "greedy");
     if (!out.best && !out.stages.empty()) out.best.status = out.stages.back().status;
     out.time_s = elapsed();
     out.best.stats.time_s = out.time_s;
