@@ -62,8 +62,9 @@ ctest_stage release
 ctest_stage asan
 ctest_stage clang
 
-# ThreadSanitizer: only the tests whose code runs on a ThreadPool (optimizers, NMPC, closed loop),
-# built alone (the tsan build preset lists those targets) and filtered by the tsan test preset.
+# ThreadSanitizer: only the tests whose code runs on a ThreadPool (optimizers, NMPC, closed loop,
+# the campaign's missions in parallel), built alone (the tsan build preset lists those targets)
+# and filtered by the tsan test preset.
 tsan_t0=$(date +%s)
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest_stage tsan
 echo "   tsan stage: $(( $(date +%s) - tsan_t0 )) s"

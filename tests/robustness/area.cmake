@@ -23,6 +23,8 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
     "duration-minus-inf|duration-s must be finite and >= 0|--duration-s|-inf"
     "duration-huge|duration_s above 1e6 s|--duration-s|1e300"
     "threads-huge|threads must be at most 1024|--threads|5000"
+    "solve-hz-three|solve-hz must divide the 40 Hz integration rate|--solve-hz|3"
+    "solve-hz-nan|solve-hz must divide the 40 Hz integration rate|--solve-hz|nan"
     "goal-two-numbers|--goal needs 3 comma-separated numbers|--goal|1,2"
     "start-overflow|'1e999' is not a number|--start|1e999,0,900"
     "obstacle-nan-radius|'nan' is not a finite number|--obstacle|1,2,3,nan"
@@ -53,6 +55,11 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
       ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_shards
       --conditions light --missions 3 --leg-s 30)
   set_tests_properties("${_name}" PROPERTIES SKIP_REGULAR_EXPRESSION "^skipped:")
+  # Missions fly in parallel: 1 and 2 threads give the same rows. Named "campaign:" so the TSan
+  # stage (its test preset's filter) runs it: ~3 s in release, under a minute under TSan.
+  add_test(NAME "campaign: 2 missions on 2 threads give the rows and summary of 1 thread"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_threads.sh $<TARGET_FILE:campaign>
+      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_threads --conditions light --missions 2 --leg-s 20)
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
     "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"
