@@ -453,11 +453,7 @@ int run(Options o)
     MMS_CHECK(o.threads <= 1024, "--threads must be at most 1024, got ", o.threads);
     MMS_CHECK(std::isfinite(o.leg_start_s) && o.leg_start_s >= 0.0, "--leg-start-s must be >= 0, got ", o.leg_start_s);
     MMS_CHECK(std::isfinite(o.leg_s) && o.leg_s >= 10.0, "--leg-s must be >= 10 s, got ", o.leg_s);
-    // The loop integrates at the paper's 40 Hz: a solve must fall on a whole number of steps.
-    const double steps_per_solve = control::paper_nmpc_settings().horizon.integration_hz / o.solve_hz;
-    MMS_CHECK(std::isfinite(o.solve_hz) && o.solve_hz > 0.0 && o.solve_hz <= 40.0 &&
-                  std::abs(steps_per_solve - std::round(steps_per_solve)) < 1e-9,
-              "--solve-hz must divide the 40 Hz integration rate (1, 2, 4, 5, 8, 10, 20, 40), got ", o.solve_hz);
+    io::require_solve_rate(o.solve_hz, "--solve-hz");
     MMS_CHECK(!o.out.empty(), "--out must name a directory");
     shard_range(o);
     if (o.replay) {

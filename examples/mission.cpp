@@ -314,6 +314,7 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
             {"wind_from_deg", o.wind_from_deg},
             {"turbulence", o.turbulence},
             {"duration_s", o.duration_s},
+            {"solve_hz", o.solve_hz},
             {"threads", o.threads},
             {"planner",
              {{"algorithm", "anytime kinematic A* (greedy eq. 2-4, then A* cost at weights 3, 2, 1.5, 1.3, 1)"},
@@ -448,7 +449,8 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     OutputFolder out(o.out);
     const PlanOutcome r = plan(sc, ps);
     const bool planned = r.status == pl::PlanStatus::found;
-    const FlightSettings fs;
+    FlightSettings fs;
+    fs.solve_hz = o.solve_hz;
     if (planned && sc.obstacles.empty()) sc.obstacles.push_back(mission::default_obstacle(r.path, fs));
     io::Json j;
     j["program"] = "mission";
@@ -484,7 +486,7 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     j["status"] = status;
     j["parameters"] = parameters_json(o, ps, sc, r.model);
     j["parameters"]["flight"] = {{"aircraft", "AeroSim Aerosonde (6-DOF, piston engine)"},
-                                 {"nmpc", "paper section 5: T_p = T_c = 1 s, 40 Hz integration, 1 Hz solves"},
+                                 {"nmpc", "paper section 5: T_p = T_c = 1 s, 40 Hz integration (the paper solves at 1 Hz)"},
                                  {"max_generations", fs.max_generations},
                                  {"solve_hz", fs.solve_hz},
                                  {"trajectory_every_n_steps", fs.log_every},
@@ -536,6 +538,8 @@ int main(int argc, char** argv)
         ->check(CLI::IsMember({"none", "light", "moderate"}))
         ->capture_default_str();
     app.add_option("--duration-s", o.duration_s, "simulated flight time (0: until the goal)")->capture_default_str();
+    app.add_option("--solve-hz", o.solve_hz, "NMPC solves per second (1: the paper's; 10: the receding weight set)")
+        ->capture_default_str();
     app.add_option("--threads", o.threads, "worker threads (0: the hardware's)")
         ->check(CLI::Validator(unsigned_count, "UINT"))
         ->capture_default_str();

@@ -125,6 +125,14 @@ def main():
         last = float(traj[-1][th.index("t_s")])
         if abs(last - s["flight"]["flown_s"]) > 0.05:
             fail("trajectory.csv ends at %.3f s, the summary says %.3f s" % (last, s["flight"]["flown_s"]))
+        # The solve rate asked (--solve-hz, default 1) is the one recorded and the one flown.
+        hz = float(sys.argv[sys.argv.index("--solve-hz") + 1]) if "--solve-hz" in sys.argv else 1.0
+        if s["parameters"]["solve_hz"] != hz or s["parameters"]["flight"]["solve_hz"] != hz:
+            fail("summary.json solve_hz %s / %s, expected %s"
+                 % (s["parameters"]["solve_hz"], s["parameters"]["flight"]["solve_hz"], hz))
+        solves = s["flight"]["solves"]
+        if abs(solves - s["flight"]["flown_s"] * hz) > 1.0:
+            fail("%d solves in %.2f s flown, expected %.0f at %s Hz" % (solves, s["flight"]["flown_s"], s["flight"]["flown_s"] * hz, hz))
     print("ok: %s (%d export waypoints%s)" % (d, len(m["items"]), ", flown" if flown else ""))
     return 0
 

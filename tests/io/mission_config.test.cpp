@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "mms/control/presets.hpp"
 #include "mms/io/mission_config.hpp"
 #include "mms_build_paths.hpp"
 
@@ -36,7 +37,7 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
         "obstacle": [[45.7, 7.4, 900, 50], "45.65,7.6,800,30"],
         "intruder": [45.7, 7.5, 900, 20, 0, -15, 0],
         "wind-mps": 5, "wind-from-deg": 270.5, "turbulence": "light",
-        "duration-s": 30.5, "threads": 2, "out": "out/x"
+        "duration-s": 30.5, "solve-hz": 10, "threads": 2, "out": "out/x"
     })";
     MissionOptions o;
     io::apply_mission_config(doc, o, none);
@@ -54,6 +55,7 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
     CHECK(o.wind_from_deg == 270.5);
     CHECK(o.turbulence == "light");
     CHECK(o.duration_s == 30.5);
+    CHECK(o.solve_hz == 10.0);
     CHECK(o.threads == 2);
     CHECK(o.out == "out/x");
     CHECK_NOTHROW(io::validate_mission_options(o));
@@ -113,6 +115,19 @@ TEST_CASE("mission config: value checks after the merge", "[io][config]")
     o = {};
     o.duration_s = std::nan("");
     CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("duration-s"));
+    // The solve rate must fall on whole 40 Hz steps: 1, 2, 4, 5, 8, 10, 20, 40 and nothing else.
+    for (double hz : {1.0, 2.0, 4.0, 5.0, 8.0, 10.0, 20.0, 40.0}) {
+        o = {};
+        o.solve_hz = hz;
+        CHECK_NOTHROW(io::validate_mission_options(o));
+    }
+    for (double hz : {3.0, 0.0, -10.0, 80.0, 0.5, std::nan(""), HUGE_VAL}) {
+        o = {};
+        o.solve_hz = hz;
+        CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("solve-hz must divide the 40 Hz"));
+    }
+    // The rate named in io is the one the NMPC integrates at.
+    CHECK(io::mission_integration_hz == control::paper_nmpc_settings().horizon.integration_hz);
 }
 
 TEST_CASE("mission config: arbitrary bytes never crash, only throw mms::Error", "[io][config]")

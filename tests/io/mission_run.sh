@@ -27,4 +27,7 @@ rc=$?
 [ "$rc" -eq "$want_rc" ] || { echo "FAIL: exit $rc, expected $want_rc"; cat "$work/$case.stderr"; exit 1; }
 flown=()
 [ -f "$out/trajectory.csv" ] && flown=(--flown)
-exec /usr/bin/python3 "$here/check_mission_output.py" "$out" --status "$want_status" "${geo[@]}" "${flown[@]}"
+# The solve rate asked, if any, is checked against the one recorded and flown.
+rate=()
+for ((i = 1; i <= $#; ++i)); do [ "${!i}" = --solve-hz ] && { j=$((i + 1)); rate=(--solve-hz "${!j}"); }; done
+exec /usr/bin/python3 "$here/check_mission_output.py" "$out" --status "$want_status" "${geo[@]}" "${flown[@]}" "${rate[@]}"

@@ -39,6 +39,7 @@ struct MissionOptions {
     double wind_from_deg = 0.0;         ///< direction the wind blows from, deg from north
     std::string turbulence = "none";    ///< none | light | moderate (Dryden)
     double duration_s = 0.0;            ///< simulated time; 0: until the goal (bounded by the path)
+    double solve_hz = 1.0;              ///< NMPC solves per second: 1 the paper's, 10 the receding weight set
     std::uint64_t threads = 0;          ///< 0: the hardware's
     std::string out = "out/mission";
 };
@@ -83,6 +84,7 @@ inline const std::vector<MissionConfigKey>& mission_config_keys()
         {"wind-from-deg", ConfigType::number, &O::wind_from_deg},
         {"turbulence", ConfigType::text, &O::turbulence},
         {"duration-s", ConfigType::number, &O::duration_s},
+        {"solve-hz", ConfigType::number, &O::solve_hz},
         {"threads", ConfigType::count, &O::threads},
         {"out", ConfigType::text, &O::out},
     };
@@ -220,6 +222,20 @@ inline constexpr double max_intruder_speed_mps = 1000.0;
 
 /// Checks the values that have a fixed set or range (after flags and config are merged).
 /// Throws mms::Error naming the option and the value.
+/// The mission integrates at the paper's 40 Hz (control::paper_nmpc_settings): a solve must fall
+/// on a whole number of steps, so the rate divides 40 Hz. Below 1 Hz the aircraft would fly past
+/// the paper's 1 s horizon before the next solve.
+inline constexpr double mission_integration_hz = 40.0;
+
+/// Throws naming `flag` unless `solve_hz` is at least 1 Hz and divides the 40 Hz integration rate.
+inline void require_solve_rate(double solve_hz, std::string_view flag)
+{
+    const double steps_per_solve = mission_integration_hz / solve_hz;
+    MMS_CHECK(std::isfinite(solve_hz) && solve_hz >= 1.0 && solve_hz <= mission_integration_hz &&
+                  std::abs(steps_per_solve - std::round(steps_per_solve)) < 1e-9,
+              flag, " must divide the 40 Hz integration rate (1, 2, 4, 5, 8, 10, 20, 40), got ", solve_hz);
+}
+
 inline void validate_mission_options(const MissionOptions& o)
 {
     auto one_of = [](const std::string& v, std::initializer_list<const char*> set) {
@@ -238,6 +254,7 @@ inline void validate_mission_options(const MissionOptions& o)
               o.duration_s);
     MMS_CHECK(o.threads <= 1024, "threads must be at most 1024, got ", o.threads);
     MMS_CHECK(!o.out.empty(), "out must name a directory");
+    require_solve_rate(o.solve_hz, "solve-hz");
 }
 
 } // namespace mms::io
