@@ -112,7 +112,7 @@ constexpr std::size_t shot_every = 20;
 /// side valleys, so the search floods the Cogne valley below the pass it must climb to.
 pl::AStarCost weighted_table(double w) { return pl::AStarCost(pl::terrain_astar_cost(w)); }
 /// Anytime KA* with the table and the shot in every stage (pl::terrain_anytime_settings: a greedy
-/// probe of 1000 expansions, A* stages from weight 5 within 3000, full greedy only if nothing).
+/// probe of 1000 expansions, A* stages from weight 5 within 2000, full greedy only if nothing).
 pl::AnytimeSettings anytime_table() { return pl::terrain_anytime_settings(); }
 
 // --- valley way out, side by side ------------------------------------------------------------

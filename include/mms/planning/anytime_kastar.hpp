@@ -72,8 +72,8 @@ double astar_cost_of(const M& m, const AStarCost& cost, const PlanResult<M>& r, 
 }
 
 /// Anytime KA* on real terrain: A* stages at weights 5, 3, 2, 1.5, 1.3, 1 with the terrain table
-/// (terrain_astar_cost) and the Dubins shot every 20 expansions, within 3000 expansions (with
-/// the probe ~50 ms on the Aosta tile), after a greedy probe of 1000 expansions and before a full greedy stage
+/// (terrain_astar_cost) and the Dubins shot every 20 expansions, within 2000 expansions (with
+/// the probe under 50 ms on the Aosta tile), after a greedy probe of 1000 expansions and before a full greedy stage
 /// only if nothing was found (greedy_first = false).
 inline AnytimeSettings terrain_anytime_settings()
 {
@@ -81,7 +81,7 @@ inline AnytimeSettings terrain_anytime_settings()
     as.weights = {5.0, 3.0, 2.0, 1.5, 1.3, 1.0};
     as.greedy_first = false;
     as.greedy_probe_expansions = 1000;
-    as.total_expansions = 3000;
+    as.total_expansions = 2000;
     as.search.max_expansions = 400000;
     as.search.shot.every = 20;
     as.cost = terrain_astar_cost(1.0); // the weight is set per stage
