@@ -144,6 +144,9 @@ Outcome run_planner(const Options& o, const Scenario& sc, const pl::KinematicMod
     ss.lattice.cell_m = o.cell_m;
     ss.lattice.altitude_cell_m = o.altitude_cell_m;
     ss.lattice.heading_bins = o.heading_bins;
+    const bool terrain = o.heuristic == "terrain";
+    // With the terrain table the presets also try the Dubins shot every 20 expansions.
+    if (terrain) ss.shot = pl::terrain_anytime_settings().search.shot;
     const pl::KinematicModel::State start{sc.start, sc.start_heading, 0.0};
     Outcome out;
     auto take = [&](auto&& r) {
@@ -153,15 +156,13 @@ Outcome run_planner(const Options& o, const Scenario& sc, const pl::KinematicMod
         out.cost = r.cost;
     };
     if (o.planner == "kastar") {
-        pl::AStarCostSettings cs;
+        pl::AStarCostSettings cs = terrain ? pl::terrain_astar_cost(o.heuristic_weight) : pl::AStarCostSettings{};
         cs.heuristic_weight = o.heuristic_weight;
-        cs.terrain_heuristic = o.heuristic == "terrain";
         pl::KinematicAStar p(model, pl::AStarCost(cs), pl::TerrainValidity(sc.grid, vs), ss);
         take(p.plan(start, goal));
     } else if (o.planner == "kastar-anytime") {
-        pl::AnytimeSettings as;
+        pl::AnytimeSettings as = terrain ? pl::terrain_anytime_settings() : pl::AnytimeSettings{};
         as.search = ss;
-        as.cost.terrain_heuristic = o.heuristic == "terrain";
         as.total_expansions = o.anytime_expansions;
         auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, vs), start, goal, as);
         for (const auto& st : r.stages)
@@ -205,6 +206,12 @@ int run(const Options& opts, const CLI::App& app)
         // larger weight to stay fast. Both are recorded in summary.json.
         if (app.count("--ceiling-m") == 0) o.ceiling_m = 1300.0;
         if (app.count("--heuristic-weight") == 0) o.heuristic_weight = 1.5;
+    }
+    if (o.heuristic == "terrain") {
+        // The presets measured on the Aosta tile (planning/search_costs.hpp, anytime_kastar.hpp):
+        // weight 5 and a 2000-expansion anytime budget keep every pair under 50 ms.
+        if (app.count("--heuristic-weight") == 0) o.heuristic_weight = pl::terrain_astar_cost().heuristic_weight;
+        if (app.count("--anytime-expansions") == 0) o.anytime_expansions = pl::terrain_anytime_settings().total_expansions;
     }
     pl::KinematicModelSettings ms;
     ms.speed_mps = o.speed_mps;
@@ -304,7 +311,7 @@ int main(int argc, char** argv)
     app.add_option("--altitude-cell-m", o.altitude_cell_m, "KA* lattice altitude cell")->capture_default_str();
     app.add_option("--heading-bins", o.heading_bins, "KA* lattice heading bins")->capture_default_str();
     app.add_option("--heuristic-weight", o.heuristic_weight, "A* heuristic weight (1 = optimal on the lattice; 1.5 for the default Aosta run)")->capture_default_str();
-    app.add_option("--heuristic", o.heuristic, "A* cost-to-go bound: terrain (per-goal backward Dijkstra, climb-aware) | flat (straight line and climb)")
+    app.add_option("--heuristic", o.heuristic, "A* cost-to-go bound: terrain (per-goal lazy backward search, climb-aware, with the Dubins shot; weight 5 unless given) | flat (straight line and climb)")
         ->check(CLI::IsMember({"terrain", "flat"}))->capture_default_str();
     app.add_option("--arc-margin-m", o.arc_margin_m, "largest clearance margin of the conservative arc check")->capture_default_str();
     app.add_option("--ceiling-m", o.ceiling_m, "absolute altitude ceiling (default none; 1300 m for the default Aosta run)");

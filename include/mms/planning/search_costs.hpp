@@ -87,6 +87,8 @@ struct AStarCostSettings {
 /// Arc length plus command effort. Needs a model of constant speed over a step (arc length =
 /// V * step_time). The penalty uses c.u and c.w when the command has them, else
 /// model.effort(c) when the model provides it, else nothing.
+/// Threads: copies share one terrain table, whose lazy search heuristic() advances, so a cost and
+/// its copies serve one search at a time; give each thread its own AStarCost (its own table).
 class AStarCost {
 public:
     static constexpr bool replace_cheaper_duplicates = true;
