@@ -152,4 +152,12 @@ TEST_CASE("mission setup: the default time limit is the path's duration at the g
     CHECK(mission::default_time_limit_s(path, 5.0, 30.0) == Approx(155.0));
     CHECK(mission::default_time_limit_s(path, -5.0, 30.0) == Approx(155.0)); // a speed, whatever its sign
     CHECK(mission::default_time_limit_s(path, 20.0, 0.0) == Approx(200.0));
+    // No NaN limit from a path that cannot be timed, nor from a NaN wind.
+    CHECK_THROWS_WITH(mission::default_time_limit_s(planning::Path{}, 0.0, 30.0), Catch::Contains("the path is empty"));
+    auto dense = path.dense();
+    dense[3].speed = 0.0;
+    const planning::Path resting(path.waypoints(), dense);
+    CHECK_THROWS_WITH(mission::default_time_limit_s(resting, 0.0, 30.0), Catch::Contains("slowest speed must be > 0"));
+    CHECK_THROWS_WITH(mission::default_time_limit_s(path, std::nan(""), 30.0), Catch::Contains("must be finite"));
+    CHECK_THROWS_WITH(mission::default_time_limit_s(path, 0.0, -1.0), Catch::Contains("the margin >= 0"));
 }
