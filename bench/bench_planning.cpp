@@ -652,8 +652,9 @@ BENCHMARK(BM_OMPL);
 #endif
 
 // --- re-planning: one new obstacle on the path of the embedded valley ------------------------
-// The first plan; a 300 m no-fly sphere at 40% of its states, the aircraft at 20%. Replan reuses
-// the goal's terrain table (Replanner::replan); Fresh builds everything anew with the sphere known.
+// The first plan; a 300 m no-fly sphere at 40% of its states, the aircraft at 20%, with the
+// terrain_anytime_settings preset. Replan reuses the goal's terrain table (Replanner::replan);
+// Fresh builds everything anew with the sphere known.
 
 struct ReplanCase {
     pl::AnytimeSettings as;
@@ -667,8 +668,7 @@ const ReplanCase& replan_case()
     if (!c) {
         const auto& v = valley(0);
         ReplanCase rc;
-        rc.as.total_expansions = 4000;
-        rc.as.cost.terrain_heuristic = true;
+        rc.as = pl::terrain_anytime_settings(); // the table + shot preset (the real-tile table's)
         rc.goal = goal_at(v.v.exit);
         pl::TerrainValiditySettings vs;
         vs.min_clearance_m = 100.0;
