@@ -210,8 +210,8 @@ TEST_CASE("bad input: kinematic A* planner", "[robustness][bad_input][planning]"
     const S start{Vec3(100, 100, 300), 0, 0};
     SECTION("NaN/inf")
     {
-        EXPECT_ERROR(planner.plan(S{Vec3(100, nan_v, 300), 0, 0}, goal), "KA*");
-        EXPECT_ERROR(planner.plan(S{Vec3(100, 100, 300), inf_v, 0}, goal), "KA*");
+        EXPECT_ERROR(planner.plan(S{Vec3(100, nan_v, 300), 0, 0}, goal), "KA*: start position is not finite");
+        EXPECT_ERROR(planner.plan(S{Vec3(100, 100, 300), inf_v, 0}, goal), "KA*: start heading is not finite, got inf");
         auto g = goal;
         g.position.x() = nan_v;
         EXPECT_ERROR(planner.plan(start, g), "goal");

@@ -112,8 +112,10 @@ public:
         const auto t0 = std::chrono::steady_clock::now();
         goal.validate();
         const Vec3 p0 = model_.position(start);
-        MMS_CHECK(p0.allFinite() && std::isfinite(static_cast<double>(model_.heading(start))),
-                  "KA*: start state is not finite (", p0.x(), ", ", p0.y(), ", ", p0.z(), ")");
+        MMS_CHECK(p0.allFinite(), "KA*: start position is not finite (", p0.x(), ", ", p0.y(), ", ", p0.z(), ")");
+        const double chi0 = static_cast<double>(model_.heading(start));
+        MMS_CHECK(std::isfinite(chi0), "KA*: start heading is not finite, got ", chi0, " rad at (", p0.x(), ", ",
+                  p0.y(), ", ", p0.z(), ")");
         if constexpr (requires { { model_.max_altitude() } -> std::convertible_to<double>; }) {
             const double top = model_.max_altitude(); // the vehicle's own ceiling
             MMS_CHECK(p0.z() <= top, "KA*: start altitude ", p0.z(),
