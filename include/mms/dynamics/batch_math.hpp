@@ -12,7 +12,12 @@
 // (-Wpsabi), and these functions are inlined anyway.
 #pragma once
 
+#include <cmath>
 #include <cstring>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 #include <Eigen/Core>
 
@@ -35,6 +40,11 @@ using LaneArray = Eigen::Array<double, width, 1>;
 using V = double __attribute__((vector_size(width * sizeof(double))));
 using Mask = long long __attribute__((vector_size(width * sizeof(double))));
 
+// The bits of a lane as integers and back: a cast between vector types of one size reinterprets
+// the bits (GCC/Clang vector extension), without the aliasing questions of a pointer cast.
+inline Mask as_bits(const V& v) noexcept { return (Mask)v; }
+inline V as_double(const Mask& m) noexcept { return (V)m; }
+
 inline void load(const Lane& in, V& v) noexcept { std::memcpy(&v, in, sizeof v); }
 inline void store(const V& v, Lane& out) noexcept { std::memcpy(out, &v, sizeof v); }
 
@@ -54,66 +64,76 @@ inline constexpr double pi_v = 3.141592653589793;
 template <class T>
 inline void round_nearest(const T& v, T& out) noexcept { out = (v + round_magic) - round_magic; }
 
-// Taylor series of sin r / r and (cos r - 1 + r^2/2) / r^4 on |r| <= pi/4: the first omitted terms
-// are r^19/19! < 1e-19 and r^20/20! < 1e-20 relative.
+// sin r and cos r on |r| <= pi/4: the minimax kernels of fdlibm's k_sin.c and k_cos.c (Sun
+// Microsystems 1993; the same coefficients in glibc and musl), error < 2^-58 before rounding.
+// 6 Horner steps each where the Taylor series needs 8 for the same accuracy.
+inline constexpr double sin_c1 = -1.66666666666666324348e-01, sin_c2 = 8.33333333332248946124e-03,
+                        sin_c3 = -1.98412698298579493134e-04, sin_c4 = 2.75573137070700676789e-06,
+                        sin_c5 = -2.50507602534068634195e-08, sin_c6 = 1.58969099521155010221e-10;
+inline constexpr double cos_c1 = 4.16666666666666019037e-02, cos_c2 = -1.38888888888741095749e-03,
+                        cos_c3 = 2.48015872894767294178e-05, cos_c4 = -2.75573143513906633035e-07,
+                        cos_c5 = 2.08757232129817482790e-09, cos_c6 = -1.13596475577881948265e-11;
+
 template <class T>
 inline void sin_poly(const T& r, T& out) noexcept
 {
     const T z = r * r;
-    T p = z * 0.0 + 1.0 / 355687428096000.0;            // 1/17!
-    p = p * z - 1.0 / 1307674368000.0;             // 1/15!
-    p = p * z + 1.0 / 6227020800.0;                // 1/13!
-    p = p * z - 1.0 / 39916800.0;                  // 1/11!
-    p = p * z + 1.0 / 362880.0;                    // 1/9!
-    p = p * z - 1.0 / 5040.0;                      // 1/7!
-    p = p * z + 1.0 / 120.0;                       // 1/5!
-    p = p * z - 1.0 / 6.0;                         // 1/3!
-    out = r + r * z * p;
+    const T p = sin_c2 + z * (sin_c3 + z * (sin_c4 + z * (sin_c5 + z * sin_c6)));
+    out = r + (z * r) * (sin_c1 + z * p);
 }
 template <class T>
 inline void cos_poly(const T& r, T& out) noexcept
 {
     const T z = r * r;
-    T p = z * 0.0 + 1.0 / 6402373705728000.0;           // 1/18!
-    p = p * z - 1.0 / 20922789888000.0;            // 1/16!
-    p = p * z + 1.0 / 87178291200.0;               // 1/14!
-    p = p * z - 1.0 / 479001600.0;                 // 1/12!
-    p = p * z + 1.0 / 3628800.0;                   // 1/10!
-    p = p * z - 1.0 / 40320.0;                     // 1/8!
-    p = p * z + 1.0 / 720.0;                       // 1/6!
-    p = p * z - 1.0 / 24.0;                        // 1/4!
-    out = 1.0 - 0.5 * z - z * z * p;
+    const T p = z * (cos_c1 + z * (cos_c2 + z * (cos_c3 + z * (cos_c4 + z * (cos_c5 + z * cos_c6)))));
+    // musl's __cos: w = 1 - z/2 rounded, plus the rounding error ((1 - w) - z/2) put back.
+    const T hz = 0.5 * z, w = 1.0 - hz;
+    out = w + (((1.0 - w) - hz) + z * p);
 }
-// atan t for t in [0, tan(pi/16)] after the half-angle steps: Taylor to t^25 (omitted: t^27/27).
+
+// atan r on |r| <= tan(pi/16) = 0.199 (atan2's reduced argument): Taylor to r^21, the first
+// omitted term r^23/23 is below 1.6e-17 relative there. Estrin's scheme (pairs, then powers
+// z^2, z^4, z^8): 5 dependent multiply-adds where Horner's has 10, on the air data's critical path.
 template <class T>
-inline void atan_poly(const T& t, T& out) noexcept
+inline void atan_poly(const T& r, T& out) noexcept
 {
-    const T z = t * t;
-    T p = z * 0.0 + 1.0 / 25.0;
-    p = p * z - 1.0 / 23.0;
-    p = p * z + 1.0 / 21.0;
-    p = p * z - 1.0 / 19.0;
-    p = p * z + 1.0 / 17.0;
-    p = p * z - 1.0 / 15.0;
-    p = p * z + 1.0 / 13.0;
-    p = p * z - 1.0 / 11.0;
-    p = p * z + 1.0 / 9.0;
-    p = p * z - 1.0 / 7.0;
-    p = p * z + 1.0 / 5.0;
-    p = p * z - 1.0 / 3.0;
-    out = t + t * z * p;
+    const T z = r * r, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+    const T q0 = -1.0 / 3.0 + z * (1.0 / 5.0), q1 = -1.0 / 7.0 + z * (1.0 / 9.0);
+    const T q2 = -1.0 / 11.0 + z * (1.0 / 13.0), q3 = -1.0 / 15.0 + z * (1.0 / 17.0);
+    const T q4 = -1.0 / 19.0 + z * (1.0 / 21.0);
+    const T p = (q0 + z2 * q1) + z4 * (q2 + z2 * q3) + z8 * q4;
+    out = r + r * z * p;
 }
+// atan2's three intervals of t = min(|x|, |y|) / max(|x|, |y|) in [0, 1], split at tan(pi/16)
+// and tan(3 pi/16): atan t = atan c + atan((t - c) / (1 + t c)) with c = 0, tan(pi/8), 1, which
+// leaves |reduced| <= tan(pi/16). atan(double(tan(pi/8))) rounds to double(pi/8).
+inline constexpr double tan_pi_16 = 0.19891236737965800691, tan_3pi_16 = 0.66817863791929891999;
+inline constexpr double tan_pi_8 = 0.41421356237309504880; // sqrt(2) - 1
+inline constexpr double pi_8 = 0.39269908169872415481, pi_4 = 0.78539816339744830962;
+
+inline constexpr long long sign_bit = static_cast<long long>(0x8000000000000000ull);
 
 } // namespace detail
 
-/// out = sqrt(in), vectorised (Eigen's packet sqrt; std::sqrt in a loop stays scalar under errno).
+/// out = sqrt(in), vectorised (std::sqrt in a loop stays scalar under errno): the hardware
+/// square root, correctly rounded like std::sqrt (Eigen's AVX-512 packet sqrt is a reciprocal
+/// square root estimate and two Newton steps: ~1 ulp off and a longer dependency chain on the
+/// air data's critical path).
 inline void sqrt(const V& in, V& out) noexcept
 {
+#if defined(__AVX512F__)
+    out = _mm512_sqrt_pd(in);
+#elif defined(__AVX__)
+    out = _mm256_sqrt_pd(in);
+#elif defined(__SSE2__)
+    out = _mm_sqrt_pd(in);
+#else
     alignas(64) Lane t;
     store(in, t);
     Eigen::Map<LaneArray> m(t);
     m = m.sqrt();
     load(t, out);
+#endif
 }
 /// out = exp(in), vectorised (Eigen's packet exp).
 inline void exp(const V& in, V& out) noexcept
@@ -125,58 +145,93 @@ inline void exp(const V& in, V& out) noexcept
     load(t, out);
 }
 
-/// s = sin x, c = cos x, for |x| < 1e5 rad (Cody-Waite reduction by n pi/2, then quadrant swap).
+/// True when any lane of the comparison result m is set (one test instruction: GCC turns an OR
+/// over the lanes into a dozen shuffles).
+inline bool any(const Mask& m) noexcept
+{
+#if defined(__AVX512F__)
+    return _mm512_test_epi64_mask(m, m) != 0;
+#elif defined(__AVX__)
+    return !_mm256_testz_si256(m, m);
+#elif defined(__SSE2__)
+    return _mm_movemask_pd((__m128d)m) != 0; // the sign bits: a set lane is -1
+#else
+    long long acc = 0;
+    for (int k = 0; k < width; ++k) acc |= m[k];
+    return acc != 0;
+#endif
+}
+
+/// s = sin x, c = cos x: Cody-Waite reduction by n pi/2 to |r| <= pi/4, the fdlibm kernels, then
+/// the quadrant n mod 4 read from the low bits of the rounded n (swap sin/cos, flip signs).
+/// |x| > 1e5 rad (where the three-part pi/2 leaves more than ~1e-11 absolute of reduction error
+/// relative to libm's exact one), infinities and NaN go to std::sin/std::cos lane by lane: a
+/// branch never taken by an aircraft's Euler angles. NaN in, NaN out.
 inline void sincos(const V& x, V& s, V& c) noexcept
 {
     using namespace detail;
-    V n, sr, cr, half, h2;
-    round_nearest(V(x * two_over_pi), n);
+    constexpr double max_reduced = 1e5;
+    // q = round_magic + n exactly (|n| < 2^51): its mantissa's low bits are n mod 4.
+    const V q = x * two_over_pi + round_magic;
+    const V n = q - round_magic;
     const V r = ((x - n * pio2_hi) - n * pio2_mid) - n * pio2_tail;
+    V sr, cr;
     sin_poly(r, sr);
     cos_poly(r, cr);
-    // Quadrant bits as 0/1 doubles: floor(v / 2) = round(v / 2 - 1/4) for an integer v; products
-    // with 0/1 and sums with 0 are exact.
-    round_nearest(V(0.5 * n - 0.25), half);
-    round_nearest(V(0.5 * half - 0.25), h2);
-    const V odd = n - 2.0 * half;                      // n = 1, 3 (mod 4)
-    const V upper = half - 2.0 * h2;                   // n = 2, 3 (mod 4)
-    const V flip_c = odd + upper - 2.0 * odd * upper;  // n = 1, 2 (mod 4)
-    const V sv = sr * (1.0 - odd) + cr * odd, cv = cr * (1.0 - odd) + sr * odd;
-    s = sv * (1.0 - 2.0 * upper);
-    c = cv * (1.0 - 2.0 * flip_c);
+    const Mask bits = as_bits(q);
+    const Mask swap = (bits & 1) != 0;                   // n = 1, 3 (mod 4): sin <-> cos
+    const Mask sign_s = (bits & 2) << 62;                // n = 2, 3: -sin
+    const Mask sign_c = ((bits + 1) & 2) << 62;          // n = 1, 2: -cos
+    const V sv = swap ? cr : sr, cv = swap ? sr : cr;
+    const Mask si = as_bits(sv) ^ sign_s, ci = as_bits(cv) ^ sign_c;
+    s = x == 0.0 ? x : as_double(si); // sin(-0) = -0: the reduction's -0 - (+0 * -mid) gives +0
+    c = as_double(ci);
+    const V ax = x < 0.0 ? -x : x;
+    if (any(!(ax <= max_reduced))) [[unlikely]]
+        for (int k = 0; k < width; ++k)
+            if (!(ax[k] <= max_reduced)) s[k] = std::sin(x[k]), c[k] = std::cos(x[k]);
 }
 
-/// out = atan2(y, x) in [-pi, pi] (a signed zero y with x < 0 gives +pi, not -pi).
+/// out = atan2(y, x) in [-pi, pi], as std::atan2 (to 3 ulp) for every finite or single infinite
+/// argument, signed zeros included (atan2(+-0, +0) = +-0, atan2(+-0, -0) = +-pi): the octant by
+/// |x| <-> |y|, one of three intervals by comparisons, one division for the reduced argument, one
+/// polynomial; no square roots. NaN in, NaN out. Both arguments infinite give NaN (std::atan2:
+/// +-pi/4, +-3 pi/4).
 inline void atan2(const V& y, const V& x, V& out) noexcept
 {
     using namespace detail;
-    const V zero{};
-    const V ax = x < zero ? -x : x, ay = y < zero ? -y : y;
-    const Mask x_big = ax > ay;
-    const V big = x_big ? ax : ay, small = x_big ? ay : ax;
-    const Mask nonzero = big > zero;
-    V t = small / (nonzero ? big : zero + 1.0);
-    t = nonzero ? t : zero;
-    V root = 1.0 + t * t;
-    // Two half-angle steps, atan t = 2 atan(t / (1 + sqrt(1 + t^2))): t <= tan(pi/16) < 0.2.
-    for (int step = 0; step < 2; ++step) {
-        sqrt(root, root);
-        t = t / (1.0 + root);
-        root = 1.0 + t * t;
-    }
+    const V zero{}, one = zero + 1.0;
+    const Mask xb = as_bits(x), yb = as_bits(y);
+    const V ax = as_double(xb & ~sign_bit), ay = as_double(yb & ~sign_bit);
+    const Mask y_big = ay > ax;
+    V big = y_big ? ay : ax, small = y_big ? ax : ay; // a NaN lands in one of them
+    // Subnormal or near-overflow magnitudes: both scaled by a power of two (exact), so the
+    // interval tests and big + small keep full precision.
+    const V scale = big < 0x1p-900 ? zero + 0x1p+200 : (big > 0x1p+1000 ? zero + 0x1p-200 : one);
+    big *= scale;
+    small *= scale;
+    const Mask mid = small > tan_pi_16 * big, high = small > tan_3pi_16 * big;
+    // (t - c) / (1 + t c) with t = small / big, as one quotient; c = 0 keeps small / big exact
+    // (and small / inf = 0).
+    const V num = high ? small - big : (mid ? small - tan_pi_8 * big : small);
+    const V den = high ? big + small : (mid ? big + tan_pi_8 * small : big);
+    const V red = num / den;
     V a;
-    atan_poly(t, a);
-    a = 4.0 * a;
-    a = ay > ax ? 0.5 * pi_v - a : a;
-    a = x < zero ? pi_v - a : a;
-    out = y < zero ? -a : a;
+    const Mask both_zero = (big == zero) & (small == zero);
+    atan_poly(both_zero ? zero : red, a); // x = y = 0: atan 0, not 0/0
+    a = (high ? zero + pi_4 : (mid ? zero + pi_8 : zero)) + a;
+    a = y_big ? pio2 - a : a;
+    a = xb < 0 ? pi_v - a : a; // the sign bit: -0 counts as negative, as in std::atan2
+    out = as_double(as_bits(a) | (yb & sign_bit));
 }
 
 /// The same on plain arrays (tests, callers without the vector type).
 inline void sqrt(const Lane& in, Lane& out) noexcept
 {
-    Eigen::Map<LaneArray> o(out);
-    o = Eigen::Map<const LaneArray>(in).sqrt();
+    V v, o;
+    load(in, v);
+    sqrt(v, o);
+    store(o, out);
 }
 inline void exp(const Lane& in, Lane& out) noexcept
 {

@@ -1,0 +1,144 @@
+// The lanes' elementary functions (batch_math.hpp) against libm: sincos (fdlibm kernels after a
+// Cody-Waite reduction, libm beyond 1e5 rad) and atan2 (one division, no square roots), over
+// dense sweeps and the edge cases: signed zeros, +-pi, subnormals, huge and infinite arguments,
+// NaN. The batch derivative's 1e-12 agreement with the scalar path rests on these few-ulp bounds.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "mms/dynamics/batch_math.hpp"
+
+using namespace mms::dynamics;
+
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// Distance in units in the last place of b (0 when equal, including both zero of either sign).
+double ulps(double a, double b)
+{
+    if (a == b) return 0.0;
+    const double u = std::abs(std::nextafter(b, inf) - b);
+    return std::abs(a - b) / (b == 0.0 ? std::numeric_limits<double>::denorm_min() : u);
+}
+
+// Same value, same sign of zero, or both NaN.
+bool identical(double a, double b)
+{
+    if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+    return a == b && std::signbit(a) == std::signbit(b);
+}
+
+// Evaluates f lane by lane over `xs` (any length: the last lane block is padded).
+template <class F>
+void over_lanes(const std::vector<double>& xs, const std::vector<double>& ys, F&& f)
+{
+    for (std::size_t j0 = 0; j0 < xs.size(); j0 += lanes::width) {
+        lanes::Lane x, y;
+        for (int k = 0; k < lanes::width; ++k) {
+            const std::size_t j = std::min(j0 + static_cast<std::size_t>(k), xs.size() - 1);
+            x[k] = xs[j], y[k] = ys[j];
+        }
+        f(x, y, std::min<std::size_t>(lanes::width, xs.size() - j0));
+    }
+}
+} // namespace
+
+TEST_CASE("lanes::sincos: within 1 ulp of libm on [-8 pi, 8 pi], 2.3e-16 absolute to 1e5 rad", "[dynamics][batch][math]")
+{
+    std::vector<double> xs;
+    for (int i = -2000000; i <= 2000000; ++i) xs.push_back(i * (8.0 * 3.141592653589793 / 2000000.0));
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> U(-1e5, 1e5);
+    for (int i = 0; i < 1000000; ++i) xs.push_back(U(rng));
+    for (int k = -64; k <= 64; ++k) // the quadrant boundaries and their neighbours
+        for (double d : {-1e-9, 0.0, 1e-9}) xs.push_back(k * 1.5707963267948966 + d);
+    double worst_ulp = 0.0, worst_abs = 0.0;
+    over_lanes(xs, xs, [&](const lanes::Lane& x, const lanes::Lane&, std::size_t n) {
+        lanes::Lane s, c;
+        lanes::sincos(x, s, c);
+        for (std::size_t k = 0; k < n; ++k) {
+            const double es = std::sin(x[k]), ec = std::cos(x[k]);
+            worst_abs = std::max({worst_abs, std::abs(s[k] - es), std::abs(c[k] - ec)});
+            if (std::abs(x[k]) <= 8.0 * 3.141592653589793 + 1e-6)
+                worst_ulp = std::max({worst_ulp, ulps(s[k], es), ulps(c[k], ec)});
+        }
+    });
+    INFO("worst " << worst_ulp << " ulp on [-8 pi, 8 pi], " << worst_abs << " absolute");
+    CHECK(worst_ulp <= 1.0);
+    CHECK(worst_abs <= 2.3e-16);
+}
+
+TEST_CASE("lanes::sincos edge cases: signed zeros, +-pi, huge and infinite arguments, NaN", "[dynamics][batch][math]")
+{
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<double> xs{0.0, -0.0, 3.141592653589793, -3.141592653589793, 1.5707963267948966,
+                                 1e-300, -5e-324, 99999.9, 100000.1, -1e6, 1e22, -1e300, 1.7e308,
+                                 inf, -inf, nan, -nan};
+    over_lanes(xs, xs, [&](const lanes::Lane& x, const lanes::Lane&, std::size_t n) {
+        lanes::Lane s, c;
+        lanes::sincos(x, s, c);
+        for (std::size_t k = 0; k < n; ++k) {
+            INFO("x = " << x[k] << ": sin " << s[k] << " (libm " << std::sin(x[k]) << "), cos " << c[k] << " (libm "
+                        << std::cos(x[k]) << ")");
+            if (std::abs(x[k]) > 1e5 || !std::isfinite(x[k]) || x[k] == 0.0) { // libm itself, or exact
+                CHECK(identical(s[k], std::sin(x[k])));
+                CHECK(identical(c[k], std::cos(x[k])));
+            } else {
+                CHECK(ulps(s[k], std::sin(x[k])) <= 1.0);
+                CHECK(ulps(c[k], std::cos(x[k])) <= 1.0);
+            }
+        }
+    });
+}
+
+TEST_CASE("lanes::atan2: within 3 ulp of libm over every direction and magnitudes 1e-310 .. 1e300", "[dynamics][batch][math]")
+{
+    std::vector<double> ys, xs;
+    for (double r : {1e-310, 1e-200, 1e-9, 1.0, 37.0, 1e9, 1e200, 1e300})
+        for (int i = -200000; i <= 200000; ++i) {
+            const double th = i * (3.141592653589793 / 200000.0);
+            ys.push_back(r * std::sin(th));
+            xs.push_back(r * std::cos(th));
+        }
+    std::mt19937_64 rng(9);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    for (int i = 0; i < 400000; ++i) { // unequal magnitudes: near the axes
+        ys.push_back(U(rng) * std::pow(10.0, 8.0 * U(rng)));
+        xs.push_back(U(rng) * std::pow(10.0, 8.0 * U(rng)));
+    }
+    double worst = 0.0;
+    over_lanes(ys, xs, [&](const lanes::Lane& y, const lanes::Lane& x, std::size_t n) {
+        lanes::Lane a;
+        lanes::atan2(y, x, a);
+        for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, ulps(a[k], std::atan2(y[k], x[k])));
+    });
+    INFO("worst " << worst << " ulp");
+    CHECK(worst <= 3.0);
+}
+
+TEST_CASE("lanes::atan2 edge cases: zeros of either sign, axes, +-pi, one infinite argument, NaN", "[dynamics][batch][math]")
+{
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<double> v{0.0, -0.0, 1.0, -1.0, 3.141592653589793, -3.141592653589793, 5e-324, -1e-310,
+                                1e300, -1e300, 1.7e308, -1.7e308, inf, -inf, nan};
+    std::vector<double> ys, xs;
+    for (double y : v)
+        for (double x : v) ys.push_back(y), xs.push_back(x);
+    over_lanes(ys, xs, [&](const lanes::Lane& y, const lanes::Lane& x, std::size_t n) {
+        lanes::Lane a;
+        lanes::atan2(y, x, a);
+        for (std::size_t k = 0; k < n; ++k) {
+            const double e = std::atan2(y[k], x[k]);
+            INFO("atan2(" << y[k] << ", " << x[k] << ") = " << a[k] << ", libm " << e);
+            if (std::isinf(y[k]) && std::isinf(x[k]))
+                CHECK(std::isnan(a[k])); // documented: both infinite give NaN
+            else if (std::isnan(e) || e == 0.0)
+                CHECK(identical(a[k], e)); // NaN propagates; +-0 keeps its sign
+            else
+                CHECK(ulps(a[k], e) <= 3.0);
+        }
+    });
+}
