@@ -226,7 +226,35 @@ TEST_CASE("derivative_batch keeps the scalar checks: NaN and the Euler singulari
     x(idx::theta, 9) = 0.5 * mms::pi - 1e-5; // near but clear of it: both paths evaluate
     m.derivative_batch(x, u, xd);
     const Aerosonde::State ref = m.derivative(Aerosonde::State(x.col(9)), Aerosonde::Control(u.col(9)));
-    for (int i = 0; i < 13; ++i) CHECK(close(xd(i, 9), ref[i], 1e-9, 1e-300));
+    // At trim omega_dot is the residue of the engine and propeller torques (5e-14 rad/s^2 where
+    // either alone gives hundreds): its last bits follow each path's FMA contraction under
+    // -march=native, so the floor is absolute, 1e-12 of the largest rate.
+    const double floor = 1e-12 * ref.cwiseAbs().maxCoeff();
+    for (int i = 0; i < 13; ++i) {
+        INFO("element " << i << ": batch " << xd(i, 9) << " scalar " << ref[i]);
+        CHECK(close(xd(i, 9), ref[i], 1e-9, floor));
+    }
     Aerosonde::StateBatch wrong(13, 11);
     CHECK_THROWS_AS(m.derivative_batch(x, u, wrong), mms::Error);
+}
+
+TEST_CASE("Rk4Batch through rk4_step_batch throws where the scalar RK4 throws: NaN input, a stage that overflows", "[dynamics][batch]")
+{
+    const Aerosonde m = make_aerosonde(2.0);
+    const auto tr = trim(m, TrimTarget{});
+    Aerosonde::StateBatch x(13, 12);
+    Aerosonde::ControlBatch u(4, 12);
+    for (Eigen::Index k = 0; k < 12; ++k) x.col(k) = tr.state, u.col(k) = tr.control;
+    Rk4Batch<Aerosonde> rk(12);
+    x(idx::r, 5) = std::nan("");
+    CHECK_THROWS_WITH(rk.step(m, x, u, 0.025), Catch::Contains("state[5] (r) must be finite"));
+    x(idx::r, 5) = 0.0;
+    // A finite state whose first stage overflows (V_a^2 = inf): the second stage's state is not
+    // finite, which derivative() rejects, so both paths throw.
+    x(idx::u, 11) = 1e160;
+    CHECK_THROWS_AS(Rk4{}.step(m, Aerosonde::State(x.col(11)), Aerosonde::Control(u.col(11)), 0.025), mms::Error);
+    CHECK_THROWS_WITH(rk.step(m, x, u, 0.025), Catch::Contains("must be finite"));
+    x(idx::u, 11) = tr.state[idx::u];
+    x(idx::theta, 2) = 0.5 * mms::pi; // the singularity, in a block's first lane
+    CHECK_THROWS_WITH(rk.step(m, x, u, 0.025), Catch::Contains("Euler-angle singularity"));
 }

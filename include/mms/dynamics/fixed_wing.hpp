@@ -99,6 +99,9 @@ public:
         r_hub_ = a_.prop_hub - m_.cg;
         k_ = a_.induced_drag_factor();
         inv_m_ = 1.0 / m_.mass;
+        // Once per model, not per lane block: four libm calls were 5 % of a batch rollout.
+        if (std::isfinite(a_.alpha_min)) alpha_lim_.sin_min = std::sin(a_.alpha_min), alpha_lim_.cos_min = std::cos(a_.alpha_min);
+        if (std::isfinite(a_.alpha_max)) alpha_lim_.sin_max = std::sin(a_.alpha_max), alpha_lim_.cos_max = std::cos(a_.alpha_max);
     }
 
     const AirframeParams& airframe() const noexcept { return a_; }
@@ -149,6 +152,22 @@ public:
         const LanesFn fn = lanes_fn();
         for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width)
             (this->*fn)(x, u, j0, std::min<Eigen::Index>(lanes::width, x.cols() - j0), xdot);
+    }
+
+    /// One classic RK4 step of dt over the batch, in place, controls held (Rk4Batch::step calls
+    /// it): Rk4::step on every column, with Rk4Batch's stage arithmetic, the same clamping,
+    /// checks and errors as derivative_batch() on each stage, but the four stages computed on the
+    /// lanes: each column is loaded and stored once per step instead of once per stage.
+    void rk4_step_batch(StateBatch& x, const ControlBatch& u, double dt) const
+    {
+        MMS_CHECK(x.cols() == u.cols(), "FixedWing::rk4_step_batch: ", x.cols(), " states, ", u.cols(), " controls");
+        if (!x.allFinite() || !u.allFinite()) [[unlikely]]
+            for (Eigen::Index k = 0; k < x.cols(); ++k)
+                check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::rk4_step_batch");
+        const Rk4LanesFn fn = rk4_lanes_fn();
+        constexpr Eigen::Index group = rk4_group * lanes::width;
+        for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += group)
+            (this->*fn)(x, u, j0, std::min<Eigen::Index>(group, x.cols() - j0), dt, false);
     }
 
     /// Rows of air_data_batch(): the NED velocity, then the air data against the model's wind.
@@ -393,21 +412,120 @@ private:
     {
         LaneBlock L;
         load_lanes(xb, ub, j0, count, L);
+        lanes::V xd[13];
+        derive_lanes<WindAxes, AlphaDot>(L, count, "FixedWing::derivative_batch", xd);
+        for (Eigen::Index k = 0; k < count; ++k)
+            for (int i = 0; i < 13; ++i) xdot(i, j0 + k) = xd[i][k];
+    }
+
+    /// eval()'s equations on the lanes already loaded in L.X, L.U (controls clamped): the state
+    /// rates into xd. Throws as derivative() does at the Euler-angle singularity.
+    template <bool WindAxes, bool AlphaDot>
+    void derive_lanes(LaneBlock& L, Eigen::Index count, const char* where, lanes::V (&xd)[13]) const
+    {
         lanes_attitude(L);
         double min_ct = 1.0;
         for (int k = 0; k < lanes::width; ++k) min_ct = std::min(min_ct, std::abs(L.ct[k]));
         if (!(min_ct > 2e-6)) [[unlikely]] // |cos theta| > 2e-6 is clear of the scalar check's 1e-6
             for (Eigen::Index k = 0; k < count; ++k)
-                if (!(std::abs(L.ct[k]) > 2e-6))
-                    check_inputs(State(xb.col(j0 + k)), Control(ub.col(j0 + k)), "FixedWing::derivative_batch");
+                if (!(std::abs(L.ct[k]) > 2e-6)) check_lane(L, k, where);
         lanes_air_data(L);
         env_.atmosphere.at_lanes(lanes::V(-L.X[idx::z]), L.rho, L.pressure, L.temperature);
         lanes_propulsion(L);
         lanes_lift(L);
-        lanes::V xd[13];
         lanes_forces<WindAxes, AlphaDot>(L, xd);
+    }
+
+    /// check_inputs() on lane k of L (the state being evaluated, the clamped controls).
+    [[gnu::cold, gnu::noinline]] static void check_lane(const LaneBlock& L, Eigen::Index k, const char* where)
+    {
+        State x;
+        Control u;
+        for (int i = 0; i < 13; ++i) x[i] = L.X[i][k];
+        for (int i = 0; i < 4; ++i) u[i] = L.U[i][k];
+        check_inputs(x, u, where);
+    }
+
+    /// Lane blocks one rk4_lanes call steps together, stage by stage: the derivatives of two blocks
+    /// are independent, so the core overlaps one's dependency chain with the other's.
+    static constexpr int rk4_group = 2;
+
+    /// Rk4::step (held controls) on columns j0 .. j0 + count - 1 of x (count <= rk4_group lane
+    /// blocks), in place, the four stages on the lanes: k1 = f(x), k2 = f(x + dt/2 k1),
+    /// k3 = f(x + dt/2 k2), k4 = f(x + dt k3), x += dt/6 (k1 + 2 (k2 + k3) + k4), the expressions
+    /// of Rk4Batch::step. `checked` tests every stage state as derivative_batch() tests its input
+    /// (the re-run after a non-finite step).
+    template <bool WindAxes, bool AlphaDot>
+    void rk4_lanes(StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count, double dt,
+                   bool checked) const
+    {
+        using V = lanes::V;
+        constexpr const char* where = "FixedWing::rk4_step_batch";
+        constexpr int G = rk4_group;
+        const int nb = static_cast<int>((count + lanes::width - 1) / lanes::width);
+        Eigen::Index n[G];
+        LaneBlock L[G];
+        V x0[G][13], k1[G][13], k2[G][13], k[G][13];
+        for (int b = 0; b < nb; ++b) {
+            n[b] = std::min<Eigen::Index>(lanes::width, count - b * lanes::width);
+            load_lanes(xb, ub, j0 + b * lanes::width, n[b], L[b]);
+            for (int i = 0; i < 13; ++i) x0[b][i] = L[b].X[i];
+        }
+        const double h = 0.5 * dt;
+        for (int b = 0; b < nb; ++b) derive_lanes<WindAxes, AlphaDot>(L[b], n[b], where, k1[b]);
+        for (int b = 0; b < nb; ++b) {
+            for (int i = 0; i < 13; ++i) L[b].X[i] = x0[b][i] + h * k1[b][i];
+            if (checked) check_finite_lanes(L[b], n[b], where);
+        }
+        for (int b = 0; b < nb; ++b) derive_lanes<WindAxes, AlphaDot>(L[b], n[b], where, k2[b]);
+        for (int b = 0; b < nb; ++b) {
+            for (int i = 0; i < 13; ++i) L[b].X[i] = x0[b][i] + h * k2[b][i];
+            if (checked) check_finite_lanes(L[b], n[b], where);
+        }
+        for (int b = 0; b < nb; ++b) derive_lanes<WindAxes, AlphaDot>(L[b], n[b], where, k[b]);
+        for (int b = 0; b < nb; ++b) {
+            for (int i = 0; i < 13; ++i) {
+                k1[b][i] = k1[b][i] + 2.0 * (k2[b][i] + k[b][i]);
+                L[b].X[i] = x0[b][i] + dt * k[b][i];
+            }
+            if (checked) check_finite_lanes(L[b], n[b], where);
+        }
+        for (int b = 0; b < nb; ++b) derive_lanes<WindAxes, AlphaDot>(L[b], n[b], where, k[b]);
+        const double h6 = dt / 6.0;
+        V bad{};
+        for (int b = 0; b < nb; ++b)
+            for (int i = 0; i < 13; ++i) {
+                x0[b][i] = x0[b][i] + h6 * (k1[b][i] + k[b][i]);
+                bad += x0[b][i] * 0.0; // NaN where a result is not finite
+            }
+        // A stage state that was not finite leaves the result not finite: only then re-run the
+        // step with derivative_batch()'s per-stage checks, so the same stage throws the same error
+        // (a result that merely overflows is stored: the next step's input check throws).
+        if (!checked && lanes::any(bad != 0.0)) [[unlikely]] {
+            rk4_lanes<WindAxes, AlphaDot>(xb, ub, j0, count, dt, true);
+            return;
+        }
+        for (int b = 0; b < nb; ++b)
+            for (Eigen::Index c = 0; c < n[b]; ++c)
+                for (int i = 0; i < 13; ++i) xb(i, j0 + b * lanes::width + c) = x0[b][i][c];
+    }
+
+    [[gnu::cold, gnu::noinline]] static void check_finite_lanes(const LaneBlock& L, Eigen::Index count,
+                                                                const char* where)
+    {
         for (Eigen::Index k = 0; k < count; ++k)
-            for (int i = 0; i < 13; ++i) xdot(i, j0 + k) = xd[i][k];
+            for (int i = 0; i < 13; ++i)
+                if (!std::isfinite(L.X[i][k])) check_lane(L, k, where);
+    }
+
+    using Rk4LanesFn = void (FixedWing::*)(StateBatch&, const ControlBatch&, Eigen::Index, Eigen::Index, double,
+                                           bool) const;
+    Rk4LanesFn rk4_lanes_fn() const noexcept
+    {
+        const bool wind = a_.force_axes == ForceAxes::wind;
+        const bool ad = a_.aero.lift_alphadot != 0.0 || a_.aero.pitch_alphadot != 0.0;
+        if (wind) return ad ? &FixedWing::rk4_lanes<true, true> : &FixedWing::rk4_lanes<true, false>;
+        return ad ? &FixedWing::rk4_lanes<false, true> : &FixedWing::rk4_lanes<false, false>;
     }
 
     /// Columns j0 .. j0 + count - 1 of x into the state lanes; a short group repeats its last
@@ -477,13 +595,9 @@ private:
         clamp(L.va, a_.va_min, a_.va_max, L.va_s);
         clamp(alpha, a_.alpha_min, a_.alpha_max, L.a_s);
         clamp(beta, a_.beta_min, a_.beta_max, L.b_s);
-        const double sin_amin = std::isfinite(a_.alpha_min) ? std::sin(a_.alpha_min) : 0.0;
-        const double cos_amin = std::isfinite(a_.alpha_min) ? std::cos(a_.alpha_min) : 1.0;
-        const double sin_amax = std::isfinite(a_.alpha_max) ? std::sin(a_.alpha_max) : 0.0;
-        const double cos_amax = std::isfinite(a_.alpha_max) ? std::cos(a_.alpha_max) : 1.0;
         const lanes::Mask below = alpha < a_.alpha_min, above = alpha > a_.alpha_max;
-        L.sn = below ? zero + sin_amin : (above ? zero + sin_amax : L.sa);
-        L.cs = below ? zero + cos_amin : (above ? zero + cos_amax : L.ca);
+        L.sn = below ? zero + alpha_lim_.sin_min : (above ? zero + alpha_lim_.sin_max : L.sa);
+        L.cs = below ? zero + alpha_lim_.cos_min : (above ? zero + alpha_lim_.cos_max : L.ca);
     }
 
     static void clamp(const lanes::V& v, double lo, double hi, lanes::V& out) noexcept
@@ -632,6 +746,11 @@ private:
     InertiaTerms gam_{};
     Vec3 r_ac_ = Vec3::Zero(), r_hub_ = Vec3::Zero();
     double k_ = 0, inv_m_ = 0;
+    /// sin/cos of the alpha limits (the lanes' saturated alpha; 0 and 1 for an infinite limit,
+    /// which no finite alpha reaches).
+    struct {
+        double sin_min = 0.0, cos_min = 1.0, sin_max = 0.0, cos_max = 1.0;
+    } alpha_lim_;
 };
 
 /// The paper's plant and prediction model: AeroSim's Aerosonde with its piston engine.

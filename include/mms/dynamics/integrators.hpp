@@ -139,8 +139,17 @@ typename M::State integrate(const M& m, const typename M::State& x0, ControlFn&&
     return x;
 }
 
-/// RK4 over a batch of states (one column per sample), zero-order-hold controls. The stage
-/// buffers are allocated once, at construction (or `resize`), never per step.
+/// Optional: the model's own RK4 step over a batch (FixedWing::rk4_step_batch: the four stages
+/// kept in registers), equal per column to Rk4::step with the control held.
+template <class M>
+concept BatchRk4Dynamics = Dynamics<M> && requires(const M& m, StateBatch<M>& x, const ControlBatch<M>& u,
+                                                   double dt) {
+    m.rk4_step_batch(x, u, dt);
+};
+
+/// RK4 over a batch of states (one column per sample), zero-order-hold controls: the model's
+/// rk4_step_batch when it has one, else four derivative_batch calls. The stage buffers are
+/// allocated once, at construction (or `resize`), never per step.
 template <Dynamics M>
 class Rk4Batch {
 public:
@@ -163,14 +172,18 @@ public:
     {
         MMS_CHECK(x.cols() == samples() && u.cols() == samples(), "Rk4Batch::step: batch holds ",
                   samples(), " samples, got x with ", x.cols(), " and u with ", u.cols());
-        derivative_batch(m, x, u, k1_);
-        tmp_.noalias() = x + (0.5 * dt) * k1_;
-        derivative_batch(m, tmp_, u, k2_);
-        tmp_.noalias() = x + (0.5 * dt) * k2_;
-        derivative_batch(m, tmp_, u, k3_);
-        tmp_.noalias() = x + dt * k3_;
-        derivative_batch(m, tmp_, u, k4_);
-        x.noalias() += (dt / 6.0) * (k1_ + 2.0 * (k2_ + k3_) + k4_);
+        if constexpr (BatchRk4Dynamics<M>) {
+            m.rk4_step_batch(x, u, dt);
+        } else {
+            derivative_batch(m, x, u, k1_);
+            tmp_.noalias() = x + (0.5 * dt) * k1_;
+            derivative_batch(m, tmp_, u, k2_);
+            tmp_.noalias() = x + (0.5 * dt) * k2_;
+            derivative_batch(m, tmp_, u, k3_);
+            tmp_.noalias() = x + dt * k3_;
+            derivative_batch(m, tmp_, u, k4_);
+            x.noalias() += (dt / 6.0) * (k1_ + 2.0 * (k2_ + k3_) + k4_);
+        }
     }
 
 private:
