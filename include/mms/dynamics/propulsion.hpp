@@ -77,37 +77,54 @@ inline void segment_lanes(const std::array<double, N>& xs, const lanes::V& x, la
     for (std::size_t m = 1; m + 1 < N; ++m) i -= x > xs[m]; // a true comparison is -1
 }
 
-/// interp1() over a lane given its segments: the same arithmetic, the breakpoints gathered.
-template <std::size_t N>
-inline void lerp_lanes(const std::array<double, N>& xs, const std::array<double, N>& ys, const lanes::Mask& i,
-                       const lanes::V& x, lanes::V& out) noexcept
+/// out[k] = base[i[k]] on every lane (GCC emits one gather instruction for it under AVX-512).
+inline void gather(const double* base, const lanes::Mask& i, lanes::V& out) noexcept
 {
-    lanes::V x0, x1, y0, y1;
-    for (int k = 0; k < lanes::width; ++k) {
-        const auto n = static_cast<std::size_t>(i[k]);
-        x0[k] = xs[n], x1[k] = xs[n + 1], y0[k] = ys[n], y1[k] = ys[n + 1];
-    }
-    const lanes::V t = (x - x0) / (x1 - x0);
+    for (int k = 0; k < lanes::width; ++k) out[k] = base[i[k]];
+}
+
+/// interp1()'s fraction t = (x - xs[i]) / (xs[i+1] - xs[i]) over a lane given its segments.
+template <std::size_t N>
+inline void lerp_t_lanes(const std::array<double, N>& xs, const lanes::Mask& i, const lanes::V& x,
+                         lanes::V& t) noexcept
+{
+    lanes::V x0, x1;
+    gather(xs.data(), i, x0);
+    gather(xs.data() + 1, i, x1);
+    t = (x - x0) / (x1 - x0);
+}
+
+/// interp1()'s ys[i] + t (ys[i+1] - ys[i]) over a lane (one t for every table on the same
+/// breakpoints, as the scalar path shares it).
+template <std::size_t N>
+inline void lerp_lanes(const std::array<double, N>& ys, const lanes::Mask& i, const lanes::V& t,
+                       lanes::V& out) noexcept
+{
+    lanes::V y0, y1;
+    gather(ys.data(), i, y0);
+    gather(ys.data() + 1, i, y1);
     out = y0 + t * (y1 - y0);
 }
 
-/// interp2() over a lane: the same arithmetic, the cells gathered by index.
+/// interp2() over a lane, the table given row-major as one array (`flat`, R x C): the same
+/// arithmetic, each corner of the cell gathered by one flat index (GCC left the two-index
+/// form as eight masked loads per value).
 template <std::size_t R, std::size_t C>
 inline void interp2_lanes(const std::array<double, R>& xs, const std::array<double, C>& ys,
-                          const std::array<std::array<double, C>, R>& table, const lanes::V& x, const lanes::V& y,
+                          const std::array<double, R * C>& flat, const lanes::V& x, const lanes::V& y,
                           lanes::V& out) noexcept
 {
     lanes::Mask i, j;
     segment_lanes(xs, x, i);
     segment_lanes(ys, y, j);
-    lanes::V x0, x1, y0, y1, t00, t01, t10, t11;
-    for (int k = 0; k < lanes::width; ++k) {
-        const auto a = static_cast<std::size_t>(i[k]), b = static_cast<std::size_t>(j[k]);
-        x0[k] = xs[a], x1[k] = xs[a + 1], y0[k] = ys[b], y1[k] = ys[b + 1];
-        t00[k] = table[a][b], t01[k] = table[a][b + 1], t10[k] = table[a + 1][b], t11[k] = table[a + 1][b + 1];
-    }
-    const lanes::V tx = (x - x0) / (x1 - x0);
-    const lanes::V ty = (y - y0) / (y1 - y0);
+    const lanes::Mask cell = i * static_cast<long long>(C) + j;
+    lanes::V tx, ty, t00, t01, t10, t11;
+    lerp_t_lanes(xs, i, x, tx);
+    lerp_t_lanes(ys, j, y, ty);
+    gather(flat.data(), cell, t00);
+    gather(flat.data() + 1, cell, t01);
+    gather(flat.data() + C, cell, t10);
+    gather(flat.data() + C + 1, cell, t11);
     const lanes::V lo = t00 + ty * (t01 - t00);
     const lanes::V hi = t10 + ty * (t11 - t10);
     out = lo + tx * (hi - lo);
@@ -208,6 +225,8 @@ public:
         torque_k_ = 4.0 / (pi * pi * pi) * r * r * r * r * r;
         inv_inertia_ = 1.0 / (p_.engine_inertia + p_.prop_inertia);
         sqrt_tsl_ = std::sqrt(p_.table_temperature);
+        for (std::size_t i = 0; i < p_.rpm.size(); ++i)
+            for (std::size_t k = 0; k < p_.map_kpa.size(); ++k) power_flat_[i * p_.map_kpa.size() + k] = p_.power_w[i][k];
     }
     void validate() const { p_.validate(); }
     const PistonPropellerParams& params() const noexcept { return p_; }
@@ -246,7 +265,8 @@ public:
     }
 
     /// evaluate() over a lane (FixedWing::derivative_batch): thrust, roll torque and omega_dot
-    /// only, with evaluate()'s arithmetic (table cells gathered by index), so equal lane by lane.
+    /// only, with evaluate()'s arithmetic (table cells gathered by index, the advance-ratio
+    /// fraction shared by CT and CP as there), so equal lane by lane.
     void evaluate_lanes(const lanes::V& va, const lanes::V& omega, const lanes::V& throttle, const lanes::V& rho,
                         const lanes::V& pressure, const lanes::V& temperature, lanes::V& thrust,
                         lanes::V& roll_torque, lanes::V& omega_dot) const noexcept
@@ -258,11 +278,12 @@ public:
         const lanes::V m = throttle * (pressure / 1000.0 - lo) + lo;
         const lanes::V map = m > lo ? m : zero + lo;
         lanes::Mask seg;
-        lanes::V ct, cp, power, sqrt_t;
+        lanes::V tj, ct, cp, power, sqrt_t;
         detail::segment_lanes(p_.advance_ratio, j, seg); // shared by CT and CP
-        detail::lerp_lanes(p_.advance_ratio, p_.thrust_coeff, seg, j, ct);
-        detail::lerp_lanes(p_.advance_ratio, p_.power_coeff, seg, j, cp);
-        detail::interp2_lanes(p_.rpm, p_.map_kpa, p_.power_w, lanes::V(om * (30.0 / pi)), map, power);
+        detail::lerp_t_lanes(p_.advance_ratio, seg, j, tj);
+        detail::lerp_lanes(p_.thrust_coeff, seg, tj, ct);
+        detail::lerp_lanes(p_.power_coeff, seg, tj, cp);
+        detail::interp2_lanes(p_.rpm, p_.map_kpa, power_flat_, lanes::V(om * (30.0 / pi)), map, power);
         lanes::sqrt(temperature, sqrt_t);
         const lanes::V rho_om2 = rho * om * om;
         thrust = thrust_k_ * rho_om2 * ct;
@@ -286,6 +307,10 @@ public:
 private:
     PistonPropellerParams p_;
     double thrust_k_ = 0, torque_k_ = 0, inv_inertia_ = 0, sqrt_tsl_ = 0;
+    /// power_w row-major in one array: the lanes gather a cell by one index.
+    std::array<double, std::tuple_size_v<decltype(PistonPropellerParams::rpm)> *
+                           std::tuple_size_v<decltype(PistonPropellerParams::map_kpa)>>
+        power_flat_{};
 };
 
 /// Beard & McLain 2nd-edition quasi-steady DC motor + propeller (aerosonde.md §3.2-3.3).
