@@ -3,13 +3,13 @@
 // Floors: issue #5, one 40-step Aerosonde rollout < 20 us on one core; issue #13, the same inside
 // a batch of 48 (BatchRollout/48, counter per_candidate_us) <= 2 us per candidate, next to the
 // scalar figure (ScalarRollout/48) and the arithmetic limit (PeakMulAdd/*: flops_per_s).
-// flops_per_derivative: executed floating-point operations per column of derivative_batch,
-// counted from the compiled code by bench/count_flops.py (straight-line code: static = dynamic
-// count; every SSE/AVX arithmetic instruction counts its lanes, an FMA 2 per lane, divisions and
-// square roots 1 per lane; compares, selects, moves and conversions 0), divided by the 8 columns
-// of one lane block (lanes_lift counted as its linear-lift part: 16 of its 616, the stall model is
-// skipped for the AeroSim airframe). The figure below is that count for the default build (SSE2);
-// with -march=native (MMS_NATIVE_ARCH) FMA contraction lowers the instruction count, not the work.
+// flops_per_derivative: executed floating-point operations per column of one derivative (one RK4
+// stage; the stage sums are not counted), counted from the compiled code by bench/count_flops.py
+// (straight-line code: static = dynamic count; every SSE/AVX arithmetic instruction counts its
+// lanes, an FMA 2 per lane, divisions and square roots 1 per lane; compares, selects, moves and
+// conversions 0) from derive_lanes<true, true> and its callees, divided by the 8 columns of one
+// AVX-512 lane block (lanes_lift counted as its linear-lift part: 16 of its 568, the stall model is
+// skipped for the AeroSim airframe). FMA contraction lowers the instruction count, not the work.
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -162,7 +162,9 @@ BENCHMARK(BM_PointMassRollout40)->Unit(benchmark::kMicrosecond);
 // (<= 2 us); the scalar figure is BM_AerosondeRollout40 / ScalarRollout/48 below. flops_per_s =
 // derivatives_per_s x flops_per_derivative: divide by PeakMulAdd's flops_per_s for the fraction
 // of the arithmetic limit.
-constexpr double flops_per_derivative = 682.0; // (2875 + 762 + 1800 + 16) / 8, default AeroSim Aerosonde, SSE2 build
+// (5089 - 568 + 16) / 8, default AeroSim Aerosonde, -march=native (AVX-512) build; 682 before
+// issue #13's fdlibm sin/cos kernels and one-division atan2.
+constexpr double flops_per_derivative = 567.0;
 static void BM_BatchRollout(benchmark::State& st)
 {
     const auto& s = setup();
