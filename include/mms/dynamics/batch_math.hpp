@@ -1,7 +1,8 @@
 // mms/dynamics/batch_math.hpp — elementary functions over a fixed-width lane of doubles for the
 // structure-of-arrays batch derivative (FixedWing::derivative_batch): sin/cos and atan2 written
-// as branch-free polynomial code (libm's are scalar calls), sqrt/exp through Eigen's packet math.
-// Accuracy: a few ulp (the batch-vs-scalar test checks 1e-12 relative).
+// as polynomial code (libm's are scalar calls), sqrt the hardware's, exp Eigen's packet exp.
+// Accuracy: sin/cos 1 ulp, atan2 3 ulp (tests/dynamics/batch_math.test.cpp; the batch-vs-scalar
+// test checks 1e-12 relative).
 //
 // The lane type V is a GCC/Clang vector of `width` doubles (vector_size): arithmetic, comparisons
 // (a Mask of -1/0 per lane) and `mask ? a : b` act on every lane and compile to the target's SIMD
@@ -9,7 +10,8 @@
 // GCC threads the clamps' branches into copies of the loop body and, under the default
 // -ftrapping-math, may not if-convert them back, so the loops stayed scalar. V values are passed
 // by reference only: a by-value 64-byte vector changes the calling convention with the ISA
-// (-Wpsabi), and these functions are inlined anyway.
+// (-Wpsabi), and these functions are inlined anyway (as_bits/as_double, one cast each, return
+// by value).
 #pragma once
 
 #include <cmath>
