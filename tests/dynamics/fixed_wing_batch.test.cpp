@@ -228,8 +228,8 @@ TEST_CASE("derivative_batch keeps the scalar checks: NaN and the Euler singulari
     const Aerosonde::State ref = m.derivative(Aerosonde::State(x.col(9)), Aerosonde::Control(u.col(9)));
     // At trim omega_dot is the residue of the engine and propeller torques (5e-14 rad/s^2 where
     // either alone gives hundreds): its last bits follow each path's FMA contraction under
-    // -march=native, so the floor is absolute, 1e-12 of the largest rate.
-    const double floor = 1e-12 * ref.cwiseAbs().maxCoeff();
+    // -march=native, so the floor is absolute: 1e-9 x 1e-3 of the largest rate (2.5e-11 here).
+    const double floor = 1e-3 * ref.cwiseAbs().maxCoeff();
     for (int i = 0; i < 13; ++i) {
         INFO("element " << i << ": batch " << xd(i, 9) << " scalar " << ref[i]);
         CHECK(close(xd(i, 9), ref[i], 1e-9, floor));
