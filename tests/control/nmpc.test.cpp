@@ -92,6 +92,12 @@ TEST_CASE("nmpc: results are bit-identical for 1 and 2 threads and any block siz
     CHECK(a.second == b.second);
     CHECK(a.first == c.first);
     CHECK(a.first == d.first);
+    // 0: one block per thread (the default), so the block size follows the thread count.
+    const auto e = run(1, 0), f = run(2, 0), g = run(3, 0);
+    CHECK(a.first == e.first);
+    CHECK(a.first == f.first);
+    CHECK(a.first == g.first);
+    CHECK(a.second == g.second);
 }
 
 TEST_CASE("nmpc: an infinite slope weight holds the commands", "[control][nmpc]")

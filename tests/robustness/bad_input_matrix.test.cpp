@@ -441,8 +441,8 @@ TEST_CASE("bad input: NMPC", "[robustness][bad_input][control]")
         s.horizon.integration_hz = -40.0;
         EXPECT_ERROR(make(s), "Horizon");
         s = st;
-        s.block_size = 0;
-        EXPECT_ERROR(make(s), "block_size must be in [1, 4096]");
+        s.block_size = -1;
+        EXPECT_ERROR(make(s), "block_size must be 0 (one block per thread) or in [1, 4096], got -1");
     }
     SECTION("wrong sizes")
     {

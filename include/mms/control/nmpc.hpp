@@ -4,13 +4,14 @@
 // (eq. 10-11); any optim::Optimizer picks the best, warm-started from the shifted previous
 // solution; the commands until the next solve follow the chosen profile.
 //
-// Batch path: the population is rolled out in fixed blocks of candidates with dynamics::Rk4Batch
-// (the model's derivative_batch when it has one, one column per candidate), the blocks spread
-// over a ThreadPool; each candidate's cost depends on its own column only, so results are
+// Batch path: the population is rolled out in blocks of candidates with dynamics::Rk4Batch
+// (the model's derivative_batch when it has one, one column per candidate), by default one
+// block per thread of a ThreadPool; each candidate's cost depends on its own column only, so results are
 // bit-identical whatever the thread count. All scratch is held by the controller: no allocation
 // per solve after the first (the optimizer's own buffers are the optimizer's business).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <span>
@@ -23,6 +24,7 @@
 #include "mms/control/flight_sample.hpp"
 #include "mms/core/error.hpp"
 #include "mms/core/thread_pool.hpp"
+#include "mms/dynamics/batch_math.hpp"
 #include "mms/dynamics/concepts.hpp"
 #include "mms/dynamics/integrators.hpp"
 #include "mms/guidance/reference.hpp"
@@ -40,13 +42,17 @@ struct NmpcSettings {
     Eigen::VectorXd command_lower, command_upper; ///< eq. 12; empty: the model's bounds
     optim::Budget budget = optim::Budget::generations(60);
     /// Candidates rolled out together (one Rk4Batch): the unit of work spread over threads.
-    Eigen::Index block_size = 16;
+    /// 0 (the default) splits each population into one block per pool thread, rounded up to whole
+    /// lane vectors: 48 candidates are 2 x 24 on 2 threads. A fixed 16 left one of 2 threads
+    /// idle a third of the time (3 blocks). Results do not depend on it (columns are independent).
+    Eigen::Index block_size = 0;
 
     void validate() const
     {
         horizon.validate();
         budget.validate();
-        MMS_CHECK(block_size >= 1 && block_size <= 4096, "NmpcSettings: block_size must be in [1, 4096], got ", block_size);
+        MMS_CHECK(block_size >= 0 && block_size <= 4096,
+                  "NmpcSettings: block_size must be 0 (one block per thread) or in [1, 4096], got ", block_size);
     }
 };
 
@@ -128,7 +134,7 @@ public:
         decision_.setZero(profile_.decision_dim());
         warm_.setZero(profile_.decision_dim());
         scratch_.resize(pool_ ? pool_->size() : 1);
-        for (auto& s : scratch_) s.init(profile_, settings_.block_size);
+        single_.init(profile_, 1);
         record_.resize(static_cast<std::size_t>(steps_) + 1);
         sol_.predicted.resize(static_cast<std::size_t>(steps_) + 1);
         sol_.commands.resize(static_cast<std::size_t>(steps_));
@@ -218,7 +224,7 @@ public:
         begin_solve();
         double c = 0.0;
         Eigen::Map<const Eigen::MatrixXd> pop(decision.data(), decision.size(), 1);
-        run_block(pop, 0, 1, scratch_[0], &c, nullptr);
+        run_block(pop, 0, 1, single_, &c, nullptr);
         ref_ = nullptr;
         return c;
     }
@@ -302,8 +308,10 @@ private:
     {
         MMS_CHECK(pop.rows() == profile_.decision_dim() && costs.size() == pop.cols(), "Nmpc objective: population ",
                   pop.rows(), " x ", pop.cols(), " with ", costs.size(), " costs");
-        const Eigen::Index b = settings_.block_size, m = pop.cols();
+        const Eigen::Index m = pop.cols(), b = block_for(m);
         const auto blocks = static_cast<std::size_t>((m + b - 1) / b);
+        for (auto& s : scratch_) // allocates only when the block size changes (the first solve)
+            if (s.x.cols() != b) s.init(profile_, b);
         auto body = [&](std::size_t i, std::size_t worker) {
             const Eigen::Index j0 = static_cast<Eigen::Index>(i) * b;
             run_block_safe(pop, j0, std::min(b, m - j0), scratch_[worker], costs.data() + j0);
@@ -312,6 +320,16 @@ private:
             pool_->parallel_for(blocks, body);
         else
             for (std::size_t i = 0; i < blocks; ++i) body(i, 0);
+    }
+
+    /// The block size for a population of m: the setting, or m split over the pool's threads.
+    Eigen::Index block_for(Eigen::Index m) const noexcept
+    {
+        if (settings_.block_size > 0) return settings_.block_size;
+        const auto threads = static_cast<Eigen::Index>(pool_ ? pool_->size() : 1);
+        constexpr Eigen::Index w = dynamics::lanes::width;
+        const Eigen::Index per_thread = std::max<Eigen::Index>(1, (m + threads - 1) / threads);
+        return std::min<Eigen::Index>(4096, (per_thread + w - 1) / w * w);
     }
 
     /// A block whose rollout throws (a candidate drove the model to a non-finite state) is
@@ -372,7 +390,7 @@ private:
         double c = 0.0;
         Eigen::Map<const Eigen::MatrixXd> pop(decision_.data(), decision_.size(), 1);
         try {
-            run_block(pop, 0, 1, scratch_[0], &c, &record_);
+            run_block(pop, 0, 1, single_, &c, &record_);
             for (std::size_t k = 0; k < record_.size(); ++k) sol_.predicted[k] = record_[k];
         } catch (const Error&) {
             for (auto& p : sol_.predicted) p = x0_; // the held command diverged: nothing to show
@@ -396,7 +414,8 @@ private:
     State x0_ = State::Zero();
     double t0_ = 0.0;
     const guidance::ReferenceWindow* ref_ = nullptr;
-    std::vector<Scratch> scratch_;
+    std::vector<Scratch> scratch_; ///< one per pool thread
+    Scratch single_;               ///< one candidate: evaluate() and the recorded prediction
     std::vector<State> record_;
     Solution sol_;
 };

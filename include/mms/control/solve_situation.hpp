@@ -99,7 +99,7 @@ struct SolveSituation {
 
     /// The NMPC settings of the solve (budget and block size are the caller's).
     [[nodiscard]] NmpcSettings nmpc_settings(optim::Budget budget = optim::Budget::generations(60),
-                                             Eigen::Index block_size = 16) const
+                                             Eigen::Index block_size = 0) const
     {
         NmpcSettings s;
         s.horizon = horizon;
@@ -199,7 +199,7 @@ template <optim::Optimizer O>
 [[nodiscard]] Nmpc<dynamics::Aerosonde, O, SituationCost> make_nmpc(const SolveSituation& s, O optimizer,
                                                                     optim::Budget budget = optim::Budget::generations(60),
                                                                     ThreadPool* pool = nullptr,
-                                                                    Eigen::Index block_size = 16)
+                                                                    Eigen::Index block_size = 0)
 {
     Nmpc<dynamics::Aerosonde, O, SituationCost> ctl(s.model(), std::move(optimizer), s.objective_cost(),
                                                     s.nmpc_settings(budget, block_size), pool);
