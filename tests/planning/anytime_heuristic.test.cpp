@@ -21,7 +21,7 @@ terrain::ElevationGrid ridge_map()
     });
 }
 
-GoalRegion goal_at(const Vec3& p)
+GoalRegion goal_150m(const Vec3& p)
 {
     GoalRegion g;
     g.position = p;
@@ -38,7 +38,7 @@ TEST_CASE("anytime KA*: greedy first, never worse than any stage, bounded by its
     const KinematicModel model;
     const TerrainValidity valid(grid, vs(100.0, 1200.0));
     const KinematicModel::State s0{Vec3(500, 2500, 300), 0.0, 0.0};
-    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    const GoalRegion goal = goal_150m(Vec3(3500, 2500, 300));
     AnytimeSettings as;
     as.total_expansions = 15000;
     const auto r = plan_anytime(model, valid, s0, goal, as);
@@ -108,7 +108,7 @@ TEST_CASE("terrain heuristic: knows the mesa and the climb, stays below every pa
     });
     const KinematicModel model;
     const TerrainValidity valid(grid, vs(100.0, 1200.0));
-    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    const GoalRegion goal = goal_150m(Vec3(3500, 2500, 300));
     AStarCostSettings cs;
     cs.terrain_heuristic = true;
     cs.terrain.cell_m = 200.0;
@@ -134,7 +134,7 @@ TEST_CASE("terrain heuristic: knows the mesa and the climb, stays below every pa
         CHECK(with_table.heuristic(model, s, goal) >= flat.heuristic(model, s, goal));
     }
     // A goal it was not built for is not served from the cache.
-    CHECK_FALSE(with_table.terrain_table()->built_for(goal_at(Vec3(3500, 2000, 300))));
+    CHECK_FALSE(with_table.terrain_table()->built_for(goal_150m(Vec3(3500, 2000, 300))));
 }
 
 TEST_CASE("terrain heuristic: a window and a sky slab keep it a lower bound", "[planning][heuristic]")
@@ -147,7 +147,7 @@ TEST_CASE("terrain heuristic: a window and a sky slab keep it a lower bound", "[
     });
     const KinematicModel model;
     const TerrainValidity valid(grid, vs(100.0, 1200.0));
-    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    const GoalRegion goal = goal_150m(Vec3(3500, 2500, 300));
     const AStarCost flat{};
     AnytimeSettings as;
     as.total_expansions = 3000;
@@ -188,7 +188,7 @@ TEST_CASE("terrain heuristic: the lazy backward search answers in any order, a l
     });
     const KinematicModel model;
     const TerrainValidity valid(grid, vs(100.0, 1200.0));
-    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    const GoalRegion goal = goal_150m(Vec3(3500, 2500, 300));
     const Vec3 p(500, 2500, 300);
     std::vector<Vec3> queries;
     for (double n = 100; n < 4000; n += 300)

@@ -14,7 +14,7 @@ using namespace mms::planning::test;
 
 namespace {
 
-GoalRegion goal_at(const Vec3& p)
+GoalRegion shot_goal(const Vec3& p)
 {
     GoalRegion g;
     g.position = p;
@@ -42,7 +42,7 @@ TEST_CASE("Dubins shot: the climb angle within the limits, loops when the height
     int looped = 0;
     for (int k = 0; k < 500; ++k) {
         const Vec3 p(rng.uniform(-3000, 3000), rng.uniform(-3000, 3000), rng.uniform(0, 1500));
-        const GoalRegion goal = goal_at(Vec3(0, 0, 700));
+        const GoalRegion goal = shot_goal(Vec3(0, 0, 700));
         const auto shot = dubins_shot(p, rng.uniform(-pi, pi), goal, r, up, down, s);
         if (!shot) continue;
         INFO("k " << k);
@@ -58,13 +58,13 @@ TEST_CASE("Dubins shot: the climb angle within the limits, loops when the height
     CHECK(looped > 0); // some starts are too high or low for the straight Dubins length
     // Too much height for max_loops circles: no shot.
     s.max_loops = 1;
-    CHECK_FALSE(dubins_shot(Vec3(0, 300, 3000), 0.0, goal_at(Vec3(0, 0, 0)), r, up, down, s));
+    CHECK_FALSE(dubins_shot(Vec3(0, 300, 3000), 0.0, shot_goal(Vec3(0, 0, 0)), r, up, down, s));
 }
 
 TEST_CASE("KA* with the shot: ends on it, feasible, cheaper search, and a ridge blocks it", "[planning][dubins]")
 {
     const KinematicModel model;
-    const GoalRegion goal = goal_at(Vec3(3500, 3000, 400));
+    const GoalRegion goal = shot_goal(Vec3(3500, 3000, 400));
     const KinematicModel::State s0{Vec3(500, 1000, 300), 0.0, 0.0};
 
     SECTION("open ground: the shot from the start, feasible, its cost included")
@@ -95,7 +95,7 @@ TEST_CASE("KA* with the shot: ends on it, feasible, cheaper search, and a ridge 
         const auto grid = flat_grid(81, 81, 50.0);
         const TerrainValidity valid(grid, vs(100.0, 2000.0));
         const KinematicModel::State high{Vec3(1500, 1500, 1400), 0.0, 0.0};
-        const GoalRegion low = goal_at(Vec3(2500, 2500, 300));
+        const GoalRegion low = shot_goal(Vec3(2500, 2500, 300));
         KinematicAStar shot(model, AStarCost{}, valid, with_shot(1));
         const auto a = shot.plan(high, low);
         REQUIRE(a);

@@ -96,7 +96,7 @@ struct SteepDescender : KinematicModel {
     double min_climb_angle() const { return -deg_to_rad(12.0); }
 };
 
-GoalRegion goal_at(const Vec3& p)
+GoalRegion goal_100m(const Vec3& p)
 {
     GoalRegion g;
     g.position = p;
@@ -112,7 +112,7 @@ TEST_CASE("verifier: limits from the model let a variable-speed model pass", "[p
     const auto grid = flat_grid(50, 50, 100.0);
     const VariableSpeedModel model;
     const VariableSpeedModel::State s0{Vec3(500, 500, 300), 0.0, 20.0};
-    const GoalRegion goal = goal_at(Vec3(3500, 2500, 300));
+    const GoalRegion goal = goal_100m(Vec3(3500, 2500, 300));
     SearchSettings ss;
     ss.max_expansions = 50000;
     KinematicAStar planner(model, AStarCost{}, TerrainValidity(grid, vs(100.0)), ss);
@@ -148,15 +148,15 @@ TEST_CASE("verifier: the descent limit comes from min_climb_angle() when the mod
     const SteepDescender steep;     // descends at up to 12 deg
     CHECK(feasibility_limits(steep, 100.0).descent() == Approx(deg_to_rad(12.0)));
     CHECK(feasibility_limits(steep, 100.0).max_climb_rad == Approx(deg_to_rad(6.0)));
-    const auto ok = verify_path(p, grid, steep, 100.0, Vec3(100, 500, 1000), goal_at(end));
+    const auto ok = verify_path(p, grid, steep, 100.0, Vec3(100, 500, 1000), goal_100m(end));
     for (const auto& v : ok.violations) UNSCOPED_INFO(v);
     CHECK(ok.feasible);
-    const auto bad = verify_path(p, grid, symmetric, 100.0, Vec3(100, 500, 1000), goal_at(end));
+    const auto bad = verify_path(p, grid, symmetric, 100.0, Vec3(100, 500, 1000), goal_100m(end));
     CHECK_FALSE(bad.feasible);
     CHECK(bad.min_gamma_rad == Approx(-deg_to_rad(10.0)));
     // Climbing at 10 deg is still beyond the steep descender's climb limit.
     const Path up = straight_path(deg_to_rad(10.0));
-    CHECK_FALSE(verify_path(up, grid, steep, 100.0, Vec3(100, 500, 1000), goal_at(up.dense().back().position)).feasible);
+    CHECK_FALSE(verify_path(up, grid, steep, 100.0, Vec3(100, 500, 1000), goal_100m(up.dense().back().position)).feasible);
 }
 
 TEST_CASE("KA* and the grid baselines refuse a start or goal above the ceiling", "[planning][ceiling]")
@@ -170,7 +170,7 @@ TEST_CASE("KA* and the grid baselines refuse a start or goal above the ceiling",
     for (double z : {99999.0, 1e12, 2700.0}) {
         INFO("goal altitude " << z);
         try {
-            (void)planner.plan(s0, goal_at(Vec3(3000, 3000, z)));
+            (void)planner.plan(s0, goal_100m(Vec3(3000, 3000, z)));
             FAIL("a goal above the ceiling was accepted");
         } catch (const Error& e) {
             CHECK(std::string(e.what()).find("ceiling") != std::string::npos);
@@ -179,16 +179,16 @@ TEST_CASE("KA* and the grid baselines refuse a start or goal above the ceiling",
     }
     KinematicModel::State high = s0;
     high.position.z() = 5000.0;
-    CHECK_THROWS_WITH(planner.plan(high, goal_at(Vec3(3000, 3000, 800))), Catch::Contains("ceiling"));
+    CHECK_THROWS_WITH(planner.plan(high, goal_100m(Vec3(3000, 3000, 800))), Catch::Contains("ceiling"));
     // Below the ceiling the same goal plans.
-    CHECK(planner.plan(s0, goal_at(Vec3(3000, 3000, 800))));
+    CHECK(planner.plan(s0, goal_100m(Vec3(3000, 3000, 800))));
     // An explicit ceiling wins, and the grid baselines refuse the same way.
     KinematicAStar low(model, AStarCost{}, TerrainValidity(grid, vs(100.0, 1000.0)));
-    CHECK_THROWS_WITH(low.plan(s0, goal_at(Vec3(3000, 3000, 1200))), Catch::Contains("ceiling 1000"));
+    CHECK_THROWS_WITH(low.plan(s0, goal_100m(Vec3(3000, 3000, 1200))), Catch::Contains("ceiling 1000"));
     GridSearchSettings gs;
     gs.min_clearance_m = 100.0;
     GridAStar astar(grid, gs);
-    CHECK_THROWS_WITH(astar.plan(s0.position, goal_at(Vec3(3000, 3000, 1e12))), Catch::Contains("ceiling"));
+    CHECK_THROWS_WITH(astar.plan(s0.position, goal_100m(Vec3(3000, 3000, 1e12))), Catch::Contains("ceiling"));
     ThetaStar theta(grid, gs);
-    CHECK_THROWS_WITH(theta.plan(Vec3(500, 500, 99999.0), goal_at(Vec3(3000, 3000, 800))), Catch::Contains("ceiling"));
+    CHECK_THROWS_WITH(theta.plan(Vec3(500, 500, 99999.0), goal_100m(Vec3(3000, 3000, 800))), Catch::Contains("ceiling"));
 }

@@ -15,32 +15,32 @@ using mms::testing::check_dynamics;
 
 namespace {
 
-enum class Flaw { none, allocates, nan_at_bound, batch_differs, impure };
+enum class DynamicsFlaw { none, allocates, nan_at_bound, batch_differs, impure };
 
 const Eigen::VectorXd* volatile g_escape = nullptr; // keeps the flawed model's heap use observable
 
 /// x'' = -x + u with |u| <= 1, broken in one way.
-template <Flaw flaw>
+template <DynamicsFlaw flaw>
 struct Oscillator {
     using State = Eigen::Matrix<double, 2, 1>;
     using Control = Eigen::Matrix<double, 1, 1>;
     mutable double drift = 0.0;
     State derivative(const State& x, const Control& u) const
     {
-        if constexpr (flaw == Flaw::allocates) {
+        if constexpr (flaw == DynamicsFlaw::allocates) {
             const Eigen::VectorXd scratch = Eigen::VectorXd::Constant(2, u[0]); // heap, every call
             g_escape = &scratch;
             return {x[1], -x[0] + scratch[1]};
         }
-        if constexpr (flaw == Flaw::impure) drift += 1e-9;
-        if (flaw == Flaw::nan_at_bound && u[0] >= 1.0) return {x[1], std::sqrt(-u[0])};
+        if constexpr (flaw == DynamicsFlaw::impure) drift += 1e-9;
+        if (flaw == DynamicsFlaw::nan_at_bound && u[0] >= 1.0) return {x[1], std::sqrt(-u[0])};
         return {x[1], -x[0] + u[0] + drift};
     }
     void derivative_batch(const dynamics::StateBatch<Oscillator>& x, const dynamics::ControlBatch<Oscillator>& u,
                           dynamics::StateBatch<Oscillator>& xd) const
     {
         for (Eigen::Index k = 0; k < x.cols(); ++k) xd.col(k) = derivative(x.col(k), u.col(k));
-        if constexpr (flaw == Flaw::batch_differs) xd(1, x.cols() - 1) += 1e-6;
+        if constexpr (flaw == DynamicsFlaw::batch_differs) xd(1, x.cols() - 1) += 1e-6;
     }
     Control control_lower() const { return Control(-1.0); }
     Control control_upper() const { return Control(1.0); }
@@ -70,14 +70,14 @@ TEST_CASE("allocation counter sees Eigen's malloc, not only operator new", "[tes
 
 TEST_CASE("dynamics kit: each broken rule is named", "[testing][dynamics]")
 {
-    const auto good = check_dynamics(Oscillator<Flaw::none>{}, x0, u0);
+    const auto good = check_dynamics(Oscillator<DynamicsFlaw::none>{}, x0, u0);
     INFO(good.to_string());
     CHECK(good.ok());
     CHECK(good.skipped_count() == 0);
-    CHECK(check_dynamics(Oscillator<Flaw::allocates>{}, x0, u0).broke("dynamics.rollout.no_allocation"));
-    CHECK(check_dynamics(Oscillator<Flaw::nan_at_bound>{}, x0, u0).broke("dynamics.bounds.finite_at_bounds"));
-    CHECK(check_dynamics(Oscillator<Flaw::batch_differs>{}, x0, u0).broke("dynamics.batch.equals_scalar"));
-    CHECK(check_dynamics(Oscillator<Flaw::impure>{}, x0, u0).broke("dynamics.derivative.pure"));
-    const auto outside = check_dynamics(Oscillator<Flaw::none>{}, x0, Eigen::Matrix<double, 1, 1>(3.0));
+    CHECK(check_dynamics(Oscillator<DynamicsFlaw::allocates>{}, x0, u0).broke("dynamics.rollout.no_allocation"));
+    CHECK(check_dynamics(Oscillator<DynamicsFlaw::nan_at_bound>{}, x0, u0).broke("dynamics.bounds.finite_at_bounds"));
+    CHECK(check_dynamics(Oscillator<DynamicsFlaw::batch_differs>{}, x0, u0).broke("dynamics.batch.equals_scalar"));
+    CHECK(check_dynamics(Oscillator<DynamicsFlaw::impure>{}, x0, u0).broke("dynamics.derivative.pure"));
+    const auto outside = check_dynamics(Oscillator<DynamicsFlaw::none>{}, x0, Eigen::Matrix<double, 1, 1>(3.0));
     CHECK(outside.broke("dynamics.bounds.sample_inside"));
 }

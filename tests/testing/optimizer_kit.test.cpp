@@ -16,10 +16,10 @@ using mms::testing::check_optimizer;
 
 namespace {
 
-enum class Flaw { none, leaves_box, reports_last, overspends, scores_nan_best, ignores_warm_start };
+enum class OptimizerFlaw { none, leaves_box, reports_last, overspends, scores_nan_best, ignores_warm_start };
 
 /// Uniform random search in batches of 16, correct unless `flaw` breaks one rule.
-template <Flaw flaw>
+template <OptimizerFlaw flaw>
 struct RandomSearch {
     std::uint64_t seed = 0;
 
@@ -36,13 +36,13 @@ struct RandomSearch {
         Rng rng(seed);
         Eigen::MatrixXd pop(b.dim(), 16);
         Eigen::VectorXd cost(16);
-        const std::int64_t cap = flaw == Flaw::overspends ? budget.max_evaluations + 16 : budget.max_evaluations;
+        const std::int64_t cap = flaw == OptimizerFlaw::overspends ? budget.max_evaluations + 16 : budget.max_evaluations;
         for (std::int64_t g = 0; r.evaluations < cap; ++g) {
             const auto m = static_cast<Eigen::Index>(std::min<std::int64_t>(16, cap - r.evaluations));
             for (Eigen::Index j = 0; j < m; ++j)
                 for (Eigen::Index i = 0; i < b.dim(); ++i)
-                    pop(i, j) = rng.uniform(b.lower(i), b.upper(i)) + (flaw == Flaw::leaves_box ? 1e-3 : 0.0);
-            if (g == 0 && warm.size() && flaw != Flaw::ignores_warm_start) pop.col(0) = r.x;
+                    pop(i, j) = rng.uniform(b.lower(i), b.upper(i)) + (flaw == OptimizerFlaw::leaves_box ? 1e-3 : 0.0);
+            if (g == 0 && warm.size() && flaw != OptimizerFlaw::ignores_warm_start) pop.col(0) = r.x;
             f(pop.leftCols(m), cost.head(m));
             r.evaluations += m;
             ++r.generations;
@@ -50,11 +50,11 @@ struct RandomSearch {
                 const bool finite = std::isfinite(cost[j]);
                 if (!finite) ++r.nan_count;
                 // The flaw: a NaN beats everything and, once kept, nothing beats it.
-                const bool better = flaw == Flaw::scores_nan_best && std::isnan(cost[j]) ? !std::isnan(r.cost)
+                const bool better = flaw == OptimizerFlaw::scores_nan_best && std::isnan(cost[j]) ? !std::isnan(r.cost)
                                                                                           : (finite && cost[j] < r.cost);
-                if (better || flaw == Flaw::reports_last) {
+                if (better || flaw == OptimizerFlaw::reports_last) {
                     r.cost = cost[j];
-                    if (flaw != Flaw::reports_last) r.x = pop.col(j);
+                    if (flaw != OptimizerFlaw::reports_last) r.x = pop.col(j);
                 }
             }
             r.status = std::isfinite(r.cost) ? OptimStatus::max_evaluations : OptimStatus::no_finite_cost;
@@ -71,7 +71,7 @@ struct RandomSearch {
     }
 };
 
-template <Flaw flaw>
+template <OptimizerFlaw flaw>
 auto factory()
 {
     return [](std::uint64_t seed) { return RandomSearch<flaw>{seed}; };
@@ -79,11 +79,11 @@ auto factory()
 
 } // namespace
 
-static_assert(Optimizer<RandomSearch<Flaw::none>>);
+static_assert(Optimizer<RandomSearch<OptimizerFlaw::none>>);
 
 TEST_CASE("optimizer kit: a correct random search keeps every rule", "[testing][optimizer]")
 {
-    const auto rep = check_optimizer(factory<Flaw::none>(), "random search");
+    const auto rep = check_optimizer(factory<OptimizerFlaw::none>(), "random search");
     INFO(rep.to_string());
     CHECK(rep.ok());
     CHECK(rep.held_count() >= 20);
@@ -91,26 +91,26 @@ TEST_CASE("optimizer kit: a correct random search keeps every rule", "[testing][
 
 TEST_CASE("optimizer kit: each broken rule is named", "[testing][optimizer]")
 {
-    const auto box = check_optimizer(factory<Flaw::leaves_box>());
+    const auto box = check_optimizer(factory<OptimizerFlaw::leaves_box>());
     CHECK(box.broke("optimizer.bounds.evaluated_inside"));
     CHECK(box.broke("optimizer.bounds.result_inside"));
-    const auto last = check_optimizer(factory<Flaw::reports_last>());
+    const auto last = check_optimizer(factory<OptimizerFlaw::reports_last>());
     CHECK(last.broke("optimizer.result.cost_is_objective"));
-    const auto spend = check_optimizer(factory<Flaw::overspends>());
+    const auto spend = check_optimizer(factory<OptimizerFlaw::overspends>());
     CHECK(spend.broke("optimizer.budget.max_evaluations"));
     CHECK(spend.broke("optimizer.budget.odd_max_evaluations"));
-    const auto nan = check_optimizer(factory<Flaw::scores_nan_best>());
+    const auto nan = check_optimizer(factory<OptimizerFlaw::scores_nan_best>());
     CHECK(nan.broke("optimizer.nan.never_chosen"));
-    const auto warm = check_optimizer(factory<Flaw::ignores_warm_start>());
+    const auto warm = check_optimizer(factory<OptimizerFlaw::ignores_warm_start>());
     CHECK(warm.broke("optimizer.warm_start.scored"));
     CHECK(warm.broke("optimizer.warm_start.clipped"));
     // A deterministic optimizer may say so: the seed rule is then skipped, not broken.
     mms::testing::OptimizerCheckSettings s;
     s.seed_changes_result = false;
-    const auto fixed = check_optimizer([](std::uint64_t) { return RandomSearch<Flaw::none>{42}; }, "fixed seed", s);
+    const auto fixed = check_optimizer([](std::uint64_t) { return RandomSearch<OptimizerFlaw::none>{42}; }, "fixed seed", s);
     INFO(fixed.to_string());
     CHECK(fixed.ok());
     CHECK(fixed.skipped_count() == 1);
-    CHECK(check_optimizer([](std::uint64_t) { return RandomSearch<Flaw::none>{42}; })
+    CHECK(check_optimizer([](std::uint64_t) { return RandomSearch<OptimizerFlaw::none>{42}; })
               .broke("optimizer.determinism.seed_matters"));
 }

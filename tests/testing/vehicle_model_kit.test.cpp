@@ -21,9 +21,9 @@ planning::KinematicModel climbing_model()
 }
 
 /// Wraps a correct model and breaks one rule of the contract.
-enum class Flaw { none, reorders_commands, propagate_ignores_t, weak_acceleration_bound, heading_in_degrees };
+enum class VehicleFlaw { none, reorders_commands, propagate_ignores_t, weak_acceleration_bound, heading_in_degrees };
 
-template <Flaw flaw>
+template <VehicleFlaw flaw>
 struct Flawed {
     using Inner = planning::KinematicModel;
     using State = Inner::State;
@@ -39,25 +39,25 @@ struct Flawed {
     /// The flaw: every other call hands out the same commands in another order.
     std::span<const Command> commands() const
     {
-        if (flaw == Flaw::reorders_commands && calls++ % 2 == 1) return rotated;
+        if (flaw == VehicleFlaw::reorders_commands && calls++ % 2 == 1) return rotated;
         return inner.commands();
     }
     double step_time() const { return inner.step_time(); }
     State step(const State& s, const Command& c) const { return inner.step(s, c); }
     State propagate(const State& s, const Command& c, double t) const
     {
-        return inner.propagate(s, c, flaw == Flaw::propagate_ignores_t ? inner.step_time() : t);
+        return inner.propagate(s, c, flaw == VehicleFlaw::propagate_ignores_t ? inner.step_time() : t);
     }
     Vec3 position(const State& s) const { return inner.position(s); }
     double heading(const State& s) const
     {
-        return flaw == Flaw::heading_in_degrees ? rad_to_deg(inner.heading(s)) : inner.heading(s);
+        return flaw == VehicleFlaw::heading_in_degrees ? rad_to_deg(inner.heading(s)) : inner.heading(s);
     }
     double climb_angle(const State& s) const { return inner.climb_angle(s); }
     double speed(const State& s) const { return inner.speed(s); }
     double max_acceleration(const Command& c) const
     {
-        return flaw == Flaw::weak_acceleration_bound ? 0.5 * inner.max_acceleration(c) : inner.max_acceleration(c);
+        return flaw == VehicleFlaw::weak_acceleration_bound ? 0.5 * inner.max_acceleration(c) : inner.max_acceleration(c);
     }
 };
 
@@ -92,15 +92,15 @@ TEST_CASE("vehicle model kit: the example's bank-angle model keeps every rule", 
 TEST_CASE("vehicle model kit: each broken rule is named", "[testing][vehicle]")
 {
     const auto s = kinematic_samples();
-    CHECK(check_vehicle_model(Flawed<Flaw::none>{}, s).ok());
-    const auto reorder = check_vehicle_model(Flawed<Flaw::reorders_commands>{}, s);
+    CHECK(check_vehicle_model(Flawed<VehicleFlaw::none>{}, s).ok());
+    const auto reorder = check_vehicle_model(Flawed<VehicleFlaw::reorders_commands>{}, s);
     CHECK(reorder.broke("vehicle.commands.stable_order"));
-    const auto ignores = check_vehicle_model(Flawed<Flaw::propagate_ignores_t>{}, s);
+    const auto ignores = check_vehicle_model(Flawed<VehicleFlaw::propagate_ignores_t>{}, s);
     CHECK(ignores.broke("vehicle.propagate.starts_at_state"));
-    const auto weak = check_vehicle_model(Flawed<Flaw::weak_acceleration_bound>{}, s);
+    const auto weak = check_vehicle_model(Flawed<VehicleFlaw::weak_acceleration_bound>{}, s);
     CHECK(weak.broke("vehicle.max_acceleration.bounds_arc"));
     CHECK(weak.broken_count() == 1);
-    const auto degrees = check_vehicle_model(Flawed<Flaw::heading_in_degrees>{}, s);
+    const auto degrees = check_vehicle_model(Flawed<VehicleFlaw::heading_in_degrees>{}, s);
     CHECK(degrees.broke("vehicle.arc.heading"));
     INFO(degrees.to_string());
     CHECK(degrees.to_string().find("BROKEN  vehicle.arc.heading") != std::string::npos);
