@@ -61,14 +61,16 @@ double p99(const std::vector<double>& v)
 }
 
 template <class Optimizer>
-void solve_bench(benchmark::State& st, Optimizer opt, std::size_t threads)
+void solve_bench(benchmark::State& st, Optimizer opt, std::size_t threads, Eigen::Index block = 0)
 {
     const auto& s = situation();
     ThreadPool pool(threads);
     control::AerosondeTrackingWeights w; // the tuned defaults of the tracking task
+    control::NmpcSettings settings = control::paper_nmpc_settings();
+    settings.block_size = block;
     control::Nmpc ctl(s.model, std::move(opt),
-                      control::aerosonde_tracking_cost(s.trim.control, nullptr, 0.0, w, s.trim.alpha),
-                      control::paper_nmpc_settings(), &pool);
+                      control::aerosonde_tracking_cost(s.trim.control, nullptr, 0.0, w, s.trim.alpha), settings,
+                      &pool);
     guidance::PathReference ref(s.path);
     guidance::ReferenceWindow window;
     ref.fill(0.0, Vec3(s.x0[9], s.x0[10], s.x0[11]), ctl.steps(), ctl.dt(), window);
@@ -99,11 +101,18 @@ optim::GeneticAlgorithm<> paper_ga()
 
 } // namespace
 
-static void NmpcSolve_PaperGA(benchmark::State& st) { solve_bench(st, paper_ga(), static_cast<std::size_t>(st.range(0))); }
+// block 0: the default, one block of candidates per thread (48 = 2 x 24 on 2 threads); 16, the
+// former fixed size, makes 3 blocks: on 2 threads one thread rolls out 32 candidates, the other 16.
+static void NmpcSolve_PaperGA(benchmark::State& st)
+{
+    solve_bench(st, paper_ga(), static_cast<std::size_t>(st.range(0)), st.range(1));
+}
 BENCHMARK(NmpcSolve_PaperGA)
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({1, 16})
+    ->Args({2, 16})
+    ->ArgNames({"threads", "block"})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("p99", p99);
