@@ -2,7 +2,9 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "mms/core/thread_pool.hpp"
@@ -24,6 +26,20 @@ TEST_CASE("parallel_for visits every index exactly once, on valid worker ids", "
             for (auto& h : hits) CHECK(h.load() == 20);
             CHECK_FALSE(bad_worker.load());
         }
+    }
+}
+
+TEST_CASE("parallel_for hands loops over both to spinning and to sleeping workers", "[optim][threads]")
+{
+    // Back-to-back loops reach workers still spinning for the next one; loops after a pause
+    // longer than the spin (~50 us) reach workers asleep on the condition variable. Each loop's
+    // writes are visible to the caller when parallel_for returns, and no loop is lost.
+    mms::ThreadPool pool(3);
+    std::vector<int> out(64, 0);
+    for (int rep = 0; rep < 400; ++rep) {
+        pool.parallel_for(out.size(), [&](std::size_t i, std::size_t) { out[i] = rep; });
+        for (int v : out) REQUIRE(v == rep);
+        if (rep % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
 }
 

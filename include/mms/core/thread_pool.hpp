@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
@@ -85,14 +86,15 @@ public:
             job_.call = [](void* b, std::size_t i, std::size_t w) { (*static_cast<B*>(b))(i, w); };
             job_.n = n;
             next_.store(0, std::memory_order_relaxed);
-            busy_ = workers_.size();
+            busy_.store(workers_.size(), std::memory_order_relaxed);
             error_ = nullptr;
-            ++epoch_;
+            epoch_.store(epoch_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
         }
         wake_.notify_all();
         work(0);
+        spin_until([this] { return busy_.load(std::memory_order_acquire) == 0; });
         std::unique_lock lock(mutex_);
-        done_.wait(lock, [this] { return busy_ == 0; });
+        done_.wait(lock, [this] { return busy_.load(std::memory_order_relaxed) == 0; });
         job_ = {};
         if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
     }
@@ -150,20 +152,42 @@ private:
         }
     }
 
+    /// Spins (pausing) until pred() or about spin_limit has passed: waking a thread blocked on a
+    /// condition variable took tens of microseconds here (a VM), per loop, on both sides, while
+    /// an NMPC generation's rollouts take ~200 us; a spin this short costs nothing when idle.
+    template <class Pred>
+    static bool spin_until(Pred pred) noexcept
+    {
+        const auto until = std::chrono::steady_clock::now() + spin_limit;
+        for (int i = 0;; ++i) {
+            if (pred()) return true;
+            if ((i & 63) == 63 && std::chrono::steady_clock::now() >= until) return false;
+#if defined(__x86_64__) || defined(__i386__)
+            __builtin_ia32_pause();
+#else
+            std::this_thread::yield();
+#endif
+        }
+    }
+    static constexpr std::chrono::microseconds spin_limit{50};
+
     void run(std::size_t w)
     {
         std::size_t seen = 0;
         for (;;) {
-            {
+            // A new loop usually follows within microseconds (the next generation): look for it
+            // before sleeping. The acquire pairs with the caller's release of the new epoch, so
+            // the job it published is visible without the mutex.
+            if (!spin_until([&] { return epoch_.load(std::memory_order_acquire) != seen; })) {
                 std::unique_lock lock(mutex_);
-                wake_.wait(lock, [&] { return stop_ || epoch_ != seen; });
+                wake_.wait(lock, [&] { return stop_ || epoch_.load(std::memory_order_relaxed) != seen; });
                 if (stop_) return;
-                seen = epoch_;
             }
+            seen = epoch_.load(std::memory_order_acquire);
             work(w);
             {
                 std::lock_guard lock(mutex_);
-                --busy_;
+                busy_.fetch_sub(1, std::memory_order_release);
             }
             done_.notify_one();
         }
@@ -177,8 +201,8 @@ private:
     std::condition_variable done_;
     Job job_;
     std::atomic<std::size_t> next_{0};
-    std::size_t busy_ = 0;
-    std::size_t epoch_ = 0;
+    std::atomic<std::size_t> busy_{0};  ///< workers still in the current loop
+    std::atomic<std::size_t> epoch_{0}; ///< loops started (written under mutex_)
     bool stop_ = false;
     std::exception_ptr error_;
 };
