@@ -81,6 +81,7 @@ public:
     {
         limits_.validate();
         horizon_.validate();
+        ds_ = horizon_.segment_s();
         knots_.setZero(NU, horizon_.segments() + 1);
         slopes_.setZero(NU, horizon_.segments());
     }
@@ -111,7 +112,7 @@ public:
         MMS_CHECK(decision.size() == decision_dim(), "CommandProfile: decision vector has ", decision.size(),
                   " entries, expected n_c * controls = ", decision_dim());
         MMS_CHECK(u_now.allFinite() && decision.allFinite(), "CommandProfile: non-finite command or slope");
-        const double ds = horizon_.segment_s();
+        const double ds = ds_;
         knots_.col(0) = u_now.cwiseMax(limits_.lower).cwiseMin(limits_.upper);
         for (int k = 0; k < segments(); ++k) {
             for (int i = 0; i < NU; ++i) {
@@ -135,7 +136,7 @@ public:
     /// u(tau), tau in seconds from the solve (tau < 0 is treated as 0; tau >= T_c holds, eq. 15).
     [[nodiscard]] Control at(double tau) const noexcept
     {
-        const double ds = horizon_.segment_s();
+        const double ds = ds_;
         if (!(tau > 0.0)) return knots_.col(0);
         if (tau >= horizon_.command_s) return knots_.col(segments());
         const int k = std::min(static_cast<int>(tau / ds), segments() - 1);
@@ -150,13 +151,14 @@ public:
     [[nodiscard]] Control slope_at(double tau) const noexcept
     {
         if (tau >= horizon_.command_s) return Control::Zero();
-        const int k = std::clamp(static_cast<int>(std::max(tau, 0.0) / horizon_.segment_s()), 0, segments() - 1);
+        const int k = std::clamp(static_cast<int>(std::max(tau, 0.0) / ds_), 0, segments() - 1);
         return slopes_.col(k);
     }
 
 private:
     CommandLimits<NU> limits_;
     Horizon horizon_;
+    double ds_ = 0.0; ///< horizon_.segment_s(), kept: at() runs per candidate per step
     Knots knots_;
     Knots slopes_;
 };
