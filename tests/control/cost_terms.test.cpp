@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "mms/control/cost_terms.hpp"
 
@@ -46,6 +47,13 @@ TEST_CASE("cost terms: closed-form values", "[control][cost]")
     CHECK(PositionTracking{Vec3(1, 2, 3)}.stage(s) == Approx(4.0 + 2 * 16.0 + 3 * 4.0));
     const double course = pi / 4, climb = std::atan2(2.0, std::hypot(20.0, 20.0));
     CHECK(CourseClimbTracking{2.0, 3.0}.stage(s) == Approx(2 * course * course + 3 * climb * climb));
+    // A sample that carries its course and climb (the NMPC's batch sampler) is scored by them,
+    // not by its velocity: here deliberately different ones.
+    StageData filled = d;
+    filled.f.course = 0.5;
+    filled.f.climb = -0.1;
+    CHECK(CourseClimbTracking{2.0, 3.0}.stage(filled.stage()) == Approx(2 * 0.25 + 3 * 0.01));
+    CHECK(ground_course_climb(d.f) == std::pair(std::atan2(20.0, 20.0), std::atan2(2.0, std::hypot(20.0, 20.0))));
     CHECK(AirspeedHold{0.5}.stage(s) == Approx(0.5 * 4.0));
     CHECK(SideslipPenalty{100.0}.stage(s) == Approx(100.0 * 0.0004));
     CHECK(RateLimits{Vec3(1.0, 0.5, 0.5), 10.0, false}.stage(s) == Approx(10.0 * (0.25 + 0.09)));

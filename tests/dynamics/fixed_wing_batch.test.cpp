@@ -158,7 +158,7 @@ TEST_CASE("air_data_batch equals control::flight_sample's air data and NED veloc
     Aerosonde::StateBatch x(13, 21);
     Aerosonde::ControlBatch u(4, 21);
     random_batch(rng, m, x, u);
-    Aerosonde::AirDataBatch air(6, 21);
+    Aerosonde::AirDataBatch air(8, 21);
     m.air_data_batch(x, air);
     for (Eigen::Index k = 0; k < x.cols(); ++k) {
         const Aerosonde::State xs = x.col(k);
@@ -171,6 +171,8 @@ TEST_CASE("air_data_batch equals control::flight_sample's air data and NED veloc
         CHECK(close(air(row::airspeed, k), va.norm(), 1e-12, 1e-300));
         CHECK(close(air(row::alpha, k), std::atan2(va.z(), va.x()), 1e-12, 1e-12));
         CHECK(close(air(row::beta, k), std::asin(va.y() / va.norm()), 1e-12, 1e-12));
+        CHECK(close(air(row::course, k), std::atan2(vn.y(), vn.x()), 1e-12, 1e-12));
+        CHECK(close(air(row::climb, k), std::atan2(-vn.z(), std::hypot(vn.x(), vn.y())), 1e-12, 1e-12));
     }
 }
 

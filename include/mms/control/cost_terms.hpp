@@ -141,9 +141,7 @@ struct CourseClimbTracking {
     }
     double stage(const Stage& s) const noexcept
     {
-        const Vec3& v = s.flight.velocity_ned;
-        const double h = std::hypot(v.x(), v.y());
-        const double course = std::atan2(v.y(), v.x()), climb = std::atan2(-v.z(), h);
+        const auto [course, climb] = ground_course_climb(s.flight);
         const auto [course_ref, climb_ref] = detail::converging_course_climb(s, convergence_time_s);
         return detail::weighted_square(course_weight, angle_diff(course, course_ref)) +
                detail::weighted_square(climb_weight, climb - climb_ref);

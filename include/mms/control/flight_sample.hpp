@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <concepts>
+#include <limits>
+#include <utility>
 
 #include "mms/core/frames.hpp"
 #include "mms/dynamics/concepts.hpp"
@@ -25,7 +27,21 @@ struct FlightSample {
     double airspeed = 0.0;             ///< m/s
     double alpha = 0.0, beta = 0.0;    ///< rad
     double propeller_radps = 0.0;      ///< 0 when the model has none
+    /// Course atan2(v_e, v_n) and climb atan2(-v_d, |v_ne|) of velocity_ned, rad, when the
+    /// producer computed them (the NMPC's batch sampler, through the lanes); NaN: not filled, and
+    /// ground_course_climb() computes them. A user's flight_sample need not set them.
+    double course = std::numeric_limits<double>::quiet_NaN();
+    double climb = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// The ground velocity's course and climb angle, rad: the sample's own when filled, else from
+/// velocity_ned (std::atan2, std::hypot).
+inline std::pair<double, double> ground_course_climb(const FlightSample& f) noexcept
+{
+    if (!std::isnan(f.course) && !std::isnan(f.climb)) return {f.course, f.climb};
+    const Vec3& v = f.velocity_ned;
+    return {std::atan2(v.y(), v.x()), std::atan2(-v.z(), std::hypot(v.x(), v.y()))};
+}
 
 /// The 6-DOF fixed-wing state (eq. 18) as a flight sample; air data against the model's wind.
 template <class Prop>

@@ -72,7 +72,8 @@ struct NmpcSolution {
 namespace detail {
 /// The flight samples of a block of rolled-out states for the cost terms: flight_sample() per
 /// column, or, for the fixed-wing model, its air-data lanes (FixedWing::air_data_batch: the same
-/// sample to a few ulp, without three libm sin/cos, an atan2 and an asin per column).
+/// sample to a few ulp, without three libm sin/cos, an atan2 and an asin per column, and with
+/// the course and climb the course/climb term would otherwise take from two more atan2).
 template <class M>
 struct BlockSampler {
     void init(Eigen::Index) {}
@@ -87,7 +88,7 @@ template <class Prop>
 struct BlockSampler<dynamics::FixedWing<Prop>> {
     using Model = dynamics::FixedWing<Prop>;
     typename Model::AirDataBatch air;
-    void init(Eigen::Index b) { air.resize(6, b); }
+    void init(Eigen::Index b) { air.resize(Eigen::NoChange, b); }
     void sample(const Model& m, const typename Model::StateBatch& x, Eigen::Index, std::vector<FlightSample>& out)
     {
         namespace ix = dynamics::idx;
@@ -101,6 +102,7 @@ struct BlockSampler<dynamics::FixedWing<Prop>> {
             f.rates_body = Vec3(x(ix::p, c), x(ix::q, c), x(ix::r, c));
             f.phi = x(ix::phi, c), f.theta = x(ix::theta, c), f.psi = x(ix::psi, c);
             f.airspeed = air(row::airspeed, c), f.alpha = air(row::alpha, c), f.beta = air(row::beta, c);
+            f.course = air(row::course, c), f.climb = air(row::climb, c);
             f.propeller_radps = x(ix::omega, c);
         }
     }

@@ -171,15 +171,18 @@ public:
     }
 
     /// Rows of air_data_batch(): the NED velocity, then the air data against the model's wind.
-    using AirDataBatch = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+    using AirDataBatch = Eigen::Matrix<double, 8, Eigen::Dynamic>;
     struct air_row {
-        static constexpr int vn = 0, ve = 1, vd = 2, airspeed = 3, alpha = 4, beta = 5;
+        static constexpr int vn = 0, ve = 1, vd = 2, airspeed = 3, alpha = 4, beta = 5, course = 6, climb = 7;
     };
 
     /// For every column of x: the ground velocity in NED and the airspeed, alpha = atan2(w_r, u_r)
     /// and beta = asin(v_r / V_a) relative to the model's wind (what control::flight_sample
-    /// computes from one state, here through the lanes: equal to a few ulp). `out` must be
-    /// pre-sized (6 x x.cols()); no allocation, no input checks (the rollout checked the states).
+    /// computes from one state, here through the lanes: equal to a few ulp), then the ground
+    /// velocity's course atan2(v_e, v_n) and climb atan2(-v_d, |v_ne|) (the cost's course/climb
+    /// term: two scalar atan2 and a hypot per candidate and step, 14 % of an NMPC solve here).
+    /// `out` must be pre-sized (8 x x.cols()); no allocation, no input checks (the rollout
+    /// checked the states).
     void air_data_batch(const StateBatch& x, AirDataBatch& out) const
     {
         MMS_CHECK(out.cols() == x.cols(), "FixedWing::air_data_batch: ", x.cols(), " states, ", out.cols(), " outputs");
@@ -199,10 +202,15 @@ public:
             const lanes::V vn = L.R[0] * u + L.R[1] * v + L.R[2] * w;
             const lanes::V ve = L.R[3] * u + L.R[4] * v + L.R[5] * w;
             const lanes::V vd = L.R[6] * u + L.R[7] * v + L.R[8] * w;
+            lanes::V vne, course, climb;
+            lanes::sqrt(lanes::V(vn * vn + ve * ve), vne);
+            lanes::atan2(ve, vn, course);
+            lanes::atan2(lanes::V(zero - vd), vne, climb);
             for (Eigen::Index k = 0; k < count; ++k) {
                 out(air_row::vn, j0 + k) = vn[k], out(air_row::ve, j0 + k) = ve[k], out(air_row::vd, j0 + k) = vd[k];
                 out(air_row::airspeed, j0 + k) = va[k], out(air_row::alpha, j0 + k) = alpha[k];
                 out(air_row::beta, j0 + k) = beta[k];
+                out(air_row::course, j0 + k) = course[k], out(air_row::climb, j0 + k) = climb[k];
             }
         }
     }
