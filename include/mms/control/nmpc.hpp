@@ -6,8 +6,8 @@
 //
 // Batch path: the population is rolled out in blocks of candidates with dynamics::Rk4Batch
 // (the model's derivative_batch when it has one, one column per candidate), by default one
-// block per thread of a ThreadPool; each candidate's cost depends on its own column only, so results are
-// bit-identical whatever the thread count. All scratch is held by the controller: no allocation
+// block per thread of a ThreadPool; each candidate's cost depends on its own column only, so
+// results are bit-identical whatever the thread count. All scratch is held by the controller: no allocation
 // per solve after the first (the optimizer's own buffers are the optimizer's business).
 #pragma once
 
