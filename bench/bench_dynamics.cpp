@@ -179,7 +179,8 @@ static void BM_BatchRollout(benchmark::State& st)
         x.colwise() = s.trimmed.state;
         for (int k = 0; k < 40; ++k) {
             const double tau = (k + 0.5) * 0.025;
-            for (Eigen::Index c = 0; c < n; ++c) u.col(c) = s.trimmed.control + tau * slope.col(c);
+            u.noalias() = tau * slope; // the harness's ramps as one array expression, not per column
+            u.colwise() += s.trimmed.control;
             integ.step(s.model, x, u, 0.025);
         }
         benchmark::DoNotOptimize(x.data());

@@ -4,6 +4,8 @@
 // NaN. The batch derivative's 1e-12 agreement with the scalar path rests on these few-ulp bounds.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -141,4 +143,33 @@ TEST_CASE("lanes::atan2 edge cases: zeros of either sign, axes, +-pi, one infini
                 CHECK(ulps(a[k], e) <= 3.0);
         }
     });
+}
+
+TEST_CASE("lanes::lookup and gather: every index of a 16- and a 9-entry table, padded past its end",
+          "[dynamics][batch][math]")
+{
+    std::array<double, 16> t16{};
+    std::array<double, 9> t9{};
+    for (std::size_t k = 0; k < t16.size(); ++k) t16[k] = 0.5 + 1.25 * static_cast<double>(k * k);
+    for (std::size_t k = 0; k < t9.size(); ++k) t9[k] = -3.0 + static_cast<double>(k);
+    const lanes::Table16 a = lanes::table16(t16), a1 = lanes::table16(t16, 1), b = lanes::table16(t9);
+    for (int first = 0; first < 16; first += lanes::width) {
+        lanes::Mask idx{}, idx9{};
+        for (int k = 0; k < lanes::width; ++k) {
+            idx[k] = (first + k * 3) % 16; // indices out of order across the lanes
+            idx9[k] = (first + k * 5) % 16;
+        }
+        lanes::V out, out1, out9, g;
+        lanes::lookup(a, idx, out);
+        lanes::lookup(a1, idx, out1);
+        lanes::lookup(b, idx9, out9);
+        lanes::gather(t16.data(), idx, g);
+        for (int k = 0; k < lanes::width; ++k) {
+            const auto i = static_cast<std::size_t>(idx[k]), j = static_cast<std::size_t>(idx9[k]);
+            CHECK(out[k] == t16[i]);
+            CHECK(out1[k] == t16[std::min<std::size_t>(i + 1, 15)]);
+            CHECK(out9[k] == t9[std::min<std::size_t>(j, 8)]); // past the end: the last entry
+            CHECK(g[k] == t16[i]);
+        }
+    }
 }

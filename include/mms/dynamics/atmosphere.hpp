@@ -95,10 +95,10 @@ public:
         const lanes::V sc = s > zero ? (s < double(nodes - 2) ? s : zero + double(nodes - 2)) : zero;
         const lanes::Mask i = __builtin_convertvector(sc, lanes::Mask);
         lanes::V p0, p1, d0, d1;
-        for (int k = 0; k < lanes::width; ++k) {
-            const auto n = static_cast<std::size_t>(i[k]);
-            p0[k] = p_[n], p1[k] = p_[n + 1], d0[k] = dp_[n], d1[k] = dp_[n + 1];
-        }
+        lanes::gather(p_.data(), i, p0);
+        lanes::gather(p_.data() + 1, i, p1);
+        lanes::gather(dp_.data(), i, d0);
+        lanes::gather(dp_.data() + 1, i, d1);
         const lanes::V u = s - __builtin_convertvector(i, lanes::V), v = 1.0 - u;
         const lanes::V p = (1.0 + 2.0 * u) * v * v * p0 + u * v * v * node_spacing * d0 +
                            u * u * (3.0 - 2.0 * u) * p1 - u * u * v * node_spacing * d1;

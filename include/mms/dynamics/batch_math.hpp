@@ -14,7 +14,10 @@
 // by value).
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 
 #if defined(__SSE2__)
@@ -161,6 +164,39 @@ inline bool any(const Mask& m) noexcept
     long long acc = 0;
     for (int k = 0; k < width; ++k) acc |= m[k];
     return acc != 0;
+#endif
+}
+
+/// out[k] = base[i[k]] on every lane: one gather instruction under AVX-512 and AVX2 (GCC emits
+/// it for this loop), scalar loads below. The caller keeps every index in range.
+inline void gather(const double* base, const Mask& i, V& out) noexcept
+{
+    for (int k = 0; k < width; ++k) out[k] = base[i[k]];
+}
+
+/// A table of at most 16 doubles for lookup(), padded with its last value.
+struct Table16 {
+    alignas(64) double v[16]{};
+};
+/// xs[first], xs[first + 1], ... as a Table16 (a table's entries from `first` on: first = 1
+/// gives the upper end of every segment, so a lerp needs no index arithmetic).
+template <std::size_t N>
+inline Table16 table16(const std::array<double, N>& xs, std::size_t first = 0) noexcept
+{
+    static_assert(N >= 1 && N <= 16, "lanes::table16: at most 16 entries");
+    Table16 t;
+    for (std::size_t k = 0; k < 16; ++k) t.v[k] = xs[std::min(first + k, N - 1)];
+    return t;
+}
+/// out[k] = t.v[i[k]] for indices in [0, 15]: under AVX-512 one two-register permute (a cycle of
+/// throughput, where a gather from memory took ~10 on this project's machine: the propeller
+/// tables were a quarter of a batch rollout), else gather().
+inline void lookup(const Table16& t, const Mask& i, V& out) noexcept
+{
+#if defined(__AVX512F__)
+    out = _mm512_permutex2var_pd(_mm512_load_pd(t.v), (__m512i)i, _mm512_load_pd(t.v + 8));
+#else
+    gather(t.v, i, out);
 #endif
 }
 

@@ -427,9 +427,11 @@ private:
     }
 
     /// eval()'s equations on the lanes already loaded in L.X, L.U (controls clamped): the state
-    /// rates into xd. Throws as derivative() does at the Euler-angle singularity.
+    /// rates into xd. Throws as derivative() does at the Euler-angle singularity. Flattened: with
+    /// the air data, sincos and atmosphere as calls, every intermediate crossed memory and the
+    /// core could not overlap one part's divisions with the next part's work (7 % of a rollout).
     template <bool WindAxes, bool AlphaDot>
-    void derive_lanes(LaneBlock& L, Eigen::Index count, const char* where, lanes::V (&xd)[13]) const
+    [[gnu::flatten]] void derive_lanes(LaneBlock& L, Eigen::Index count, const char* where, lanes::V (&xd)[13]) const
     {
         lanes_attitude(L);
         double min_ct = 1.0;
@@ -462,10 +464,11 @@ private:
     /// blocks), in place, the four stages on the lanes: k1 = f(x), k2 = f(x + dt/2 k1),
     /// k3 = f(x + dt/2 k2), k4 = f(x + dt k3), x += dt/6 (k1 + 2 (k2 + k3) + k4), the expressions
     /// of Rk4Batch::step. `checked` tests every stage state as derivative_batch() tests its input
-    /// (the re-run after a non-finite step).
+    /// (the re-run after a non-finite step). Flattened too, so the stage sums stay in registers
+    /// next to the derivative (3 % of a rollout).
     template <bool WindAxes, bool AlphaDot>
-    void rk4_lanes(StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count, double dt,
-                   bool checked) const
+    [[gnu::flatten]] void rk4_lanes(StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
+                                    double dt, bool checked) const
     {
         using V = lanes::V;
         constexpr const char* where = "FixedWing::rk4_step_batch";

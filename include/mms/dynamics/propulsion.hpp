@@ -77,32 +77,33 @@ inline void segment_lanes(const std::array<double, N>& xs, const lanes::V& x, la
     for (std::size_t m = 1; m + 1 < N; ++m) i -= x > xs[m]; // a true comparison is -1
 }
 
-/// out[k] = base[i[k]] on every lane (GCC emits one gather instruction for it under AVX-512).
-inline void gather(const double* base, const lanes::Mask& i, lanes::V& out) noexcept
-{
-    for (int k = 0; k < lanes::width; ++k) out[k] = base[i[k]];
-}
+/// A table's breakpoints or values as two lanes::Table16 (entries i and i + 1 of segment i) for
+/// the AVX-512 permute lookup.
+struct SegmentTable {
+    lanes::Table16 lo, hi;
+    SegmentTable() = default;
+    template <std::size_t N>
+    explicit SegmentTable(const std::array<double, N>& xs) noexcept : lo(lanes::table16(xs)), hi(lanes::table16(xs, 1))
+    {
+    }
+};
 
 /// interp1()'s fraction t = (x - xs[i]) / (xs[i+1] - xs[i]) over a lane given its segments.
-template <std::size_t N>
-inline void lerp_t_lanes(const std::array<double, N>& xs, const lanes::Mask& i, const lanes::V& x,
-                         lanes::V& t) noexcept
+inline void lerp_t_lanes(const SegmentTable& xs, const lanes::Mask& i, const lanes::V& x, lanes::V& t) noexcept
 {
     lanes::V x0, x1;
-    gather(xs.data(), i, x0);
-    gather(xs.data() + 1, i, x1);
+    lanes::lookup(xs.lo, i, x0);
+    lanes::lookup(xs.hi, i, x1);
     t = (x - x0) / (x1 - x0);
 }
 
 /// interp1()'s ys[i] + t (ys[i+1] - ys[i]) over a lane (one t for every table on the same
 /// breakpoints, as the scalar path shares it).
-template <std::size_t N>
-inline void lerp_lanes(const std::array<double, N>& ys, const lanes::Mask& i, const lanes::V& t,
-                       lanes::V& out) noexcept
+inline void lerp_lanes(const SegmentTable& ys, const lanes::Mask& i, const lanes::V& t, lanes::V& out) noexcept
 {
     lanes::V y0, y1;
-    gather(ys.data(), i, y0);
-    gather(ys.data() + 1, i, y1);
+    lanes::lookup(ys.lo, i, y0);
+    lanes::lookup(ys.hi, i, y1);
     out = y0 + t * (y1 - y0);
 }
 
@@ -111,20 +112,20 @@ inline void lerp_lanes(const std::array<double, N>& ys, const lanes::Mask& i, co
 /// form as eight masked loads per value).
 template <std::size_t R, std::size_t C>
 inline void interp2_lanes(const std::array<double, R>& xs, const std::array<double, C>& ys,
-                          const std::array<double, R * C>& flat, const lanes::V& x, const lanes::V& y,
-                          lanes::V& out) noexcept
+                          const SegmentTable& xs_t, const SegmentTable& ys_t, const std::array<double, R * C>& flat,
+                          const lanes::V& x, const lanes::V& y, lanes::V& out) noexcept
 {
     lanes::Mask i, j;
     segment_lanes(xs, x, i);
     segment_lanes(ys, y, j);
     const lanes::Mask cell = i * static_cast<long long>(C) + j;
     lanes::V tx, ty, t00, t01, t10, t11;
-    lerp_t_lanes(xs, i, x, tx);
-    lerp_t_lanes(ys, j, y, ty);
-    gather(flat.data(), cell, t00);
-    gather(flat.data() + 1, cell, t01);
-    gather(flat.data() + C, cell, t10);
-    gather(flat.data() + C + 1, cell, t11);
+    lerp_t_lanes(xs_t, i, x, tx);
+    lerp_t_lanes(ys_t, j, y, ty);
+    lanes::gather(flat.data(), cell, t00);
+    lanes::gather(flat.data() + 1, cell, t01);
+    lanes::gather(flat.data() + C, cell, t10);
+    lanes::gather(flat.data() + C + 1, cell, t11);
     const lanes::V lo = t00 + ty * (t01 - t00);
     const lanes::V hi = t10 + ty * (t11 - t10);
     out = lo + tx * (hi - lo);
@@ -227,6 +228,11 @@ public:
         sqrt_tsl_ = std::sqrt(p_.table_temperature);
         for (std::size_t i = 0; i < p_.rpm.size(); ++i)
             for (std::size_t k = 0; k < p_.map_kpa.size(); ++k) power_flat_[i * p_.map_kpa.size() + k] = p_.power_w[i][k];
+        advance_ratio_ = detail::SegmentTable(p_.advance_ratio);
+        thrust_coeff_ = detail::SegmentTable(p_.thrust_coeff);
+        power_coeff_ = detail::SegmentTable(p_.power_coeff);
+        rpm_ = detail::SegmentTable(p_.rpm);
+        map_kpa_ = detail::SegmentTable(p_.map_kpa);
     }
     void validate() const { p_.validate(); }
     const PistonPropellerParams& params() const noexcept { return p_; }
@@ -280,10 +286,11 @@ public:
         lanes::Mask seg;
         lanes::V tj, ct, cp, power, sqrt_t;
         detail::segment_lanes(p_.advance_ratio, j, seg); // shared by CT and CP
-        detail::lerp_t_lanes(p_.advance_ratio, seg, j, tj);
-        detail::lerp_lanes(p_.thrust_coeff, seg, tj, ct);
-        detail::lerp_lanes(p_.power_coeff, seg, tj, cp);
-        detail::interp2_lanes(p_.rpm, p_.map_kpa, power_flat_, lanes::V(om * (30.0 / pi)), map, power);
+        detail::lerp_t_lanes(advance_ratio_, seg, j, tj);
+        detail::lerp_lanes(thrust_coeff_, seg, tj, ct);
+        detail::lerp_lanes(power_coeff_, seg, tj, cp);
+        detail::interp2_lanes(p_.rpm, p_.map_kpa, rpm_, map_kpa_, power_flat_, lanes::V(om * (30.0 / pi)), map,
+                              power);
         lanes::sqrt(temperature, sqrt_t);
         const lanes::V rho_om2 = rho * om * om;
         thrust = thrust_k_ * rho_om2 * ct;
@@ -311,6 +318,8 @@ private:
     std::array<double, std::tuple_size_v<decltype(PistonPropellerParams::rpm)> *
                            std::tuple_size_v<decltype(PistonPropellerParams::map_kpa)>>
         power_flat_{};
+    /// The 1-D tables and the power table's breakpoints for the lanes' lookup.
+    detail::SegmentTable advance_ratio_, thrust_coeff_, power_coeff_, rpm_, map_kpa_;
 };
 
 /// Beard & McLain 2nd-edition quasi-steady DC motor + propeller (aerosonde.md §3.2-3.3).
