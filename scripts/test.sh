@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # scripts/test.sh — the whole test suite, as CI runs it: installs what is missing, then
 #   1. release build (g++, -Werror) + ctest      2. ASan+UBSan build + ctest
-#   3. clang++ build (-Werror) + ctest            3b. TSan build of the threaded tests + ctest
+#   3. clang++ build (-Werror) + ctest, its test_dynamics at -march=native (the batch lanes at this
+#      CPU's width, 8 under AVX-512; the g++ builds test the 2-lane SSE2 form)
+#   3b. TSan build of the threaded tests + ctest
 #   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30)
 #   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
 # Ends with one line "test.sh: N passed, M failed". Exit 0 only if everything passed.
