@@ -100,17 +100,28 @@ namespace detail {
 /// over `tau_s` (0: the path's own angles). Over a 1 s horizon the position term alone barely
 /// sees an offset (the aircraft cannot move it within the horizon), so the strong course/climb
 /// terms would otherwise hold a parallel track metres away: the steady bias of the tracking.
+// Bounded bends: a large offset (an avoidance manoeuvre) is the supervisor's business, and the
+// Aerosonde climbs only ~2-4 deg (the envelope), so more would only be a wish.
+inline constexpr double max_course_bend_rad = 0.3, max_climb_bend_rad = 0.05;
+
+/// The climb half of converging_course_climb() alone (AttitudeTracking's pitch reference): one
+/// atan per candidate and step fewer than taking .second of the pair.
+inline double converging_climb(const Stage& s, double tau_s) noexcept
+{
+    if (!(tau_s > 0.0)) return s.ref.climb;
+    const double dz = s.flight.position_ned.z() - s.ref.position_ned.z();
+    const double reach = std::max(s.ref.airspeed, 1.0) * tau_s;
+    return s.ref.climb + std::clamp(std::atan(dz / reach), -max_climb_bend_rad, max_climb_bend_rad); // dz > 0: below
+}
+
 inline std::pair<double, double> converging_course_climb(const Stage& s, double tau_s) noexcept
 {
     if (!(tau_s > 0.0)) return {s.ref.course, s.ref.climb};
     const Vec3 e = s.flight.position_ned - s.ref.position_ned;
     const double reach = std::max(s.ref.airspeed, 1.0) * tau_s;
     const double right = -std::sin(s.ref.course) * e.x() + std::cos(s.ref.course) * e.y();
-    // Bounded bends: a large offset (an avoidance manoeuvre) is the supervisor's business, and
-    // the Aerosonde climbs only ~2-4 deg (the envelope), so more would only be a wish.
-    constexpr double max_course_bend_rad = 0.3, max_climb_bend_rad = 0.05;
     return {s.ref.course - std::clamp(std::atan(right / reach), -max_course_bend_rad, max_course_bend_rad),
-            s.ref.climb + std::clamp(std::atan(e.z() / reach), -max_climb_bend_rad, max_climb_bend_rad)}; // e.z > 0: below
+            converging_climb(s, tau_s)};
 }
 
 /// The airspeed that closes the along-track offset to the reference point over `tau_s` (0: the
@@ -181,7 +192,7 @@ struct AttitudeTracking {
         // Banked, gamma ~ theta - alpha cos(phi): the offset scaled so a steady banked turn on the
         // path's climb is not asked for extra pitch (which it would pay for in altitude).
         const double offset = offset_from_measured_alpha ? pitch_offset_rad * std::cos(s.flight.phi) : pitch_offset_rad;
-        const double climb = detail::converging_course_climb(s, convergence_time_s).second;
+        const double climb = detail::converging_climb(s, convergence_time_s);
         return detail::weighted_square(bank_weight, wrap_pi(s.flight.phi - bank)) +
                detail::weighted_square(pitch_weight, s.flight.theta - climb - offset);
     }

@@ -182,8 +182,8 @@ public:
     /// velocity's course atan2(v_e, v_n) and climb atan2(-v_d, |v_ne|) (the cost's course/climb
     /// term: two scalar atan2 and a hypot per candidate and step, 14 % of an NMPC solve here).
     /// `out` must be pre-sized (8 x x.cols()); no allocation, no input checks (the rollout
-    /// checked the states).
-    void air_data_batch(const StateBatch& x, AirDataBatch& out) const
+    /// checked the states). Flattened, as derive_lanes().
+    [[gnu::flatten]] void air_data_batch(const StateBatch& x, AirDataBatch& out) const
     {
         MMS_CHECK(out.cols() == x.cols(), "FixedWing::air_data_batch: ", x.cols(), " states, ", out.cols(), " outputs");
         for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width) {
