@@ -174,9 +174,11 @@ inline void gather(const double* base, const Mask& i, V& out) noexcept
     for (int k = 0; k < width; ++k) out[k] = base[i[k]];
 }
 
-/// A table of at most 16 doubles for lookup(), padded with its last value.
+/// A table of at most 16 doubles for lookup(), padded with its last value. Not over-aligned: a
+/// 64-byte aligned member would change how a propulsion policy holding one is passed by value
+/// (GCC's -Wpsabi note), and the unaligned loads cost the same.
 struct Table16 {
-    alignas(64) double v[16]{};
+    double v[16]{};
 };
 /// xs[first], xs[first + 1], ... as a Table16 (a table's entries from `first` on: first = 1
 /// gives the upper end of every segment, so a lerp needs no index arithmetic).
@@ -194,7 +196,7 @@ inline Table16 table16(const std::array<double, N>& xs, std::size_t first = 0) n
 inline void lookup(const Table16& t, const Mask& i, V& out) noexcept
 {
 #if defined(__AVX512F__)
-    out = _mm512_permutex2var_pd(_mm512_load_pd(t.v), (__m512i)i, _mm512_load_pd(t.v + 8));
+    out = _mm512_permutex2var_pd(_mm512_loadu_pd(t.v), (__m512i)i, _mm512_loadu_pd(t.v + 8));
 #else
     gather(t.v, i, out);
 #endif

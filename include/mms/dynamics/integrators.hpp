@@ -158,14 +158,19 @@ public:
     void resize(Eigen::Index samples)
     {
         MMS_CHECK(samples >= 0, "Rk4Batch: samples must be >= 0, got ", samples);
-        constexpr int n = state_dim_v<M>;
-        k1_.resize(n, samples);
-        k2_.resize(n, samples);
-        k3_.resize(n, samples);
-        k4_.resize(n, samples);
-        tmp_.resize(n, samples);
+        samples_ = samples;
+        // A model with its own fused step (rk4_step_batch) keeps the stages on its lanes: the
+        // five stage matrices would be allocated for nothing.
+        if constexpr (!BatchRk4Dynamics<M>) {
+            constexpr int n = state_dim_v<M>;
+            k1_.resize(n, samples);
+            k2_.resize(n, samples);
+            k3_.resize(n, samples);
+            k4_.resize(n, samples);
+            tmp_.resize(n, samples);
+        }
     }
-    Eigen::Index samples() const noexcept { return k1_.cols(); }
+    Eigen::Index samples() const noexcept { return samples_; }
 
     /// x <- x + RK4 step of dt, column by column, with controls u (one column per sample).
     void step(const M& m, StateBatch<M>& x, const ControlBatch<M>& u, double dt)
@@ -187,6 +192,7 @@ public:
     }
 
 private:
+    Eigen::Index samples_ = 0;
     StateBatch<M> k1_, k2_, k3_, k4_, tmp_;
 };
 
