@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -251,6 +252,19 @@ TEST_CASE("Rk4Batch through rk4_step_batch throws where the scalar RK4 throws: N
     x(idx::r, 5) = std::nan("");
     CHECK_THROWS_WITH(rk.step(m, x, u, 0.025), Catch::Contains("state[5] (r) must be finite"));
     x(idx::r, 5) = 0.0;
+    // Infinities too (the batch test is a sum of x * 0, NaN for either), in the state and in the
+    // controls, and through derivative_batch as well.
+    x(idx::v, 7) = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH(rk.step(m, x, u, 0.025), Catch::Contains("state[1] (v) must be finite"));
+    Aerosonde::StateBatch xdot(13, 12);
+    CHECK_THROWS_WITH(m.derivative_batch(x, u, xdot), Catch::Contains("state[1] (v) must be finite"));
+    x(idx::v, 7) = tr.state[idx::v];
+    u(2, 3) = -std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH(rk.step(m, x, u, 0.025), Catch::Contains("control[2]"));
+    CHECK_THROWS_WITH(m.derivative_batch(x, u, xdot), Catch::Contains("control[2]"));
+    u(2, 3) = tr.control[2];
+    CHECK_NOTHROW(rk.step(m, x, u, 0.025));
+    for (Eigen::Index k = 0; k < 12; ++k) x.col(k) = tr.state;
     // A finite state whose first stage overflows (V_a^2 = inf): the second stage's state is not
     // finite, which derivative() rejects, so both paths throw.
     x(idx::u, 11) = 1e160;

@@ -146,7 +146,7 @@ public:
     {
         MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "FixedWing::derivative_batch: ", x.cols(),
                   " states, ", u.cols(), " controls, ", xdot.cols(), " outputs");
-        if (!x.allFinite() || !u.allFinite()) [[unlikely]]
+        if (!all_finite(x) || !all_finite(u)) [[unlikely]]
             for (Eigen::Index k = 0; k < x.cols(); ++k)
                 check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::derivative_batch");
         const LanesFn fn = lanes_fn();
@@ -161,7 +161,7 @@ public:
     void rk4_step_batch(StateBatch& x, const ControlBatch& u, double dt) const
     {
         MMS_CHECK(x.cols() == u.cols(), "FixedWing::rk4_step_batch: ", x.cols(), " states, ", u.cols(), " controls");
-        if (!x.allFinite() || !u.allFinite()) [[unlikely]]
+        if (!all_finite(x) || !all_finite(u)) [[unlikely]]
             for (Eigen::Index k = 0; k < x.cols(); ++k)
                 check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::rk4_step_batch");
         const Rk4LanesFn fn = rk4_lanes_fn();
@@ -231,6 +231,15 @@ private:
 
     // |theta| beyond this is within 1e-6 of the Euler-angle singularity (cos theta < 1e-6).
     static constexpr double max_pitch = 1.5707953267948966;
+
+    /// Every entry finite: x * 0 is NaN exactly where x is not finite, and the sum of the
+    /// products is NaN if any is. Eigen's allFinite() tests entry by entry with an early exit, a
+    /// scalar loop that took 7 % of a batch rollout; this sum runs on its packets.
+    template <class Mat>
+    static bool all_finite(const Mat& m) noexcept
+    {
+        return !std::isnan((m.array() * 0.0).sum());
+    }
 
     [[gnu::cold, gnu::noinline]] static void check_inputs(const State& x, const Control& u, const char* where)
     {
