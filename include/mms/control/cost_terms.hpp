@@ -96,10 +96,6 @@ struct PositionTracking {
 };
 
 namespace detail {
-/// The reference course and climb bent towards the reference point so that the offset decays
-/// over `tau_s` (0: the path's own angles). Over a 1 s horizon the position term alone barely
-/// sees an offset (the aircraft cannot move it within the horizon), so the strong course/climb
-/// terms would otherwise hold a parallel track metres away: the steady bias of the tracking.
 // Bounded bends: a large offset (an avoidance manoeuvre) is the supervisor's business, and the
 // Aerosonde climbs only ~2-4 deg (the envelope), so more would only be a wish.
 inline constexpr double max_course_bend_rad = 0.3, max_climb_bend_rad = 0.05;
@@ -114,6 +110,10 @@ inline double converging_climb(const Stage& s, double tau_s) noexcept
     return s.ref.climb + std::clamp(std::atan(dz / reach), -max_climb_bend_rad, max_climb_bend_rad); // dz > 0: below
 }
 
+/// The reference course and climb bent towards the reference point so that the offset decays
+/// over `tau_s` (0: the path's own angles). Over a 1 s horizon the position term alone barely
+/// sees an offset (the aircraft cannot move it within the horizon), so the strong course/climb
+/// terms would otherwise hold a parallel track metres away: the steady bias of the tracking.
 inline std::pair<double, double> converging_course_climb(const Stage& s, double tau_s) noexcept
 {
     if (!(tau_s > 0.0)) return {s.ref.course, s.ref.climb};

@@ -167,8 +167,8 @@ inline bool any(const Mask& m) noexcept
 #endif
 }
 
-/// out[k] = base[i[k]] on every lane: one gather instruction under AVX-512 and AVX2 (GCC emits
-/// it for this loop), scalar loads below. The caller keeps every index in range.
+/// out[k] = base[i[k]] on every lane (GCC emits one gather instruction for this loop under
+/// AVX-512). The caller keeps every index in range.
 inline void gather(const double* base, const Mask& i, V& out) noexcept
 {
     for (int k = 0; k < width; ++k) out[k] = base[i[k]];
@@ -190,9 +190,9 @@ inline Table16 table16(const std::array<double, N>& xs, std::size_t first = 0) n
     for (std::size_t k = 0; k < 16; ++k) t.v[k] = xs[std::min(first + k, N - 1)];
     return t;
 }
-/// out[k] = t.v[i[k]] for indices in [0, 15]: under AVX-512 one two-register permute (a cycle of
-/// throughput, where a gather from memory took ~10 on this project's machine: the propeller
-/// tables were a quarter of a batch rollout), else gather().
+/// out[k] = t.v[i[k]] for indices in [0, 15]: under AVX-512 one two-register permute from
+/// registers, else gather(). (With gathers from memory, the propeller tables cost a quarter of
+/// a batch rollout, measured by replacing them; the permutes took 0.4 us off its 3.9.)
 inline void lookup(const Table16& t, const Mask& i, V& out) noexcept
 {
 #if defined(__AVX512F__)
