@@ -116,8 +116,9 @@ TEST_CASE("batch types: FixedWing's are row-major (one state element's samples c
 {
     static_assert(std::is_same_v<StateBatch<Aerosonde>, Aerosonde::StateBatch>);
     static_assert(std::is_same_v<ControlBatch<Aerosonde>, Aerosonde::ControlBatch>);
-    static_assert(StateBatch<Aerosonde>::IsRowMajor && ControlBatch<Aerosonde>::IsRowMajor);
-    static_assert(Aerosonde::AirDataBatch::IsRowMajor);
+    static_assert(bool(StateBatch<Aerosonde>::IsRowMajor));
+    static_assert(bool(ControlBatch<Aerosonde>::IsRowMajor));
+    static_assert(bool(Aerosonde::AirDataBatch::IsRowMajor));
     static_assert(std::is_same_v<StateBatch<PlainModel>, Eigen::Matrix<double, 3, Eigen::Dynamic>>);
     static_assert(std::is_same_v<StateBatch<OddModel>, Eigen::Matrix<double, 3, Eigen::Dynamic>>);
     static_assert(std::is_same_v<ControlBatch<OddModel>, Eigen::Matrix<double, 1, Eigen::Dynamic>>);
