@@ -457,10 +457,10 @@ private:
             lanes::sqrt(lanes::V(vn * vn + ve * ve), vne);
             lanes::atan2(ve, vn, course);
             lanes::atan2(lanes::V(zero - vd), vne, climb);
-            store_lane(vn, out, air_row::vn, j0, count), store_lane(ve, out, air_row::ve, j0, count);
-            store_lane(vd, out, air_row::vd, j0, count), store_lane(va, out, air_row::airspeed, j0, count);
-            store_lane(alpha, out, air_row::alpha, j0, count), store_lane(beta, out, air_row::beta, j0, count);
-            store_lane(course, out, air_row::course, j0, count), store_lane(climb, out, air_row::climb, j0, count);
+            static_assert(air_row::vn == 0 && air_row::ve == 1 && air_row::vd == 2 && air_row::airspeed == 3 &&
+                          air_row::alpha == 4 && air_row::beta == 5 && air_row::course == 6 && air_row::climb == 7);
+            const lanes::V rows[8] = {vn, ve, vd, va, alpha, beta, course, climb};
+            store_rows(rows, out, j0, count);
         }
     }
 
@@ -498,7 +498,7 @@ private:
         load_lanes(xb, ub, j0, count, L);
         lanes::V xd[13];
         derive_lanes<WindAxes, AlphaDot>(L, count, "FixedWing::derivative_batch", xd);
-        for (int i = 0; i < 13; ++i) store_lane(xd[i], xdot, i, j0, count);
+        store_rows(xd, xdot, j0, count);
     }
 
     /// eval()'s equations on the lanes already loaded in L.X, L.U (controls clamped): the state
@@ -591,7 +591,7 @@ private:
             return;
         }
         for (int b = 0; b < nb; ++b)
-            for (int i = 0; i < 13; ++i) store_lane(x0[b][i], xb, i, j0 + b * lanes::width, n[b]);
+            store_rows(x0[b], xb, j0 + b * lanes::width, n[b]);
     }
 
     [[gnu::cold, gnu::noinline]] static void check_finite_lanes(const LaneBlock& L, Eigen::Index count,
@@ -612,44 +612,50 @@ private:
         return ad ? &FixedWing::rk4_lanes<false, true> : &FixedWing::rk4_lanes<false, false>;
     }
 
-    /// Row i, columns j0 .. j0 + count - 1 of a batch as one lane: one vector load for a whole
-    /// block of a row-major batch, else element by element with the last column repeated.
-    /// Whole-vector loads (memcpy): lane-by-lane writes read as uses of uninitialised vectors to
-    /// GCC 12's -Wmaybe-uninitialized on 2-lane builds.
-    static void load_lane(const ConstView& b, int i, Eigen::Index j0, Eigen::Index count, lanes::V& out) noexcept
+    /// Rows 0 .. n - 1, columns j0 .. j0 + count - 1 of a batch into n lanes: one vector load per
+    /// row for a whole block of a row-major batch, else element by element with the last column
+    /// repeated. One test for all n rows keeps the whole-block form straight-line code. Whole-
+    /// vector loads (memcpy): lane-by-lane writes read as uses of uninitialised vectors to GCC
+    /// 12's -Wmaybe-uninitialized on 2-lane builds.
+    template <int N>
+    static void load_rows(const ConstView& b, Eigen::Index j0, Eigen::Index count, lanes::V (&out)[N]) noexcept
     {
-        const double* p = b.data + i * b.row + j0 * b.col;
+        const double* p = b.data + j0 * b.col;
         if (b.col == 1 && count == lanes::width) {
-            std::memcpy(&out, p, sizeof out);
+            for (int i = 0; i < N; ++i) std::memcpy(&out[i], p + i * b.row, sizeof out[i]);
             return;
         }
-        lanes::Lane in;
-        for (int k = 0; k < lanes::width; ++k) in[k] = p[std::min<Eigen::Index>(k, count - 1) * b.col];
-        lanes::load(in, out);
+        for (int i = 0; i < N; ++i) {
+            lanes::Lane in;
+            for (int k = 0; k < lanes::width; ++k) in[k] = p[i * b.row + std::min<Eigen::Index>(k, count - 1) * b.col];
+            lanes::load(in, out[i]);
+        }
     }
-    /// The first `count` lanes of v into row i, columns j0 .. j0 + count - 1 (load_lane's inverse).
-    static void store_lane(const lanes::V& v, const View& b, int i, Eigen::Index j0, Eigen::Index count) noexcept
+    /// The first `count` lanes of n lanes into rows 0 .. n - 1, columns j0 .. (load_rows' inverse).
+    template <int N>
+    static void store_rows(const lanes::V (&in)[N], const View& b, Eigen::Index j0, Eigen::Index count) noexcept
     {
-        double* p = b.data + i * b.row + j0 * b.col;
+        double* p = b.data + j0 * b.col;
         if (b.col == 1 && count == lanes::width) {
-            std::memcpy(p, &v, sizeof v);
+            for (int i = 0; i < N; ++i) std::memcpy(p + i * b.row, &in[i], sizeof in[i]);
             return;
         }
-        for (Eigen::Index k = 0; k < count; ++k) p[k * b.col] = v[k];
+        for (int i = 0; i < N; ++i)
+            for (Eigen::Index k = 0; k < count; ++k) p[i * b.row + k * b.col] = in[i][k];
     }
 
     /// Columns j0 .. j0 + count - 1 of x into the state lanes; a short group repeats its last
     /// column.
     static void load_state_lanes(const ConstView& x, Eigen::Index j0, Eigen::Index count, LaneBlock& L) noexcept
     {
-        for (int i = 0; i < 13; ++i) load_lane(x, i, j0, count, L.X[i]);
+        load_rows(x, j0, count, L.X);
     }
 
     void load_lanes(const ConstView& xb, const ConstView& ub, Eigen::Index j0, Eigen::Index count,
                     LaneBlock& L) const noexcept
     {
         load_state_lanes(xb, j0, count, L);
-        for (int i = 0; i < 4; ++i) load_lane(ub, i, j0, count, L.U[i]);
+        load_rows(ub, j0, count, L.U);
         const Control lo = control_lower(), hi = control_upper();
         for (int i = 0; i < 4; ++i) clamp(L.U[i], lo[i], hi[i], L.U[i]);
     }
