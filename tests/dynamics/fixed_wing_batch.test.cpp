@@ -8,7 +8,6 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <type_traits>
 #include <vector>
 
 #include "dynamics/helpers.hpp"
@@ -96,75 +95,6 @@ TEST_CASE("lanes: sincos and atan2 match libm to a few ulp", "[dynamics][batch]"
         lanes::atan2(y, x, a);
         for (int k = 0; k < lanes::width; ++k) CHECK(close(a[k], std::atan2(y[k], x[k]), 1e-14, 1e-300));
     }
-}
-
-namespace {
-// Two models without lanes of their own: one declaring no batch types, one declaring
-// ill-shaped ones (a fixed column count), which the batch aliases must ignore.
-struct PlainModel {
-    using State = Eigen::Matrix<double, 3, 1>;
-    using Control = Eigen::Matrix<double, 1, 1>;
-    State derivative(const State& x, const Control&) const { return x; }
-};
-struct OddModel : PlainModel {
-    using StateBatch = Eigen::Matrix<double, 3, 5>;
-    using ControlBatch = Eigen::Matrix<double, 1, 5>;
-};
-} // namespace
-
-TEST_CASE("batch types: FixedWing's are row-major (one state element's samples contiguous), others column-major", "[dynamics][batch]")
-{
-    static_assert(std::is_same_v<StateBatch<Aerosonde>, Aerosonde::StateBatch>);
-    static_assert(std::is_same_v<ControlBatch<Aerosonde>, Aerosonde::ControlBatch>);
-    static_assert(bool(StateBatch<Aerosonde>::IsRowMajor));
-    static_assert(bool(ControlBatch<Aerosonde>::IsRowMajor));
-    static_assert(bool(Aerosonde::AirDataBatch::IsRowMajor));
-    static_assert(std::is_same_v<StateBatch<PlainModel>, Eigen::Matrix<double, 3, Eigen::Dynamic>>);
-    static_assert(std::is_same_v<StateBatch<OddModel>, Eigen::Matrix<double, 3, Eigen::Dynamic>>);
-    static_assert(std::is_same_v<ControlBatch<OddModel>, Eigen::Matrix<double, 1, Eigen::Dynamic>>);
-    // Column k is sample k in either order: column-major copies (the lanes gathered element by
-    // element) give the row-major results bit for bit, through every batch entry point.
-    const Aerosonde m = make_aerosonde(2.0);
-    std::mt19937_64 rng(3);
-    const Eigen::Index n = 19; // two whole blocks of 8 (AVX-512) or nine of 2 (SSE2), and a tail
-    Aerosonde::StateBatch x(13, n), xd(13, n);
-    Aerosonde::ControlBatch u(4, n);
-    random_batch(rng, m, x, u);
-    using ColStates = Eigen::Matrix<double, 13, Eigen::Dynamic>;
-    const ColStates xc = x;
-    const Eigen::Matrix<double, 4, Eigen::Dynamic> uc = u;
-    ColStates xdc(13, n);
-    derivative_batch(m, x, u, xd);
-    m.derivative_batch(xc, uc, xdc);
-    CHECK(xdc == ColStates(xd));
-    for (Eigen::Index k = 0; k < n; ++k) {
-        const Aerosonde::State ref = m.derivative(Aerosonde::State(xc.col(k)), Aerosonde::Control(uc.col(k)));
-        for (int i = 0; i < 13; ++i) CHECK(close(xd(i, k), ref[i], 1e-12, ref.cwiseAbs().maxCoeff() * 1e-3));
-    }
-    Eigen::Matrix<double, 8, Eigen::Dynamic> airc(8, n);
-    Aerosonde::AirDataBatch air(8, n);
-    m.air_data_batch(x, air);
-    m.air_data_batch(xc, airc);
-    CHECK(airc == Eigen::Matrix<double, 8, Eigen::Dynamic>(air));
-    // An expression as input is evaluated once, then takes the same path.
-    m.derivative_batch(xc * 1.0, uc, xdc);
-    CHECK(xdc == ColStates(xd));
-    // The fused RK4 step, directly and through Rk4Batch, on both orders.
-    Aerosonde::StateBatch xs = x;
-    ColStates xsc = xc;
-    Rk4Batch<Aerosonde> rk(n);
-    rk.step(m, xs, u, 0.025);
-    rk.step(m, xsc, uc, 0.025);
-    CHECK(xsc == ColStates(xs));
-    m.rk4_step_batch(xs, u, 0.025);
-    m.rk4_step_batch(xsc, uc, 0.025);
-    CHECK(xsc == ColStates(xs));
-    // Wrong shapes are errors naming the function, in either order.
-    ColStates short_out(13, n - 1);
-    CHECK_THROWS_WITH(m.derivative_batch(xc, uc, short_out), Catch::Contains("FixedWing::derivative_batch"));
-    Eigen::MatrixXd twelve_rows(12, n);
-    twelve_rows.setZero();
-    CHECK_THROWS_WITH(m.derivative_batch(twelve_rows, uc, xdc), Catch::Contains("13 and 4 rows"));
 }
 
 TEST_CASE("derivative_batch equals derivative to 1e-12 (AeroSim Aerosonde, ISA, still air and wind)", "[dynamics][batch]")

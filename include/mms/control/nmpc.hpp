@@ -376,12 +376,10 @@ private:
             s.sampler.sample(model_, s.x, count, s.samples);
             for (Eigen::Index c = 0; c < count; ++c) {
                 const FlightSample& f = s.samples[static_cast<std::size_t>(c)];
-                // Copies: a model's batch may be stored row-major (FixedWing), where a column
-                // is not contiguous.
-                const State xc = s.x.col(c);
-                const Control uc = s.u.col(c), sc = s.slope.col(c);
-                const Stage st{k + 1, steps_, t0_ + (k + 1) * dt_, dt_, f, std::span<const double>(xc.data(), nx),
-                               std::span<const double>(uc.data(), nu), std::span<const double>(sc.data(), nu), r};
+                const Stage st{k + 1, steps_, t0_ + (k + 1) * dt_, dt_, f,
+                               std::span<const double>(s.x.col(c).data(), nx),
+                               std::span<const double>(s.u.col(c).data(), nu),
+                               std::span<const double>(s.slope.col(c).data(), nu), r};
                 s.cost[c] += dt_ * static_cast<double>(cost_.stage(st));
             }
             if (record) (*record)[static_cast<std::size_t>(k) + 1] = s.x.col(0);

@@ -46,40 +46,11 @@ inline constexpr int state_dim_v = M::State::RowsAtCompileTime;
 template <Dynamics M>
 inline constexpr int control_dim_v = M::Control::RowsAtCompileTime;
 
-namespace detail {
-/// B is an Eigen matrix of doubles with `Rows` fixed rows and a dynamic column count.
-template <class B, int Rows>
-inline constexpr bool is_sample_batch_v = false;
-template <int Rows, int Options, int MaxRows, int MaxCols>
-inline constexpr bool is_sample_batch_v<Eigen::Matrix<double, Rows, Eigen::Dynamic, Options, MaxRows, MaxCols>, Rows> =
-    true;
-
-/// The batch types of M: column-major by default; a model may declare its own `StateBatch` and
-/// `ControlBatch` (same shape, another storage order: FixedWing stores them row-major, so one
-/// state element of consecutive samples is contiguous for its vector lanes).
+/// Column-per-sample batches (state_dim x samples), allocated once by the caller.
 template <class M>
-struct batch_types {
-    using state = Eigen::Matrix<double, M::State::RowsAtCompileTime, Eigen::Dynamic>;
-    using control = Eigen::Matrix<double, M::Control::RowsAtCompileTime, Eigen::Dynamic>;
-};
+using StateBatch = Eigen::Matrix<double, M::State::RowsAtCompileTime, Eigen::Dynamic>;
 template <class M>
-    requires requires {
-        typename M::StateBatch;
-        typename M::ControlBatch;
-    } && is_sample_batch_v<typename M::StateBatch, M::State::RowsAtCompileTime> &&
-             is_sample_batch_v<typename M::ControlBatch, M::Control::RowsAtCompileTime>
-struct batch_types<M> {
-    using state = typename M::StateBatch;
-    using control = typename M::ControlBatch;
-};
-} // namespace detail
-
-/// Sample-per-column batches (state_dim x samples), allocated once by the caller: column k is
-/// sample k whatever the storage order (the model's own batch types when it declares them).
-template <class M>
-using StateBatch = typename detail::batch_types<M>::state;
-template <class M>
-using ControlBatch = typename detail::batch_types<M>::control;
+using ControlBatch = Eigen::Matrix<double, M::Control::RowsAtCompileTime, Eigen::Dynamic>;
 
 /// Optional: a batch derivative over many states at once (column k of `xdot` = f(x_k, u_k)).
 template <class M>
@@ -88,16 +59,14 @@ concept BatchDynamics = Dynamics<M> && requires(const M& m, const StateBatch<M>&
     m.derivative_batch(x, u, xdot);
 };
 
-/// Batch derivative: the model's own when it takes these matrices, otherwise a loop over the
-/// columns. Any storage order (StateBatch<M> is the model's preferred one).
-template <Dynamics M, class XB, class UB, class XD>
-void derivative_batch(const M& m, const Eigen::MatrixBase<XB>& x, const Eigen::MatrixBase<UB>& u,
-                      Eigen::MatrixBase<XD>& xdot)
+/// Batch derivative: the model's own when it has one, otherwise a loop over the columns.
+template <Dynamics M>
+void derivative_batch(const M& m, const StateBatch<M>& x, const ControlBatch<M>& u, StateBatch<M>& xdot)
 {
-    MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "derivative_batch: ", x.cols(), " states, ", u.cols(),
-              " controls, ", xdot.cols(), " outputs (xdot must be pre-sized)");
-    if constexpr (requires { m.derivative_batch(x.derived(), u.derived(), xdot.derived()); }) {
-        m.derivative_batch(x.derived(), u.derived(), xdot.derived());
+    MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "derivative_batch: ", x.cols(), " states, ",
+              u.cols(), " controls, ", xdot.cols(), " outputs (xdot must be pre-sized)");
+    if constexpr (BatchDynamics<M>) {
+        m.derivative_batch(x, u, xdot);
     } else {
         for (Eigen::Index k = 0; k < x.cols(); ++k)
             xdot.col(k) = m.derivative(typename M::State(x.col(k)), typename M::Control(u.col(k)));

@@ -15,8 +15,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -86,13 +84,8 @@ public:
     using State = Eigen::Matrix<double, 13, 1>;
     using Control = Eigen::Matrix<double, 4, 1>;
     static constexpr int state_dim = 13, control_dim = 4;
-    /// Batches: column k is sample k, stored row-major (structure of arrays), so the lanes read
-    /// one state element of lanes::width consecutive samples with one vector load and write it
-    /// back with one store. Column-major (a sample's 13 values contiguous), the 17 lanes of a
-    /// block were gathered element by element and its 13 results scattered back on every RK4
-    /// step: 5 % of a batch rollout (issue #13, BatchRollout/48).
-    using StateBatch = Eigen::Matrix<double, 13, Eigen::Dynamic, Eigen::RowMajor>;
-    using ControlBatch = Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>;
+    using StateBatch = Eigen::Matrix<double, 13, Eigen::Dynamic>;
+    using ControlBatch = Eigen::Matrix<double, 4, Eigen::Dynamic>;
 
     FixedWing(AirframeParams airframe, Prop propulsion, Environment env = {})
         : a_(airframe), prop_(std::move(propulsion)), env_(env)
@@ -148,54 +141,37 @@ public:
     /// Batch form (one column per sample) for population rollouts: derivative() of every column,
     /// equal to it to a few ulp (same clamping, same checks and errors, same engine/propeller and
     /// ISA tables), computed structure-of-arrays lanes::width columns at a time with vectorised
-    /// sin/cos/atan2/sqrt/exp (batch_math.hpp). Any storage order (StateBatch, row-major, is the
-    /// fast one: see there); xdot must be pre-sized; no allocation.
-    template <class XB, class UB, class XD>
-    void derivative_batch(const Eigen::MatrixBase<XB>& x, const Eigen::MatrixBase<UB>& u,
-                          Eigen::MatrixBase<XD>& xdot) const
+    /// sin/cos/atan2/sqrt/exp (fixed_wing_batch.hpp). xdot must be pre-sized; no allocation.
+    void derivative_batch(const StateBatch& x, const ControlBatch& u, StateBatch& xdot) const
     {
-        if constexpr (!has_direct_access<XB> || !has_direct_access<UB>) { // an expression: evaluated once
-            derivative_batch(typename XB::PlainObject(x), typename UB::PlainObject(u), xdot);
-        } else {
-            check_batch_shape(x, u, "FixedWing::derivative_batch");
-            MMS_CHECK(xdot.rows() == 13 && x.cols() == xdot.cols(), "FixedWing::derivative_batch: ", x.cols(),
-                      " states, ", xdot.rows(), " x ", xdot.cols(), " outputs (13 x ", x.cols(), " expected)");
-            if (!all_finite(x) || !all_finite(u)) [[unlikely]]
-                for (Eigen::Index k = 0; k < x.cols(); ++k)
-                    check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::derivative_batch");
-            const LanesFn fn = lanes_fn();
-            const ConstView xv = view(x.derived()), uv = view(u.derived());
-            const View dv = view(xdot.derived());
-            for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width)
-                (this->*fn)(xv, uv, j0, std::min<Eigen::Index>(lanes::width, x.cols() - j0), dv);
-        }
+        MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "FixedWing::derivative_batch: ", x.cols(),
+                  " states, ", u.cols(), " controls, ", xdot.cols(), " outputs");
+        if (!all_finite(x) || !all_finite(u)) [[unlikely]]
+            for (Eigen::Index k = 0; k < x.cols(); ++k)
+                check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::derivative_batch");
+        const LanesFn fn = lanes_fn();
+        for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width)
+            (this->*fn)(x, u, j0, std::min<Eigen::Index>(lanes::width, x.cols() - j0), xdot);
     }
 
     /// One classic RK4 step of dt over the batch, in place, controls held (Rk4Batch::step calls
     /// it): Rk4::step on every column, with Rk4Batch's stage arithmetic, the same clamping,
     /// checks and errors as derivative_batch() on each stage, but the four stages computed on the
     /// lanes: each column is loaded and stored once per step instead of once per stage.
-    template <class XB, class UB>
-    void rk4_step_batch(Eigen::MatrixBase<XB>& x, const Eigen::MatrixBase<UB>& u, double dt) const
+    void rk4_step_batch(StateBatch& x, const ControlBatch& u, double dt) const
     {
-        if constexpr (!has_direct_access<UB>) {
-            rk4_step_batch(x, typename UB::PlainObject(u), dt);
-        } else {
-            check_batch_shape(x, u, "FixedWing::rk4_step_batch");
-            if (!all_finite(x) || !all_finite(u)) [[unlikely]]
-                for (Eigen::Index k = 0; k < x.cols(); ++k)
-                    check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::rk4_step_batch");
-            const Rk4LanesFn fn = rk4_lanes_fn();
-            const View xv = view(x.derived());
-            const ConstView uv = view(u.derived());
-            constexpr Eigen::Index group = rk4_group * lanes::width;
-            for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += group)
-                (this->*fn)(xv, uv, j0, std::min<Eigen::Index>(group, x.cols() - j0), dt, false);
-        }
+        MMS_CHECK(x.cols() == u.cols(), "FixedWing::rk4_step_batch: ", x.cols(), " states, ", u.cols(), " controls");
+        if (!all_finite(x) || !all_finite(u)) [[unlikely]]
+            for (Eigen::Index k = 0; k < x.cols(); ++k)
+                check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::rk4_step_batch");
+        const Rk4LanesFn fn = rk4_lanes_fn();
+        constexpr Eigen::Index group = rk4_group * lanes::width;
+        for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += group)
+            (this->*fn)(x, u, j0, std::min<Eigen::Index>(group, x.cols() - j0), dt, false);
     }
 
     /// Rows of air_data_batch(): the NED velocity, then the air data against the model's wind.
-    using AirDataBatch = Eigen::Matrix<double, 8, Eigen::Dynamic, Eigen::RowMajor>;
+    using AirDataBatch = Eigen::Matrix<double, 8, Eigen::Dynamic>;
     struct air_row {
         static constexpr int vn = 0, ve = 1, vd = 2, airspeed = 3, alpha = 4, beta = 5, course = 6, climb = 7;
     };
@@ -207,15 +183,35 @@ public:
     /// term: two scalar atan2 and a hypot per candidate and step, 14 % of an NMPC solve here).
     /// `out` must be pre-sized (8 x x.cols()); no allocation, no input checks (the rollout
     /// checked the states). Flattened, as derive_lanes().
-    template <class XB, class AB>
-    void air_data_batch(const Eigen::MatrixBase<XB>& x, Eigen::MatrixBase<AB>& out) const
+    [[gnu::flatten]] void air_data_batch(const StateBatch& x, AirDataBatch& out) const
     {
-        if constexpr (!has_direct_access<XB>) {
-            air_data_batch(typename XB::PlainObject(x), out);
-        } else {
-            MMS_CHECK(x.rows() == 13 && out.rows() == 8 && out.cols() == x.cols(), "FixedWing::air_data_batch: ",
-                      x.rows(), " x ", x.cols(), " states, ", out.rows(), " x ", out.cols(), " outputs (13 and 8 rows)");
-            air_data_lanes(view(x.derived()), view(out.derived()));
+        MMS_CHECK(out.cols() == x.cols(), "FixedWing::air_data_batch: ", x.cols(), " states, ", out.cols(), " outputs");
+        for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width) {
+            const Eigen::Index count = std::min<Eigen::Index>(lanes::width, x.cols() - j0);
+            LaneBlock L;
+            load_state_lanes(x, j0, count, L);
+            lanes_attitude(L);
+            lanes::V va, alpha, beta, vxz;
+            lanes::sqrt(L.vxz2, vxz);
+            lanes::sqrt(lanes::V(L.vxz2 + L.vr * L.vr), va);
+            lanes::atan2(L.wr, L.ur, alpha);
+            lanes::atan2(L.vr, vxz, beta);
+            const lanes::V zero{};
+            beta = va > zero ? beta : zero;
+            const lanes::V &u = L.X[idx::u], &v = L.X[idx::v], &w = L.X[idx::w];
+            const lanes::V vn = L.R[0] * u + L.R[1] * v + L.R[2] * w;
+            const lanes::V ve = L.R[3] * u + L.R[4] * v + L.R[5] * w;
+            const lanes::V vd = L.R[6] * u + L.R[7] * v + L.R[8] * w;
+            lanes::V vne, course, climb;
+            lanes::sqrt(lanes::V(vn * vn + ve * ve), vne);
+            lanes::atan2(ve, vn, course);
+            lanes::atan2(lanes::V(zero - vd), vne, climb);
+            for (Eigen::Index k = 0; k < count; ++k) {
+                out(air_row::vn, j0 + k) = vn[k], out(air_row::ve, j0 + k) = ve[k], out(air_row::vd, j0 + k) = vd[k];
+                out(air_row::airspeed, j0 + k) = va[k], out(air_row::alpha, j0 + k) = alpha[k];
+                out(air_row::beta, j0 + k) = beta[k];
+                out(air_row::course, j0 + k) = course[k], out(air_row::climb, j0 + k) = climb[k];
+            }
         }
     }
 
@@ -401,69 +397,6 @@ private:
         return xd;
     }
 
-    /// Where a batch's entries are, whatever its storage order: entry (i, j) at
-    /// data[i * row + j * col]. Row-major (StateBatch) has col = 1: one state element of
-    /// consecutive samples is contiguous, a lane one vector load. The lane kernels read views, so
-    /// a column-major batch costs no second instantiation of them.
-    template <class T>
-    struct BatchView {
-        T* data;
-        Eigen::Index row, col, cols;
-        operator BatchView<const T>() const noexcept
-            requires(!std::is_const_v<T>)
-        {
-            return {data, row, col, cols};
-        }
-    };
-    using View = BatchView<double>;
-    using ConstView = BatchView<const double>;
-    template <class B>
-    static constexpr bool has_direct_access = (std::remove_const_t<B>::Flags & Eigen::DirectAccessBit) != 0;
-    template <class B>
-    static auto view(B& b) noexcept
-    {
-        static_assert(has_direct_access<B>, "FixedWing batch outputs must be matrices with direct access (Matrix, "
-                                            "Map or Block of one), not expressions");
-        using T = std::conditional_t<std::is_const_v<B>, const double, double>;
-        return BatchView<T>{b.data(), b.rowStride(), b.colStride(), b.cols()};
-    }
-    template <class XB, class UB>
-    static void check_batch_shape(const Eigen::MatrixBase<XB>& x, const Eigen::MatrixBase<UB>& u, const char* where)
-    {
-        MMS_CHECK(x.rows() == 13 && u.rows() == 4 && x.cols() == u.cols(), where, ": ", x.rows(), " x ", x.cols(),
-                  " states, ", u.rows(), " x ", u.cols(), " controls (13 and 4 rows, one column per sample)");
-    }
-
-    /// air_data_batch() on the views.
-    [[gnu::flatten]] void air_data_lanes(const ConstView& x, const View& out) const
-    {
-        for (Eigen::Index j0 = 0; j0 < x.cols; j0 += lanes::width) {
-            const Eigen::Index count = std::min<Eigen::Index>(lanes::width, x.cols - j0);
-            LaneBlock L;
-            load_state_lanes(x, j0, count, L);
-            lanes_attitude(L);
-            lanes::V va, alpha, beta, vxz;
-            lanes::sqrt(L.vxz2, vxz);
-            lanes::sqrt(lanes::V(L.vxz2 + L.vr * L.vr), va);
-            lanes::atan2(L.wr, L.ur, alpha);
-            lanes::atan2(L.vr, vxz, beta);
-            const lanes::V zero{};
-            beta = va > zero ? beta : zero;
-            const lanes::V &u = L.X[idx::u], &v = L.X[idx::v], &w = L.X[idx::w];
-            const lanes::V vn = L.R[0] * u + L.R[1] * v + L.R[2] * w;
-            const lanes::V ve = L.R[3] * u + L.R[4] * v + L.R[5] * w;
-            const lanes::V vd = L.R[6] * u + L.R[7] * v + L.R[8] * w;
-            lanes::V vne, course, climb;
-            lanes::sqrt(lanes::V(vn * vn + ve * ve), vne);
-            lanes::atan2(ve, vn, course);
-            lanes::atan2(lanes::V(zero - vd), vne, climb);
-            static_assert(air_row::vn == 0 && air_row::ve == 1 && air_row::vd == 2 && air_row::airspeed == 3 &&
-                          air_row::alpha == 4 && air_row::beta == 5 && air_row::course == 6 && air_row::climb == 7);
-            const lanes::V rows[8] = {vn, ve, vd, va, alpha, beta, course, climb};
-            store_rows(rows, out, j0, count);
-        }
-    }
-
     /// The lanes of one block of columns: inputs, air data and propulsion, in the order eval()
     /// computes them. Lanes past the block's count repeat its last column (computed, not stored).
     struct LaneBlock {
@@ -477,8 +410,8 @@ private:
 
     /// Which eval_lanes instantiation the airframe needs: the force axes and the alpha_dot loop
     /// change the shape of the force code, so they are template arguments decided once per batch.
-    using LanesFn = void (FixedWing::*)(const ConstView&, const ConstView&, Eigen::Index, Eigen::Index,
-                                        const View&) const;
+    using LanesFn = void (FixedWing::*)(const StateBatch&, const ControlBatch&, Eigen::Index, Eigen::Index,
+                                        StateBatch&) const;
     LanesFn lanes_fn() const noexcept
     {
         const bool wind = a_.force_axes == ForceAxes::wind;
@@ -491,14 +424,15 @@ private:
     /// `count` repeat the last column and are not stored). Same arithmetic as eval() except the
     /// transcendentals (lanes::) and sin/cos of the unsaturated alpha taken as w_r/V_xz, u_r/V_xz.
     template <bool WindAxes, bool AlphaDot>
-    void eval_lanes(const ConstView& xb, const ConstView& ub, Eigen::Index j0, Eigen::Index count,
-                    const View& xdot) const
+    void eval_lanes(const StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
+                    StateBatch& xdot) const
     {
         LaneBlock L;
         load_lanes(xb, ub, j0, count, L);
         lanes::V xd[13];
         derive_lanes<WindAxes, AlphaDot>(L, count, "FixedWing::derivative_batch", xd);
-        store_rows(xd, xdot, j0, count);
+        for (Eigen::Index k = 0; k < count; ++k)
+            for (int i = 0; i < 13; ++i) xdot(i, j0 + k) = xd[i][k];
     }
 
     /// eval()'s equations on the lanes already loaded in L.X, L.U (controls clamped): the state
@@ -541,7 +475,7 @@ private:
     /// (the re-run after a non-finite step). Flattened too, so the stage sums stay in registers
     /// next to the derivative (3 % of a rollout).
     template <bool WindAxes, bool AlphaDot>
-    [[gnu::flatten]] void rk4_lanes(const View& xb, const ConstView& ub, Eigen::Index j0, Eigen::Index count,
+    [[gnu::flatten]] void rk4_lanes(StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
                                     double dt, bool checked) const
     {
         using V = lanes::V;
@@ -591,7 +525,8 @@ private:
             return;
         }
         for (int b = 0; b < nb; ++b)
-            store_rows(x0[b], xb, j0 + b * lanes::width, n[b]);
+            for (Eigen::Index c = 0; c < n[b]; ++c)
+                for (int i = 0; i < 13; ++i) xb(i, j0 + b * lanes::width + c) = x0[b][i][c];
     }
 
     [[gnu::cold, gnu::noinline]] static void check_finite_lanes(const LaneBlock& L, Eigen::Index count,
@@ -602,7 +537,7 @@ private:
                 if (!std::isfinite(L.X[i][k])) check_lane(L, k, where);
     }
 
-    using Rk4LanesFn = void (FixedWing::*)(const View&, const ConstView&, Eigen::Index, Eigen::Index, double,
+    using Rk4LanesFn = void (FixedWing::*)(StateBatch&, const ControlBatch&, Eigen::Index, Eigen::Index, double,
                                            bool) const;
     Rk4LanesFn rk4_lanes_fn() const noexcept
     {
@@ -612,50 +547,27 @@ private:
         return ad ? &FixedWing::rk4_lanes<false, true> : &FixedWing::rk4_lanes<false, false>;
     }
 
-    /// Rows 0 .. n - 1, columns j0 .. j0 + count - 1 of a batch into n lanes: one vector load per
-    /// row for a whole block of a row-major batch, else element by element with the last column
-    /// repeated. One test for all n rows keeps the whole-block form straight-line code. Whole-
-    /// vector loads (memcpy): lane-by-lane writes read as uses of uninitialised vectors to GCC
-    /// 12's -Wmaybe-uninitialized on 2-lane builds.
-    template <int N>
-    static void load_rows(const ConstView& b, Eigen::Index j0, Eigen::Index count, lanes::V (&out)[N]) noexcept
-    {
-        const double* p = b.data + j0 * b.col;
-        if (b.col == 1 && count == lanes::width) {
-            for (int i = 0; i < N; ++i) std::memcpy(&out[i], p + i * b.row, sizeof out[i]);
-            return;
-        }
-        for (int i = 0; i < N; ++i) {
-            lanes::Lane in;
-            for (int k = 0; k < lanes::width; ++k) in[k] = p[i * b.row + std::min<Eigen::Index>(k, count - 1) * b.col];
-            lanes::load(in, out[i]);
-        }
-    }
-    /// The first `count` lanes of n lanes into rows 0 .. n - 1, columns j0 .. (load_rows' inverse).
-    template <int N>
-    static void store_rows(const lanes::V (&in)[N], const View& b, Eigen::Index j0, Eigen::Index count) noexcept
-    {
-        double* p = b.data + j0 * b.col;
-        if (b.col == 1 && count == lanes::width) {
-            for (int i = 0; i < N; ++i) std::memcpy(p + i * b.row, &in[i], sizeof in[i]);
-            return;
-        }
-        for (int i = 0; i < N; ++i)
-            for (Eigen::Index k = 0; k < count; ++k) p[i * b.row + k * b.col] = in[i][k];
-    }
-
     /// Columns j0 .. j0 + count - 1 of x into the state lanes; a short group repeats its last
-    /// column.
-    static void load_state_lanes(const ConstView& x, Eigen::Index j0, Eigen::Index count, LaneBlock& L) noexcept
+    /// column. Whole-vector loads: lane-by-lane writes read as uses of uninitialised vectors to
+    /// GCC 12's -Wmaybe-uninitialized on 2-lane builds.
+    static void load_state_lanes(const StateBatch& x, Eigen::Index j0, Eigen::Index count, LaneBlock& L) noexcept
     {
-        load_rows(x, j0, count, L.X);
+        for (int i = 0; i < 13; ++i) {
+            lanes::Lane in;
+            for (int k = 0; k < lanes::width; ++k) in[k] = x(i, j0 + std::min<Eigen::Index>(k, count - 1));
+            lanes::load(in, L.X[i]);
+        }
     }
 
-    void load_lanes(const ConstView& xb, const ConstView& ub, Eigen::Index j0, Eigen::Index count,
+    void load_lanes(const StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
                     LaneBlock& L) const noexcept
     {
         load_state_lanes(xb, j0, count, L);
-        load_rows(ub, j0, count, L.U);
+        for (int i = 0; i < 4; ++i) {
+            lanes::Lane in;
+            for (int k = 0; k < lanes::width; ++k) in[k] = ub(i, j0 + std::min<Eigen::Index>(k, count - 1));
+            lanes::load(in, L.U[i]);
+        }
         const Control lo = control_lower(), hi = control_upper();
         for (int i = 0; i < 4; ++i) clamp(L.U[i], lo[i], hi[i], L.U[i]);
     }

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <concepts>
-#include <initializer_list>
 #include <span>
 #include <type_traits>
 
@@ -162,21 +161,25 @@ public:
         samples_ = samples;
         // A model with its own fused step (rk4_step_batch) keeps the stages on its lanes: the
         // five stage matrices would be allocated for nothing.
-        if constexpr (!BatchRk4Dynamics<M>) allocate_stages();
+        if constexpr (!BatchRk4Dynamics<M>) {
+            constexpr int n = state_dim_v<M>;
+            k1_.resize(n, samples);
+            k2_.resize(n, samples);
+            k3_.resize(n, samples);
+            k4_.resize(n, samples);
+            tmp_.resize(n, samples);
+        }
     }
     Eigen::Index samples() const noexcept { return samples_; }
 
-    /// x <- x + RK4 step of dt, column by column, with controls u (one column per sample; any
-    /// storage order, StateBatch<M> the model's preferred one).
-    template <class XB, class UB>
-    void step(const M& m, Eigen::MatrixBase<XB>& x, const Eigen::MatrixBase<UB>& u, double dt)
+    /// x <- x + RK4 step of dt, column by column, with controls u (one column per sample).
+    void step(const M& m, StateBatch<M>& x, const ControlBatch<M>& u, double dt)
     {
         MMS_CHECK(x.cols() == samples() && u.cols() == samples(), "Rk4Batch::step: batch holds ",
                   samples(), " samples, got x with ", x.cols(), " and u with ", u.cols());
-        if constexpr (requires { m.rk4_step_batch(x.derived(), u.derived(), dt); }) {
-            m.rk4_step_batch(x.derived(), u.derived(), dt);
+        if constexpr (BatchRk4Dynamics<M>) {
+            m.rk4_step_batch(x, u, dt);
         } else {
-            if (k1_.cols() != samples_) allocate_stages(); // batches the model's own step does not take
             derivative_batch(m, x, u, k1_);
             tmp_.noalias() = x + (0.5 * dt) * k1_;
             derivative_batch(m, tmp_, u, k2_);
@@ -189,11 +192,6 @@ public:
     }
 
 private:
-    void allocate_stages()
-    {
-        for (StateBatch<M>* k : {&k1_, &k2_, &k3_, &k4_, &tmp_}) k->resize(state_dim_v<M>, samples_);
-    }
-
     Eigen::Index samples_ = 0;
     StateBatch<M> k1_, k2_, k3_, k4_, tmp_;
 };
