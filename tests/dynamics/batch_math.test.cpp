@@ -216,7 +216,7 @@ TEST_CASE("lanes::sincos and atan2: a block of small angles gives the general fo
     }
 }
 
-TEST_CASE("atmosphere and engine lanes: one node, one advance-ratio segment or one rpm row for every lane gives the "
+TEST_CASE("atmosphere and engine lanes: one advance-ratio segment or one rpm row for every lane gives the "
           "gathered bits",
           "[dynamics][batch][math]")
 {
@@ -228,7 +228,8 @@ TEST_CASE("atmosphere and engine lanes: one node, one advance-ratio segment or o
     std::mt19937_64 rng(23);
     std::uniform_real_distribution<double> U01(0.0, 1.0);
     for (int t = 0; t < 4000; ++t) {
-        // Altitudes inside one 100 m node; rpm inside one row segment, throttles anywhere (the
+        // Altitudes within 100 m (the atmosphere has no per-lane branch since its series; kept as
+        // a check of at_lanes); rpm inside one row segment, throttles anywhere (the
         // manifold pressure then spans several column segments); on even trials the airspeed puts
         // every advance ratio J = pi V / (omega R) inside one segment below J = 1.2.
         const double base = -1000.0 + 100.0 * std::floor(119.0 * U01(rng));
@@ -259,7 +260,7 @@ TEST_CASE("atmosphere and engine lanes: one node, one advance-ratio segment or o
             std::copy(h, h + lanes::width, h2);
             std::copy(om, om + lanes::width, om2);
             std::copy(va, va + lanes::width, va2);
-            h2[j] = h[j] + 500.0;                                               // another node
+            h2[j] = h[j] + 500.0;                                               // another altitude
             om2[j] = rpm[(row + 4) % (rpm.size() - 1)] * (mms::pi / 30.0) + 1.0; // another row
             va2[j] = 1.5 * om2[j] * radius / mms::pi;                           // J = 1.5: another segment
             eval(h2, om2, va2, mixed);

@@ -18,16 +18,21 @@ TEST_CASE("ISA troposphere and constant-density air", "[dynamics][environment]")
     CHECK(a1.temperature == Approx(281.65).epsilon(1e-9));
     CHECK(a1.pressure == Approx(89870.0).epsilon(1e-3));
     CHECK(a1.density == Approx(1.1116).epsilon(1e-3));
-    // The Hermite table behind at() matches the closed form everywhere in the troposphere.
+    // The series behind at() match the closed form everywhere in the troposphere, to a few
+    // rounding errors (the truncation is below 1.6e-16 at the range's ends, 1.6e-14 one term
+    // shorter: a series one term short, or a wrong coefficient, fails here).
     mms::Rng rng(3);
     for (int k = 0; k < 2000; ++k) {
         const double h = rng.uniform(-1000.0, 11000.0);
         const auto t = atm.at(h), e = atm.exact(h);
-        CHECK(std::abs(t.pressure / e.pressure - 1.0) < 1e-10);
-        CHECK(std::abs(t.density / e.density - 1.0) < 1e-10);
+        CHECK(std::abs(t.pressure / e.pressure - 1.0) < 2e-15);
+        CHECK(std::abs(t.density / e.density - 1.0) < 2e-15);
         CHECK(t.temperature == e.temperature);
     }
-    CHECK(atm.at(11000.0).pressure == Approx(atm.exact(11000.0).pressure).epsilon(1e-12));
+    for (const double h : {-1000.0, 11000.0}) {
+        CHECK(std::abs(atm.at(h).pressure / atm.exact(h).pressure - 1.0) < 2e-15);
+        CHECK(std::abs(atm.at(h).density / atm.exact(h).density - 1.0) < 2e-15);
+    }
     CHECK(atm.at(20000.0).pressure == atm.at(11000.0).pressure); // clamped
     const auto c = Atmosphere::constant_density(1.2682);
     CHECK(c.at(3000.0).density == 1.2682);

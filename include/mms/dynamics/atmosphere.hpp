@@ -22,9 +22,9 @@ struct AirState {
 /// valid for h in [-1000, 11000] m (the altitude is clamped to that range: the aircraft never
 /// leaves it in mms, and a clamp keeps the model finite if a prediction diverges). Or a constant
 /// density with sea-level pressure and temperature.
-/// `at(h)` is on the hot path of every derivative, so the pressure comes from a cubic Hermite
-/// table (100 m nodes holding the exact p and dp/dh): relative error < 1e-10, no pow() per call.
-/// `exact(h)` evaluates the closed form.
+/// `at(h)` is on the hot path of every derivative, so p and rho come from their binomial series
+/// about the range's centre (see series()): no pow(), no division and no table index, relative
+/// error < 1e-15 against `exact(h)`, which evaluates the closed form.
 class Atmosphere {
 public:
     static constexpr double sea_level_temperature = 288.15;  // K
@@ -33,8 +33,6 @@ public:
     static constexpr double gas_constant = 287.05;           // J/(kg K)
     static constexpr double pressure_exponent = 5.2559;      // g / (R L)
     static constexpr double min_altitude = -1000.0, max_altitude = 11000.0;
-    static constexpr double node_spacing = 100.0;
-    static constexpr int nodes = static_cast<int>((max_altitude - min_altitude) / node_spacing) + 1;
 
     /// The ISA troposphere (the default).
     static Atmosphere isa() noexcept { return Atmosphere(); }
@@ -66,20 +64,13 @@ public:
     {
         if (constant_) return {rho_, sea_level_pressure, sea_level_temperature};
         h = h < min_altitude ? min_altitude : (h > max_altitude ? max_altitude : h); // NaN stays NaN
-        const double t = sea_level_temperature - lapse_rate * h;
-        const double s = (h - min_altitude) * (1.0 / node_spacing);
-        int i = static_cast<int>(s);
-        if (i > nodes - 2) i = nodes - 2;
-        const double u = s - i, v = 1.0 - u;
-        const auto k = static_cast<std::size_t>(i);
-        const double p = (1.0 + 2.0 * u) * v * v * p_[k] + u * v * v * node_spacing * dp_[k] +
-                         u * u * (3.0 - 2.0 * u) * p_[k + 1] - u * u * v * node_spacing * dp_[k + 1];
-        return {p / (gas_constant * t), p, t};
+        AirState out{};
+        series(h, out.density, out.pressure, out.temperature);
+        return out;
     }
 
-    /// at() over a lane of altitudes (the batch derivative, batch_math.hpp): the same clamp, node
-    /// index and Hermite arithmetic as at() on every lane, the node values gathered by index (or
-    /// broadcast when every lane is in one node), so equal to at() lane by lane.
+    /// at() over a lane of altitudes (the batch derivative, batch_math.hpp): the same clamp and
+    /// series arithmetic on every lane, so equal to at() lane by lane.
     void at_lanes(const lanes::V& h, lanes::V& rho, lanes::V& pressure, lanes::V& temperature) const noexcept
     {
         const lanes::V zero{};
@@ -88,46 +79,57 @@ public:
             return;
         }
         const lanes::V hc = h < min_altitude ? zero + min_altitude : (h > max_altitude ? zero + max_altitude : h);
-        const lanes::V t = sea_level_temperature - lapse_rate * hc;
-        const lanes::V s = (hc - min_altitude) * (1.0 / node_spacing);
-        // s is in [0, nodes - 1] after the clamp; a NaN lane takes node 0 (the scalar path is never
-        // reached with one: derivative() checks its inputs first).
-        const lanes::V sc = s > zero ? (s < double(nodes - 2) ? s : zero + double(nodes - 2)) : zero;
-        const lanes::Mask i = __builtin_convertvector(sc, lanes::Mask);
-        lanes::V p0, p1, d0, d1;
-        // One node for every lane (a block's candidates fly within metres of one another and the
-        // nodes are 100 m apart): the node values broadcast instead of four gathers.
-        if (!lanes::any(i != i[0])) [[likely]] {
-            const auto k = static_cast<std::size_t>(i[0]);
-            p0 = zero + p_[k], p1 = zero + p_[k + 1], d0 = zero + dp_[k], d1 = zero + dp_[k + 1];
-        } else {
-            lanes::gather(p_.data(), i, p0);
-            lanes::gather(p_.data() + 1, i, p1);
-            lanes::gather(dp_.data(), i, d0);
-            lanes::gather(dp_.data() + 1, i, d1);
-        }
-        const lanes::V u = s - __builtin_convertvector(i, lanes::V), v = 1.0 - u;
-        const lanes::V p = (1.0 + 2.0 * u) * v * v * p0 + u * v * v * node_spacing * d0 +
-                           u * u * (3.0 - 2.0 * u) * p1 - u * u * v * node_spacing * d1;
-        rho = p / (gas_constant * t);
-        pressure = p;
-        temperature = t;
+        series(hc, rho, pressure, temperature);
     }
 
 private:
+    static constexpr double centre = 0.5 * (min_altitude + max_altitude);    // 5000 m
+    static constexpr double half_range = 0.5 * (max_altitude - min_altitude); // 6000 m
+    /// Terms of each series: degree 13. With T = T_c (1 - a t), t = (h - centre) / half_range in
+    /// [-1, 1] and a = L half_range / T_c = 0.153, p = p_c (1 - a t)^n and rho = rho_c (1 - a t)^(n-1)
+    /// (n = pressure_exponent); the first omitted terms are below 1.6e-16 relative at the ends
+    /// (1.6e-14 with 12 terms), so the truncation is under the rounding.
+    static constexpr int terms = 14;
+    using Coefficients = std::array<double, terms>;
+
+    /// rho, p and T at a clamped altitude (double or lanes::V: one arithmetic for at() and
+    /// at_lanes()). Estrin's scheme: 4 dependent multiply-adds after the powers of t, where
+    /// Horner's has 13 on the critical path of every derivative (the table lookup it replaced,
+    /// with its node index and the division rho = p / (R T), cost 8 % of a batch rollout).
+    template <class T>
+    void series(const T& h, T& rho, T& p, T& temp) const noexcept
+    {
+        const T t = h * (1.0 / half_range) - centre / half_range;
+        const T t2 = t * t, t4 = t2 * t2, t8 = t4 * t4;
+        p = estrin(pressure_c_, t, t2, t4, t8);
+        rho = estrin(density_c_, t, t2, t4, t8);
+        temp = sea_level_temperature - lapse_rate * h;
+    }
+    template <class T>
+    static T estrin(const Coefficients& c, const T& t, const T& t2, const T& t4, const T& t8) noexcept
+    {
+        const T q0 = c[0] + c[1] * t, q1 = c[2] + c[3] * t, q2 = c[4] + c[5] * t, q3 = c[6] + c[7] * t;
+        const T q4 = c[8] + c[9] * t, q5 = c[10] + c[11] * t, q6 = c[12] + c[13] * t;
+        const T r0 = q0 + q1 * t2, r1 = q2 + q3 * t2, r2 = q4 + q5 * t2;
+        const T s0 = r0 + r1 * t4, s1 = r2 + q6 * t4;
+        return s0 + s1 * t8;
+    }
+
+    /// The binomial coefficients: c_k = c_(k-1) (e - k + 1) / k (-a), c_0 the value at the centre.
     Atmosphere() noexcept
     {
-        for (int i = 0; i < nodes; ++i) {
-            const auto k = static_cast<std::size_t>(i);
-            const double t = sea_level_temperature - lapse_rate * (min_altitude + i * node_spacing);
-            p_[k] = sea_level_pressure * std::pow(t / sea_level_temperature, pressure_exponent);
-            dp_[k] = -pressure_exponent * lapse_rate * p_[k] / t;
+        const double tc = sea_level_temperature - lapse_rate * centre, a = lapse_rate * half_range / tc;
+        pressure_c_[0] = sea_level_pressure * std::pow(tc / sea_level_temperature, pressure_exponent);
+        density_c_[0] = pressure_c_[0] / (gas_constant * tc);
+        for (std::size_t k = 1; k < terms; ++k) {
+            const double kd = static_cast<double>(k);
+            pressure_c_[k] = pressure_c_[k - 1] * (pressure_exponent - kd + 1.0) / kd * -a;
+            density_c_[k] = density_c_[k - 1] * (pressure_exponent - kd) / kd * -a;
         }
     }
     bool constant_ = false;
     double rho_ = 1.225;
-    std::array<double, nodes> p_{};
-    std::array<double, nodes> dp_{};
+    Coefficients pressure_c_{}, density_c_{};
 };
 
 } // namespace mms::dynamics
