@@ -266,7 +266,7 @@ public:
     double manifold_pressure(double throttle, const AirState& air) const noexcept
     {
         const double lo = p_.map_kpa[0];
-        const double map = throttle * (air.pressure / 1000.0 - lo) + lo;
+        const double map = throttle * (air.pressure * 1e-3 - lo) + lo; // Pa to kPa: a multiply, not a division
         return map > lo ? map : lo;
     }
 
@@ -306,7 +306,7 @@ public:
         const lanes::V om = omega > p_.min_omega ? omega : zero + p_.min_omega;
         const lanes::V j = pi * va / (om * p_.prop_radius);
         const double lo = p_.map_kpa[0];
-        const lanes::V m = throttle * (pressure / 1000.0 - lo) + lo;
+        const lanes::V m = throttle * (pressure * 1e-3 - lo) + lo;
         const lanes::V map = m > lo ? m : zero + lo;
         lanes::V tj, ct, cp, power, sqrt_t;
         // One advance-ratio segment for every lane (the usual case for a block of candidates):
