@@ -3,7 +3,8 @@
 // dense sweeps and the edge cases: signed zeros, +-pi, subnormals, huge and infinite arguments,
 // NaN. The batch derivative's 1e-12 agreement with the scalar path rests on these few-ulp bounds.
 // The short forms taken when a whole block is in the common case (small angles, one atmosphere
-// node, one engine-table row) give the general forms' bits.
+// node, one engine-table row) give the general forms' bits. clamp, max_of and abs (min/max and sign-bit
+// forms) give the selects' bits, NaN and signed zeros included.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -268,4 +269,32 @@ TEST_CASE("atmosphere and engine lanes: one advance-ratio segment or one rpm row
             for (int q = 0; q < 6; ++q) CHECK(identical(one[q][k], mixed[q][k]));
         }
     }
+}
+
+TEST_CASE("lanes::clamp, max_of and abs: the selects' bits for NaN, signed zeros, infinities and the bounds",
+          "[dynamics][batch][math]")
+{
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<double> vs{nan, -nan, -inf, inf, -0.0, 0.0, -1.0, 1.0, 2.0, 3.0, -2.5, 1e300, -1e-310,
+                                 std::nextafter(1.0, 0.0), std::nextafter(3.0, inf)};
+    // Bounds as the model uses them: finite, an infinite upper bound, zero of either sign.
+    const std::vector<std::pair<double, double>> bounds{{1.0, 3.0}, {-2.0, 2.0}, {0.0, inf}, {-0.0, 0.0}, {-inf, -1.0}};
+    for (const auto& [lo, hi] : bounds)
+        for (std::size_t i = 0; i < vs.size(); i += lanes::width) {
+            lanes::Lane in{}, c{}, m{}, a{};
+            for (int k = 0; k < lanes::width; ++k) in[k] = vs[std::min(i + static_cast<std::size_t>(k), vs.size() - 1)];
+            lanes::V v, cv;
+            lanes::load(in, v);
+            lanes::clamp(v, lo, hi, cv);
+            lanes::store(cv, c);
+            lanes::store(lanes::max_of(v, lo), m);
+            lanes::store(lanes::abs(v), a);
+            for (int k = 0; k < lanes::width; ++k) {
+                const double x = in[k];
+                INFO("x = " << x << ", bounds [" << lo << ", " << hi << "]");
+                CHECK(identical(c[k], x < lo ? lo : (x > hi ? hi : x)));
+                CHECK(identical(m[k], x > lo ? x : lo));
+                CHECK(identical(a[k], std::abs(x)));
+            }
+        }
 }

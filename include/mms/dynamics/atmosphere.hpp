@@ -78,7 +78,8 @@ public:
             rho = zero + rho_, pressure = zero + sea_level_pressure, temperature = zero + sea_level_temperature;
             return;
         }
-        const lanes::V hc = h < min_altitude ? zero + min_altitude : (h > max_altitude ? zero + max_altitude : h);
+        lanes::V hc;
+        lanes::clamp(h, min_altitude, max_altitude, hc);
         series(hc, rho, pressure, temperature);
     }
 

@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -155,6 +156,57 @@ inline void exp(const V& in, V& out) noexcept
     load(t, out);
 }
 
+// Clamps, maxima and magnitudes without comparisons: x86's max/min return their second operand
+// when the first is not greater (less), NaN included, so max(lo, v) = lo > v ? lo : v exactly,
+// in one instruction where a select takes a compare and a blend. The derivative has ~15 such
+// selects per lane block: as compares and blends they cost 4.5 % of a batch rollout (measured
+// side by side), on the pipes its multiply-adds need.
+
+/// v on every lane (a broadcast; `V{} + v` would turn -0 into +0).
+inline V splat(double v) noexcept
+{
+#if defined(__AVX512F__)
+    return _mm512_set1_pd(v);
+#elif defined(__AVX__)
+    return _mm256_set1_pd(v);
+#elif defined(__SSE2__)
+    return _mm_set1_pd(v);
+#else
+    V out{}; // (a loop over the lanes: GCC compiled it as lane-by-lane inserts on AVX-512)
+    for (int k = 0; k < width; ++k) out[k] = v;
+    return out;
+#endif
+}
+
+/// out = v < lo ? lo : (v > hi ? hi : v) (a NaN stays NaN), bit for bit.
+inline void clamp(const V& v, double lo, double hi, V& out) noexcept
+{
+#if defined(__AVX512F__)
+    out = _mm512_min_pd(splat(hi), _mm512_max_pd(splat(lo), v));
+#elif defined(__AVX__)
+    out = _mm256_min_pd(splat(hi), _mm256_max_pd(splat(lo), v));
+#elif defined(__SSE2__)
+    out = _mm_min_pd(splat(hi), _mm_max_pd(splat(lo), v));
+#else
+    out = v < lo ? splat(lo) : (v > hi ? splat(hi) : v);
+#endif
+}
+/// v > lo ? v : lo (a NaN gives lo), bit for bit.
+inline V max_of(const V& v, double lo) noexcept
+{
+#if defined(__AVX512F__)
+    return _mm512_max_pd(v, splat(lo));
+#elif defined(__AVX__)
+    return _mm256_max_pd(v, splat(lo));
+#elif defined(__SSE2__)
+    return _mm_max_pd(v, splat(lo));
+#else
+    return v > lo ? v : splat(lo);
+#endif
+}
+/// |v| by clearing the sign bit (std::abs: |-0| = +0).
+inline V abs(const V& v) noexcept { return as_double(as_bits(v) & ~detail::sign_bit); }
+
 /// True when any lane of the comparison result m is set (one test instruction: GCC turns an OR
 /// over the lanes into a dozen shuffles).
 inline bool any(const Mask& m) noexcept
@@ -221,12 +273,13 @@ inline void sincos(const V& x, V& s, V& c) noexcept
     // Every lane within +-0.78 rad (< pi/4: n = 0), as a block's roll and pitch angles mostly
     // are: the general path's arithmetic for n = 0 (r = x, no swap, no sign), without its
     // reduction and selects. Bit for bit the same result (tested).
-    const V ax = x < 0.0 ? -x : x;
+    const V ax = abs(x);
     if (!any(!(ax <= first_quadrant))) [[likely]] {
         V sr, cr;
         sin_poly(x, sr);
         cos_poly(x, cr);
-        s = x == 0.0 ? x : sr;
+        // sin's sign is x's on |x| < pi/4, so x's sign bit on |sr| (sin(-0) = -0) needs no select.
+        s = as_double((as_bits(sr) & ~sign_bit) | (as_bits(x) & sign_bit));
         c = cr;
         return;
     }
@@ -265,7 +318,13 @@ inline void atan2(const V& y, const V& x, V& out) noexcept
     // scaled below nor above), as a block's alpha and beta mostly are (|angle| < 11.25 deg): the
     // general path's arithmetic there (red = |y| / x, no offset, no reflection), without its
     // selects. Bit for bit the same result (tested).
-    if (!any(!((ay <= tan_pi_16 * x) & (x >= 0x1p-900) & (x <= 0x1p+1000)))) [[likely]] {
+    // x in [2^-900, 2^1000] as one unsigned compare of its bits (a negative x, a NaN or an infinity
+    // falls outside, as the two floating-point compares had it).
+    using Bits = unsigned long long __attribute__((vector_size(width * sizeof(double))));
+    constexpr long long x_lo = 0x07B0000000000000ll, x_hi = 0x7E70000000000000ll; // 2^-900, 2^1000
+    static_assert(std::bit_cast<double>(x_lo) == 0x1p-900 && std::bit_cast<double>(x_hi) == 0x1p+1000);
+    const Mask x_in = (Bits)(xb - x_lo) <= static_cast<unsigned long long>(x_hi - x_lo);
+    if (!any(!((ay <= tan_pi_16 * x) & x_in))) [[likely]] {
         V a;
         atan_poly(V(ay / x), a);
         out = as_double(as_bits(a) | (yb & sign_bit));

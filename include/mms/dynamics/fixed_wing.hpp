@@ -439,11 +439,13 @@ private:
     /// rates into xd. Throws as derivative() does at the Euler-angle singularity. Flattened: with
     /// the air data, sincos and atmosphere as calls, every intermediate crossed memory and the
     /// core could not overlap one part's divisions with the next part's work (7 % of a rollout).
+    /// But not inlined into rk4_lanes: one copy called per stage ran BatchRollout/48 5 % faster
+    /// than four inlined copies (75 KB of code), measured side by side.
     template <bool WindAxes, bool AlphaDot>
-    [[gnu::flatten]] void derive_lanes(LaneBlock& L, Eigen::Index count, const char* where, lanes::V (&xd)[13]) const
+    [[gnu::flatten, gnu::noinline]] void derive_lanes(LaneBlock& L, Eigen::Index count, const char* where, lanes::V (&xd)[13]) const
     {
         lanes_attitude(L);
-        const lanes::V act = L.ct < 0.0 ? -L.ct : L.ct;
+        const lanes::V act = lanes::abs(L.ct);
         if (lanes::any(!(act > 2e-6))) [[unlikely]] // |cos theta| > 2e-6 is clear of the scalar check's 1e-6
             for (Eigen::Index k = 0; k < count; ++k)
                 if (!(std::abs(L.ct[k]) > 2e-6)) check_lane(L, k, where);
@@ -472,8 +474,8 @@ private:
     /// blocks), in place, the four stages on the lanes: k1 = f(x), k2 = f(x + dt/2 k1),
     /// k3 = f(x + dt/2 k2), k4 = f(x + dt k3), x += dt/6 (k1 + 2 (k2 + k3) + k4), the expressions
     /// of Rk4Batch::step. `checked` tests every stage state as derivative_batch() tests its input
-    /// (the re-run after a non-finite step). Flattened too, so the stage sums stay in registers
-    /// next to the derivative (3 % of a rollout).
+    /// (the re-run after a non-finite step). Flattened too (loads, stage sums, stores), but the
+    /// derivative stays a call (derive_lanes).
     template <bool WindAxes, bool AlphaDot>
     [[gnu::flatten]] void rk4_lanes(StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
                                     double dt, bool checked) const
@@ -569,7 +571,7 @@ private:
             lanes::load(in, L.U[i]);
         }
         const Control lo = control_lower(), hi = control_upper();
-        for (int i = 0; i < 4; ++i) clamp(L.U[i], lo[i], hi[i], L.U[i]);
+        for (int i = 0; i < 4; ++i) lanes::clamp(L.U[i], lo[i], hi[i], L.U[i]);
     }
 
     void lanes_attitude(LaneBlock& L) const noexcept
@@ -611,18 +613,12 @@ private:
         L.sb = has_v ? L.vr * inv_v : zero;
         L.cb = has_v ? L.vxz * inv_v : one;
         beta = has_v ? beta : zero;
-        clamp(L.va, a_.va_min, a_.va_max, L.va_s);
-        clamp(alpha, a_.alpha_min, a_.alpha_max, L.a_s);
-        clamp(beta, a_.beta_min, a_.beta_max, L.b_s);
+        lanes::clamp(L.va, a_.va_min, a_.va_max, L.va_s);
+        lanes::clamp(alpha, a_.alpha_min, a_.alpha_max, L.a_s);
+        lanes::clamp(beta, a_.beta_min, a_.beta_max, L.b_s);
         const lanes::Mask below = alpha < a_.alpha_min, above = alpha > a_.alpha_max;
         L.sn = below ? zero + alpha_lim_.sin_min : (above ? zero + alpha_lim_.sin_max : L.sa);
         L.cs = below ? zero + alpha_lim_.cos_min : (above ? zero + alpha_lim_.cos_max : L.ca);
-    }
-
-    static void clamp(const lanes::V& v, double lo, double hi, lanes::V& out) noexcept
-    {
-        const lanes::V zero{};
-        out = v < lo ? zero + lo : (v > hi ? zero + hi : v);
     }
 
     /// The propulsion policy's lanes form when it has one (PistonPropeller, QuasiSteadyMotor),
@@ -697,9 +693,8 @@ private:
         const V cl_lin = c.lift0 + c.lift_alpha * L.a_s;
         const V base = (a_.drag_polar == DragPolar::total_lift ? cl : cl_lin) - c.lift_min_drag;
         const V ed = c.drag_de * de, ea = c.drag_da * da, er = c.drag_dr * dr;
-        const V zero{};
         const V cd_ctl = a_.signed_control_drag ? V(ed + ea + er)
-                                                : V((ed < zero ? -ed : ed) + (ea < zero ? -ea : ea) + (er < zero ? -er : er));
+                                                : V(lanes::abs(ed) + lanes::abs(ea) + lanes::abs(er));
         const V cd = c.drag_min + k_ * base * base + c.drag_q * c2v * q + cd_ctl;
         body_force_lanes<WindAxes>(V(qs * cl), V(qs * cd), V(qs * cy), L, fx, fy, fz);
         const V c_roll = c.roll_beta * L.b_s + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);

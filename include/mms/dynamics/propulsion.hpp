@@ -303,11 +303,11 @@ public:
                         lanes::V& roll_torque, lanes::V& omega_dot) const noexcept
     {
         const lanes::V zero{};
-        const lanes::V om = omega > p_.min_omega ? omega : zero + p_.min_omega;
+        const lanes::V om = lanes::max_of(omega, p_.min_omega);
         const lanes::V j = pi * va / (om * p_.prop_radius);
         const double lo = p_.map_kpa[0];
         const lanes::V m = throttle * (pressure * 1e-3 - lo) + lo;
-        const lanes::V map = m > lo ? m : zero + lo;
+        const lanes::V map = lanes::max_of(m, lo);
         lanes::V tj, ct, cp, power, sqrt_t;
         // One advance-ratio segment for every lane (the usual case for a block of candidates):
         // its ends read once as scalars, the same lerp as the permuted form.
