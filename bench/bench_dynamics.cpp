@@ -27,6 +27,9 @@ struct Setup {
     // lanes' small-angle sincos) and 1050 m (mid-way between two of the atmosphere's 100 m nodes;
     // 1000 m is a node, so candidates starting there straddle it).
     TrimResult<Aerosonde> turned = trim(model, TrimTarget{.altitude = 1050.0, .heading = 120.0 * mms::pi / 180.0});
+    // A steady 5 m/s wind (from the south-west, NED (3, 4, 0)): the derivative then rotates the
+    // wind into body axes, which it skips in still air.
+    Aerosonde windy = make_aerosonde(2.0, Environment{Atmosphere::isa(), Wind{mms::Vec3(3.0, 4.0, 0.0), mms::Vec3::Zero()}});
 };
 const Setup& setup()
 {
@@ -169,9 +172,8 @@ BENCHMARK(BM_PointMassRollout40)->Unit(benchmark::kMicrosecond);
 // (5089 - 568 + 16) / 8, default AeroSim Aerosonde, -march=native (AVX-512) build; 682 before
 // issue #13's fdlibm sin/cos kernels and one-division atan2.
 constexpr double flops_per_derivative = 567.0;
-static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& start)
+static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& start, const Aerosonde& model)
 {
-    const auto& s = setup();
     const auto n = static_cast<Eigen::Index>(st.range(0));
     Aerosonde::StateBatch x(13, n);
     Aerosonde::ControlBatch u(4, n), slope(4, n);
@@ -185,7 +187,7 @@ static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& sta
             const double tau = (k + 0.5) * 0.025;
             u.noalias() = tau * slope; // the harness's ramps as one array expression, not per column
             u.colwise() += start.control;
-            integ.step(s.model, x, u, 0.025);
+            integ.step(model, x, u, 0.025);
         }
         benchmark::DoNotOptimize(x.data());
         benchmark::ClobberMemory();
@@ -201,11 +203,14 @@ static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& sta
     st.counters["flops_per_s"] = benchmark::Counter(static_cast<double>(st.iterations() * n * 160) * flops_per_derivative,
                                                     benchmark::Counter::kIsRate);
 }
-static void BM_BatchRollout(benchmark::State& st) { batch_rollout(st, setup().trimmed); }
-static void BM_BatchRolloutTurned(benchmark::State& st) { batch_rollout(st, setup().turned); }
+static void BM_BatchRollout(benchmark::State& st) { batch_rollout(st, setup().trimmed, setup().model); }
+static void BM_BatchRolloutTurned(benchmark::State& st) { batch_rollout(st, setup().turned, setup().model); }
+static void BM_BatchRolloutWindy(benchmark::State& st) { batch_rollout(st, setup().trimmed, setup().windy); }
 BENCHMARK(BM_BatchRollout)->Name("BatchRollout")->Arg(48)->Arg(8)->Arg(16)->Unit(benchmark::kMicrosecond);
 // The same from the second start: the figure for a heading and altitude in general position.
 BENCHMARK(BM_BatchRolloutTurned)->Name("BatchRollout/heading120_1050m")->Arg(48)->Unit(benchmark::kMicrosecond);
+// And in a steady wind (the still-air short form not taken).
+BENCHMARK(BM_BatchRolloutWindy)->Name("BatchRollout/wind5ms")->Arg(48)->Unit(benchmark::kMicrosecond);
 
 // The same 48 candidates column by column through the scalar derivative (the pre-batch path).
 static void BM_ScalarRollout(benchmark::State& st)

@@ -255,6 +255,9 @@ private:
     }
 
     // Ternaries compile to minsd/maxsd; std::fmin/fmax are libm calls without -ffinite-math.
+    /// No steady wind (a NaN component is not still air).
+    static bool still_air(const Vec3& wn) noexcept { return wn.x() == 0.0 && wn.y() == 0.0 && wn.z() == 0.0; }
+
     static double clamp(double v, double lo, double hi) noexcept { return v < lo ? lo : (v > hi ? hi : v); }
 
     double drag_coeff(double cl, double cl_alpha_part, double de, double da, double dr, double c2v, double q) const noexcept
@@ -285,9 +288,12 @@ private:
 
         // Air data: velocity relative to the air mass, in body axes.
         const Vec3& wn = env_.wind.steady_ned;
-        const double wsx = r00 * wn.x() + r10 * wn.y() + r20 * wn.z();
-        const double wsy = r01 * wn.x() + r11 * wn.y() + r21 * wn.z();
-        const double wsz = r02 * wn.x() + r12 * wn.y() + r22 * wn.z();
+        double wsx = 0.0, wsy = 0.0, wsz = 0.0; // still air: as lanes_attitude() skips the rotation
+        if (!still_air(wn)) {
+            wsx = r00 * wn.x() + r10 * wn.y() + r20 * wn.z();
+            wsy = r01 * wn.x() + r11 * wn.y() + r21 * wn.z();
+            wsz = r02 * wn.x() + r12 * wn.y() + r22 * wn.z();
+        }
         const Vec3& gb = env_.wind.gust_body;
         const double ur = u - wsx - gb.x(), vr = v - wsy - gb.y(), wr = w - wsz - gb.z();
         const double vxz2 = ur * ur + wr * wr;
@@ -586,9 +592,17 @@ private:
         L.R[0] = ct * cp, L.R[1] = sf * st * cp - cf * sp, L.R[2] = cf * st * cp + sf * sp;
         L.R[3] = ct * sp, L.R[4] = sf * st * sp + cf * cp, L.R[5] = cf * st * sp - sf * cp;
         L.R[6] = -st, L.R[7] = sf * ct, L.R[8] = cf * ct;
-        L.wsx = L.R[0] * wn.x() + L.R[3] * wn.y() + L.R[6] * wn.z();
-        L.wsy = L.R[1] * wn.x() + L.R[4] * wn.y() + L.R[7] * wn.z();
-        L.wsz = L.R[2] * wn.x() + L.R[5] * wn.y() + L.R[8] * wn.z();
+        // Still air (no steady wind: the paper's scenarios and most NMPC predictions): its body
+        // components are zero, and the 9 multiply-adds that would rotate it sit between the
+        // attitude's sin/cos and the air data on every derivative's critical path (skipping them
+        // took BatchRollout/48 from 2.23 to 2.05 us per candidate). eval() does the same.
+        if (still_air(wn)) {
+            L.wsx = V{}, L.wsy = V{}, L.wsz = V{};
+        } else {
+            L.wsx = L.R[0] * wn.x() + L.R[3] * wn.y() + L.R[6] * wn.z();
+            L.wsy = L.R[1] * wn.x() + L.R[4] * wn.y() + L.R[7] * wn.z();
+            L.wsz = L.R[2] * wn.x() + L.R[5] * wn.y() + L.R[8] * wn.z();
+        }
         L.ur = L.X[idx::u] - L.wsx - gb.x();
         L.vr = L.X[idx::v] - L.wsy - gb.y();
         L.wr = L.X[idx::w] - L.wsz - gb.z();
