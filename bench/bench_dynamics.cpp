@@ -5,11 +5,13 @@
 // scalar figure (ScalarRollout/48) and the arithmetic limit (PeakMulAdd/*: flops_per_s).
 // flops_per_derivative: executed floating-point operations per column of one derivative (one RK4
 // stage; the stage sums are not counted), counted from the compiled code by bench/count_flops.py
-// (straight-line code: static = dynamic count; every SSE/AVX arithmetic instruction counts its
-// lanes, an FMA 2 per lane, divisions and square roots 1 per lane; compares, selects, moves and
-// conversions 0) from derive_lanes<true, true> and its callees, divided by the 8 columns of one
-// AVX-512 lane block (lanes_lift counted as its linear-lift part: 16 of its 568, the stall model is
-// skipped for the AeroSim airframe). FMA contraction lowers the instruction count, not the work.
+// (every SSE/AVX arithmetic instruction counts its lanes, an FMA 2 per lane, divisions and square
+// roots 1 per lane; compares, selects, moves and conversions 0) from derive_lanes<true, true> and
+// its callees, divided by the 8 columns of one AVX-512 lane block. The count is static, so it is
+// taken on a build whose branches are fixed to the side BatchRollout/48 runs (every block in the
+// short forms of sincos, atan2 and the engine tables, still air, linear lift, no singular pitch:
+// counted at run time, no block leaves them): 4109 / 8. The unmodified function, both sides of
+// every branch, counts 6549. FMA contraction lowers the instruction count, not the work.
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -169,9 +171,9 @@ BENCHMARK(BM_PointMassRollout40)->Unit(benchmark::kMicrosecond);
 // (<= 2 us); the scalar figure is BM_AerosondeRollout40 / ScalarRollout/48 below. flops_per_s =
 // derivatives_per_s x flops_per_derivative: divide by PeakMulAdd's flops_per_s for the fraction
 // of the arithmetic limit.
-// (5089 - 568 + 16) / 8, default AeroSim Aerosonde, -march=native (AVX-512) build; 682 before
-// issue #13's fdlibm sin/cos kernels and one-division atan2.
-constexpr double flops_per_derivative = 567.0;
+// 4109 / 8, default AeroSim Aerosonde, -march=native (AVX-512) build, with the atmosphere's series
+// (the previous figure, 567, was a whole-function count taken before the short forms existed).
+constexpr double flops_per_derivative = 514.0;
 static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& start, const Aerosonde& model)
 {
     const auto n = static_cast<Eigen::Index>(st.range(0));
