@@ -254,10 +254,10 @@ private:
             fail(where, ": theta = ", x[idx::theta], " is at the Euler-angle singularity (|cos theta| < 1e-6)");
     }
 
-    // Ternaries compile to minsd/maxsd; std::fmin/fmax are libm calls without -ffinite-math.
     /// No steady wind (a NaN component is not still air).
     static bool still_air(const Vec3& wn) noexcept { return wn.x() == 0.0 && wn.y() == 0.0 && wn.z() == 0.0; }
 
+    // Ternaries compile to minsd/maxsd; std::fmin/fmax are libm calls without -ffinite-math.
     static double clamp(double v, double lo, double hi) noexcept { return v < lo ? lo : (v > hi ? hi : v); }
 
     double drag_coeff(double cl, double cl_alpha_part, double de, double da, double dr, double c2v, double q) const noexcept
