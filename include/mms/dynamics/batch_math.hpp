@@ -323,7 +323,8 @@ inline void atan2(const V& y, const V& x, V& out) noexcept
     using Bits = unsigned long long __attribute__((vector_size(width * sizeof(double))));
     constexpr long long x_lo = 0x07B0000000000000ll, x_hi = 0x7E70000000000000ll; // 2^-900, 2^1000
     static_assert(std::bit_cast<double>(x_lo) == 0x1p-900 && std::bit_cast<double>(x_hi) == 0x1p+1000);
-    const Mask x_in = (Bits)(xb - x_lo) <= static_cast<unsigned long long>(x_hi - x_lo);
+    // (In unsigned arithmetic: a negative x's bits minus x_lo would overflow a signed subtraction.)
+    const Mask x_in = (Bits)xb - static_cast<unsigned long long>(x_lo) <= static_cast<unsigned long long>(x_hi - x_lo);
     if (!any(!((ay <= tan_pi_16 * x) & x_in))) [[likely]] {
         V a;
         atan_poly(V(ay / x), a);
