@@ -563,6 +563,37 @@ int write_best_known()
     return 0;
 }
 
+/// --rescore: each file's recorded and best known cost replayed with this build's model and cost
+/// terms, the inputs (state, path, decisions) kept. For a change of the code that moves the costs
+/// by rounding-level amounts (the atmosphere's series moved them by ~1e-11 relative), where
+/// recording again would replace every situation and stale the published table. A cost that
+/// moves by more than 1e-6 relative is a real change: nothing is written, record again.
+int rescore()
+{
+    constexpr double max_change = 1e-6;
+    Store& st = store();
+    std::vector<SolveSituation> out = st.situations;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        SolveSituation& s = out[i];
+        const auto moved = [&](double before, double after) {
+            const double rel = std::abs(after - before) / std::abs(before);
+            std::fprintf(stderr, "%s: %.17g -> %.17g (%.2g relative)\n", st.files[i].filename().string().c_str(), before,
+                         after, rel);
+            return !(rel <= max_change);
+        };
+        const double c = mms::control::replay_cost(s, s.decision);
+        if (moved(s.recorded_cost, c)) return 1;
+        s.recorded_cost = c;
+        if (s.best_known_decision.size() > 0) {
+            const double b = mms::control::replay_cost(s, s.best_known_decision);
+            if (moved(s.best_known_cost, b)) return 1;
+            s.best_known_cost = b;
+        }
+    }
+    for (std::size_t i = 0; i < out.size(); ++i) mms::control::write_situation(st.files[i], out[i]);
+    return 0;
+}
+
 } // namespace nmpc_bench
 
 /// Google Benchmark's main plus this program's own flags (removed before it parses the rest):
@@ -572,11 +603,12 @@ int write_best_known()
 ///   --mms_quick            the CI smoke mode (also when --benchmark_min_time is below 0.1 s)
 ///   --write_best_known     after the run, store in the files each situation's best known cost
 ///                          where this run improved on it (run every NmpcOptim benchmark for it)
+///   --rescore              re-score the files' costs by replay and exit (see rescore())
 int main(int argc, char** argv)
 {
     std::filesystem::path dir = std::filesystem::path(MMS_SOURCE_DIR) / "bench" / "data";
     nmpc_bench::Config config;
-    bool write_best = false;
+    bool write_best = false, rescore = false;
     std::string filter, format = "console", out_format = "json";
     std::vector<char*> rest{argv[0]};
     for (int i = 1; i < argc; ++i) {
@@ -591,6 +623,8 @@ int main(int argc, char** argv)
             config.quick = true;
         } else if (a == "--write_best_known") {
             write_best = true;
+        } else if (a == "--rescore") {
+            rescore = true;
         } else {
             if (a.rfind("--benchmark_min_time=", 0) == 0 && std::strtod(argv[i] + 21, nullptr) < 0.1) config.quick = true;
             if (a.rfind("--benchmark_format=", 0) == 0) format = std::string(a.substr(19));
@@ -618,6 +652,7 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "bench_optimizers: %s\n", e.what());
         return 2;
     }
+    if (rescore) return nmpc_bench::rescore();
     nmpc_bench::register_all(config);
     // Before Initialize, which removes the flags it knows from rest.
     const bool to_file = std::any_of(rest.begin() + 1, rest.end(),
