@@ -33,7 +33,13 @@ struct AerosondeTrackingWeights {
     Vec3 position_per_m2 = Vec3(1.0, 1.0, 1.0);     ///< NED: north, east, down
     double course_per_rad2 = 1000.0, climb_per_rad2 = 500.0;
     double bank_per_rad2 = 300.0, pitch_per_rad2 = 100.0; ///< AttitudeTracking (pitch about gamma + trim alpha)
-    double airspeed_per_mps2 = 0.5;
+    /// Airspeed above the path's costs energy a 1 s prediction cannot see the price of: on a
+    /// descent at the planner's 70 % of the idle glide the Aerosonde sheds only ~0.1 m/s^2, so
+    /// a climb's overshoot (22.5 m/s on the tracking task at t = 697 s) runs it 22 m ahead of the
+    /// reference. Measured on the full valley path at 1 Hz (tracking_task, seeds 1-6): RMS 3-D
+    /// 3.5-4.6 m, max 12.5-22.8 m at 0.5; 2.5-2.8 m, max 9.8-11.6 m at 1.0; 2.4-2.7 m,
+    /// max 10.1-11.9 m at 2.0.
+    double airspeed_per_mps2 = 1.0;
     double sideslip_per_rad2 = 3000.0;              ///< 1 deg of beta costs ~0.9 per s
     Vec3 rate_limit_radps = Vec3(0.0, 0.0, 0.0);    ///< 0: every rate is damped
     double rate_excess_per_radps2 = 50.0;
