@@ -116,6 +116,44 @@ TEST_CASE("steady wind: the same air-relative state sees the same forces and dri
     CHECK_THROWS_AS(windy.set_wind(w), mms::Error);
 }
 
+TEST_CASE("alpha_dot is the rate of alpha along the flow (central difference): the loop through the lift solved exactly",
+          "[dynamics][environment]")
+{
+    // The alpha_dot the model reports enters the lift it integrates (CL_alphadot); it is right
+    // only if it equals d(alpha)/dt of the state rates that lift produces: outputs().alpha at
+    // x +- h xd. The loop's share of alpha_dot is ~0.5 % on the Aerosonde, so 1e-7 catches a
+    // solution that drops or mis-scales it. Wind axes and stability axes, still air and a steady
+    // wind with a gust (the wind's body components turn with the attitude).
+    const auto r = trim(make_aerosonde(2.0), TrimTarget{});
+    REQUIRE(r);
+    mms::Rng rng(8);
+    for (const bool wind_axes : {true, false})
+        for (const bool windy : {false, true}) {
+            AirframeParams a = aerosim_aerosonde_airframe(2.0);
+            a.force_axes = wind_axes ? ForceAxes::wind : ForceAxes::stability;
+            if (a.aero.lift_alphadot == 0.0) a.aero.lift_alphadot = 1.5, a.aero.pitch_alphadot = -4.0;
+            Aerosonde m(a, PistonPropeller());
+            if (windy) m.set_wind(Wind{mms::Vec3(5.0, -3.0, 0.8), mms::Vec3(1.2, -0.6, 0.3)});
+            for (int k = 0; k < 20; ++k) {
+                Aerosonde::State x = r.state;
+                x[idx::w] += rng.uniform(-4.0, 4.0);
+                x[idx::v] += rng.uniform(-2.0, 2.0);
+                for (int i : {idx::p, idx::q, idx::r}) x[i] = rng.uniform(-0.5, 0.5);
+                x[idx::phi] = rng.uniform(-0.6, 0.6);
+                x[idx::theta] = rng.uniform(-0.3, 0.3);
+                x[idx::psi] = rng.uniform(-3.0, 3.0);
+                const Aerosonde::Control u = r.control;
+                const auto xd = m.derivative(x, u);
+                const double h = 1e-5;
+                const double fd = (m.outputs(x + h * xd, u).alpha - m.outputs(x - h * xd, u).alpha) / (2.0 * h);
+                const double ad = m.outputs(x, u).alpha_dot;
+                INFO("wind axes " << wind_axes << ", wind " << windy << ", alpha_dot " << ad << ", difference " << fd);
+                REQUIRE(std::abs(ad) > 1e-3);
+                CHECK(std::abs(fd - ad) < 1e-7 * std::abs(ad) + 1e-10);
+            }
+        }
+}
+
 TEST_CASE("Dryden turbulence: seeded, stationary variance sigma^2", "[dynamics][environment]")
 {
     const DrydenParams p = DrydenParams::low_altitude_moderate();
