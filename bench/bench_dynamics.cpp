@@ -10,8 +10,8 @@
 // its callees, divided by the 8 columns of one AVX-512 lane block. The count is static, so it is
 // taken on a build whose branches are fixed to the side BatchRollout/48 runs (every block in the
 // short forms of sincos, atan2 and the engine tables, still air, linear lift, no singular pitch:
-// counted at run time, no block leaves them): 4109 / 8. The unmodified function, both sides of
-// every branch, counts 6549. FMA contraction lowers the instruction count, not the work.
+// counted at run time, no block leaves them): 4045 / 8. The unmodified function, both sides of
+// every branch, counts 6485. FMA contraction lowers the instruction count, not the work.
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -171,9 +171,10 @@ BENCHMARK(BM_PointMassRollout40)->Unit(benchmark::kMicrosecond);
 // (<= 2 us); the scalar figure is BM_AerosondeRollout40 / ScalarRollout/48 below. flops_per_s =
 // derivatives_per_s x flops_per_derivative: divide by PeakMulAdd's flops_per_s for the fraction
 // of the arithmetic limit.
-// 4109 / 8, default AeroSim Aerosonde, -march=native (AVX-512) build, with the atmosphere's series
-// (the previous figure, 567, was a whole-function count taken before the short forms existed).
-constexpr double flops_per_derivative = 514.0;
+// 4045 / 8, default AeroSim Aerosonde, -march=native (AVX-512) build, with the atmosphere's series
+// and the alpha_dot loop in closed form (4109 / 8 before it; 567 was a whole-function count
+// taken before the short forms existed).
+constexpr double flops_per_derivative = 506.0;
 static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& start, const Aerosonde& model)
 {
     const auto n = static_cast<Eigen::Index>(st.range(0));
