@@ -90,23 +90,27 @@ inline long long common_segment(const std::array<double, N>& xs, const lanes::V&
 }
 
 /// A table's breakpoints or values as two lanes::Table16 (entries i and i + 1 of segment i) for
-/// the AVX-512 permute lookup.
+/// the AVX-512 permute lookup, and for breakpoints the reciprocal of each segment's width (0 past
+/// the last): the lanes' fraction is a multiply where the scalar path divides, within an ulp.
 struct SegmentTable {
-    lanes::Table16 lo, hi;
+    lanes::Table16 lo, hi, inv_width;
     SegmentTable() = default;
     template <std::size_t N>
     explicit SegmentTable(const std::array<double, N>& xs) noexcept : lo(lanes::table16(xs)), hi(lanes::table16(xs, 1))
     {
+        for (std::size_t k = 0; k < 16; ++k) inv_width.v[k] = k + 1 < N ? 1.0 / (xs[k + 1] - xs[k]) : 0.0;
     }
 };
 
-/// interp1()'s fraction t = (x - xs[i]) / (xs[i+1] - xs[i]) over a lane given its segments.
+/// interp1()'s fraction t = (x - xs[i]) / (xs[i+1] - xs[i]) over a lane given its segments, by
+/// the segment's reciprocal width (within an ulp of the quotient: the batch path agrees with the
+/// scalar one to 1e-12, not bit for bit).
 inline void lerp_t_lanes(const SegmentTable& xs, const lanes::Mask& i, const lanes::V& x, lanes::V& t) noexcept
 {
-    lanes::V x0, x1;
+    lanes::V x0, w;
     lanes::lookup(xs.lo, i, x0);
-    lanes::lookup(xs.hi, i, x1);
-    t = (x - x0) / (x1 - x0);
+    lanes::lookup(xs.inv_width, i, w);
+    t = (x - x0) * w;
 }
 
 /// interp1()'s ys[i] + t (ys[i+1] - ys[i]) over a lane (one t for every table on the same
@@ -120,7 +124,7 @@ inline void lerp_lanes(const SegmentTable& ys, const lanes::Mask& i, const lanes
 }
 
 /// interp2() over a lane, the table given row-major as one array (`flat`, R x C) and as rows
-/// for lookup(): the same arithmetic. When every lane falls in one row segment (a block's
+/// for lookup(): the same arithmetic, the fractions by reciprocal widths. When every lane falls in one row segment (a block's
 /// candidates turn the engine at about one speed: 89 % of the calls in BatchRollout/48, 54 % in
 /// an NMPC solve), the cell's corners come from the two rows by lookup(); else each corner is
 /// gathered by one flat index (GCC left the two-index form as eight masked loads per value).
@@ -137,7 +141,7 @@ inline void interp2_lanes(const std::array<double, R>& xs, const std::array<doub
     lerp_t_lanes(ys_t, j, y, ty);
     if (!lanes::any(i != i[0])) [[likely]] {
         const auto r = static_cast<std::size_t>(i[0]);
-        tx = (x - xs[r]) / (xs[r + 1] - xs[r]);
+        tx = (x - xs[r]) * xs_t.inv_width.v[r];
         lanes::lookup(rows[r].lo, j, t00);
         lanes::lookup(rows[r].hi, j, t01);
         lanes::lookup(rows[r + 1].lo, j, t10);
@@ -296,8 +300,9 @@ public:
     }
 
     /// evaluate() over a lane (FixedWing::derivative_batch): thrust, roll torque and omega_dot
-    /// only, with evaluate()'s arithmetic (table cells gathered by index, the advance-ratio
-    /// fraction shared by CT and CP as there), so equal lane by lane.
+    /// only, with evaluate()'s arithmetic (the same table cells, the advance-ratio fraction shared
+    /// by CT and CP as there) but for the fractions by reciprocal widths and one division fewer
+    /// in the engine torque, so equal lane by lane to an ulp or two.
     void evaluate_lanes(const lanes::V& va, const lanes::V& omega, const lanes::V& throttle, const lanes::V& rho,
                         const lanes::V& pressure, const lanes::V& temperature, lanes::V& thrust,
                         lanes::V& roll_torque, lanes::V& omega_dot) const noexcept
@@ -316,7 +321,7 @@ public:
             const auto& a = p_.thrust_coeff;
             const auto& b = p_.power_coeff;
             const auto i = static_cast<std::size_t>(k);
-            tj = (j - xs[i]) / (xs[i + 1] - xs[i]);
+            tj = (j - xs[i]) * advance_ratio_.inv_width.v[i];
             ct = a[i] + tj * (a[i + 1] - a[i]);
             cp = b[i] + tj * (b[i + 1] - b[i]);
         } else {
@@ -332,7 +337,10 @@ public:
         const lanes::V rho_om2 = rho * om * om;
         thrust = thrust_k_ * rho_om2 * ct;
         const lanes::V q_prop = -torque_k_ * rho_om2 * cp;
-        const lanes::V q_eng = power * sqrt_tsl_ / sqrt_t / om;
+        // One division where evaluate() takes two (power / sqrt(T), then / omega): the engine's
+        // torque is on the chain to omega_dot and the roll torque. With the tables' reciprocal
+        // widths, BatchRollout/48 2.01 -> 1.96 us per candidate (medians of 6 alternating runs).
+        const lanes::V q_eng = power * sqrt_tsl_ / (sqrt_t * om);
         const lanes::V od = (q_eng + q_prop) * inv_inertia_;
         omega_dot = ((omega <= zero) & (od < zero)) ? zero : od; // AeroSim's integrator floor at 0
         roll_torque = -q_eng;
