@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <utility>
+#include <vector>
 
 #include "mms/control/cost_terms.hpp"
 
@@ -154,6 +155,41 @@ TEST_CASE("cost terms: begin_solve re-centres the pitch offset and the effort no
     sum.get<AttitudeTracking>() = {0.0, 100.0, 0.0, 9.81, true};
     sum.begin_solve(start);
     CHECK(sum.get<AttitudeTracking>().pitch_offset_rad == 0.11);
+}
+
+TEST_CASE("cost terms: AttitudeTracking's bank references from begin_solve are the ones it would compute",
+          "[control][cost]")
+{
+    // The window's coordinated banks atan(V chi_dot / g), cached at begin_solve, score every
+    // stage exactly as the uncached term does: at the cached point, at a point the cache does
+    // not hold (another turn rate at the same step, a step past the window) and after gravity
+    // changed; an exact equality, so a cache read at the wrong step fails.
+    StageData d;
+    d.f.phi = 0.3;
+    d.f.theta = 0.05;
+    d.ref.airspeed = 20.0;
+    std::vector<mms::guidance::ReferencePoint> window(41, d.ref);
+    for (std::size_t k = 0; k < window.size(); ++k) window[k].course_rate = 0.004 * static_cast<double>(k) - 0.05;
+    AttitudeTracking cached{300.0, 100.0, 0.1, 9.81, false}, plain = cached;
+    const std::array<double, 4> applied = d.u;
+    cached.begin_solve(SolveStart{0.0, d.f, applied, window});
+    REQUIRE(cached.bank_refs.size() == window.size());
+    const auto score = [&](const AttitudeTracking& t, int k, const mms::guidance::ReferencePoint& r) {
+        return t.stage(Stage{k, 40, 0.025 * k, 0.025, d.f, d.state, d.u, d.slope, r});
+    };
+    for (int k = 1; k <= 40; ++k) {
+        const auto& r = window[static_cast<std::size_t>(k)];
+        CHECK(score(cached, k, r) == score(plain, k, r));
+        CHECK(cached.reference_bank(Stage{k, 40, 0.0, 0.025, d.f, d.state, d.u, d.slope, r}) ==
+              std::atan(20.0 * r.course_rate / 9.81));
+        auto other = r;
+        other.course_rate += 0.01;
+        CHECK(score(cached, k, other) == score(plain, k, other));
+    }
+    CHECK(score(cached, 45, window[3]) == score(plain, 45, window[3]));
+    cached.gravity = plain.gravity = 9.7;
+    CHECK(score(cached, 7, window[7]) == score(plain, 7, window[7]));
+    CHECK(score(cached, 7, window[7]) != score(AttitudeTracking{300.0, 100.0, 0.1, 9.81, false}, 7, window[7]));
 }
 
 TEST_CASE("cost terms: course and climb references converge on the reference point", "[control][cost]")

@@ -17,6 +17,7 @@
 #include <tuple>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -44,11 +45,13 @@ struct Stage {
 };
 
 /// What a term may read once at the start of a solve (before any stage is scored): the
-/// measured flight state and the command applied at that instant.
+/// measured flight state, the command applied at that instant and the solve's reference window
+/// (points[k] is stage k's reference; empty when the caller has none).
 struct SolveStart {
     double t_s = 0.0;
     const FlightSample& flight;
     std::span<const double> command;
+    std::span<const guidance::ReferencePoint> reference = {};
 };
 
 /// A cost term: `term.stage(stage) -> double` (>= 0 by convention; +inf allowed as a hard
@@ -174,9 +177,33 @@ struct AttitudeTracking {
     double gravity = 9.81;
     bool offset_from_measured_alpha = false;
     double convergence_time_s = 0.0; ///< pitch about the converging climb (CourseClimbTracking's)
-    void begin_solve(const SolveStart& s) noexcept
+    /// The bank reference of each point of the solve's window (begin_solve), with the speed,
+    /// turn rate and gravity it came from: it depends on the reference alone, and one atan per
+    /// candidate and stage was 9 % of an NMPC solve at the paper's settings (sampled). A stage
+    /// whose point is not the cached one (a term scored outside a solve) computes it.
+    struct BankRef {
+        double airspeed, course_rate, gravity, bank;
+    };
+    std::vector<BankRef> bank_refs = {};
+    void begin_solve(const SolveStart& s)
     {
         if (offset_from_measured_alpha && std::isfinite(s.flight.alpha)) pitch_offset_rad = s.flight.alpha;
+        bank_refs.clear();
+        for (const auto& p : s.reference)
+            bank_refs.push_back({p.airspeed, p.course_rate, gravity, coordinated_bank(p.airspeed, p.course_rate)});
+    }
+    double coordinated_bank(double airspeed, double course_rate) const noexcept
+    {
+        return std::atan(airspeed * course_rate / gravity);
+    }
+    double reference_bank(const Stage& s) const noexcept
+    {
+        const auto k = static_cast<std::size_t>(s.k);
+        if (k < bank_refs.size()) {
+            const BankRef& b = bank_refs[k];
+            if (b.airspeed == s.ref.airspeed && b.course_rate == s.ref.course_rate && b.gravity == gravity) return b.bank;
+        }
+        return coordinated_bank(s.ref.airspeed, s.ref.course_rate);
     }
     void validate() const
     {
@@ -188,7 +215,7 @@ struct AttitudeTracking {
     }
     double stage(const Stage& s) const noexcept
     {
-        const double bank = std::atan(s.ref.airspeed * s.ref.course_rate / gravity);
+        const double bank = reference_bank(s);
         // Banked, gamma ~ theta - alpha cos(phi): the offset scaled so a steady banked turn on the
         // path's climb is not asked for extra pitch (which it would pay for in altitude).
         const double offset = offset_from_measured_alpha ? pitch_offset_rad * std::cos(s.flight.phi) : pitch_offset_rad;

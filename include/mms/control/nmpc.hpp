@@ -293,7 +293,9 @@ private:
     void begin_solve()
     {
         const FlightSample f0 = flight_sample(model_, x0_);
-        detail::begin_solve_term(cost_, SolveStart{t0_, f0, std::span<const double>(u0_.data(), nu)});
+        std::span<const guidance::ReferencePoint> ref;
+        if (ref_) ref = ref_->points;
+        detail::begin_solve_term(cost_, SolveStart{t0_, f0, std::span<const double>(u0_.data(), nu), ref});
     }
 
     void shift_warm_start(double t)
