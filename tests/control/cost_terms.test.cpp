@@ -163,7 +163,7 @@ TEST_CASE("cost terms: AttitudeTracking's bank references from begin_solve are t
     // The window's coordinated banks atan(V chi_dot / g), cached at begin_solve, score every
     // stage exactly as the uncached term does: at the cached point, at a point the cache does
     // not hold (another turn rate at the same step, a step past the window) and after gravity
-    // changed; an exact equality, so a cache read at the wrong step fails.
+    // changed. Exact equalities: a cached bank that is not the computed one fails.
     StageData d;
     d.f.phi = 0.3;
     d.f.theta = 0.05;
@@ -179,6 +179,7 @@ TEST_CASE("cost terms: AttitudeTracking's bank references from begin_solve are t
     };
     for (int k = 1; k <= 40; ++k) {
         const auto& r = window[static_cast<std::size_t>(k)];
+        CHECK(cached.bank_refs[static_cast<std::size_t>(k)].bank == std::atan(20.0 * r.course_rate / 9.81));
         CHECK(score(cached, k, r) == score(plain, k, r));
         CHECK(cached.reference_bank(Stage{k, 40, 0.0, 0.025, d.f, d.state, d.u, d.slope, r}) ==
               std::atan(20.0 * r.course_rate / 9.81));

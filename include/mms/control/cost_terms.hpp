@@ -201,7 +201,8 @@ struct AttitudeTracking {
         const auto k = static_cast<std::size_t>(s.k);
         if (k < bank_refs.size()) {
             const BankRef& b = bank_refs[k];
-            if (b.airspeed == s.ref.airspeed && b.course_rate == s.ref.course_rate && b.gravity == gravity) return b.bank;
+            if (b.airspeed == s.ref.airspeed && b.course_rate == s.ref.course_rate && b.gravity == gravity)
+                return b.bank;
         }
         return coordinated_bank(s.ref.airspeed, s.ref.course_rate);
     }

@@ -124,10 +124,11 @@ inline void lerp_lanes(const SegmentTable& ys, const lanes::Mask& i, const lanes
 }
 
 /// interp2() over a lane, the table given row-major as one array (`flat`, R x C) and as rows
-/// for lookup(): the same arithmetic, the fractions by reciprocal widths. When every lane falls in one row segment (a block's
-/// candidates turn the engine at about one speed: 89 % of the calls in BatchRollout/48, 54 % in
-/// an NMPC solve), the cell's corners come from the two rows by lookup(); else each corner is
-/// gathered by one flat index (GCC left the two-index form as eight masked loads per value).
+/// for lookup(): the same arithmetic, the fractions by reciprocal widths. When every lane falls
+/// in one row segment (a block's candidates turn the engine at about one speed: 89 % of the
+/// calls in BatchRollout/48, 54 % in an NMPC solve), the cell's corners come from the two rows
+/// by lookup(); else each corner is gathered by one flat index (GCC left the two-index form as
+/// eight masked loads per value).
 template <std::size_t R, std::size_t C>
 inline void interp2_lanes(const std::array<double, R>& xs, const std::array<double, C>& ys,
                           const SegmentTable& xs_t, const SegmentTable& ys_t, const std::array<double, R * C>& flat,
