@@ -272,72 +272,102 @@ private:
         return cd;
     }
 
-    State eval(const State& x, const Control& ctl, FlightOutputs* out) const noexcept
+    // eval() in phases, as the lanes have them (lanes_attitude, lanes_air_data, lanes_lift,
+    // lanes_forces): the same equations on one state, so the two forms read side by side.
+
+    /// The attitude's sines and cosines, the body -> NED rotation and the steady wind in body axes.
+    struct ScalarAttitude {
+        double sf, cf, st, ct, sp, cp;
+        double r00, r01, r02, r10, r11, r12, r20, r21, r22; ///< frames.hpp ned_from_body, written out
+        double wsx = 0.0, wsy = 0.0, wsz = 0.0;
+        double gx, gy, gz; ///< the gravity acceleration in body axes
+    };
+    /// Velocity relative to the air mass (body axes), airspeed, alpha, beta and their sines and
+    /// cosines, and the saturated values the aero and propeller models see.
+    struct ScalarAirData {
+        double ur, vr, wr, vxz2, vxz, va;
+        double ca = 1.0, sa = 0.0, alpha = 0.0, sb = 0.0, cb = 1.0, beta = 0.0;
+        double va_s, a_s, b_s;
+    };
+    /// What the coefficients give: the aerodynamic force and the moments about the CG, body axes.
+    struct ScalarLoads {
+        double qs, alpha_dot = 0.0, cl, cd, cy; ///< qs: dynamic pressure times wing area
+        double fx, fy, fz, mx, my, mz;
+    };
+
+    ScalarAttitude scalar_attitude(const State& x) const noexcept
+    {
+        ScalarAttitude k;
+        k.sf = std::sin(x[idx::phi]), k.cf = std::cos(x[idx::phi]);
+        k.st = std::sin(x[idx::theta]), k.ct = std::cos(x[idx::theta]);
+        k.sp = std::sin(x[idx::psi]), k.cp = std::cos(x[idx::psi]);
+        const double sf = k.sf, cf = k.cf, st = k.st, ct = k.ct, sp = k.sp, cp = k.cp;
+        k.r00 = ct * cp, k.r01 = sf * st * cp - cf * sp, k.r02 = cf * st * cp + sf * sp;
+        k.r10 = ct * sp, k.r11 = sf * st * sp + cf * cp, k.r12 = cf * st * sp - sf * cp;
+        k.r20 = -st, k.r21 = sf * ct, k.r22 = cf * ct;
+        const double g = a_.gravity;
+        k.gx = -g * st, k.gy = g * ct * sf, k.gz = g * ct * cf;
+        const Vec3& wn = env_.wind.steady_ned;
+        if (!still_air(wn)) { // still air: as lanes_attitude() skips the rotation
+            k.wsx = k.r00 * wn.x() + k.r10 * wn.y() + k.r20 * wn.z();
+            k.wsy = k.r01 * wn.x() + k.r11 * wn.y() + k.r21 * wn.z();
+            k.wsz = k.r02 * wn.x() + k.r12 * wn.y() + k.r22 * wn.z();
+        }
+        return k;
+    }
+
+    ScalarAirData scalar_air_data(const State& x, const ScalarAttitude& k) const noexcept
+    {
+        ScalarAirData d;
+        const Vec3& gb = env_.wind.gust_body;
+        d.ur = x[idx::u] - k.wsx - gb.x(), d.vr = x[idx::v] - k.wsy - gb.y(), d.wr = x[idx::w] - k.wsz - gb.z();
+        d.vxz2 = d.ur * d.ur + d.wr * d.wr;
+        d.vxz = std::sqrt(d.vxz2);
+        d.va = std::sqrt(d.vxz2 + d.vr * d.vr);
+        if (d.vxz > 1e-9) {
+            const double inv = 1.0 / d.vxz;
+            d.ca = d.ur * inv;
+            d.sa = d.wr * inv;
+            d.alpha = std::atan2(d.wr, d.ur);
+        }
+        if (d.va > 1e-9) {
+            const double inv = 1.0 / d.va;
+            d.sb = d.vr * inv;
+            d.cb = d.vxz * inv;
+            d.beta = std::asin(clamp(d.sb, -1.0, 1.0));
+        }
+        // AeroSim saturates the air data seen by the aero and propeller models.
+        d.va_s = clamp(d.va, a_.va_min, a_.va_max);
+        d.a_s = clamp(d.alpha, a_.alpha_min, a_.alpha_max);
+        d.b_s = clamp(d.beta, a_.beta_min, a_.beta_max);
+        return d;
+    }
+
+    /// The static lift coefficient at the saturated alpha: linear, or blended into flat-plate
+    /// lift past the stall.
+    double scalar_static_lift(double a_s) const noexcept
+    {
+        const double cl_lin = a_.aero.lift0 + a_.aero.lift_alpha * a_s;
+        if (a_.lift_model != LiftModel::sigmoid_stall) return cl_lin;
+        const double e1 = std::exp(-a_.stall_rate * (a_s - a_.stall_alpha));
+        const double e2 = std::exp(a_.stall_rate * (a_s + a_.stall_alpha));
+        const double sigma = (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2));
+        const double sn = std::sin(a_s), cs = std::cos(a_s);
+        return (1.0 - sigma) * cl_lin + sigma * 2.0 * (a_s >= 0.0 ? 1.0 : -1.0) * sn * sn * cs;
+    }
+
+    ScalarLoads scalar_loads(const State& x, const Control& ctl, const ScalarAttitude& k, const ScalarAirData& d,
+                             double rho, const PropulsionForces& pf) const noexcept
     {
         const auto& c = a_.aero;
         const double u = x[idx::u], v = x[idx::v], w = x[idx::w], p = x[idx::p], q = x[idx::q], r = x[idx::r];
-        const double phi = x[idx::phi], theta = x[idx::theta], psi = x[idx::psi];
-        const double de = ctl[idx::elevator], da = ctl[idx::aileron], dr = ctl[idx::rudder], dt = ctl[idx::throttle];
-        const double sf = std::sin(phi), cf = std::cos(phi);
-        const double st = std::sin(theta), ct = std::cos(theta);
-        const double sp = std::sin(psi), cp = std::cos(psi);
-        // Body -> NED rotation (frames.hpp ned_from_body), written out.
-        const double r00 = ct * cp, r01 = sf * st * cp - cf * sp, r02 = cf * st * cp + sf * sp;
-        const double r10 = ct * sp, r11 = sf * st * sp + cf * cp, r12 = cf * st * sp - sf * cp;
-        const double r20 = -st, r21 = sf * ct, r22 = cf * ct;
-
-        // Air data: velocity relative to the air mass, in body axes.
-        const Vec3& wn = env_.wind.steady_ned;
-        double wsx = 0.0, wsy = 0.0, wsz = 0.0; // still air: as lanes_attitude() skips the rotation
-        if (!still_air(wn)) {
-            wsx = r00 * wn.x() + r10 * wn.y() + r20 * wn.z();
-            wsy = r01 * wn.x() + r11 * wn.y() + r21 * wn.z();
-            wsz = r02 * wn.x() + r12 * wn.y() + r22 * wn.z();
-        }
-        const Vec3& gb = env_.wind.gust_body;
-        const double ur = u - wsx - gb.x(), vr = v - wsy - gb.y(), wr = w - wsz - gb.z();
-        const double vxz2 = ur * ur + wr * wr;
-        const double vxz = std::sqrt(vxz2);
-        const double va = std::sqrt(vxz2 + vr * vr);
-        double ca = 1.0, sa = 0.0, alpha = 0.0, sb = 0.0, cb = 1.0, beta = 0.0;
-        if (vxz > 1e-9) {
-            const double inv = 1.0 / vxz;
-            ca = ur * inv;
-            sa = wr * inv;
-            alpha = std::atan2(wr, ur);
-        }
-        if (va > 1e-9) {
-            const double inv = 1.0 / va;
-            sb = vr * inv;
-            cb = vxz * inv;
-            beta = std::asin(clamp(sb, -1.0, 1.0));
-        }
-        // AeroSim saturates the air data seen by the aero and propeller models.
-        const double va_s = clamp(va, a_.va_min, a_.va_max);
-        const double a_s = clamp(alpha, a_.alpha_min, a_.alpha_max);
-        const double b_s = clamp(beta, a_.beta_min, a_.beta_max);
-        const AirState air = env_.atmosphere.at(-x[idx::z]);
-        const double qs = 0.5 * air.density * va_s * va_s * a_.wing_area;
-        const double inv_2va = 0.5 / va_s;
+        const double de = ctl[idx::elevator], da = ctl[idx::aileron], dr = ctl[idx::rudder];
+        ScalarLoads f;
+        const double qs = f.qs = 0.5 * rho * d.va_s * d.va_s * a_.wing_area;
+        const double inv_2va = 0.5 / d.va_s;
         const double c2v = a_.chord * inv_2va, b2v = a_.span * inv_2va;
-
-        const double cl_lin = c.lift0 + c.lift_alpha * a_s;
-        double cl_static = cl_lin;
-        if (a_.lift_model == LiftModel::sigmoid_stall) {
-            const double e1 = std::exp(-a_.stall_rate * (a_s - a_.stall_alpha));
-            const double e2 = std::exp(a_.stall_rate * (a_s + a_.stall_alpha));
-            const double sigma = (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2));
-            const double sn = std::sin(a_s), cs = std::cos(a_s);
-            cl_static = (1.0 - sigma) * cl_lin + sigma * 2.0 * (a_s >= 0.0 ? 1.0 : -1.0) * sn * sn * cs;
-        }
-        const double cl_nodot = cl_static + c.lift_de * de + c2v * c.lift_q * q;
-        const double cy = c.side_beta * b_s + c.side_da * da + c.side_dr * dr + b2v * (c.side_p * p + c.side_r * r);
-        const PropulsionForces pf = prop_.evaluate(va_s, x[idx::omega], dt, air);
-        const double g = a_.gravity;
-        const double gx = -g * st, gy = g * ct * sf, gz = g * ct * cf;
-        const bool wind_axes = a_.force_axes == ForceAxes::wind;
-
-
+        const double cl_nodot = scalar_static_lift(d.a_s) + c.lift_de * de + c2v * c.lift_q * q;
+        f.cy = c.side_beta * d.b_s + c.side_da * da + c.side_dr * dr + b2v * (c.side_p * p + c.side_r * r);
         // alpha_dot terms (CL_alphadot, Cm_alphadot): alpha_dot = (u_r w_r' - w_r u_r') / Vxz^2
         // depends on the lift, which depends on alpha_dot. The lift L acts along [sin a, 0, -cos a]
         // and enters that numerator as -L Vxz / m; drag and side force (along and normal to the
@@ -347,63 +377,79 @@ private:
         // (CL0 Vxz^2 + K N) / D, with D = Vxz^2 + qs K Vxz / m. In that form CL is two operations
         // after CL0 and the thrust (inside N) one more: no body force is formed twice (on the
         // lanes this took BatchRollout/48 from 2.09 to 1.95 us per candidate).
-        double alpha_dot = 0.0, cl = cl_nodot;
-        if ((c.lift_alphadot != 0.0 || c.pitch_alphadot != 0.0) && vxz > 1e-9) {
+        f.cl = cl_nodot;
+        if ((c.lift_alphadot != 0.0 || c.pitch_alphadot != 0.0) && d.vxz > 1e-9) {
             // d/dt of the steady wind in body axes is -omega x w_b (the gust is held per step).
-            const double urk = r * v - q * w + gx + (q * wsz - r * wsy);
-            const double wrk = q * u - p * v + gz + (p * wsy - q * wsx);
-            const double vm = vxz * inv_m_;
-            const double n0 = (ur * wrk - wr * urk) - (wr * inv_m_) * pf.thrust;
+            const double urk = r * v - q * w + k.gx + (q * k.wsz - r * k.wsy);
+            const double wrk = q * u - p * v + k.gz + (p * k.wsy - q * k.wsx);
+            const double vm = d.vxz * inv_m_;
+            const double n0 = (d.ur * wrk - d.wr * urk) - (d.wr * inv_m_) * pf.thrust;
             const double k_cl = c2v * c.lift_alphadot;
-            const double inv_d = 1.0 / (vxz2 + qs * k_cl * vm);
-            alpha_dot = (n0 - (qs * vm) * cl_nodot) * inv_d;
-            cl = (cl_nodot * vxz2 + k_cl * n0) * inv_d;
+            const double inv_d = 1.0 / (d.vxz2 + qs * k_cl * vm);
+            f.alpha_dot = (n0 - (qs * vm) * cl_nodot) * inv_d;
+            f.cl = (cl_nodot * d.vxz2 + k_cl * n0) * inv_d;
         }
-        const double cd = drag_coeff(cl, cl_lin, de, da, dr, c2v, q);
-        double fx, fy, fz;
-        body_force(wind_axes, qs * cl, qs * cd, qs * cy, ca, sa, cb, sb, fx, fy, fz);
-
-        const double c_roll = c.roll_beta * b_s + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
-        const double c_pitch = c.pitch0 + c.pitch_alpha * a_s + c.pitch_de * de +
-                               c2v * (c.pitch_q * q + c.pitch_alphadot * alpha_dot);
-        const double c_yaw = c.yaw_beta * b_s + c.yaw_da * da + c.yaw_dr * dr + b2v * (c.yaw_p * p + c.yaw_r * r);
+        f.cd = drag_coeff(f.cl, c.lift0 + c.lift_alpha * d.a_s, de, da, dr, c2v, q);
+        body_force(a_.force_axes == ForceAxes::wind, qs * f.cl, qs * f.cd, qs * f.cy, d.ca, d.sa, d.cb, d.sb, f.fx,
+                   f.fy, f.fz);
+        const double c_roll = c.roll_beta * d.b_s + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
+        const double c_pitch = c.pitch0 + c.pitch_alpha * d.a_s + c.pitch_de * de +
+                               c2v * (c.pitch_q * q + c.pitch_alphadot * f.alpha_dot);
+        const double c_yaw = c.yaw_beta * d.b_s + c.yaw_da * da + c.yaw_dr * dr + b2v * (c.yaw_p * p + c.yaw_r * r);
         const double t = pf.thrust;
         // Moments about the CG: aero moment (body axes) + lever arms of the aero force and thrust.
-        const double mx = qs * a_.span * c_roll + (r_ac_.y() * fz - r_ac_.z() * fy) + pf.roll_torque;
-        const double my = qs * a_.chord * c_pitch + (r_ac_.z() * fx - r_ac_.x() * fz) + r_hub_.z() * t;
-        const double mz = qs * a_.span * c_yaw + (r_ac_.x() * fy - r_ac_.y() * fx) - r_hub_.y() * t;
+        f.mx = qs * a_.span * c_roll + (r_ac_.y() * f.fz - r_ac_.z() * f.fy) + pf.roll_torque;
+        f.my = qs * a_.chord * c_pitch + (r_ac_.z() * f.fx - r_ac_.x() * f.fz) + r_hub_.z() * t;
+        f.mz = qs * a_.span * c_yaw + (r_ac_.x() * f.fy - r_ac_.y() * f.fx) - r_hub_.y() * t;
+        return f;
+    }
 
+    /// The 13 state rates: rigid-body translation and rotation (the inertia terms gam_), Euler
+    /// angle kinematics, NED position, propeller speed.
+    State scalar_rates(const State& x, const ScalarAttitude& k, const ScalarLoads& f,
+                       const PropulsionForces& pf) const noexcept
+    {
+        const double u = x[idx::u], v = x[idx::v], w = x[idx::w], p = x[idx::p], q = x[idx::q], r = x[idx::r];
         State xd;
-        xd[idx::u] = r * v - q * w + (fx + t) * inv_m_ + gx;
-        xd[idx::v] = p * w - r * u + fy * inv_m_ + gy;
-        xd[idx::w] = q * u - p * v + fz * inv_m_ + gz;
-        xd[idx::p] = (gam_.g1 * p - gam_.g2 * r) * q + gam_.g3 * mx + gam_.g4 * mz;
-        xd[idx::q] = gam_.g5 * p * r - gam_.g6 * (p * p - r * r) + gam_.inv_jy * my;
-        xd[idx::r] = (gam_.g7 * p - gam_.g1 * r) * q + gam_.g4 * mx + gam_.g8 * mz;
-        const double qsr = q * sf + r * cf, inv_ct = 1.0 / ct;
-        xd[idx::phi] = p + st * inv_ct * qsr;
-        xd[idx::theta] = q * cf - r * sf;
+        xd[idx::u] = r * v - q * w + (f.fx + pf.thrust) * inv_m_ + k.gx;
+        xd[idx::v] = p * w - r * u + f.fy * inv_m_ + k.gy;
+        xd[idx::w] = q * u - p * v + f.fz * inv_m_ + k.gz;
+        xd[idx::p] = (gam_.g1 * p - gam_.g2 * r) * q + gam_.g3 * f.mx + gam_.g4 * f.mz;
+        xd[idx::q] = gam_.g5 * p * r - gam_.g6 * (p * p - r * r) + gam_.inv_jy * f.my;
+        xd[idx::r] = (gam_.g7 * p - gam_.g1 * r) * q + gam_.g4 * f.mx + gam_.g8 * f.mz;
+        const double qsr = q * k.sf + r * k.cf, inv_ct = 1.0 / k.ct;
+        xd[idx::phi] = p + k.st * inv_ct * qsr;
+        xd[idx::theta] = q * k.cf - r * k.sf;
         xd[idx::psi] = qsr * inv_ct;
-        xd[idx::x] = r00 * u + r01 * v + r02 * w;
-        xd[idx::y] = r10 * u + r11 * v + r12 * w;
-        xd[idx::z] = r20 * u + r21 * v + r22 * w;
+        xd[idx::x] = k.r00 * u + k.r01 * v + k.r02 * w;
+        xd[idx::y] = k.r10 * u + k.r11 * v + k.r12 * w;
+        xd[idx::z] = k.r20 * u + k.r21 * v + k.r22 * w;
         xd[idx::omega] = pf.omega_dot;
+        return xd;
+    }
 
+    State eval(const State& x, const Control& ctl, FlightOutputs* out) const noexcept
+    {
+        const ScalarAttitude k = scalar_attitude(x);
+        const ScalarAirData d = scalar_air_data(x, k);
+        const AirState air = env_.atmosphere.at(-x[idx::z]);
+        const PropulsionForces pf = prop_.evaluate(d.va_s, x[idx::omega], ctl[idx::throttle], air);
+        const ScalarLoads f = scalar_loads(x, ctl, k, d, air.density, pf);
         if (out) {
-            out->airspeed = va;
-            out->alpha = alpha;
-            out->beta = beta;
-            out->alpha_dot = alpha_dot;
-            out->dynamic_pressure = qs / a_.wing_area;
-            out->lift_coeff = cl;
-            out->drag_coeff = cd;
-            out->side_coeff = cy;
-            out->aero_force = {fx, fy, fz};
-            out->moment_cg = {mx, my, mz};
+            out->airspeed = d.va;
+            out->alpha = d.alpha;
+            out->beta = d.beta;
+            out->alpha_dot = f.alpha_dot;
+            out->dynamic_pressure = f.qs / a_.wing_area;
+            out->lift_coeff = f.cl;
+            out->drag_coeff = f.cd;
+            out->side_coeff = f.cy;
+            out->aero_force = {f.fx, f.fy, f.fz};
+            out->moment_cg = {f.mx, f.my, f.mz};
             out->propulsion = pf;
             out->air = air;
         }
-        return xd;
+        return scalar_rates(x, k, f, pf);
     }
 
     /// The lanes of one block of columns: inputs, air data and propulsion, in the order eval()
