@@ -158,102 +158,142 @@ public:
     {
         MMS_CHECK(x0.allFinite() && u0.allFinite(), "ClosedLoop::run: non-finite initial state or command");
         const double dt = ctl_.dt();
-        guidance::PathReference pref(path_, settings_.reference, start_path_t_s);
-        guidance::ReferenceWindow window;
-        FlightLog log;
-        log.command_columns = command_column_names<Plant>();
-        if constexpr (requires { supervisor_.columns(); }) log.extra_columns = supervisor_.columns();
-        SummaryAccumulator acc(settings_.settle_s);
-        std::optional<dynamics::DrydenTurbulence> dryden;
-        if (settings_.turbulence) dryden.emplace(*settings_.turbulence, settings_.seed);
-
+        RunState s{guidance::PathReference(path_, settings_.reference, start_path_t_s), {}, {},
+                 SummaryAccumulator(settings_.settle_s), {}, plant_, x0};
+        s.log.command_columns = command_column_names<Plant>();
+        if constexpr (requires { supervisor_.columns(); }) s.log.extra_columns = supervisor_.columns();
+        s.extra.resize(s.log.extra_columns.size());
+        if (settings_.turbulence) s.dryden.emplace(*settings_.turbulence, settings_.seed);
         ctl_.reset(0.0, u0);
-        Plant plant = plant_;
-        set_plant_wind(plant, Vec3::Zero());
-        PlantState x = x0;
-        int last_solve = -1;
-        double cost = std::numeric_limits<double>::quiet_NaN(), solve_ms = cost;
-        std::int64_t evaluations = 0;
-        std::vector<double> extra(log.extra_columns.size());
+        set_plant_wind(s.plant, Vec3::Zero());
         const auto max_steps = static_cast<std::int64_t>(std::floor(settings_.duration_s / dt + 1e-9));
         for (std::int64_t i = 0;; ++i) {
             const double t = static_cast<double>(i) * dt;
             using control::flight_sample; // unqualified below: a user's model's overload is found by ADL
-            const control::FlightSample f = flight_sample(plant, x);
-            const Vec3 pos = local_from_ned(f.position_ned);
-            const double clearance = clearance_at(pos);
-            std::optional<std::pair<StopReason, std::string>> stop;
-            if (clearance < settings_.min_clearance_m)
-                stop.emplace(StopReason::terrain, "clearance " + fmt(clearance) + " m below " + fmt(settings_.min_clearance_m) + " m");
-            else if (settings_.stop_at_path_end && pref.finished(t))
-                stop.emplace(StopReason::path_end, "end of the reference path");
-            else if (i >= max_steps)
-                stop.emplace(StopReason::time_limit, "time limit " + fmt(settings_.duration_s) + " s");
-            const auto since = static_cast<std::size_t>(i - last_solve);
-            if (!stop) {
-                const guidance::ReferencePoint prev =
-                    (last_solve >= 0 && since < window.points.size()) ? window.points[since] : pref.at(t);
-                const StepView<Plant> view{t, x, f, prev};
-                if constexpr (requires { supervisor_.stop(view); })
-                    if (auto why = supervisor_.stop(view)) stop.emplace(StopReason::supervisor, *why);
-            }
+            const control::FlightSample f = flight_sample(s.plant, s.x);
+            const double clearance = clearance_at(local_from_ned(f.position_ned));
+            Stop stop = stop_before_step(s, i, t, f, clearance, max_steps);
             const bool solve_now = !stop && i % steps_per_solve_ == 0;
-            if (solve_now) {
-                try {
-                    const typename Model::State xm = obs_.observe(plant, x);
-                    const Vec3 mpos = flight_sample(ctl_.model(), xm).position_ned;
-                    if (pref.fill(t, mpos, ctl_.steps(), dt, window))
-                        log.events.add(t, "resync", "path time offset " + fmt(pref.offset()) + " s");
-                    SupervisorContext<Controller, Plant> ctx{t, x, xm, f, window, pref, ctl_, log.events};
-                    supervisor_.before_solve(ctx);
-                    const auto& sol = ctl_.solve(t, xm, window);
-                    cost = sol.result.cost;
-                    evaluations = sol.result.evaluations;
-                    solve_ms = 1e3 * sol.solve_time_s;
-                    acc.add_solve(solve_ms, cost, evaluations);
-                    if (sol.held) log.events.add(t, "hold", std::string(optim::to_string(sol.result.status)));
-                    last_solve = static_cast<int>(i);
-                } catch (const Error& e) {
-                    stop.emplace(StopReason::error, e.what());
-                }
-            }
-            const auto j = static_cast<std::size_t>(i - last_solve);
-            const guidance::ReferencePoint ref =
-                (last_solve >= 0 && j < window.points.size()) ? window.points[j] : pref.at(t);
+            if (solve_now) stop = solve_at(s, i, t, f);
             const typename Model::Control u = ctl_.command_for_step(t);
-            const Vec3 rpos = local_from_ned(ref.position_ned);
-            acc.add_step(t, pos - rpos, pref.distance_near(f.position_ned, pref.path_time(t)), f.beta, clearance);
-            if (i % settings_.log_every == 0 || stop) {
-                if constexpr (requires { supervisor_.columns(); }) {
-                    const StepView<Plant> view{t, x, f, ref};
-                    supervisor_.log(view, std::span<double>(extra));
-                }
-                log.add_row(make_row(t, mode(), rpos, pos, f, u, cost, solve_now ? solve_ms : 0.0,
-                                     solve_now ? evaluations : 0, clearance),
-                            extra);
-            }
+            record_step(s, i, t, f, u, clearance, solve_now, stop.has_value());
             if (stop) {
-                log.stop = stop->first;
-                log.stop_detail = stop->second;
-                log.events.add(t, "stop", std::string(to_string(stop->first)) + ": " + stop->second);
+                end_flight(s, t, stop->first, stop->second);
                 break;
             }
-            try {
-                if (dryden) set_plant_wind(plant, dryden->step(dt, std::max(f.airspeed, 1.0)));
-                x = dynamics::Rk4{}.step(plant, x, actuate(u), dt);
-                if (!x.allFinite()) fail("the plant state became non-finite");
-            } catch (const Error& e) {
-                log.stop = StopReason::error;
-                log.stop_detail = e.what();
-                log.events.add(t, "stop", std::string("error: ") + e.what());
-                break;
-            }
+            if (!advance_plant(s, t, f, u, dt)) break;
         }
-        log.summary = acc.finish(log.stop, log.stop_detail, pref.resyncs());
-        return log;
+        s.log.summary = s.acc.finish(s.log.stop, s.log.stop_detail, s.pref.resyncs());
+        return std::move(s.log);
     }
 
 private:
+    /// One flight's mutable state (run()'s steps share it).
+    struct RunState {
+        guidance::PathReference pref;
+        guidance::ReferenceWindow window;
+        FlightLog log;
+        SummaryAccumulator acc;
+        std::optional<dynamics::DrydenTurbulence> dryden;
+        Plant plant;
+        PlantState x;
+        int last_solve = -1;
+        double cost = std::numeric_limits<double>::quiet_NaN(), solve_ms = std::numeric_limits<double>::quiet_NaN();
+        std::int64_t evaluations = 0;
+        std::vector<double> extra{};
+    };
+    using Stop = std::optional<std::pair<StopReason, std::string>>;
+
+    /// The reference point of step i: the last solve's window where it reaches, else the path's.
+    guidance::ReferencePoint reference_for_step(const RunState& s, std::int64_t i, double t) const
+    {
+        const auto j = static_cast<std::size_t>(i - s.last_solve);
+        return (s.last_solve >= 0 && j < s.window.points.size()) ? s.window.points[j] : s.pref.at(t);
+    }
+
+    /// Why the flight ends before step i, if it does: terrain, path end, time limit, supervisor.
+    Stop stop_before_step(RunState& s, std::int64_t i, double t, const control::FlightSample& f, double clearance,
+                          std::int64_t max_steps)
+    {
+        if (clearance < settings_.min_clearance_m)
+            return std::pair{StopReason::terrain,
+                             "clearance " + fmt(clearance) + " m below " + fmt(settings_.min_clearance_m) + " m"};
+        if (settings_.stop_at_path_end && s.pref.finished(t))
+            return std::pair{StopReason::path_end, std::string("end of the reference path")};
+        if (i >= max_steps) return std::pair{StopReason::time_limit, "time limit " + fmt(settings_.duration_s) + " s"};
+        if constexpr (requires(const StepView<Plant>& view) { supervisor_.stop(view); }) {
+            const guidance::ReferencePoint ref = reference_for_step(s, i, t);
+            const StepView<Plant> view{t, s.x, f, ref};
+            if (auto why = supervisor_.stop(view)) return std::pair{StopReason::supervisor, *why};
+        }
+        return std::nullopt;
+    }
+
+    /// The solve at step i: observe, fill the reference window, let the supervisor set the cost,
+    /// solve. A mms::Error ends the flight (returned as the stop).
+    Stop solve_at(RunState& s, std::int64_t i, double t, const control::FlightSample& f)
+    {
+        try {
+            using control::flight_sample;
+            const typename Model::State xm = obs_.observe(s.plant, s.x);
+            const Vec3 mpos = flight_sample(ctl_.model(), xm).position_ned;
+            if (s.pref.fill(t, mpos, ctl_.steps(), ctl_.dt(), s.window))
+                s.log.events.add(t, "resync", "path time offset " + fmt(s.pref.offset()) + " s");
+            SupervisorContext<Controller, Plant> ctx{t, s.x, xm, f, s.window, s.pref, ctl_, s.log.events};
+            supervisor_.before_solve(ctx);
+            const auto& sol = ctl_.solve(t, xm, s.window);
+            s.cost = sol.result.cost;
+            s.evaluations = sol.result.evaluations;
+            s.solve_ms = 1e3 * sol.solve_time_s;
+            s.acc.add_solve(s.solve_ms, s.cost, s.evaluations);
+            if (sol.held) s.log.events.add(t, "hold", std::string(optim::to_string(sol.result.status)));
+            s.last_solve = static_cast<int>(i);
+        } catch (const Error& e) {
+            return std::pair{StopReason::error, std::string(e.what())};
+        }
+        return std::nullopt;
+    }
+
+    /// Step i into the summary (every step) and the trajectory (every log_every-th and the last).
+    void record_step(RunState& s, std::int64_t i, double t, const control::FlightSample& f,
+                     const typename Model::Control& u, double clearance, bool solve_now, bool last)
+    {
+        const guidance::ReferencePoint ref = reference_for_step(s, i, t);
+        const Vec3 pos = local_from_ned(f.position_ned), rpos = local_from_ned(ref.position_ned);
+        s.acc.add_step(t, pos - rpos, s.pref.distance_near(f.position_ned, s.pref.path_time(t)), f.beta, clearance);
+        if (i % settings_.log_every != 0 && !last) return;
+        if constexpr (requires { supervisor_.columns(); }) {
+            const StepView<Plant> view{t, s.x, f, ref};
+            supervisor_.log(view, std::span<double>(s.extra));
+        }
+        s.log.add_row(make_row(t, mode(), rpos, pos, f, u, s.cost, solve_now ? s.solve_ms : 0.0,
+                               solve_now ? s.evaluations : 0, clearance),
+                      s.extra);
+    }
+
+    static void end_flight(RunState& s, double t, StopReason why, const std::string& detail)
+    {
+        s.log.stop = why;
+        s.log.stop_detail = detail;
+        s.log.events.add(t, "stop", std::string(to_string(why)) + ": " + detail);
+    }
+
+    /// The plant over one step under the current command (and the turbulence's gust); false when
+    /// that ended the flight with an error.
+    bool advance_plant(RunState& s, double t, const control::FlightSample& f, const typename Model::Control& u,
+                       double dt)
+    {
+        try {
+            if (s.dryden) set_plant_wind(s.plant, s.dryden->step(dt, std::max(f.airspeed, 1.0)));
+            s.x = dynamics::Rk4{}.step(s.plant, s.x, actuate(u), dt);
+            if (!s.x.allFinite()) fail("the plant state became non-finite");
+        } catch (const Error& e) {
+            end_flight(s, t, StopReason::error, e.what());
+            return false;
+        }
+        return true;
+    }
+
     static std::string fmt(double v) { return std::to_string(v); }
 
     int mode() const
