@@ -152,95 +152,101 @@ struct CarvedValley {
     }
 };
 
-} // namespace detail
-
-/// Generates the valley for `p` (validated first). Deterministic per seed on every platform.
-inline SyntheticValley make_synthetic_valley(const SyntheticValleyParams& p = {})
-{
-    p.validate();
-    Rng rng(p.seed);
-    const double ext_n = (p.rows - 1) * p.spacing_m, ext_e = (p.cols - 1) * p.spacing_m;
-
-    // Main axis in fractions of the map (north, east): runs east, bends south, then east again
-    // out of the map; interior vertices jittered by the seed.
-    const double shape[][2] = {{0.76, 0.17}, {0.80, 0.36}, {0.74, 0.54}, {0.50, 0.62},
-                               {0.30, 0.68}, {0.24, 0.86}, {0.22, 1.10}};
-    constexpr int n_shape = 7;
+/// The main valley's axis: a jittered polyline (north, east, floor) with its arc lengths.
+struct ValleyAxis {
     std::vector<Vec3> pts;
-    for (int k = 0; k < n_shape; ++k) {
-        const double jn = (k == 0 || k == n_shape - 1) ? 0.0 : rng.uniform(-0.025, 0.025);
-        const double je = (k == 0 || k == n_shape - 1) ? 0.0 : rng.uniform(-0.025, 0.025);
-        pts.emplace_back((shape[k][0] + jn) * ext_n, (shape[k][1] + je) * ext_e, 0.0);
-    }
-    // Clip the last leg at the east edge (the valley is open there).
-    {
-        Vec3& a = pts[n_shape - 2];
-        Vec3& b = pts[n_shape - 1];
-        const double u = (ext_e - a.y()) / (b.y() - a.y());
-        b = a + u * (b - a);
-        b.y() = ext_e;
-    }
-    std::vector<double> arc(pts.size(), 0.0);
-    for (std::size_t k = 1; k < pts.size(); ++k)
-        arc[k] = arc[k - 1] + std::sqrt((pts[k] - pts[k - 1]).head<2>().squaredNorm());
-    const double total = arc.back();
-    // Floor descends linearly with arc length; the valley widens over its last 20 %.
-    detail::CarvedValley main_valley;
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-        const double s = arc[k] / total;
-        pts[k].z() = p.floor_m + s * (p.exit_floor_m - p.floor_m);
-        const double open = std::clamp((s - 0.8) / 0.2, 0.0, 1.0);
-        main_valley.half_width.push_back(p.floor_half_width_m +
-                                         open * (p.exit_half_width_m - p.floor_half_width_m));
-    }
-    // Extend the widening: add an extra vertex at 80 % so the floor stays narrow before it.
-    {
-        std::vector<Vec3> axis;
-        std::vector<double> hw;
-        for (std::size_t k = 0; k < pts.size(); ++k) {
-            if (k > 0 && arc[k - 1] / total < 0.8 && arc[k] / total > 0.8) {
-                const double u = (0.8 * total - arc[k - 1]) / (arc[k] - arc[k - 1]);
-                axis.push_back(pts[k - 1] + u * (pts[k] - pts[k - 1]));
-                hw.push_back(p.floor_half_width_m);
-            }
-            axis.push_back(pts[k]);
-            hw.push_back(main_valley.half_width[k]);
-        }
-        main_valley.axis = axis;
-        main_valley.half_width = hw;
-    }
+    std::vector<double> arc;
+    double total = 0.0;
 
-    // Point on the main axis at arc length s (metres), with its tangent.
-    auto along = [&](double s, Vec3& tangent) {
+    /// Point on the axis at arc length s (metres), with its tangent.
+    Vec3 along(double s, Vec3& tangent) const
+    {
         s = std::clamp(s, 0.0, total);
         std::size_t k = 0;
         while (k + 2 < pts.size() && arc[k + 1] < s) ++k;
         const double u = (s - arc[k]) / (arc[k + 1] - arc[k]);
         tangent = (pts[k + 1] - pts[k]) / (arc[k + 1] - arc[k]);
         return Vec3(pts[k] + u * (pts[k + 1] - pts[k]));
-    };
+    }
+};
 
-    // Dead-end side valleys: branch from the main one at seeded places, alternating sides,
-    // roughly perpendicular (direction = normal + a seeded tangential share), floor rising to
-    // side_valley_head_m.
-    std::vector<detail::CarvedValley> sides;
+/// The main axis in fractions of the map (north, east): runs east, bends south, then east again
+/// out of the map; interior vertices jittered by the seed (10 draws of `rng`); the last leg
+/// clipped at the east edge (the valley is open there); the floor descending linearly with arc
+/// length from floor_m to exit_floor_m.
+inline ValleyAxis main_valley_axis(const SyntheticValleyParams& p, Rng& rng)
+{
+    const double ext_n = (p.rows - 1) * p.spacing_m, ext_e = (p.cols - 1) * p.spacing_m;
+    const double shape[][2] = {{0.76, 0.17}, {0.80, 0.36}, {0.74, 0.54}, {0.50, 0.62},
+                               {0.30, 0.68}, {0.24, 0.86}, {0.22, 1.10}};
+    constexpr int n_shape = 7;
+    ValleyAxis a;
+    for (int k = 0; k < n_shape; ++k) {
+        const double jn = (k == 0 || k == n_shape - 1) ? 0.0 : rng.uniform(-0.025, 0.025);
+        const double je = (k == 0 || k == n_shape - 1) ? 0.0 : rng.uniform(-0.025, 0.025);
+        a.pts.emplace_back((shape[k][0] + jn) * ext_n, (shape[k][1] + je) * ext_e, 0.0);
+    }
+    Vec3& p0 = a.pts[n_shape - 2];
+    Vec3& p1 = a.pts[n_shape - 1];
+    p1 = p0 + (ext_e - p0.y()) / (p1.y() - p0.y()) * (p1 - p0);
+    p1.y() = ext_e;
+    a.arc.assign(a.pts.size(), 0.0);
+    for (std::size_t k = 1; k < a.pts.size(); ++k)
+        a.arc[k] = a.arc[k - 1] + std::sqrt((a.pts[k] - a.pts[k - 1]).head<2>().squaredNorm());
+    a.total = a.arc.back();
+    for (std::size_t k = 0; k < a.pts.size(); ++k)
+        a.pts[k].z() = p.floor_m + a.arc[k] / a.total * (p.exit_floor_m - p.floor_m);
+    return a;
+}
+
+/// The main valley carved along `a`: floor_half_width_m, widening to exit_half_width_m over the
+/// last 20 % of the arc (an extra vertex at 80 % keeps the floor narrow before it).
+inline CarvedValley carve_main_valley(const SyntheticValleyParams& p, const ValleyAxis& a)
+{
+    CarvedValley v;
+    for (std::size_t k = 0; k < a.pts.size(); ++k) {
+        const double s = a.arc[k] / a.total;
+        if (k > 0 && a.arc[k - 1] / a.total < 0.8 && s > 0.8) {
+            const double u = (0.8 * a.total - a.arc[k - 1]) / (a.arc[k] - a.arc[k - 1]);
+            v.axis.push_back(a.pts[k - 1] + u * (a.pts[k] - a.pts[k - 1]));
+            v.half_width.push_back(p.floor_half_width_m);
+        }
+        const double open = std::clamp((s - 0.8) / 0.2, 0.0, 1.0);
+        v.axis.push_back(a.pts[k]);
+        v.half_width.push_back(p.floor_half_width_m + open * (p.exit_half_width_m - p.floor_half_width_m));
+    }
+    return v;
+}
+
+/// Dead-end side valleys: branch from the main one at seeded places, alternating sides,
+/// roughly perpendicular (direction = normal + a seeded tangential share), floor rising to
+/// side_valley_head_m (3 draws of `rng` each).
+inline std::vector<CarvedValley> carve_side_valleys(const SyntheticValleyParams& p, const ValleyAxis& a, Rng& rng)
+{
+    std::vector<CarvedValley> sides;
     for (int k = 0; k < p.side_valleys; ++k) {
-        const double s = total * rng.uniform(0.12, 0.72);
+        const double s = a.total * rng.uniform(0.12, 0.72);
         Vec3 t;
-        const Vec3 root = along(s, t);
+        const Vec3 root = a.along(s, t);
         const double side = (k % 2 == 0) ? 1.0 : -1.0;
         Vec3 dir(-t.y() * side, t.x() * side, 0.0);
         dir += rng.uniform(-0.5, 0.5) * Vec3(t.x(), t.y(), 0.0);
         dir /= std::sqrt(dir.squaredNorm());
         const double len = p.side_valley_length_m * rng.uniform(0.7, 1.2);
-        detail::CarvedValley v;
+        CarvedValley v;
         v.axis = {Vec3(root.x(), root.y(), root.z()),
                   Vec3(root.x() + len * dir.x(), root.y() + len * dir.y(), p.side_valley_head_m)};
         v.half_width = {p.side_half_width_m, 0.5 * p.side_half_width_m};
         sides.push_back(std::move(v));
     }
+    return sides;
+}
 
-    const std::uint64_t noise_seed = rng();
+/// The heights, row-major: the minimum over the valleys' profiles plus relief that grows with
+/// height above the exit plain (floors stay smooth, crests jagged).
+inline std::vector<float> valley_heights(const SyntheticValleyParams& p, const CarvedValley& main_valley,
+                                         const std::vector<CarvedValley>& sides, std::uint64_t noise_seed)
+{
     std::vector<float> h(static_cast<std::size_t>(p.rows) * p.cols);
     for (int r = 0; r < p.rows; ++r) {
         const double x = r * p.spacing_m;
@@ -249,27 +255,40 @@ inline SyntheticValley make_synthetic_valley(const SyntheticValleyParams& p = {}
             double base = main_valley.height(x, y, p.ridge_m, p.wall_width_m);
             for (const auto& v : sides)
                 base = std::min(base, v.height(x, y, p.ridge_m, p.wall_width_m));
-            // Relief grows with height above the exit plain: floors stay smooth, crests jagged.
             const double w = std::clamp((base - p.exit_floor_m) / (p.ridge_m - p.exit_floor_m), 0.0, 1.0);
-            const double n = detail::valley_noise(noise_seed, x, y, 6000.0);
+            const double n = valley_noise(noise_seed, x, y, 6000.0);
             h[static_cast<std::size_t>(r) * p.cols + c] = static_cast<float>(base + p.relief_m * w * n);
         }
     }
+    return h;
+}
+
+} // namespace detail
+
+/// Generates the valley for `p` (validated first). Deterministic per seed on every platform.
+inline SyntheticValley make_synthetic_valley(const SyntheticValleyParams& p = {})
+{
+    p.validate();
+    Rng rng(p.seed);
+    const detail::ValleyAxis axis = detail::main_valley_axis(p, rng);
+    const detail::CarvedValley main_valley = detail::carve_main_valley(p, axis);
+    const std::vector<detail::CarvedValley> sides = detail::carve_side_valleys(p, axis, rng);
+    const std::uint64_t noise_seed = rng();
 
     SyntheticValley out;
-    out.grid = ElevationGrid(GridGeometry{0.0, 0.0, p.spacing_m, p.spacing_m, p.rows, p.cols}, h);
+    out.grid = ElevationGrid(GridGeometry{0.0, 0.0, p.spacing_m, p.spacing_m, p.rows, p.cols},
+                             detail::valley_heights(p, main_valley, sides, noise_seed));
     out.centreline = main_valley.axis;
     Vec3 t;
-    const Vec3 s0 = along(std::min(2000.0, 0.1 * total), t);
+    const Vec3 s0 = axis.along(std::min(2000.0, 0.1 * axis.total), t);
     out.start = Vec3(s0.x(), s0.y(), out.grid.elevation(s0.x(), s0.y()) + p.start_agl_m);
     // Exit: the first axis point exit_margin_m inside the east edge (the last leg crosses it).
-    {
-        const Vec3& a = pts[pts.size() - 2];
-        const Vec3& b = pts.back();
-        const double u = std::clamp((ext_e - p.exit_margin_m - a.y()) / (b.y() - a.y()), 0.0, 1.0);
-        const Vec3 e = a + u * (b - a);
-        out.exit = Vec3(e.x(), e.y(), out.grid.elevation(e.x(), e.y()) + p.start_agl_m);
-    }
+    const Vec3& a = axis.pts[axis.pts.size() - 2];
+    const Vec3& b = axis.pts.back();
+    const double ext_e = (p.cols - 1) * p.spacing_m;
+    const double u = std::clamp((ext_e - p.exit_margin_m - a.y()) / (b.y() - a.y()), 0.0, 1.0);
+    const Vec3 e = a + u * (b - a);
+    out.exit = Vec3(e.x(), e.y(), out.grid.elevation(e.x(), e.y()) + p.start_agl_m);
     return out;
 }
 
