@@ -115,164 +115,204 @@ inline bool asc_parse_int(std::string_view t, long long& v) noexcept
     return ec == std::errc() && end == t.data() + t.size();
 }
 
+/// The header keys, in the order of AscHeader's arrays.
+enum AscKey {
+    asc_ncols, asc_nrows, asc_xllcorner, asc_xllcenter, asc_yllcorner, asc_yllcenter, asc_cellsize, asc_nodata,
+    asc_n_keys
+};
+inline constexpr const char* asc_key_names[asc_n_keys] = {"ncols",     "nrows",     "xllcorner", "xllcenter",
+                                                          "yllcorner", "yllcenter", "cellsize",  "NODATA_value"};
+
+/// A parsed header: each key's value and line (0: absent), the sizes, the first data line.
+struct AscHeader {
+    double value[asc_n_keys] = {};
+    int key_line[asc_n_keys] = {};
+    long long cols = 0, rows = 0;
+    int data_line = 0;
+
+    bool has(int k) const noexcept { return key_line[k] != 0; }
+    std::size_t count() const noexcept { return static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows); }
+};
+
+inline std::string asc_lower(std::string_view t)
+{
+    std::string s(t);
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return s;
+}
+
+/// The key a header word names (case-insensitive); throws on an unknown one.
+inline int asc_key(std::string_view t, const std::string& name, int line)
+{
+    const std::string key = asc_lower(t);
+    for (int k = 0; k < asc_n_keys; ++k)
+        if (key == asc_lower(asc_key_names[k])) return k;
+    if (key == "dx" || key == "dy")
+        fail(name, ":", line, ": header key ", asc_quote(t),
+             ": non-square cells (dx/dy) are not supported; resample to a square cellsize");
+    fail(name, ":", line, ": unknown header key ", asc_quote(t),
+         " (expected ncols, nrows, xllcorner/xllcenter, yllcorner/yllcenter, cellsize, NODATA_value)");
+}
+
+/// Key k's value token v (on `line`) into the header: a size for ncols/nrows, else a finite number.
+inline void asc_header_value(AscHeader& h, int k, std::string_view v, const std::string& name, int line)
+{
+    if (k == asc_ncols || k == asc_nrows) {
+        long long n = 0;
+        if (!asc_parse_int(v, n))
+            fail(name, ":", line, ": ", asc_key_names[k], " must be a whole number, got ", asc_quote(v));
+        if (n < 2) fail(name, ":", line, ": ", asc_key_names[k], " must be >= 2 (a grid needs 2x2 samples), got ", n);
+        if (n > static_cast<long long>(max_grid_samples))
+            fail(name, ":", line, ": ", asc_key_names[k], " = ", n, " is absurdly large (limit ", max_grid_samples,
+                 " samples in all)");
+        (k == asc_ncols ? h.cols : h.rows) = n;
+        return;
+    }
+    double d = 0.0;
+    if (!asc_parse_double(v, d))
+        fail(name, ":", line, ": ", asc_key_names[k], " must be a number, got ", asc_quote(v));
+    if (!std::isfinite(d)) fail(name, ":", line, ": ", asc_key_names[k], " must be finite, got ", asc_quote(v));
+    if (k == asc_cellsize && !(d > 0.0)) fail(name, ":", line, ": cellsize must be positive, got ", d);
+    h.value[k] = d;
+}
+
+/// The "key value" lines up to the first token that does not start with a letter.
+inline AscHeader read_asc_header(AscTokens& tok, const std::string& name)
+{
+    AscHeader h;
+    int line = 0;
+    while (true) {
+        const std::string_view t = tok.peek(line);
+        if (t.empty() || !std::isalpha(static_cast<unsigned char>(t.front()))) break;
+        tok.next(line);
+        const int k = asc_key(t, name, line);
+        if (h.key_line[k] != 0)
+            fail(name, ":", line, ": duplicated header key ", asc_key_names[k], " (first on line ", h.key_line[k], ")");
+        int vline = 0;
+        const std::string_view v = tok.next(vline);
+        if (v.empty() || vline != line)
+            fail(name, ":", line, ": header key ", asc_key_names[k], " has no value on its line");
+        h.key_line[k] = line;
+        asc_header_value(h, k, v, name, line);
+    }
+    h.data_line = line;
+    return h;
+}
+
+/// Every required key present, no corner/centre pair given twice, the size within max_grid_samples.
+inline void check_asc_header(const AscHeader& h, const std::string& name)
+{
+    for (int k : {asc_ncols, asc_nrows, asc_cellsize})
+        if (!h.has(k)) fail(name, ":", h.data_line, ": missing header key ", asc_key_names[k], " before the data");
+    if (h.has(asc_xllcorner) && h.has(asc_xllcenter))
+        fail(name, ":", h.key_line[asc_xllcenter], ": both xllcorner (line ", h.key_line[asc_xllcorner],
+             ") and xllcenter given");
+    if (h.has(asc_yllcorner) && h.has(asc_yllcenter))
+        fail(name, ":", h.key_line[asc_yllcenter], ": both yllcorner (line ", h.key_line[asc_yllcorner],
+             ") and yllcenter given");
+    if (!h.has(asc_xllcorner) && !h.has(asc_xllcenter))
+        fail(name, ":", h.data_line, ": missing header key xllcorner or xllcenter before the data");
+    if (!h.has(asc_yllcorner) && !h.has(asc_yllcenter))
+        fail(name, ":", h.data_line, ": missing header key yllcorner or yllcenter before the data");
+    if (h.count() > max_grid_samples)
+        fail(name, ":", std::max(h.key_line[asc_ncols], h.key_line[asc_nrows]), ": ncols x nrows = ", h.cols, " x ",
+             h.rows, " exceeds the limit of ", max_grid_samples, " samples");
+}
+
+/// The text holds at least one character per value: a short file fails here, before the heights
+/// are allocated, with the count of what is there (bounded by the text size).
+inline void check_asc_data_size(std::string_view text, const AscTokens& tok, const AscHeader& h,
+                                const std::string& name)
+{
+    if (text.size() / 2 + 1 >= h.count()) return;
+    std::size_t found = 0;
+    int l = h.data_line, last = h.data_line;
+    AscTokens probe = tok;
+    while (!probe.next(l).empty()) {
+        ++found;
+        last = l;
+    }
+    fail(name, ":", last, ": expected ncols x nrows = ", h.count(), " values, found only ", found,
+         " (the data end on this line)");
+}
+
+/// The data values: heights with row 0 = the south row, the NODATA cells marked (their report in
+/// file rows), then no extra value.
+struct AscValues {
+    std::vector<float> heights;
+    std::vector<std::uint8_t> is_void; ///< empty when there is no NODATA cell
+    VoidReport report;
+    int first_void_line = 0;
+};
+
+inline AscValues read_asc_values(AscTokens& tok, const AscHeader& hd, const std::string& name, VoidPolicy voids)
+{
+    const std::size_t count = hd.count();
+    const bool has_nodata = hd.has(asc_nodata);
+    const double nodata_v = hd.value[asc_nodata];
+    AscValues out;
+    out.heights.resize(count);
+    int line = hd.data_line;
+    for (std::size_t i = 0; i < count; ++i) {
+        const int prev_line = line;
+        const std::string_view t = tok.next(line);
+        if (t.empty())
+            fail(name, ":", prev_line, ": expected ncols x nrows = ", count, " values, found only ", i,
+                 " (the data end on this line)");
+        double v = 0.0;
+        if (!asc_parse_double(t, v))
+            fail(name, ":", line, ": non-numeric value ", asc_quote(t), " (value ", i + 1, " of ", count, ")");
+        const auto fr = static_cast<int>(i / static_cast<std::size_t>(hd.cols));
+        const auto fc = static_cast<int>(i % static_cast<std::size_t>(hd.cols));
+        const std::size_t dst = static_cast<std::size_t>(hd.rows - 1 - fr) * hd.cols + fc;
+        if (has_nodata && v == nodata_v) {
+            if (out.is_void.empty()) {
+                out.is_void.assign(count, 0);
+                out.first_void_line = line;
+            }
+            out.is_void[dst] = 1;
+            ++out.report.count;
+            if (voids == VoidPolicy::fill || out.report.samples.empty()) out.report.samples.emplace_back(fr, fc);
+            out.heights[dst] = 0.0f;
+            continue;
+        }
+        if (!std::isfinite(v) || std::abs(v) > static_cast<double>(std::numeric_limits<float>::max()))
+            fail(name, ":", line, ": value ", asc_quote(t), " at row ", fr, ", col ", fc, " is not a finite elevation");
+        out.heights[dst] = static_cast<float>(v);
+    }
+    const std::string_view extra = tok.next(line);
+    if (!extra.empty())
+        fail(name, ":", line, ": more values than ncols x nrows = ", count, " (extra value ", asc_quote(extra), ")");
+    return out;
+}
+
 } // namespace detail
 
 /// Parses .asc text; `name` (the file name) is quoted in every error message.
 inline EsriAsciiGrid read_esri_ascii(std::string_view text, const std::string& name,
                                      const EsriAsciiReadOptions& options = {})
 {
-    detail::AscTokens tok(text);
-    enum Key { ncols, nrows, xllcorner, xllcenter, yllcorner, yllcenter, cellsize, nodata, n_keys };
-    static constexpr const char* key_names[n_keys] = {"ncols",     "nrows",     "xllcorner",
-                                                      "xllcenter", "yllcorner", "yllcenter",
-                                                      "cellsize",  "NODATA_value"};
-    double value[n_keys] = {};
-    int key_line[n_keys] = {};
-    long long cols = 0, rows = 0;
-    int line = 0;
-    while (true) {
-        const std::string_view t = tok.peek(line);
-        if (t.empty() || !std::isalpha(static_cast<unsigned char>(t.front()))) break;
-        tok.next(line);
-        std::string key(t);
-        std::transform(key.begin(), key.end(), key.begin(),
-                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-        int k = 0;
-        while (k < n_keys && key != std::string_view(key_names[k]) &&
-               !(k == nodata && key == "nodata_value"))
-            ++k;
-        if (k == n_keys) {
-            if (key == "dx" || key == "dy")
-                fail(name, ":", line, ": header key ", detail::asc_quote(t),
-                     ": non-square cells (dx/dy) are not supported; resample to a square cellsize");
-            fail(name, ":", line, ": unknown header key ", detail::asc_quote(t),
-                 " (expected ncols, nrows, xllcorner/xllcenter, yllcorner/yllcenter, cellsize, "
-                 "NODATA_value)");
-        }
-        if (key_line[k] != 0)
-            fail(name, ":", line, ": duplicated header key ", key_names[k], " (first on line ",
-                 key_line[k], ")");
-        int vline = 0;
-        const std::string_view v = tok.next(vline);
-        if (v.empty() || vline != line)
-            fail(name, ":", line, ": header key ", key_names[k], " has no value on its line");
-        key_line[k] = line;
-        if (k == ncols || k == nrows) {
-            long long n = 0;
-            if (!detail::asc_parse_int(v, n))
-                fail(name, ":", line, ": ", key_names[k], " must be a whole number, got ",
-                     detail::asc_quote(v));
-            if (n < 2)
-                fail(name, ":", line, ": ", key_names[k], " must be >= 2 (a grid needs 2x2 samples), got ", n);
-            if (n > static_cast<long long>(max_grid_samples))
-                fail(name, ":", line, ": ", key_names[k], " = ", n, " is absurdly large (limit ",
-                     max_grid_samples, " samples in all)");
-            (k == ncols ? cols : rows) = n;
-        } else {
-            double d = 0.0;
-            if (!detail::asc_parse_double(v, d))
-                fail(name, ":", line, ": ", key_names[k], " must be a number, got ", detail::asc_quote(v));
-            if (!std::isfinite(d))
-                fail(name, ":", line, ": ", key_names[k], " must be finite, got ", detail::asc_quote(v));
-            if (k == cellsize && !(d > 0.0))
-                fail(name, ":", line, ": cellsize must be positive, got ", d);
-            value[k] = d;
-        }
-    }
-    const int data_line = line;
-    auto require = [&](int k) {
-        if (key_line[k] == 0)
-            fail(name, ":", data_line, ": missing header key ", key_names[k],
-                 " before the data");
-    };
-    require(ncols);
-    require(nrows);
-    require(cellsize);
-    if (key_line[xllcorner] && key_line[xllcenter])
-        fail(name, ":", key_line[xllcenter], ": both xllcorner (line ", key_line[xllcorner],
-             ") and xllcenter given");
-    if (key_line[yllcorner] && key_line[yllcenter])
-        fail(name, ":", key_line[yllcenter], ": both yllcorner (line ", key_line[yllcorner],
-             ") and yllcenter given");
-    if (!key_line[xllcorner] && !key_line[xllcenter])
-        fail(name, ":", data_line, ": missing header key xllcorner or xllcenter before the data");
-    if (!key_line[yllcorner] && !key_line[yllcenter])
-        fail(name, ":", data_line, ": missing header key yllcorner or yllcenter before the data");
-    const std::size_t count = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
-    if (count > max_grid_samples)
-        fail(name, ":", std::max(key_line[ncols], key_line[nrows]), ": ncols x nrows = ", cols,
-             " x ", rows, " exceeds the limit of ", max_grid_samples, " samples");
-    const double cs = value[cellsize];
-    const double x0 = key_line[xllcenter] ? value[xllcenter] : value[xllcorner] + 0.5 * cs;
-    const double y0 = key_line[yllcenter] ? value[yllcenter] : value[yllcorner] + 0.5 * cs;
-    const bool has_nodata = key_line[nodata] != 0;
-    const double nodata_v = value[nodata];
-    // The text holds at least one character per value: a short file fails here, before allocating.
-    if (text.size() / 2 + 1 < count) {
-        // Count what is there for the message (bounded by the text size).
-        std::size_t found = 0;
-        int l = data_line, last = data_line;
-        detail::AscTokens probe = tok;
-        while (!probe.next(l).empty()) {
-            ++found;
-            last = l;
-        }
-        fail(name, ":", last, ": expected ncols x nrows = ", count, " values, found only ", found,
-             " (the data end on this line)");
-    }
-
-    std::vector<float> h(count);
-    std::vector<std::uint8_t> is_void;
-    VoidReport report;
-    int first_void_line = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-        const int prev_line = line;
-        const std::string_view t = tok.next(line);
-        if (t.empty())
-            fail(name, ":", prev_line, ": expected ncols x nrows = ", count, " values, found only ",
-                 i, " (the data end on this line)");
-        double v = 0.0;
-        if (!detail::asc_parse_double(t, v))
-            fail(name, ":", line, ": non-numeric value ", detail::asc_quote(t), " (value ", i + 1,
-                 " of ", count, ")");
-        const auto fr = static_cast<int>(i / static_cast<std::size_t>(cols));
-        const auto fc = static_cast<int>(i % static_cast<std::size_t>(cols));
-        const std::size_t dst = static_cast<std::size_t>(rows - 1 - fr) * cols + fc;
-        if (has_nodata && v == nodata_v) {
-            if (is_void.empty()) {
-                is_void.assign(count, 0);
-                first_void_line = line;
-            }
-            is_void[dst] = 1;
-            ++report.count;
-            if (options.voids == VoidPolicy::fill || report.samples.empty())
-                report.samples.emplace_back(fr, fc);
-            h[dst] = 0.0f;
-            continue;
-        }
-        if (!std::isfinite(v) || std::abs(v) > static_cast<double>(std::numeric_limits<float>::max()))
-            fail(name, ":", line, ": value ", detail::asc_quote(t), " at row ", fr, ", col ", fc,
-                 " is not a finite elevation");
-        h[dst] = static_cast<float>(v);
-    }
-    const std::string_view extra = tok.next(line);
-    if (!extra.empty())
-        fail(name, ":", line, ": more values than ncols x nrows = ", count, " (extra value ",
-             detail::asc_quote(extra), ")");
-    if (report.count > 0) {
+    using namespace detail;
+    AscTokens tok(text);
+    const AscHeader h = read_asc_header(tok, name);
+    check_asc_header(h, name);
+    check_asc_data_size(text, tok, h, name);
+    AscValues d = read_asc_values(tok, h, name, options.voids);
+    if (d.report.count > 0) {
         if (options.voids == VoidPolicy::reject)
-            fail(name, ":", first_void_line, ": ", report.count, " NODATA (", nodata_v,
-                 ") cells; the first at row ", report.samples.front().first, ", col ",
-                 report.samples.front().second,
-                 ". Read with VoidPolicy::fill to fill them from their neighbours");
-        fill_voids(h, is_void, static_cast<int>(rows), static_cast<int>(cols), name);
+            fail(name, ":", d.first_void_line, ": ", d.report.count, " NODATA (", h.value[asc_nodata],
+                 ") cells; the first at row ", d.report.samples.front().first, ", col ",
+                 d.report.samples.front().second, ". Read with VoidPolicy::fill to fill them from their neighbours");
+        fill_voids(d.heights, d.is_void, static_cast<int>(h.rows), static_cast<int>(h.cols), name);
     }
-
+    const double cs = h.value[asc_cellsize];
+    const double x0 = h.has(asc_xllcenter) ? h.value[asc_xllcenter] : h.value[asc_xllcorner] + 0.5 * cs;
+    const double y0 = h.has(asc_yllcenter) ? h.value[asc_yllcenter] : h.value[asc_yllcorner] + 0.5 * cs;
     EsriAsciiGrid out;
-    out.grid = ElevationGrid(GridGeometry{y0, x0, cs, cs, static_cast<int>(rows), static_cast<int>(cols)},
-                             std::move(h));
-    if (has_nodata) out.nodata_value = nodata_v;
-    out.voids = std::move(report);
+    out.grid = ElevationGrid(GridGeometry{y0, x0, cs, cs, static_cast<int>(h.rows), static_cast<int>(h.cols)},
+                             std::move(d.heights));
+    if (h.has(asc_nodata)) out.nodata_value = h.value[asc_nodata];
+    out.voids = std::move(d.report);
     return out;
 }
 
