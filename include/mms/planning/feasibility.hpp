@@ -162,10 +162,9 @@ FeasibilityReport verify_path(const Path& path, const Surface& surface, const M&
                                   start, goal, tol);
 }
 
-template <class Surface>
-FeasibilityReport detail::verify_path_on(const Path& path, const Surface& grid,
-                                         const FeasibilityLimits& lim, const Vec3& start,
-                                         const GoalRegion& goal, const FeasibilityTolerances& tol)
+namespace detail {
+
+inline void check_feasibility_limits(const FeasibilityLimits& lim)
 {
     require_positive(lim.speed_low(), "feasibility minimum speed");
     MMS_CHECK(lim.speed_high() >= lim.speed_low(), "feasibility speed range [", lim.speed_low(),
@@ -174,14 +173,13 @@ FeasibilityReport detail::verify_path_on(const Path& path, const Surface& grid,
     require_positive(lim.max_turn_rate_radps, "feasibility max_turn_rate_radps");
     require_positive(lim.max_climb_rad, "feasibility max_climb_rad");
     require_finite(lim.min_clearance_m, "feasibility min_clearance_m");
-    MMS_CHECK(!path.empty(), "feasibility: the path is empty");
-    FeasibilityReport r;
-    r.max_turn_rate_limit = lim.max_turn_rate_radps;
-    r.max_gamma_limit = lim.max_climb_rad;
-    r.max_descent_limit = lim.descent();
-    r.min_clearance_limit = lim.min_clearance_m;
-    const auto& d = path.dense();
+}
 
+/// What each dense sample reports: flight-path angles, altitude, speed against the range, map.
+template <class Surface>
+void measure_samples(const std::vector<Waypoint>& d, const Surface& grid, const FeasibilityLimits& lim,
+                     FeasibilityReport& r)
+{
     for (const Waypoint& w : d) {
         r.max_gamma_rad = std::max(r.max_gamma_rad, w.gamma);
         r.min_gamma_rad = std::min(r.min_gamma_rad, w.gamma);
@@ -190,6 +188,13 @@ FeasibilityReport detail::verify_path_on(const Path& path, const Surface& grid,
         r.max_speed_error_mps = std::max(r.max_speed_error_mps, outside);
         if (!grid.contains(w.position.x(), w.position.y())) r.inside_map = false;
     }
+}
+
+/// What the chords between samples show: speed against the path's own geometry, slope, turn
+/// rate, the reported course against the chord's, terrain clearance along each chord.
+template <class Surface>
+void measure_segments(const std::vector<Waypoint>& d, const Surface& grid, FeasibilityReport& r)
+{
     double prev_course = 0.0;
     for (std::size_t i = 1; i < d.size(); ++i) {
         const Vec3 a = d[i - 1].position, b = d[i].position;
@@ -217,14 +222,11 @@ FeasibilityReport detail::verify_path_on(const Path& path, const Surface& grid,
         if (grid.contains(a.x(), a.y()) && grid.contains(b.x(), b.y()))
             r.min_clearance_m = std::min(r.min_clearance_m, clearance_along(grid, a, b));
     }
-    r.max_abs_gamma_rad = std::max(r.max_gamma_rad, -r.min_gamma_rad);
-    if (d.size() == 1 && grid.contains(d[0].position.x(), d[0].position.y()))
-        r.min_clearance_m = clearance_at(grid, d[0].position);
-    r.start_error_m = (d.front().position - start).norm();
-    r.goal_horizontal_error_m = goal.horizontal_distance(d.back().position);
-    r.goal_altitude_error_m = std::abs(d.back().position.z() - goal.position.z());
-    r.goal_reached = goal.contains(d.back().position, d.back().chi);
+}
 
+/// The report's violations against the limits (with the tolerances), one sentence each.
+inline void list_violations(const FeasibilityLimits& lim, const FeasibilityTolerances& tol, FeasibilityReport& r)
+{
     auto violate = [&](bool bad, auto&&... parts) {
         if (bad) r.violations.push_back(mms::detail::concat(parts...));
     };
@@ -248,6 +250,33 @@ FeasibilityReport detail::verify_path_on(const Path& path, const Surface& grid,
     violate(r.start_error_m > tol.start_m, "path starts ", r.start_error_m, " m from the start");
     violate(!r.goal_reached, "path ends outside the goal region (", r.goal_horizontal_error_m,
             " m horizontally, ", r.goal_altitude_error_m, " m vertically from the target)");
+}
+
+} // namespace detail
+
+template <class Surface>
+FeasibilityReport detail::verify_path_on(const Path& path, const Surface& grid,
+                                         const FeasibilityLimits& lim, const Vec3& start,
+                                         const GoalRegion& goal, const FeasibilityTolerances& tol)
+{
+    check_feasibility_limits(lim);
+    MMS_CHECK(!path.empty(), "feasibility: the path is empty");
+    FeasibilityReport r;
+    r.max_turn_rate_limit = lim.max_turn_rate_radps;
+    r.max_gamma_limit = lim.max_climb_rad;
+    r.max_descent_limit = lim.descent();
+    r.min_clearance_limit = lim.min_clearance_m;
+    const auto& d = path.dense();
+    measure_samples(d, grid, lim, r);
+    measure_segments(d, grid, r);
+    r.max_abs_gamma_rad = std::max(r.max_gamma_rad, -r.min_gamma_rad);
+    if (d.size() == 1 && grid.contains(d[0].position.x(), d[0].position.y()))
+        r.min_clearance_m = clearance_at(grid, d[0].position);
+    r.start_error_m = (d.front().position - start).norm();
+    r.goal_horizontal_error_m = goal.horizontal_distance(d.back().position);
+    r.goal_altitude_error_m = std::abs(d.back().position.z() - goal.position.z());
+    r.goal_reached = goal.contains(d.back().position, d.back().chi);
+    list_violations(lim, tol, r);
     r.feasible = r.violations.empty();
     return r;
 }
