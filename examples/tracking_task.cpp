@@ -206,66 +206,37 @@ io::Json weights_json(const control::AerosondeTrackingWeights& w)
             {"airspeed_convergence_time_s", w.airspeed_convergence_time_s}};
 }
 
-int run(const Options& o)
-{
-    MMS_CHECK(o.solve_hz > 0.0, "--solve-hz must be > 0, got ", o.solve_hz);
-    const auto dir = examples::prepare_output_dir(o.out);
-    const Planned p = plan(o);
-    std::printf("%s", p.limits_text.c_str());
-    io::Json j;
-    j["planner"] = {{"status", std::string(pl::to_string(p.status))},
-                    {"time_s", p.plan_time_s},
-                    {"limits_from", p.from_envelope ? "performance envelope" : "flags"},
-                    {"limits", p.limits_text},
-                    {"speed_mps", p.model.speed_mps},
-                    {"turn_radius_m", p.model.turn_radius_m},
-                    {"max_climb_deg", rad_to_deg(p.model.max_climb_rad)},
-                    {"max_descent_deg", rad_to_deg(p.model.max_descent_rad.value_or(p.model.max_climb_rad))},
-                    {"clearance_m", o.clearance_m}};
-    io::write_terrain_csv(dir / "terrain.csv", p.valley.grid);
-    if (p.status != pl::PlanStatus::found) {
-        j["status"] = "planning_failed";
-        io::write_json(dir / "summary.json", j);
-        std::printf("tracking_task: planning failed (%s)\n", std::string(pl::to_string(p.status)).c_str());
-        return examples::exit_failed;
-    }
-    io::write_path_csv(dir / "path.csv", p.path, std::nullopt);
-    io::write_path_csv(dir / "path_dense.csv", p.path, std::nullopt, true);
-    j["path"] = {{"length_m", p.path.length()}, {"duration_s", p.path.duration()},
-                 {"waypoints", p.path.waypoints().size()}};
+/// The plant's start: trimmed on the path's first state, in the path's initial manoeuvre (its
+/// turn rate) as the paper starts "in trim", altitude_offset_m below it.
+struct Start {
+    dynamics::TrimResult<dynamics::Aerosonde> trim;
+    dynamics::Aerosonde::State x0;
+};
 
-    // The plant starts trimmed on the path's first state, altitude_offset_m below it.
-    const auto model = dynamics::make_aerosonde();
-    const pl::Waypoint w0 = p.path.dense().front();
+Start start_on_path(const dynamics::Aerosonde& model, const pl::Path& path, double altitude_offset_m)
+{
+    const pl::Waypoint w0 = path.dense().front();
     dynamics::TrimTarget tt;
     tt.airspeed = w0.speed;
     tt.altitude = w0.position.z();
     tt.flight_path = w0.gamma;
     tt.heading = w0.chi;
-    // Trimmed in the path's initial manoeuvre (its turn rate), as the paper starts "in trim".
-    const double chi_rate = angle_diff(p.path.sample(1.0).chi, w0.chi) / 1.0;
+    const double chi_rate = angle_diff(path.sample(1.0).chi, w0.chi) / 1.0;
     if (std::abs(chi_rate) > 1e-4) tt.turn_radius = w0.speed / chi_rate;
-    const auto trim = dynamics::trim(model, tt);
-    MMS_CHECK(static_cast<bool>(trim), "no trim of the Aerosonde at ", w0.speed, " m/s, ", w0.position.z(),
-              " m: ", dynamics::to_string(trim.status));
-    auto x0 = trim.state;
+    Start st{dynamics::trim(model, tt), {}};
+    MMS_CHECK(static_cast<bool>(st.trim), "no trim of the Aerosonde at ", w0.speed, " m/s, ", w0.position.z(),
+              " m: ", dynamics::to_string(st.trim.status));
+    st.x0 = st.trim.state;
     const Vec3 ned = ned_from_local(w0.position);
-    x0[dynamics::idx::x] = ned.x();
-    x0[dynamics::idx::y] = ned.y();
-    x0[dynamics::idx::z] = ned.z() + o.altitude_offset_m; // NED: down is +
+    st.x0[dynamics::idx::x] = ned.x();
+    st.x0[dynamics::idx::y] = ned.y();
+    st.x0[dynamics::idx::z] = ned.z() + altitude_offset_m; // NED: down is +
+    return st;
+}
 
-    const auto w = weights(o);
-    const auto cost = control::aerosonde_tracking_cost(trim.control, &p.valley.grid, o.min_clearance_m, w, trim.alpha);
-    ThreadPool pool(o.threads);
-    examples::SituationRecorder rec;
-    if (!o.record_dir.empty()) {
-        char src[160];
-        std::snprintf(src, sizeof src, "tracking_task --optimizer %s --solve-hz %g --seed %llu --record-every %d",
-                      o.optimizer.c_str(), o.solve_hz, static_cast<unsigned long long>(o.seed), o.record_every);
-        rec = examples::SituationRecorder(o.record_dir, "tracking", src, o.record_every);
-    }
-    control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{make_optimizer(o), &rec}, cost,
-                      control::paper_nmpc_settings(o.max_generations), &pool);
+/// The closed loop of the task: the whole path (or --duration-s), wind and turbulence on the plant.
+mission::ClosedLoopSettings loop_settings(const Options& o, const Planned& p)
+{
     mission::ClosedLoopSettings cs;
     cs.duration_s = o.duration_s > 0.0 ? o.duration_s : p.path.duration();
     cs.solve_hz = o.solve_hz;
@@ -277,16 +248,15 @@ int run(const Options& o)
     if (o.turbulence == "moderate") cs.turbulence = dynamics::DrydenParams::low_altitude_moderate();
     cs.seed = Rng::stream(o.seed, 2)();
     cs.log_every = o.log_every;
-    mission::ClosedLoop loop(model, ctl, p.path, cs, examples::RecordingSupervisor<>({}, &rec));
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto log = loop.run(x0, trim.control);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return cs;
+}
 
-    io::TrajectoryCsvOptions to;
-    to.timing = o.timing;
-    io::write_trajectory_csv(dir / "trajectory.csv", log, to);
-    io::write_events_csv(dir / "events.csv", log.events);
-
+/// The flight against the floors: summary.json (j, with the planner's part already in it) and
+/// the one-line report. True when the path was flown and every floor held.
+bool report(const Options& o, const mission::FlightLog& log, const control::AerosondeTrackingWeights& w,
+            const dynamics::TrimResult<dynamics::Aerosonde>& trim, double wall, const std::filesystem::path& dir,
+            io::Json& j)
+{
     const auto& s = log.summary;
     const Floors fl;
     const bool flown = s.stop == mission::StopReason::path_end || s.stop == mission::StopReason::time_limit;
@@ -324,7 +294,64 @@ int run(const Options& o)
                 std::string(mission::to_string(s.stop)).c_str(), s.settle_s, s.rms_x_m, s.rms_y_m, s.rms_z_m,
                 s.rms_3d_m, s.rms_path_distance_m, s.max_3d_m, rad_to_deg(s.mean_abs_beta_rad), s.min_clearance_m,
                 s.solve_ms_p50, s.solve_ms_p99, s.mean_evaluations, s.mean_cost, wall);
-    return flown && floors ? examples::exit_ok : examples::exit_failed;
+    return flown && floors;
+}
+
+int run(const Options& o)
+{
+    MMS_CHECK(o.solve_hz > 0.0, "--solve-hz must be > 0, got ", o.solve_hz);
+    const auto dir = examples::prepare_output_dir(o.out);
+    const Planned p = plan(o);
+    std::printf("%s", p.limits_text.c_str());
+    io::Json j;
+    j["planner"] = {{"status", std::string(pl::to_string(p.status))},
+                    {"time_s", p.plan_time_s},
+                    {"limits_from", p.from_envelope ? "performance envelope" : "flags"},
+                    {"limits", p.limits_text},
+                    {"speed_mps", p.model.speed_mps},
+                    {"turn_radius_m", p.model.turn_radius_m},
+                    {"max_climb_deg", rad_to_deg(p.model.max_climb_rad)},
+                    {"max_descent_deg", rad_to_deg(p.model.max_descent_rad.value_or(p.model.max_climb_rad))},
+                    {"clearance_m", o.clearance_m}};
+    io::write_terrain_csv(dir / "terrain.csv", p.valley.grid);
+    if (p.status != pl::PlanStatus::found) {
+        j["status"] = "planning_failed";
+        io::write_json(dir / "summary.json", j);
+        std::printf("tracking_task: planning failed (%s)\n", std::string(pl::to_string(p.status)).c_str());
+        return examples::exit_failed;
+    }
+    io::write_path_csv(dir / "path.csv", p.path, std::nullopt);
+    io::write_path_csv(dir / "path_dense.csv", p.path, std::nullopt, true);
+    j["path"] = {{"length_m", p.path.length()}, {"duration_s", p.path.duration()},
+                 {"waypoints", p.path.waypoints().size()}};
+
+    const auto model = dynamics::make_aerosonde();
+    const Start st = start_on_path(model, p.path, o.altitude_offset_m);
+    const auto& trim = st.trim;
+    const auto w = weights(o);
+    const auto cost = control::aerosonde_tracking_cost(trim.control, &p.valley.grid, o.min_clearance_m, w, trim.alpha);
+    ThreadPool pool(o.threads);
+    examples::SituationRecorder rec;
+    if (!o.record_dir.empty()) {
+        char src[160];
+        std::snprintf(src, sizeof src, "tracking_task --optimizer %s --solve-hz %g --seed %llu --record-every %d",
+                      o.optimizer.c_str(), o.solve_hz, static_cast<unsigned long long>(o.seed), o.record_every);
+        rec = examples::SituationRecorder(o.record_dir, "tracking", src, o.record_every);
+    }
+    control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{make_optimizer(o), &rec}, cost,
+                      control::paper_nmpc_settings(o.max_generations), &pool);
+    const mission::ClosedLoopSettings cs = loop_settings(o, p);
+    mission::ClosedLoop loop(model, ctl, p.path, cs, examples::RecordingSupervisor<>({}, &rec));
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto log = loop.run(st.x0, trim.control);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    io::TrajectoryCsvOptions to;
+    to.timing = o.timing;
+    io::write_trajectory_csv(dir / "trajectory.csv", log, to);
+    io::write_events_csv(dir / "events.csv", log.events);
+
+    return report(o, log, w, trim, wall, dir, j) ? examples::exit_ok : examples::exit_failed;
 }
 
 } // namespace
