@@ -183,6 +183,96 @@ Figures figures(const mission::FlightLog& log, const mission::SenseAndAvoidSumma
 
 io::Json number(double v) { return std::isfinite(v) ? io::Json(v) : io::Json(nullptr); }
 
+/// The plant's start: trimmed in level flight at the cruise speed, altitude_offset_m below the path.
+struct Start {
+    dynamics::TrimResult<dynamics::Aerosonde> trim;
+    dynamics::Aerosonde::State x0;
+};
+
+Start trimmed_start(const dynamics::Aerosonde& model, double altitude_offset_m)
+{
+    dynamics::TrimTarget tt;
+    tt.airspeed = cruise_mps;
+    tt.altitude = altitude_m;
+    Start st{dynamics::trim(model, tt), {}};
+    MMS_CHECK(static_cast<bool>(st.trim), "no trim of the Aerosonde at ", cruise_mps, " m/s, ", altitude_m, " m");
+    st.x0 = st.trim.state;
+    st.x0[dynamics::idx::x] = 0.0;
+    st.x0[dynamics::idx::y] = 0.0;
+    st.x0[dynamics::idx::z] = -altitude_m + altitude_offset_m;
+    return st;
+}
+
+/// The scenario's verdict, the worst first: collision, terrain, error, safety radius, no rejoin.
+std::string flight_status(const Options& o, const mission::FlightLog& log, const mission::SenseAndAvoidSummary& sa,
+                          double min_clearance_m)
+{
+    const bool rejoined = !std::isnan(sa.tracking_again_t_s);
+    const bool terrain_ok = log.summary.min_clearance_m >= min_clearance_m;
+    if (sa.collided) return "collision";
+    if (log.stop == mission::StopReason::terrain || !terrain_ok) return "terrain_violation";
+    if (log.stop == mission::StopReason::error) return "error";
+    if (sa.min_separation_m < o.safety_radius_m) return "safety_radius_violated";
+    if (!std::isnan(sa.avoid_start_t_s) && !rejoined) return "not_rejoined";
+    return "ok";
+}
+
+io::Json scenario_json(const Options& o, const sensing::Obstacle& ob, double closing)
+{
+    return {{"obstacle", {{"position_m", io::to_json(ob.position_m)},
+                          {"radius_m", ob.radius_m},
+                          {"velocity_mps", io::to_json(ob.velocity_mps)}}},
+            {"intruder", o.intruder},
+            {"initial_range_m", o.range_m},
+            {"lateral_m", o.lateral_m},
+            {"vertical_m", o.vertical_m},
+            {"closing_speed_mps", closing},
+            {"path", "straight, level, north at 25 m/s, 1000 m over flat ground at 500 m"}};
+}
+
+io::Json avoidance_json(const mission::SenseAndAvoidSummary& sa, const Figures& f,
+                        const mission::SenseAndAvoidSettings& sas, double safety_radius_m, std::size_t mode_changes)
+{
+    return {{"min_separation_m", number(sa.min_separation_m)},
+            {"min_separation_t_s", sa.min_separation_t_s},
+            {"safety_radius_m", safety_radius_m},
+            {"collided", sa.collided},
+            {"first_detection_t_s", number(sa.first_detection_t_s)},
+            {"avoid_start_t_s", number(sa.avoid_start_t_s)},
+            {"rejoin_start_t_s", number(sa.rejoin_start_t_s)},
+            {"tracking_again_t_s", number(sa.tracking_again_t_s)},
+            {"rejoin_time_s", number(f.rejoin_s)},
+            {"avoid_to_tracking_s", number(f.avoid_to_track_s)},
+            {"rejoin_cross_track_m", sas.modes.rejoin_cross_track_m},
+            {"max_cross_track_m", f.max_cross_track_m},
+            {"extra_path_m", f.extra_path_m},
+            {"mode_changes", mode_changes},
+            {"feature_error_rad", {{"first", number(f.feature_err_first)},
+                                   {"last", number(f.feature_err_last)},
+                                   {"min", number(f.feature_err_min)},
+                                   {"slope_radps", number(f.feature_err_slope)},
+                                   {"solves", sa.avoiding_feature_error.size()}}}};
+}
+
+io::Json parameters_json(const Options& o, const mission::SenseAndAvoidSettings& sas)
+{
+    return {{"reference", o.reference},
+            {"side", o.side},
+            {"range_policy", o.range_policy},
+            {"assumed_range_m", o.assumed_range_m},
+            {"feature_weight", o.feature_weight},
+            {"tracking_scale_avoiding", o.tracking_scale},
+            {"cone_margin", sas.cone_margin},
+            {"rejoin_time_constant_s", o.rejoin_tau_s},
+            {"look_ahead_s", sas.modes.look_ahead_s},
+            {"avoid", o.avoid},
+            {"duration_s", o.duration_s},
+            {"population", 48},
+            {"max_generations", o.max_generations},
+            {"seed", o.seed},
+            {"threads", o.threads}};
+}
+
 int run(const Options& o)
 {
     const auto dir = examples::prepare_output_dir(o.out);
@@ -194,15 +284,8 @@ int run(const Options& o)
     io::write_obstacles_csv(dir / "obstacles.csv", {{ob.id, ob.position_m, ob.radius_m, ob.velocity_mps}});
 
     const auto model = dynamics::make_aerosonde();
-    dynamics::TrimTarget tt;
-    tt.airspeed = cruise_mps;
-    tt.altitude = altitude_m;
-    const auto trim = dynamics::trim(model, tt);
-    MMS_CHECK(static_cast<bool>(trim), "no trim of the Aerosonde at ", cruise_mps, " m/s, ", altitude_m, " m");
-    auto x0 = trim.state;
-    x0[dynamics::idx::x] = 0.0;
-    x0[dynamics::idx::y] = 0.0;
-    x0[dynamics::idx::z] = -altitude_m + o.altitude_offset_m;
+    const Start st = trimmed_start(model, o.altitude_offset_m);
+    const auto& trim = st.trim;
 
     const double min_clearance_m = 30.0;
     const auto cost = control::with_term(control::aerosonde_tracking_cost(trim.control, &ground, min_clearance_m),
@@ -232,7 +315,7 @@ int run(const Options& o)
     mission::ClosedLoop loop(model, ctl, path, cs,
                              examples::RecordingSupervisor(mission::SenseAndAvoid({ob}, sas, &ground), &rec));
     const auto t0 = std::chrono::steady_clock::now();
-    const auto log = loop.run(x0, trim.control);
+    const auto log = loop.run(st.x0, trim.control);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& sa = loop.supervisor().inner().summary();
     const Figures f = figures(log, sa);
@@ -242,63 +325,16 @@ int run(const Options& o)
     io::write_trajectory_csv(dir / "trajectory.csv", log, to);
     io::write_events_csv(dir / "events.csv", log.events);
 
-    const bool rejoined = !std::isnan(sa.tracking_again_t_s);
-    const bool terrain_ok = log.summary.min_clearance_m >= min_clearance_m;
-    std::string status = "ok";
-    if (sa.collided) status = "collision";
-    else if (log.stop == mission::StopReason::terrain || !terrain_ok) status = "terrain_violation";
-    else if (log.stop == mission::StopReason::error) status = "error";
-    else if (sa.min_separation_m < o.safety_radius_m) status = "safety_radius_violated";
-    else if (!std::isnan(sa.avoid_start_t_s) && !rejoined) status = "not_rejoined";
+    const std::string status = flight_status(o, log, sa, min_clearance_m);
 
     const double closing = (ob.velocity_mps - Vec3(cruise_mps, 0, 0)).norm();
     io::Json j;
     j["status"] = status;
-    j["scenario"] = {{"obstacle", {{"position_m", io::to_json(ob.position_m)},
-                                   {"radius_m", ob.radius_m},
-                                   {"velocity_mps", io::to_json(ob.velocity_mps)}}},
-                     {"intruder", o.intruder},
-                     {"initial_range_m", o.range_m},
-                     {"lateral_m", o.lateral_m},
-                     {"vertical_m", o.vertical_m},
-                     {"closing_speed_mps", closing},
-                     {"path", "straight, level, north at 25 m/s, 1000 m over flat ground at 500 m"}};
-    j["avoidance"] = {{"min_separation_m", number(sa.min_separation_m)},
-                      {"min_separation_t_s", sa.min_separation_t_s},
-                      {"safety_radius_m", o.safety_radius_m},
-                      {"collided", sa.collided},
-                      {"first_detection_t_s", number(sa.first_detection_t_s)},
-                      {"avoid_start_t_s", number(sa.avoid_start_t_s)},
-                      {"rejoin_start_t_s", number(sa.rejoin_start_t_s)},
-                      {"tracking_again_t_s", number(sa.tracking_again_t_s)},
-                      {"rejoin_time_s", number(f.rejoin_s)},
-                      {"avoid_to_tracking_s", number(f.avoid_to_track_s)},
-                      {"rejoin_cross_track_m", sas.modes.rejoin_cross_track_m},
-                      {"max_cross_track_m", f.max_cross_track_m},
-                      {"extra_path_m", f.extra_path_m},
-                      {"mode_changes", loop.supervisor().inner().logic().transitions().size()},
-                      {"feature_error_rad", {{"first", number(f.feature_err_first)},
-                                             {"last", number(f.feature_err_last)},
-                                             {"min", number(f.feature_err_min)},
-                                             {"slope_radps", number(f.feature_err_slope)},
-                                             {"solves", sa.avoiding_feature_error.size()}}}};
+    j["scenario"] = scenario_json(o, ob, closing);
+    j["avoidance"] = avoidance_json(sa, f, sas, o.safety_radius_m, loop.supervisor().inner().logic().transitions().size());
     j["tracking"] = io::to_json(log.summary);
     j["min_clearance_m"] = number(log.summary.min_clearance_m);
-    j["parameters"] = {{"reference", o.reference},
-                       {"side", o.side},
-                       {"range_policy", o.range_policy},
-                       {"assumed_range_m", o.assumed_range_m},
-                       {"feature_weight", o.feature_weight},
-                       {"tracking_scale_avoiding", o.tracking_scale},
-                       {"cone_margin", sas.cone_margin},
-                       {"rejoin_time_constant_s", o.rejoin_tau_s},
-                       {"look_ahead_s", sas.modes.look_ahead_s},
-                       {"avoid", o.avoid},
-                       {"duration_s", o.duration_s},
-                       {"population", 48},
-                       {"max_generations", o.max_generations},
-                       {"seed", o.seed},
-                       {"threads", o.threads}};
+    j["parameters"] = parameters_json(o, sas);
     j["wall_s"] = wall;
     io::write_json(dir / "summary.json", j);
     std::printf("collision_avoidance (%s, range %.0f m, lateral %.0f m, vertical %.0f m, closing %.1f m/s): %s; "
