@@ -89,14 +89,24 @@ inline long long common_segment(const std::array<double, N>& xs, const lanes::V&
     return lanes::any(out) ? -1 : static_cast<long long>(k);
 }
 
-/// A table's breakpoints or values as two lanes::Table16 (entries i and i + 1 of segment i) for
-/// the AVX-512 permute lookup, and for breakpoints the reciprocal of each segment's width (0 past
-/// the last): the lanes' fraction is a multiply where the scalar path divides, within an ulp.
+/// A table's values as two lanes::Table16 (entries i and i + 1 of segment i) for the AVX-512
+/// permute lookup.
 struct SegmentTable {
-    lanes::Table16 lo, hi, inv_width;
+    lanes::Table16 lo, hi;
     SegmentTable() = default;
     template <std::size_t N>
-    explicit SegmentTable(const std::array<double, N>& xs) noexcept : lo(lanes::table16(xs)), hi(lanes::table16(xs, 1))
+    explicit SegmentTable(const std::array<double, N>& ys) noexcept : lo(lanes::table16(ys)), hi(lanes::table16(ys, 1))
+    {
+    }
+};
+
+/// A table's breakpoints the same way, with the reciprocal of each segment's width (0 past the
+/// last): the lanes' fraction is a multiply where the scalar path divides, within an ulp.
+struct BreakpointTable {
+    lanes::Table16 lo, inv_width;
+    BreakpointTable() = default;
+    template <std::size_t N>
+    explicit BreakpointTable(const std::array<double, N>& xs) noexcept : lo(lanes::table16(xs))
     {
         for (std::size_t k = 0; k < 16; ++k) inv_width.v[k] = k + 1 < N ? 1.0 / (xs[k + 1] - xs[k]) : 0.0;
     }
@@ -105,7 +115,7 @@ struct SegmentTable {
 /// interp1()'s fraction t = (x - xs[i]) / (xs[i+1] - xs[i]) over a lane given its segments, by
 /// the segment's reciprocal width (within an ulp of the quotient: the batch path agrees with the
 /// scalar one to 1e-12, not bit for bit).
-inline void lerp_t_lanes(const SegmentTable& xs, const lanes::Mask& i, const lanes::V& x, lanes::V& t) noexcept
+inline void lerp_t_lanes(const BreakpointTable& xs, const lanes::Mask& i, const lanes::V& x, lanes::V& t) noexcept
 {
     lanes::V x0, w;
     lanes::lookup(xs.lo, i, x0);
@@ -131,8 +141,8 @@ inline void lerp_lanes(const SegmentTable& ys, const lanes::Mask& i, const lanes
 /// eight masked loads per value).
 template <std::size_t R, std::size_t C>
 inline void interp2_lanes(const std::array<double, R>& xs, const std::array<double, C>& ys,
-                          const SegmentTable& xs_t, const SegmentTable& ys_t, const std::array<double, R * C>& flat,
-                          const std::array<SegmentTable, R>& rows, const lanes::V& x, const lanes::V& y,
+                          const BreakpointTable& xs_t, const BreakpointTable& ys_t,
+                          const std::array<double, R * C>& flat, const std::array<SegmentTable, R>& rows, const lanes::V& x, const lanes::V& y,
                           lanes::V& out) noexcept
 {
     lanes::Mask i, j;
@@ -257,11 +267,11 @@ public:
         sqrt_tsl_ = std::sqrt(p_.table_temperature);
         for (std::size_t i = 0; i < p_.rpm.size(); ++i)
             for (std::size_t k = 0; k < p_.map_kpa.size(); ++k) power_flat_[i * p_.map_kpa.size() + k] = p_.power_w[i][k];
-        advance_ratio_ = detail::SegmentTable(p_.advance_ratio);
+        advance_ratio_ = detail::BreakpointTable(p_.advance_ratio);
         thrust_coeff_ = detail::SegmentTable(p_.thrust_coeff);
         power_coeff_ = detail::SegmentTable(p_.power_coeff);
-        rpm_ = detail::SegmentTable(p_.rpm);
-        map_kpa_ = detail::SegmentTable(p_.map_kpa);
+        rpm_ = detail::BreakpointTable(p_.rpm);
+        map_kpa_ = detail::BreakpointTable(p_.map_kpa);
         for (std::size_t i = 0; i < p_.rpm.size(); ++i) power_rows_[i] = detail::SegmentTable(p_.power_w[i]);
     }
     void validate() const { p_.validate(); }
@@ -365,7 +375,8 @@ private:
                            std::tuple_size_v<decltype(PistonPropellerParams::map_kpa)>>
         power_flat_{};
     /// The 1-D tables and the power table's breakpoints for the lanes' lookup.
-    detail::SegmentTable advance_ratio_, thrust_coeff_, power_coeff_, rpm_, map_kpa_;
+    detail::BreakpointTable advance_ratio_, rpm_, map_kpa_;
+    detail::SegmentTable thrust_coeff_, power_coeff_;
     /// The power table's rows (one per rpm breakpoint) for the lanes' lookup.
     std::array<detail::SegmentTable, std::tuple_size_v<decltype(PistonPropellerParams::rpm)>> power_rows_{};
 };
