@@ -142,8 +142,8 @@ inline void lerp_lanes(const SegmentTable& ys, const lanes::Mask& i, const lanes
 template <std::size_t R, std::size_t C>
 inline void interp2_lanes(const std::array<double, R>& xs, const std::array<double, C>& ys,
                           const BreakpointTable& xs_t, const BreakpointTable& ys_t,
-                          const std::array<double, R * C>& flat, const std::array<SegmentTable, R>& rows, const lanes::V& x, const lanes::V& y,
-                          lanes::V& out) noexcept
+                          const std::array<double, R * C>& flat, const std::array<SegmentTable, R>& rows,
+                          const lanes::V& x, const lanes::V& y, lanes::V& out) noexcept
 {
     lanes::Mask i, j;
     segment_lanes(xs, x, i);
