@@ -196,9 +196,10 @@ Outcome run_planner(const Options& o, const Scenario& sc, const pl::KinematicMod
     return out;
 }
 
-int run(const Options& opts, const CLI::App& app)
+/// The options with the scenario's defaults where a flag was not given: the Aosta tile's ceiling
+/// and heuristic weight, the terrain heuristic's presets.
+Options scenario_defaults(const Options& opts, const CLI::App& app, const Scenario& sc)
 {
-    const Scenario sc = load_scenario(opts);
     Options o = opts;
     if (sc.aosta_defaults) {
         // Without a ceiling the shortest path climbs over the 2000 m spurs between the valleys;
@@ -213,6 +214,35 @@ int run(const Options& opts, const CLI::App& app)
         if (app.count("--heuristic-weight") == 0) o.heuristic_weight = pl::terrain_astar_cost().heuristic_weight;
         if (app.count("--anytime-expansions") == 0) o.anytime_expansions = pl::terrain_anytime_settings().total_expansions;
     }
+    return o;
+}
+
+io::Json parameters_json(const Options& o, const Scenario& sc, const pl::GoalRegion& goal,
+                          const pl::KinematicModelSettings& ms)
+{
+    return {{"speed_mps", o.speed_mps},
+            {"turn_radius_m", o.turn_radius_m},
+            {"max_climb_deg", o.max_climb_deg},
+            {"clearance_m", o.clearance_m},
+            {"step_s", o.step_s},
+            {"start_m", io::to_json(sc.start)},
+            {"start_heading_rad", sc.start_heading},
+            {"goal", io::to_json(goal)},
+            {"max_expansions", o.max_expansions},
+            {"lattice", {{"cell_m", o.cell_m}, {"altitude_cell_m", o.altitude_cell_m},
+                         {"heading_bins", o.heading_bins}}},
+            {"heuristic_weight", o.heuristic_weight},
+            {"heuristic", o.heuristic},
+            {"arc_margin_m", o.arc_margin_m},
+            {"ceiling_m", o.ceiling_m ? io::Json(*o.ceiling_m) : io::Json(nullptr)},
+            {"commands_u", ms.turn_commands},
+            {"commands_w", ms.climb_commands}};
+}
+
+int run(const Options& opts, const CLI::App& app)
+{
+    const Scenario sc = load_scenario(opts);
+    const Options o = scenario_defaults(opts, app, sc);
     pl::KinematicModelSettings ms;
     ms.speed_mps = o.speed_mps;
     ms.turn_radius_m = o.turn_radius_m;
@@ -239,23 +269,7 @@ int run(const Options& opts, const CLI::App& app)
                     {"cols", sc.grid.cols()},
                     {"spacing_north_m", sc.grid.geometry().spacing_north_m},
                     {"spacing_east_m", sc.grid.geometry().spacing_east_m}};
-    j["parameters"] = {{"speed_mps", o.speed_mps},
-                       {"turn_radius_m", o.turn_radius_m},
-                       {"max_climb_deg", o.max_climb_deg},
-                       {"clearance_m", o.clearance_m},
-                       {"step_s", o.step_s},
-                       {"start_m", io::to_json(sc.start)},
-                       {"start_heading_rad", sc.start_heading},
-                       {"goal", io::to_json(goal)},
-                       {"max_expansions", o.max_expansions},
-                       {"lattice", {{"cell_m", o.cell_m}, {"altitude_cell_m", o.altitude_cell_m},
-                                    {"heading_bins", o.heading_bins}}},
-                       {"heuristic_weight", o.heuristic_weight},
-                       {"heuristic", o.heuristic},
-                       {"arc_margin_m", o.arc_margin_m},
-                       {"ceiling_m", o.ceiling_m ? io::Json(*o.ceiling_m) : io::Json(nullptr)},
-                       {"commands_u", ms.turn_commands},
-                       {"commands_w", ms.climb_commands}};
+    j["parameters"] = parameters_json(o, sc, goal, ms);
     io::write_terrain_csv(dir / "terrain.csv", sc.grid);
     if (found) {
         const pl::FeasibilityLimits lim = pl::feasibility_limits(model, o.clearance_m, o.ceiling_m);
