@@ -159,7 +159,7 @@ public:
         MMS_CHECK(x0.allFinite() && u0.allFinite(), "ClosedLoop::run: non-finite initial state or command");
         const double dt = ctl_.dt();
         RunState s{guidance::PathReference(path_, settings_.reference, start_path_t_s), {}, {},
-                 SummaryAccumulator(settings_.settle_s), {}, plant_, x0};
+                   SummaryAccumulator(settings_.settle_s), {}, plant_, x0};
         s.log.command_columns = command_column_names<Plant>();
         if constexpr (requires { supervisor_.columns(); }) s.log.extra_columns = supervisor_.columns();
         s.extra.resize(s.log.extra_columns.size());
@@ -212,8 +212,8 @@ private:
     }
 
     /// Why the flight ends before step i, if it does: terrain, path end, time limit, supervisor.
-    Stop stop_before_step(RunState& s, std::int64_t i, double t, const control::FlightSample& f, double clearance,
-                          std::int64_t max_steps)
+    Stop stop_before_step(const RunState& s, std::int64_t i, double t, const control::FlightSample& f,
+                          double clearance, std::int64_t max_steps)
     {
         if (clearance < settings_.min_clearance_m)
             return std::pair{StopReason::terrain,
