@@ -195,8 +195,13 @@ std::vector<std::string> command_column_names()
         return {"bank_rad", "load_factor", "throttle"};
     } else {
         std::vector<std::string> v;
-        for (int i = 0; i < std::min<int>(M::Control::RowsAtCompileTime, TrajectoryRow::max_commands); ++i)
-            v.push_back("u" + std::to_string(i));
+        for (int i = 0; i < std::min<int>(M::Control::RowsAtCompileTime, TrajectoryRow::max_commands); ++i) {
+            // Appended, not "u" + to_string(i): GCC 12 at -O3 reads that operator+ as an
+            // overlapping memcpy (a false -Wrestrict, an error under -Werror) once inlined here.
+            std::string name(1, 'u');
+            name += std::to_string(i);
+            v.push_back(std::move(name));
+        }
         return v;
     }
 }
