@@ -273,7 +273,9 @@ private:
     }
 
     // eval() in phases, as the lanes have them (lanes_attitude, lanes_air_data, lanes_lift,
-    // lanes_forces): the same equations on one state, so the two forms read side by side.
+    // lanes_forces): the same equations on one state, so the two forms read side by side. Each
+    // phase is forced inline: left to GCC, scalar_loads stayed a call and its structs crossed
+    // memory, ScalarRollout/48 15.7 -> 17.1 us per candidate (15.9 inlined, side by side).
 
     /// The attitude's sines and cosines, the body -> NED rotation and the steady wind in body axes.
     struct ScalarAttitude {
@@ -295,7 +297,7 @@ private:
         double fx, fy, fz, mx, my, mz;
     };
 
-    ScalarAttitude scalar_attitude(const State& x) const noexcept
+    [[gnu::always_inline]] ScalarAttitude scalar_attitude(const State& x) const noexcept
     {
         ScalarAttitude k;
         k.sf = std::sin(x[idx::phi]), k.cf = std::cos(x[idx::phi]);
@@ -316,7 +318,7 @@ private:
         return k;
     }
 
-    ScalarAirData scalar_air_data(const State& x, const ScalarAttitude& k) const noexcept
+    [[gnu::always_inline]] ScalarAirData scalar_air_data(const State& x, const ScalarAttitude& k) const noexcept
     {
         ScalarAirData d;
         const Vec3& gb = env_.wind.gust_body;
@@ -345,7 +347,7 @@ private:
 
     /// The static lift coefficient at the saturated alpha: linear, or blended into flat-plate
     /// lift past the stall.
-    double scalar_static_lift(double a_s) const noexcept
+    [[gnu::always_inline]] double scalar_static_lift(double a_s) const noexcept
     {
         const double cl_lin = a_.aero.lift0 + a_.aero.lift_alpha * a_s;
         if (a_.lift_model != LiftModel::sigmoid_stall) return cl_lin;
@@ -356,8 +358,9 @@ private:
         return (1.0 - sigma) * cl_lin + sigma * 2.0 * (a_s >= 0.0 ? 1.0 : -1.0) * sn * sn * cs;
     }
 
-    ScalarLoads scalar_loads(const State& x, const Control& ctl, const ScalarAttitude& k, const ScalarAirData& d,
-                             double rho, const PropulsionForces& pf) const noexcept
+    [[gnu::always_inline]] ScalarLoads scalar_loads(const State& x, const Control& ctl, const ScalarAttitude& k,
+                                                    const ScalarAirData& d, double rho,
+                                                    const PropulsionForces& pf) const noexcept
     {
         const auto& c = a_.aero;
         const double u = x[idx::u], v = x[idx::v], w = x[idx::w], p = x[idx::p], q = x[idx::q], r = x[idx::r];
@@ -392,7 +395,8 @@ private:
         f.cd = drag_coeff(f.cl, c.lift0 + c.lift_alpha * d.a_s, de, da, dr, c2v, q);
         body_force(a_.force_axes == ForceAxes::wind, qs * f.cl, qs * f.cd, qs * f.cy, d.ca, d.sa, d.cb, d.sb, f.fx,
                    f.fy, f.fz);
-        const double c_roll = c.roll_beta * d.b_s + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
+        const double c_roll =
+            c.roll_beta * d.b_s + c.roll_da * da + c.roll_dr * dr + b2v * (c.roll_p * p + c.roll_r * r);
         const double c_pitch = c.pitch0 + c.pitch_alpha * d.a_s + c.pitch_de * de +
                                c2v * (c.pitch_q * q + c.pitch_alphadot * f.alpha_dot);
         const double c_yaw = c.yaw_beta * d.b_s + c.yaw_da * da + c.yaw_dr * dr + b2v * (c.yaw_p * p + c.yaw_r * r);
@@ -406,8 +410,8 @@ private:
 
     /// The 13 state rates: rigid-body translation and rotation (the inertia terms gam_), Euler
     /// angle kinematics, NED position, propeller speed.
-    State scalar_rates(const State& x, const ScalarAttitude& k, const ScalarLoads& f,
-                       const PropulsionForces& pf) const noexcept
+    [[gnu::always_inline]] State scalar_rates(const State& x, const ScalarAttitude& k, const ScalarLoads& f,
+                                              const PropulsionForces& pf) const noexcept
     {
         const double u = x[idx::u], v = x[idx::v], w = x[idx::w], p = x[idx::p], q = x[idx::q], r = x[idx::r];
         State xd;
