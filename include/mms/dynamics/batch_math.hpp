@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <utility>
 
 #if defined(__SSE2__)
 #include <immintrin.h>
@@ -231,6 +232,81 @@ inline void gather(const double* base, const Mask& i, V& out) noexcept
 {
     out = V{};
     for (int k = 0; k < width; ++k) out[k] = base[i[k]];
+}
+
+namespace detail {
+// One round of the in-register transpose: rows i and i + S (bit S of i clear) exchange the
+// elements whose column has bit S set, r[i][p] <-> r[i + S][p - S]. After the rounds S = 1, 2,
+// ..., width / 2 every bit of the row and column index has been swapped: r[i][p] <-> r[p][i].
+template <int S, int... P>
+inline V transpose_lo(const V& a, const V& b, std::integer_sequence<int, P...>) noexcept
+{
+    return __builtin_shufflevector(a, b, ((P & S) == 0 ? P : width + P - S)...);
+}
+template <int S, int... P>
+inline V transpose_hi(const V& a, const V& b, std::integer_sequence<int, P...>) noexcept
+{
+    return __builtin_shufflevector(a, b, ((P & S) == 0 ? P + S : width + P)...);
+}
+template <int S = 1>
+inline void transpose_rounds(V* r) noexcept
+{
+    constexpr auto lanes_seq = std::make_integer_sequence<int, width>{};
+    for (int i = 0; i < width; ++i)
+        if ((i & S) == 0) {
+            const V a = r[i], b = r[i + S];
+            r[i] = transpose_lo<S>(a, b, lanes_seq);
+            r[i + S] = transpose_hi<S>(a, b, lanes_seq);
+        }
+    if constexpr (2 * S < width) transpose_rounds<2 * S>(r);
+}
+// The first row of each width-row chunk of a column of `rows`: 0, width, 2 width, ..., the last
+// moved back to rows - width (it overlaps its predecessor, which moves the same values).
+constexpr int chunk_start(int c, int rows) noexcept { return std::min(c * width, rows - width); }
+} // namespace detail
+
+/// The lanes of `width` whole columns: rows[i][k] = first[k * stride + i] for i < Rows. A column
+/// is `Rows` contiguous doubles (an Eigen column of a batch), so it is read width doubles at a time
+/// and transposed in registers (log2(width) rounds of shuffles), not gathered element by element:
+/// a column-major 13 x 48 state batch loaded and stored that way element by element took 11 % of
+/// BatchRollout/48 (measured as the time saved by not moving it). Columns shorter than the lane
+/// width fall back to element loads.
+template <int Rows>
+inline void load_columns(const double* first, Eigen::Index stride, V (&rows)[Rows]) noexcept
+{
+    if constexpr (Rows >= width) {
+        for (int c = 0; c * width < Rows; ++c) {
+            const int r0 = detail::chunk_start(c, Rows);
+            V block[width];
+            for (int k = 0; k < width; ++k) std::memcpy(&block[k], first + k * stride + r0, sizeof(V));
+            detail::transpose_rounds(block);
+            for (int i = 0; i < width; ++i) rows[r0 + i] = block[i];
+        }
+    } else {
+        for (int i = 0; i < Rows; ++i) {
+            Lane in;
+            for (int k = 0; k < width; ++k) in[k] = first[k * stride + i];
+            load(in, rows[i]);
+        }
+    }
+}
+
+/// The inverse of load_columns: first[k * stride + i] = rows[i][k] for i < Rows, k < width.
+template <int Rows>
+inline void store_columns(const V (&rows)[Rows], double* first, Eigen::Index stride) noexcept
+{
+    if constexpr (Rows >= width) {
+        for (int c = 0; c * width < Rows; ++c) {
+            const int r0 = detail::chunk_start(c, Rows);
+            V block[width];
+            for (int i = 0; i < width; ++i) block[i] = rows[r0 + i];
+            detail::transpose_rounds(block);
+            for (int k = 0; k < width; ++k) std::memcpy(first + k * stride + r0, &block[k], sizeof(V));
+        }
+    } else {
+        for (int i = 0; i < Rows; ++i)
+            for (int k = 0; k < width; ++k) first[k * stride + i] = rows[i][k];
+    }
 }
 
 /// A table of at most 16 doubles for lookup(), padded with its last value. Not over-aligned: a

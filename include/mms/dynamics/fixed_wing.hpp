@@ -206,12 +206,15 @@ public:
             lanes::sqrt(lanes::V(vn * vn + ve * ve), vne);
             lanes::atan2(ve, vn, course);
             lanes::atan2(lanes::V(zero - vd), vne, climb);
-            for (Eigen::Index k = 0; k < count; ++k) {
-                out(air_row::vn, j0 + k) = vn[k], out(air_row::ve, j0 + k) = ve[k], out(air_row::vd, j0 + k) = vd[k];
-                out(air_row::airspeed, j0 + k) = va[k], out(air_row::alpha, j0 + k) = alpha[k];
-                out(air_row::beta, j0 + k) = beta[k];
-                out(air_row::course, j0 + k) = course[k], out(air_row::climb, j0 + k) = climb[k];
-            }
+            lanes::V rows[8];
+            rows[air_row::vn] = vn, rows[air_row::ve] = ve, rows[air_row::vd] = vd, rows[air_row::airspeed] = va;
+            rows[air_row::alpha] = alpha, rows[air_row::beta] = beta, rows[air_row::course] = course;
+            rows[air_row::climb] = climb;
+            if (count == lanes::width)
+                lanes::store_columns(rows, out.col(j0).data(), out.outerStride());
+            else
+                for (Eigen::Index k = 0; k < count; ++k)
+                    for (int i = 0; i < 8; ++i) out(i, j0 + k) = rows[i][k];
         }
     }
 
@@ -490,8 +493,7 @@ private:
         load_lanes(xb, ub, j0, count, L);
         lanes::V xd[13];
         derive_lanes<WindAxes, AlphaDot>(L, count, "FixedWing::derivative_batch", xd);
-        for (Eigen::Index k = 0; k < count; ++k)
-            for (int i = 0; i < 13; ++i) xdot(i, j0 + k) = xd[i][k];
+        store_state_lanes(xd, j0, count, xdot);
     }
 
     /// eval()'s equations on the lanes already loaded in L.X, L.U (controls clamped): the state
@@ -585,9 +587,7 @@ private:
             rk4_lanes<WindAxes, AlphaDot>(xb, ub, j0, count, dt, true);
             return;
         }
-        for (int b = 0; b < nb; ++b)
-            for (Eigen::Index c = 0; c < n[b]; ++c)
-                for (int i = 0; i < 13; ++i) xb(i, j0 + b * lanes::width + c) = x0[b][i][c];
+        for (int b = 0; b < nb; ++b) store_state_lanes(x0[b], j0 + b * lanes::width, n[b], xb);
     }
 
     [[gnu::cold, gnu::noinline]] static void check_finite_lanes(const LaneBlock& L, Eigen::Index count,
@@ -609,15 +609,32 @@ private:
     }
 
     /// Columns j0 .. j0 + count - 1 of x into the state lanes; a short group repeats its last
-    /// column. Whole-vector loads: lane-by-lane writes read as uses of uninitialised vectors to
-    /// GCC 12's -Wmaybe-uninitialized on 2-lane builds.
+    /// column. A full group is read column by column and transposed in registers
+    /// (lanes::load_columns). Whole-vector loads otherwise: lane-by-lane writes read as uses of
+    /// uninitialised vectors to GCC 12's -Wmaybe-uninitialized on 2-lane builds.
     static void load_state_lanes(const StateBatch& x, Eigen::Index j0, Eigen::Index count, LaneBlock& L) noexcept
     {
+        if (count == lanes::width) {
+            lanes::load_columns(x.col(j0).data(), x.outerStride(), L.X);
+            return;
+        }
         for (int i = 0; i < 13; ++i) {
             lanes::Lane in;
             for (int k = 0; k < lanes::width; ++k) in[k] = x(i, j0 + std::min<Eigen::Index>(k, count - 1));
             lanes::load(in, L.X[i]);
         }
+    }
+
+    /// Lanes 0 .. count - 1 of `lanes` into columns j0 .. j0 + count - 1 of x: load_state_lanes'
+    /// inverse (a full group transposed in registers).
+    static void store_state_lanes(const lanes::V (&v)[13], Eigen::Index j0, Eigen::Index count, StateBatch& x) noexcept
+    {
+        if (count == lanes::width) {
+            lanes::store_columns(v, x.col(j0).data(), x.outerStride());
+            return;
+        }
+        for (Eigen::Index k = 0; k < count; ++k)
+            for (int i = 0; i < 13; ++i) x(i, j0 + k) = v[i][k];
     }
 
     void load_lanes(const StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
