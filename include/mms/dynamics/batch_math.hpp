@@ -267,10 +267,11 @@ constexpr int chunk_start(int c, int rows) noexcept { return std::min(c * width,
 
 /// The lanes of `width` whole columns: rows[i][k] = first[k * stride + i] for i < Rows. A column
 /// is `Rows` contiguous doubles (an Eigen column of a batch), so it is read width doubles at a time
-/// and transposed in registers (log2(width) rounds of shuffles), not gathered element by element:
-/// a column-major 13 x 48 state batch loaded and stored that way element by element took 11 % of
-/// BatchRollout/48 (measured as the time saved by not moving it). Columns shorter than the lane
-/// width fall back to element loads.
+/// and transposed in registers (log2(width) rounds of shuffles), not moved element by element:
+/// element moves of the 13 x 48 state batch in and out of the lanes cost 11 % of BatchRollout/48
+/// (the time saved by not moving it at all); the transpose saves 4 % of the rollout (1.99 ->
+/// 1.91 us per candidate, side by side). Columns shorter than the lane width fall back to
+/// element moves.
 template <int Rows>
 inline void load_columns(const double* first, Eigen::Index stride, V (&rows)[Rows]) noexcept
 {

@@ -100,8 +100,8 @@ struct SegmentTable {
     }
 };
 
-/// A table's breakpoints the same way, with the reciprocal of each segment's width (0 past the
-/// last): the lanes' fraction is a multiply where the scalar path divides, within an ulp.
+/// A table's breakpoints: each segment's lower end and the reciprocal of its width (0 past the
+/// last), no upper end: the lanes' fraction is a multiply where the scalar path divides, within an ulp.
 struct BreakpointTable {
     lanes::Table16 lo, inv_width;
     BreakpointTable() = default;
