@@ -325,7 +325,8 @@ TEST_CASE("lanes::load_columns and store_columns: whole columns to lanes and bac
           "[dynamics][batch][math]")
 {
     // Rows >= width take the in-register transpose (chunks, the last one overlapping); fewer take
-    // the element loads. 13: the fixed-wing state; 8: the air data; 4: the controls.
+    // the element moves. 13: the fixed-wing state; 8: the air data (FixedWing::air_data_batch);
+    // 9, 4 and 1: a partial last chunk, and fewer rows than AVX-512's 8 lanes.
     check_column_lanes<13>(13);
     check_column_lanes<13>(16); // columns with padding between them (an outer stride)
     check_column_lanes<8>(8);

@@ -5,7 +5,7 @@
 // test checks 1e-12 relative). sincos and atan2 branch once per call to a short form when every
 // lane is in the common case (small angles): the candidates of one block fly close to one another,
 // so the branch is predictable, and the short form is the general one's arithmetic for that case,
-// bit for bit.
+// bit for bit. load_columns / store_columns move a batch's columns in and out of the lanes.
 //
 // The lane type V is a GCC/Clang vector of `width` doubles (vector_size): arithmetic, comparisons
 // (a Mask of -1/0 per lane) and `mask ? a : b` act on every lane and compile to the target's SIMD
