@@ -300,28 +300,30 @@ TEST_CASE("lanes::clamp, max_of and abs: the selects' bits for NaN, signed zeros
 }
 
 namespace {
-// load_columns then store_columns over `width` columns of Rows doubles, `stride` apart, each entry
-// a distinct value (its index): every lane holds its column's entry, and the store puts every
-// entry back, leaving the padding between columns untouched.
+// load_columns then store_columns over `count` columns of Rows doubles, `stride` apart, each entry
+// a distinct value (its index): every lane holds its column's entry (lanes past count: the last
+// column's), and the store puts every entry of the count columns back, leaving the padding
+// between columns and the columns past count untouched.
 template <int Rows>
-void check_column_lanes(Eigen::Index stride)
+void check_column_lanes(Eigen::Index stride, Eigen::Index count = lanes::width)
 {
     std::vector<double> src(static_cast<std::size_t>(stride * lanes::width)), dst(src.size(), -1.0);
     for (std::size_t i = 0; i < src.size(); ++i) src[i] = static_cast<double>(i) + 0.25;
     lanes::V rows[Rows];
-    lanes::load_columns(src.data(), stride, rows);
+    lanes::load_columns(src.data(), stride, count, rows);
     for (int i = 0; i < Rows; ++i)
-        for (int k = 0; k < lanes::width; ++k) REQUIRE(rows[i][k] == src[static_cast<std::size_t>(k * stride + i)]);
-    lanes::store_columns(rows, dst.data(), stride);
+        for (Eigen::Index k = 0; k < lanes::width; ++k)
+            REQUIRE(rows[i][k] == src[static_cast<std::size_t>(std::min(k, count - 1) * stride + i)]);
+    lanes::store_columns(rows, dst.data(), stride, count);
     for (Eigen::Index k = 0; k < lanes::width; ++k)
         for (Eigen::Index i = 0; i < stride; ++i) {
             const auto at = static_cast<std::size_t>(k * stride + i);
-            REQUIRE(dst[at] == (i < Rows ? src[at] : -1.0));
+            REQUIRE(dst[at] == (i < Rows && k < count ? src[at] : -1.0));
         }
 }
 } // namespace
 
-TEST_CASE("lanes::load_columns and store_columns: whole columns to lanes and back, every row and lane in place",
+TEST_CASE("lanes::load_columns and store_columns: columns to lanes and back, every row and lane in place",
           "[dynamics][batch][math]")
 {
     // Rows >= width take the in-register transpose (chunks, the last one overlapping); fewer take
@@ -333,4 +335,9 @@ TEST_CASE("lanes::load_columns and store_columns: whole columns to lanes and bac
     check_column_lanes<9>(11);
     check_column_lanes<4>(4);
     check_column_lanes<1>(3);
+    // A short group (the batch's last columns): element moves, the last column repeated on load.
+    for (Eigen::Index count = 1; count < lanes::width; ++count) {
+        check_column_lanes<13>(13, count);
+        check_column_lanes<4>(4, count);
+    }
 }

@@ -265,49 +265,55 @@ inline void transpose_rounds(V* r) noexcept
 constexpr int chunk_start(int c, int rows) noexcept { return std::min(c * width, rows - width); }
 } // namespace detail
 
-/// The lanes of `width` whole columns: rows[i][k] = first[k * stride + i] for i < Rows. A column
-/// is `Rows` contiguous doubles (an Eigen column of a batch), so it is read width doubles at a time
-/// and transposed in registers (log2(width) rounds of shuffles), not moved element by element:
-/// element moves of the 13 x 48 state batch in and out of the lanes cost 11 % of BatchRollout/48
-/// (the time saved by not moving it at all); the transpose saves 4 % of the rollout (1.99 ->
-/// 1.91 us per candidate, side by side). Columns shorter than the lane width fall back to
-/// element moves.
+/// The lanes of `count` whole columns (1 <= count <= width): rows[i][k] = first[c * stride + i]
+/// for i < Rows, with c = min(k, count - 1) (a short group repeats its last column, so every lane
+/// holds a state the model can evaluate). A column is `Rows` contiguous doubles (an Eigen column
+/// of a batch), so a full group is read width doubles at a time and transposed in registers
+/// (log2(width) rounds of shuffles), not moved element by element: element moves of the 13 x 48
+/// state batch in and out of the lanes cost 11 % of BatchRollout/48 (the time saved by not moving
+/// it at all); the transpose saves 4 % of the rollout (1.99 -> 1.91 us per candidate, side by
+/// side). A short group, or columns shorter than the lane width, takes the element moves.
 template <int Rows>
-inline void load_columns(const double* first, Eigen::Index stride, V (&rows)[Rows]) noexcept
+inline void load_columns(const double* first, Eigen::Index stride, Eigen::Index count, V (&rows)[Rows]) noexcept
 {
-    if constexpr (Rows >= width) {
-        for (int c = 0; c * width < Rows; ++c) {
-            const int r0 = detail::chunk_start(c, Rows);
-            V block[width];
-            for (int k = 0; k < width; ++k) std::memcpy(&block[k], first + k * stride + r0, sizeof(V));
-            detail::transpose_rounds(block);
-            for (int i = 0; i < width; ++i) rows[r0 + i] = block[i];
+    if constexpr (Rows >= width)
+        if (count == width) {
+            for (int c = 0; c * width < Rows; ++c) {
+                const int r0 = detail::chunk_start(c, Rows);
+                V block[width];
+                for (int k = 0; k < width; ++k) std::memcpy(&block[k], first + k * stride + r0, sizeof(V));
+                detail::transpose_rounds(block);
+                for (int i = 0; i < width; ++i) rows[r0 + i] = block[i];
+            }
+            return;
         }
-    } else {
-        for (int i = 0; i < Rows; ++i) {
-            Lane in;
-            for (int k = 0; k < width; ++k) in[k] = first[k * stride + i];
-            load(in, rows[i]);
-        }
+    // Whole-vector loads from a Lane: lane-by-lane writes into a V read as uses of an unset vector
+    // to GCC 12's -Wmaybe-uninitialized on 2-lane builds.
+    for (int i = 0; i < Rows; ++i) {
+        Lane in;
+        for (int k = 0; k < width; ++k) in[k] = first[std::min<Eigen::Index>(k, count - 1) * stride + i];
+        load(in, rows[i]);
     }
 }
 
-/// The inverse of load_columns: first[k * stride + i] = rows[i][k] for i < Rows, k < width.
+/// The inverse of load_columns: first[k * stride + i] = rows[i][k] for i < Rows, k < count; the
+/// lanes past count (a short group's repeats) are not stored.
 template <int Rows>
-inline void store_columns(const V (&rows)[Rows], double* first, Eigen::Index stride) noexcept
+inline void store_columns(const V (&rows)[Rows], double* first, Eigen::Index stride, Eigen::Index count) noexcept
 {
-    if constexpr (Rows >= width) {
-        for (int c = 0; c * width < Rows; ++c) {
-            const int r0 = detail::chunk_start(c, Rows);
-            V block[width];
-            for (int i = 0; i < width; ++i) block[i] = rows[r0 + i];
-            detail::transpose_rounds(block);
-            for (int k = 0; k < width; ++k) std::memcpy(first + k * stride + r0, &block[k], sizeof(V));
+    if constexpr (Rows >= width)
+        if (count == width) {
+            for (int c = 0; c * width < Rows; ++c) {
+                const int r0 = detail::chunk_start(c, Rows);
+                V block[width];
+                for (int i = 0; i < width; ++i) block[i] = rows[r0 + i];
+                detail::transpose_rounds(block);
+                for (int k = 0; k < width; ++k) std::memcpy(first + k * stride + r0, &block[k], sizeof(V));
+            }
+            return;
         }
-    } else {
-        for (int i = 0; i < Rows; ++i)
-            for (int k = 0; k < width; ++k) first[k * stride + i] = rows[i][k];
-    }
+    for (Eigen::Index k = 0; k < count; ++k)
+        for (int i = 0; i < Rows; ++i) first[k * stride + i] = rows[i][k];
 }
 
 /// A table of at most 16 doubles for lookup(), padded with its last value. Not over-aligned: a

@@ -189,7 +189,7 @@ public:
         for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += lanes::width) {
             const Eigen::Index count = std::min<Eigen::Index>(lanes::width, x.cols() - j0);
             LaneBlock L;
-            load_state_lanes(x, j0, count, L);
+            lanes::load_columns(x.col(j0).data(), x.outerStride(), count, L.X);
             lanes_attitude(L);
             lanes::V va, alpha, beta, vxz;
             lanes::sqrt(L.vxz2, vxz);
@@ -210,11 +210,7 @@ public:
             rows[air_row::vn] = vn, rows[air_row::ve] = ve, rows[air_row::vd] = vd, rows[air_row::airspeed] = va;
             rows[air_row::alpha] = alpha, rows[air_row::beta] = beta, rows[air_row::course] = course;
             rows[air_row::climb] = climb;
-            if (count == lanes::width)
-                lanes::store_columns(rows, out.col(j0).data(), out.outerStride());
-            else
-                for (Eigen::Index k = 0; k < count; ++k)
-                    for (int i = 0; i < 8; ++i) out(i, j0 + k) = rows[i][k];
+            lanes::store_columns(rows, out.col(j0).data(), out.outerStride(), count);
         }
     }
 
@@ -493,7 +489,7 @@ private:
         load_lanes(xb, ub, j0, count, L);
         lanes::V xd[13];
         derive_lanes<WindAxes, AlphaDot>(L, count, "FixedWing::derivative_batch", xd);
-        store_state_lanes(xd, j0, count, xdot);
+        lanes::store_columns(xd, xdot.col(j0).data(), xdot.outerStride(), count);
     }
 
     /// eval()'s equations on the lanes already loaded in L.X, L.U (controls clamped): the state
@@ -587,7 +583,10 @@ private:
             rk4_lanes<WindAxes, AlphaDot>(xb, ub, j0, count, dt, true);
             return;
         }
-        for (int b = 0; b < nb; ++b) store_state_lanes(x0[b], j0 + b * lanes::width, n[b], xb);
+        for (int b = 0; b < nb; ++b) {
+            const Eigen::Index jb = j0 + b * lanes::width;
+            lanes::store_columns(x0[b], xb.col(jb).data(), xb.outerStride(), n[b]);
+        }
     }
 
     [[gnu::cold, gnu::noinline]] static void check_finite_lanes(const LaneBlock& L, Eigen::Index count,
@@ -608,44 +607,13 @@ private:
         return ad ? &FixedWing::rk4_lanes<false, true> : &FixedWing::rk4_lanes<false, false>;
     }
 
-    /// Columns j0 .. j0 + count - 1 of x into the state lanes; a short group repeats its last
-    /// column. A full group is read column by column and transposed in registers
-    /// (lanes::load_columns). Whole-vector loads otherwise: lane-by-lane writes read as uses of
-    /// uninitialised vectors to GCC 12's -Wmaybe-uninitialized on 2-lane builds.
-    static void load_state_lanes(const StateBatch& x, Eigen::Index j0, Eigen::Index count, LaneBlock& L) noexcept
-    {
-        if (count == lanes::width) {
-            lanes::load_columns(x.col(j0).data(), x.outerStride(), L.X);
-            return;
-        }
-        for (int i = 0; i < 13; ++i) {
-            lanes::Lane in;
-            for (int k = 0; k < lanes::width; ++k) in[k] = x(i, j0 + std::min<Eigen::Index>(k, count - 1));
-            lanes::load(in, L.X[i]);
-        }
-    }
-
-    /// Lanes 0 .. count - 1 of `lanes` into columns j0 .. j0 + count - 1 of x: load_state_lanes'
-    /// inverse (a full group transposed in registers).
-    static void store_state_lanes(const lanes::V (&v)[13], Eigen::Index j0, Eigen::Index count, StateBatch& x) noexcept
-    {
-        if (count == lanes::width) {
-            lanes::store_columns(v, x.col(j0).data(), x.outerStride());
-            return;
-        }
-        for (Eigen::Index k = 0; k < count; ++k)
-            for (int i = 0; i < 13; ++i) x(i, j0 + k) = v[i][k];
-    }
-
+    /// Columns j0 .. j0 + count - 1 of the state and control batches into L's lanes (a short group
+    /// repeats its last column: lanes::load_columns), the controls clamped as derivative() clamps.
     void load_lanes(const StateBatch& xb, const ControlBatch& ub, Eigen::Index j0, Eigen::Index count,
                     LaneBlock& L) const noexcept
     {
-        load_state_lanes(xb, j0, count, L);
-        for (int i = 0; i < 4; ++i) {
-            lanes::Lane in;
-            for (int k = 0; k < lanes::width; ++k) in[k] = ub(i, j0 + std::min<Eigen::Index>(k, count - 1));
-            lanes::load(in, L.U[i]);
-        }
+        lanes::load_columns(xb.col(j0).data(), xb.outerStride(), count, L.X);
+        lanes::load_columns(ub.col(j0).data(), ub.outerStride(), count, L.U);
         const Control lo = control_lower(), hi = control_upper();
         for (int i = 0; i < 4; ++i) lanes::clamp(L.U[i], lo[i], hi[i], L.U[i]);
     }
