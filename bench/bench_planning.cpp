@@ -518,116 +518,134 @@ pl::Path ompl_to_path(og::PathGeometric path, double speed)
     return pl::Path(u, u);
 }
 
-/// One OMPL run: planner kind 0 RRTConnect+simplify, 1 BIT*, 2 Informed RRT*; scenario as
-/// run_tile's pairs, or -1 for the embedded valley.
-void BM_OMPL(benchmark::State& st)
-{
-    const int kind = static_cast<int>(st.range(0)), scenario = static_cast<int>(st.range(1));
-    const double budget_s = static_cast<double>(st.range(2));
+/// What one OMPL run plans over: the grid it searches, the source surface its path is verified
+/// on, start, goal and ceiling (scenario as run_tile's pairs, or -1 for the embedded valley).
+struct OmplScenario {
     const terrain::ElevationGrid* grid = nullptr;
     const terrain::SourceSurface* source = nullptr;
-    static std::optional<terrain::SourceSurface> valley_source;
     Vec3 a, b;
     std::optional<double> ceiling;
     std::string name;
+};
+/// nullopt: the real tile is not present.
+std::optional<OmplScenario> ompl_scenario(int scenario)
+{
     if (scenario < 0) {
         const auto& v = valley(0);
-        grid = &v.v.grid;
-        if (!valley_source) valley_source.emplace(v.v.grid);
-        source = &*valley_source;
-        a = v.v.start;
-        b = v.v.exit;
-        name = "valley";
-    } else {
-        const terrain::PlanningTerrain* t = tile();
-        if (t == nullptr) {
-            st.SkipWithError("skipped: ../shared/data/dem/N45E007_srtm3/N45E007.hgt not present");
-            return;
-        }
-        const TilePair& p = tile_pairs[scenario];
-        grid = &t->grid;
-        source = &t->source;
-        a = t->geo->to_local(p.lat0, p.lon0, p.alt0);
-        b = t->geo->to_local(p.lat1, p.lon1, p.alt1);
-        ceiling = p.ceiling_m;
-        name = p.name;
+        static const terrain::SourceSurface valley_source(v.v.grid);
+        return OmplScenario{&v.v.grid, &valley_source, v.v.start, v.v.exit, std::nullopt, "valley"};
     }
-    static const char* kinds[] = {"RRTConnect+simplify", "BIT*", "InformedRRT*"};
-    st.SetLabel(std::string(kinds[kind]) + " " + name);
-    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-    ompl::RNG::setSeed(42);
-    const pl::KinematicModel model;
-    pl::TerrainValiditySettings vs;
-    vs.min_clearance_m = 100.0;
-    vs.ceiling_m = ceiling;
-    const pl::TerrainValidity valid(*grid, vs);
+    const terrain::PlanningTerrain* t = tile();
+    if (t == nullptr) return std::nullopt;
+    const TilePair& p = tile_pairs[scenario];
+    return OmplScenario{&t->grid, &t->source, t->geo->to_local(p.lat0, p.lon0, p.alt0),
+                        t->geo->to_local(p.lat1, p.lon1, p.alt1), p.ceiling_m, p.name};
+}
+
+/// The state space (Dubins curves in the plane at the model's turn radius x altitude between
+/// the clearance floor and the ceiling) with mms's validity: `valid` must outlive it.
+ob::SpaceInformationPtr ompl_space(const terrain::ElevationGrid& grid, const pl::TerrainValidity& valid,
+                                   double min_clearance_m, const pl::KinematicModel& model)
+{
     auto dubins = std::make_shared<MmsDubins>(model.settings().turn_radius_m);
     ob::RealVectorBounds xy(2);
-    xy.setLow(0, grid->north_min());
-    xy.setHigh(0, grid->north_max());
-    xy.setLow(1, grid->east_min());
-    xy.setHigh(1, grid->east_max());
+    xy.setLow(0, grid.north_min());
+    xy.setHigh(0, grid.north_max());
+    xy.setLow(1, grid.east_min());
+    xy.setHigh(1, grid.east_max());
     dubins->setBounds(xy);
     auto alt = std::make_shared<ob::RealVectorStateSpace>(1);
-    alt->setBounds(grid->min_elevation() + vs.min_clearance_m, valid.ceiling());
+    alt->setBounds(grid.min_elevation() + min_clearance_m, valid.ceiling());
     auto space = std::make_shared<ob::CompoundStateSpace>();
     space->addSubspace(dubins, 1.0);
     space->addSubspace(alt, 1.0);
     space->lock();
     auto si = std::make_shared<ob::SpaceInformation>(space);
-    si->setStateValidityChecker([&](const ob::State* s) { return valid.point_valid(ompl_pos(s)); });
+    si->setStateValidityChecker([&valid](const ob::State* s) { return valid.point_valid(ompl_pos(s)); });
     si->setMotionValidator(std::make_shared<ClimbClearanceValidator>(si, valid, model));
     si->setup();
+    return si;
+}
+
+/// Start at `a` heading straight for `b`, the goal cylinder at `b`, shortest path wanted.
+ob::ProblemDefinitionPtr ompl_problem(const ob::SpaceInformationPtr& si, const Vec3& a, const pl::GoalRegion& goal)
+{
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    ob::ScopedState<> s0(si->getStateSpace());
+    auto* c = s0->as<ob::CompoundState>();
+    const Vec3& b = goal.position;
+    c->as<ob::SE2StateSpace::StateType>(0)->setXY(a.x(), a.y());
+    c->as<ob::SE2StateSpace::StateType>(0)->setYaw(std::atan2(b.y() - a.y(), b.x() - a.x()));
+    c->as<ob::RealVectorStateSpace::StateType>(1)->values[0] = a.z();
+    pdef->addStartState(s0);
+    pdef->setGoal(std::make_shared<CylinderGoal>(si, goal));
+    pdef->setOptimizationObjective(std::make_shared<LengthObjective>(si));
+    return pdef;
+}
+
+const char* const ompl_kinds[] = {"RRTConnect+simplify", "BIT*", "InformedRRT*"};
+ob::PlannerPtr ompl_planner(int kind, const ob::SpaceInformationPtr& si)
+{
+    if (kind == 0) {
+        auto p = std::make_shared<og::RRTConnect>(si);
+        p->setRange(ompl_range_m);
+        return p;
+    }
+    if (kind == 1) {
+        auto p = std::make_shared<og::BITstar>(si);
+        // 1.5.2 dereferences a pruned vertex in publishSolution on Aosta-Chatillon with pruning
+        // on (segfault in bestPathFromGoalToStart): pruning off.
+        p->setPruning(false);
+        return p;
+    }
+    auto p = std::make_shared<og::InformedRRTstar>(si);
+    p->setRange(ompl_range_m);
+    return p;
+}
+
+/// One OMPL run: planner kind 0 RRTConnect+simplify, 1 BIT*, 2 Informed RRT*, on
+/// ompl_scenario(scenario), for `seconds`; the path found is verified on the source surface.
+void BM_OMPL(benchmark::State& st)
+{
+    const int kind = static_cast<int>(st.range(0));
+    const double budget_s = static_cast<double>(st.range(2));
+    const std::optional<OmplScenario> sc = ompl_scenario(static_cast<int>(st.range(1)));
+    if (!sc) {
+        st.SkipWithError("skipped: ../shared/data/dem/N45E007_srtm3/N45E007.hgt not present");
+        return;
+    }
+    st.SetLabel(std::string(ompl_kinds[kind]) + " " + sc->name);
+    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+    ompl::RNG::setSeed(42);
+    const pl::KinematicModel model;
+    pl::TerrainValiditySettings vs;
+    vs.min_clearance_m = 100.0;
+    vs.ceiling_m = sc->ceiling;
+    const pl::TerrainValidity valid(*sc->grid, vs);
+    const ob::SpaceInformationPtr si = ompl_space(*sc->grid, valid, vs.min_clearance_m, model);
+    const pl::GoalRegion goal = goal_at(sc->b);
     double first_s = -1.0, length = 0.0, clearance = 0.0, feasible = 0.0, solve_s = 0.0;
     for (auto _ : st) {
-        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-        ob::ScopedState<> s0(space);
-        auto* c = s0->as<ob::CompoundState>();
-        c->as<ob::SE2StateSpace::StateType>(0)->setXY(a.x(), a.y());
-        c->as<ob::SE2StateSpace::StateType>(0)->setYaw(std::atan2(b.y() - a.y(), b.x() - a.x()));
-        c->as<ob::RealVectorStateSpace::StateType>(1)->values[0] = a.z();
-        pdef->addStartState(s0);
-        pl::GoalRegion goal = goal_at(b);
-        pdef->setGoal(std::make_shared<CylinderGoal>(si, goal));
-        pdef->setOptimizationObjective(std::make_shared<LengthObjective>(si));
+        const ob::ProblemDefinitionPtr pdef = ompl_problem(si, sc->a, goal);
         const auto t0 = std::chrono::steady_clock::now();
         auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
         pdef->setIntermediateSolutionCallback([&](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost&) {
             if (first_s < 0.0) first_s = since();
         });
-        ob::PlannerPtr planner;
-        if (kind == 0) {
-            auto p = std::make_shared<og::RRTConnect>(si);
-            p->setRange(ompl_range_m);
-            planner = p;
-        } else if (kind == 1) {
-            auto p = std::make_shared<og::BITstar>(si);
-            // 1.5.2 dereferences a pruned vertex in publishSolution on Aosta-Chatillon with
-            // pruning on (segfault in bestPathFromGoalToStart): pruning off.
-            p->setPruning(false);
-            planner = p;
-        } else {
-            auto p = std::make_shared<og::InformedRRTstar>(si);
-            p->setRange(ompl_range_m);
-            planner = p;
-        }
+        const ob::PlannerPtr planner = ompl_planner(kind, si);
         planner->setProblemDefinition(pdef);
         planner->setup();
         const ob::PlannerStatus status = planner->solve(budget_s);
         solve_s = since(); // against budget_s: how far a planner overruns its limit
-        if (status == ob::PlannerStatus::EXACT_SOLUTION) {
-            if (first_s < 0.0) first_s = since();
-            og::PathGeometric path = *pdef->getSolutionPath()->as<og::PathGeometric>();
-            if (kind == 0) {
-                og::PathSimplifier simplifier(si);
-                simplifier.simplify(path, std::max(0.1, budget_s - since()));
-            }
-            const pl::Path mp = ompl_to_path(path, model.settings().speed_mps);
-            const auto rep = pl::verify_path(mp, *source, model, 100.0, a, goal, ceiling);
-            length = mp.length();
-            clearance = rep.min_clearance_m;
-            feasible = rep.feasible ? 1.0 : 0.0;
-        }
+        if (status != ob::PlannerStatus::EXACT_SOLUTION) continue;
+        if (first_s < 0.0) first_s = since();
+        og::PathGeometric path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+        if (kind == 0) og::PathSimplifier(si).simplify(path, std::max(0.1, budget_s - since()));
+        const pl::Path mp = ompl_to_path(path, model.settings().speed_mps);
+        const auto rep = pl::verify_path(mp, *sc->source, model, vs.min_clearance_m, sc->a, goal, sc->ceiling);
+        length = mp.length();
+        clearance = rep.min_clearance_m;
+        feasible = rep.feasible ? 1.0 : 0.0;
     }
     st.counters["found"] = length > 0.0 ? 1.0 : 0.0;
     st.counters["first_solution_s"] = first_s;
