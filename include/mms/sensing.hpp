@@ -1,6 +1,8 @@
 // mms/sensing.hpp — umbrella header of the sense & avoid sensing unit: the spherical camera and its
-// interaction matrix (paper eq. 5-9), obstacles, detection, range policies, closest approach.
+// interaction matrix (paper eq. 5-9), obstacles, detection, range policies, closest approach; the
+// wind estimated from the air data and GNSS.
 #pragma once
 
 #include "mms/sensing/detection.hpp"
 #include "mms/sensing/spherical_camera.hpp"
+#include "mms/sensing/wind_estimator.hpp"
