@@ -76,3 +76,52 @@ TEST_CASE("reference: bad input is a clear mms::Error", "[guidance][reference][b
     bad.resync_distance_m = -1.0;
     CHECK_THROWS_AS(PathReference(path, bad), Error);
 }
+
+TEST_CASE("reference: in wind the window advances at the ground speed the planned airspeed allows",
+          "[guidance][reference][wind]")
+{
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 20.0, 200.0); // north at 20 m/s
+    struct Case {
+        Vec3 wind_ned;
+        double ground_speed;
+    };
+    for (const Case& c : {Case{Vec3(5, 0, 0), 25.0}, Case{Vec3(-5, 0, 0), 15.0},
+                          Case{Vec3(0, 5, 0), std::sqrt(400.0 - 25.0)}}) {
+        PathReference ref(path);
+        ReferenceWindow w;
+        ref.set_wind(0.0, c.wind_ned);
+        ref.fill(0.0, ned_from_local(path.sample(0.0).position), 40, 0.025, w);
+        const double along = w.points.back().position_ned.x() - w.points.front().position_ned.x();
+        CHECK(along / 1.0 == Approx(c.ground_speed).epsilon(1e-9));
+        CHECK(w.points.back().airspeed == Approx(20.0)); // the airspeed stays the planned one
+        CHECK(w.points.back().ground_speed == Approx(c.ground_speed).epsilon(1e-9));
+        // The next solve starts where the window said it would, and the clock keeps the rate.
+        const Vec3 at1 = w.points.back().position_ned;
+        ref.fill(1.0, at1, 40, 0.025, w);
+        CHECK((w.points.front().position_ned - at1).norm() < 1e-9);
+        CHECK(ref.path_time(1.0) == Approx(c.ground_speed / 20.0));
+        CHECK(ref.at(1.5).position_ned.x() == Approx(1.5 * c.ground_speed).epsilon(1e-9));
+    }
+    // A wind the aircraft cannot make headway against keeps a slow, finite reference.
+    PathReference ref(path);
+    ref.set_wind(0.0, Vec3(-30, 0, 0));
+    CHECK(ref.rate(10.0) == Approx(0.1));
+    CHECK_THROWS_AS(ref.set_wind(0.0, Vec3(std::nan(""), 0, 0)), Error);
+    // retime_in_wind = false: the planner's times whatever the wind.
+    ReferenceSettings fixed;
+    fixed.retime_in_wind = false;
+    PathReference timed(path, fixed);
+    timed.set_wind(0.0, Vec3(5, 0, 0));
+    CHECK(timed.path_time(10.0) == 10.0);
+}
+
+TEST_CASE("reference: a coordinated turn's course rate is per loop second in wind", "[guidance][reference][wind]")
+{
+    const auto path = t::turn_path(Vec3(0, 0, 1000), 0.0, 200.0, 20.0, 120.0);
+    PathReference calm(path), windy(path);
+    windy.set_wind(0.0, Vec3(-5, 0, 0)); // headwind at the start (the turn starts north)
+    const auto a = calm.at(0.0), b = windy.at(0.0);
+    CHECK(calm.at(10.0).course_rate == Approx(0.1).epsilon(0.02)); // 20 / 200
+    CHECK(b.course_rate == Approx(a.course_rate * 15.0 / 20.0).epsilon(0.02));
+    CHECK(b.ground_speed == Approx(15.0).epsilon(1e-6));
+}

@@ -177,13 +177,14 @@ struct AttitudeTracking {
     double gravity = 9.81;
     bool offset_from_measured_alpha = false;
     double convergence_time_s = 0.0; ///< pitch about the converging climb (CourseClimbTracking's)
-    /// The bank reference of each point of the solve's window (begin_solve), with the speed and
+    /// The bank reference of each point of the solve's window (begin_solve): the coordinated bank
+    /// of the ground track's turn, atan(ground speed x course rate / g), with the speed and
     /// turn rate it came from (and, for all of them, the gravity): it depends on the reference
     /// alone, and one atan per candidate and stage was 9 % of an NMPC solve at the paper's
     /// settings (sampled). A stage whose point is not the cached one (a term scored outside a
     /// solve) computes it.
     struct BankRef {
-        double airspeed, course_rate, bank;
+        double ground_speed, course_rate, bank;
     };
     std::vector<BankRef> bank_refs = {};
     double bank_refs_gravity = 0.0;
@@ -193,20 +194,21 @@ struct AttitudeTracking {
         bank_refs.clear();
         bank_refs_gravity = gravity;
         for (const auto& p : s.reference)
-            bank_refs.push_back({p.airspeed, p.course_rate, coordinated_bank(p.airspeed, p.course_rate)});
+            bank_refs.push_back({guidance::ground_speed_of(p), p.course_rate,
+                                 coordinated_bank(guidance::ground_speed_of(p), p.course_rate)});
     }
-    double coordinated_bank(double airspeed, double course_rate) const noexcept
+    double coordinated_bank(double ground_speed, double course_rate) const noexcept
     {
-        return std::atan(airspeed * course_rate / gravity);
+        return std::atan(ground_speed * course_rate / gravity);
     }
     double reference_bank(const Stage& s) const noexcept
     {
         const auto k = static_cast<std::size_t>(s.k);
         if (k < bank_refs.size() && bank_refs_gravity == gravity) {
             const BankRef& b = bank_refs[k];
-            if (b.airspeed == s.ref.airspeed && b.course_rate == s.ref.course_rate) return b.bank;
+            if (b.ground_speed == guidance::ground_speed_of(s.ref) && b.course_rate == s.ref.course_rate) return b.bank;
         }
-        return coordinated_bank(s.ref.airspeed, s.ref.course_rate);
+        return coordinated_bank(guidance::ground_speed_of(s.ref), s.ref.course_rate);
     }
     void validate() const
     {

@@ -388,7 +388,9 @@ inline void read_reference(const Parsed& p, SolveSituation& s)
     std::vector<int> seen(static_cast<std::size_t>(n), 0);
     const auto& refs = p.repeated("ref");
     for (const Line& l : refs) {
-        const auto v = p.numbers(l, "ref", 10);
+        // 11 values; files written before the ground speed was recorded have 10 (ground speed = airspeed).
+        auto v = p.numbers(l, "ref", l.tokens.size() == 10 ? 10 : 11);
+        if (v.size() == 10) v.push_back(v[8]);
         const double k = v[0];
         if (!(k >= 0 && k < static_cast<double>(n)) || k != std::floor(k))
             p.bad(l, "ref", "index " + l.tokens[0] + " outside 0.." + std::to_string(n - 1));
@@ -402,6 +404,7 @@ inline void read_reference(const Parsed& p, SolveSituation& s)
         r.climb = v[7];
         r.airspeed = v[8];
         r.course_rate = v[9];
+        r.ground_speed = v[10];
         for (double x : v)
             if (!std::isfinite(x)) p.bad(l, "ref", "values must be finite");
     }
@@ -529,7 +532,8 @@ inline void read_cost(const Parsed& p, SolveSituation& s)
     vec_line(o, "slope_upper", s.slope_upper, false);
     vec_line(o, "command_lower", s.command_lower, false);
     vec_line(o, "command_upper", s.command_upper, false);
-    o += "# ref k t_s path_t_s north_m east_m down_m course_rad climb_rad airspeed_mps course_rate_radps\n";
+    o += "# ref k t_s path_t_s north_m east_m down_m course_rad climb_rad airspeed_mps course_rate_radps "
+         "ground_speed_mps\n";
     line(o, "reference", s.reference.dt);
     o.pop_back();
     o += ' ' + std::to_string(s.reference.points.size()) + '\n';
@@ -537,7 +541,7 @@ inline void read_cost(const Parsed& p, SolveSituation& s)
         const auto& r = s.reference.points[k];
         o += "ref " + std::to_string(k);
         for (double v : {r.t_s, r.path_t_s, r.position_ned.x(), r.position_ned.y(), r.position_ned.z(), r.course,
-                         r.climb, r.airspeed, r.course_rate})
+                         r.climb, r.airspeed, r.course_rate, guidance::ground_speed_of(r)})
             put(o, v);
         o += '\n';
     }

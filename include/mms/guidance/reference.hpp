@@ -3,6 +3,11 @@
 // sampled by time along the path over the prediction horizon, re-synced to the closest point of
 // the path when the aircraft falls behind or runs ahead. This is the ONE place where the planner's
 // local frame (x north, y east, z up) becomes the aircraft's NED frame (ned_from_local).
+//
+// In wind the planner's times (still-air times at the planned airspeed) cannot be kept: the
+// reference is then re-timed from the ground speed the wind allows along the path at the planned
+// airspeed (the wind triangle, ground_speed_in_wind), so it follows the aircraft's progress and a
+// tailwind does not ask for a slower airspeed nor a headwind for a faster one.
 #pragma once
 
 #include <algorithm>
@@ -28,7 +33,13 @@ struct ReferencePoint {
     double climb = 0.0;     ///< gamma, rad
     double airspeed = 0.0;  ///< V, m/s
     double course_rate = 0.0; ///< chi_dot, rad/s (the path's turn rate: a coordinated bank reference)
+    /// Ground speed along the path, m/s (the airspeed in still air; 0: not given, the airspeed).
+    /// A coordinated turn of the ground track at course rate chi_dot banks atan(ground speed chi_dot / g).
+    double ground_speed = 0.0;
 };
+
+/// The reference's ground speed: its own when given, else its airspeed.
+inline double ground_speed_of(const ReferencePoint& r) noexcept { return r.ground_speed > 0.0 ? r.ground_speed : r.airspeed; }
 
 /// The window one NMPC solve tracks: points[k] at t0 + k * dt, k = 0..steps (steps + 1 points).
 /// A supervisor (sense & avoid) may overwrite the points before the solve.
@@ -48,6 +59,7 @@ inline ReferencePoint reference_from_waypoint(const planning::Waypoint& w, doubl
     r.course = w.chi;
     r.climb = w.gamma;
     r.airspeed = w.speed;
+    r.ground_speed = w.speed;
     return r;
 }
 
@@ -59,6 +71,9 @@ struct ReferenceSettings {
     double resync_distance_m = 40.0;
     /// Half-width of the search for the closest point around the current path time, s.
     double search_window_s = 60.0;
+    /// Re-time the reference from the ground speed in the wind given by set_wind() (false: the
+    /// path's still-air times, as the paper's).
+    bool retime_in_wind = true;
 
     void validate() const
     {
@@ -67,12 +82,31 @@ struct ReferenceSettings {
     }
 };
 
-/// Time-along-path reference for a planning::Path: path time = loop time + offset, the offset
-/// changed only by re-syncs. Throws mms::Error on an empty path or one with fewer than 2 samples.
+/// The ground speed along the unit direction `d` (NED) of an aircraft flying at `airspeed` in the
+/// air mass moving at `wind_ned`: the positive root of |g d - w| = airspeed, never below 10 % of
+/// the airspeed (a wind the aircraft cannot make headway against keeps a slow reference).
+inline double ground_speed_in_wind(const Vec3& d, double airspeed, const Vec3& wind_ned) noexcept
+{
+    const double dw = d.dot(wind_ned);
+    const double disc = dw * dw - wind_ned.squaredNorm() + airspeed * airspeed;
+    const double g = disc > 0.0 ? dw + std::sqrt(disc) : 0.0;
+    return std::max(g, 0.1 * airspeed);
+}
+
+/// The unit direction (NED) of a course chi and climb angle gamma.
+inline Vec3 direction_ned(double chi, double gamma) noexcept
+{
+    return {std::cos(gamma) * std::cos(chi), std::cos(gamma) * std::sin(chi), -std::sin(gamma)};
+}
+
+/// Time-along-path reference for a planning::Path. Path time advances at the rate
+/// ground speed / planned speed (1 in still air): it is integrated from an anchor (t_a, path time
+/// at t_a) that fill() moves to each solve, and re-syncs move the anchor to the closest point.
+/// Throws mms::Error on an empty path or one with fewer than 2 samples.
 class PathReference {
 public:
     explicit PathReference(const planning::Path& path, ReferenceSettings settings = {}, double start_path_t_s = 0.0)
-        : path_(&path), settings_(settings), offset_(start_path_t_s)
+        : path_(&path), settings_(settings), anchor_path_t_(start_path_t_s)
     {
         settings_.validate();
         MMS_CHECK(!path.empty(), "PathReference: the reference path is empty");
@@ -83,20 +117,53 @@ public:
     }
 
     [[nodiscard]] const planning::Path& path() const noexcept { return *path_; }
-    [[nodiscard]] double path_time(double t) const noexcept { return t + offset_; }
-    [[nodiscard]] double offset() const noexcept { return offset_; }
+    /// Path time at loop time t: exact at the anchor and along the last window; elsewhere
+    /// extrapolated at the anchor's rate.
+    [[nodiscard]] double path_time(double t) const noexcept
+    {
+        return still_air() ? t + (anchor_path_t_ - anchor_t_) : anchor_path_t_ + (t - anchor_t_) * rate(anchor_path_t_);
+    }
+    /// Path time minus loop time at the anchor, s (the re-syncs' and the wind's accumulated shift).
+    [[nodiscard]] double offset() const noexcept { return anchor_path_t_ - anchor_t_; }
+    /// From loop time t on, the reference is re-timed in this wind (NED, m/s; ignored unless
+    /// settings.retime_in_wind). The path time up to t keeps the wind it was timed in.
+    void set_wind(double t, const Vec3& wind_ned)
+    {
+        MMS_CHECK(wind_ned.allFinite() && std::isfinite(t), "PathReference::set_wind: non-finite wind or time");
+        const Vec3 w = settings_.retime_in_wind ? wind_ned : Vec3::Zero();
+        if (w == wind_ned_) return;
+        if (still_air())
+            set_anchor(t, path_time(t));
+        else
+            advance_anchor(t);
+        wind_ned_ = w;
+    }
+    [[nodiscard]] const Vec3& wind() const noexcept { return wind_ned_; }
+    /// d(path time)/d(loop time) at path time tp: the ground speed the wind allows at the planned
+    /// airspeed over the planned speed.
+    [[nodiscard]] double rate(double tp) const noexcept
+    {
+        if (still_air()) return 1.0;
+        const planning::Waypoint w = path_->sample(tp);
+        if (!(w.speed > 0.0)) return 1.0;
+        return ground_speed_in_wind(ned_from_local(direction_ned_local(w)), w.speed, wind_ned_) / w.speed;
+    }
     [[nodiscard]] int resyncs() const noexcept { return resyncs_; }
     /// True once the path time at t has reached the end of the path.
     [[nodiscard]] bool finished(double t) const noexcept { return path_time(t) >= path_->duration(); }
 
     /// The reference at loop time t (no re-sync); the course rate by a central difference over
     /// +-course_rate_half_span_s.
-    [[nodiscard]] ReferencePoint at(double t) const
+    [[nodiscard]] ReferencePoint at(double t) const { return at_path_time(t, path_time(t)); }
+
+    /// The reference at loop time t sampled at path time tp; its course rate is per loop second.
+    [[nodiscard]] ReferencePoint at_path_time(double t, double tp) const
     {
-        const double tp = path_time(t);
         ReferencePoint r = reference_from_waypoint(path_->sample(tp), t);
         const double h = course_rate_half_span_s;
-        r.course_rate = angle_diff(path_->sample(tp + h).chi, path_->sample(tp - h).chi) / (2.0 * h);
+        const double k = rate(tp);
+        r.course_rate = angle_diff(path_->sample(tp + h).chi, path_->sample(tp - h).chi) / (2.0 * h) * k;
+        r.ground_speed = r.airspeed * k;
         return r;
     }
 
@@ -111,10 +178,20 @@ public:
         MMS_CHECK(steps >= 1 && std::isfinite(dt) && dt > 0.0, "PathReference::fill: need steps >= 1 and dt > 0, got ",
                   steps, " steps of ", dt, " s");
         MMS_CHECK(aircraft_ned.allFinite() && std::isfinite(t), "PathReference::fill: non-finite time or position");
+        advance_anchor(t);
         const bool moved = maybe_resync(t, aircraft_ned);
         out.points.resize(static_cast<std::size_t>(steps) + 1);
         out.dt = dt;
-        for (int k = 0; k <= steps; ++k) out.points[static_cast<std::size_t>(k)] = at(t + k * dt);
+        if (still_air()) {
+            for (int k = 0; k <= steps; ++k) out.points[static_cast<std::size_t>(k)] = at(t + k * dt);
+        } else {
+            double tp = anchor_path_t_;
+            for (int k = 0; k <= steps; ++k) {
+                out.points[static_cast<std::size_t>(k)] = at_path_time(t + k * dt, tp);
+                tp += rate(tp) * dt;
+            }
+        }
+        step_dt_ = dt;
         return moved;
     }
 
@@ -122,7 +199,8 @@ public:
     /// (used by a supervisor after an avoidance manoeuvre).
     void resync(double t, const Vec3& aircraft_ned)
     {
-        offset_ = closest_path_time(aircraft_ned, path_time(t), settings_.search_window_s) - t;
+        advance_anchor(t);
+        set_anchor(t, closest_path_time(aircraft_ned, path_time(t), settings_.search_window_s));
         ++resyncs_;
     }
 
@@ -145,10 +223,51 @@ public:
         return std::sqrt(closest(ned_to_local(p_ned), around, settings_.search_window_s).d2);
     }
 
+    /// `p_ned` minus the closest point of the path near path time `around`, in the local frame
+    /// (x north, y east, z up): its horizontal and vertical parts are the corridor's measures.
+    [[nodiscard]] Vec3 offset_near(const Vec3& p_ned, double around) const
+    {
+        const Vec3 p = ned_to_local(p_ned);
+        const Closest c = closest(p, around, settings_.search_window_s);
+        return p - c.point;
+    }
+
 private:
     struct Closest {
         double t = 0.0, d2 = std::numeric_limits<double>::infinity();
+        Vec3 point = Vec3::Zero();
     };
+
+    [[nodiscard]] bool still_air() const noexcept { return wind_ned_.isZero(0.0); }
+
+    static Vec3 direction_ned_local(const planning::Waypoint& w) noexcept
+    {
+        // The local frame's direction of (chi, gamma), to be mapped to NED by ned_from_local.
+        return local_from_ned(direction_ned(w.chi, w.gamma));
+    }
+
+    void set_anchor(double t, double tp) noexcept
+    {
+        anchor_t_ = t;
+        anchor_path_t_ = tp;
+    }
+
+    /// Moves the anchor to loop time t by the window's own recurrence (steps of the last window's
+    /// dt), so a solve on the last window's grid starts where that window said it would.
+    void advance_anchor(double t) noexcept
+    {
+        if (still_air()) return; // path time = t + offset, exactly as the paper's clock
+        if (step_dt_ <= 0.0 || t - anchor_t_ > 1e5 * step_dt_) {
+            set_anchor(t, path_time(t));
+            return;
+        }
+        double ta = anchor_t_, tp = anchor_path_t_;
+        while (ta + 0.5 * step_dt_ < t) {
+            tp += rate(tp) * step_dt_;
+            ta += step_dt_;
+        }
+        set_anchor(t, tp + (t - ta) * rate(tp));
+    }
     static Vec3 ned_to_local(const Vec3& p) noexcept { return local_from_ned(p); }
 
     Closest closest(const Vec3& p, double around, double window) const
@@ -163,7 +282,7 @@ private:
             const double l2 = ab.squaredNorm();
             const double s = l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
             const double d2 = (a + s * ab - p).squaredNorm();
-            if (d2 < best.d2) best = {d[i].t_s + s * (d[i + 1].t_s - d[i].t_s), d2};
+            if (d2 < best.d2) best = {d[i].t_s + s * (d[i + 1].t_s - d[i].t_s), d2, a + s * ab};
         }
         return best;
     }
@@ -176,14 +295,16 @@ private:
         const Closest c = closest(ned_to_local(aircraft_ned), path_time(t), settings_.search_window_s);
         // Only re-time when the closest point is markedly nearer than the timed one.
         if (!(std::sqrt(c.d2) < 0.5 * d_ref)) return false;
-        offset_ = c.t - t;
+        set_anchor(t, c.t);
         ++resyncs_;
         return true;
     }
 
     const planning::Path* path_;
     ReferenceSettings settings_;
-    double offset_ = 0.0;
+    double anchor_t_ = 0.0, anchor_path_t_ = 0.0;
+    double step_dt_ = 0.0;
+    Vec3 wind_ned_ = Vec3::Zero();
     int resyncs_ = 0;
 };
 
