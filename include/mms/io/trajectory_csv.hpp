@@ -32,7 +32,9 @@ inline void write_trajectory_csv(const std::filesystem::path& file, const missio
                                      "phi_rad",  "theta_rad", "psi_rad",   "airspeed_mps", "alpha_rad", "beta_rad",
                                      "prop_radps"};
     cols.insert(cols.end(), log.command_columns.begin(), log.command_columns.end());
-    for (const char* c : {"cost", "solve_ms", "evaluations", "clearance_m"}) cols.emplace_back(c);
+    for (const char* c : {"cost", "solve_ms", "evaluations", "clearance_m", "wind_n_mps", "wind_e_mps", "wind_d_mps",
+                          "wind_error_mps"})
+        cols.emplace_back(c);
     cols.insert(cols.end(), log.extra_columns.begin(), log.extra_columns.end());
     CsvWriter w(file, cols, opt.precision);
     const std::size_t ne = log.extra_columns.size();
@@ -50,6 +52,8 @@ inline void write_trajectory_csv(const std::filesystem::path& file, const missio
         v.push_back(opt.timing ? r.solve_ms : 0.0);
         v.push_back(static_cast<double>(r.evaluations));
         v.push_back(r.clearance_m);
+        for (int k = 0; k < 3; ++k) v.push_back(r.wind_estimate_ned[k]);
+        v.push_back(r.wind_error_mps);
         for (std::size_t k = 0; k < ne; ++k) v.push_back(log.extra[i * ne + k]);
         w.row(v);
     }
@@ -72,6 +76,21 @@ inline void write_events_csv(const std::filesystem::path& file, const mission::E
     MMS_CHECK(out.good(), "CSV ", file.string(), ": write failed");
 }
 
+inline Json to_json(const mission::CorridorSummary& c)
+{
+    return {{"horizontal_m", c.horizontal_m},
+            {"vertical_m", c.vertical_m},
+            {"held", c.held()},
+            {"max_horizontal_m", number(c.max_horizontal_m)},
+            {"max_vertical_m", number(c.max_vertical_m)},
+            {"rms_horizontal_m", number(c.rms_horizontal_m)},
+            {"rms_vertical_m", number(c.rms_vertical_m)},
+            {"time_outside_s", c.time_outside_s},
+            {"exits", c.exits},
+            {"first_exit_t_s", number(c.first_exit_t_s)},
+            {"steps_checked", c.steps_checked}};
+}
+
 inline Json to_json(const mission::TrackingSummary& s)
 {
     return {{"settle_s", s.settle_s},
@@ -92,6 +111,12 @@ inline Json to_json(const mission::TrackingSummary& s)
             {"steps", s.steps},
             {"flown_s", s.flown_s},
             {"resyncs", s.resyncs},
+            {"reference_timing", "path time advanced at the ground speed the controller's wind allows at the planned "
+                                 "airspeed (the planner's still-air times in calm air): rms_x/y/z/3d and max_3d are "
+                                 "against that re-timed reference"},
+            {"wind_error_rms_mps", number(s.wind_error_rms_mps)},
+            {"wind_error_max_mps", number(s.wind_error_max_mps)},
+            {"corridor", to_json(s.corridor)},
             {"stop", std::string(mission::to_string(s.stop))},
             {"stop_detail", s.stop_detail}};
 }

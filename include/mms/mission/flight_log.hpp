@@ -18,6 +18,7 @@
 #include "mms/core/frames.hpp"
 #include "mms/dynamics/fixed_wing.hpp"
 #include "mms/dynamics/point_mass.hpp"
+#include "mms/mission/corridor.hpp"
 
 namespace mms::mission {
 
@@ -62,6 +63,8 @@ struct TrajectoryRow {
     double cost = 0.0, solve_ms = 0.0;
     std::int64_t evaluations = 0;
     double clearance_m = std::numeric_limits<double>::infinity();
+    Vec3 wind_estimate_ned = Vec3::Zero(); ///< the controller's wind (estimate or oracle), NED m/s
+    double wind_error_mps = 0.0;           ///< |that wind - the true steady wind|
 
     [[nodiscard]] Vec3 error() const noexcept { return position - reference; }
 };
@@ -79,6 +82,8 @@ struct TrackingSummary {
     std::int64_t solves = 0, steps = 0, steps_scored = 0;
     double flown_s = 0.0;
     int resyncs = 0;
+    double wind_error_rms_mps = 0.0, wind_error_max_mps = 0.0; ///< the controller's wind against the true steady wind
+    CorridorSummary corridor;
     StopReason stop = StopReason::running;
     std::string stop_detail;
 };
@@ -86,7 +91,22 @@ struct TrackingSummary {
 /// Accumulates a TrackingSummary step by step.
 class SummaryAccumulator {
 public:
-    explicit SummaryAccumulator(double settle_s) : settle_s_(settle_s) {}
+    explicit SummaryAccumulator(double settle_s, CorridorSettings corridor = {}) : settle_s_(settle_s), corridor_(corridor)
+    {
+    }
+
+    /// The corridor's step (every step, from t = 0: its capture rule handles the start).
+    void add_corridor(double t, double dt, bool tracking, const Vec3& offset_local)
+    {
+        corridor_.add(t, dt, tracking, offset_local);
+    }
+    void add_wind_error(double t, double error_mps)
+    {
+        if (t < settle_s_) return;
+        wind2_ += error_mps * error_mps;
+        wind_max_ = std::max(wind_max_, error_mps);
+        ++wind_n_;
+    }
 
     void add_step(double t, const Vec3& err, double path_distance, double beta, double clearance)
     {
@@ -120,6 +140,11 @@ public:
         s.flown_s = last_t_;
         s.min_clearance_m = min_clearance_;
         s.resyncs = resyncs;
+        s.corridor = corridor_.finish();
+        if (wind_n_ > 0) {
+            s.wind_error_rms_mps = std::sqrt(wind2_ / static_cast<double>(wind_n_));
+            s.wind_error_max_mps = wind_max_;
+        }
         s.stop = stop;
         s.stop_detail = std::move(detail);
         if (scored_ > 0) {
@@ -161,6 +186,9 @@ private:
     double max3_ = 0.0, path2_ = 0.0, beta_ = 0.0, cost_ = 0.0, evals_ = 0.0;
     double min_clearance_ = std::numeric_limits<double>::infinity();
     std::vector<double> solve_ms_;
+    CorridorMonitor corridor_;
+    double wind2_ = 0.0, wind_max_ = 0.0;
+    std::int64_t wind_n_ = 0;
 };
 
 /// A whole flight: rows, the supervisor's extra columns (row-major, extra_columns.size() values
