@@ -50,6 +50,7 @@ struct Options {
     double altitude_offset_m = 2.0;
     double wind_mps = 0.0, wind_from_deg = 0.0;
     std::string turbulence = "none";
+    std::string wind_source = "estimated";
     bool timing = true;
     int log_every = 1;
     std::size_t max_expansions = 200000;
@@ -206,33 +207,6 @@ io::Json weights_json(const control::AerosondeTrackingWeights& w)
             {"airspeed_convergence_time_s", w.airspeed_convergence_time_s}};
 }
 
-/// The plant's start: trimmed on the path's first state, in the path's initial manoeuvre (its
-/// turn rate) as the paper starts "in trim", altitude_offset_m below it.
-struct Start {
-    dynamics::TrimResult<dynamics::Aerosonde> trim;
-    dynamics::Aerosonde::State x0;
-};
-
-Start start_on_path(const dynamics::Aerosonde& model, const pl::Path& path, double altitude_offset_m)
-{
-    const pl::Waypoint w0 = path.dense().front();
-    dynamics::TrimTarget tt;
-    tt.airspeed = w0.speed;
-    tt.altitude = w0.position.z();
-    tt.flight_path = w0.gamma;
-    tt.heading = w0.chi;
-    const double chi_rate = angle_diff(path.sample(1.0).chi, w0.chi) / 1.0;
-    if (std::abs(chi_rate) > 1e-4) tt.turn_radius = w0.speed / chi_rate;
-    Start st{dynamics::trim(model, tt), {}};
-    MMS_CHECK(static_cast<bool>(st.trim), "no trim of the Aerosonde at ", w0.speed, " m/s, ", w0.position.z(),
-              " m: ", dynamics::to_string(st.trim.status));
-    st.x0 = st.trim.state;
-    const Vec3 ned = ned_from_local(w0.position);
-    st.x0[dynamics::idx::x] = ned.x();
-    st.x0[dynamics::idx::y] = ned.y();
-    st.x0[dynamics::idx::z] = ned.z() + altitude_offset_m; // NED: down is +
-    return st;
-}
 
 /// The closed loop of the task: the whole path (or --duration-s), wind and turbulence on the plant.
 mission::ClosedLoopSettings loop_settings(const Options& o, const Planned& p)
@@ -242,10 +216,9 @@ mission::ClosedLoopSettings loop_settings(const Options& o, const Planned& p)
     cs.solve_hz = o.solve_hz;
     cs.terrain = &p.valley.grid;
     cs.min_clearance_m = o.min_clearance_m;
-    const double from = deg_to_rad(o.wind_from_deg);
-    cs.wind.steady_ned = Vec3(-o.wind_mps * std::cos(from), -o.wind_mps * std::sin(from), 0.0);
-    if (o.turbulence == "light") cs.turbulence = dynamics::DrydenParams::low_altitude_light();
-    if (o.turbulence == "moderate") cs.turbulence = dynamics::DrydenParams::low_altitude_moderate();
+    cs.wind = mission::steady_wind(o.wind_mps, o.wind_from_deg);
+    cs.turbulence = mission::turbulence_params(o.turbulence);
+    cs.wind_estimation.source = mission::wind_source_from_string(o.wind_source);
     cs.seed = Rng::stream(o.seed, 2)();
     cs.log_every = o.log_every;
     return cs;
@@ -254,7 +227,7 @@ mission::ClosedLoopSettings loop_settings(const Options& o, const Planned& p)
 /// The flight against the floors: summary.json (j, with the planner's part already in it) and
 /// the one-line report. True when the path was flown and every floor held.
 bool report(const Options& o, const mission::FlightLog& log, const control::AerosondeTrackingWeights& w,
-            const dynamics::TrimResult<dynamics::Aerosonde>& trim, double wall, const std::filesystem::path& dir,
+            const mission::StartOnPath& st, const mission::ClosedLoopSettings& cs, double wall, const std::filesystem::path& dir,
             io::Json& j)
 {
     const auto& s = log.summary;
@@ -282,9 +255,15 @@ bool report(const Options& o, const mission::FlightLog& log, const control::Aero
                  {"threads", o.threads},
                  {"seed", o.seed},
                  {"weights", weights_json(w)}};
-    j["start"] = {{"trim_status", std::string(dynamics::to_string(trim.status))},
-                  {"trim_control", std::vector<double>(trim.control.data(), trim.control.data() + 4)},
-                  {"altitude_offset_m", o.altitude_offset_m}};
+    j["start"] = {{"trim_status", std::string(dynamics::to_string(st.trim.status))},
+                  {"trim_control", std::vector<double>(st.trim.control.data(), st.trim.control.data() + 4)},
+                  {"altitude_offset_m", o.altitude_offset_m},
+                  {"crab_deg", rad_to_deg(st.crab_rad)}};
+    j["wind"] = {{"steady_ned_mps", io::to_json(cs.wind.steady_ned)},
+                 {"from_deg", o.wind_from_deg},
+                 {"turbulence", o.turbulence},
+                 {"controller_wind", std::string(mission::to_string(cs.wind_estimation.source))},
+                 {"estimate_time_constant_s", cs.wind_estimation.estimator.time_constant_s}};
     j["wall_s"] = wall;
     io::write_json(dir / "summary.json", j);
     std::printf("tracking_task (%s, %.0f Hz): %s after %.1f s (%s); after %.0f s: RMS x %.2f y %.2f z %.2f 3-D %.2f m, "
@@ -326,7 +305,10 @@ int run(const Options& o)
                  {"waypoints", p.path.waypoints().size()}};
 
     const auto model = dynamics::make_aerosonde();
-    const Start st = start_on_path(model, p.path, o.altitude_offset_m);
+    mission::InitialOffset below;
+    below.position_m.z() = -o.altitude_offset_m;
+    const mission::StartOnPath st =
+        mission::start_on_path(model, p.path, mission::steady_wind(o.wind_mps, o.wind_from_deg).steady_ned, below, true);
     const auto& trim = st.trim;
     const auto w = weights(o);
     const auto cost = control::aerosonde_tracking_cost(trim.control, &p.valley.grid, o.min_clearance_m, w, trim.alpha);
@@ -351,7 +333,7 @@ int run(const Options& o)
     io::write_trajectory_csv(dir / "trajectory.csv", log, to);
     io::write_events_csv(dir / "events.csv", log.events);
 
-    return report(o, log, w, trim, wall, dir, j) ? examples::exit_ok : examples::exit_failed;
+    return report(o, log, w, st, cs, wall, dir, j) ? examples::exit_ok : examples::exit_failed;
 }
 
 } // namespace
@@ -378,8 +360,13 @@ int main(int argc, char** argv)
         ->capture_default_str();
     app.add_option("--wind-mps", o.wind_mps, "steady wind speed (plant only)")->capture_default_str();
     app.add_option("--wind-from-deg", o.wind_from_deg, "direction the wind blows from")->capture_default_str();
-    app.add_option("--turbulence", o.turbulence, "Dryden turbulence on the plant: none | light | moderate")
+    app.add_option("--turbulence", o.turbulence, "Dryden turbulence on the plant (medium altitude): none | light | moderate")
         ->check(CLI::IsMember({"none", "light", "moderate"}))
+        ->capture_default_str();
+    app.add_option("--wind-source", o.wind_source,
+                   "the controller's wind: estimated (air data + GNSS) | oracle (the true steady wind, studies only) | "
+                   "still-air (the paper's: none)")
+        ->check(CLI::IsMember({"estimated", "oracle", "still-air"}))
         ->capture_default_str();
     app.add_flag("!--no-timing", o.timing, "write solve_ms as 0 (byte-identical trajectory.csv across runs)");
     app.add_option("--log-every", o.log_every, "keep every n-th 40 Hz step in trajectory.csv")->capture_default_str();

@@ -4,6 +4,8 @@
 #pragma once
 
 #include "mms/mission/closed_loop.hpp"
+#include "mms/mission/corridor.hpp"
+#include "mms/mission/flight_setup.hpp"
 #include "mms/mission/flight_log.hpp"
 #include "mms/mission/planner_limits.hpp"
 #include "mms/mission/sense_and_avoid.hpp"

@@ -7,6 +7,7 @@
 #include <concepts>
 
 #include "mms/core/error.hpp"
+#include "mms/dynamics/wind.hpp"
 
 namespace mms::dynamics {
 
@@ -33,6 +34,11 @@ concept HasDerivative = requires(const M& m, const typename M::State& x, const t
 /// plant simulator updates the model's wind between steps (see FixedWing::set_wind).
 template <class M>
 concept Dynamics = detail::HasStateTypes<M> && detail::HasDerivative<M>;
+
+/// Optional: the model's wind is set between predictions (a plant simulator's steady wind and gust
+/// each step; the NMPC's prediction model the estimated wind at each solve).
+template <class M>
+concept TakesWind = requires(M& m, const Wind& w) { m.set_wind(w); };
 
 /// Optional: the model publishes box bounds on its controls (the NMPC's eq. 12).
 template <class M>

@@ -17,6 +17,13 @@
 //    the controller measures. IdentityObservation (default) only fits a plant whose State is the
 //    model's: any other plant without an observation does not compile, naming ObservationFor.
 //    Optional `obs.actuate(u_model) -> Plant::Control` when the control types differ.
+//
+// The controller's wind: every step the air-data sensors (GNSS velocity, airspeed, flow angles,
+// attitude, with noise) feed a wind estimator (sensing/wind_estimator.hpp); before every solve its
+// estimate becomes the prediction model's wind (when the model takes one, dynamics::TakesWind) and
+// the wind the reference is re-timed in. The true wind reaches the controller only when asked
+// (WindSource::oracle, for studies); WindSource::still_air is the paper's (ground velocity taken
+// for air velocity). The corridor (mission/corridor.hpp) is measured on every step.
 #pragma once
 
 #include <algorithm>
@@ -34,10 +41,14 @@
 #include "mms/control/nmpc.hpp"
 #include "mms/core/error.hpp"
 #include "mms/core/frames.hpp"
+#include "mms/core/random.hpp"
+#include "mms/dynamics/concepts.hpp"
 #include "mms/dynamics/integrators.hpp"
 #include "mms/dynamics/wind.hpp"
 #include "mms/guidance/reference.hpp"
+#include "mms/mission/corridor.hpp"
 #include "mms/mission/flight_log.hpp"
+#include "mms/sensing/wind_estimator.hpp"
 #include "mms/terrain/elevation_grid.hpp"
 
 namespace mms::mission {
@@ -91,6 +102,45 @@ struct NoSupervisor {
     }
 };
 
+/// Where the controller's wind comes from.
+enum class WindSource : int {
+    estimated = 0, ///< the wind estimator on the (noisy) air data: the default
+    oracle = 1,    ///< the true steady wind, for studies only
+    still_air = 2, ///< none: the prediction model in still air (ground velocity taken for air velocity)
+};
+
+inline std::string_view to_string(WindSource w) noexcept
+{
+    switch (w) {
+    case WindSource::estimated: return "estimated";
+    case WindSource::oracle: return "oracle";
+    case WindSource::still_air: return "still_air";
+    }
+    return "?";
+}
+
+/// The wind source by name (estimated | oracle | still_air); mms::Error on any other.
+inline WindSource wind_source_from_string(std::string_view name)
+{
+    if (name == "estimated") return WindSource::estimated;
+    if (name == "oracle") return WindSource::oracle;
+    MMS_CHECK(name == "still_air" || name == "still-air", "wind source must be estimated, oracle or still_air, got '",
+              std::string(name), "'");
+    return WindSource::still_air;
+}
+
+struct WindEstimationSettings {
+    WindSource source = WindSource::estimated;
+    sensing::WindEstimatorSettings estimator{};
+    sensing::AirDataNoise noise{};
+
+    void validate() const
+    {
+        estimator.validate();
+        noise.validate();
+    }
+};
+
 struct ClosedLoopSettings {
     double duration_s = 120.0;  ///< time limit
     double solve_hz = 1.0;      ///< controller rate (the paper: 1 Hz); f_int / solve_hz must be whole
@@ -100,9 +150,11 @@ struct ClosedLoopSettings {
     bool stop_at_path_end = true;
     dynamics::Wind wind{};      ///< steady wind on the plant only
     std::optional<dynamics::DrydenParams> turbulence{}; ///< Dryden gusts on the plant only
-    std::uint64_t seed = 0;     ///< turbulence seed
+    std::uint64_t seed = 0;     ///< turbulence seed (the air-data noise: its stream 1)
     int log_every = 1;          ///< keep every n-th step in the trajectory (summary uses all)
     guidance::ReferenceSettings reference{};
+    WindEstimationSettings wind_estimation{};
+    CorridorSettings corridor{};
 
     void validate() const
     {
@@ -115,6 +167,8 @@ struct ClosedLoopSettings {
         wind.validate();
         if (turbulence) turbulence->validate();
         reference.validate();
+        wind_estimation.validate();
+        corridor.validate();
     }
 };
 
@@ -144,7 +198,7 @@ public:
                   ctl_.horizon().integration_hz, " Hz / solve rate ", settings_.solve_hz,
                   " Hz must be a whole number >= 1");
         steps_per_solve_ = static_cast<int>(std::lround(per));
-        if constexpr (!requires(Plant& p, const dynamics::Wind& w) { p.set_wind(w); })
+        if constexpr (!dynamics::TakesWind<Plant>)
             MMS_CHECK(settings_.wind.steady_ned.isZero() && !settings_.turbulence,
                       "ClosedLoop: the plant has no set_wind(): wind and turbulence need a plant that takes them");
     }
@@ -158,8 +212,15 @@ public:
     {
         MMS_CHECK(x0.allFinite() && u0.allFinite(), "ClosedLoop::run: non-finite initial state or command");
         const double dt = ctl_.dt();
-        RunState s{guidance::PathReference(path_, settings_.reference, start_path_t_s), {}, {},
-                   SummaryAccumulator(settings_.settle_s), {}, plant_, x0};
+        RunState s{guidance::PathReference(path_, settings_.reference, start_path_t_s),
+                   {},
+                   {},
+                   SummaryAccumulator(settings_.settle_s, settings_.corridor),
+                   {},
+                   plant_,
+                   x0,
+                   sensing::WindEstimator(settings_.wind_estimation.estimator),
+                   sensing::AirDataSensors(settings_.wind_estimation.noise, Rng::stream(settings_.seed, 1)())};
         s.log.command_columns = command_column_names<Plant>();
         if constexpr (requires { supervisor_.columns(); }) s.log.extra_columns = supervisor_.columns();
         s.extra.resize(s.log.extra_columns.size());
@@ -172,6 +233,7 @@ public:
             using control::flight_sample; // unqualified below: a user's model's overload is found by ADL
             const control::FlightSample f = flight_sample(s.plant, s.x);
             const double clearance = clearance_at(local_from_ned(f.position_ned));
+            estimate_wind(s, f, i == 0 ? 0.0 : dt);
             Stop stop = stop_before_step(s, i, t, f, clearance, max_steps);
             const bool solve_now = !stop && i % steps_per_solve_ == 0;
             if (solve_now) stop = solve_at(s, i, t, f);
@@ -197,6 +259,9 @@ private:
         std::optional<dynamics::DrydenTurbulence> dryden;
         Plant plant;
         PlantState x;
+        sensing::WindEstimator wind_estimator;
+        sensing::AirDataSensors sensors;
+        Vec3 controller_wind = Vec3::Zero(); ///< the wind of the last solve's model and reference
         int last_solve = -1;
         double cost = std::numeric_limits<double>::quiet_NaN(), solve_ms = std::numeric_limits<double>::quiet_NaN();
         std::int64_t evaluations = 0;
@@ -229,11 +294,39 @@ private:
         return std::nullopt;
     }
 
+    /// The air data of step i (the plant's truth through the sensors) into the wind estimator.
+    void estimate_wind(RunState& s, const control::FlightSample& f, double dt)
+    {
+        if (settings_.wind_estimation.source != WindSource::estimated) return;
+        sensing::AirDataMeasurement m;
+        m.ground_velocity_ned = f.velocity_ned;
+        m.airspeed = f.airspeed;
+        m.alpha = f.alpha;
+        m.beta = f.beta;
+        m.phi = f.phi;
+        m.theta = f.theta;
+        m.psi = f.psi;
+        s.wind_estimator.update(dt, s.sensors.measure(m));
+    }
+
+    /// The wind the controller is given for the solve at t: its model's and the reference's.
+    void give_controller_wind(RunState& s, double t)
+    {
+        switch (settings_.wind_estimation.source) {
+        case WindSource::estimated: s.controller_wind = s.wind_estimator.estimate(); break;
+        case WindSource::oracle: s.controller_wind = settings_.wind.steady_ned; break;
+        case WindSource::still_air: s.controller_wind = Vec3::Zero(); break;
+        }
+        if constexpr (dynamics::TakesWind<Model>) ctl_.model().set_wind(dynamics::Wind{s.controller_wind, Vec3::Zero()});
+        s.pref.set_wind(t, s.controller_wind);
+    }
+
     /// The solve at step i: observe, fill the reference window, let the supervisor set the cost,
     /// solve. A mms::Error ends the flight (returned as the stop).
     Stop solve_at(RunState& s, std::int64_t i, double t, const control::FlightSample& f)
     {
         try {
+            give_controller_wind(s, t);
             using control::flight_sample;
             const typename Model::State xm = obs_.observe(s.plant, s.x);
             const Vec3 mpos = flight_sample(ctl_.model(), xm).position_ned;
@@ -260,15 +353,21 @@ private:
     {
         const guidance::ReferencePoint ref = reference_for_step(s, i, t);
         const Vec3 pos = local_from_ned(f.position_ned), rpos = local_from_ned(ref.position_ned);
-        s.acc.add_step(t, pos - rpos, s.pref.distance_near(f.position_ned, s.pref.path_time(t)), f.beta, clearance);
+        const Vec3 off = s.pref.offset_near(f.position_ned, s.pref.path_time(t));
+        s.acc.add_step(t, pos - rpos, off.norm(), f.beta, clearance);
+        s.acc.add_corridor(t, ctl_.dt(), mode() == 0, off);
+        const double wind_error = (s.controller_wind - settings_.wind.steady_ned).norm();
+        s.acc.add_wind_error(t, wind_error);
         if (i % settings_.log_every != 0 && !last) return;
         if constexpr (requires { supervisor_.columns(); }) {
             const StepView<Plant> view{t, s.x, f, ref};
             supervisor_.log(view, std::span<double>(s.extra));
         }
-        s.log.add_row(make_row(t, mode(), rpos, pos, f, u, s.cost, solve_now ? s.solve_ms : 0.0,
-                               solve_now ? s.evaluations : 0, clearance),
-                      s.extra);
+        TrajectoryRow row = make_row(t, mode(), rpos, pos, f, u, s.cost, solve_now ? s.solve_ms : 0.0,
+                                     solve_now ? s.evaluations : 0, clearance);
+        row.wind_estimate_ned = s.controller_wind;
+        row.wind_error_mps = wind_error;
+        s.log.add_row(row, s.extra);
     }
 
     static void end_flight(RunState& s, double t, StopReason why, const std::string& detail)
@@ -317,7 +416,7 @@ private:
 
     void set_plant_wind(Plant& p, const Vec3& gust_body) const
     {
-        if constexpr (requires(Plant& q, const dynamics::Wind& w) { q.set_wind(w); })
+        if constexpr (dynamics::TakesWind<Plant>)
             p.set_wind(dynamics::Wind{settings_.wind.steady_ned, gust_body});
     }
 

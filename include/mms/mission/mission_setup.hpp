@@ -28,6 +28,7 @@
 #include "mms/core/thread_pool.hpp"
 #include "mms/dynamics.hpp"
 #include "mms/mission/closed_loop.hpp"
+#include "mms/mission/flight_setup.hpp"
 #include "mms/mission/planner_limits.hpp"
 #include "mms/mission/sense_and_avoid.hpp"
 #include "mms/optim.hpp"
@@ -123,6 +124,7 @@ struct FlightSettings {
     double default_obstacle_ahead_m = 2500.0; ///< on the path, this far along it (detected at 2 km)
     double time_margin_s = 30.0;     ///< duration_s 0: default_time_limit_s (the path's duration in the wind) plus this
     int log_every = 2;               ///< trajectory.csv at 20 Hz (the summary uses every step)
+    CorridorSettings corridor{};     ///< the promise the verdict keeps (mission/corridor.hpp)
 };
 
 /// The flight's time limit when none is given: the path's duration at the ground speed the full
@@ -144,13 +146,6 @@ inline double default_time_limit_s(const planning::Path& path, double wind_mps, 
     return path.duration() * v / ground + margin_s;
 }
 
-/// Offsets of the initial state from the trim at the path's start (the campaign's dispersions).
-struct InitialOffset {
-    Vec3 position_m = Vec3::Zero(); ///< local frame
-    double heading_rad = 0.0;
-    double airspeed_mps = 0.0;
-};
-
 /// What varies from one flight to the next.
 struct FlightConditions {
     std::string optimizer = "ga";    ///< NMPC horizon search: ga | pcx | rs | cem
@@ -159,6 +154,7 @@ struct FlightConditions {
     std::string turbulence = "none"; ///< none | light | moderate (Dryden, medium altitude)
     double duration_s = 0.0;         ///< 0: default_time_limit_s
     std::size_t threads = 0;         ///< NMPC worker threads (0: the hardware's)
+    WindSource wind_source = WindSource::estimated; ///< the controller's wind (oracle: studies only)
     InitialOffset offset;
     bool progress = false;           ///< a progress line on stderr (only when it is a terminal)
 };
@@ -205,79 +201,12 @@ struct ProgressSupervisor {
     }
 };
 
-/// The horizon optimizer by name, seeded from the flight's seed.
-inline optim::AnyOptimizer make_optimizer(const std::string& name, std::uint64_t seed)
-{
-    const std::uint64_t s = Rng::stream(seed, 1)();
-    if (name == "pcx") {
-        optim::GeneticAlgorithmSettings g;
-        g.seed = s;
-        return optim::AnyOptimizer(optim::GeneticAlgorithm<optim::PcxG3>(g));
-    }
-    if (name == "rs") {
-        optim::RandomShootingSettings r;
-        r.samples = 48;
-        r.seed = s;
-        return optim::AnyOptimizer(optim::RandomShooting(r));
-    }
-    if (name == "cem") {
-        optim::CrossEntropySettings c;
-        c.seed = s;
-        return optim::AnyOptimizer(optim::CrossEntropy(c));
-    }
-    MMS_CHECK(name == "ga", "optimizer must be ga, pcx, rs or cem, got '", name, "'");
-    optim::GeneticAlgorithmSettings g;
-    g.seed = s;
-    return optim::AnyOptimizer(optim::GeneticAlgorithm<>(g));
-}
-
-/// Steady wind of `speed` blowing FROM `from_deg` (deg from north), i.e. the air moving towards
-/// the opposite direction (NED velocity of the air).
-inline dynamics::Wind steady_wind(double speed_mps, double from_deg)
-{
-    dynamics::Wind w;
-    const double from = deg_to_rad(from_deg);
-    w.steady_ned = Vec3(-speed_mps * std::cos(from), -speed_mps * std::sin(from), 0.0);
-    return w;
-}
-
-/// The Dryden parameters of a turbulence name (none: no turbulence).
-inline std::optional<dynamics::DrydenParams> turbulence_params(const std::string& name)
-{
-    if (name == "light") return dynamics::DrydenParams::medium_altitude_light();
-    if (name == "moderate") return dynamics::DrydenParams::medium_altitude_moderate();
-    MMS_CHECK(name == "none", "turbulence must be none, light or moderate, got '", name, "'");
-    return std::nullopt;
-}
-
 struct FlightOutcome {
     FlightLog log;
     SenseAndAvoidSummary sa;
     double wall_s = 0.0;
     double trim_throttle = 0.0;
 };
-
-/// The initial plant state: the trim at the path's start, moved by `off`, with the body
-/// velocity set so the airspeed is the trim's plus the offset in the steady wind (the aircraft
-/// starts flying in the air mass, not with a wind step at t = 0).
-inline dynamics::Aerosonde::State initial_state(const dynamics::TrimResult<dynamics::Aerosonde>& trim,
-                                                const planning::Waypoint& w0, const InitialOffset& off,
-                                                const dynamics::Wind& wind)
-{
-    auto x0 = trim.state;
-    const Vec3 ned = ned_from_local(w0.position + off.position_m);
-    x0[dynamics::idx::x] = ned.x();
-    x0[dynamics::idx::y] = ned.y();
-    x0[dynamics::idx::z] = ned.z();
-    if (off.heading_rad != 0.0) x0[dynamics::idx::psi] = wrap_pi(x0[dynamics::idx::psi] + off.heading_rad);
-    const Vec3 v_air_body(x0[dynamics::idx::u], x0[dynamics::idx::v], x0[dynamics::idx::w]);
-    const double va = v_air_body.norm();
-    const Vec3 v_air = v_air_body * ((va + off.airspeed_mps) / va);
-    const Eigen::Matrix3d r = ned_from_body(x0[dynamics::idx::phi], x0[dynamics::idx::theta], x0[dynamics::idx::psi]);
-    const Vec3 v_ground_body = v_air + r.transpose() * wind.steady_ned;
-    for (int k = 0; k < 3; ++k) x0[dynamics::idx::u + k] = v_ground_body[k];
-    return x0;
-}
 
 /// Flies `path` over the scenario with the NMPC (tracking cost with the terrain and feature
 /// terms) and sense & avoid. `plant`: the aircraft flown, when it is not the controller's model
@@ -287,15 +216,6 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
                          const dynamics::Aerosonde* plant = nullptr)
 {
     const auto model = dynamics::make_aerosonde();
-    const planning::Waypoint w0 = path.dense().front();
-    dynamics::TrimTarget tt;
-    tt.airspeed = w0.speed;
-    tt.altitude = w0.position.z();
-    tt.flight_path = w0.gamma;
-    tt.heading = w0.chi;
-    const auto trim = dynamics::trim(model, tt);
-    MMS_CHECK(static_cast<bool>(trim), "no trim of the Aerosonde at the start (", w0.speed, " m/s, ",
-              w0.position.z(), " m): ", dynamics::to_string(trim.status));
     mission::ClosedLoopSettings cs;
     cs.duration_s = c.duration_s > 0.0 ? c.duration_s : default_time_limit_s(path, c.wind_mps, fs.time_margin_s);
     cs.solve_hz = fs.solve_hz;
@@ -304,7 +224,11 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     cs.turbulence = turbulence_params(c.turbulence);
     cs.seed = Rng::stream(c.seed, 2)();
     cs.log_every = fs.log_every;
-    const auto x0 = initial_state(trim, w0, c.offset, cs.wind);
+    cs.wind_estimation.source = c.wind_source;
+    cs.corridor = fs.corridor;
+    const StartOnPath start = start_on_path(model, path, cs.wind.steady_ned, c.offset);
+    const auto& trim = start.trim;
+    const auto& x0 = start.x0;
 
     // The mission trims once, level, at the start and flies hundreds of seconds at other
     // altitudes, in turns and around obstacles: re-centre the pitch reference on the measured
@@ -356,15 +280,20 @@ inline sensing::Obstacle default_obstacle(const planning::Path& path, const Flig
 
 /// A mission's verdict. Success ("ok") = the flight ended at the path's end (no time limit, no
 /// error, no supervisor stop) inside the goal region (planner tolerances), the clearance above
-/// the terrain stayed > 0 (no contact) and no obstacle was entered (separation to its surface
-/// > 0, no collision flagged by sense & avoid).
+/// the terrain stayed > 0 (no contact), no obstacle was entered (separation to its surface
+/// > 0, no collision flagged by sense & avoid), and the plan's promise held: the corridor about
+/// the path while tracking (mission/corridor.hpp) and a terrain clearance of at least the planned
+/// one minus the corridor's allowance over the whole flight ("corridor_violation" otherwise).
 struct Verdict {
     double goal_horizontal_error_m = 0.0, goal_altitude_error_m = 0.0;
     bool goal_reached = false, terrain_ok = false, obstacles_ok = false;
-    std::string status; ///< "ok" or what went wrong first (terrain, obstacle, stop, goal)
+    bool corridor_ok = false, clearance_promise_ok = false;
+    double promised_clearance_m = 0.0; ///< planned clearance minus the allowance
+    std::string status; ///< "ok" or what went wrong first (terrain, obstacle, corridor, stop, goal)
 };
 
-inline Verdict judge(const FlightOutcome& f, const Scenario& sc, const PlanningSettings& ps)
+inline Verdict judge(const FlightOutcome& f, const Scenario& sc, const PlanningSettings& ps,
+                     const CorridorSettings& corridor = {})
 {
     Verdict v;
     const auto& sum = f.log.summary;
@@ -374,10 +303,15 @@ inline Verdict judge(const FlightOutcome& f, const Scenario& sc, const PlanningS
     v.goal_reached = v.goal_horizontal_error_m <= ps.goal_tolerance_m && v.goal_altitude_error_m <= ps.goal_altitude_tolerance_m;
     v.terrain_ok = sum.min_clearance_m > 0.0;
     v.obstacles_ok = !f.sa.collided && f.sa.min_separation_m > 0.0;
+    v.corridor_ok = sum.corridor.held();
+    v.promised_clearance_m = ps.clearance_m - corridor.clearance_allowance_m;
+    v.clearance_promise_ok = sum.min_clearance_m >= v.promised_clearance_m;
     if (!v.terrain_ok)
         v.status = "terrain violation";
     else if (!v.obstacles_ok)
         v.status = "obstacle violation";
+    else if (!v.corridor_ok || !v.clearance_promise_ok)
+        v.status = "corridor_violation";
     else if (sum.stop != StopReason::path_end)
         v.status = "stopped: " + std::string(to_string(sum.stop));
     else if (!v.goal_reached)

@@ -1,0 +1,138 @@
+// mms/mission/flight_setup.hpp — the flight kit: what every program that flies the Aerosonde
+// sets up the same way. The horizon optimizer by name, the steady wind and the Dryden turbulence
+// by name (one table), and the trimmed start on a path in the air mass: trimmed at the path's
+// airspeed and climb angle, headed into the wind (crabbed) so that its ground track starts along
+// the path's course, with the body velocity over the ground (the plant's state) that flight in
+// that air mass gives, so the aircraft starts flying in the wind, not with a wind step at t = 0.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "mms/core/angles.hpp"
+#include "mms/core/error.hpp"
+#include "mms/core/frames.hpp"
+#include "mms/core/random.hpp"
+#include "mms/dynamics/fixed_wing.hpp"
+#include "mms/dynamics/trim.hpp"
+#include "mms/dynamics/wind.hpp"
+#include "mms/guidance/reference.hpp"
+#include "mms/optim.hpp"
+#include "mms/planning/path.hpp"
+
+namespace mms::mission {
+
+/// The horizon optimizer by name, seeded from the flight's seed (its stream 1).
+inline optim::AnyOptimizer make_optimizer(const std::string& name, std::uint64_t seed)
+{
+    const std::uint64_t s = Rng::stream(seed, 1)();
+    if (name == "pcx") {
+        optim::GeneticAlgorithmSettings g;
+        g.seed = s;
+        return optim::AnyOptimizer(optim::GeneticAlgorithm<optim::PcxG3>(g));
+    }
+    if (name == "rs") {
+        optim::RandomShootingSettings r;
+        r.samples = 48;
+        r.seed = s;
+        return optim::AnyOptimizer(optim::RandomShooting(r));
+    }
+    if (name == "cem") {
+        optim::CrossEntropySettings c;
+        c.seed = s;
+        return optim::AnyOptimizer(optim::CrossEntropy(c));
+    }
+    MMS_CHECK(name == "ga", "optimizer must be ga, pcx, rs or cem, got '", name, "'");
+    optim::GeneticAlgorithmSettings g;
+    g.seed = s;
+    return optim::AnyOptimizer(optim::GeneticAlgorithm<>(g));
+}
+
+/// Steady wind of `speed` blowing FROM `from_deg` (deg from north), i.e. the air moving towards
+/// the opposite direction (NED velocity of the air).
+inline dynamics::Wind steady_wind(double speed_mps, double from_deg)
+{
+    MMS_CHECK(std::isfinite(speed_mps) && speed_mps >= 0.0 && std::isfinite(from_deg),
+              "wind: speed must be >= 0 and finite, direction finite; got ", speed_mps, " m/s from ", from_deg, " deg");
+    dynamics::Wind w;
+    const double from = deg_to_rad(from_deg);
+    w.steady_ned = Vec3(-speed_mps * std::cos(from), -speed_mps * std::sin(from), 0.0);
+    return w;
+}
+
+/// The Dryden parameters of a turbulence name (none: no turbulence). The missions fly 100-1000 m
+/// above the terrain: the medium-altitude table.
+inline std::optional<dynamics::DrydenParams> turbulence_params(const std::string& name)
+{
+    if (name == "light") return dynamics::DrydenParams::medium_altitude_light();
+    if (name == "moderate") return dynamics::DrydenParams::medium_altitude_moderate();
+    MMS_CHECK(name == "none", "turbulence must be none, light or moderate, got '", name, "'");
+    return std::nullopt;
+}
+
+/// Offsets of the initial state from the trim at the path's start (the campaign's dispersions, the
+/// tracking task's start below the path).
+struct InitialOffset {
+    Vec3 position_m = Vec3::Zero(); ///< local frame (z up)
+    double heading_rad = 0.0;
+    double airspeed_mps = 0.0;
+};
+
+/// The trimmed start: the trim (its control is the NMPC's warm start) and the plant state.
+struct StartOnPath {
+    dynamics::TrimResult<dynamics::Aerosonde> trim;
+    dynamics::Aerosonde::State x0;
+    double crab_rad = 0.0; ///< heading minus the path's course
+};
+
+/// The Aerosonde trimmed at the path's first sample in the steady wind `wind_ned`: the air-mass
+/// velocity (airspeed the path's, direction the one whose sum with the wind runs along the path's
+/// course and climb, guidance::ground_speed_in_wind) gives the trim's heading and climb angle;
+/// `in_turn` trims in the path's initial turn rate (the paper's start "in trim"). The state's body
+/// velocity is over the ground (air velocity plus the wind), as the plant integrates it.
+inline StartOnPath start_on_path(const dynamics::Aerosonde& model, const planning::Path& path, const Vec3& wind_ned,
+                                 const InitialOffset& off = {}, bool in_turn = false)
+{
+    MMS_CHECK(!path.dense().empty(), "start_on_path: the path is empty");
+    MMS_CHECK(wind_ned.allFinite(), "start_on_path: non-finite wind");
+    const planning::Waypoint w0 = path.dense().front();
+    const Vec3 d = guidance::direction_ned(w0.chi, w0.gamma);
+    const double vg = guidance::ground_speed_in_wind(d, w0.speed, wind_ned);
+    const Vec3 air = vg * d - wind_ned;
+    // The wind triangle has no solution when the wind blows harder against the track than the
+    // airspeed (ground_speed_in_wind then keeps a floor, and |air| is not the airspeed).
+    MMS_CHECK(std::abs(air.norm() - w0.speed) <= 1e-6 * w0.speed, "start_on_path: a ", wind_ned.norm(),
+              " m/s wind leaves no flight along the path's start at its ", w0.speed, " m/s");
+    dynamics::TrimTarget tt;
+    tt.airspeed = w0.speed;
+    tt.altitude = w0.position.z();
+    tt.heading = std::atan2(air.y(), air.x());
+    tt.flight_path = std::asin(std::clamp(-air.z() / air.norm(), -1.0, 1.0));
+    if (in_turn) {
+        const double chi_rate = angle_diff(path.sample(1.0).chi, w0.chi) / 1.0;
+        if (std::abs(chi_rate) > 1e-4) tt.turn_radius = w0.speed / chi_rate;
+    }
+    StartOnPath st{dynamics::trim(model, tt), {}, angle_diff(tt.heading, w0.chi)};
+    MMS_CHECK(static_cast<bool>(st.trim), "no trim of the Aerosonde at the path's start (", w0.speed, " m/s, ",
+              w0.position.z(), " m): ", dynamics::to_string(st.trim.status));
+    auto& x0 = st.x0;
+    x0 = st.trim.state;
+    namespace ix = dynamics::idx;
+    const Vec3 ned = ned_from_local(w0.position + off.position_m);
+    x0[ix::x] = ned.x();
+    x0[ix::y] = ned.y();
+    x0[ix::z] = ned.z();
+    if (off.heading_rad != 0.0) x0[ix::psi] = wrap_pi(x0[ix::psi] + off.heading_rad);
+    const Vec3 v_air_body(x0[ix::u], x0[ix::v], x0[ix::w]);
+    const double va = v_air_body.norm();
+    const Vec3 v_air = v_air_body * ((va + off.airspeed_mps) / va);
+    const Eigen::Matrix3d r = ned_from_body(x0[ix::phi], x0[ix::theta], x0[ix::psi]);
+    const Vec3 v_ground_body = v_air + r.transpose() * wind_ned;
+    for (int k = 0; k < 3; ++k) x0[ix::u + k] = v_ground_body[k];
+    return st;
+}
+
+} // namespace mms::mission
