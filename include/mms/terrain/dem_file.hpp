@@ -2,6 +2,9 @@
 // load_terrain dispatches on the extension (.hgt: geographic SRTM tile, cropped to a lat/lon
 // window and resampled into the map frame about a WGS84 origin; .asc: metric grid), so examples
 // and users get the terrain of the paper's section 5 from their own data.
+//
+// Not for planning: the grid samples the source at its nodes and misses the peaks between them
+// (21.6 m on the Aosta tile at 90 m); plan on load_planning_terrain (planning_terrain.hpp).
 #pragma once
 
 #include <algorithm>

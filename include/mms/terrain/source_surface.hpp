@@ -42,6 +42,9 @@ public:
     }
 
     bool geographic() const noexcept { return plane_.has_value(); }
+    /// True when default-constructed: no surface to measure on (users check, rather than read
+    /// every point as outside it and so never in contact).
+    bool empty() const noexcept { return !geographic() && metric_.rows() == 0; }
     const ElevationGrid& metric_grid() const noexcept { return metric_; }
     const GeoGrid& geo_grid() const noexcept { return geo_; }
     double max_elevation() const noexcept
