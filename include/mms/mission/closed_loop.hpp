@@ -39,6 +39,7 @@
 #include "mms/guidance/reference.hpp"
 #include "mms/mission/flight_log.hpp"
 #include "mms/terrain/elevation_grid.hpp"
+#include "mms/terrain/source_surface.hpp"
 
 namespace mms::mission {
 
@@ -96,6 +97,9 @@ struct ClosedLoopSettings {
     double solve_hz = 1.0;      ///< controller rate (the paper: 1 Hz); f_int / solve_hz must be whole
     double settle_s = 5.0;      ///< the summary's tracking figures start here (the paper: after 5 s)
     const terrain::ElevationGrid* terrain = nullptr; ///< clearance log and stop condition
+    /// When set, the clearance log and stop condition use it instead of `terrain`: the DEM as
+    /// read, which a grid resampled for planning only approximates.
+    const terrain::SourceSurface* terrain_source = nullptr;
     double min_clearance_m = 0.0; ///< stop when the clearance falls below this (0: terrain contact)
     bool stop_at_path_end = true;
     dynamics::Wind wind{};      ///< steady wind on the plant only
@@ -323,6 +327,8 @@ private:
 
     double clearance_at(const Vec3& pos) const
     {
+        if (const auto* src = settings_.terrain_source)
+            return src->contains(pos.x(), pos.y()) ? src->clearance(pos) : std::numeric_limits<double>::infinity();
         const auto* g = settings_.terrain;
         if (!g || !g->contains(pos.x(), pos.y())) return std::numeric_limits<double>::infinity();
         return pos.z() - g->elevation_unchecked(pos.x(), pos.y());
