@@ -112,8 +112,9 @@ Leg make_leg(const Options& o)
     Leg leg;
     auto v = terrain::make_synthetic_valley();
     auto& sc = leg.scenario;
-    sc.grid = std::move(v.grid);
-    sc.source = "embedded synthetic valley (make_synthetic_valley defaults)";
+    // The valley is its own source: plans and flights are measured on the grid itself.
+    mission::set_terrain(sc, terrain::planning_terrain_from_grid(
+                                 std::move(v.grid), "embedded synthetic valley (make_synthetic_valley defaults)"));
     sc.start = v.start;
     const Vec3 mid = v.centreline.size() > 2 ? v.centreline[2] : v.exit;
     sc.goal = Vec3(mid.x(), mid.y(), sc.grid.elevation(mid.x(), mid.y()) + terrain::SyntheticValleyParams{}.start_agl_m);
@@ -358,7 +359,9 @@ io::Json summary_from_lines(const std::vector<std::string>& lines, const Options
             {"solve_hz", o.solve_hz},
             {"success_definition", "the flight ends at the path's end (no time limit, error or supervisor stop) "
                                    "inside the goal region (300 m horizontal, 150 m vertical), with terrain "
-                                   "clearance > 0 throughout and no obstacle entered (separation to its surface > 0)"}};
+                                   "clearance > 0 throughout and no obstacle entered (separation to its surface > 0)"},
+            {"terrain", "the embedded synthetic valley: its grid is its own source, so min_clearance_m is on the "
+                        "terrain the planner searched and the aircraft flies over"}};
 }
 
 /// Writes campaign.csv and summary.json (summary last) through temporary names.

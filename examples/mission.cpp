@@ -1,7 +1,10 @@
 // mission — the main job: the paper's Fig. 1 in one run. The Path Planner (Kinematic A*, section 2)
 // plans the way out over a DEM (the embedded synthetic valley, or a .hgt / .asc given with --dem)
 // within the aircraft's limits, the plan is exported for a ground station, and the result is
-// written to --out DIR (default out/mission):
+// written to --out DIR (default out/mission). A loaded DEM is searched on its conservative grid
+// and every clearance figure (verifier, export, flight, contact) is measured on the source DEM
+// (terrain::load_planning_terrain through mission::set_terrain); summary.json says so per figure.
+// Outputs:
 //   path.csv, path_dense.csv, terrain.csv, obstacles.csv, summary.json (status, figures, every
 //   parameter, the seed), path.plan (QGroundControl), path.waypoints (QGC WPL 110), path.geojson.
 // Options: flags (--help) or a JSON config (--config FILE, same keys as the flags; flags win).
@@ -34,7 +37,7 @@
 #include "mms/optim.hpp"
 #include "mms/planning.hpp"
 #include "mms/terrain.hpp"
-#include "mms/terrain/dem_file.hpp"
+#include "mms/terrain/planning_terrain.hpp"
 
 namespace {
 
@@ -91,7 +94,8 @@ Vec3 to_local(const std::vector<double>& v, const Scenario& s)
     return s.geo ? s.geo->to_local(v[0], v[1], v[2]) : Vec3(v[0], v[1], v[2]);
 }
 
-/// Throws unless p is inside the terrain and at least `clearance` above it.
+/// Throws unless p is inside the terrain and at least `clearance` above it: on the planning grid,
+/// which is on or above the source, so the point clears the source too.
 void require_above_terrain(const Scenario& s, const Vec3& p, double clearance, const char* what,
                            const std::string& given)
 {
@@ -105,7 +109,8 @@ void require_above_terrain(const Scenario& s, const Vec3& p, double clearance, c
               " m above the terrain, less than the minimum clearance ", clearance, " m");
 }
 
-/// Geographic tile: checks start/goal lie inside it, loads a window around them in the map frame.
+/// Geographic tile: checks start/goal lie inside it, loads a window around them in the map frame
+/// for planning (the conservative grid and the source surface).
 void load_geographic(Scenario& s, const io::MissionOptions& o, const PlanningSettings& ps,
                      std::vector<double>& st, std::vector<double>& gl)
 {
@@ -120,20 +125,7 @@ void load_geographic(Scenario& s, const io::MissionOptions& o, const PlanningSet
                   " (lat ", num(lat), ", lon ", num(lon), ") is outside the tile ", terrain::hgt_tile_name(id), " (lat [",
                   id.lat_deg, ", ", id.lat_deg + 1, "], lon [", id.lon_deg, ", ", id.lon_deg + 1, "])");
     }
-    const double dlat = ps.crop_margin_m / 111320.0;
-    const double dlon = dlat / std::cos(deg_to_rad(0.5 * (st[0] + gl[0])));
-    terrain::LatLonWindow w;
-    w.lat_min_deg = std::max<double>(id.lat_deg, std::min(st[0], gl[0]) - dlat);
-    w.lat_max_deg = std::min<double>(id.lat_deg + 1, std::max(st[0], gl[0]) + dlat);
-    w.lon_min_deg = std::max<double>(id.lon_deg, std::min(st[1], gl[1]) - dlon);
-    w.lon_max_deg = std::min<double>(id.lon_deg + 1, std::max(st[1], gl[1]) + dlon);
-    terrain::TerrainLoadOptions lo;
-    lo.spacing_m = ps.dem_spacing_m;
-    lo.crop_latlon = w;
-    auto t = terrain::load_terrain(o.dem, lo);
-    s.grid = std::move(t.grid);
-    s.geo = t.geo;
-    s.source = t.source;
+    mission::set_terrain(s, mission::load_tile_terrain(o.dem, st[0], st[1], gl[0], gl[1], ps));
 }
 
 Scenario load_scenario(const io::MissionOptions& o, const PlanningSettings& ps)
@@ -143,8 +135,8 @@ Scenario load_scenario(const io::MissionOptions& o, const PlanningSettings& ps)
     const char* metric = "x_m,y_m,z_m";
     if (o.dem.empty()) {
         auto v = terrain::make_synthetic_valley();
-        s.grid = std::move(v.grid);
-        s.source = "embedded synthetic valley (make_synthetic_valley defaults)";
+        mission::set_terrain(s, terrain::planning_terrain_from_grid(
+                                    std::move(v.grid), "embedded synthetic valley (make_synthetic_valley defaults)"));
         st = o.start.empty() ? std::vector<double>{v.start.x(), v.start.y(), v.start.z()}
                              : parse_numbers(o.start, 3, "--start", metric);
         // Default goal: down the valley on its centreline ~10 km from the head (centreline point
@@ -168,10 +160,8 @@ Scenario load_scenario(const io::MissionOptions& o, const PlanningSettings& ps)
                       ") needs --start x,y,z and --goal x,y,z in metres");
             st = parse_numbers(o.start, 3, "--start", metric);
             gl = parse_numbers(o.goal, 3, "--goal", metric);
-            terrain::TerrainLoadOptions lo;
-            auto t = terrain::load_terrain(o.dem, lo);
-            s.grid = std::move(t.grid);
-            s.source = t.source;
+            // At its own cellsize: the grid is the source's samples.
+            mission::set_terrain(s, terrain::load_planning_terrain(o.dem));
         }
     }
     s.start = to_local(st, s);
@@ -350,25 +340,17 @@ io::Json limits_json(const PlanOutcome& r)
 }
 
 /// Writes the plan, its exports and the planning figures into `j`.
+/// Every clearance figure is measured on the source surface (the DEM as read, at its own
+/// resolution), except verifier_planning_grid: the grid the planner searched, for comparison.
 void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOutcome& r, const PlanningSettings& ps)
 {
-    const pl::KinematicModel model(r.model);
-    pl::FeasibilityLimits lim;
-    lim.speed_mps = r.model.speed_mps;
-    lim.max_turn_rate_radps = model.max_turn_rate();
-    lim.max_climb_rad = model.max_climb_angle();
-    lim.max_descent_rad = r.model.max_descent_rad;
-    lim.min_clearance_m = ps.clearance_m;
-    pl::GoalRegion goal;
-    goal.position = sc.goal;
-    goal.tolerance_m = ps.goal_tolerance_m;
-    goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
-    const auto rep = pl::verify_path(r.path, sc.grid, lim, sc.start, goal);
+    const auto rep = mission::verify_plan(sc, r, ps);
+    const auto rep_grid = mission::verify_plan(sc, r, ps, mission::VerifySurface::planning_grid);
     const auto thin = pl::thin_path(r.path, ps.thin_tolerance_m);
     double thin_clearance = std::numeric_limits<double>::infinity();
     for (std::size_t i = 1; i < thin.waypoints.size(); ++i)
-        thin_clearance = std::min(thin_clearance, terrain::min_clearance_along(sc.grid, thin.waypoints[i - 1].position,
-                                                                               thin.waypoints[i].position));
+        thin_clearance = std::min(thin_clearance, sc.surface.min_clearance_along(thin.waypoints[i - 1].position,
+                                                                                 thin.waypoints[i].position));
     j["planning"] = {{"status", std::string(pl::to_string(r.status))},
                      {"limits", limits_json(r)},
                      {"time_s", r.stats.time_s},
@@ -380,11 +362,14 @@ void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOu
                      {"waypoints", r.path.waypoints().size()},
                      {"dense_samples", r.path.dense().size()},
                      {"cost", r.cost},
-                     {"verifier", io::to_json(rep)}};
+                     {"verifier", io::to_json(rep)},
+                     {"verifier_surface", "source"},
+                     {"verifier_planning_grid", io::to_json(rep_grid)}};
     j["export"] = {{"waypoints", thin.waypoints.size()},
                    {"tolerance_m", ps.thin_tolerance_m},
                    {"max_deviation_m", thin.max_deviation_m},
                    {"min_clearance_m", io::number(thin_clearance)},
+                   {"clearance_surface", "source"},
                    {"coordinates", io::export_coordinates_note(sc.geo)}};
     io::write_path_csv(out.file("path.csv"), r.path, sc.geo);
     io::write_path_csv(out.file("path_dense.csv"), r.path, sc.geo, true);
@@ -404,6 +389,8 @@ std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc,
     const auto& sum = f.log.summary;
     const mission::Verdict v = mission::judge(f, sc, ps);
     j["flight"] = io::to_json(sum);
+    // mission::fly measures the clearance (and the contact stop) on the source at every 40 Hz step.
+    j["flight"]["clearance_surface"] = "source";
     j["flight"]["wall_s"] = f.wall_s;
     j["flight"]["real_time_factor"] = sum.flown_s / std::max(f.wall_s, 1e-9);
     j["flight"]["path_duration_s"] = path.duration();
@@ -455,6 +442,12 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     io::Json j;
     j["program"] = "mission";
     j["terrain"] = {{"source", sc.source},
+                    {"planning_grid", sc.grid_note},
+                    {"source_surface", sc.surface_note},
+                    {"surfaces",
+                     "clearance figures (planning.verifier, export, flight, trajectory.csv clearance_m) are on the "
+                     "source surface; planning.verifier_planning_grid, terrain.csv, the NMPC's terrain term and "
+                     "the camera's occlusion use the planning grid"},
                     {"georeferenced", sc.geo.has_value()},
                     {"rows", sc.grid.rows()},
                     {"cols", sc.grid.cols()},

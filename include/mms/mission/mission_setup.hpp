@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <span>
@@ -50,15 +51,63 @@ struct PlanningSettings {
 };
 
 /// Where a mission flies: the terrain (local frame x north, y east, z up), start and goal, the
-/// start heading and the obstacles (static or moving at constant velocity).
+/// start heading and the obstacles (static or moving at constant velocity). The terrain comes
+/// from set_terrain, the one way: the planner searches `grid` (conservative, on or above the
+/// source), the plan is verified and the flight's clearance measured on `surface` (the source).
 struct Scenario {
-    terrain::ElevationGrid grid;
+    terrain::ElevationGrid grid;    ///< what the planner searches (and the NMPC, the camera see)
+    terrain::SourceSurface surface; ///< the DEM as read: verification, flight clearance, contact
     std::optional<terrain::LocalTangentPlane> geo;
     std::string source;
+    std::string grid_note, surface_note; ///< for the summary (terrain::PlanningTerrain's notes)
     Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
     double start_heading = 0.0;
     std::vector<sensing::Obstacle> obstacles;
 };
+
+/// The scenario's terrain from terrain loaded for planning: terrain::load_planning_terrain (a
+/// DEM file) or terrain::planning_terrain_from_grid (an in-memory grid, its own source).
+inline void set_terrain(Scenario& sc, terrain::PlanningTerrain t)
+{
+    MMS_CHECK(!t.source.empty() && t.grid.rows() > 0, "set_terrain: the planning terrain has no ",
+              t.source.empty() ? "source surface" : "grid");
+    sc.grid = std::move(t.grid);
+    sc.surface = std::move(t.source);
+    sc.geo = t.geo;
+    sc.source = std::move(t.description);
+    sc.grid_note = std::move(t.grid_note);
+    sc.surface_note = std::move(t.source_note);
+}
+
+/// A geographic tile's terrain for a mission from (start_lat, start_lon) to (goal_lat, goal_lon)
+/// (deg, both inside the tile): the tile cropped to their bounding box plus ps.crop_margin_m
+/// (kept inside the tile), loaded for planning at ps.dem_spacing_m with the map frame's origin at
+/// the window's centre. Throws mms::Error naming the file.
+inline terrain::PlanningTerrain load_tile_terrain(const std::filesystem::path& file, double start_lat,
+                                                  double start_lon, double goal_lat, double goal_lon,
+                                                  const PlanningSettings& ps)
+{
+    const terrain::HgtTileId id = terrain::parse_hgt_tile_name(file.filename().string());
+    const double dlat = ps.crop_margin_m / 111320.0;
+    const double dlon = dlat / std::cos(deg_to_rad(0.5 * (start_lat + goal_lat)));
+    terrain::LatLonWindow w;
+    w.lat_min_deg = std::max<double>(id.lat_deg, std::min(start_lat, goal_lat) - dlat);
+    w.lat_max_deg = std::min<double>(id.lat_deg + 1, std::max(start_lat, goal_lat) + dlat);
+    w.lon_min_deg = std::max<double>(id.lon_deg, std::min(start_lon, goal_lon) - dlon);
+    w.lon_max_deg = std::min<double>(id.lon_deg + 1, std::max(start_lon, goal_lon) + dlon);
+    terrain::TerrainLoadOptions lo;
+    lo.spacing_m = ps.dem_spacing_m;
+    lo.crop_latlon = w;
+    return terrain::load_planning_terrain(file, lo);
+}
+
+/// Throws unless the scenario's terrain was set (set_terrain): a missing source surface would
+/// read every point as outside it, so never in contact.
+inline void require_terrain(const Scenario& sc, const char* who)
+{
+    MMS_CHECK(!sc.surface.empty() && sc.grid.rows() > 0, who,
+              ": the scenario has no terrain (set it with mission::set_terrain)");
+}
 
 struct PlanOutcome {
     planning::PlanStatus status = planning::PlanStatus::exhausted;
@@ -88,6 +137,7 @@ inline PlannerLimits aircraft_limits(const Scenario& sc, const PlanningSettings&
 inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
 {
     namespace pl = planning;
+    require_terrain(sc, "plan");
     PlanOutcome out;
     const auto t0 = std::chrono::steady_clock::now();
     out.limits = aircraft_limits(sc, ps);
@@ -113,6 +163,40 @@ inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
     out.path = std::move(r.best.path);
     out.cost = r.astar_cost;
     return out;
+}
+
+/// The verifier's limits for a mission's plan: the planner's model (eq. 1), the clearance and
+/// the ceiling it planned with.
+inline planning::FeasibilityLimits plan_limits(const PlanOutcome& r, const PlanningSettings& ps)
+{
+    const planning::KinematicModel model(r.model);
+    planning::FeasibilityLimits lim;
+    lim.speed_mps = r.model.speed_mps;
+    lim.max_turn_rate_radps = model.max_turn_rate();
+    lim.max_climb_rad = model.max_climb_angle();
+    lim.max_descent_rad = r.model.max_descent_rad;
+    lim.min_clearance_m = ps.clearance_m;
+    lim.ceiling_m = ps.ceiling_m;
+    return lim;
+}
+
+/// Which terrain verify_plan measures the clearance on.
+enum class VerifySurface { source, planning_grid };
+
+/// The plan checked by planning::verify_path, by default on the source surface (the DEM as read,
+/// at its own resolution): what a mission reports. planning_grid: on the grid it was planned
+/// on, for comparison (on a conservative grid, a lower bound of the source's clearance).
+inline planning::FeasibilityReport verify_plan(const Scenario& sc, const PlanOutcome& r, const PlanningSettings& ps,
+                                               VerifySurface on = VerifySurface::source)
+{
+    require_terrain(sc, "verify_plan");
+    planning::GoalRegion goal;
+    goal.position = sc.goal;
+    goal.tolerance_m = ps.goal_tolerance_m;
+    goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
+    const auto lim = plan_limits(r, ps);
+    return on == VerifySurface::source ? planning::verify_path(r.path, sc.surface, lim, sc.start, goal)
+                                       : planning::verify_path(r.path, sc.grid, lim, sc.start, goal);
 }
 
 /// The flight's fixed settings (recorded in the mission's summary.json).
@@ -300,6 +384,8 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     cs.duration_s = c.duration_s > 0.0 ? c.duration_s : default_time_limit_s(path, c.wind_mps, fs.time_margin_s);
     cs.solve_hz = fs.solve_hz;
     cs.terrain = &sc.grid;
+    require_terrain(sc, "fly");
+    cs.terrain_source = &sc.surface; // clearance and contact on the DEM as read, not the grid
     cs.wind = steady_wind(c.wind_mps, c.wind_from_deg);
     cs.turbulence = turbulence_params(c.turbulence);
     cs.seed = Rng::stream(c.seed, 2)();
