@@ -57,19 +57,30 @@ struct Scenario {
     terrain::SourceSurface source;  ///< the DEM as read: what the path is verified against
     std::optional<terrain::LocalTangentPlane> geo;
     std::string description;
+    std::string grid_note, source_note; ///< for the summary (terrain::PlanningTerrain's notes)
     Vec3 start, goal;
     double start_heading = 0.0;
     bool aosta_defaults = false; ///< the default Aosta -> Pont-Saint-Martin run on a .hgt tile
 };
+
+/// The scenario's terrain from terrain loaded for planning (the one way, planning_terrain.hpp).
+void set_terrain(Scenario& s, terrain::PlanningTerrain t)
+{
+    s.grid = std::move(t.grid);
+    s.source = std::move(t.source);
+    s.geo = t.geo;
+    s.description = std::move(t.description);
+    s.grid_note = std::move(t.grid_note);
+    s.source_note = std::move(t.source_note);
+}
 
 Scenario load_scenario(const Options& o)
 {
     Scenario s;
     if (o.dem.empty()) {
         auto v = terrain::make_synthetic_valley();
-        s.grid = std::move(v.grid);
-        s.source = terrain::SourceSurface(s.grid);
-        s.description = "embedded synthetic valley (make_synthetic_valley defaults)";
+        set_terrain(s, terrain::planning_terrain_from_grid(std::move(v.grid),
+                                                           "embedded synthetic valley (make_synthetic_valley defaults)"));
         s.start = o.start.empty() ? v.start : Vec3(examples::parse_triple(o.start, "--start").data());
         s.goal = o.goal.empty() ? v.exit : Vec3(examples::parse_triple(o.goal, "--goal").data());
         if (o.start.empty() && v.centreline.size() >= 2) {
@@ -101,21 +112,14 @@ Scenario load_scenario(const Options& o)
             w.lon_min_deg = std::min(st[1], gl[1]) - dlon;
             w.lon_max_deg = std::max(st[1], gl[1]) + dlon;
             lo.crop_latlon = w;
-            auto t = terrain::load_planning_terrain(o.dem, lo);
-            s.grid = std::move(t.grid);
-            s.source = std::move(t.source);
-            s.geo = t.geo;
-            s.description = t.description;
+            set_terrain(s, terrain::load_planning_terrain(o.dem, lo));
             s.aosta_defaults = o.start.empty() && o.goal.empty();
             s.start = s.geo->to_local(st[0], st[1], st[2]);
             s.goal = s.geo->to_local(gl[0], gl[1], gl[2]);
         } else {
             MMS_CHECK(!o.start.empty() && !o.goal.empty(),
                       "a metric DEM (", o.dem, ") needs --start x,y,z and --goal x,y,z in metres");
-            auto t = terrain::load_planning_terrain(o.dem, lo);
-            s.grid = std::move(t.grid);
-            s.source = std::move(t.source);
-            s.description = t.description;
+            set_terrain(s, terrain::load_planning_terrain(o.dem, lo));
             s.start = Vec3(examples::parse_triple(o.start, "--start").data());
             s.goal = Vec3(examples::parse_triple(o.goal, "--goal").data());
         }
@@ -265,6 +269,8 @@ int run(const Options& opts, const CLI::App& app)
     j["planning_time_s"] = r.stats.time_s;
     j["search"] = io::to_json(r.stats);
     j["terrain"] = {{"source", sc.description},
+                    {"planning_grid", sc.grid_note},
+                    {"source_surface", sc.source_note},
                     {"rows", sc.grid.rows()},
                     {"cols", sc.grid.cols()},
                     {"spacing_north_m", sc.grid.geometry().spacing_north_m},
