@@ -1,7 +1,8 @@
 // bench_terrain — terrain query throughput on a 1201 x 1201 grid (an SRTM3 tile): bilinear
-// elevation queries/s, and exact segment queries/s (first intersection, minimum clearance, line
-// of sight) by segment length. Uses the real tile N45E007 from ../shared/data when present
-// (its samples at their native ~92.6 m x 64.7 m spacing), else a 1201^2 synthetic valley.
+// elevation queries/s, exact segment queries/s (first intersection, minimum clearance, line of
+// sight) by segment length, and tile loading (point-sampled, and for planning). Uses the real
+// tile N45E007 from ../shared/data when present (its samples at their native ~92.6 m x 64.7 m
+// spacing), else a 1201^2 synthetic valley.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -149,5 +150,29 @@ void BM_load_terrain_tile(benchmark::State& state)
     state.counters["samples"] = static_cast<double>(samples);
 }
 BENCHMARK(BM_load_terrain_tile)->Arg(0)->Arg(90)->Unit(benchmark::kMillisecond);
+
+/// The whole tile loaded for planning, as every planning program loads it (load_planning_terrain:
+/// the conservative grid at 90 m, each sample the source's maximum around it, and the source
+/// surface); items = planning-grid samples produced.
+void BM_load_planning_terrain_tile(benchmark::State& state)
+{
+    const std::filesystem::path tile =
+        std::filesystem::path(MMS_SHARED_DATA_DIR) / "dem/N45E007_srtm3/N45E007.hgt";
+    if (!std::filesystem::exists(tile)) {
+        state.SkipWithError("real tile absent");
+        return;
+    }
+    TerrainLoadOptions o;
+    o.spacing_m = 90.0;
+    std::size_t samples = 0;
+    for (auto _ : state) {
+        const PlanningTerrain t = load_planning_terrain(tile, o);
+        samples = t.grid.heights().size();
+        benchmark::DoNotOptimize(t.grid.heights().data());
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * samples));
+    state.counters["samples"] = static_cast<double>(samples);
+}
+BENCHMARK(BM_load_planning_terrain_tile)->Unit(benchmark::kMillisecond);
 
 } // namespace
