@@ -16,7 +16,7 @@ import math
 import os
 import sys
 
-SAME = ("program", "conditions", "campaign_seed", "missions", "leg", "solve_hz", "success_definition")
+SAME = ("program", "conditions", "campaign_seed", "missions", "leg", "solve_hz", "success_definition", "terrain")
 
 
 def fail(msg):
