@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 . scripts/deps.sh
-mms_need_packages $MMS_PKGS_BUILD $MMS_PKGS_EXAMPLES $MMS_PKGS_TESTS
+mms_need_packages $MMS_PKGS_TEST_JOB
 
 jobs=${MMS_JOBS:-$(nproc)}
 # ccache (CMake uses it when found): paths relative to the checkout, so a fresh clone elsewhere
