@@ -77,3 +77,14 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
         ${CMAKE_CURRENT_BINARY_DIR}/out/cli_bad_input ${_case} ${_needle} ${_cell})
   endforeach()
 endif()
+
+# The test job's packages: every program, data path and Python module the test scripts and these
+# registrations call comes from a Debian package scripts/test.sh installs (MMS_PKGS_TEST_JOB in
+# scripts/deps.sh) or the base system, so a fresh machine has it (issue 37: python3 came only with
+# the demo's list). Skips (77) without dpkg, fails then under CI=true. Not C++: not in the
+# sanitizer builds, the release and clang runs cover it.
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  set(_name "robustness: every program the test scripts call comes from a package scripts/test.sh installs")
+  add_test(NAME "${_name}" COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test_job_tools.sh ${PROJECT_SOURCE_DIR})
+  set_tests_properties("${_name}" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
