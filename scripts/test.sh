@@ -6,11 +6,40 @@
 #   3b. TSan build of the threaded tests + ctest
 #   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30)
 #   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
+# Then a table of each stage's wall time and the ten slowest compiles of this run (from each build
+# folder's .ninja_log). `--stage NAME` (repeatable, or a comma list) runs only those stages:
+# release, asan, clang, tsan, fuzz, consumers.
 # Ends with one line "test.sh: N passed, M failed". Exit 0 only if everything passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
+
+all_stages="release asan clang tsan fuzz consumers"
+stages=""
+while [ $# -gt 0 ]; do
+  case $1 in
+    --stage|--stage=*)
+      if [ "$1" = --stage ]; then
+        [ $# -ge 2 ] || { echo "test.sh: --stage needs a name ($all_stages)" >&2; exit 2; }
+        list=$2; shift
+      else
+        list=${1#--stage=}
+      fi
+      for st in ${list//,/ }; do
+        [[ " $all_stages " == *" $st "* ]] || { echo "test.sh: unknown stage '$st' (stages: $all_stages)" >&2; exit 2; }
+        stages+=" $st"
+      done
+      [ -n "$list" ] || { echo "test.sh: --stage needs a name ($all_stages)" >&2; exit 2; } ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
+    *) echo "test.sh: unknown argument '$1' (--stage NAME, --help)" >&2; exit 2 ;;
+  esac
+  shift
+done
+stages=${stages:-$all_stages}
+want() { [[ " $stages " == *" $1 "* ]]; }
+
 . scripts/deps.sh
+# shellcheck disable=SC2086
 mms_need_packages $MMS_PKGS_TEST_JOB
 
 jobs=${MMS_JOBS:-$(nproc)}
@@ -24,6 +53,38 @@ mkdir -p "$logs"
 passed=0
 failed=0
 t0=$(date +%s)
+stage_times=()  # "name seconds"
+ninja_marks=()  # "build-dir lines": .ninja_log length before this run's build there
+
+# stage_begin NAME / stage_end NAME: the stage's wall time for the closing table.
+stage_begin() { stage_t0=$(date +%s); }
+stage_end() { stage_times+=("$1 $(( $(date +%s) - stage_t0 ))"); }
+
+# mark_ninja DIR: remember how long DIR/.ninja_log is, so only this run's compiles are ranked.
+mark_ninja() { ninja_marks+=("$1 $( [ -f "$1/.ninja_log" ] && wc -l <"$1/.ninja_log" || echo 0)"); }
+
+# The closing report (before the last line): stage times and this run's ten slowest compiles.
+report() {
+  local e
+  if [ ${#stage_times[@]} -gt 0 ]; then
+    echo "== stage wall times"
+    for e in "${stage_times[@]}"; do printf '   %-10s %6d s\n' "${e% *}" "${e#* }"; done
+  fi
+  local m dir lines
+  for m in "${ninja_marks[@]}"; do
+    read -r dir lines <<<"$m"
+    [ -f "$dir/.ninja_log" ] || continue
+    # v5 lines: start_ms end_ms mtime output hash; a rebuilt output appears again, keep the last.
+    tail -n +"$((lines + 1))" "$dir/.ninja_log" | awk -v d="$dir" -F'\t' \
+      'NF >= 4 && $4 ~ /\.o$/ { t[$4] = $2 - $1 } END { for (o in t) printf "%d\t%s\t%s\n", t[o], d, o }'
+  done | sort -rn | head -n 10 >"$logs/slowest-compiles.txt"
+  if [ -s "$logs/slowest-compiles.txt" ]; then
+    echo "== ten slowest compiles of this run (.ninja_log)"
+    awk -F'\t' '{ d = $2; sub(/^.*\//, "", d); o = $3; sub(/^.*CMakeFiles\//, "", o); sub(/\.dir\//, ": ", o)
+                  printf "   %6.1f s  %-16s %s\n", $1 / 1000, d, o }' \
+      "$logs/slowest-compiles.txt"
+  fi
+}
 
 # run_quiet LOG CMD... : output to LOG; on failure show its tail and stop.
 run_quiet() {
@@ -31,6 +92,7 @@ run_quiet() {
   if ! "$@" >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "test.sh: FAILED: $* (log: $log)"
+    report
     echo "test.sh: $passed passed, $((failed + 1)) failed"
     exit 1
   fi
@@ -40,6 +102,7 @@ ctest_stage() {
   local preset=$1
   echo "== $preset: configure + build"
   run_quiet "$logs/$preset-configure.log" cmake --preset "$preset"
+  mark_ninja "build/$preset"
   run_quiet "$logs/$preset-build.log" cmake --build --preset "$preset" -j "$jobs"
   echo "== $preset: ctest"
   local log="$logs/$preset-ctest.log" rc=0
@@ -60,61 +123,76 @@ ctest_stage() {
   fi
 }
 
-ctest_stage release
-ctest_stage asan
-ctest_stage clang
+for preset in release asan clang; do
+  want "$preset" || continue
+  stage_begin; ctest_stage "$preset"; stage_end "$preset"
+done
 
 # ThreadSanitizer: only the tests whose code runs on a ThreadPool (optimizers, NMPC, closed loop,
 # the campaign's missions in parallel), built alone (the tsan build preset lists those targets)
 # and filtered by the tsan test preset.
-tsan_t0=$(date +%s)
-TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest_stage tsan
-echo "   tsan stage: $(( $(date +%s) - tsan_t0 )) s"
+if want tsan; then
+  stage_begin
+  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest_stage tsan
+  stage_end tsan
+fi
 
 # Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time.
-echo "== fuzz: ${fuzz_seconds}s per target"
-run_quiet "$logs/fuzz-configure.log" cmake --preset fuzz
-run_quiet "$logs/fuzz-build.log" cmake --build --preset fuzz -j "$jobs"
-for fz in build/fuzz/tests/fuzz/fuzz_*; do
-  [ -x "$fz" ] || continue
-  name=$(basename "$fz"); name=${name#fuzz_}
-  work=build/fuzz/corpus-work/$name
-  rm -rf "$work"; mkdir -p "$work"
-  [ -d "tests/fuzz/corpus/$name" ] && cp -r "tests/fuzz/corpus/$name/." "$work/"
-  if "$fz" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" \
-       >"$logs/fuzz-$name.log" 2>&1; then
-    passed=$((passed + 1))
-    echo "   fuzz_$name: $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$logs/fuzz-$name.log" | grep -o '[0-9]*$') runs, no crash"
-  else
-    failed=$((failed + 1))
-    tail -n 40 "$logs/fuzz-$name.log"
-    echo "test.sh: fuzz_$name FAILED (log: $logs/fuzz-$name.log)"
-  fi
-done
+if want fuzz; then
+  stage_begin
+  echo "== fuzz: ${fuzz_seconds}s per target"
+  run_quiet "$logs/fuzz-configure.log" cmake --preset fuzz
+  mark_ninja build/fuzz
+  run_quiet "$logs/fuzz-build.log" cmake --build --preset fuzz -j "$jobs"
+  for fz in build/fuzz/tests/fuzz/fuzz_*; do
+    [ -x "$fz" ] || continue
+    name=$(basename "$fz"); name=${name#fuzz_}
+    work=build/fuzz/corpus-work/$name
+    rm -rf "$work"; mkdir -p "$work"
+    [ -d "tests/fuzz/corpus/$name" ] && cp -r "tests/fuzz/corpus/$name/." "$work/"
+    if "$fz" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" \
+         >"$logs/fuzz-$name.log" 2>&1; then
+      passed=$((passed + 1))
+      echo "   fuzz_$name: $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$logs/fuzz-$name.log" | grep -o '[0-9]*$') runs, no crash"
+    else
+      failed=$((failed + 1))
+      tail -n 40 "$logs/fuzz-$name.log"
+      echo "test.sh: fuzz_$name FAILED (log: $logs/fuzz-$name.log)"
+    fi
+  done
+  stage_end fuzz
+fi
 
 # Consumers: an installed mms found with find_package, and mms pulled in with add_subdirectory.
-echo "== consumer checks"
-prefix=$(mktemp -d)
-trap 'rm -rf "$prefix"' EXIT
-run_quiet "$logs/install.log" cmake --install build/release --prefix "$prefix/install"
-run_consumer() {
-  local mode=$1
-  cmake -S tests/cmake_import -B "$prefix/$mode" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-    -DMMS_CONSUMER_MODE="$mode" -DMMS_SOURCE_DIR="$root" -DCMAKE_PREFIX_PATH="$prefix/install" &&
-    cmake --build "$prefix/$mode" && "$prefix/$mode/consumer" &&
-    ctest --test-dir "$prefix/$mode" --output-on-failure # a user's contract-kit test (kit_test)
-}
-for mode in find_package add_subdirectory; do
-  if run_consumer "$mode" >"$logs/consumer-$mode.log" 2>&1; then
-    passed=$((passed + 1))
-    echo "   $mode: $(grep -E '^consumer' "$logs/consumer-$mode.log" | tail -n 1); kit_test: $(grep -E 'tests passed' "$logs/consumer-$mode.log" | tail -n 1)"
-  else
-    failed=$((failed + 1)); tail -n 30 "$logs/consumer-$mode.log"
-    echo "test.sh: consumer ($mode) FAILED"
-  fi
-done
+if want consumers; then
+  stage_begin
+  echo "== consumer checks"
+  prefix=$(mktemp -d)
+  trap 'rm -rf "$prefix"' EXIT
+  # Alone (--stage consumers) the release tree may not exist yet: the install needs it configured.
+  [ -f build/release/CMakeCache.txt ] || run_quiet "$logs/release-configure.log" cmake --preset release
+  run_quiet "$logs/install.log" cmake --install build/release --prefix "$prefix/install"
+  run_consumer() {
+    local mode=$1
+    cmake -S tests/cmake_import -B "$prefix/$mode" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+      -DMMS_CONSUMER_MODE="$mode" -DMMS_SOURCE_DIR="$root" -DCMAKE_PREFIX_PATH="$prefix/install" &&
+      mark_ninja "$prefix/$mode" && cmake --build "$prefix/$mode" && "$prefix/$mode/consumer" &&
+      ctest --test-dir "$prefix/$mode" --output-on-failure # a user's contract-kit test (kit_test)
+  }
+  for mode in find_package add_subdirectory; do
+    if run_consumer "$mode" >"$logs/consumer-$mode.log" 2>&1; then
+      passed=$((passed + 1))
+      echo "   $mode: $(grep -E '^consumer' "$logs/consumer-$mode.log" | tail -n 1); kit_test: $(grep -E 'tests passed' "$logs/consumer-$mode.log" | tail -n 1)"
+    else
+      failed=$((failed + 1)); tail -n 30 "$logs/consumer-$mode.log"
+      echo "test.sh: consumer ($mode) FAILED"
+    fi
+  done
+  stage_end consumers
+fi
 
 command -v ccache >/dev/null 2>&1 && echo "   ccache: $(ccache --print-stats 2>/dev/null | awk -F'\t' '$1=="direct_cache_hit"||$1=="preprocessed_cache_hit"{h+=$2} $1=="cache_miss"{m+=$2} END{if(h+m>0) printf "%d hits, %d misses", h, m; else print "no statistics"}')"
+report
 echo "== done in $(( $(date +%s) - t0 )) s"
 echo "test.sh: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
