@@ -211,6 +211,7 @@ mission::FlightConditions flight_conditions(const io::MissionOptions& o)
     c.wind_mps = o.wind_mps;
     c.wind_from_deg = o.wind_from_deg;
     c.turbulence = o.turbulence;
+    c.wind_source = mission::wind_source_from_string(o.wind_source);
     c.duration_s = o.duration_s;
     c.threads = static_cast<std::size_t>(o.threads);
     c.progress = true;
@@ -303,6 +304,7 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
             {"wind_mps", o.wind_mps},
             {"wind_from_deg", o.wind_from_deg},
             {"turbulence", o.turbulence},
+            {"wind_source", o.wind_source},
             {"duration_s", o.duration_s},
             {"solve_hz", o.solve_hz},
             {"threads", o.threads},
@@ -381,8 +383,8 @@ void write_plan(OutputFolder& out, io::Json& j, const Scenario& sc, const PlanOu
 }
 
 /// The flight's figures into j["flight"] / j["avoidance"]; returns mission::judge's status: "ok"
-/// when the flight ended at the path's end inside the goal region, above the terrain and clear of
-/// every obstacle, else what went wrong.
+/// when the flight ended at the path's end inside the goal region, above the terrain, clear of
+/// every obstacle and inside its corridor and clearance promise, else what went wrong.
 std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc, const pl::Path& path,
                         const PlanningSettings& ps)
 {
@@ -398,6 +400,8 @@ std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc,
     j["flight"]["goal_altitude_error_m"] = io::number(v.goal_altitude_error_m);
     j["flight"]["goal_reached"] = v.goal_reached;
     j["flight"]["terrain_violation"] = !v.terrain_ok;
+    j["flight"]["corridor_violation"] = !v.corridor_ok || !v.clearance_promise_ok;
+    j["flight"]["clearance_promised_m"] = v.promised_clearance_m; // planned clearance minus the corridor's allowance
     j["flight"]["trim_throttle"] = f.trim_throttle;
     j["avoidance"] = {{"obstacles", sc.obstacles.size()},
                       {"min_separation_m", io::number(f.sa.min_separation_m)},
@@ -527,8 +531,12 @@ int main(int argc, char** argv)
     app.add_option("--wind-mps", o.wind_mps, "mean wind speed")->capture_default_str();
     app.add_option("--wind-from-deg", o.wind_from_deg, "direction the wind blows from, deg from north")
         ->capture_default_str();
-    app.add_option("--turbulence", o.turbulence, "Dryden turbulence: none | light | moderate")
+    app.add_option("--turbulence", o.turbulence, "Dryden turbulence (medium altitude): none | light | moderate")
         ->check(CLI::IsMember({"none", "light", "moderate"}))
+        ->capture_default_str();
+    app.add_option("--wind-source", o.wind_source,
+                   "the NMPC's wind: estimated (air data + GNSS) | oracle (the true steady wind, studies only) | "
+                   "still-air (the paper's: none)")
         ->capture_default_str();
     app.add_option("--duration-s", o.duration_s, "simulated flight time (0: until the goal)")->capture_default_str();
     app.add_option("--solve-hz", o.solve_hz, "NMPC solves per second (1: the paper's; 10: the receding weight set)")

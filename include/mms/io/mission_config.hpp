@@ -38,6 +38,7 @@ struct MissionOptions {
     double wind_mps = 0.0;
     double wind_from_deg = 0.0;         ///< direction the wind blows from, deg from north
     std::string turbulence = "none";    ///< none | light | moderate (Dryden)
+    std::string wind_source = "estimated"; ///< the controller's wind: estimated | oracle | still-air
     double duration_s = 0.0;            ///< simulated time; 0: until the goal (bounded by the path)
     double solve_hz = 1.0;              ///< NMPC solves per second: 1 the paper's, 10 the receding weight set
     std::uint64_t threads = 0;          ///< 0: the hardware's
@@ -83,6 +84,7 @@ inline const std::vector<MissionConfigKey>& mission_config_keys()
         {"wind-mps", ConfigType::number, &O::wind_mps},
         {"wind-from-deg", ConfigType::number, &O::wind_from_deg},
         {"turbulence", ConfigType::text, &O::turbulence},
+        {"wind-source", ConfigType::text, &O::wind_source},
         {"duration-s", ConfigType::number, &O::duration_s},
         {"solve-hz", ConfigType::number, &O::solve_hz},
         {"threads", ConfigType::count, &O::threads},
@@ -245,6 +247,8 @@ inline void validate_mission_options(const MissionOptions& o)
               o.optimizer, "'");
     MMS_CHECK(one_of(o.turbulence, {"none", "light", "moderate"}),
               "turbulence must be none, light or moderate, got '", o.turbulence, "'");
+    MMS_CHECK(one_of(o.wind_source, {"estimated", "oracle", "still-air"}),
+              "wind-source must be estimated, oracle or still-air, got '", o.wind_source, "'");
     MMS_CHECK(std::isfinite(o.wind_mps) && o.wind_mps >= 0.0, "wind-mps must be finite and >= 0, got ", o.wind_mps);
     // Above the aircraft's own speed (~25 m/s) no mission can be flown; 100 m/s bounds the
     // numbers the dynamics see (a typo like 1e9 is refused, not integrated).
