@@ -85,6 +85,9 @@ public:
     using Control = Eigen::Matrix<double, 4, 1>;
     static constexpr int state_dim = 13, control_dim = 4;
     using StateBatch = Eigen::Matrix<double, 13, Eigen::Dynamic>;
+    /// |theta| from here on is within 1e-6 of the Euler-angle singularity (cos theta < 1e-6):
+    /// derivative() throws (public for an observation that keeps a measured state inside it).
+    static constexpr double max_pitch = 1.5707953267948966;
     using ControlBatch = Eigen::Matrix<double, 4, Eigen::Dynamic>;
 
     FixedWing(AirframeParams airframe, Prop propulsion, Environment env = {})
@@ -223,13 +226,33 @@ public:
         return out;
     }
 
+    /// eq. 20 but the attitude kinematics, at the attitude given as its body -> NED rotation
+    /// `ned_from_body` (orthonormal), for a plant whose attitude state is not the Euler triple (a
+    /// quaternion: QuaternionFixedWing): derivative()'s forces, moments, propulsion, wind and
+    /// atmosphere. `x` is laid out as State with the attitude elements (6 .. N - 5) replaced:
+    /// u v w p q r first, x y z omega_p last; those 10 elements of `xd` are written, the attitude's
+    /// left to the caller. No checks and no clamping (the caller does both); fills `out` if given.
+    template <int N>
+    void body_rates(const Eigen::Matrix<double, N, 1>& x, const Eigen::Matrix3d& ned_from_body, const Control& ctl,
+                    Eigen::Matrix<double, N, 1>& xd, FlightOutputs* out = nullptr) const noexcept
+    {
+        static_assert(N >= 10, "FixedWing::body_rates: u v w p q r, the attitude, x y z omega_p");
+        const Eigen::Matrix3d& m = ned_from_body;
+        ScalarAttitude k;
+        k.r00 = m(0, 0), k.r01 = m(0, 1), k.r02 = m(0, 2);
+        k.r10 = m(1, 0), k.r11 = m(1, 1), k.r12 = m(1, 2);
+        k.r20 = m(2, 0), k.r21 = m(2, 1), k.r22 = m(2, 2);
+        const double g = a_.gravity; // the NED gravity (0, 0, g) in body axes: the rotation's last row
+        k.gx = g * k.r20, k.gy = g * k.r21, k.gz = g * k.r22;
+        scalar_wind(k);
+        scalar_body(x, ctl, k, out, xd);
+    }
+
 private:
     static constexpr const char* state_names[13] = {"u", "v", "w", "p", "q", "r", "phi", "theta", "psi",
                                                     "x", "y", "z", "omega_p"};
     static constexpr const char* control_names[4] = {"elevator", "aileron", "rudder", "throttle"};
 
-    // |theta| beyond this is within 1e-6 of the Euler-angle singularity (cos theta < 1e-6).
-    static constexpr double max_pitch = 1.5707953267948966;
 
     /// Every entry finite: x * 0 is NaN exactly where x is not finite, and the sum of the
     /// products is NaN if any is. Eigen's allFinite() tests entry by entry with an early exit, a
@@ -277,8 +300,9 @@ private:
     // memory, ScalarRollout/48 15.7 -> 17.1 us per candidate (15.9 inlined, side by side).
 
     /// The attitude's sines and cosines, the body -> NED rotation and the steady wind in body axes.
+    /// body_rates() fills all but the sines and cosines, which only the Euler kinematics read.
     struct ScalarAttitude {
-        double sf, cf, st, ct, sp, cp;
+        double sf = 0.0, cf = 1.0, st = 0.0, ct = 1.0, sp = 0.0, cp = 1.0;
         double r00, r01, r02, r10, r11, r12, r20, r21, r22; ///< frames.hpp ned_from_body, written out
         double wsx = 0.0, wsy = 0.0, wsz = 0.0;
         double gx, gy, gz; ///< the gravity acceleration in body axes
@@ -308,16 +332,23 @@ private:
         k.r20 = -st, k.r21 = sf * ct, k.r22 = cf * ct;
         const double g = a_.gravity;
         k.gx = -g * st, k.gy = g * ct * sf, k.gz = g * ct * cf;
+        scalar_wind(k);
+        return k;
+    }
+
+    /// The steady wind in body axes from k's rotation.
+    [[gnu::always_inline]] void scalar_wind(ScalarAttitude& k) const noexcept
+    {
         const Vec3& wn = env_.wind.steady_ned;
         if (!still_air(wn)) { // still air: as lanes_attitude() skips the rotation
             k.wsx = k.r00 * wn.x() + k.r10 * wn.y() + k.r20 * wn.z();
             k.wsy = k.r01 * wn.x() + k.r11 * wn.y() + k.r21 * wn.z();
             k.wsz = k.r02 * wn.x() + k.r12 * wn.y() + k.r22 * wn.z();
         }
-        return k;
     }
 
-    [[gnu::always_inline]] ScalarAirData scalar_air_data(const State& x, const ScalarAttitude& k) const noexcept
+    template <class X>
+    [[gnu::always_inline]] ScalarAirData scalar_air_data(const X& x, const ScalarAttitude& k) const noexcept
     {
         ScalarAirData d;
         const Vec3& gb = env_.wind.gust_body;
@@ -357,7 +388,8 @@ private:
         return (1.0 - sigma) * cl_lin + sigma * 2.0 * (a_s >= 0.0 ? 1.0 : -1.0) * sn * sn * cs;
     }
 
-    [[gnu::always_inline]] ScalarLoads scalar_loads(const State& x, const Control& ctl, const ScalarAttitude& k,
+    template <class X>
+    [[gnu::always_inline]] ScalarLoads scalar_loads(const X& x, const Control& ctl, const ScalarAttitude& k,
                                                     const ScalarAirData& d, double rho,
                                                     const PropulsionForces& pf) const noexcept
     {
@@ -407,36 +439,36 @@ private:
         return f;
     }
 
-    /// The 13 state rates: rigid-body translation and rotation (the inertia terms gam_), Euler
-    /// angle kinematics, NED position, propeller speed.
-    [[gnu::always_inline]] State scalar_rates(const State& x, const ScalarAttitude& k, const ScalarLoads& f,
-                                              const PropulsionForces& pf) const noexcept
+    /// The rates of a state laid out as body_rates() says (N = 13: State) but the attitude's:
+    /// rigid-body translation and rotation (the inertia terms gam_), NED position, propeller speed.
+    template <int N>
+    [[gnu::always_inline]] void scalar_rates(const Eigen::Matrix<double, N, 1>& x, const ScalarAttitude& k,
+                                             const ScalarLoads& f, const PropulsionForces& pf,
+                                             Eigen::Matrix<double, N, 1>& xd) const noexcept
     {
         const double u = x[idx::u], v = x[idx::v], w = x[idx::w], p = x[idx::p], q = x[idx::q], r = x[idx::r];
-        State xd;
         xd[idx::u] = r * v - q * w + (f.fx + pf.thrust) * inv_m_ + k.gx;
         xd[idx::v] = p * w - r * u + f.fy * inv_m_ + k.gy;
         xd[idx::w] = q * u - p * v + f.fz * inv_m_ + k.gz;
         xd[idx::p] = (gam_.g1 * p - gam_.g2 * r) * q + gam_.g3 * f.mx + gam_.g4 * f.mz;
         xd[idx::q] = gam_.g5 * p * r - gam_.g6 * (p * p - r * r) + gam_.inv_jy * f.my;
         xd[idx::r] = (gam_.g7 * p - gam_.g1 * r) * q + gam_.g4 * f.mx + gam_.g8 * f.mz;
-        const double qsr = q * k.sf + r * k.cf, inv_ct = 1.0 / k.ct;
-        xd[idx::phi] = p + k.st * inv_ct * qsr;
-        xd[idx::theta] = q * k.cf - r * k.sf;
-        xd[idx::psi] = qsr * inv_ct;
-        xd[idx::x] = k.r00 * u + k.r01 * v + k.r02 * w;
-        xd[idx::y] = k.r10 * u + k.r11 * v + k.r12 * w;
-        xd[idx::z] = k.r20 * u + k.r21 * v + k.r22 * w;
-        xd[idx::omega] = pf.omega_dot;
-        return xd;
+        xd[N - 4] = k.r00 * u + k.r01 * v + k.r02 * w; // x y z
+        xd[N - 3] = k.r10 * u + k.r11 * v + k.r12 * w;
+        xd[N - 2] = k.r20 * u + k.r21 * v + k.r22 * w;
+        xd[N - 1] = pf.omega_dot; // omega_p
     }
 
-    State eval(const State& x, const Control& ctl, FlightOutputs* out) const noexcept
+    /// Everything but the attitude kinematics at the attitude k: air data, atmosphere, propulsion,
+    /// loads, rates (derivative() and body_rates() share it).
+    template <int N>
+    [[gnu::always_inline]] void scalar_body(const Eigen::Matrix<double, N, 1>& x, const Control& ctl,
+                                            const ScalarAttitude& k, FlightOutputs* out,
+                                            Eigen::Matrix<double, N, 1>& xd) const noexcept
     {
-        const ScalarAttitude k = scalar_attitude(x);
         const ScalarAirData d = scalar_air_data(x, k);
-        const AirState air = env_.atmosphere.at(-x[idx::z]);
-        const PropulsionForces pf = prop_.evaluate(d.va_s, x[idx::omega], ctl[idx::throttle], air);
+        const AirState air = env_.atmosphere.at(-x[N - 2]);
+        const PropulsionForces pf = prop_.evaluate(d.va_s, x[N - 1], ctl[idx::throttle], air);
         const ScalarLoads f = scalar_loads(x, ctl, k, d, air.density, pf);
         if (out) {
             out->airspeed = d.va;
@@ -452,7 +484,21 @@ private:
             out->propulsion = pf;
             out->air = air;
         }
-        return scalar_rates(x, k, f, pf);
+        scalar_rates(x, k, f, pf, xd);
+    }
+
+    /// The 13 state rates: scalar_body()'s and the Euler angle kinematics.
+    State eval(const State& x, const Control& ctl, FlightOutputs* out) const noexcept
+    {
+        const ScalarAttitude k = scalar_attitude(x);
+        State xd;
+        scalar_body(x, ctl, k, out, xd);
+        const double p = x[idx::p], q = x[idx::q], r = x[idx::r];
+        const double qsr = q * k.sf + r * k.cf, inv_ct = 1.0 / k.ct;
+        xd[idx::phi] = p + k.st * inv_ct * qsr;
+        xd[idx::theta] = q * k.cf - r * k.sf;
+        xd[idx::psi] = qsr * inv_ct;
+        return xd;
     }
 
     /// The lanes of one block of columns: inputs, air data and propulsion, in the order eval()
