@@ -1,7 +1,7 @@
 // mms/control/flight_sample.hpp — what the NMPC's cost terms and the closed-loop logger read from
 // a model state: position and velocity (NED), body speeds and rates, attitude, air data (paper
 // Fig. 5-8 signals). A model plugs in by an ADL-found `flight_sample(model, state)`; the
-// Aerosonde (FixedWing) and the point mass have theirs here.
+// Aerosonde (FixedWing), its quaternion-attitude plant and the point mass have theirs here.
 #pragma once
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 #include "mms/dynamics/concepts.hpp"
 #include "mms/dynamics/fixed_wing.hpp"
 #include "mms/dynamics/point_mass.hpp"
+#include "mms/dynamics/quaternion_fixed_wing.hpp"
 
 namespace mms::control {
 
@@ -43,27 +44,48 @@ inline std::pair<double, double> ground_course_climb(const FlightSample& f) noex
     return {std::atan2(v.y(), v.x()), std::atan2(-v.z(), std::hypot(v.x(), v.y()))};
 }
 
+namespace detail {
+/// A 6-DOF state as a flight sample, given its body -> NED rotation and Euler angles (the Euler
+/// and the quaternion fixed-wing states share it; the elements other than the attitude have the
+/// same order in both: u v w p q r first, x y z omega_p last).
+template <class X>
+FlightSample rigid_body_sample(const dynamics::Wind& wind, const X& x, const Eigen::Matrix3d& r, const Vec3& euler)
+{
+    constexpr int n = X::RowsAtCompileTime;
+    FlightSample f;
+    f.position_ned = Vec3(x[n - 4], x[n - 3], x[n - 2]);
+    f.velocity_body = Vec3(x[0], x[1], x[2]);
+    f.velocity_ned = r * f.velocity_body;
+    f.rates_body = Vec3(x[3], x[4], x[5]);
+    f.phi = euler.x();
+    f.theta = euler.y();
+    f.psi = euler.z();
+    const Vec3 va = f.velocity_body - r.transpose() * wind.steady_ned - wind.gust_body;
+    f.airspeed = va.norm();
+    f.alpha = std::atan2(va.z(), va.x());
+    f.beta = f.airspeed > 0.0 ? std::asin(std::clamp(va.y() / f.airspeed, -1.0, 1.0)) : 0.0;
+    f.propeller_radps = x[n - 1];
+    return f;
+}
+} // namespace detail
+
 /// The 6-DOF fixed-wing state (eq. 18) as a flight sample; air data against the model's wind.
 template <class Prop>
 FlightSample flight_sample(const dynamics::FixedWing<Prop>& m, const typename dynamics::FixedWing<Prop>::State& x)
 {
     namespace ix = dynamics::idx;
-    FlightSample f;
-    const Eigen::Matrix3d r = ned_from_body(x[ix::phi], x[ix::theta], x[ix::psi]);
-    f.position_ned = Vec3(x[ix::x], x[ix::y], x[ix::z]);
-    f.velocity_body = Vec3(x[ix::u], x[ix::v], x[ix::w]);
-    f.velocity_ned = r * f.velocity_body;
-    f.rates_body = Vec3(x[ix::p], x[ix::q], x[ix::r]);
-    f.phi = x[ix::phi];
-    f.theta = x[ix::theta];
-    f.psi = x[ix::psi];
-    const auto& wind = m.environment().wind;
-    const Vec3 va = f.velocity_body - r.transpose() * wind.steady_ned - wind.gust_body;
-    f.airspeed = va.norm();
-    f.alpha = std::atan2(va.z(), va.x());
-    f.beta = f.airspeed > 0.0 ? std::asin(std::clamp(va.y() / f.airspeed, -1.0, 1.0)) : 0.0;
-    f.propeller_radps = x[ix::omega];
-    return f;
+    return detail::rigid_body_sample(m.environment().wind, x, ned_from_body(x[ix::phi], x[ix::theta], x[ix::psi]),
+                                     Vec3(x[ix::phi], x[ix::theta], x[ix::psi]));
+}
+
+/// The quaternion plant's state as a flight sample: the same signals, the attitude as the paper's
+/// 3-2-1 Euler angles of the quaternion (theta = +-pi/2 included: euler_from_quaternion).
+template <class Prop>
+FlightSample flight_sample(const dynamics::QuaternionFixedWing<Prop>& m, const dynamics::QuaternionState& x)
+{
+    const dynamics::Quaternion q = x.segment<4>(dynamics::qidx::q0);
+    return detail::rigid_body_sample(m.environment().wind, x, dynamics::ned_from_body_quaternion(q),
+                                     dynamics::euler_from_quaternion(q));
 }
 
 /// The 3-DOF point mass (x y z V chi gamma) as a flight sample: attitude (0, gamma, chi), no rates.
@@ -87,6 +109,7 @@ concept FlightObservable = dynamics::Dynamics<M> && requires(const M& m, const t
     { flight_sample(m, x) } -> std::same_as<FlightSample>;
 };
 
-static_assert(FlightObservable<dynamics::Aerosonde> && FlightObservable<dynamics::PointMass>);
+static_assert(FlightObservable<dynamics::Aerosonde> && FlightObservable<dynamics::PointMass> &&
+              FlightObservable<dynamics::QuaternionAerosonde>);
 
 } // namespace mms::control
