@@ -183,25 +183,6 @@ Figures figures(const mission::FlightLog& log, const mission::SenseAndAvoidSumma
 
 io::Json number(double v) { return std::isfinite(v) ? io::Json(v) : io::Json(nullptr); }
 
-/// The plant's start: trimmed in level flight at the cruise speed, altitude_offset_m below the path.
-struct Start {
-    dynamics::TrimResult<dynamics::Aerosonde> trim;
-    dynamics::Aerosonde::State x0;
-};
-
-Start trimmed_start(const dynamics::Aerosonde& model, double altitude_offset_m)
-{
-    dynamics::TrimTarget tt;
-    tt.airspeed = cruise_mps;
-    tt.altitude = altitude_m;
-    Start st{dynamics::trim(model, tt), {}};
-    MMS_CHECK(static_cast<bool>(st.trim), "no trim of the Aerosonde at ", cruise_mps, " m/s, ", altitude_m, " m");
-    st.x0 = st.trim.state;
-    st.x0[dynamics::idx::x] = 0.0;
-    st.x0[dynamics::idx::y] = 0.0;
-    st.x0[dynamics::idx::z] = -altitude_m + altitude_offset_m;
-    return st;
-}
 
 /// The scenario's verdict, the worst first: collision, terrain, error, safety radius, no rejoin.
 std::string flight_status(const Options& o, const mission::FlightLog& log, const mission::SenseAndAvoidSummary& sa,
@@ -284,7 +265,9 @@ int run(const Options& o)
     io::write_obstacles_csv(dir / "obstacles.csv", {{ob.id, ob.position_m, ob.radius_m, ob.velocity_mps}});
 
     const auto model = dynamics::make_aerosonde();
-    const Start st = trimmed_start(model, o.altitude_offset_m);
+    mission::InitialOffset below; // the paper's start: trimmed on the path's first state, below it
+    below.position_m.z() = -o.altitude_offset_m;
+    const mission::StartOnPath st = mission::start_on_path(model, path, Vec3::Zero(), below);
     const auto& trim = st.trim;
 
     const double min_clearance_m = 30.0;
@@ -312,10 +295,11 @@ int run(const Options& o)
     cs.min_clearance_m = min_clearance_m;
     cs.log_every = o.log_every;
     const auto sas = sa_settings(o);
-    mission::ClosedLoop loop(model, ctl, path, cs,
-                             examples::RecordingSupervisor(mission::SenseAndAvoid({ob}, sas, &ground), &rec));
+    mission::ClosedLoop loop(dynamics::QuaternionAerosonde(model), ctl, path, cs,
+                             examples::RecordingSupervisor(mission::SenseAndAvoid({ob}, sas, &ground), &rec),
+                             dynamics::EulerObservation{});
     const auto t0 = std::chrono::steady_clock::now();
-    const auto log = loop.run(st.x0, trim.control);
+    const auto log = loop.run(dynamics::quaternion_state(st.x0), trim.control);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& sa = loop.supervisor().inner().summary();
     const Figures f = figures(log, sa);

@@ -323,9 +323,10 @@ int run(const Options& o)
     control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{make_optimizer(o), &rec}, cost,
                       control::paper_nmpc_settings(o.max_generations), &pool);
     const mission::ClosedLoopSettings cs = loop_settings(o, p);
-    mission::ClosedLoop loop(model, ctl, p.path, cs, examples::RecordingSupervisor<>({}, &rec));
+    mission::ClosedLoop loop(dynamics::QuaternionAerosonde(model), ctl, p.path, cs,
+                             examples::RecordingSupervisor<>({}, &rec), dynamics::EulerObservation{});
     const auto t0 = std::chrono::steady_clock::now();
-    const auto log = loop.run(st.x0, trim.control);
+    const auto log = loop.run(dynamics::quaternion_state(st.x0), trim.control);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     io::TrajectoryCsvOptions to;

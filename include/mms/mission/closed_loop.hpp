@@ -134,11 +134,17 @@ struct WindEstimationSettings {
     WindSource source = WindSource::estimated;
     sensing::WindEstimatorSettings estimator{};
     sensing::AirDataNoise noise{};
+    /// The estimator has run this long on the start state's air data before t = 0 (the aircraft
+    /// flew that state before the mission began): without it the first solve would take one noisy
+    /// sample for the wind, and the reference's clock would keep the error it integrated.
+    double prime_s = 10.0;
 
     void validate() const
     {
         estimator.validate();
         noise.validate();
+        MMS_CHECK(std::isfinite(prime_s) && prime_s >= 0.0 && prime_s <= 3600.0,
+                  "WindEstimationSettings: prime_s must be in [0, 3600] s, got ", prime_s);
     }
 };
 
@@ -231,13 +237,14 @@ public:
         if (settings_.turbulence) s.dryden.emplace(*settings_.turbulence, settings_.seed);
         ctl_.reset(0.0, u0);
         set_plant_wind(s.plant, Vec3::Zero());
+        prime_wind_estimate(s, dt);
         const auto max_steps = static_cast<std::int64_t>(std::floor(settings_.duration_s / dt + 1e-9));
         for (std::int64_t i = 0;; ++i) {
             const double t = static_cast<double>(i) * dt;
             using control::flight_sample; // unqualified below: a user's model's overload is found by ADL
             const control::FlightSample f = flight_sample(s.plant, s.x);
             const double clearance = clearance_at(local_from_ned(f.position_ned));
-            estimate_wind(s, f, i == 0 ? 0.0 : dt);
+            estimate_wind(s, f, dt);
             Stop stop = stop_before_step(s, i, t, f, clearance, max_steps);
             const bool solve_now = !stop && i % steps_per_solve_ == 0;
             if (solve_now) stop = solve_at(s, i, t, f);
@@ -311,6 +318,15 @@ private:
         m.theta = f.theta;
         m.psi = f.psi;
         s.wind_estimator.update(dt, s.sensors.measure(m));
+    }
+
+    /// The estimator over prime_s of the start state's air data (each sample with its own noise).
+    void prime_wind_estimate(RunState& s, double dt)
+    {
+        using control::flight_sample;
+        const control::FlightSample f0 = flight_sample(s.plant, s.x);
+        const auto n = static_cast<std::int64_t>(std::floor(settings_.wind_estimation.prime_s / dt + 1e-9));
+        for (std::int64_t k = 0; k < n; ++k) estimate_wind(s, f0, dt);
     }
 
     /// The wind the controller is given for the solve at t: its model's and the reference's.

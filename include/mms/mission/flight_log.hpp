@@ -18,6 +18,7 @@
 #include "mms/core/frames.hpp"
 #include "mms/dynamics/fixed_wing.hpp"
 #include "mms/dynamics/point_mass.hpp"
+#include "mms/dynamics/quaternion_fixed_wing.hpp"
 #include "mms/mission/corridor.hpp"
 
 namespace mms::mission {
@@ -216,8 +217,10 @@ struct FlightLog {
 template <class M>
 std::vector<std::string> command_column_names()
 {
-    if constexpr (std::is_same_v<typename M::Control, dynamics::FixedWing<dynamics::PistonPropeller>::Control> &&
-                  std::is_same_v<typename M::State, dynamics::FixedWing<dynamics::PistonPropeller>::State>) {
+    // The fixed wing's controls, with its Euler or its quaternion state.
+    if constexpr (std::is_same_v<typename M::Control, dynamics::Aerosonde::Control> &&
+                  (std::is_same_v<typename M::State, dynamics::Aerosonde::State> ||
+                   std::is_same_v<typename M::State, dynamics::QuaternionAerosonde::State>)) {
         return {"elevator_rad", "aileron_rad", "rudder_rad", "throttle"};
     } else if constexpr (std::is_same_v<M, dynamics::PointMass>) {
         return {"bank_rad", "load_factor", "throttle"};

@@ -294,7 +294,8 @@ struct FlightOutcome {
 
 /// Flies `path` over the scenario with the NMPC (tracking cost with the terrain and feature
 /// terms) and sense & avoid. `plant`: the aircraft flown, when it is not the controller's model
-/// (model-mismatch studies); wind and turbulence act on the plant only.
+/// (model-mismatch studies), integrated with a quaternion attitude; wind and turbulence act on
+/// the plant only, the controller gets the wind estimated from its air data.
 inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const FlightConditions& c,
                          const FlightSettings& fs, const PlanningSettings& ps,
                          const dynamics::Aerosonde* plant = nullptr)
@@ -335,10 +336,13 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     using Sup = ProgressSupervisor<SenseAndAvoid>;
     Sup sup{SenseAndAvoid(sc.obstacles, {}, &sc.grid)};
     sup.show = c.progress && ::isatty(::fileno(stderr)) != 0;
-    ClosedLoop loop(plant ? *plant : model, ctl, path, cs, std::move(sup));
+    // The plant integrates its attitude as a unit quaternion (no stop at theta = +-90 deg); the
+    // NMPC measures and predicts the paper's Euler state (dynamics::EulerObservation).
+    ClosedLoop loop(dynamics::QuaternionAerosonde(plant ? *plant : model), ctl, path, cs, std::move(sup),
+                    dynamics::EulerObservation{});
     FlightOutcome out;
     const auto t0 = std::chrono::steady_clock::now();
-    out.log = loop.run(x0, trim.control);
+    out.log = loop.run(dynamics::quaternion_state(x0), trim.control);
     out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     loop.supervisor().finish();
     out.sa = loop.supervisor().inner.summary();
