@@ -7,8 +7,10 @@
 #include <array>
 #include <cstdint>
 
+#include "mms/control/l1_tecs.hpp"
 #include "mms/control/nmpc.hpp"
 #include "mms/dynamics/integrators.hpp"
+#include "mms/mission/closed_loop.hpp"
 #include "mms/optim/any_optimizer.hpp"
 #include "mms/optim/batch_objective.hpp"
 #include "mms/optim/genetic_algorithm.hpp"
@@ -24,6 +26,9 @@ namespace cf_batch_costs {
 }
 namespace cf_batch_point {
 #include "batch_objective.point_function.cpp"
+}
+namespace cf_loop_ctl {
+#include "closed_loop.not_a_controller.cpp"
 }
 namespace cf_cost_term {
 #include "cost_term.misnamed_stage.cpp"
@@ -56,6 +61,7 @@ namespace cf_vm_accel {
 
 static_assert(mms::optim::BatchObjective<cf_batch_costs::Costs>);
 static_assert(mms::control::CostTerm<cf_cost_term::AltitudeHold>);
+static_assert(mms::control::ClosedLoopController<cf_loop_ctl::SolveOnly>);
 static_assert(mms::dynamics::Dynamics<cf_dyn_size::Oscillator>);
 static_assert(mms::dynamics::Dynamics<cf_dyn_derivative::Oscillator>);
 static_assert(mms::dynamics::Integrator<cf_integ_hold::MyEuler, cf_integ_hold::Oscillator>);
@@ -67,7 +73,8 @@ static_assert(mms::planning::BoundedAcceleration<cf_vm_accel::Model>);
 TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]")
 {
     // Referencing each use() makes the compiler instantiate everything the wrong program did.
-    const std::array<const void*, 11> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
+    const std::array<const void*, 12> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
+        reinterpret_cast<const void*>(&cf_loop_ctl::use),
         reinterpret_cast<const void*>(&cf_batch_costs::use),   reinterpret_cast<const void*>(&cf_batch_point::use),
         reinterpret_cast<const void*>(&cf_dyn_size::use),      reinterpret_cast<const void*>(&cf_dyn_derivative::use),
         reinterpret_cast<const void*>(&cf_integ_hold::use),    reinterpret_cast<const void*>(&cf_integ_profile::use),

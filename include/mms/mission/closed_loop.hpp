@@ -37,6 +37,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mms/control/concepts.hpp"
 #include "mms/control/flight_sample.hpp"
 #include "mms/control/nmpc.hpp"
 #include "mms/core/error.hpp"
@@ -176,12 +177,19 @@ struct ClosedLoopSettings {
     }
 };
 
-/// Flies `controller` (an Nmpc) against `plant` along `path` from (x0, u0).
+/// Flies `controller` (a control::ClosedLoopController: the Nmpc, control::L1Tecs) against
+/// `plant` along `path` from (x0, u0). A controller that does not model the concept passes the
+/// clause and stops at the static_assert: g++ and clang then both name the concept (clang's
+/// failed deduction would name only the class).
 template <class Controller, dynamics::Dynamics Plant, class Supervisor = NoSupervisor,
           class Observation = IdentityObservation>
-    requires ObservationFor<Observation, Plant, typename Controller::Model> &&
-             SupervisorFor<Supervisor, Controller, Plant> && control::FlightObservable<Plant>
+    requires(!control::ClosedLoopController<Controller> ||
+             (ObservationFor<Observation, Plant, typename Controller::Model> &&
+              SupervisorFor<Supervisor, Controller, Plant> && control::FlightObservable<Plant>))
 class ClosedLoop {
+    static_assert(control::ClosedLoopController<Controller>,
+                  "ClosedLoop: the controller does not model control::ClosedLoopController (mms/control/concepts.hpp)");
+
 public:
     using Model = typename Controller::Model;
     using PlantState = typename Plant::State;
@@ -202,6 +210,9 @@ public:
                   ctl_.horizon().integration_hz, " Hz / solve rate ", settings_.solve_hz,
                   " Hz must be a whole number >= 1");
         steps_per_solve_ = static_cast<int>(std::lround(per));
+        if constexpr (control::RunsEveryStep<Controller>)
+            MMS_CHECK(steps_per_solve_ == 1, "ClosedLoop: the controller runs every integration step: solve_hz must be ",
+                      ctl_.horizon().integration_hz, " Hz, got ", settings_.solve_hz, " Hz");
         if constexpr (!dynamics::TakesWind<Plant>)
             MMS_CHECK(settings_.wind.steady_ned.isZero() && !settings_.turbulence,
                       "ClosedLoop: the plant has no set_wind(): wind and turbulence need a plant that takes them");
