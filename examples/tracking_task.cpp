@@ -3,6 +3,9 @@
 // NMPC (GA, 48 individuals, tolerance 1e-3, 40 Hz integration, 1 Hz commands, T_p = T_c = 1 s,
 // surfaces +-0.5 rad, throttle 0..1, slopes +-1 rad/s and +-1 /s) flies it in closed loop with
 // the AeroSim Aerosonde as plant, starting trimmed 2 m below the path (the paper's offset).
+// --controller l1tecs flies the same path, start, wind, turbulence and wind estimate with the
+// conventional autopilot (control/l1_tecs.hpp: L1 guidance, TECS, PID loops) at 40 Hz instead:
+// what the NMPC is compared with.
 //
 // Writes to --out DIR: trajectory.csv (every signal of Fig. 5-8), events.csv, path.csv,
 // path_dense.csv, terrain.csv, summary.json (tracking figures after the first 5 s, the issue's
@@ -21,6 +24,7 @@
 #include "common/example_main.hpp"
 #include "common/situation_recording.hpp"
 #include "mms/control.hpp"
+#include "mms/control/l1_tecs.hpp"
 #include "mms/core/random.hpp"
 #include "mms/core/thread_pool.hpp"
 #include "mms/dynamics.hpp"
@@ -39,6 +43,7 @@ using namespace mms;
 namespace pl = mms::planning;
 
 struct Options {
+    std::string controller = "nmpc"; ///< nmpc | l1tecs
     std::string optimizer = "ga";
     double solve_hz = 1.0;
     int max_generations = 60;
@@ -60,6 +65,8 @@ struct Options {
     std::vector<double> rate_limit;
     std::optional<bool> pitch_from_measured_alpha, effort_about_applied, rates_about_turn; ///< unset: the preset's
     std::optional<double> convergence_s;
+    // The autopilot's guidance knobs (control::L1TecsSettings), for tuning; unset: its defaults.
+    std::optional<double> l1_period_s, l1_damping, curvature_lead_s, max_bank_deg;
     std::string out = "out/tracking_task";
     std::string record_dir; ///< --record-situations: every record_every-th solve as a SolveSituation file
     int record_every = 10;
@@ -207,13 +214,44 @@ io::Json weights_json(const control::AerosondeTrackingWeights& w)
             {"airspeed_convergence_time_s", w.airspeed_convergence_time_s}};
 }
 
+control::L1TecsSettings l1tecs_settings(const Options& o)
+{
+    control::L1TecsSettings s;
+    if (o.l1_period_s) s.l1_period_s = *o.l1_period_s;
+    if (o.l1_damping) s.l1_damping = *o.l1_damping;
+    if (o.curvature_lead_s) s.curvature_lead_s = *o.curvature_lead_s;
+    if (o.max_bank_deg) s.max_bank_rad = deg_to_rad(*o.max_bank_deg);
+    return s;
+}
+
+io::Json l1tecs_json(const control::L1TecsSettings& s)
+{
+    return {{"rate_hz", s.integration_hz},
+            {"window_s", s.window_s},
+            {"l1_period_s", s.l1_period_s},
+            {"l1_damping", s.l1_damping},
+            {"l1_min_m", s.l1_min_m},
+            {"curvature_lead_s", s.curvature_lead_s},
+            {"max_bank_rad", s.max_bank_rad},
+            {"roll_pid", {s.roll_kp, s.roll_ki, s.roll_kd}},
+            {"beta_pi_yaw_rate_d", {s.beta_kp, s.beta_ki, s.yaw_rate_kd}},
+            {"height_gain", s.height_gain},
+            {"speed_gain", s.speed_gain},
+            {"max_climb_rad", s.max_climb_rad},
+            {"max_accel_mps2", s.max_accel_mps2},
+            {"speed_weight", s.speed_weight},
+            {"throttle_pi_ff", {s.throttle_kp, s.throttle_ki, s.throttle_ff}},
+            {"pitch_pi", {s.pitch_kp, s.pitch_ki}},
+            {"max_pitch_rad", s.max_pitch_rad},
+            {"pitch_attitude_pid", {s.pitch_att_kp, s.pitch_att_ki, s.pitch_att_kd}}};
+}
 
 /// The closed loop of the task: the whole path (or --duration-s), wind and turbulence on the plant.
 mission::ClosedLoopSettings loop_settings(const Options& o, const Planned& p)
 {
     mission::ClosedLoopSettings cs;
     cs.duration_s = o.duration_s > 0.0 ? o.duration_s : p.path.duration();
-    cs.solve_hz = o.solve_hz;
+    cs.solve_hz = o.controller == "l1tecs" ? 40.0 : o.solve_hz; // the autopilot runs every 40 Hz step
     cs.terrain = &p.valley.grid;
     cs.min_clearance_m = o.min_clearance_m;
     cs.wind = mission::steady_wind(o.wind_mps, o.wind_from_deg);
@@ -234,7 +272,8 @@ bool report(const Options& o, const mission::FlightLog& log, const control::Aero
     const Floors fl;
     const bool flown = s.stop == mission::StopReason::path_end || s.stop == mission::StopReason::time_limit;
     const bool clear = s.min_clearance_m >= o.min_clearance_m;
-    const double rms_floor = o.solve_hz >= 10.0 ? fl.rms_3d_fast_m : fl.rms_3d_m;
+    const bool l1tecs = o.controller == "l1tecs";
+    const double rms_floor = (l1tecs || o.solve_hz >= 10.0) ? fl.rms_3d_fast_m : fl.rms_3d_m;
     const bool floors = s.rms_3d_m < rms_floor && s.max_3d_m < fl.max_3d_m &&
                         rad_to_deg(s.mean_abs_beta_rad) < fl.mean_beta_deg && clear;
     j["status"] = !flown ? "mission_failed" : (floors ? "ok" : "floors_missed");
@@ -244,7 +283,11 @@ bool report(const Options& o, const mission::FlightLog& log, const control::Aero
                    {"mean_abs_beta_deg", fl.mean_beta_deg},
                    {"min_clearance_m", o.min_clearance_m},
                    {"held", floors}};
-    j["nmpc"] = {{"optimizer", o.optimizer},
+    j["controller"] = o.controller;
+    if (l1tecs)
+        j["l1tecs"] = l1tecs_json(l1tecs_settings(o));
+    else
+        j["nmpc"] = {{"optimizer", o.optimizer},
                  {"population", 48},
                  {"max_generations", o.max_generations},
                  {"solve_hz", o.solve_hz},
@@ -266,10 +309,11 @@ bool report(const Options& o, const mission::FlightLog& log, const control::Aero
                  {"estimate_time_constant_s", cs.wind_estimation.estimator.time_constant_s}};
     j["wall_s"] = wall;
     io::write_json(dir / "summary.json", j);
+    const std::string who = l1tecs ? std::string("l1tecs") : "nmpc " + o.optimizer;
     std::printf("tracking_task (%s, %.0f Hz): %s after %.1f s (%s); after %.0f s: RMS x %.2f y %.2f z %.2f 3-D %.2f m, "
                 "path %.2f m, max %.2f m, mean |beta| %.3f deg, min clearance %.0f m; solve p50 %.1f ms p99 %.1f ms, "
                 "%.0f evaluations, mean cost %.3g; wall %.1f s\n",
-                o.optimizer.c_str(), o.solve_hz, std::string(j["status"]).c_str(), s.flown_s,
+                who.c_str(), cs.solve_hz, std::string(j["status"]).c_str(), s.flown_s,
                 std::string(mission::to_string(s.stop)).c_str(), s.settle_s, s.rms_x_m, s.rms_y_m, s.rms_z_m,
                 s.rms_3d_m, s.rms_path_distance_m, s.max_3d_m, rad_to_deg(s.mean_abs_beta_rad), s.min_clearance_m,
                 s.solve_ms_p50, s.solve_ms_p99, s.mean_evaluations, s.mean_cost, wall);
@@ -279,6 +323,8 @@ bool report(const Options& o, const mission::FlightLog& log, const control::Aero
 int run(const Options& o)
 {
     MMS_CHECK(o.solve_hz > 0.0, "--solve-hz must be > 0, got ", o.solve_hz);
+    MMS_CHECK(o.controller == "nmpc" || o.record_dir.empty(),
+              "--record-situations records NMPC solves: not with --controller ", o.controller);
     const auto dir = examples::prepare_output_dir(o.out);
     const Planned p = plan(o);
     std::printf("%s", p.limits_text.c_str());
@@ -312,21 +358,31 @@ int run(const Options& o)
     const auto& trim = st.trim;
     const auto w = weights(o);
     const auto cost = control::aerosonde_tracking_cost(trim.control, &p.valley.grid, o.min_clearance_m, w, trim.alpha);
-    ThreadPool pool(o.threads);
-    examples::SituationRecorder rec;
-    if (!o.record_dir.empty()) {
-        char src[160];
-        std::snprintf(src, sizeof src, "tracking_task --optimizer %s --solve-hz %g --seed %llu --record-every %d",
-                      o.optimizer.c_str(), o.solve_hz, static_cast<unsigned long long>(o.seed), o.record_every);
-        rec = examples::SituationRecorder(o.record_dir, "tracking", src, o.record_every);
-    }
-    control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{make_optimizer(o), &rec}, cost,
-                      control::paper_nmpc_settings(o.max_generations), &pool);
     const mission::ClosedLoopSettings cs = loop_settings(o, p);
-    mission::ClosedLoop loop(model, ctl, p.path, cs, examples::RecordingSupervisor<>({}, &rec));
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto log = loop.run(st.x0, trim.control);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    mission::FlightLog log;
+    double wall = 0.0;
+    auto fly = [&](auto& ctl, auto supervisor) {
+        mission::ClosedLoop loop(model, ctl, p.path, cs, std::move(supervisor));
+        const auto t0 = std::chrono::steady_clock::now();
+        log = loop.run(st.x0, trim.control);
+        wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    if (o.controller == "l1tecs") {
+        control::L1Tecs ctl(model, l1tecs_settings(o));
+        fly(ctl, mission::NoSupervisor{});
+    } else {
+        ThreadPool pool(o.threads);
+        examples::SituationRecorder rec;
+        if (!o.record_dir.empty()) {
+            char src[160];
+            std::snprintf(src, sizeof src, "tracking_task --optimizer %s --solve-hz %g --seed %llu --record-every %d",
+                          o.optimizer.c_str(), o.solve_hz, static_cast<unsigned long long>(o.seed), o.record_every);
+            rec = examples::SituationRecorder(o.record_dir, "tracking", src, o.record_every);
+        }
+        control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{make_optimizer(o), &rec}, cost,
+                          control::paper_nmpc_settings(o.max_generations), &pool);
+        fly(ctl, examples::RecordingSupervisor<>({}, &rec));
+    }
 
     io::TrajectoryCsvOptions to;
     to.timing = o.timing;
@@ -340,9 +396,14 @@ int run(const Options& o)
 
 int main(int argc, char** argv)
 {
-    CLI::App app("The paper's tracking task: KA* path through the valley, flown by the NMPC (section 5.1, Fig. 5-8)",
+    CLI::App app("The paper's tracking task: KA* path through the valley, flown by the NMPC (section 5.1, Fig. 5-8) "
+                 "or the L1/TECS autopilot",
                  "tracking_task");
     Options o;
+    app.add_option("--controller", o.controller,
+                   "nmpc (the paper's) | l1tecs (L1 guidance + TECS + PID loops at 40 Hz, the conventional autopilot)")
+        ->check(CLI::IsMember({"nmpc", "l1tecs"}))
+        ->capture_default_str();
     app.add_option("--optimizer", o.optimizer, "horizon optimizer: ga (SBX/PM, the paper) | pcx (G3-PCX) | rs | cem")
         ->check(CLI::IsMember({"ga", "pcx", "rs", "cem"}))
         ->capture_default_str();
@@ -390,6 +451,11 @@ int main(int argc, char** argv)
     tune->add_option("--rates-about-turn", o.rates_about_turn,
                      "rate damping about the reference turn's body rates (0: about zero; default: the preset for --solve-hz)");
     tune->add_option("--convergence-s", o.convergence_s, "course/climb/airspeed references bent to close the offset in this time (0: off; default: the preset for --solve-hz)");
+    auto* ap = app.add_option_group("l1tecs", "autopilot guidance (control::L1TecsSettings), --controller l1tecs");
+    ap->add_option("--l1-period-s", o.l1_period_s, "L1 period (PX4's NAVL1_PERIOD)");
+    ap->add_option("--l1-damping", o.l1_damping, "L1 damping");
+    ap->add_option("--curvature-lead-s", o.curvature_lead_s, "the path's curvature read this far ahead");
+    ap->add_option("--max-bank-deg", o.max_bank_deg, "bank limit");
     app.add_option("--out", o.out, "output directory")->capture_default_str();
     app.add_option("--record-situations", o.record_dir,
                    "write every --record-every-th NMPC solve to this directory as a situation file (bench/data)");
