@@ -7,7 +7,8 @@
 //   - plant/model mismatch in the plant only: mass, Jx, Jy, Jz (Jxz with them) and every
 //     aerodynamic coefficient each scaled by U(0.9, 1.1);
 //   - steady wind from a uniform direction and Dryden turbulence by --conditions:
-//     calm (none), light (5 m/s, light), moderate (8 m/s, moderate).
+//     calm (none), light (5 m/s, light), moderate (8 m/s, moderate), strong (12 m/s, light).
+// Each mission flies the whole default mission path unless --leg-s cuts a leg out of it.
 // Mission i's draws come only from Rng::stream(--seed, i): results do not depend on --shard or
 // --threads. Outputs in --out: campaign.csv (one row per mission) and summary.json (success rate,
 // every failure with the one command that replays it). `--replay I` flies mission I alone and
@@ -49,7 +50,7 @@ struct Options {
     std::string shard;          ///< "i/n", 1-based; empty: all missions
     std::optional<std::uint64_t> replay;
     std::uint64_t threads = 0;  ///< missions in parallel (0: the hardware's)
-    double leg_start_s = 0.0, leg_s = 120.0; // see docs/campaign.md "Runtime"
+    double leg_start_s = 0.0, leg_s = 0.0; ///< 0: to the path's end (the whole mission); docs/campaign.md "Runtime"
     /// NMPC solves per second: 1 is the paper's; 10 flies the receding weight set (presets.hpp),
     /// which holds the path under gusts and mismatch where 1 Hz falls into a limit cycle
     /// (docs/campaign.md, "Results"), at ~7x the CPU time.
@@ -75,12 +76,14 @@ Conditions conditions_of(const std::string& name)
 {
     if (name == "light") return {5.0, "light"};
     if (name == "moderate") return {8.0, "moderate"};
-    MMS_CHECK(name == "calm", "--conditions must be calm, light or moderate, got '", name, "'");
+    if (name == "strong") return {12.0, "light"};
+    MMS_CHECK(name == "calm", "--conditions must be calm, light, moderate or strong, got '", name, "'");
     return {};
 }
 
 /// The shared leg: the embedded valley's default mission path (start to the centreline's second
-/// interior point, 380 s of flight), planned once, cut to [leg_start_s, leg_start_s + leg_s].
+/// interior point, 380 s of flight), planned once, cut to [leg_start_s, leg_start_s + leg_s]
+/// (leg_s 0: to its end).
 struct Leg {
     mission::Scenario scenario; ///< goal = the leg's end
     mission::PlanningSettings planning;
@@ -90,6 +93,7 @@ struct Leg {
 
 planning::Path cut(const planning::Path& p, double t0, double duration)
 {
+    if (duration == 0.0) duration = p.duration() - t0;
     MMS_CHECK(t0 >= 0.0 && t0 + duration <= p.duration(), "the leg [", t0, ", ", t0 + duration,
               "] s is not inside the planned path (0 to ", p.duration(), " s)");
     auto inside = [&](const planning::Waypoint& w) { return w.t_s >= t0 - 1e-9 && w.t_s <= t0 + duration + 1e-9; };
@@ -200,6 +204,8 @@ struct Row {
     std::string outcome;
     double rms_m = 0, p95_m = 0, max_m = 0, min_clearance_m = 0, min_obstacle_m = 0;
     double solve_p50_ms = 0, solve_p99_ms = 0, wall_s = 0;
+    double corridor_h_m = 0, corridor_v_m = 0; ///< the corridor's largest offsets while tracking
+    int corridor_exits = 0;
     Draw draw;
 };
 
@@ -256,6 +262,9 @@ Flown fly_one(const Leg& leg, const Options& o, std::uint64_t i, const Dispersio
     f.row.solve_p50_ms = s.solve_ms_p50;
     f.row.solve_p99_ms = s.solve_ms_p99;
     f.row.wall_s = f.flight.wall_s;
+    f.row.corridor_h_m = s.corridor.max_horizontal_m;
+    f.row.corridor_v_m = s.corridor.max_vertical_m;
+    f.row.corridor_exits = s.corridor.exits;
     return f;
 }
 
@@ -267,7 +276,8 @@ Flown fly_one(const Leg& leg, const Options& o, std::uint64_t i, const Dispersio
 const char* csv_header = "mission,seed,conditions,outcome,tracking_rms_m,tracking_p95_m,tracking_max_m,"
                          "min_clearance_m,min_obstacle_distance_m,solve_ms_p50,solve_ms_p99,wall_s,wind_from_deg,"
                          "offset_north_m,offset_east_m,offset_up_m,offset_heading_deg,offset_airspeed_mps,"
-                         "mass_scale,obstacle_x_m,obstacle_y_m,obstacle_z_m,obstacle_radius_m";
+                         "mass_scale,obstacle_x_m,obstacle_y_m,obstacle_z_m,obstacle_radius_m,"
+                         "corridor_max_horizontal_m,corridor_max_vertical_m,corridor_exits";
 
 std::string fixed(double v, int decimals)
 {
@@ -292,7 +302,8 @@ std::string csv_line(const Row& r, const std::string& conditions)
       << fixed(rad_to_deg(w.offset.heading_rad), 3) << ',' << fixed(w.offset.airspeed_mps, 3) << ','
       << fixed(w.mass_scale, 4) << ',' << fixed(w.obstacle.position_m.x(), 3) << ','
       << fixed(w.obstacle.position_m.y(), 3) << ',' << fixed(w.obstacle.position_m.z(), 3) << ','
-      << fixed(w.obstacle.radius_m, 3);
+      << fixed(w.obstacle.radius_m, 3) << ',' << fixed(r.corridor_h_m, 3) << ',' << fixed(r.corridor_v_m, 3) << ','
+      << r.corridor_exits;
     return s.str();
 }
 
@@ -355,7 +366,7 @@ io::Json summary_from_lines(const std::vector<std::string>& lines, const Options
             {"failures", failures},
             {"worst_tracking", worst},
             {"tracking_rms_m", {{"p50", rank(0.5)}, {"p95", rank(0.95)}, {"max", rank(1.0)}}},
-            {"leg", {{"start_s", o.leg_start_s}, {"duration_s", o.leg_s}}},
+            {"leg", {{"start_s", o.leg_start_s}, {"duration_s", o.leg_s}}}, // duration 0: to the path's end
             {"solve_hz", o.solve_hz},
             {"success_definition", "the flight ends at the path's end (no time limit, error or supervisor stop) "
                                    "inside the goal region (300 m horizontal, 150 m vertical), with terrain "
@@ -410,7 +421,7 @@ int run_campaign(const Options& o)
     std::printf("campaign: %s: %lld/%zu missions succeeded (missions %" PRIu64 "-%" PRIu64 " of %" PRIu64
                 ", leg %.0f s, plan %.1f s, wall %.1f s on %zu threads); wrote %s\n",
                 o.conditions.c_str(), static_cast<long long>(ok), rows.size(), begin, end == 0 ? 0 : end - 1,
-                o.missions, o.leg_s, leg.plan_wall_s, wall, pool.size(), o.out.c_str());
+                o.missions, leg.path.duration(), leg.plan_wall_s, wall, pool.size(), o.out.c_str());
     return examples::exit_ok;
 }
 
@@ -455,7 +466,8 @@ int run(Options o)
     MMS_CHECK(o.missions >= 1 && o.missions <= 100000000, "--missions must be in [1, 1e8], got ", o.missions);
     MMS_CHECK(o.threads <= 1024, "--threads must be at most 1024, got ", o.threads);
     MMS_CHECK(std::isfinite(o.leg_start_s) && o.leg_start_s >= 0.0, "--leg-start-s must be >= 0, got ", o.leg_start_s);
-    MMS_CHECK(std::isfinite(o.leg_s) && o.leg_s >= 10.0, "--leg-s must be >= 10 s, got ", o.leg_s);
+    MMS_CHECK(std::isfinite(o.leg_s) && (o.leg_s == 0.0 || o.leg_s >= 10.0),
+              "--leg-s must be 0 (to the path's end) or >= 10 s, got ", o.leg_s);
     io::require_solve_rate(o.solve_hz, "--solve-hz");
     MMS_CHECK(!o.out.empty(), "--out must name a directory");
     shard_range(o);
@@ -480,8 +492,9 @@ int main(int argc, char** argv)
                                                             : "must be a non-negative integer, got '" + v + "'";
     };
     const CLI::Validator uint_check(unsigned_count, "UINT");
-    app.add_option("--conditions", o.conditions, "calm | light (5 m/s wind, light Dryden) | moderate (8 m/s, moderate)")
-        ->check(CLI::IsMember({"calm", "light", "moderate"}))
+    app.add_option("--conditions", o.conditions,
+                   "calm | light (5 m/s wind, light Dryden) | moderate (8 m/s, moderate) | strong (12 m/s, light)")
+        ->check(CLI::IsMember({"calm", "light", "moderate", "strong"}))
         ->capture_default_str();
     app.add_option("--seed", o.seed, "campaign seed: mission i draws from stream (seed, i)")
         ->check(uint_check)
@@ -494,7 +507,7 @@ int main(int argc, char** argv)
         ->capture_default_str();
     app.add_option("--leg-start-s", o.leg_start_s, "the leg starts this far along the valley's path")
         ->capture_default_str();
-    app.add_option("--leg-s", o.leg_s, "the leg's duration")->capture_default_str();
+    app.add_option("--leg-s", o.leg_s, "the leg's duration (0: to the path's end)")->capture_default_str();
     app.add_option("--solve-hz", o.solve_hz, "NMPC solves per second (1: the paper's; 10: the receding weight set)")
         ->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();

@@ -24,6 +24,9 @@ FlightLog fly(Ctl& ctl, const planning::Path& path, const dynamics::PointMass::S
     ClosedLoopSettings cs;
     cs.duration_s = duration;
     cs.settle_s = settle;
+    // The point mass flies no air mass (its airspeed is its speed): the estimator would see only
+    // the sensors' noise, and these tests time the path exactly (the path's end at 8.0 s).
+    cs.wind_estimation.source = WindSource::still_air;
     ClosedLoop loop(dynamics::PointMass{}, ctl, path, cs);
     const dynamics::PointMass m;
     return loop.run(x0, dynamics::PointMass::Control(0.0, 1.0, t::point_mass_level_throttle(m, x0[3], -x0[2])));

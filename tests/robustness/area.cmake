@@ -67,7 +67,7 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
     "campaign-missions-zero|--missions must be in [1, 1e8]|--missions|0"
     "campaign-seed-negative|must be a non-negative integer, got '-1'|--seed|-1"
     "campaign-leg-too-long|is not inside the planned path|--leg-s|1e6"
-    "campaign-conditions|--conditions: severe not in {calm,light,moderate}|--conditions|severe"
+    "campaign-conditions|--conditions: severe not in {calm,light,moderate,strong}|--conditions|severe"
     "campaign-solve-hz|--solve-hz must divide the 40 Hz integration rate|--solve-hz|3")
   foreach(_cell IN LISTS _mms_campaign_cases)
     string(REPLACE "|" ";" _cell "${_cell}")
