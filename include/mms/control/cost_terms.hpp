@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <limits>
 #include <span>
+#include <string>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -64,7 +65,92 @@ concept CostTerm = requires(const T& t, const Stage& s) {
     { t.stage(s) } -> std::convertible_to<double>;
 };
 
+/// What a hard constraint protects (a term's `hard_constraint`): the NMPC's fallback names the
+/// kinds it had to violate. Bits of a mask (ConstraintMask), so "terrain+obstacle" is one value.
+enum class ConstraintKind : unsigned {
+    terrain = 1u,  ///< TerrainClearance: below min_clearance_m
+    obstacle = 2u, ///< FeatureTerm: inside the obstacle's radius
+    other = 4u,    ///< a user's hard term
+};
+using ConstraintMask = unsigned;
+/// Not a constraint: a candidate whose cost stayed non-finite with every hard term softened (its
+/// rollout diverged, or a term returns +inf without violation()): nothing to rank it by.
+inline constexpr ConstraintMask unscored_mask = 8u;
+[[nodiscard]] constexpr ConstraintMask mask_of(ConstraintKind k) noexcept { return static_cast<ConstraintMask>(k); }
+
+/// "terrain", "obstacle", "terrain+obstacle", ... ("none" for 0).
+[[nodiscard]] inline std::string constraint_names(ConstraintMask m)
+{
+    std::string out;
+    const auto add = [&](ConstraintMask bit, const char* name) {
+        if (!(m & bit)) return;
+        if (!out.empty()) out += '+';
+        out += name;
+    };
+    add(mask_of(ConstraintKind::terrain), "terrain");
+    add(mask_of(ConstraintKind::obstacle), "obstacle");
+    add(mask_of(ConstraintKind::other), "other");
+    add(unscored_mask, "unscored");
+    return out.empty() ? "none" : out;
+}
+
+/// Optional capability of a term with a hard barrier (stage() = +inf): softening. The term names
+/// the constraint (`static constexpr ConstraintKind hard_constraint`) and measures how deep a
+/// stage is past it (`violation(stage)`, m, finite, > 0 exactly where stage() is +inf, else 0).
+/// When no candidate of a solve has a finite cost, the NMPC re-scores with these depths in place
+/// of the +inf (see Nmpc, "fallback") and flies the least-violating candidate.
+template <class T>
+concept SoftConstraint = CostTerm<T> && requires(const T& t, const Stage& s) {
+    { T::hard_constraint } -> std::convertible_to<ConstraintKind>;
+    { t.violation(s) } -> std::convertible_to<double>;
+};
+
+/// A term with half of SoftConstraint (a `hard_constraint` or a member named `violation`, not
+/// both, or of the wrong type): a misspelled member. Checked where terms are used (CostSum, Nmpc),
+/// so a typo is a compile error instead of a barrier that silently stays hard.
+template <class T>
+concept PartialSoftConstraint = !SoftConstraint<T> && (requires { T::hard_constraint; } || requires { &T::violation; });
+
+/// One stage scored with the hard terms softened: the ordinary (finite) part and the violation
+/// depth (m) with the kinds violated.
+struct SoftStageCost {
+    double cost = 0.0;
+    double violation = 0.0;
+    ConstraintMask kinds = 0;
+};
+
+template <CostTerm... Terms>
+class CostSum;
+
 namespace detail {
+template <class T>
+inline constexpr bool is_cost_sum = false;
+template <class... Ts>
+inline constexpr bool is_cost_sum<CostSum<Ts...>> = true;
+
+/// Adds term t's softened stage to acc: a violated hard term adds its depth, not its +inf.
+template <class T>
+void add_soft_stage(const T& t, const Stage& s, SoftStageCost& acc)
+{
+    static_assert(!PartialSoftConstraint<T>,
+                  "cost term: a hard term needs both `static constexpr ConstraintKind hard_constraint` and "
+                  "`double violation(const Stage&) const` (SoftConstraint): one is missing or misspelled");
+    if constexpr (is_cost_sum<T>) {
+        const SoftStageCost inner = t.soft_stage(s);
+        acc.cost += inner.cost, acc.violation += inner.violation, acc.kinds |= inner.kinds;
+    } else {
+        if constexpr (SoftConstraint<T>) {
+            const double v = static_cast<double>(t.violation(s));
+            if (v > 0.0) {
+                acc.violation += v;
+                acc.kinds |= mask_of(T::hard_constraint);
+                return;
+            }
+        }
+        acc.cost += static_cast<double>(t.stage(s));
+    }
+}
+
 inline void check_weight(double w, const char* what)
 {
     MMS_CHECK(!std::isnan(w) && w >= 0.0, what, " must be >= 0 (inf allowed), got ", w);
@@ -356,8 +442,10 @@ struct SlopeEffort {
 
 /// Terrain clearance barrier along the prediction: zero above `margin_m`, then
 /// weight * (margin - clearance)^2, and +inf below `min_clearance_m` (the loop's stop limit).
-/// Off the map: no penalty (the grid says nothing there). No grid: no term.
+/// Off the map: no penalty (the grid says nothing there). No grid: no term. Softenable: the
+/// violation is the depth below min_clearance_m.
 struct TerrainClearance {
+    static constexpr ConstraintKind hard_constraint = ConstraintKind::terrain;
     const terrain::ElevationGrid* grid = nullptr;
     double margin_m = 60.0;
     double min_clearance_m = 0.0;
@@ -378,12 +466,25 @@ struct TerrainClearance {
         if (c < min_clearance_m) return std::numeric_limits<double>::infinity();
         return detail::weighted_square(weight, margin_m - c);
     }
+    /// How far below min_clearance_m the stage is, m (0 above it, off the map, without a grid).
+    double violation(const Stage& s) const noexcept
+    {
+        if (!grid) return 0.0;
+        const Vec3& p = s.flight.position_ned;
+        if (!grid->contains(p.x(), p.y())) return 0.0;
+        const double c = -p.z() - grid->elevation_unchecked(p.x(), p.y());
+        return c < min_clearance_m ? min_clearance_m - c : 0.0;
+    }
 };
+static_assert(SoftConstraint<TerrainClearance>);
 
 /// A sum of cost terms with typed access: `cost.get<PositionTracking>().weight = ...` or
 /// `cost.get<0>()` between solves.
 template <CostTerm... Terms>
 class CostSum {
+    static_assert((!PartialSoftConstraint<Terms> && ...),
+                  "CostSum: a term has half of SoftConstraint (hard_constraint or violation() missing or misspelled)");
+
 public:
     CostSum() = default;
     explicit CostSum(Terms... terms) : terms_(std::move(terms)...) {}
@@ -391,6 +492,13 @@ public:
     double stage(const Stage& s) const
     {
         return std::apply([&s](const auto&... t) { return (0.0 + ... + static_cast<double>(t.stage(s))); }, terms_);
+    }
+    /// The stage with every SoftConstraint term softened (their depth instead of their +inf).
+    SoftStageCost soft_stage(const Stage& s) const
+    {
+        SoftStageCost acc;
+        std::apply([&](const auto&... t) { (detail::add_soft_stage(t, s, acc), ...); }, terms_);
+        return acc;
     }
     void validate() const
     {

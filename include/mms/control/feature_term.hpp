@@ -13,6 +13,7 @@
 // zeta error is undefined and counted 0. A predicted step inside the obstacle costs +inf.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -30,6 +31,7 @@ inline constexpr sensing::Feature paper_feature_reference{0.5 * pi, 0.5 * pi, fa
 /// Feature-servoing cost term. Off (`active = false`) it costs 0: the supervisor switches it on
 /// while avoiding and updates the obstacle estimate before every solve.
 struct FeatureTerm {
+    static constexpr ConstraintKind hard_constraint = ConstraintKind::obstacle;
     bool active = false;
     double t0_s = 0.0;                       ///< time of the obstacle estimate (loop time)
     Vec3 obstacle_ned = Vec3::Zero();        ///< estimated centre at t0, NED
@@ -107,8 +109,18 @@ struct FeatureTerm {
         const Eigen::Vector2d e = error(predicted_feature(s.flight, s.t_s));
         return detail::weighted_square(sigma_weight, e(0)) + detail::weighted_square(zeta_weight, e(1));
     }
+
+    /// How deep inside the obstacle's radius the stage is, m (0 outside or inactive). On the
+    /// sphere itself (stage() is +inf there too) the smallest positive depth, so the two agree.
+    double violation(const Stage& s) const noexcept
+    {
+        if (!active) return 0.0;
+        const double d = predicted_body_point(s.flight, s.t_s).norm();
+        if (!(d <= obstacle_radius_m)) return 0.0;
+        return std::max(obstacle_radius_m - d, std::numeric_limits<double>::denorm_min());
+    }
 };
 
-static_assert(CostTerm<FeatureTerm>);
+static_assert(SoftConstraint<FeatureTerm>);
 
 } // namespace mms::control
