@@ -1,6 +1,6 @@
 // mms/dynamics/concepts.hpp — the plug-in point of the NMPC's prediction model (paper eq. 20,
 // x_dot = f(x, u)): mms::dynamics::Dynamics, and the optional capabilities detected with `requires`
-// (control bounds, a batch derivative over many states for population rollouts).
+// (control bounds, a batch derivative over many states for population rollouts, a safety command).
 #pragma once
 
 #include <Eigen/Core>
@@ -46,6 +46,21 @@ concept BoundedControls = Dynamics<M> && requires(const M& m) {
     { m.control_lower() } -> std::convertible_to<typename M::Control>;
     { m.control_upper() } -> std::convertible_to<typename M::Control>;
 };
+
+/// Optional: the command to fly at state x when the controller has no usable prediction (every
+/// candidate's rollout diverged): the model's own "safe" command, within its bounds. For a
+/// fixed wing, wings level, full throttle and a climbing attitude (FixedWing::safety_command).
+/// The NMPC also seeds its fallback search with a ramp towards it. A model without one gets
+/// neither (the command bounds' midpoint is no safer than any other point of the box).
+template <class M>
+concept SafetyCommand = Dynamics<M> && requires(const M& m, const typename M::State& x) {
+    { m.safety_command(x) } -> std::convertible_to<typename M::Control>;
+};
+
+/// A model with a member named safety_command that is not SafetyCommand's (wrong signature):
+/// checked where it is used (Nmpc), so the capability is not silently off.
+template <class M>
+concept PartialSafetyCommand = !SafetyCommand<M> && requires { &M::safety_command; };
 
 template <Dynamics M>
 inline constexpr int state_dim_v = M::State::RowsAtCompileTime;

@@ -129,6 +129,31 @@ public:
         return {a_.surface_limit, a_.surface_limit, a_.surface_limit, a_.throttle_max};
     }
 
+    /// The safety command at x (dynamics::SafetyCommand): full throttle, rudder centred, and
+    /// aileron and elevator from a proportional-derivative law towards wings level and a
+    /// climbing pitch attitude (safety_pitch_rad), signed by the coefficient set's Cl_da and
+    /// Cm_de (AeroSim's aileron rolls left, B&M's right). A pitch attitude, not full nose-up
+    /// elevator: 0.5 rad of elevator stalls the Aerosonde within a second. A proportional law
+    /// without the trim elevator settles below the target attitude: on the AeroSim Aerosonde
+    /// (20 m/s trim rolled to 0.5 rad, flown on it for 20 s) wings level within 2 deg, pitch
+    /// 0.15 rad, 22 m/s, ~1.1 m/s of climb (measured; the pitch gain 1 gave 0.08 rad, 0.1 m/s).
+    /// Evaluated at the measured state only (the NMPC ramps towards it under its slope bounds).
+    Control safety_command(const State& x) const noexcept
+    {
+        constexpr double k_bank = 0.5, k_roll_rate = 0.1, k_pitch = 4.0, k_pitch_rate = 0.2;
+        const auto sign = [](double c) { return c < 0.0 ? -1.0 : 1.0; };
+        const double roll = -(k_bank * wrap_pi(x[idx::phi]) + k_roll_rate * x[idx::p]); // roll moment wanted
+        const double pitch = k_pitch * (safety_pitch_rad - x[idx::theta]) - k_pitch_rate * x[idx::q];
+        Control u;
+        u[idx::elevator] = sign(a_.aero.pitch_de) * pitch;
+        u[idx::aileron] = sign(a_.aero.roll_da) * roll;
+        u[idx::rudder] = 0.0;
+        u[idx::throttle] = a_.throttle_max;
+        return u.cwiseMax(control_lower()).cwiseMin(control_upper());
+    }
+    /// The pitch attitude safety_command aims at (it settles ~0.05 rad below, see there).
+    static constexpr double safety_pitch_rad = 0.2;
+
     /// x_dot = f(x, u) (eq. 20). Throws mms::Error on a non-finite state/control element or at the
     /// Euler-angle singularity (|cos theta| < 1e-6); clamps the controls to their bounds.
     State derivative(const State& x, const Control& u) const
@@ -869,8 +894,8 @@ using Aerosonde = FixedWing<PistonPropeller>;
 /// Beard & McLain's 2nd-edition Aerosonde with its quasi-steady electric motor.
 using AerosondeBM2 = FixedWing<QuasiSteadyMotor>;
 
-static_assert(Dynamics<Aerosonde> && BoundedControls<Aerosonde> && BatchDynamics<Aerosonde>);
-static_assert(Dynamics<AerosondeBM2> && BoundedControls<AerosondeBM2>);
+static_assert(Dynamics<Aerosonde> && BoundedControls<Aerosonde> && BatchDynamics<Aerosonde> && SafetyCommand<Aerosonde>);
+static_assert(Dynamics<AerosondeBM2> && BoundedControls<AerosondeBM2> && SafetyCommand<AerosondeBM2>);
 
 /// AeroSim Aerosonde with `fuel_kg` on board (2 kg: the AeroSim demos, m = 10.5 kg), ISA, still air.
 inline Aerosonde make_aerosonde(double fuel_kg = 2.0, Environment env = {})
