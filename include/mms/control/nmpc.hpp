@@ -9,12 +9,33 @@
 // block per thread of a ThreadPool; each candidate's cost depends on its own column only, so
 // results are bit-identical whatever the thread count. All scratch is held by the controller: no allocation
 // per solve after the first (the optimizer's own buffers are the optimizer's business).
+//
+// Fallback (never a stale command): when no candidate has a finite cost (a hard barrier — terrain
+// below min_clearance_m, a step inside an obstacle — in every horizon searched), the controller
+// re-scores with every SoftConstraint term softened and flies the least-violating candidate found,
+// in this order: (1) the violation V, the depth past each hard limit (m) summed over the terms and
+// integrated over T_p (m s), terrain and obstacle alike (both are a collision, and a terrain-first
+// order would fly through an intruder to save a centimetre of ground); (2) then the ordinary cost
+// J: the soft cost is fallback_violation_weight * V + J / (1 + J), so a difference in V of more
+// than 1 / fallback_violation_weight (1 mm s) always decides and J only breaks ties. The search is
+// the same optimizer (NmpcSettings::fallback_budget, default the tracking budget) started from the
+// better of the warm start and, when the model has one (dynamics::SafetyCommand), a ramp towards
+// its safety command (the Aerosonde: wings level, full throttle, climbing attitude); the applied
+// candidate is the best of the search's result and those seeds. Reported as NmpcMode::fallback
+// with the kinds violated. Only when even the soft costs are all non-finite (every rollout
+// diverged) is nothing ranked: the model's safety command is ramped to (NmpcMode::safety_command),
+// or, for a model without one, the current command is held (NmpcMode::hold).
 #pragma once
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstddef>
+#include <limits>
+#include <optional>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -41,6 +62,9 @@ struct NmpcSettings {
     Eigen::VectorXd slope_lower, slope_upper;     ///< eq. 16-17, per second
     Eigen::VectorXd command_lower, command_upper; ///< eq. 12; empty: the model's bounds
     optim::Budget budget = optim::Budget::generations(60);
+    /// The fallback search's budget (see the header: no finite cost); empty: `budget`. Its cost
+    /// is the soft cost (a target_cost is compared with that).
+    std::optional<optim::Budget> fallback_budget{};
     /// Candidates rolled out together (one Rk4Batch): the unit of work spread over threads.
     /// 0 (the default) splits each population into one block per pool thread, rounded up to whole
     /// lane vectors: 48 candidates are 2 x 24 on 2 threads. A fixed 16 left one of 2 threads
@@ -51,14 +75,40 @@ struct NmpcSettings {
     {
         horizon.validate();
         budget.validate();
+        if (fallback_budget) fallback_budget->validate();
         MMS_CHECK(block_size >= 0 && block_size <= 4096,
                   "NmpcSettings: block_size must be 0 (one block per thread) or in [1, 4096], got ", block_size);
     }
 };
 
+/// Weight of the violation (per m s) in the fallback's soft cost: violation differences above
+/// 1 / weight = 1 mm s rank before any ordinary cost (which enters as J / (1 + J) < 1).
+inline constexpr double fallback_violation_weight = 1e3;
+
+/// What a solve's commands are.
+enum class NmpcMode : int {
+    tracking = 0,       ///< the optimizer's best finite-cost candidate
+    fallback = 1,       ///< no finite cost: the least-violating candidate with the hard terms softened
+    safety_command = 2, ///< not even a soft cost was finite: a ramp towards the model's safety command
+    hold = 3,           ///< as safety_command, for a model without one: the current command held
+};
+
+[[nodiscard]] constexpr std::string_view to_string(NmpcMode m) noexcept
+{
+    switch (m) {
+    case NmpcMode::tracking: return "tracking";
+    case NmpcMode::fallback: return "fallback";
+    case NmpcMode::safety_command: return "safety_command";
+    case NmpcMode::hold: return "hold";
+    }
+    return "?";
+}
+
 /// One solve's outcome: the optimizer's result (slopes, cost, evaluations, status), the chosen
 /// command profile's predicted trajectory (steps + 1 states from the measured one) and commands
-/// (the value applied over each step), and the wall time the solve took.
+/// (the value applied over each step), and the wall time the solve took. `result` is always the
+/// tracking search's (its cost +inf outside tracking mode); in fallback the applied slopes are
+/// `fallback_result.x` or a seed (see the nmpc.hpp header), and `violation_m_s` is theirs.
 template <dynamics::Dynamics M>
 struct NmpcSolution {
     double t_s = 0.0;
@@ -66,7 +116,19 @@ struct NmpcSolution {
     std::vector<typename M::State> predicted;
     std::vector<typename M::Control> commands;
     double solve_time_s = 0.0;
-    bool held = false; ///< no finite cost was found: the current command is held
+    NmpcMode mode = NmpcMode::tracking;
+    /// Outside tracking: the hard constraints the warm start and the applied candidate violate
+    /// (ConstraintKind bits), plus unscored_mask when nothing could be ranked.
+    ConstraintMask violated = 0;
+    double violation_m_s = 0.0;        ///< fallback: the applied candidate's V (0 otherwise)
+    optim::OptimResult fallback_result{}; ///< the soft search's (not_evaluated when tracking)
+    bool held = false; ///< no candidate could be ranked, even softened (safety_command or hold)
+
+    /// "no_finite_cost: terrain", "no_finite_cost: terrain+obstacle", ... ("" when tracking).
+    [[nodiscard]] std::string reason() const
+    {
+        return mode == NmpcMode::tracking ? std::string() : "no_finite_cost: " + constraint_names(violated);
+    }
 };
 
 namespace detail {
@@ -112,6 +174,12 @@ struct BlockSampler<dynamics::FixedWing<Prop>> {
 template <dynamics::Dynamics M, optim::Optimizer O, CostTerm Cost>
     requires FlightObservable<M>
 class Nmpc {
+    static_assert(!dynamics::PartialSafetyCommand<M>,
+                  "Nmpc: the model's safety_command is not `Control safety_command(const State&) const` "
+                  "(dynamics::SafetyCommand): misspelled or mistyped");
+    static_assert(!PartialSoftConstraint<Cost>,
+                  "Nmpc: the cost has half of SoftConstraint (hard_constraint or violation() missing or misspelled)");
+
 public:
     using Model = M;
     using Optimizer = O;
@@ -135,6 +203,8 @@ public:
         dt_ = settings_.horizon.dt();
         decision_.setZero(profile_.decision_dim());
         warm_.setZero(profile_.decision_dim());
+        seed_.setZero(profile_.decision_dim());
+        best_.setZero(profile_.decision_dim());
         scratch_.resize(pool_ ? pool_->size() : 1);
         single_.init(profile_, 1);
         record_.resize(static_cast<std::size_t>(steps_) + 1);
@@ -196,11 +266,17 @@ public:
         begin_solve();
         Objective objective{this};
         sol_.result = optimizer_.minimize(objective, bounds_, warm_, settings_.budget);
-        sol_.held = !static_cast<bool>(sol_.result);
-        if (sol_.held)
-            decision_.setZero();
-        else
+        sol_.mode = NmpcMode::tracking;
+        sol_.violated = 0;
+        sol_.violation_m_s = 0.0;
+        sol_.held = false;
+        sol_.fallback_result.cost = std::numeric_limits<double>::infinity(); // x kept: no reallocation
+        sol_.fallback_result.evaluations = sol_.fallback_result.generations = sol_.fallback_result.nan_count = 0;
+        sol_.fallback_result.status = optim::OptimStatus::not_evaluated;
+        if (static_cast<bool>(sol_.result))
             decision_ = sol_.result.x;
+        else
+            fall_back();
         profile_.set(u0_, decision_);
         t_profile_ = t;
         record_prediction();
@@ -226,7 +302,7 @@ public:
         begin_solve();
         double c = 0.0;
         Eigen::Map<const Eigen::MatrixXd> pop(decision.data(), decision.size(), 1);
-        run_block(pop, 0, 1, single_, &c, nullptr);
+        run_block<false>(pop, 0, 1, single_, &c, nullptr);
         ref_ = nullptr;
         return c;
     }
@@ -238,7 +314,8 @@ private:
         dynamics::ControlBatch<M> u, slope;
         dynamics::Rk4Batch<M> rk;
         std::vector<Profile> profiles;
-        Eigen::VectorXd cost;
+        Eigen::VectorXd cost, violation; ///< violation: the soft pass's V, m s
+        std::vector<ConstraintMask> kinds; ///< the soft pass's violated kinds
         detail::BlockSampler<M> sampler;
         std::vector<FlightSample> samples;
 
@@ -250,10 +327,99 @@ private:
             rk.resize(b);
             profiles.assign(static_cast<std::size_t>(b), proto);
             cost.resize(b);
+            violation.resize(b);
+            kinds.resize(static_cast<std::size_t>(b));
             sampler.init(b);
             samples.resize(static_cast<std::size_t>(b));
         }
     };
+
+    /// The soft cost of the fallback order (see the header): V first, J / (1 + J) < 1 a tie-break.
+    static double soft_cost(double violation_m_s, double j) noexcept
+    {
+        // A non-finite J is a term that stays +inf softened (no violation(), an infinite weight):
+        // not rankable.
+        if (!std::isfinite(violation_m_s) || !std::isfinite(j)) return std::numeric_limits<double>::infinity();
+        j = std::max(j, 0.0);
+        return fallback_violation_weight * violation_m_s + j / (1.0 + j);
+    }
+
+    /// Slopes that ramp each control from the applied command towards `target` as fast as eq. 16-17
+    /// allow and then hold it (the profile's knot recursion, so the ramp lands on the target).
+    void ramp_towards(const Control& target, Eigen::VectorXd& out) const
+    {
+        const auto& lim = profile_.limits();
+        const double ds = settings_.horizon.segment_s();
+        Control u = u0_.cwiseMax(lim.lower).cwiseMin(lim.upper);
+        const Control goal = target.cwiseMax(lim.lower).cwiseMin(lim.upper);
+        for (int k = 0; k < profile_.segments(); ++k)
+            for (int i = 0; i < nu; ++i) {
+                const double a = std::clamp((goal[i] - u[i]) / ds, lim.slope_lower[i], lim.slope_upper[i]);
+                out[Eigen::Index{k} * nu + i] = a;
+                u[i] = std::clamp(u[i] + a * ds, lim.lower[i], lim.upper[i]);
+            }
+    }
+
+    /// The soft cost of one decision vector (single_), with its V and kinds.
+    double soft_score_one(const Eigen::VectorXd& d, double& violation, ConstraintMask& kinds)
+    {
+        double c = 0.0;
+        Eigen::Map<const Eigen::MatrixXd> pop(d.data(), d.size(), 1);
+        run_block_safe<true>(pop, 0, 1, single_, &c);
+        const bool ok = std::isfinite(c);
+        violation = ok ? single_.violation[0] : std::numeric_limits<double>::infinity();
+        kinds = ok ? single_.kinds[0] : unscored_mask;
+        return c;
+    }
+
+    /// No finite cost: the least-violating candidate by the header's order, never the stale command.
+    void fall_back()
+    {
+        Objective objective{this};
+        struct SoftScope { // the soft pass ends whatever the optimizer throws
+            bool& flag;
+            explicit SoftScope(bool& f) : flag(f) { flag = true; }
+            ~SoftScope() { flag = false; }
+            SoftScope(const SoftScope&) = delete;
+            SoftScope& operator=(const SoftScope&) = delete;
+        } scope(soft_);
+        double warm_v = 0.0, seed_v = 0.0, best_v = 0.0;
+        ConstraintMask warm_k = 0, seed_k = 0, best_k = 0;
+        const double warm_c = soft_score_one(warm_, warm_v, warm_k);
+        double seed_c = std::numeric_limits<double>::infinity();
+        if constexpr (dynamics::SafetyCommand<M>) {
+            ramp_towards(Control(model_.safety_command(x0_)), seed_);
+            seed_c = soft_score_one(seed_, seed_v, seed_k);
+        }
+        const bool from_seed = seed_c < warm_c;
+        sol_.fallback_result = optimizer_.minimize(objective, bounds_, from_seed ? seed_ : warm_,
+                                                   settings_.fallback_budget.value_or(settings_.budget));
+        // The best of the search and its two seeds; ties to the search, then the warm start.
+        double best_c = std::numeric_limits<double>::infinity();
+        if (static_cast<bool>(sol_.fallback_result)) {
+            best_ = sol_.fallback_result.x;
+            best_c = soft_score_one(best_, best_v, best_k);
+        }
+        if (warm_c < best_c) best_ = warm_, best_c = warm_c, best_v = warm_v, best_k = warm_k;
+        if (seed_c < best_c) best_ = seed_, best_c = seed_c, best_v = seed_v, best_k = seed_k;
+        if (std::isfinite(best_c)) {
+            sol_.mode = NmpcMode::fallback;
+            decision_ = best_;
+            sol_.violation_m_s = best_v;
+            sol_.violated = (warm_k & ~unscored_mask) | best_k;
+            if (sol_.violated == 0) sol_.violated = mask_of(ConstraintKind::other); // +inf from a non-soft term
+            return;
+        }
+        sol_.held = true;
+        sol_.violated = warm_k | unscored_mask;
+        if constexpr (dynamics::SafetyCommand<M>) {
+            sol_.mode = NmpcMode::safety_command;
+            decision_ = seed_;
+        } else {
+            sol_.mode = NmpcMode::hold;
+            decision_.setZero();
+        }
+    }
 
     /// The BatchObjective handed to the optimizer: blocks of candidates, inline or on the pool.
     struct Objective {
@@ -310,6 +476,15 @@ private:
 
     void score(Eigen::Ref<const Eigen::MatrixXd> pop, Eigen::Ref<Eigen::VectorXd> costs)
     {
+        if (soft_)
+            score_as<true>(pop, costs);
+        else
+            score_as<false>(pop, costs);
+    }
+
+    template <bool Soft>
+    void score_as(Eigen::Ref<const Eigen::MatrixXd> pop, Eigen::Ref<Eigen::VectorXd> costs)
+    {
         MMS_CHECK(pop.rows() == profile_.decision_dim() && costs.size() == pop.cols(), "Nmpc objective: population ",
                   pop.rows(), " x ", pop.cols(), " with ", costs.size(), " costs");
         const Eigen::Index m = pop.cols(), b = block_for(m);
@@ -318,7 +493,7 @@ private:
             if (s.x.cols() != b) s.init(profile_, b);
         auto body = [&](std::size_t i, std::size_t worker) {
             const Eigen::Index j0 = static_cast<Eigen::Index>(i) * b;
-            run_block_safe(pop, j0, std::min(b, m - j0), scratch_[worker], costs.data() + j0);
+            run_block_safe<Soft>(pop, j0, std::min(b, m - j0), scratch_[worker], costs.data() + j0);
         };
         if (pool_)
             pool_->parallel_for(blocks, body);
@@ -338,15 +513,16 @@ private:
 
     /// A block whose rollout throws (a candidate drove the model to a non-finite state) is
     /// re-run candidate by candidate; the failing ones cost +inf. Same arithmetic either way.
+    template <bool Soft>
     void run_block_safe(const Eigen::Ref<const Eigen::MatrixXd>& pop, Eigen::Index j0, Eigen::Index count, Scratch& s,
                         double* costs)
     {
         try {
-            run_block(pop, j0, count, s, costs, nullptr);
+            run_block<Soft>(pop, j0, count, s, costs, nullptr);
         } catch (const Error&) {
             for (Eigen::Index c = 0; c < count; ++c) {
                 try {
-                    run_block(pop, j0 + c, 1, s, costs + c, nullptr);
+                    run_block<Soft>(pop, j0 + c, 1, s, costs + c, nullptr);
                 } catch (const Error&) {
                     costs[c] = std::numeric_limits<double>::infinity();
                 }
@@ -355,7 +531,9 @@ private:
     }
 
     /// Rolls out candidates j0 .. j0 + count - 1 (count <= block size; the rest of the block
-    /// repeats the last one) and writes their costs; `record` gets candidate j0's states.
+    /// repeats the last one) and writes their costs; `record` gets candidate j0's states. Soft: the
+    /// fallback's soft cost, with each candidate's V and kinds left in s.violation and s.kinds.
+    template <bool Soft>
     void run_block(const Eigen::Ref<const Eigen::MatrixXd>& pop, Eigen::Index j0, Eigen::Index count, Scratch& s,
                    double* costs, std::vector<State>* record) const
     {
@@ -364,6 +542,7 @@ private:
             s.profiles[static_cast<std::size_t>(c)].set(u0_, pop.col(j0 + std::min(c, count - 1)));
             s.x.col(c) = x0_;
             s.cost[c] = 0.0;
+            if constexpr (Soft) s.violation[c] = 0.0, s.kinds[static_cast<std::size_t>(c)] = 0;
         }
         if (record) (*record)[0] = x0_;
         for (int k = 0; k < steps_; ++k) {
@@ -382,11 +561,19 @@ private:
                                std::span<const double>(s.x.col(c).data(), nx),
                                std::span<const double>(s.u.col(c).data(), nu),
                                std::span<const double>(s.slope.col(c).data(), nu), r};
-                s.cost[c] += dt_ * static_cast<double>(cost_.stage(st));
+                if constexpr (Soft) {
+                    SoftStageCost sc;
+                    detail::add_soft_stage(cost_, st, sc);
+                    s.cost[c] += dt_ * sc.cost;
+                    s.violation[c] += dt_ * sc.violation;
+                    s.kinds[static_cast<std::size_t>(c)] |= sc.kinds;
+                } else {
+                    s.cost[c] += dt_ * static_cast<double>(cost_.stage(st));
+                }
             }
             if (record) (*record)[static_cast<std::size_t>(k) + 1] = s.x.col(0);
         }
-        for (Eigen::Index c = 0; c < count; ++c) costs[c] = s.cost[c];
+        for (Eigen::Index c = 0; c < count; ++c) costs[c] = Soft ? soft_cost(s.violation[c], s.cost[c]) : s.cost[c];
     }
 
     void record_prediction()
@@ -394,7 +581,7 @@ private:
         double c = 0.0;
         Eigen::Map<const Eigen::MatrixXd> pop(decision_.data(), decision_.size(), 1);
         try {
-            run_block(pop, 0, 1, single_, &c, &record_);
+            run_block<false>(pop, 0, 1, single_, &c, &record_);
             for (std::size_t k = 0; k < record_.size(); ++k) sol_.predicted[k] = record_[k];
         } catch (const Error&) {
             for (auto& p : sol_.predicted) p = x0_; // the held command diverged: nothing to show
@@ -413,7 +600,9 @@ private:
     double dt_ = 0.0;
     double t_profile_ = 0.0; ///< the time the current profile starts at
     bool solved_ = false;
+    bool soft_ = false; ///< the objective scores the fallback's soft cost (fall_back() only)
     Eigen::VectorXd decision_, warm_;
+    Eigen::VectorXd seed_, best_; ///< the fallback's safety seed and its best candidate
     Control u0_ = Control::Zero();
     State x0_ = State::Zero();
     double t0_ = 0.0;
