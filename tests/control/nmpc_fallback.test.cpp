@@ -10,6 +10,7 @@
 
 #include "fixtures.hpp"
 #include "mms/control.hpp"
+#include "mms/control/concepts.hpp"
 #include "mms/guidance/reference.hpp"
 
 using namespace mms;
@@ -43,6 +44,7 @@ struct FbMisspelledSafety : dynamics::PointMass {
     Control safety_command() const { return Control::Zero(); } // no state argument
 };
 static_assert(dynamics::PartialSafetyCommand<FbMisspelledSafety> && dynamics::SafetyCommand<dynamics::Aerosonde>);
+static_assert(ModeReport<NmpcSolution<dynamics::Aerosonde>> && SolveReport<NmpcSolution<dynamics::Aerosonde>>);
 
 /// The Aerosonde at its 20 m/s level trim, 1000 m, heading north on a straight level path.
 struct FbAerosonde {

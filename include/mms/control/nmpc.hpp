@@ -36,6 +36,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -129,6 +130,14 @@ struct NmpcSolution {
     {
         return mode == NmpcMode::tracking ? std::string() : "no_finite_cost: " + constraint_names(violated);
     }
+};
+
+/// Optional part of a SolveReport (control/concepts.hpp): the mode of the commands and why, as
+/// NmpcSolution has them. mission::ClosedLoop logs a solve outside tracking as an event of its mode.
+template <class S>
+concept ModeReport = requires(const std::remove_cvref_t<S>& s) {
+    { s.mode } -> std::convertible_to<NmpcMode>;
+    { s.reason() } -> std::convertible_to<std::string>;
 };
 
 namespace detail {

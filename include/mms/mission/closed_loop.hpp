@@ -370,7 +370,12 @@ private:
             s.evaluations = sol.result.evaluations;
             s.solve_ms = 1e3 * sol.solve_time_s;
             s.acc.add_solve(s.solve_ms, s.cost, s.evaluations);
-            if (sol.held) s.log.events.add(t, "hold", std::string(optim::to_string(sol.result.status)));
+            if constexpr (control::ModeReport<decltype(sol)>) {
+                if (sol.mode != control::NmpcMode::tracking) // fallback | safety_command | hold, and why
+                    s.log.events.add(t, std::string(control::to_string(sol.mode)), sol.reason());
+            } else if (sol.held) {
+                s.log.events.add(t, "hold", std::string(optim::to_string(sol.result.status)));
+            }
             s.last_solve = static_cast<int>(i);
         } catch (const Error& e) {
             return std::pair{StopReason::error, std::string(e.what())};

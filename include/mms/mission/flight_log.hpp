@@ -25,7 +25,7 @@ namespace mms::mission {
 
 struct Event {
     double t_s = 0.0;
-    std::string kind;   ///< "mode", "detection", "resync", "hold", "stop", ...
+    std::string kind;   ///< "mode", "detection", "resync", "fallback", "safety_command", "hold", "stop", ...
     std::string detail;
 };
 
