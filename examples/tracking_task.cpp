@@ -49,7 +49,7 @@ struct Options {
     int max_generations = 60;
     std::uint64_t seed = 1;
     std::size_t threads = 1;
-    double duration_s = 0.0; ///< 0: the path's duration
+    double duration_s = 0.0; ///< 0: the path's duration (in a headwind, at the ground speed it leaves)
     std::optional<double> max_climb_deg, max_descent_deg;
     double clearance_m = 100.0, min_clearance_m = 30.0;
     double altitude_offset_m = 2.0;
@@ -250,7 +250,9 @@ io::Json l1tecs_json(const control::L1TecsSettings& s)
 mission::ClosedLoopSettings loop_settings(const Options& o, const Planned& p)
 {
     mission::ClosedLoopSettings cs;
-    cs.duration_s = o.duration_s > 0.0 ? o.duration_s : p.path.duration();
+    // The path's duration at the ground speed a full headwind leaves (the reference is re-timed in
+    // wind: a headwind makes the path longer to fly), without the mission's margin.
+    cs.duration_s = o.duration_s > 0.0 ? o.duration_s : mission::default_time_limit_s(p.path, o.wind_mps, 0.0);
     cs.solve_hz = o.controller == "l1tecs" ? 40.0 : o.solve_hz; // the autopilot runs every 40 Hz step
     cs.terrain = &p.valley.grid;
     cs.min_clearance_m = o.min_clearance_m;
@@ -412,7 +414,7 @@ int main(int argc, char** argv)
     app.add_option("--max-generations", o.max_generations, "generation cap per solve")->capture_default_str();
     app.add_option("--seed", o.seed, "seed of the optimizer (and turbulence)")->capture_default_str();
     app.add_option("--threads", o.threads, "threads for the rollouts (results do not depend on it)")->capture_default_str();
-    app.add_option("--duration-s", o.duration_s, "flight time limit (0: the path's duration)")->capture_default_str();
+    app.add_option("--duration-s", o.duration_s, "flight time limit (0: the path's duration at the ground speed a full headwind leaves)")->capture_default_str();
     app.add_option("--max-climb-deg", o.max_climb_deg, "plan with this climb limit instead of the envelope's (e.g. 6)");
     app.add_option("--max-descent-deg", o.max_descent_deg, "plan with this descent limit (default: the climb limit)");
     app.add_option("--clearance-m", o.clearance_m, "planned terrain clearance")->capture_default_str();

@@ -1,6 +1,7 @@
 // mms/mission/flight_setup.hpp — the flight kit: what every program that flies the Aerosonde
 // sets up the same way. The horizon optimizer by name, the steady wind and the Dryden turbulence
-// by name (one table), and the trimmed start on a path in the air mass: trimmed at the path's
+// by name (one table), the flight's time limit in that wind, and the trimmed start on a path in
+// the air mass: trimmed at the path's
 // airspeed and climb angle, headed into the wind (crabbed) so that its ground track starts along
 // the path's course, with the body velocity over the ground (the plant's state) that flight in
 // that air mass gives, so the aircraft starts flying in the wind, not with a wind step at t = 0.
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -71,6 +73,25 @@ inline std::optional<dynamics::DrydenParams> turbulence_params(const std::string
     if (name == "moderate") return dynamics::DrydenParams::medium_altitude_moderate();
     MMS_CHECK(name == "none", "turbulence must be none, light or moderate, got '", name, "'");
     return std::nullopt;
+}
+
+/// The flight's time limit when none is given: the path's duration at the ground speed the full
+/// steady wind leaves as a headwind (at least half the airspeed), plus the margin. The planner's
+/// speeds are airspeeds in still air, and the NMPC holds the airspeed: a 5 m/s headwind makes a
+/// 20 m/s leg a third longer. A limit that ignored the wind stopped missions on their way (the
+/// light campaign: 43 of its 53 failures were time limits, at a mean headwind of 3.1 m/s along
+/// the leg, against 0.1 m/s for the missions that succeeded).
+inline double default_time_limit_s(const planning::Path& path, double wind_mps, double margin_s)
+{
+    MMS_CHECK(!path.dense().empty(), "default_time_limit_s: the path is empty");
+    MMS_CHECK(std::isfinite(wind_mps) && std::isfinite(margin_s) && margin_s >= 0.0,
+              "default_time_limit_s: wind ", wind_mps, " m/s and margin ", margin_s, " s must be finite, the margin >= 0");
+    double v = std::numeric_limits<double>::infinity();
+    for (const auto& w : path.dense()) v = std::min(v, w.speed);
+    // A waypoint at rest has no duration to scale (0 / 0): such a path is not flyable.
+    MMS_CHECK(std::isfinite(v) && v > 0.0, "default_time_limit_s: the path's slowest speed must be > 0, got ", v, " m/s");
+    const double ground = std::max(v - std::abs(wind_mps), 0.5 * v);
+    return path.duration() * v / ground + margin_s;
 }
 
 /// Offsets of the initial state from the trim at the path's start (the campaign's dispersions, the

@@ -211,25 +211,6 @@ struct FlightSettings {
     CorridorSettings corridor{};     ///< the promise the verdict keeps (mission/corridor.hpp)
 };
 
-/// The flight's time limit when none is given: the path's duration at the ground speed the full
-/// steady wind leaves as a headwind (at least half the airspeed), plus the margin. The planner's
-/// speeds are airspeeds in still air, and the NMPC holds the airspeed: a 5 m/s headwind makes a
-/// 20 m/s leg a third longer. A limit that ignored the wind stopped missions on their way (the
-/// light campaign: 43 of its 53 failures were time limits, at a mean headwind of 3.1 m/s along
-/// the leg, against 0.1 m/s for the missions that succeeded).
-inline double default_time_limit_s(const planning::Path& path, double wind_mps, double margin_s)
-{
-    MMS_CHECK(!path.dense().empty(), "default_time_limit_s: the path is empty");
-    MMS_CHECK(std::isfinite(wind_mps) && std::isfinite(margin_s) && margin_s >= 0.0,
-              "default_time_limit_s: wind ", wind_mps, " m/s and margin ", margin_s, " s must be finite, the margin >= 0");
-    double v = std::numeric_limits<double>::infinity();
-    for (const auto& w : path.dense()) v = std::min(v, w.speed);
-    // A waypoint at rest has no duration to scale (0 / 0): such a path is not flyable.
-    MMS_CHECK(std::isfinite(v) && v > 0.0, "default_time_limit_s: the path's slowest speed must be > 0, got ", v, " m/s");
-    const double ground = std::max(v - std::abs(wind_mps), 0.5 * v);
-    return path.duration() * v / ground + margin_s;
-}
-
 /// What varies from one flight to the next.
 struct FlightConditions {
     std::string optimizer = "ga";    ///< NMPC horizon search: ga | pcx | rs | cem
