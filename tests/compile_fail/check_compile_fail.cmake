@@ -39,7 +39,7 @@ endforeach()
 # Naming the concept: g++ "satisfaction of 'C<...>'" / a single "requires C<...>" / a
 # static_assert message; clang "does not satisfy 'C'" / "'C<...>' evaluated to false".
 set(_c "${CONCEPT}")
-set(_named "(satisfaction of '(mms::[a-z]+::)?${_c}<|requires +${_c}<|does not satisfy '${_c}'|'${_c}<[^'\n]*>' evaluated to false|static assertion failed: [^\n]*${_c}|static_assert failed \"[^\n]*${_c})")
+set(_named "(satisfaction of '(mms::[a-z]+::)?${_c}<|requires +${_c}<|does not satisfy '${_c}'|'${_c}<[^'\n]*>' evaluated to false|static assertion failed: [^\n]*${_c}|static_assert failed[^\n]*\"[^\n]*${_c})")
 string(REGEX MATCH "[^\n]*error[^\n]*" _first_error "${_head}")
 string(REGEX MATCH "[^\n]*${_named}[^\n]*" _naming "${_head}")
 if(NOT _naming)

@@ -30,6 +30,9 @@ namespace cf_batch_point {
 namespace cf_loop_ctl {
 #include "closed_loop.not_a_controller.cpp"
 }
+namespace cf_loop_path {
+#include "closed_loop.temporary_path.cpp"
+}
 namespace cf_cost_term {
 #include "cost_term.misnamed_stage.cpp"
 }
@@ -73,8 +76,8 @@ static_assert(mms::planning::BoundedAcceleration<cf_vm_accel::Model>);
 TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]")
 {
     // Referencing each use() makes the compiler instantiate everything the wrong program did.
-    const std::array<const void*, 12> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
-        reinterpret_cast<const void*>(&cf_loop_ctl::use),
+    const std::array<const void*, 13> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
+        reinterpret_cast<const void*>(&cf_loop_ctl::use),      reinterpret_cast<const void*>(&cf_loop_path::use_temporary),
         reinterpret_cast<const void*>(&cf_batch_costs::use),   reinterpret_cast<const void*>(&cf_batch_point::use),
         reinterpret_cast<const void*>(&cf_dyn_size::use),      reinterpret_cast<const void*>(&cf_dyn_derivative::use),
         reinterpret_cast<const void*>(&cf_integ_hold::use),    reinterpret_cast<const void*>(&cf_integ_profile::use),

@@ -66,3 +66,24 @@ TEST_CASE("AnyOptimizer picks an optimizer at run time and gives that optimizer'
     moved = menu[0];
     CHECK(moved.minimize(f, bounds, Eigen::VectorXd(), Budget::evaluations(1000)).x == direct_ga.x);
 }
+
+TEST_CASE("AnyOptimizer moved from is empty: copying it is safe and using it is an mms::Error",
+          "[optim][contract]")
+{
+    const auto bounds = Bounds::uniform(2, -1.0, 1.0);
+    auto f = make_batch_objective(mms::test::sphere);
+    AnyOptimizer a = mms::test::GaSbx::make(3);
+    AnyOptimizer b = std::move(a);
+    CHECK(a.empty()); // NOLINT(bugprone-use-after-move): the moved-from state is what is tested
+    CHECK_FALSE(b.empty());
+    AnyOptimizer copy = a; // copying an empty wrapper (used to dereference a null pointer)
+    CHECK(copy.empty());
+    AnyOptimizer assigned = mms::test::Cem::make(3);
+    assigned = a; // copy-assigning an empty one empties the target
+    CHECK(assigned.empty());
+    CHECK_THROWS_AS(copy.minimize(f, bounds, Eigen::VectorXd(), Budget::evaluations(100)), mms::Error);
+    CHECK_THROWS_WITH(a.minimize(f, bounds, Eigen::VectorXd(), Budget::evaluations(100)),
+                      Catch::Contains("moved-from"));
+    a = b; // assigned again, usable again
+    CHECK(a.minimize(f, bounds, Eigen::VectorXd(), Budget::evaluations(100)).evaluations > 0);
+}

@@ -224,6 +224,21 @@ public:
                       "ClosedLoop: the plant has no set_wind(): wind and turbulence need a plant that takes them");
     }
 
+    /// The loop keeps references to its controller and its path (no copy of a long path per
+    /// loop): a temporary path would dangle, so an rvalue path stops here, by name. (A temporary
+    /// controller cannot bind to `Controller&` at all.)
+    template <class P>
+        requires std::same_as<P, planning::Path>
+    ClosedLoop(Plant plant, Controller& controller, P&& path, ClosedLoopSettings settings, Supervisor supervisor = {},
+               Observation observation = {})
+        : ClosedLoop(std::move(plant), controller, static_cast<const planning::Path&>(path), settings,
+                     std::move(supervisor), std::move(observation))
+    {
+        static_assert(!std::same_as<P, planning::Path>,
+                      "ClosedLoop keeps a reference to its path: the path must outlive the loop "
+                      "(pass a named planning::Path, not a temporary)");
+    }
+
     [[nodiscard]] Supervisor& supervisor() noexcept { return supervisor_; }
     [[nodiscard]] const Plant& plant() const noexcept { return plant_; }
 

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "mms/core/error.hpp"
 #include "mms/optim/concepts.hpp"
 #include "mms/optim/problem.hpp"
 
@@ -37,7 +38,9 @@ private:
     void (*call_)(void*, Eigen::Ref<const Eigen::MatrixXd>, Eigen::Ref<Eigen::VectorXd>);
 };
 
-/// Holds any Optimizer by value (copying an AnyOptimizer copies the optimizer).
+/// Holds any Optimizer by value (copying an AnyOptimizer copies the optimizer). A moved-from
+/// AnyOptimizer is empty (`empty()`): copying it gives another empty one, assigning to it makes
+/// it usable again, and minimize() on it throws mms::Error rather than dereferencing nothing.
 /// The converting constructor accepts any type and checks the concept in its body, so a type
 /// that is not an Optimizer fails right there with the concept's name and the signature it
 /// lacks (a constrained constructor would only say "conversion requested" and list vector
@@ -56,21 +59,25 @@ public:
         if constexpr (Optimizer<O>) impl_ = std::make_unique<Model<O>>(std::move(optimizer));
     }
 
-    AnyOptimizer(const AnyOptimizer& other) : impl_(other.impl_->clone()) {}
+    AnyOptimizer(const AnyOptimizer& other) : impl_(other.impl_ ? other.impl_->clone() : nullptr) {}
     AnyOptimizer(AnyOptimizer&&) noexcept = default;
     AnyOptimizer& operator=(const AnyOptimizer& other)
     {
-        if (this != &other) impl_ = other.impl_->clone();
+        if (this != &other) impl_ = other.impl_ ? other.impl_->clone() : nullptr;
         return *this;
     }
     AnyOptimizer& operator=(AnyOptimizer&&) noexcept = default;
     ~AnyOptimizer() = default;
+
+    /// True after a move from this object (nothing to run until it is assigned again).
+    [[nodiscard]] bool empty() const noexcept { return impl_ == nullptr; }
 
     template <class F>
         requires BatchObjective<std::remove_reference_t<F>>
     OptimResult minimize(F&& objective, const Bounds& bounds, const Eigen::VectorXd& warm_start,
                          const Budget& budget)
     {
+        MMS_CHECK(impl_, "AnyOptimizer: minimize() on a moved-from optimizer (it holds none; assign one first)");
         BatchObjectiveRef ref(objective);
         return impl_->minimize(ref, bounds, warm_start, budget);
     }
