@@ -134,35 +134,6 @@ Planned plan(const Options& o)
     return p;
 }
 
-optim::AnyOptimizer make_optimizer(const Options& o)
-{
-    const std::uint64_t s = Rng::stream(o.seed, 1)();
-    if (o.optimizer == "pcx") {
-        optim::GeneticAlgorithmSettings g;
-        g.population = 48;
-        g.seed = s;
-        return optim::AnyOptimizer(optim::GeneticAlgorithm<optim::PcxG3>(g));
-    }
-    if (o.optimizer == "rs") {
-        optim::RandomShootingSettings r;
-        r.samples = 48;
-        r.sampling = optim::Sampling::gaussian; // about the warm start: uniform draws over +-1 rad/s are mostly wasted
-        r.seed = s;
-        return optim::AnyOptimizer(optim::RandomShooting(r));
-    }
-    if (o.optimizer == "cem") {
-        optim::CrossEntropySettings c;
-        c.samples = 48;
-        c.seed = s;
-        return optim::AnyOptimizer(optim::CrossEntropy(c));
-    }
-    optim::GeneticAlgorithmSettings g; // the paper: 48 individuals, tolerance 1e-3
-    g.population = 48;
-    g.tolerance = 1e-3;
-    g.seed = s;
-    return optim::AnyOptimizer(optim::GeneticAlgorithm<>(g));
-}
-
 control::AerosondeTrackingWeights weights(const Options& o)
 {
     // The preset for the solve rate (the damped 1 Hz set, or the receding set from 10 Hz on);
@@ -382,7 +353,7 @@ int run(const Options& o)
                           o.optimizer.c_str(), o.solve_hz, static_cast<unsigned long long>(o.seed), o.record_every);
             rec = examples::SituationRecorder(o.record_dir, "tracking", src, o.record_every);
         }
-        control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{make_optimizer(o), &rec}, cost,
+        control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{mission::make_optimizer(o.optimizer, o.seed), &rec}, cost,
                           control::paper_nmpc_settings(o.max_generations), &pool);
         fly(ctl, examples::RecordingSupervisor<>({}, &rec));
     }

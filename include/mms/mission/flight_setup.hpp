@@ -27,7 +27,11 @@
 
 namespace mms::mission {
 
-/// The horizon optimizer by name, seeded from the flight's seed (its stream 1).
+/// The horizon optimizer by name, seeded from the flight's seed (its stream 1): the one meaning
+/// of `--optimizer` in every program. ga: the paper's GA (SBX + polynomial mutation, 48
+/// individuals, tolerance 1e-3); pcx: G3-PCX at its published population (100: 48 collapses
+/// early); rs: 48 Gaussian draws about the warm start per batch (uniform draws over the command
+/// box are mostly wasted on a receding horizon); cem: the cross-entropy method, 48 samples.
 inline optim::AnyOptimizer make_optimizer(const std::string& name, std::uint64_t seed)
 {
     const std::uint64_t s = Rng::stream(seed, 1)();
@@ -39,6 +43,7 @@ inline optim::AnyOptimizer make_optimizer(const std::string& name, std::uint64_t
     if (name == "rs") {
         optim::RandomShootingSettings r;
         r.samples = 48;
+        r.sampling = optim::Sampling::gaussian;
         r.seed = s;
         return optim::AnyOptimizer(optim::RandomShooting(r));
     }
