@@ -35,7 +35,7 @@
 #include "mms/core/random.hpp"
 #include "mms/core/thread_pool.hpp"
 #include "mms/io.hpp"
-#include "mms/io/trajectory_csv.hpp"
+#include "mms/mission/trajectory_csv.hpp"
 #include "mms/mission/mission_setup.hpp"
 
 namespace {
@@ -437,15 +437,15 @@ int run_replay(const Options& o)
     io::write_path_csv(dir / "path_dense.csv", leg.path, std::nullopt, true);
     io::write_terrain_csv(dir / "terrain.csv", leg.scenario.grid);
     io::write_obstacles_csv(dir / "obstacles.csv", obs);
-    io::write_trajectory_csv(dir / "trajectory.csv", f.flight.log);
-    io::write_events_csv(dir / "events.csv", f.flight.log.events);
+    mission::write_trajectory_csv(dir / "trajectory.csv", f.flight.log);
+    mission::write_events_csv(dir / "events.csv", f.flight.log.events);
     Options one = o;
     one.missions = 1;
     io::Json j = summary_from_lines({csv_line(f.row, o.conditions)}, one, "");
     j["program"] = "campaign --replay";
     j["status"] = f.row.outcome;
     j["row"] = csv_line(f.row, o.conditions);
-    j["flight"] = io::to_json(f.flight.log.summary);
+    j["flight"] = mission::to_json(f.flight.log.summary);
     j["avoidance"] = {{"min_separation_m", io::number(f.flight.sa.min_separation_m)},
                       {"collided", f.flight.sa.collided},
                       {"first_detection_t_s", io::number(f.flight.sa.first_detection_t_s)},

@@ -31,7 +31,7 @@
 #include "mms/dynamics.hpp"
 #include "mms/io.hpp"
 #include "mms/io/obstacles_csv.hpp"
-#include "mms/io/trajectory_csv.hpp"
+#include "mms/mission/trajectory_csv.hpp"
 #include "mms/mission.hpp"
 #include "mms/optim.hpp"
 #include "mms/sensing.hpp"
@@ -304,10 +304,10 @@ int run(const Options& o)
     const auto& sa = loop.supervisor().inner().summary();
     const Figures f = figures(log, sa);
 
-    io::TrajectoryCsvOptions to;
+    mission::TrajectoryCsvOptions to;
     to.timing = o.timing;
-    io::write_trajectory_csv(dir / "trajectory.csv", log, to);
-    io::write_events_csv(dir / "events.csv", log.events);
+    mission::write_trajectory_csv(dir / "trajectory.csv", log, to);
+    mission::write_events_csv(dir / "events.csv", log.events);
 
     const std::string status = flight_status(o, log, sa, min_clearance_m);
 
@@ -316,7 +316,7 @@ int run(const Options& o)
     j["status"] = status;
     j["scenario"] = scenario_json(o, ob, closing);
     j["avoidance"] = avoidance_json(sa, f, sas, o.safety_radius_m, loop.supervisor().inner().logic().transitions().size());
-    j["tracking"] = io::to_json(log.summary);
+    j["tracking"] = mission::to_json(log.summary);
     j["min_clearance_m"] = number(log.summary.min_clearance_m);
     j["parameters"] = parameters_json(o, sas);
     j["wall_s"] = wall;

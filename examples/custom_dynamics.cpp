@@ -13,7 +13,7 @@
 #include "common/example_main.hpp"
 #include "mms/control.hpp"
 #include "mms/io.hpp"
-#include "mms/io/trajectory_csv.hpp"
+#include "mms/mission/trajectory_csv.hpp"
 #include "mms/mission.hpp"
 #include "mms/optim.hpp"
 #include "mms/testing.hpp"
@@ -86,13 +86,13 @@ int main(int argc, char** argv)
         mission::ClosedLoop loop(model, ctl, path, cs);
         const auto log = loop.run(x0, user::AutopilotAircraft::Control(0.0, 0.0, 20.0));
         const auto dir = examples::prepare_output_dir(out);
-        io::write_trajectory_csv(dir / "trajectory.csv", log);
-        io::write_events_csv(dir / "events.csv", log.events);
+        mission::write_trajectory_csv(dir / "trajectory.csv", log);
+        mission::write_events_csv(dir / "events.csv", log.events);
         const bool ok = log.summary.rms_3d_m < 5.0 && log.stop != mission::StopReason::error;
         io::Json j;
         j["status"] = ok ? "ok" : "tracking_failed";
         j["model"] = "user::AutopilotAircraft (examples/custom_dynamics.cpp)";
-        j["tracking"] = io::to_json(log.summary);
+        j["tracking"] = mission::to_json(log.summary);
         io::write_json(dir / "summary.json", j);
         std::printf("custom_dynamics: %s, RMS 3-D error %.2f m after %.0f s, max %.2f m, %lld solves\n",
                     ok ? "ok" : "tracking failed", log.summary.rms_3d_m, cs.settle_s, log.summary.max_3d_m,

@@ -32,7 +32,7 @@
 #include "mms/core/thread_pool.hpp"
 #include "mms/dynamics.hpp"
 #include "mms/io.hpp"
-#include "mms/io/trajectory_csv.hpp"
+#include "mms/mission/trajectory_csv.hpp"
 #include "mms/mission/mission_setup.hpp"
 #include "mms/optim.hpp"
 #include "mms/planning.hpp"
@@ -214,7 +214,7 @@ mission::FlightConditions flight_conditions(const io::MissionOptions& o)
     c.wind_source = mission::wind_source_from_string(o.wind_source);
     c.duration_s = o.duration_s;
     c.threads = static_cast<std::size_t>(o.threads);
-    c.progress = true;
+    c.progress = ::isatty(::fileno(stderr)) != 0; // a progress line only on a terminal
     return c;
 }
 
@@ -390,7 +390,7 @@ std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc,
 {
     const auto& sum = f.log.summary;
     const mission::Verdict v = mission::judge(f, sc, ps);
-    j["flight"] = io::to_json(sum);
+    j["flight"] = mission::to_json(sum);
     // mission::fly measures the clearance (and the contact stop) on the source at every 40 Hz step.
     j["flight"]["clearance_surface"] = "source";
     j["flight"]["wall_s"] = f.wall_s;
@@ -464,8 +464,8 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
         write_plan(out, j, sc, r, ps);
         const FlightOutcome f = mission::fly(sc, r.path, flight_conditions(o), fs, ps);
         status = flight_json(j, f, sc, r.path, ps);
-        io::write_trajectory_csv(out.file("trajectory.csv"), f.log);
-        io::write_events_csv(out.file("events.csv"), f.log.events);
+        mission::write_trajectory_csv(out.file("trajectory.csv"), f.log);
+        mission::write_events_csv(out.file("events.csv"), f.log.events);
         std::printf("mission: %s: planned %.0f m in %.2f s (%zu export waypoints); flew %.0f s in %.1f s "
                     "(%.1fx real time), RMS tracking %.1f m, min clearance %.0f m, obstacle passed at %.0f m\n",
                     status.c_str(), r.path.length(), r.stats.time_s,

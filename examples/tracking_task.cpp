@@ -29,7 +29,7 @@
 #include "mms/core/thread_pool.hpp"
 #include "mms/dynamics.hpp"
 #include "mms/io.hpp"
-#include "mms/io/trajectory_csv.hpp"
+#include "mms/mission/trajectory_csv.hpp"
 #include "mms/mission.hpp"
 #include "mms/mission/planner_limits.hpp"
 #include "mms/optim.hpp"
@@ -250,7 +250,7 @@ bool report(const Options& o, const mission::FlightLog& log, const control::Aero
     const bool floors = s.rms_3d_m < rms_floor && s.max_3d_m < fl.max_3d_m &&
                         rad_to_deg(s.mean_abs_beta_rad) < fl.mean_beta_deg && clear;
     j["status"] = !flown ? "mission_failed" : (floors ? "ok" : "floors_missed");
-    j["tracking"] = io::to_json(s);
+    j["tracking"] = mission::to_json(s);
     j["floors"] = {{"rms_3d_m", rms_floor},
                    {"max_3d_m", fl.max_3d_m},
                    {"mean_abs_beta_deg", fl.mean_beta_deg},
@@ -358,10 +358,10 @@ int run(const Options& o)
         fly(ctl, examples::RecordingSupervisor<>({}, &rec));
     }
 
-    io::TrajectoryCsvOptions to;
+    mission::TrajectoryCsvOptions to;
     to.timing = o.timing;
-    io::write_trajectory_csv(dir / "trajectory.csv", log, to);
-    io::write_events_csv(dir / "events.csv", log.events);
+    mission::write_trajectory_csv(dir / "trajectory.csv", log, to);
+    mission::write_events_csv(dir / "events.csv", log.events);
 
     return report(o, log, w, st, cs, wall, dir, j) ? examples::exit_ok : examples::exit_failed;
 }

@@ -9,3 +9,4 @@
 #include "mms/control/flight_sample.hpp"
 #include "mms/control/nmpc.hpp"
 #include "mms/control/presets.hpp"
+#include "mms/control/reference_window.hpp"

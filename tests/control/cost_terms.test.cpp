@@ -17,7 +17,7 @@ namespace {
 
 struct StageData {
     FlightSample f;
-    guidance::ReferencePoint ref;
+    control::ReferencePoint ref;
     std::array<double, 4> state{}, u{0.1, -0.2, 0.05, 0.6}, slope{0.5, 0.0, -0.25, 0.1};
     Stage stage() const { return Stage{1, 40, 0.025, 0.025, f, state, u, slope, ref}; }
 };
@@ -168,13 +168,13 @@ TEST_CASE("cost terms: AttitudeTracking's bank references from begin_solve are t
     d.f.phi = 0.3;
     d.f.theta = 0.05;
     d.ref.airspeed = 20.0;
-    std::vector<mms::guidance::ReferencePoint> window(41, d.ref);
+    std::vector<mms::control::ReferencePoint> window(41, d.ref);
     for (std::size_t k = 0; k < window.size(); ++k) window[k].course_rate = 0.004 * static_cast<double>(k) - 0.05;
     AttitudeTracking cached{300.0, 100.0, 0.1, 9.81, false}, plain = cached;
     const std::array<double, 4> applied = d.u;
     cached.begin_solve(SolveStart{0.0, d.f, applied, window});
     REQUIRE(cached.bank_refs.size() == window.size());
-    const auto score = [&](const AttitudeTracking& t, int k, const mms::guidance::ReferencePoint& r) {
+    const auto score = [&](const AttitudeTracking& t, int k, const mms::control::ReferencePoint& r) {
         return t.stage(Stage{k, 40, 0.025 * k, 0.025, d.f, d.state, d.u, d.slope, r});
     };
     for (int k = 1; k <= 40; ++k) {

@@ -88,3 +88,7 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   add_test(NAME "${_name}" COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test_job_tools.sh ${PROJECT_SOURCE_DIR})
   set_tests_properties("${_name}" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+
+# The include direction of include/mms against the table in docs/ARCHITECTURE.md (a script: no build).
+add_test(NAME "robustness: include direction of include/mms follows docs/ARCHITECTURE.md"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/include_direction.py ${PROJECT_SOURCE_DIR})

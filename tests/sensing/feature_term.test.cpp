@@ -29,7 +29,7 @@ FlightSample flight_at(const Vec3& pos_ned, double phi, double theta, double psi
 
 double stage_cost(const FeatureTerm& term, const FlightSample& f, double t)
 {
-    const mms::guidance::ReferencePoint ref{};
+    const mms::control::ReferencePoint ref{};
     const Stage s{1, 40, t, 0.025, f, {}, {}, {}, ref};
     return term.stage(s);
 }
@@ -202,7 +202,7 @@ TEST_CASE("feature term joins a tracking cost through the CostTerm concept", "[s
     ft.active = true;
     ft.obstacle_ned = Vec3(400.0, 0.0, -1000.0);
     const FlightSample level = flight_at(Vec3(0, 0, -1000), 0, 0, 0);
-    const mms::guidance::ReferencePoint ref{0.0, 0.0, Vec3(0, 0, -1000), 0.0, 0.0, 25.0};
+    const mms::control::ReferencePoint ref{0.0, 0.0, Vec3(0, 0, -1000), 0.0, 0.0, 25.0};
     const Stage s{1, 40, 0.0, 0.025, level, {}, {}, {}, ref};
     CHECK(cost.stage(s) == Approx(std::pow(mms::pi / 2, 2)));
 }

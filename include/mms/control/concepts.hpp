@@ -10,7 +10,7 @@
 #include "mms/control/command_profile.hpp"
 #include "mms/control/flight_sample.hpp"
 #include "mms/dynamics/concepts.hpp"
-#include "mms/guidance/reference.hpp"
+#include "mms/control/reference_window.hpp"
 #include "mms/optim/problem.hpp"
 
 namespace mms::control {
@@ -46,7 +46,7 @@ concept ClosedLoopController =
     } && FlightObservable<typename C::Model> && std::same_as<typename C::State, typename C::Model::State> &&
     std::same_as<typename C::Control, typename C::Model::Control> &&
     requires(C& c, const C& cc, double t, const typename C::State& x, const typename C::Control& u,
-             const guidance::ReferenceWindow& window) {
+             const ReferenceWindow& window) {
         { c.model() } -> std::same_as<typename C::Model&>;
         { cc.model() } -> std::same_as<const typename C::Model&>;
         { cc.horizon() } -> std::convertible_to<const Horizon&>;

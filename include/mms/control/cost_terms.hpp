@@ -25,7 +25,7 @@
 #include "mms/control/flight_sample.hpp"
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
-#include "mms/guidance/reference.hpp"
+#include "mms/control/reference_window.hpp"
 #include "mms/terrain/elevation_grid.hpp"
 
 namespace mms::control {
@@ -42,7 +42,7 @@ struct Stage {
     std::span<const double> state;   ///< the model's raw state (for model-specific terms)
     std::span<const double> control;
     std::span<const double> slope;
-    const guidance::ReferencePoint& ref;
+    const ReferencePoint& ref;
 };
 
 /// What a term may read once at the start of a solve (before any stage is scored): the
@@ -52,7 +52,7 @@ struct SolveStart {
     double t_s = 0.0;
     const FlightSample& flight;
     std::span<const double> command;
-    std::span<const guidance::ReferencePoint> reference = {};
+    std::span<const ReferencePoint> reference = {};
 };
 
 /// A cost term: `term.stage(stage) -> double` (>= 0 by convention; +inf allowed as a hard
@@ -280,8 +280,8 @@ struct AttitudeTracking {
         bank_refs.clear();
         bank_refs_gravity = gravity;
         for (const auto& p : s.reference)
-            bank_refs.push_back({guidance::ground_speed_of(p), p.course_rate,
-                                 coordinated_bank(guidance::ground_speed_of(p), p.course_rate)});
+            bank_refs.push_back({ground_speed_of(p), p.course_rate,
+                                 coordinated_bank(ground_speed_of(p), p.course_rate)});
     }
     double coordinated_bank(double ground_speed, double course_rate) const noexcept
     {
@@ -292,9 +292,9 @@ struct AttitudeTracking {
         const auto k = static_cast<std::size_t>(s.k);
         if (k < bank_refs.size() && bank_refs_gravity == gravity) {
             const BankRef& b = bank_refs[k];
-            if (b.ground_speed == guidance::ground_speed_of(s.ref) && b.course_rate == s.ref.course_rate) return b.bank;
+            if (b.ground_speed == ground_speed_of(s.ref) && b.course_rate == s.ref.course_rate) return b.bank;
         }
-        return coordinated_bank(guidance::ground_speed_of(s.ref), s.ref.course_rate);
+        return coordinated_bank(ground_speed_of(s.ref), s.ref.course_rate);
     }
     void validate() const
     {

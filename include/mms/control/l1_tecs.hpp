@@ -27,7 +27,7 @@
 #include "mms/core/error.hpp"
 #include "mms/core/frames.hpp"
 #include "mms/dynamics/fixed_wing.hpp"
-#include "mms/guidance/reference.hpp"
+#include "mms/control/reference_window.hpp"
 #include "mms/optim/problem.hpp"
 
 namespace mms::control {
@@ -178,7 +178,7 @@ public:
     /// from t). Throws mms::Error on a non-finite state or time, a window of the wrong size or
     /// step, or a solve more than one step after the previous one (the loop's solve rate below
     /// the integration rate would hold stale commands).
-    const Solution& solve(double t, const State& x, const guidance::ReferenceWindow& ref)
+    const Solution& solve(double t, const State& x, const ReferenceWindow& ref)
     {
         const auto t_start = std::chrono::steady_clock::now();
         require_finite(t, "L1Tecs::solve: time");
@@ -198,7 +198,7 @@ public:
         const Vec3 vg = f.velocity_ned, va = vg - wind;
         const double airspeed = std::max(f.airspeed, 1.0);
         const Along a = along_window(ref, f.position_ned);
-        const guidance::ReferencePoint& r = a.at;
+        const ReferencePoint& r = a.at;
 
         // L1 on the path's tangent at the closest point (PX4's form of Park's law), plus the
         // centripetal acceleration of the path's curvature at the ground speed.
@@ -296,11 +296,11 @@ private:
     /// first and last segments extended, so an aircraft ahead of or behind the window still
     /// projects), interpolated; and the course rate and ground speed curvature_lead_s further on.
     struct Along {
-        guidance::ReferencePoint at;
+        ReferencePoint at;
         double lead_course_rate = 0.0, lead_ground_speed = 0.0;
     };
 
-    Along along_window(const guidance::ReferenceWindow& ref, const Vec3& p) const
+    Along along_window(const ReferenceWindow& ref, const Vec3& p) const
     {
         const auto& pts = ref.points;
         const std::size_t n = pts.size();
@@ -323,21 +323,21 @@ private:
         const double s = std::clamp(lead - static_cast<double>(j), 0.0, 1.0);
         out.lead_course_rate = (1.0 - s) * pts[j].course_rate + s * pts[j + 1].course_rate;
         out.lead_ground_speed =
-            (1.0 - s) * guidance::ground_speed_of(pts[j]) + s * guidance::ground_speed_of(pts[j + 1]);
+            (1.0 - s) * ground_speed_of(pts[j]) + s * ground_speed_of(pts[j + 1]);
         return out;
     }
 
-    static guidance::ReferencePoint interpolate(const guidance::ReferencePoint& a, const guidance::ReferencePoint& b,
+    static ReferencePoint interpolate(const ReferencePoint& a, const ReferencePoint& b,
                                                 double s)
     {
-        guidance::ReferencePoint r = a;
+        ReferencePoint r = a;
         r.position_ned = a.position_ned + s * (b.position_ned - a.position_ned);
         r.course = wrap_pi(a.course + s * angle_diff(b.course, a.course));
         const double w = std::clamp(s, 0.0, 1.0); // the rest is not extrapolated
         r.climb = a.climb + w * (b.climb - a.climb);
         r.airspeed = a.airspeed + w * (b.airspeed - a.airspeed);
         r.course_rate = a.course_rate + w * (b.course_rate - a.course_rate);
-        r.ground_speed = guidance::ground_speed_of(a) + w * (guidance::ground_speed_of(b) - guidance::ground_speed_of(a));
+        r.ground_speed = ground_speed_of(a) + w * (ground_speed_of(b) - ground_speed_of(a));
         return r;
     }
 

@@ -49,7 +49,7 @@
 #include "mms/dynamics/batch_math.hpp"
 #include "mms/dynamics/concepts.hpp"
 #include "mms/dynamics/integrators.hpp"
-#include "mms/guidance/reference.hpp"
+#include "mms/control/reference_window.hpp"
 #include "mms/optim/concepts.hpp"
 #include "mms/optim/problem.hpp"
 
@@ -256,7 +256,7 @@ public:
     /// One NMPC solve at time t from the measured state x, tracking `ref` (steps + 1 points at
     /// dt from t, see guidance::PathReference::fill). Throws mms::Error on a non-finite state or
     /// time, a window of the wrong size, or a cost term with bad weights.
-    const Solution& solve(double t, const State& x, const guidance::ReferenceWindow& ref)
+    const Solution& solve(double t, const State& x, const ReferenceWindow& ref)
     {
         const auto t_start = std::chrono::steady_clock::now();
         require_finite(t, "Nmpc::solve: time");
@@ -298,7 +298,7 @@ public:
 
     /// The horizon cost of one decision vector from (t, x) against `ref` (for tests and tools;
     /// the same code path as the optimizer's objective).
-    double evaluate(double t, const State& x, const guidance::ReferenceWindow& ref, const Eigen::VectorXd& decision)
+    double evaluate(double t, const State& x, const ReferenceWindow& ref, const Eigen::VectorXd& decision)
     {
         MMS_CHECK(decision.size() == profile_.decision_dim(), "Nmpc::evaluate: decision has ", decision.size(),
                   " entries, expected ", profile_.decision_dim());
@@ -468,7 +468,7 @@ private:
     void begin_solve()
     {
         const FlightSample f0 = flight_sample(model_, x0_);
-        std::span<const guidance::ReferencePoint> ref;
+        std::span<const ReferencePoint> ref;
         if (ref_) ref = ref_->points;
         detail::begin_solve_term(cost_, SolveStart{t0_, f0, std::span<const double>(u0_.data(), nu), ref});
     }
@@ -562,7 +562,7 @@ private:
                 s.slope.col(c) = p.slope_at(tau);
             }
             s.rk.step(model_, s.x, s.u, dt_);
-            const guidance::ReferencePoint& r = ref_->points[static_cast<std::size_t>(k) + 1];
+            const ReferencePoint& r = ref_->points[static_cast<std::size_t>(k) + 1];
             s.sampler.sample(model_, s.x, count, s.samples);
             for (Eigen::Index c = 0; c < count; ++c) {
                 const FlightSample& f = s.samples[static_cast<std::size_t>(c)];
@@ -615,7 +615,7 @@ private:
     Control u0_ = Control::Zero();
     State x0_ = State::Zero();
     double t0_ = 0.0;
-    const guidance::ReferenceWindow* ref_ = nullptr;
+    const ReferenceWindow* ref_ = nullptr;
     std::vector<Scratch> scratch_; ///< one per pool thread
     Scratch single_;               ///< one candidate: evaluate() and the recorded prediction
     std::vector<State> record_;

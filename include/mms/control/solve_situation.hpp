@@ -40,7 +40,7 @@
 #include "mms/core/error.hpp"
 #include "mms/core/thread_pool.hpp"
 #include "mms/dynamics/fixed_wing.hpp"
-#include "mms/guidance/reference.hpp"
+#include "mms/control/reference_window.hpp"
 #include "mms/optim/random_shooting.hpp"
 #include "mms/terrain/elevation_grid.hpp"
 
@@ -68,7 +68,7 @@ struct SolveSituation {
     Horizon horizon{};
     Eigen::Vector4d slope_lower = Eigen::Vector4d::Zero(), slope_upper = Eigen::Vector4d::Zero();
     Eigen::Vector4d command_lower = Eigen::Vector4d::Zero(), command_upper = Eigen::Vector4d::Zero();
-    guidance::ReferenceWindow reference;
+    ReferenceWindow reference;
     SituationCost cost;           ///< TerrainClearance::grid is not used: see terrain
     std::optional<terrain::ElevationGrid> terrain; ///< a patch under the horizon (none: no terrain term)
     Eigen::VectorXd decision;     ///< the slopes the live controller chose
@@ -541,7 +541,7 @@ inline void read_cost(const Parsed& p, SolveSituation& s)
         const auto& r = s.reference.points[k];
         o += "ref " + std::to_string(k);
         for (double v : {r.t_s, r.path_t_s, r.position_ned.x(), r.position_ned.y(), r.position_ned.z(), r.course,
-                         r.climb, r.airspeed, r.course_rate, guidance::ground_speed_of(r)})
+                         r.climb, r.airspeed, r.course_rate, ground_speed_of(r)})
             put(o, v);
         o += '\n';
     }

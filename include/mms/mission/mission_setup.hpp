@@ -22,7 +22,6 @@
 #include <utility>
 #include <vector>
 
-#include <unistd.h>
 
 #include "mms/control.hpp"
 #include "mms/core/random.hpp"
@@ -221,11 +220,12 @@ struct FlightConditions {
     std::size_t threads = 0;         ///< NMPC worker threads (0: the hardware's)
     WindSource wind_source = WindSource::estimated; ///< the controller's wind (oracle: studies only)
     InitialOffset offset;
-    bool progress = false;           ///< a progress line on stderr (only when it is a terminal)
+    bool progress = false;           ///< a progress line on stderr (the program decides: e.g. only on a terminal)
 };
 
 /// Wraps the sense & avoid supervisor to print a progress line on stderr before each solve
-/// (sim time, mode, tracking error, real-time factor), only when asked and stderr is a terminal.
+/// (sim time, mode, tracking error, real-time factor), only when asked (whether stderr is a
+/// terminal is the program's business, not the library's).
 template <class Inner>
 struct ProgressSupervisor {
     Inner inner;
@@ -316,7 +316,7 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
                       control::paper_nmpc_settings(fs.max_generations), &pool);
     using Sup = ProgressSupervisor<SenseAndAvoid>;
     Sup sup{SenseAndAvoid(sc.obstacles, {}, &sc.grid)};
-    sup.show = c.progress && ::isatty(::fileno(stderr)) != 0;
+    sup.show = c.progress;
     // The plant integrates its attitude as a unit quaternion (no stop at theta = +-90 deg); the
     // NMPC measures and predicts the paper's Euler state (dynamics::EulerObservation).
     ClosedLoop loop(dynamics::QuaternionAerosonde(plant ? *plant : model), ctl, path, cs, std::move(sup),

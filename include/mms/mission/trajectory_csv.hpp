@@ -1,6 +1,7 @@
-// mms/io/trajectory_csv.hpp — trajectory.csv and events.csv of a closed-loop flight (the shared
-// schema of docs/ARCHITECTURE.md: columns by name, units in the names, positions in the planner's
-// local frame) and the JSON form of the tracking summary (paper section 5.1's figures).
+// mms/mission/trajectory_csv.hpp — trajectory.csv and events.csv of a closed-loop flight (the
+// shared schema of docs/ARCHITECTURE.md: columns by name, units in the names, positions in the
+// planner's local frame) and the JSON form of the tracking summary (paper section 5.1's figures).
+// The flight log is mission's, so its writers are too, on io's CSV and JSON (io needs no mission).
 #pragma once
 
 #include <cstddef>
@@ -13,7 +14,7 @@
 #include "mms/io/json.hpp"
 #include "mms/mission/flight_log.hpp"
 
-namespace mms::io {
+namespace mms::mission {
 
 struct TrajectoryCsvOptions {
     /// false: the solve_ms column is written as 0, so two runs of the same seed give the same
@@ -23,7 +24,7 @@ struct TrajectoryCsvOptions {
 };
 
 /// Writes `log.rows` (and the supervisor's extra columns) to `file`.
-inline void write_trajectory_csv(const std::filesystem::path& file, const mission::FlightLog& log,
+inline void write_trajectory_csv(const std::filesystem::path& file, const FlightLog& log,
                                  const TrajectoryCsvOptions& opt = {})
 {
     std::vector<std::string> cols = {"t_s",      "mode",      "x_ref_m",   "y_ref_m",     "z_ref_m",  "x_m",
@@ -36,7 +37,7 @@ inline void write_trajectory_csv(const std::filesystem::path& file, const missio
                           "wind_error_mps"})
         cols.emplace_back(c);
     cols.insert(cols.end(), log.extra_columns.begin(), log.extra_columns.end());
-    CsvWriter w(file, cols, opt.precision);
+    io::CsvWriter w(file, cols, opt.precision);
     const std::size_t ne = log.extra_columns.size();
     std::vector<double> v;
     v.reserve(cols.size());
@@ -61,7 +62,7 @@ inline void write_trajectory_csv(const std::filesystem::path& file, const missio
 }
 
 /// events.csv: t_s, kind, detail (detail quoted).
-inline void write_events_csv(const std::filesystem::path& file, const mission::EventLog& log)
+inline void write_events_csv(const std::filesystem::path& file, const EventLog& log)
 {
     std::ofstream out(file);
     MMS_CHECK(out.good(), "CSV ", file.string(), ": cannot open for writing");
@@ -76,37 +77,37 @@ inline void write_events_csv(const std::filesystem::path& file, const mission::E
     MMS_CHECK(out.good(), "CSV ", file.string(), ": write failed");
 }
 
-inline Json to_json(const mission::CorridorSummary& c)
+inline io::Json to_json(const CorridorSummary& c)
 {
     return {{"horizontal_m", c.horizontal_m},
             {"vertical_m", c.vertical_m},
             {"held", c.held()},
-            {"max_horizontal_m", number(c.max_horizontal_m)},
-            {"max_vertical_m", number(c.max_vertical_m)},
-            {"rms_horizontal_m", number(c.rms_horizontal_m)},
-            {"rms_vertical_m", number(c.rms_vertical_m)},
+            {"max_horizontal_m", io::number(c.max_horizontal_m)},
+            {"max_vertical_m", io::number(c.max_vertical_m)},
+            {"rms_horizontal_m", io::number(c.rms_horizontal_m)},
+            {"rms_vertical_m", io::number(c.rms_vertical_m)},
             {"time_outside_s", c.time_outside_s},
             {"exits", c.exits},
-            {"first_exit_t_s", number(c.first_exit_t_s)},
+            {"first_exit_t_s", io::number(c.first_exit_t_s)},
             {"steps_checked", c.steps_checked}};
 }
 
-inline Json to_json(const mission::TrackingSummary& s)
+inline io::Json to_json(const TrackingSummary& s)
 {
     return {{"settle_s", s.settle_s},
-            {"rms_x_m", number(s.rms_x_m)},
-            {"rms_y_m", number(s.rms_y_m)},
-            {"rms_z_m", number(s.rms_z_m)},
-            {"rms_3d_m", number(s.rms_3d_m)},
-            {"rms_path_distance_m", number(s.rms_path_distance_m)},
-            {"max_3d_m", number(s.max_3d_m)},
-            {"mean_abs_beta_deg", number(s.mean_abs_beta_rad * 57.29577951308232)},
-            {"min_clearance_m", number(s.min_clearance_m)},
-            {"solve_ms_p50", number(s.solve_ms_p50)},
-            {"solve_ms_p99", number(s.solve_ms_p99)},
-            {"solve_ms_max", number(s.solve_ms_max)},
-            {"mean_cost", number(s.mean_cost)},
-            {"mean_evaluations", number(s.mean_evaluations)},
+            {"rms_x_m", io::number(s.rms_x_m)},
+            {"rms_y_m", io::number(s.rms_y_m)},
+            {"rms_z_m", io::number(s.rms_z_m)},
+            {"rms_3d_m", io::number(s.rms_3d_m)},
+            {"rms_path_distance_m", io::number(s.rms_path_distance_m)},
+            {"max_3d_m", io::number(s.max_3d_m)},
+            {"mean_abs_beta_deg", io::number(s.mean_abs_beta_rad * 57.29577951308232)},
+            {"min_clearance_m", io::number(s.min_clearance_m)},
+            {"solve_ms_p50", io::number(s.solve_ms_p50)},
+            {"solve_ms_p99", io::number(s.solve_ms_p99)},
+            {"solve_ms_max", io::number(s.solve_ms_max)},
+            {"mean_cost", io::number(s.mean_cost)},
+            {"mean_evaluations", io::number(s.mean_evaluations)},
             {"solves", s.solves},
             {"steps", s.steps},
             {"flown_s", s.flown_s},
@@ -114,11 +115,11 @@ inline Json to_json(const mission::TrackingSummary& s)
             {"reference_timing", "path time advanced at the ground speed the controller's wind allows at the planned "
                                  "airspeed (the planner's still-air times in calm air): rms_x/y/z/3d and max_3d are "
                                  "against that re-timed reference"},
-            {"wind_error_rms_mps", number(s.wind_error_rms_mps)},
-            {"wind_error_max_mps", number(s.wind_error_max_mps)},
+            {"wind_error_rms_mps", io::number(s.wind_error_rms_mps)},
+            {"wind_error_max_mps", io::number(s.wind_error_max_mps)},
             {"corridor", to_json(s.corridor)},
-            {"stop", std::string(mission::to_string(s.stop))},
+            {"stop", std::string(to_string(s.stop))},
             {"stop_detail", s.stop_detail}};
 }
 
-} // namespace mms::io
+} // namespace mms::mission
