@@ -4,7 +4,11 @@
 usage: scripts/campaign_merge.py --out DIR SHARD_DIR [SHARD_DIR ...]
 
 Every shard must come from the same campaign (conditions, seed, mission count, leg, solve rate), the shards
-must be disjoint and together cover missions 0..N-1. The rows are sorted by mission index and the
+must be disjoint and together cover missions 0..N-1. An incomplete set (a shard that failed, was
+cancelled or has not finished: its folder absent, or without campaign.csv and summary.json) is
+refused, the message naming the missing shard indices (from the "shard": "i/n" of the shards
+present) in the form sbatch --array takes, so a rerun of only those completes the campaign
+(docs/campaign.md, "Sharding"). The rows are sorted by mission index and the
 summary is recomputed from them exactly as examples/campaign.cpp computes it
 (summary_from_lines), so the merge equals a single run of the whole campaign byte for byte, apart
 from the wall-clock columns of campaign.csv (solve_ms_p50, solve_ms_p99, wall_s).
@@ -25,10 +29,11 @@ def fail(msg):
 
 
 def read_shard(d):
+    """(header, rows, summary) of shard folder d, or None when it holds no finished output (the
+    campaign writes campaign.csv, then summary.json, at the end: a shard stopped before has neither)."""
     csv_path, sum_path = os.path.join(d, "campaign.csv"), os.path.join(d, "summary.json")
-    for p in (csv_path, sum_path):
-        if not os.path.isfile(p):
-            fail(p + ": no such file (is " + d + " a campaign output directory?)")
+    if not all(os.path.isfile(p) for p in (csv_path, sum_path)):
+        return None
     with open(csv_path, encoding="utf-8") as f:
         lines = f.read().split("\n")
     if lines and lines[-1] == "":
@@ -43,6 +48,52 @@ def read_shard(d):
     if summary.get("program") != "campaign":
         fail(sum_path + ": not a campaign summary (program " + repr(summary.get("program")) + ")")
     return lines[0], lines[1:], summary
+
+
+def index_list(values):
+    """Sorted integers as sbatch --array writes them: "2,3,7-12" (runs of three or more as ranges)."""
+    out, i = [], 0
+    while i < len(values):
+        j = i
+        while j + 1 < len(values) and values[j + 1] == values[j] + 1:
+            j += 1
+        if j - i >= 2:
+            out.append("%d-%d" % (values[i], values[j]))
+        else:
+            out.extend(str(v) for v in values[i:j + 1])
+        i = j + 1
+    return ",".join(out)
+
+
+def shard_of(summary):
+    """(i, n) of a shard's summary "shard": "i/n", None for an unsharded run."""
+    try:
+        i, n = (int(x) for x in summary["shard"].split("/"))
+        return i, n
+    except (AttributeError, KeyError, ValueError):
+        return None
+
+
+def incomplete_message(n_missions, missing, shards, unfinished):
+    """The one line naming what is missing: shard indices when the shards present agree on n."""
+    counts = {s[1] for s in shards if s is not None}
+    where = ""
+    if unfinished:
+        where = "; no finished output in " + ", ".join(unfinished[:5]) + (" ..." if len(unfinished) > 5 else "")
+    missions = index_list(missing[:1000]) + (" ..." if len(missing) > 1000 else "")
+    if len(counts) == 1 and None not in shards:
+        n = counts.pop()
+        present = {s[0] for s in shards}
+        gone = [i for i in range(1, n + 1) if i not in present]
+        if gone:
+            return ("incomplete campaign: %s %s of %d missing (failed, cancelled or unfinished: %s %s of %d "
+                    "not covered%s); rerun only those (sbatch --array=%s with the same campaign.sbatch, or campaign "
+                    "... --shard i/%d for each), then merge again"
+                    % ("shard" if len(gone) == 1 else "shards", index_list(gone), n,
+                       "mission" if len(missing) == 1 else "missions", missions, n_missions, where,
+                       index_list(gone), n))
+    return ("incomplete campaign: the shards cover %d of %d missions (missing: %s%s): merge every shard"
+            % (n_missions - len(missing), n_missions, missions, where))
 
 
 def fixed1(v):
@@ -101,27 +152,36 @@ def main():
     ap.add_argument("--out", required=True, help="output directory of the merged campaign")
     ap.add_argument("shards", nargs="+", help="campaign --shard output directories")
     a = ap.parse_args()
-    header, rows, first = None, {}, None
+    header, rows, first, shards, unfinished = None, {}, None, [], []
     for d in a.shards:
-        h, lines, s = read_shard(d)
+        shard = read_shard(d)
+        if shard is None:
+            unfinished.append(d)
+            continue
+        h, lines, s = shard
+        shards.append(shard_of(s))
         if first is None:
-            header, first = h, s
+            header, first, first_dir = h, s, d
         else:
             if h != header:
-                fail(d + ": campaign.csv header differs from " + a.shards[0] + "'s")
+                fail(d + ": campaign.csv header differs from " + first_dir + "'s")
             for k in SAME:
                 if s.get(k) != first.get(k):
-                    fail("%s: %s %r differs from %s's %r" % (d, k, s.get(k), a.shards[0], first.get(k)))
+                    fail("%s: %s %r differs from %s's %r" % (d, k, s.get(k), first_dir, first.get(k)))
         for line in lines:
             m = int(line.split(",", 1)[0])
             if m in rows:
                 fail("%s: mission %d is also in another shard (shards must be disjoint)" % (d, m))
             rows[m] = line
+    if first is None:
+        fail("no finished shard among " + ", ".join(a.shards[:5]) + (" ..." if len(a.shards) > 5 else "")
+             + " (each needs campaign.csv and summary.json)")
     n = first["missions"]
     missing = [m for m in range(n) if m not in rows]
     if missing or len(rows) != n:
-        fail("the shards cover %d of %d missions (first missing: %s): merge every shard"
-             % (len(rows), n, missing[0] if missing else "none"))
+        fail(incomplete_message(n, missing, shards, unfinished))
+    for d in unfinished:  # every mission is covered: an extra folder without output changes nothing
+        print("campaign_merge.py: warning: ignored %s: no campaign.csv and summary.json" % d, file=sys.stderr)
     lines = [rows[m] for m in range(n)]
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "campaign.csv"), "w", encoding="utf-8", newline="\n") as f:
@@ -131,7 +191,7 @@ def main():
         # nlohmann-json's dump(2): sorted keys, 2-space indent, ", " / ": " separators, raw UTF-8.
         f.write(json.dumps(summary, indent=2, sort_keys=True, ensure_ascii=False) + "\n")
     print("campaign_merge.py: %d shards, %d missions, %d succeeded (%.1f %%); wrote %s"
-          % (len(a.shards), n, summary["succeeded"], 100.0 * summary["success_rate"], a.out))
+          % (len(shards), n, summary["succeeded"], 100.0 * summary["success_rate"], a.out))
 
 
 if __name__ == "__main__":
