@@ -16,6 +16,7 @@
 # cannot be tried here (not installed, not root), 78 the daemons did not come up (their log tails
 # on stderr). Environment: MMS_SLURM_START_S (60) bounds the start, MMS_SLURM_KEEP=1 keeps the
 # folder (logs) after the stop, MMS_SLURM_CPUS (nproc) the node's CPUs.
+# shellcheck disable=SC2317 # (the teardown's functions run from the EXIT trap, which shellcheck does not follow)
 set -u
 say() { echo "slurm_local.sh: $*" >&2; }
 
