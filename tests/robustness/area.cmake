@@ -55,6 +55,19 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
       ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_shards
       --conditions light --missions 3 --leg-s 30)
   set_tests_properties("${_name}" PROPERTIES SKIP_REGULAR_EXPRESSION "^skipped:")
+  # The Slurm recipe of docs/campaign.md (its campaign.sbatch block, extracted by the test) as an
+  # array job on a one-node cluster (scripts/slurm_local.sh): merged == one run; a failed and a
+  # cancelled shard reported by index, refused by the merge, rerun alone. Its own stage
+  # (scripts/test.sh --stage slurm; the release and clang test presets leave "slurm:" out):
+  # ~25 s in release on an idle machine (4 missions on a 30 s leg, 10 shard runs). Skips (77)
+  # where Slurm cannot start; under CI=true an installed Slurm that does not start fails.
+  set(_name "slurm: campaign as a Slurm array job (the docs/campaign.md recipe) merged == one run; a failed and a cancelled shard named by the merge, rerun alone")
+  add_test(NAME "${_name}"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_slurm.sh $<TARGET_FILE:campaign>
+      ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${PROJECT_SOURCE_DIR}/docs/campaign.md
+      ${PROJECT_SOURCE_DIR}/scripts/slurm_local.sh ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_slurm
+      --conditions light --missions 4 --leg-s 30)
+  set_tests_properties("${_name}" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
   # Missions fly in parallel: 1 and 2 threads give the same rows. Named "campaign:" so the TSan
   # stage (its test preset's filter) runs it: ~3 s in release, under a minute under TSan.
   add_test(NAME "campaign: 2 missions on 2 threads give the rows and summary of 1 thread"
