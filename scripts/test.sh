@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # scripts/test.sh — the whole test suite, as CI runs it: installs what is missing, then
-#   1. release build (g++, -Werror) + ctest      2. ASan+UBSan build + ctest
+#   1. release build (g++, -Werror) + ctest
+#   1b. slurm: the campaign's Slurm recipe on a one-node Slurm cluster (the release build's
+#      campaign program, scripts/slurm_local.sh; its ctest skips where Slurm cannot start)
+#   2. ASan+UBSan build + ctest
 #   3. clang++ build (-Werror) + ctest, its test_dynamics at -march=native (the batch lanes at this
 #      CPU's width, 8 under AVX-512; the g++ builds test the 2-lane SSE2 form)
 #   3b. TSan build of the threaded tests + ctest
@@ -8,13 +11,13 @@
 #   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
 # Then a table of each stage's wall time and the ten slowest compiles of this run (from each build
 # folder's .ninja_log). `--stage NAME` (repeatable, or a comma list) runs only those stages:
-# release, asan, clang, tsan, fuzz, consumers.
+# release, slurm, asan, clang, tsan, fuzz, consumers.
 # Ends with one line "test.sh: N passed, M failed". Exit 0 only if everything passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
-all_stages="release asan clang tsan fuzz consumers"
+all_stages="release slurm asan clang tsan fuzz consumers"
 stages=""
 while [ $# -gt 0 ]; do
   case $1 in
@@ -98,11 +101,13 @@ run_quiet() {
   fi
 }
 
+# ctest_stage PRESET [CONFIGURE_PRESET]: the build and test presets PRESET on the configure preset
+# of that name (or CONFIGURE_PRESET: the slurm stage builds and tests in the release tree).
 ctest_stage() {
-  local preset=$1
+  local preset=$1 configure=${2:-$1}
   echo "== $preset: configure + build"
-  run_quiet "$logs/$preset-configure.log" cmake --preset "$preset"
-  mark_ninja "build/$preset"
+  run_quiet "$logs/$preset-configure.log" cmake --preset "$configure"
+  mark_ninja "build/$configure"
   run_quiet "$logs/$preset-build.log" cmake --build --preset "$preset" -j "$jobs"
   echo "== $preset: ctest"
   local log="$logs/$preset-ctest.log" rc=0
@@ -120,12 +125,17 @@ ctest_stage() {
   else
     passed=$((passed + total))
     grep -E 'tests passed' "$log" | tail -n 1 | sed "s/^/   /"
+    # A skipped test says so on one line (ctest does not show why: ctest -V -R NAME does).
+    sed -n 's/^[[:space:]]*[0-9]* - \(.*\) (Skipped)$/   skipped: \1/p' "$log"
   fi
 }
 
-for preset in release asan clang; do
-  want "$preset" || continue
-  stage_begin; ctest_stage "$preset"; stage_end "$preset"
+# (slurm: the campaign's Slurm recipe, on the release tree's campaign program)
+for stage in release slurm asan clang; do
+  want "$stage" || continue
+  stage_begin
+  if [ "$stage" = slurm ]; then ctest_stage slurm release; else ctest_stage "$stage"; fi
+  stage_end "$stage"
 done
 
 # ThreadSanitizer: only the tests whose code runs on a ThreadPool (optimizers, NMPC, closed loop,
