@@ -3,8 +3,8 @@
 # and replay contract: (1) one run of the campaign; (2) the same campaign as 2 shards run through
 # GNU parallel, merged by scripts/campaign_merge.py; the merged campaign.csv and summary.json equal
 # the single run's byte for byte apart from the wall-clock columns (solve_ms_p50, solve_ms_p99,
-# wall_s); (3) --replay of one mission reproduces its row. Without `parallel` the test skips with
-# a line, except under CI=true where it fails.
+# wall_s), and shard 1 alone is refused naming shard 2; (3) --replay of one mission reproduces its
+# row. Without `parallel` the test skips with a line, except under CI=true where it fails.
 set -u
 prog=$1 merge=$2 work=$3
 shift 3
@@ -20,6 +20,12 @@ mkdir -p "$work"
 parallel --will-cite --halt now,fail=1 "$prog" "$@" --threads 1 --shard {}/2 --out "$work/shard-{}" \
   ::: 1 2 >"$work/parallel.log" 2>&1 || fail "shards: $(cat "$work/parallel.log")"
 /usr/bin/python3 "$merge" --out "$work/merged" "$work/shard-1" "$work/shard-2" || fail "merge failed"
+# An incomplete set (shard 2 absent, as after a failed or cancelled task) is refused, naming shard 2,
+# and leaves no output.
+/usr/bin/python3 "$merge" --out "$work/half" "$work/shard-1" "$work/no-such-shard" >"$work/half.log" 2>&1 &&
+  fail "the merge accepted shard 1 of 2 alone"
+grep -q 'shard 2 of 2 missing' "$work/half.log" || fail "the refusal does not name shard 2: $(cat "$work/half.log")"
+[ -e "$work/half" ] && fail "the refused merge left $work/half behind"
 # Wall-clock columns 10-12 (solve_ms_p50, solve_ms_p99, wall_s) differ from run to run.
 strip() { cut -d, -f1-9,13- "$1"; }
 cmp -s <(strip "$work/single/campaign.csv") <(strip "$work/merged/campaign.csv") ||
