@@ -173,6 +173,9 @@ KillWait=5
 NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=${mem:-1000} State=UNKNOWN
 PartitionName=mms Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOF
+# Only this cluster: no setting of an enclosing Slurm job (ctest run inside an allocation) leaks in.
+# shellcheck disable=SC2046
+unset $(compgen -e | grep -E '^(SLURM|SBATCH|SRUN|SALLOC|SQUEUE|SINFO|SCANCEL)_')
 export SLURM_CONF=$dir/slurm.conf
 slurmctld -D -f "$SLURM_CONF" >"$dir/log/slurmctld.stderr" 2>&1 &
 pids+=($!)
