@@ -55,7 +55,8 @@ single_us=$(($(now_us) - t0))
 rows=$(($(wc -l <single/campaign.csv) - 1))
 [ "$rows" -ge "$shards" ] || fail "the single run flew $rows missions: fewer than the $shards shards"
 
-# submit OUT ARRAY [SBATCH OPTIONS...]: the recipe as an array job; prints the job id.
+# submit OUT ARRAY CAMPAIGN_ARGS...: the recipe as an array job (with the sbatch options in
+# sbatch_opts); prints the job id.
 submit() {
   local out=$1 array=$2
   shift 2
