@@ -59,8 +59,9 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
   # array job on a one-node cluster (scripts/slurm_local.sh): merged == one run; a failed and a
   # cancelled shard reported by index, refused by the merge, rerun alone. Its own stage
   # (scripts/test.sh --stage slurm; the release and clang test presets leave "slurm:" out):
-  # ~25 s in release on an idle machine (4 missions on a 30 s leg, 10 shard runs). Skips (77)
-  # where Slurm cannot start; under CI=true an installed Slurm that does not start fails.
+  # 39-54 s in release here under other sessions' load (4 missions on a 30 s leg, 10 shard runs;
+  # idle not measured). Skips (77) where Slurm cannot start; under CI=true an installed Slurm
+  # that does not start fails.
   set(_name "slurm: campaign as a Slurm array job (the docs/campaign.md recipe) merged == one run; a failed and a cancelled shard named by the merge, rerun alone")
   add_test(NAME "${_name}"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_slurm.sh $<TARGET_FILE:campaign>
