@@ -76,10 +76,8 @@ teardown() {
     # The cluster's jobs first, so their steps end under slurmd's control (KillWait below).
     if kill -0 "${pids[1]}" 2>/dev/null; then
       scancel --quiet --partition=mms 2>/dev/null
-      for ((i = 0; i < 75; i++)); do
-        [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break
-        sleep 0.2
-      done
+      i=$((SECONDS + 15))
+      while [ "$SECONDS" -lt "$i" ] && [ -n "$(squeue -h -o %i 2>/dev/null)" ]; do sleep 0.2; done
     fi
     # slurmctld while slurmd still answers (it stops its helper slurmscriptd itself), then slurmd.
     stop 10 "${pids[1]}"
@@ -126,7 +124,8 @@ munged --foreground --key-file="$dir/munge/munge.key" --socket="$socket" \
   --pid-file="$dir/munge/munged.pid" --seed-file="$dir/munge/munged.seed" \
   --log-file="$dir/log/munged.log" >"$dir/log/munged.stderr" 2>&1 &
 pids+=($!)
-for ((i = 0; i < start_s * 5; i++)); do
+deadline=$((SECONDS + start_s))  # (by the clock: a slow answer counts against the bound too)
+while [ "$SECONDS" -lt "$deadline" ]; do
   [ -S "$socket" ] && break
   alive_or_fail munged "${pids[0]}"
   sleep 0.2
@@ -184,7 +183,8 @@ pids+=($!)
 
 # --- Ready when the node is idle (registered, no job).
 state=""
-for ((i = 0; i < start_s * 5; i++)); do
+deadline=$((SECONDS + start_s))
+while [ "$SECONDS" -lt "$deadline" ]; do
   alive_or_fail slurmctld "${pids[1]}"
   alive_or_fail slurmd "${pids[2]}"
   state=$(sinfo -h -n "$host" -o %t 2>/dev/null)
