@@ -17,6 +17,7 @@
 #include <array>
 #include <vector>
 
+#include "isa_label.hpp"
 #include "mms/dynamics.hpp"
 
 using namespace mms::dynamics;
@@ -196,6 +197,7 @@ static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& sta
         benchmark::ClobberMemory();
     }
     st.SetItemsProcessed(st.iterations() * n);
+    st.SetLabel(mms::bench::isa_label());
     st.counters["per_candidate_us"] =
         benchmark::Counter(static_cast<double>(st.iterations() * n) * 1e-6,
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <vector>
 
+#include "isa_label.hpp"
 #include "mms/control.hpp"
 #include "mms/dynamics.hpp"
 #include "mms/guidance/reference.hpp"
@@ -85,6 +86,7 @@ void solve_bench(benchmark::State& st, Optimizer opt, std::size_t threads, Eigen
         solves += 1.0;
         benchmark::DoNotOptimize(sol.result.cost);
     }
+    st.SetLabel(bench::isa_label());
     st.counters["rollouts"] = evaluations / solves;
     st.counters["generations"] = generations / solves;
     st.counters["rollouts_per_s"] = benchmark::Counter(evaluations, benchmark::Counter::kIsRate);

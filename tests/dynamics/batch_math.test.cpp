@@ -248,8 +248,8 @@ TEST_CASE("atmosphere and engine lanes: one advance-ratio segment or one rpm row
                               lanes::Lane (&out)[6]) {
             lanes::V hv, omv, thrv, vav, rho, p, temp, thrust, torque, odot;
             lanes::load(hl, hv), lanes::load(oml, omv), lanes::load(thr, thrv), lanes::load(val, vav);
-            atm.at_lanes(hv, rho, p, temp);
-            prop.evaluate_lanes(vav, omv, thrv, rho, p, temp, thrust, torque, odot);
+            lanes::Kernels<Atmosphere>::at(atm, hv, rho, p, temp);
+            lanes::Kernels<PistonPropeller>::evaluate(prop, vav, omv, thrv, rho, p, temp, thrust, torque, odot);
             lanes::store(rho, out[0]), lanes::store(p, out[1]), lanes::store(temp, out[2]);
             lanes::store(thrust, out[3]), lanes::store(torque, out[4]), lanes::store(odot, out[5]);
         };

@@ -515,7 +515,7 @@ private:
     {
         if (settings_.block_size > 0) return settings_.block_size;
         const auto threads = static_cast<Eigen::Index>(pool_ ? pool_->size() : 1);
-        constexpr Eigen::Index w = dynamics::lanes::width;
+        const Eigen::Index w = dynamics::lanes::active_width(); // the lanes the rollout runs (dispatched)
         const Eigen::Index per_thread = std::max<Eigen::Index>(1, (m + threads - 1) / threads);
         return std::min<Eigen::Index>(4096, (per_thread + w - 1) / w * w);
     }

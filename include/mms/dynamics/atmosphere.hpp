@@ -69,21 +69,8 @@ public:
         return out;
     }
 
-    /// at() over a lane of altitudes (the batch derivative, batch_math.hpp): the same clamp and
-    /// series arithmetic on every lane, so equal to at() lane by lane.
-    void at_lanes(const lanes::V& h, lanes::V& rho, lanes::V& pressure, lanes::V& temperature) const noexcept
-    {
-        const lanes::V zero{};
-        if (constant_) {
-            rho = zero + rho_, pressure = zero + sea_level_pressure, temperature = zero + sea_level_temperature;
-            return;
-        }
-        lanes::V hc;
-        lanes::clamp(h, min_altitude, max_altitude, hc);
-        series(hc, rho, pressure, temperature);
-    }
-
 private:
+    MMS_LANES_FRIENDS // Kernels<Atmosphere>::at, at() over a lane (detail/atmosphere_lanes.inl)
     static constexpr double centre = 0.5 * (min_altitude + max_altitude);    // 5000 m
     static constexpr double half_range = 0.5 * (max_altitude - min_altitude); // 6000 m
     /// Terms of each series: degree 13. With T = T_c (1 - a t), t = (h - centre) / half_range in
@@ -93,8 +80,8 @@ private:
     static constexpr int terms = 14;
     using Coefficients = std::array<double, terms>;
 
-    /// rho, p and T at a clamped altitude (double or lanes::V: one arithmetic for at() and
-    /// at_lanes()). Estrin's scheme: 4 dependent multiply-adds after the powers of t, where
+    /// rho, p and T at a clamped altitude (double or a lane: one arithmetic for at() and
+    /// Kernels<Atmosphere>::at()). Estrin's scheme: 4 dependent multiply-adds after the powers of t, where
     /// Horner's has 13 on the critical path of every derivative (the table lookup it replaced,
     /// with its node index and the division rho = p / (R T), cost 8 % of a batch rollout).
     template <class T>
@@ -102,18 +89,18 @@ private:
     {
         const T t = h * (1.0 / half_range) - centre / half_range;
         const T t2 = t * t, t4 = t2 * t2, t8 = t4 * t4;
-        p = estrin(pressure_c_, t, t2, t4, t8);
-        rho = estrin(density_c_, t, t2, t4, t8);
+        estrin(pressure_c_, t, t2, t4, t8, p);
+        estrin(density_c_, t, t2, t4, t8, rho);
         temp = sea_level_temperature - lapse_rate * h;
     }
     template <class T>
-    static T estrin(const Coefficients& c, const T& t, const T& t2, const T& t4, const T& t8) noexcept
+    static void estrin(const Coefficients& c, const T& t, const T& t2, const T& t4, const T& t8, T& out) noexcept
     {
         const T q0 = c[0] + c[1] * t, q1 = c[2] + c[3] * t, q2 = c[4] + c[5] * t, q3 = c[6] + c[7] * t;
         const T q4 = c[8] + c[9] * t, q5 = c[10] + c[11] * t, q6 = c[12] + c[13] * t;
         const T r0 = q0 + q1 * t2, r1 = q2 + q3 * t2, r2 = q4 + q5 * t2;
         const T s0 = r0 + r1 * t4, s1 = r2 + q6 * t4;
-        return s0 + s1 * t8;
+        out = s0 + s1 * t8;
     }
 
     /// The binomial coefficients: c_k = c_(k-1) (e - k + 1) / k (-a), c_0 the value at the centre.
@@ -134,3 +121,6 @@ private:
 };
 
 } // namespace mms::dynamics
+
+#define MMS_LANES_PASS "mms/dynamics/detail/atmosphere_lanes.inl"
+#include "mms/dynamics/detail/lanes_foreach_isa.hpp"

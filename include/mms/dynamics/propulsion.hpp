@@ -68,27 +68,6 @@ inline double interp2(const std::array<double, R>& xs, const std::array<double, 
     return a + tx * (b - a);
 }
 
-/// segment() over a lane, as a count of the interior breakpoints below x (equal to the scalar
-/// search for increasing breakpoints; a NaN gives 0 in both): branch-free.
-template <std::size_t N>
-inline void segment_lanes(const std::array<double, N>& xs, const lanes::V& x, lanes::Mask& i) noexcept
-{
-    i = lanes::Mask{};
-    for (std::size_t m = 1; m + 1 < N; ++m) i -= x > xs[m]; // a true comparison is -1
-}
-
-/// segment()'s result when it is the same on every lane (found by the scalar search on lane 0,
-/// then each lane checked against that segment's ends by segment()'s own comparisons), else -1.
-template <std::size_t N>
-inline long long common_segment(const std::array<double, N>& xs, const lanes::V& x) noexcept
-{
-    const std::size_t k = segment(xs, x[0]);
-    lanes::Mask out{}; // lanes outside segment k
-    if (k > 0) out |= !(x > xs[k]);
-    if (k + 2 < N) out |= x > xs[k + 1];
-    return lanes::any(out) ? -1 : static_cast<long long>(k);
-}
-
 /// A table's values as two lanes::Table16 (entries i and i + 1 of segment i) for the AVX-512
 /// permute lookup.
 struct SegmentTable {
@@ -111,64 +90,6 @@ struct BreakpointTable {
         for (std::size_t k = 0; k < 16; ++k) inv_width.v[k] = k + 1 < N ? 1.0 / (xs[k + 1] - xs[k]) : 0.0;
     }
 };
-
-/// interp1()'s fraction t = (x - xs[i]) / (xs[i+1] - xs[i]) over a lane given its segments, by
-/// the segment's reciprocal width (within an ulp of the quotient: the batch path agrees with the
-/// scalar one to 1e-12, not bit for bit).
-inline void lerp_t_lanes(const BreakpointTable& xs, const lanes::Mask& i, const lanes::V& x, lanes::V& t) noexcept
-{
-    lanes::V x0, w;
-    lanes::lookup(xs.lo, i, x0);
-    lanes::lookup(xs.inv_width, i, w);
-    t = (x - x0) * w;
-}
-
-/// interp1()'s ys[i] + t (ys[i+1] - ys[i]) over a lane (one t for every table on the same
-/// breakpoints, as the scalar path shares it).
-inline void lerp_lanes(const SegmentTable& ys, const lanes::Mask& i, const lanes::V& t, lanes::V& out) noexcept
-{
-    lanes::V y0, y1;
-    lanes::lookup(ys.lo, i, y0);
-    lanes::lookup(ys.hi, i, y1);
-    out = y0 + t * (y1 - y0);
-}
-
-/// interp2() over a lane, the table given row-major as one array (`flat`, R x C) and as rows
-/// for lookup(): the same arithmetic, the fractions by reciprocal widths. When every lane falls
-/// in one row segment (a block's candidates turn the engine at about one speed: 89 % of the
-/// calls in BatchRollout/48, 54 % in an NMPC solve), the cell's corners come from the two rows
-/// by lookup(); else each corner is gathered by one flat index (GCC left the two-index form as
-/// eight masked loads per value).
-template <std::size_t R, std::size_t C>
-inline void interp2_lanes(const std::array<double, R>& xs, const std::array<double, C>& ys,
-                          const BreakpointTable& xs_t, const BreakpointTable& ys_t,
-                          const std::array<double, R * C>& flat, const std::array<SegmentTable, R>& rows,
-                          const lanes::V& x, const lanes::V& y, lanes::V& out) noexcept
-{
-    lanes::Mask i, j;
-    segment_lanes(xs, x, i);
-    segment_lanes(ys, y, j);
-    lanes::V tx, ty, t00, t01, t10, t11;
-    lerp_t_lanes(ys_t, j, y, ty);
-    if (!lanes::any(i != i[0])) [[likely]] {
-        const auto r = static_cast<std::size_t>(i[0]);
-        tx = (x - xs[r]) * xs_t.inv_width.v[r];
-        lanes::lookup(rows[r].lo, j, t00);
-        lanes::lookup(rows[r].hi, j, t01);
-        lanes::lookup(rows[r + 1].lo, j, t10);
-        lanes::lookup(rows[r + 1].hi, j, t11);
-    } else {
-        const lanes::Mask cell = i * static_cast<long long>(C) + j;
-        lerp_t_lanes(xs_t, i, x, tx);
-        lanes::gather(flat.data(), cell, t00);
-        lanes::gather(flat.data() + 1, cell, t01);
-        lanes::gather(flat.data() + C, cell, t10);
-        lanes::gather(flat.data() + C + 1, cell, t11);
-    }
-    const lanes::V lo = t00 + ty * (t01 - t00);
-    const lanes::V hi = t10 + ty * (t11 - t10);
-    out = lo + tx * (hi - lo);
-}
 
 template <std::size_t N>
 inline void check_increasing(const std::array<double, N>& xs, const char* what)
@@ -310,53 +231,6 @@ public:
         return f;
     }
 
-    /// evaluate() over a lane (FixedWing::derivative_batch): thrust, roll torque and omega_dot
-    /// only, with evaluate()'s arithmetic (the same table cells, the advance-ratio fraction shared
-    /// by CT and CP as there) but for the fractions by reciprocal widths and one division fewer
-    /// in the engine torque, so equal lane by lane to an ulp or two.
-    void evaluate_lanes(const lanes::V& va, const lanes::V& omega, const lanes::V& throttle, const lanes::V& rho,
-                        const lanes::V& pressure, const lanes::V& temperature, lanes::V& thrust,
-                        lanes::V& roll_torque, lanes::V& omega_dot) const noexcept
-    {
-        const lanes::V zero{};
-        const lanes::V om = lanes::max_of(omega, p_.min_omega);
-        const lanes::V j = pi * va / (om * p_.prop_radius);
-        const double lo = p_.map_kpa[0];
-        const lanes::V m = throttle * (pressure * 1e-3 - lo) + lo;
-        const lanes::V map = lanes::max_of(m, lo);
-        lanes::V tj, ct, cp, power, sqrt_t;
-        // One advance-ratio segment for every lane (the usual case for a block of candidates):
-        // its ends read once as scalars, the same lerp as the permuted form.
-        if (const long long k = detail::common_segment(p_.advance_ratio, j); k >= 0) [[likely]] {
-            const auto& xs = p_.advance_ratio;
-            const auto& a = p_.thrust_coeff;
-            const auto& b = p_.power_coeff;
-            const auto i = static_cast<std::size_t>(k);
-            tj = (j - xs[i]) * advance_ratio_.inv_width.v[i];
-            ct = a[i] + tj * (a[i + 1] - a[i]);
-            cp = b[i] + tj * (b[i + 1] - b[i]);
-        } else {
-            lanes::Mask seg;
-            detail::segment_lanes(p_.advance_ratio, j, seg); // shared by CT and CP
-            detail::lerp_t_lanes(advance_ratio_, seg, j, tj);
-            detail::lerp_lanes(thrust_coeff_, seg, tj, ct);
-            detail::lerp_lanes(power_coeff_, seg, tj, cp);
-        }
-        detail::interp2_lanes(p_.rpm, p_.map_kpa, rpm_, map_kpa_, power_flat_, power_rows_,
-                              lanes::V(om * (30.0 / pi)), map, power);
-        lanes::sqrt(temperature, sqrt_t);
-        const lanes::V rho_om2 = rho * om * om;
-        thrust = thrust_k_ * rho_om2 * ct;
-        const lanes::V q_prop = -torque_k_ * rho_om2 * cp;
-        // One division where evaluate() takes two (power / sqrt(T), then / omega): the engine's
-        // torque is on the chain to omega_dot and the roll torque. With the tables' reciprocal
-        // widths, BatchRollout/48 2.01 -> 1.96 us per candidate (medians of 6 alternating runs).
-        const lanes::V q_eng = power * sqrt_tsl_ / (sqrt_t * om);
-        const lanes::V od = (q_eng + q_prop) * inv_inertia_;
-        omega_dot = ((omega <= zero) & (od < zero)) ? zero : od; // AeroSim's integrator floor at 0
-        roll_torque = -q_eng;
-    }
-
     /// Fuel flow [kg/s] at propeller speed omega and throttle (reported, not integrated: the
     /// paper's state has no fuel, the mass is fixed per run).
     double fuel_flow(double omega, double throttle, const AirState& air) const noexcept
@@ -368,6 +242,7 @@ public:
     }
 
 private:
+    MMS_LANES_FRIENDS // Kernels<PistonPropeller>::evaluate, evaluate() over a lane (detail/propulsion_lanes.inl)
     PistonPropellerParams p_;
     double thrust_k_ = 0, torque_k_ = 0, inv_inertia_ = 0, sqrt_tsl_ = 0;
     /// power_w row-major in one array: the lanes gather a cell by one index.
@@ -449,35 +324,6 @@ public:
         return f;
     }
 
-    /// evaluate() over a lane (FixedWing::derivative_batch): thrust, roll torque and omega_dot,
-    /// evaluate()'s arithmetic (fmax as a select, Eigen's packet sqrt), so equal lane by lane.
-    void evaluate_lanes(const lanes::V& va, const lanes::V& omega, const lanes::V& throttle, const lanes::V& rho,
-                        const lanes::V&, const lanes::V&, lanes::V& thrust, lanes::V& roll_torque,
-                        lanes::V& omega_dot) const noexcept
-    {
-        const lanes::V zero{};
-        const double d = p_.prop_diameter;
-        const double d3 = d * d * d, d4 = d3 * d, d5 = d4 * d;
-        const lanes::V v_in = p_.max_voltage * throttle;
-        const lanes::V a = rho * d5 * p_.cq0 / (two_pi * two_pi);
-        const lanes::V b = rho * d4 * p_.cq1 * va / two_pi + p_.motor_kq * p_.motor_kv / p_.resistance;
-        const lanes::V c = rho * d3 * p_.cq2 * va * va - p_.motor_kq * v_in / p_.resistance +
-                           p_.motor_kq * p_.no_load_current;
-        const lanes::V disc = b * b - 4.0 * a * c;
-        lanes::V root;
-        lanes::sqrt(lanes::V(disc > zero ? disc : zero), root);
-        const lanes::V eq = (-b + root) / (2.0 * a);
-        const lanes::V om = eq > 1e-3 ? eq : zero + 1e-3;
-        const lanes::V j = two_pi * va / (om * d);
-        const lanes::V ct = (p_.ct2 * j + p_.ct1) * j + p_.ct0;
-        const lanes::V cq = (p_.cq2 * j + p_.cq1) * j + p_.cq0;
-        const lanes::V n = om / two_pi;
-        const lanes::V rho_n2 = rho * n * n;
-        thrust = rho_n2 * d * d * d * d * ct;
-        roll_torque = -(rho_n2 * d * d * d * d * d * cq);
-        omega_dot = (om - omega) / p_.time_constant;
-    }
-
 private:
     QuasiSteadyMotorParams p_;
 };
@@ -486,3 +332,6 @@ static_assert(Propulsion<PistonPropeller>);
 static_assert(Propulsion<QuasiSteadyMotor>);
 
 } // namespace mms::dynamics
+
+#define MMS_LANES_PASS "mms/dynamics/detail/propulsion_lanes.inl"
+#include "mms/dynamics/detail/lanes_foreach_isa.hpp"

@@ -1,0 +1,216 @@
+// The runtime ISA dispatch of the batch kernels (batch_math.hpp, detail/lanes_foreach_isa.hpp):
+// every ISA pass this CPU supports runs the same inputs (random states across and beyond the
+// envelope, lane tails, steady wind and gusts, the sigmoid stall, a 40-step RK4 rollout, the air
+// data) and agrees with the scalar model and with the SSE2 pass to the batch tests' 1e-12; each
+// pass is deterministic and gives the same bits whatever the columns' grouping into calls (the
+// NMPC's blocks per thread); set_isa() really switches the pass (active_width), and a bad MMS_ISA
+// value is an mms::Error naming it.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "dynamics/helpers.hpp"
+#include "mms/dynamics/batch_math.hpp"
+
+using namespace mms::dynamics;
+
+namespace {
+// The ISAs this CPU runs (sse2 first: the reference the others are compared with).
+std::vector<lanes::Isa> dispatch_supported_isas()
+{
+    std::vector<lanes::Isa> out;
+    for (lanes::Isa isa : {lanes::Isa::sse2, lanes::Isa::avx2, lanes::Isa::avx512})
+        if (lanes::cpu_supports(isa)) out.push_back(isa);
+    return out;
+}
+
+// Forces one ISA for a scope, then back to the process default.
+struct DispatchIsaScope {
+    explicit DispatchIsaScope(lanes::Isa isa) { lanes::set_isa(isa); }
+    ~DispatchIsaScope() { lanes::reset_isa(); }
+    DispatchIsaScope(const DispatchIsaScope&) = delete;
+    DispatchIsaScope& operator=(const DispatchIsaScope&) = delete;
+};
+
+bool dispatch_close(double a, double b, double tol, double scale)
+{
+    return std::abs(a - b) <= tol * std::max(std::abs(b), scale);
+}
+
+bool dispatch_identical(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b)
+{
+    return a.rows() == b.rows() && a.cols() == b.cols() &&
+           std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+template <class M>
+void dispatch_random_batch(std::mt19937_64& rng, const M& m, typename M::StateBatch& x, typename M::ControlBatch& u)
+{
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    for (Eigen::Index k = 0; k < x.cols(); ++k) {
+        x(idx::u, k) = 23.0 + 15.0 * U(rng);
+        x(idx::v, k) = 6.0 * U(rng);
+        x(idx::w, k) = 8.0 * U(rng);
+        for (int i = idx::p; i <= idx::r; ++i) x(i, k) = 1.5 * U(rng);
+        x(idx::phi, k) = k % 3 == 0 ? 0.5 * U(rng) : 1.2 * U(rng); // some blocks in the short sincos form
+        x(idx::theta, k) = 0.8 * U(rng);
+        x(idx::psi, k) = 7.0 * U(rng);
+        x(idx::x, k) = 1e4 * U(rng);
+        x(idx::y, k) = 1e4 * U(rng);
+        x(idx::z, k) = -(1500.0 + 1200.0 * U(rng));
+        x(idx::omega, k) = 600.0 + 400.0 * U(rng);
+        for (int i = 0; i < 4; ++i)
+            u(i, k) = m.control_lower()[i] + (m.control_upper()[i] - m.control_lower()[i]) * (0.5 + 0.8 * U(rng));
+    }
+}
+
+// What one pass computes on fixed inputs: the derivative, the air data and a 40-step rollout.
+struct DispatchResults {
+    Eigen::MatrixXd xdot, air, rollout;
+};
+
+template <class M>
+DispatchResults dispatch_run(const M& m, const typename M::StateBatch& x, const typename M::ControlBatch& u)
+{
+    DispatchResults r;
+    typename M::StateBatch xd(13, x.cols()), xs = x;
+    m.derivative_batch(x, u, xd);
+    r.xdot = xd;
+    typename M::AirDataBatch air(8, x.cols());
+    m.air_data_batch(x, air);
+    r.air = air;
+    // Near trim, so that 40 steps stay inside the envelope (the random states above leave it).
+    for (Eigen::Index k = 0; k < x.cols(); ++k) {
+        xs.col(k).template head<9>() << 20.0, 0.3 * x(idx::v, k) / 6.0, 1.0, 0.1 * x(idx::p, k), 0.1 * x(idx::q, k),
+            0.1 * x(idx::r, k), 0.3 * x(idx::phi, k), 0.05, x(idx::psi, k);
+    }
+    // Controls a fifth of the way from mid-range to the random ones (full deflections for 1 s
+    // could pitch through the Euler singularity).
+    const typename M::Control mid = 0.5 * (m.control_lower() + m.control_upper());
+    const typename M::ControlBatch uc = (0.2 * (u.colwise() - mid)).colwise() + mid;
+    for (int step = 0; step < 40; ++step) m.rk4_step_batch(xs, uc, 0.025);
+    r.rollout = xs;
+    return r;
+}
+
+template <class M>
+void dispatch_check_model(const M& m, Eigen::Index n, unsigned seed)
+{
+    std::mt19937_64 rng(seed);
+    typename M::StateBatch x(13, n);
+    typename M::ControlBatch u(4, n);
+    dispatch_random_batch(rng, m, x, u);
+    const std::vector<lanes::Isa> isas = dispatch_supported_isas();
+    REQUIRE(isas.front() == lanes::Isa::sse2);
+    DispatchResults ref;
+    for (lanes::Isa isa : isas) {
+        const DispatchIsaScope scope(isa);
+        INFO("ISA " << lanes::to_string(isa) << ", " << n << " columns");
+        REQUIRE(lanes::active_isa() == isa);
+        REQUIRE(lanes::active_width() == lanes::width_of(isa));
+        const DispatchResults r = dispatch_run(m, x, u);
+        // Deterministic: the same inputs give the same bits.
+        CHECK(dispatch_identical(dispatch_run(m, x, u).rollout, r.rollout));
+        // The scalar model, column by column (the batch tests' tolerance).
+        for (Eigen::Index k = 0; k < n; ++k) {
+            const typename M::State ref_xd = m.derivative(typename M::State(x.col(k)), typename M::Control(u.col(k)));
+            const double scale = std::max({std::abs(ref_xd[idx::p]), std::abs(ref_xd[idx::q]), std::abs(ref_xd[idx::r]), 1.0});
+            for (int i = 0; i < 13; ++i)
+                CHECK(dispatch_close(r.xdot(i, k), ref_xd[i], 1e-12, i >= idx::p && i <= idx::r ? scale * 1e-3 : 1e-300));
+        }
+        if (isa == lanes::Isa::sse2) {
+            ref = r;
+            continue;
+        }
+        // The SSE2 pass on the same inputs: derivative and air data to 1e-12, the rollout's
+        // states to 1e-12 relative to max(|x|, 1) (as the scalar-vs-batch rollout test).
+        for (Eigen::Index k = 0; k < n; ++k) {
+            for (int i = 0; i < 13; ++i) {
+                CHECK(dispatch_close(r.xdot(i, k), ref.xdot(i, k), 1e-12, 1e-3 * ref.xdot.col(k).segment<3>(3).cwiseAbs().maxCoeff() + 1e-300));
+                CHECK(dispatch_close(r.rollout(i, k), ref.rollout(i, k), 1e-12, 1.0));
+            }
+            for (int i = 0; i < 8; ++i) CHECK(dispatch_close(r.air(i, k), ref.air(i, k), 1e-12, 1e-12));
+        }
+    }
+}
+} // namespace
+
+TEST_CASE("lanes dispatch: every supported ISA agrees with the scalar model and with SSE2 (Aerosonde, wind, B&M, stall)",
+          "[dynamics][batch][dispatch]")
+{
+    Aerosonde m = make_aerosonde(2.0);
+    for (Eigen::Index n : {1, 5, 13, 48}) dispatch_check_model(m, n, 40u + static_cast<unsigned>(n));
+    m.set_wind(Wind{mms::Vec3(6.0, -4.0, 1.0), mms::Vec3(1.5, -0.7, 0.4)});
+    dispatch_check_model(m, 48, 41u);
+    dispatch_check_model(make_aerosonde_bm2(), 19, 42u);
+    AirframeParams a = aerosim_aerosonde_airframe(2.0);
+    a.lift_model = LiftModel::sigmoid_stall;
+    a.force_axes = ForceAxes::stability;
+    dispatch_check_model(Aerosonde(a, PistonPropeller()), 24, 43u);
+}
+
+TEST_CASE("lanes dispatch: each ISA gives the same bits whatever the columns' grouping into calls",
+          "[dynamics][batch][dispatch]")
+{
+    // The NMPC splits its population into blocks by thread count (rounded to the active width):
+    // a column's result must not depend on the block it ran in, nor on its neighbours.
+    const Aerosonde m = make_aerosonde(2.0);
+    constexpr Eigen::Index n = 48;
+    std::mt19937_64 rng(44);
+    Aerosonde::StateBatch x(13, n);
+    Aerosonde::ControlBatch u(4, n);
+    dispatch_random_batch(rng, m, x, u);
+    for (lanes::Isa isa : dispatch_supported_isas()) {
+        const DispatchIsaScope scope(isa);
+        INFO("ISA " << lanes::to_string(isa));
+        Aerosonde::StateBatch whole(13, n);
+        m.derivative_batch(x, u, whole);
+        Aerosonde::StateBatch xr = x;
+        m.rk4_step_batch(xr, u.cwiseMax(m.control_lower().replicate(1, n)).cwiseMin(m.control_upper().replicate(1, n)), 0.025);
+        for (Eigen::Index block : {1, 3, 8, 24}) {
+            Aerosonde::StateBatch parts(13, n), xp = x;
+            for (Eigen::Index j0 = 0; j0 < n; j0 += block) {
+                const Eigen::Index c = std::min(block, n - j0);
+                Aerosonde::StateBatch xb = x.middleCols(j0, c), out(13, c);
+                const Aerosonde::ControlBatch ub = u.middleCols(j0, c);
+                m.derivative_batch(xb, ub, out);
+                parts.middleCols(j0, c) = out;
+                Aerosonde::StateBatch xs = xb;
+                m.rk4_step_batch(xs, ub.cwiseMax(m.control_lower().replicate(1, c)).cwiseMin(m.control_upper().replicate(1, c)), 0.025);
+                xp.middleCols(j0, c) = xs;
+            }
+            INFO("blocks of " << block);
+            CHECK(dispatch_identical(parts, whole));
+            CHECK(dispatch_identical(xp, xr));
+        }
+    }
+}
+
+TEST_CASE("lanes dispatch: the ISA names, widths and a bad MMS_ISA value", "[dynamics][batch][dispatch]")
+{
+    CHECK(lanes::width_of(lanes::Isa::sse2) == 2);
+    CHECK(lanes::width_of(lanes::Isa::avx2) == 4);
+    CHECK(lanes::width_of(lanes::Isa::avx512) == 8);
+    CHECK(lanes::cpu_supports(lanes::Isa::sse2));
+    CHECK(lanes::parse_isa("sse2", "MMS_ISA") == lanes::Isa::sse2);
+    CHECK_THROWS_AS(lanes::parse_isa("avx1024", "environment variable MMS_ISA"), mms::Error);
+    CHECK_THROWS_WITH(lanes::parse_isa("avx1024", "environment variable MMS_ISA"),
+                      Catch::Contains("MMS_ISA") && Catch::Contains("'avx1024'"));
+    CHECK_THROWS_AS(lanes::parse_isa("", "MMS_ISA"), mms::Error);
+    for (lanes::Isa isa : {lanes::Isa::avx2, lanes::Isa::avx512}) {
+        if (lanes::cpu_supports(isa)) {
+            CHECK(lanes::parse_isa(lanes::to_string(isa), "MMS_ISA") == isa);
+        } else { // a CPU without it: the value is refused, and so is set_isa
+            CHECK_THROWS_WITH(lanes::parse_isa(lanes::to_string(isa), "MMS_ISA"), Catch::Contains("does not support"));
+            CHECK_THROWS_AS(lanes::set_isa(isa), mms::Error);
+        }
+    }
+    // The process default is the widest supported unless MMS_ISA names one.
+    const char* env = std::getenv("MMS_ISA");
+    if (!env || !*env) CHECK(lanes::active_isa() == lanes::widest_supported());
+}
