@@ -26,7 +26,13 @@ TEST_CASE("dynamics contract: the B&M Aerosonde and the point mass keep every ru
     const auto bm = make_aerosonde_bm2();
     const auto t = trim(bm, TrimTarget{});
     REQUIRE(t);
-    const auto rb = mms::testing::check_dynamics(bm, t.state, t.control, "AerosondeBM2");
+    // omega_p_dot = (omega_eq - omega_p) / 0.05 s is a cancellation residue near trim: one ulp of
+    // omega_eq (~500 rad/s) is 2.3e-12 rad/s^2 there, above the default 1e-12 floor, and the batch
+    // pass may contract to FMA where the scalar path does not (the default build's AVX-512 pass
+    // against its SSE2 scalar code: 2.6e-12 measured). 1e-11: a few ulp of omega_eq.
+    mms::testing::DynamicsCheckSettings bm_settings;
+    bm_settings.batch_tolerance = 1e-11;
+    const auto rb = mms::testing::check_dynamics(bm, t.state, t.control, "AerosondeBM2", bm_settings);
     INFO(rb.to_string());
     CHECK(rb.ok());
     CHECK(rb.held("dynamics.rollout.no_allocation"));

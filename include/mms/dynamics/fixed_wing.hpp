@@ -168,8 +168,9 @@ public:
 
     /// Batch form (one column per sample) for population rollouts: derivative() of every column,
     /// equal to it to a few ulp (same clamping, same checks and errors, same engine/propeller and
-    /// ISA tables), computed structure-of-arrays lanes::width columns at a time with vectorised
-    /// sin/cos/atan2/sqrt/exp (fixed_wing_batch.hpp). xdot must be pre-sized; no allocation.
+    /// ISA tables), computed structure-of-arrays a lane width of columns at a time with vectorised
+    /// sin/cos/atan2/sqrt/exp, in the active ISA's pass (lanes::active_isa: the widest the CPU
+    /// supports, or MMS_ISA's; detail/fixed_wing_lanes.inl). xdot must be pre-sized; no allocation.
     void derivative_batch(const StateBatch& x, const ControlBatch& u, StateBatch& xdot) const
     {
         MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "FixedWing::derivative_batch: ", x.cols(),
@@ -246,7 +247,7 @@ public:
 private:
     MMS_LANES_FRIENDS // Kernels<FixedWing>: the batch forms on lanes (detail/fixed_wing_lanes.inl)
 
-    /// The kernels of the ISA pass `isa` names (lanes::on_active_isa's tag) for this model.
+    /// This model's kernels in the ISA pass a tag names (lanes::on_active_isa hands one over).
     template <class Tag>
     static constexpr auto kernels(Tag) noexcept
     {
