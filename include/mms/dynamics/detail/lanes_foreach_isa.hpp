@@ -19,55 +19,23 @@
 #error "define MMS_LANES_PASS (the lane source to compile per ISA) before including lanes_foreach_isa.hpp"
 #endif
 
-// ---- SSE2: x86-64's baseline (and the generic pass elsewhere): the build's own flags.
+// SSE2: x86-64's baseline (and the generic pass elsewhere): the build's own flags, no region.
 #define MMS_LANES_ISA sse2
 #define MMS_LANES_WIDTH 2
-namespace mms::dynamics::lanes::sse2 {
-#include MMS_LANES_PASS
-} // namespace mms::dynamics::lanes::sse2
-#undef MMS_LANES_ISA
-#undef MMS_LANES_WIDTH
+#include "mms/dynamics/detail/lanes_pass.hpp"
 
 #if MMS_LANES_DISPATCH
-// ---- AVX2 + FMA (x86-64-v3's vector set).
+// AVX2 + FMA (x86-64-v3's vector set).
 #define MMS_LANES_ISA avx2
 #define MMS_LANES_WIDTH 4
-#if defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
-#endif
-namespace mms::dynamics::lanes::avx2 {
-#include MMS_LANES_PASS
-} // namespace mms::dynamics::lanes::avx2
-#if defined(__clang__)
-#pragma clang attribute pop
-#else
-#pragma GCC pop_options
-#endif
-#undef MMS_LANES_ISA
-#undef MMS_LANES_WIDTH
+#define MMS_LANES_TARGET "avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c"
+#include "mms/dynamics/detail/lanes_pass.hpp"
 
-// ---- AVX-512 F/DQ/BW/VL/CD + AVX2 + FMA (x86-64-v4's vector set).
+// AVX-512 F/DQ/BW/VL/CD + AVX2 + FMA (x86-64-v4's vector set).
 #define MMS_LANES_ISA avx512
 #define MMS_LANES_WIDTH 8
-#if defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx512f,avx512dq,avx512bw,avx512vl,avx512cd,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx512f,avx512dq,avx512bw,avx512vl,avx512cd,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
+#define MMS_LANES_TARGET "avx512f,avx512dq,avx512bw,avx512vl,avx512cd,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c"
+#include "mms/dynamics/detail/lanes_pass.hpp"
 #endif
-namespace mms::dynamics::lanes::avx512 {
-#include MMS_LANES_PASS
-} // namespace mms::dynamics::lanes::avx512
-#if defined(__clang__)
-#pragma clang attribute pop
-#else
-#pragma GCC pop_options
-#endif
-#undef MMS_LANES_ISA
-#undef MMS_LANES_WIDTH
-#endif // MMS_LANES_DISPATCH
 
 #undef MMS_LANES_PASS
