@@ -113,6 +113,8 @@ void dispatch_check_model(const M& m, Eigen::Index n, unsigned seed)
         INFO("ISA " << lanes::to_string(isa) << ", " << n << " columns");
         REQUIRE(lanes::active_isa() == isa);
         REQUIRE(lanes::active_width() == lanes::width_of(isa));
+        // The batch functions' dispatch point hands over this ISA's pass.
+        REQUIRE(lanes::on_active_isa([](auto tag) { return decltype(tag)::isa; }) == isa);
         const DispatchResults r = dispatch_run(m, x, u);
         // Deterministic: the same inputs give the same bits.
         CHECK(dispatch_identical(dispatch_run(m, x, u).rollout, r.rollout));

@@ -13,10 +13,11 @@ struct Kernels;
 
 /// The pass's tag: lanes::on_active_isa() calls its functor with one.
 struct tag {
+    static constexpr Isa isa = Isa::MMS_LANES_ISA;
     template <class Model>
     using kernels = Kernels<Model>;
 };
-inline constexpr Isa isa = Isa::MMS_LANES_ISA;
+inline constexpr Isa isa = tag::isa;
 /// Lanes processed together: one register's worth of doubles (AVX-512: 8, AVX: 4, SSE2: 2): the
 /// force code keeps ~40 lanes live, and a lane wider than the registers allow spills them all
 /// (measured on SSE2, BatchRollout/48 per candidate on one core: 8 lanes slower than the scalar
