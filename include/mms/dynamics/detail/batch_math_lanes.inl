@@ -84,7 +84,7 @@ inline void sqrt(const V& in, V& out) noexcept
     out = _mm512_maskz_sqrt_pd(__mmask8(0xff), in);
 #elif MMS_LANES_WIDTH == 4
     out = _mm256_sqrt_pd(in);
-#elif MMS_LANES_WIDTH == 2 && (MMS_LANES_DISPATCH || defined(__SSE2__))
+#elif MMS_LANES_WIDTH == 2 && defined(__SSE2__)
     out = _mm_sqrt_pd(in);
 #else
     alignas(64) Lane t;
@@ -117,7 +117,7 @@ inline V splat(double v) noexcept
     return _mm512_set1_pd(v);
 #elif MMS_LANES_WIDTH == 4
     return _mm256_set1_pd(v);
-#elif MMS_LANES_WIDTH == 2 && (MMS_LANES_DISPATCH || defined(__SSE2__))
+#elif MMS_LANES_WIDTH == 2 && defined(__SSE2__)
     return _mm_set1_pd(v);
 #else
     V out{}; // (a loop over the lanes: GCC compiled it as lane-by-lane inserts on AVX-512)
@@ -133,7 +133,7 @@ inline void clamp(const V& v, double lo, double hi, V& out) noexcept
     out = _mm512_maskz_min_pd(__mmask8(0xff), splat(hi), _mm512_maskz_max_pd(__mmask8(0xff), splat(lo), v));
 #elif MMS_LANES_WIDTH == 4
     out = _mm256_min_pd(splat(hi), _mm256_max_pd(splat(lo), v));
-#elif MMS_LANES_WIDTH == 2 && (MMS_LANES_DISPATCH || defined(__SSE2__))
+#elif MMS_LANES_WIDTH == 2 && defined(__SSE2__)
     out = _mm_min_pd(splat(hi), _mm_max_pd(splat(lo), v));
 #else
     out = v < lo ? splat(lo) : (v > hi ? splat(hi) : v);
@@ -146,7 +146,7 @@ inline V max_of(const V& v, double lo) noexcept
     return _mm512_maskz_max_pd(__mmask8(0xff), v, splat(lo));
 #elif MMS_LANES_WIDTH == 4
     return _mm256_max_pd(v, splat(lo));
-#elif MMS_LANES_WIDTH == 2 && (MMS_LANES_DISPATCH || defined(__SSE2__))
+#elif MMS_LANES_WIDTH == 2 && defined(__SSE2__)
     return _mm_max_pd(v, splat(lo));
 #else
     return v > lo ? v : splat(lo);
@@ -163,7 +163,7 @@ inline bool any(const Mask& m) noexcept
     return _mm512_test_epi64_mask(m, m) != 0;
 #elif MMS_LANES_WIDTH == 4
     return !_mm256_testz_si256(m, m);
-#elif MMS_LANES_WIDTH == 2 && (MMS_LANES_DISPATCH || defined(__SSE2__))
+#elif MMS_LANES_WIDTH == 2 && defined(__SSE2__)
     return _mm_movemask_pd((__m128d)m) != 0; // the sign bits: a set lane is -1
 #else
     long long acc = 0;
