@@ -18,6 +18,7 @@ option(MMS_INSTALL "Generate the install target" ${MMS_MAIN_PROJECT})
 option(MMS_WERROR "Treat warnings as errors in mms's own targets" OFF)
 option(MMS_WITH_PAGMO "Build the pagmo2 optimizer adapter tests/benchmarks when pagmo is found" ON)
 option(MMS_WITH_NLOPT "Build the NLopt optimizer adapter tests/benchmarks when NLopt is found" ON)
+option(MMS_WITH_GDAL "The GeoTIFF / GDAL raster DEM reader (mms::gdal) when GDAL is found" ON)
 
 include(GNUInstallDirs)
 
@@ -47,6 +48,25 @@ if(TARGET nlohmann_json::nlohmann_json)
   set(MMS_HAVE_IO ON)
 else()
   set(MMS_HAVE_IO OFF)
+endif()
+
+# Optional mms::gdal: GeoTIFF and every raster GDAL reads as a DEM (include/mms/terrain/
+# gdal_raster.hpp). Linking it defines MMS_HAVE_GDAL, with which dem_file.hpp hands it every DEM
+# that is neither .hgt nor .asc; the core (mms::mms) never sees GDAL. Debian's GDALConfig.cmake
+# needs nothing beyond libgdal-dev.
+set(MMS_HAVE_GDAL OFF)
+if(MMS_WITH_GDAL)
+  find_package(GDAL CONFIG QUIET)
+  if(TARGET GDAL::GDAL)
+    add_library(mms_gdal INTERFACE)
+    add_library(mms::gdal ALIAS mms_gdal)
+    set_target_properties(mms_gdal PROPERTIES EXPORT_NAME gdal)
+    target_link_libraries(mms_gdal INTERFACE mms GDAL::GDAL)
+    target_compile_definitions(mms_gdal INTERFACE MMS_HAVE_GDAL=1)
+    set(MMS_HAVE_GDAL ON)
+  else()
+    message(STATUS "mms: GDAL not found (Debian libgdal-dev): no GeoTIFF reader (mms::gdal), DEMs are .hgt and .asc only")
+  endif()
 endif()
 
 # ccache for our own builds when it is installed (scripts/test.sh compiles three configurations;
@@ -82,6 +102,9 @@ if(MMS_INSTALL)
   set(_mms_targets mms)
   if(MMS_HAVE_IO)
     list(APPEND _mms_targets mms_io)
+  endif()
+  if(MMS_HAVE_GDAL)
+    list(APPEND _mms_targets mms_gdal)
   endif()
   install(TARGETS ${_mms_targets} EXPORT mmsTargets)
   install(EXPORT mmsTargets NAMESPACE mms:: DESTINATION ${MMS_CMAKE_DIR})

@@ -1,5 +1,5 @@
 // mission — the main job: the paper's Fig. 1 in one run. The Path Planner (Kinematic A*, section 2)
-// plans the way out over a DEM (the embedded synthetic valley, or a .hgt / .asc given with --dem)
+// plans the way out over a DEM (the embedded synthetic valley, or a .hgt / .asc / GeoTIFF given with --dem)
 // within the aircraft's limits, the plan is exported for a ground station, and the result is
 // written to --out DIR (default out/mission). A loaded DEM is searched on its conservative grid
 // and every clearance figure (verifier, export, flight, contact) is measured on the source DEM
@@ -117,13 +117,14 @@ void load_geographic(Scenario& s, const io::MissionOptions& o, const PlanningSet
     const char* form = "lat_deg,lon_deg,alt_m";
     st = o.start.empty() ? std::vector<double>(aosta_start, aosta_start + 3) : parse_numbers(o.start, 3, "--start", form);
     gl = o.goal.empty() ? std::vector<double>(aosta_goal, aosta_goal + 3) : parse_numbers(o.goal, 3, "--goal", form);
-    const terrain::HgtTileId id = terrain::parse_hgt_tile_name(fs::path(o.dem).filename().string());
+    const terrain::LatLonWindow dem = terrain::probe_dem(o.dem).latlon;
     for (const auto* p : {&st, &gl}) {
         const char* what = p == &st ? "--start" : "--goal";
         const double lat = (*p)[0], lon = (*p)[1];
-        MMS_CHECK(lat >= id.lat_deg && lat <= id.lat_deg + 1 && lon >= id.lon_deg && lon <= id.lon_deg + 1, what,
-                  " (lat ", num(lat), ", lon ", num(lon), ") is outside the tile ", terrain::hgt_tile_name(id), " (lat [",
-                  id.lat_deg, ", ", id.lat_deg + 1, "], lon [", id.lon_deg, ", ", id.lon_deg + 1, "])");
+        MMS_CHECK(lat >= dem.lat_min_deg && lat <= dem.lat_max_deg && lon >= dem.lon_min_deg && lon <= dem.lon_max_deg,
+                  what, " (lat ", num(lat), ", lon ", num(lon), ") is outside the DEM ", fs::path(o.dem).filename().string(),
+                  " (lat [", num(dem.lat_min_deg), ", ", num(dem.lat_max_deg), "], lon [", num(dem.lon_min_deg), ", ",
+                  num(dem.lon_max_deg), "])");
     }
     mission::set_terrain(s, mission::load_tile_terrain(o.dem, st[0], st[1], gl[0], gl[1], ps));
 }
@@ -151,9 +152,7 @@ Scenario load_scenario(const io::MissionOptions& o, const PlanningSettings& ps)
         }
     } else {
         MMS_CHECK(fs::exists(o.dem), "--dem ", o.dem, ": no such file");
-        std::string ext = fs::path(o.dem).extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-        if (ext == ".hgt") {
+        if (terrain::probe_dem(o.dem).geographic) {
             load_geographic(s, o, ps, st, gl);
         } else {
             MMS_CHECK(!o.start.empty() && !o.goal.empty(), "a metric DEM (", o.dem,
@@ -508,9 +507,9 @@ int main(int argc, char** argv)
     io::MissionOptions o;
     std::string config;
     app.add_option("--config", config, "JSON file with the same keys as these flags (without --); flags win");
-    app.add_option("--dem", o.dem, "DEM file (.hgt geographic, .asc metric); default: the embedded synthetic valley");
-    app.add_option("--start", o.start, "start: lat,lon,alt_m on a .hgt tile, x,y,z metres otherwise");
-    app.add_option("--goal", o.goal, "goal: lat,lon,alt_m on a .hgt tile, x,y,z metres otherwise");
+    app.add_option("--dem", o.dem, "DEM file (.hgt or a geographic GeoTIFF: lat/lon; .asc or a projected GeoTIFF: metric); default: the embedded synthetic valley");
+    app.add_option("--start", o.start, "start: lat,lon,alt_m on a geographic DEM, x,y,z metres otherwise");
+    app.add_option("--goal", o.goal, "goal: lat,lon,alt_m on a geographic DEM, x,y,z metres otherwise");
     app.add_option("--optimizer", o.optimizer, "NMPC horizon search: ga | pcx | rs | cem")
         ->check(CLI::IsMember({"ga", "pcx", "rs", "cem"}))
         ->capture_default_str();

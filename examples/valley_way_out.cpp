@@ -1,6 +1,6 @@
 // valley_way_out — the paper's "valley way out test" (section 2, Fig. 2): Kinematic A* plans a
 // flyable path from inside an alpine valley to its exit over a DEM, by default the embedded
-// synthetic valley, or any .hgt / .asc given with --dem (e.g. the Aosta SRTM tile).
+// synthetic valley, or any .hgt / .asc / GeoTIFF given with --dem (e.g. the Aosta SRTM tile).
 //
 // A loaded DEM is searched on a conservative grid at --dem-spacing-m (each sample the source's
 // maximum around it, so clearing it clears the source), and the path is verified on the SOURCE
@@ -90,8 +90,7 @@ Scenario load_scenario(const Options& o)
             s.start_heading = std::atan2(s.goal.y() - s.start.y(), s.goal.x() - s.start.x());
         }
     } else {
-        const std::string ext = std::filesystem::path(o.dem).extension().string();
-        const bool geographic = ext == ".hgt" || ext == ".HGT";
+        const bool geographic = terrain::probe_dem(o.dem).geographic;
         terrain::TerrainLoadOptions lo;
         lo.spacing_m = o.dem_spacing_m;
         if (geographic) {
@@ -313,10 +312,10 @@ int main(int argc, char** argv)
 {
     CLI::App app("Kinematic A* valley way out (paper section 2, Fig. 2)", "valley_way_out");
     Options o;
-    app.add_option("--dem", o.dem, "DEM file (.hgt geographic, .asc metric); default: embedded synthetic valley")
+    app.add_option("--dem", o.dem, "DEM file (.hgt or a geographic GeoTIFF: lat/lon; .asc or a projected GeoTIFF: metric); default: embedded synthetic valley")
         ->check(CLI::ExistingFile);
-    app.add_option("--start", o.start, "start: lat,lon,alt_m on a .hgt tile, x,y,z metres otherwise");
-    app.add_option("--goal", o.goal, "goal: lat,lon,alt_m on a .hgt tile, x,y,z metres otherwise");
+    app.add_option("--start", o.start, "start: lat,lon,alt_m on a geographic DEM, x,y,z metres otherwise");
+    app.add_option("--goal", o.goal, "goal: lat,lon,alt_m on a geographic DEM, x,y,z metres otherwise");
     app.add_option("--start-heading-deg", o.start_heading_deg, "initial course (default: along the valley / towards the goal)");
     app.add_option("--speed-mps", o.speed_mps, "airspeed V")->capture_default_str();
     app.add_option("--turn-radius-m", o.turn_radius_m, "minimum turn radius R")->capture_default_str();

@@ -42,12 +42,13 @@ mms_need_packages() {
 # (scripts/replay.py inlines it). Tests: Catch2 v2, Google Benchmark, clang (second compiler +
 # libFuzzer runtime), the optional optimizer peers pagmo2 and NLopt so CI builds their adapters
 # too, chromium + libjs-three (the replay page's headless-browser test), GNU parallel (the
-# campaign's shards), and python3 with matplotlib: the script tests run /usr/bin/python3, and
-# tests/io draws with scripts/plot.py.
+# campaign's shards), python3 with matplotlib: the script tests run /usr/bin/python3, and
+# tests/io draws with scripts/plot.py; GDAL (libgdal-dev: the GeoTIFF reader mms::gdal; gdal-bin:
+# tests/gdal makes its GeoTIFFs from the shared .hgt with gdal_translate / gdalwarp).
 MMS_PKGS_BUILD="g++ cmake ninja-build libeigen3-dev"
 MMS_PKGS_EXAMPLES="libcli11-dev nlohmann-json3-dev"
 MMS_PKGS_PLOTS="python3 python3-matplotlib libjs-three"
-MMS_PKGS_TESTS="ccache parallel catch2 libbenchmark-dev clang libclang-rt-14-dev libpagmo-dev libnlopt-cxx-dev chromium libjs-three libompl-dev python3 python3-matplotlib"
+MMS_PKGS_TESTS="ccache parallel catch2 libbenchmark-dev clang libclang-rt-14-dev libpagmo-dev libnlopt-cxx-dev chromium libjs-three libompl-dev python3 python3-matplotlib libgdal-dev gdal-bin"
 # The test job (scripts/test.sh) installs exactly these; tests/robustness/test_job_tools.sh
 # checks that every program the tests call comes from one of them (or what they depend on).
 MMS_PKGS_TEST_JOB="$MMS_PKGS_BUILD $MMS_PKGS_EXAMPLES $MMS_PKGS_TESTS"

@@ -80,22 +80,25 @@ inline void set_terrain(Scenario& sc, terrain::PlanningTerrain t)
     sc.surface_note = std::move(t.source_note);
 }
 
-/// A geographic tile's terrain for a mission from (start_lat, start_lon) to (goal_lat, goal_lon)
-/// (deg, both inside the tile): the tile cropped to their bounding box plus ps.crop_margin_m
-/// (kept inside the tile), loaded for planning at ps.dem_spacing_m with the map frame's origin at
-/// the window's centre. Throws mms::Error naming the file.
+/// A geographic DEM's terrain for a mission from (start_lat, start_lon) to (goal_lat, goal_lon)
+/// (deg, both inside it): the DEM (.hgt tile, or a geographic GDAL raster) cropped to their
+/// bounding box plus ps.crop_margin_m (kept inside the DEM), loaded for planning at
+/// ps.dem_spacing_m with the map frame's origin at the window's centre. Throws mms::Error naming
+/// the file.
 inline terrain::PlanningTerrain load_tile_terrain(const std::filesystem::path& file, double start_lat,
                                                   double start_lon, double goal_lat, double goal_lon,
                                                   const PlanningSettings& ps)
 {
-    const terrain::HgtTileId id = terrain::parse_hgt_tile_name(file.filename().string());
+    const terrain::DemKind kind = terrain::probe_dem(file);
+    MMS_CHECK(kind.geographic, file.string(), ": load_tile_terrain needs a geographic DEM (lat/lon); this one is metric");
+    const terrain::LatLonWindow& dem = kind.latlon;
     const double dlat = ps.crop_margin_m / 111320.0;
     const double dlon = dlat / std::cos(deg_to_rad(0.5 * (start_lat + goal_lat)));
     terrain::LatLonWindow w;
-    w.lat_min_deg = std::max<double>(id.lat_deg, std::min(start_lat, goal_lat) - dlat);
-    w.lat_max_deg = std::min<double>(id.lat_deg + 1, std::max(start_lat, goal_lat) + dlat);
-    w.lon_min_deg = std::max<double>(id.lon_deg, std::min(start_lon, goal_lon) - dlon);
-    w.lon_max_deg = std::min<double>(id.lon_deg + 1, std::max(start_lon, goal_lon) + dlon);
+    w.lat_min_deg = std::max(dem.lat_min_deg, std::min(start_lat, goal_lat) - dlat);
+    w.lat_max_deg = std::min(dem.lat_max_deg, std::max(start_lat, goal_lat) + dlat);
+    w.lon_min_deg = std::max(dem.lon_min_deg, std::min(start_lon, goal_lon) - dlon);
+    w.lon_max_deg = std::min(dem.lon_max_deg, std::max(start_lon, goal_lon) + dlon);
     terrain::TerrainLoadOptions lo;
     lo.spacing_m = ps.dem_spacing_m;
     lo.crop_latlon = w;
