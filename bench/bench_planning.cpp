@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -111,8 +112,9 @@ constexpr std::size_t shot_every = 20;
 /// 1.5 km above the start and the goal): the 600 m default cells see through the ridges between
 /// side valleys, so the search floods the Cogne valley below the pass it must climb to.
 pl::AStarCost weighted_table(double w) { return pl::AStarCost(pl::terrain_astar_cost(w)); }
-/// Anytime KA* with the table and the shot in every stage (pl::terrain_anytime_settings: a greedy
-/// probe of 1000 expansions, A* stages from weight 5 within 2000, full greedy only if nothing).
+/// Anytime KA*, the default planner (pl::terrain_anytime_settings: greedy probes without and with
+/// the shot, A* stages with the table and the shot from weight 5 within 2000, full greedy only if
+/// nothing).
 pl::AnytimeSettings anytime_table() { return pl::terrain_anytime_settings(); }
 
 // --- valley way out, side by side ------------------------------------------------------------
@@ -210,6 +212,14 @@ const TilePair tile_pairs[] = {
     {"Valpelline-Aosta", 45.826, 7.328, 1300, 45.737, 7.320, 950, std::nullopt},
     {"Arvier-Aosta", 45.700, 7.165, 1100, 45.737, 7.320, 950, std::nullopt},
     {"Aosta-Chatillon", 45.737, 7.320, 950, 45.750, 7.617, 900, std::nullopt},
+    // Pairs added with issue 35's default planner and not tuned on (side valleys down to the
+    // main valley and one along it; about 400 m above the floor, read from the tile).
+    {"Champoluc-Verres", 45.833, 7.727, 2000, 45.667, 7.690, 900, std::nullopt},
+    {"Degioz-Villeneuve", 45.592, 7.208, 1950, 45.702, 7.207, 1100, std::nullopt},
+    {"Champorcher-Bard", 45.624, 7.622, 1850, 45.609, 7.744, 850, std::nullopt},
+    {"Rhemes-Introd", 45.570, 7.119, 2150, 45.690, 7.185, 1250, std::nullopt},
+    {"Etroubles-Aosta", 45.820, 7.232, 1700, 45.737, 7.320, 950, std::nullopt},
+    {"StVincent-Nus", 45.750, 7.648, 1000, 45.740, 7.465, 950, std::nullopt},
 };
 constexpr int n_tile_pairs = static_cast<int>(sizeof(tile_pairs) / sizeof(tile_pairs[0]));
 
@@ -313,20 +323,66 @@ void BM_RealTile_KAStar_Anytime(benchmark::State& st)
         return std::move(r.best);
     });
 }
+/// The stages of an anytime run for the label: name, length (km), time (ms), expansions, '*' on
+/// the one kept. What each stage buys on each pair is read from here.
+std::string describe_stages(const std::vector<pl::AnytimeStage>& stages)
+{
+    std::string out;
+    char buf[96];
+    for (const auto& x : stages) {
+        std::snprintf(buf, sizeof buf, " | %s %.2fkm %.0fms %zu%s", x.name.c_str(), x.length_m / 1000.0,
+                      x.time_s * 1000.0, x.expansions, x.improved ? "*" : "");
+        out += buf;
+    }
+    return out;
+}
+/// Variant (second argument) 0: the preset; 1: without the plain greedy probe; 2: without the
+/// greedy probe with the shot; 3: the two probes only (no A* stage). What each stage buys.
+pl::AnytimeSettings anytime_variant(int variant)
+{
+    pl::AnytimeSettings as = anytime_table();
+    if (variant == 1) as.plain_greedy_probe_expansions = 0;
+    if (variant == 2) as.greedy_probe_expansions = 0;
+    if (variant == 3) as.weights.clear();
+    return as;
+}
 void BM_RealTile_KAStar_AnytimeTable(benchmark::State& st)
 {
-    run_tile(st, [](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
-        auto r = pl::plan_anytime(m, v, s0, goal, anytime_table());
+    std::vector<pl::AnytimeStage> stages;
+    const pl::AnytimeSettings as = anytime_variant(static_cast<int>(st.range(1)));
+    run_tile(st, [&](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
+        auto r = pl::plan_anytime(m, v, s0, goal, as);
         e = r.expansions;
+        stages = r.stages;
         return std::move(r.best);
     });
+    if (tile()) st.SetLabel(tile_pairs[st.range(0)].name + describe_stages(stages));
 }
+/// The mission program's planner before issue 35: greedy first (400k), then A* at weights 3 ..
+/// 1 with the terrain table within 60000 expansions.
+void BM_RealTile_KAStar_AnytimeGreedyFirst(benchmark::State& st)
+{
+    std::vector<pl::AnytimeStage> stages;
+    run_tile(st, [&](const auto& m, const auto& v, const auto& s0, const auto& goal, std::size_t& e) {
+        pl::AnytimeSettings as;
+        as.cost.terrain_heuristic = true;
+        as.total_expansions = 60000;
+        as.search.max_expansions = 400000;
+        auto r = pl::plan_anytime(m, v, s0, goal, as);
+        e = r.expansions;
+        stages = r.stages;
+        return std::move(r.best);
+    });
+    if (tile()) st.SetLabel(tile_pairs[st.range(0)].name + describe_stages(stages));
+}
+BENCHMARK(BM_RealTile_KAStar_AnytimeGreedyFirst)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_Greedy)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RealTile_KAStar_AStar)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_AStarTable)->ArgsProduct({benchmark::CreateDenseRange(0, n_tile_pairs - 1, 1), {15, 30, 50}})
     ->ArgNames({"", "weight_x10"})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RealTile_KAStar_Anytime)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_RealTile_KAStar_AnytimeTable)->DenseRange(0, n_tile_pairs - 1)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RealTile_KAStar_AnytimeTable)->ArgsProduct({benchmark::CreateDenseRange(0, n_tile_pairs - 1, 1), {0, 1, 2, 3}})
+    ->ArgNames({"", "variant"})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // --- OMPL side by side (Debian libompl-dev, optional) ------------------------------------------
 // The same start, goal region, clearance and climb limit: a Dubins (x, y, yaw) x altitude state

@@ -227,6 +227,7 @@ io::Json stages_json(const PlanOutcome& r)
                           {"expansions", st.expansions},
                           {"time_s", st.time_s},
                           {"astar_cost", st.astar_cost},
+                          {"length_m", st.length_m},
                           {"improved", st.improved}});
     return stages;
 }

@@ -32,7 +32,7 @@ GoalRegion goal_150m(const Vec3& p)
 
 } // namespace
 
-TEST_CASE("anytime KA*: greedy first, never worse than any stage, bounded by its budget", "[planning][anytime]")
+TEST_CASE("anytime KA*: greedy first, never longer than any stage, bounded by its budget", "[planning][anytime]")
 {
     const auto grid = ridge_map();
     const KinematicModel model;
@@ -49,7 +49,7 @@ TEST_CASE("anytime KA*: greedy first, never worse than any stage, bounded by its
     std::size_t sum = 0;
     for (const auto& st : r.stages) {
         sum += st.expansions;
-        if (st.status == PlanStatus::found) CHECK(r.astar_cost <= st.astar_cost);
+        if (st.status == PlanStatus::found) CHECK(r.best.path.length() <= st.length_m + 1e-6); // the shortest kept
     }
     CHECK(sum == r.expansions);
     CHECK(r.astar_cost == Approx(astar_cost_of(model, AStarCost(as.cost), r.best, goal)));

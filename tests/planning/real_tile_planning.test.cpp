@@ -1,8 +1,10 @@
 // KA* on the real SRTM3 tile N45E007 (Aosta valley): paths planned on the conservative planning
 // grid keep h_min on the SOURCE DEM, at its own resolution, for several start/goal pairs and
-// planning-grid spacings, with both cost policies.
+// planning-grid spacings, with both cost policies; the default planner (terrain_anytime_settings)
+// is never longer than greedy or A* alone.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -90,6 +92,9 @@ TEST_CASE("real tile: KA* paths keep h_min on the source DEM", "[planning][real]
                                              pl::terrain_anytime_settings());
             REQUIRE(rn);
             check_on_source(rn.best.path);
+            // The default planner (issue 35): never longer than the paper's greedy search nor
+            // than A* with the table at weight 5, each run here on its own with 60000 expansions.
+            CHECK(rn.best.path.length() <= std::min(rg.path.length(), rt.path.length()) + 1e-6);
         }
         CHECK(astar_found >= 3);
     }

@@ -44,7 +44,9 @@ struct PlanningSettings {
     double clearance_m = 100.0;
     double goal_tolerance_m = 300.0, goal_altitude_tolerance_m = 150.0;
     bool terrain_heuristic = true; ///< per-goal terrain/climb-aware cost-to-go (search_costs.hpp): the maze needs it
-    std::size_t max_expansions = 60000; ///< anytime KA*: over all its stages
+    /// Anytime KA* (planning::terrain_anytime_settings, the default planner): the budget of its
+    /// A* stages; the greedy probes and the fallback have their own bounds.
+    std::size_t max_expansions = planning::terrain_anytime_settings().total_expansions;
     double crop_margin_m = 5000.0; ///< terrain kept around start and goal on a loaded tile
     double dem_spacing_m = 90.0;
     std::optional<double> ceiling_m;
@@ -136,8 +138,10 @@ inline PlannerLimits aircraft_limits(const Scenario& sc, const PlanningSettings&
     return planner_limits(dynamics::make_aerosonde(), ls);
 }
 
-/// Plans start -> goal with anytime KA*: the paper's greedy cost finds a path in a few hundred
-/// expansions, then A* at falling weights improves it within one deterministic expansion budget.
+/// Plans start -> goal with the default planner, anytime KA* as planning::terrain_anytime_settings:
+/// the paper's greedy cost (with and without the Dubins shot) finds a path in a few hundred
+/// expansions, A* stages with the terrain table at falling weights try to shorten it within one
+/// deterministic expansion budget, and the shortest path is kept.
 inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
 {
     namespace pl = planning;
@@ -155,7 +159,7 @@ inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
     goal.position = sc.goal;
     goal.tolerance_m = ps.goal_tolerance_m;
     goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
-    pl::AnytimeSettings as;
+    pl::AnytimeSettings as = pl::terrain_anytime_settings();
     as.cost.terrain_heuristic = ps.terrain_heuristic;
     as.total_expansions = ps.max_expansions;
     auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, vs), {sc.start, sc.start_heading, 0.0}, goal, as);

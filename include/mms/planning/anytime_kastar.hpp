@@ -3,8 +3,9 @@
 // search with decreasing heuristic weights, each stage bounded by what is left of a common
 // improvement budget (ARA*-style, without reusing the open list between stages). The greedy
 // stage has its own bound (search.max_expansions), so the result never fails where the greedy
-// search succeeds; the best path so far under the A* cost is returned, and the work is bounded
-// by the two budgets whatever the terrain.
+// search succeeds; the shortest path of all stages is returned (ties: the lower A* cost), so it
+// is never longer than the greedy or any A* stage's, and the work is bounded by the two budgets
+// whatever the terrain.
 #pragma once
 
 #include <chrono>
@@ -35,6 +36,12 @@ struct AnytimeSettings {
     /// cheap where greedy is fast and sometimes shorter than the weighted A* stages (Cervinia ->
     /// Chatillon on the Aosta tile: 22.4 km in ~460 expansions, the table-guided stages 25.5 km).
     std::size_t greedy_probe_expansions = 0;
+    /// With greedy_first false: after that probe, the paper's greedy search as it is (no
+    /// Dubins shot, whatever search.shot says: its lattice path into the goal region) bounded by
+    /// this many expansions (0: none). The shot makes greedy end early and usually a little
+    /// shorter, but not always (Cervinia -> Chatillon: 22.81 km with it, 22.40 without), so the
+    /// plain one is what keeps the result never longer than the paper's planner.
+    std::size_t plain_greedy_probe_expansions = 0;
     /// Budget over the improving A* stages (deterministic); the greedy stage has its own bound,
     /// search.max_expansions, so a greedy path is never lost to this budget.
     std::size_t total_expansions = 60000;
@@ -48,12 +55,13 @@ struct AnytimeStage {
     std::size_t expansions = 0;
     double time_s = 0.0;
     double astar_cost = 0.0; ///< of its path under the A* cost (0 when none)
+    double length_m = 0.0;   ///< of its path (0 when none)
     bool improved = false;   ///< became the incumbent
 };
 
 template <VehicleModel M>
 struct AnytimeResult {
-    PlanResult<M> best;              ///< the incumbent (status found when any stage found a path)
+    PlanResult<M> best;              ///< the shortest stage's path (status found when any stage found one)
     std::vector<AnytimeStage> stages;
     double astar_cost = 0.0;         ///< of best under the A* cost
     std::size_t expansions = 0;      ///< over all stages
@@ -71,15 +79,21 @@ double astar_cost_of(const M& m, const AStarCost& cost, const PlanResult<M>& r, 
     return c;
 }
 
-/// Anytime KA* on real terrain: A* stages at weights 5, 3, 2, 1.5, 1.3, 1 with the terrain table
-/// (terrain_astar_cost) and the Dubins shot every 20 expansions, within 2000 expansions (with
-/// the probe under 50 ms on the Aosta tile), after a greedy probe of 1000 expansions and before a full greedy stage
-/// only if nothing was found (greedy_first = false).
+/// Anytime KA* on real terrain, the default planner (the mission program's): the paper's greedy
+/// search with the Dubins shot every 20 expansions within 1000, then as it is (no shot) within
+/// 4000 (Gressoney -> Pont-St-Martin's greedy needs 3142), then
+/// A* stages at weights 5, 3, 2, 1.5, 1.3, 1 with the terrain table (terrain_astar_cost) and the
+/// shot within 2000 expansions over all of them; a full greedy stage only if nothing was found
+/// (greedy_first = false). The shortest path is kept. On the 13 real-tile pairs of
+/// bench_planning (Aosta tile, 90 m conservative grid) it is never longer than greedy nor than A*
+/// at weight 5 alone, and never longer than OMPL BIT* after 20 s; which stage is kept, per pair:
+/// `bench_planning --benchmark_filter=RealTile_KAStar_AnytimeTable` (the labels).
 inline AnytimeSettings terrain_anytime_settings()
 {
     AnytimeSettings as;
     as.weights = {5.0, 3.0, 2.0, 1.5, 1.3, 1.0};
     as.greedy_first = false;
+    as.plain_greedy_probe_expansions = 4000;
     as.greedy_probe_expansions = 1000;
     as.total_expansions = 2000;
     as.search.max_expansions = 400000;
@@ -117,11 +131,17 @@ AnytimeResult<M> plan_anytime_with(const M& model, const Valid& validity,
         return ss;
     };
     auto take = [&](PlanResult<M>&& r, std::string name) {
-        AnytimeStage st{std::move(name), r.status, r.stats.expansions, r.stats.time_s, 0.0, false};
+        AnytimeStage st{std::move(name), r.status, r.stats.expansions, r.stats.time_s, 0.0, 0.0, false};
         out.expansions += r.stats.expansions;
         if (r) {
             st.astar_cost = astar_cost_of(model, measure, r, goal);
-            if (!out.best || st.astar_cost < out.astar_cost) {
+            st.length_m = r.path.length();
+            // The shortest path wins (what a mission flies and is compared on), the A* cost breaks
+            // ties: a greedy path shorter than the weighted stages' is kept although its turns and
+            // climbs may cost more under the A* penalties.
+            const double best_len = out.best ? out.best.path.length() : 0.0;
+            if (!out.best || st.length_m < best_len - 1e-6 ||
+                (st.length_m <= best_len + 1e-6 && st.astar_cost < out.astar_cost)) {
                 out.best = std::move(r);
                 out.astar_cost = st.astar_cost;
                 st.improved = true;
@@ -129,16 +149,24 @@ AnytimeResult<M> plan_anytime_with(const M& model, const Valid& validity,
         }
         out.stages.push_back(std::move(st));
     };
-    auto greedy = [&](std::size_t bound, const char* name) {
+    auto greedy = [&](std::size_t bound, const char* name, bool shot = true) {
         if constexpr (PaperCommand<typename M::Command>) {
             SearchSettings gs = s.search;
             gs.max_expansions = std::min(gs.max_expansions, bound);
+            if (!shot) gs.shot.every = 0;
             KinematicAStar<M, GreedyPaperCost, Valid> g(model, GreedyPaperCost{}, validity, gs);
             take(g.plan(start, goal), name);
         }
     };
-    if (s.greedy_first) greedy(s.search.max_expansions, "greedy");
-    else if (s.greedy_probe_expansions > 0) greedy(s.greedy_probe_expansions, "greedy probe");
+    if (s.greedy_first) {
+        greedy(s.search.max_expansions, "greedy");
+    } else {
+        // Ordered by what they buy on the real tile: the probe with the shot is kept on 7 of 13
+        // pairs (a few tens of metres), the plain one on 2 (Cervinia, St-Vincent), the A* stages
+        // on the 4 where greedy is slow or long.
+        if (s.greedy_probe_expansions > 0) greedy(s.greedy_probe_expansions, "greedy probe");
+        if (s.plain_greedy_probe_expansions > 0) greedy(s.plain_greedy_probe_expansions, "greedy probe (no shot)", false);
+    }
     AStarCost cost(s.cost, shared); // one table: built for the goal once, reused by every stage
     for (double w : s.weights) {
         const auto ss = stage_settings();
