@@ -224,12 +224,6 @@ TEST_CASE("gdal: unsupported rasters give mms::Error naming the file and the rea
         CHECK_THROWS_AS(terrain::load_terrain(file), Error);
         CHECK_THROWS_WITH(terrain::load_terrain(file), Catch::Contains(file.filename().string()) && Catch::Contains(why));
     };
-    SECTION("rotated geotransform")
-    {
-        const double gt[6] = {7.0, 0.01, 0.001, 46.0, 0.001, -0.01};
-        write_small_tif(dir / "rotated.tif", 4, 5, gt, "EPSG:4326", h);
-        refused(dir / "rotated.tif", "rotated or sheared");
-    }
     SECTION("several bands without a choice; the chosen band is read")
     {
         const double gt[6] = {7.0, 0.01, 0.0, 46.0, 0.0, -0.01};
@@ -242,23 +236,26 @@ TEST_CASE("gdal: unsupported rasters give mms::Error naming the file and the rea
         o.band = 3;
         CHECK_THROWS_WITH(terrain::load_terrain(dir / "bands.tif", o), Catch::Contains("band 3 asked"));
     }
-    SECTION("projected CRS in US survey feet")
+    SECTION("georeferencing mms cannot take")
     {
-        const double gt[6] = {700000.0, 100.0, 0.0, 3000000.0, 0.0, -100.0};
-        write_small_tif(dir / "feet.tif", 4, 5, gt, "EPSG:2249", h); // NAD83 / Massachusetts (ftUS)
-        refused(dir / "feet.tif", "not metres");
-    }
-    SECTION("non-square projected pixels")
-    {
-        const double gt[6] = {340000.0, 90.0, 0.0, 5090000.0, 0.0, -30.0};
-        write_small_tif(dir / "oblong.tif", 4, 5, gt, "EPSG:32632", h);
-        refused(dir / "oblong.tif", "not square");
-    }
-    SECTION("geographic CRS on another ellipsoid")
-    {
-        const double gt[6] = {7.0, 0.01, 0.0, 46.0, 0.0, -0.01};
-        write_small_tif(dir / "ed50.tif", 4, 5, gt, "EPSG:4230", h); // ED50, International 1924
-        refused(dir / "ed50.tif", "other than WGS84");
+        struct Case {
+            const char* file;
+            double gt[6];
+            const char* crs;
+            const char* why;
+        };
+        const Case cases[] = {
+            {"rotated.tif", {7.0, 0.01, 0.001, 46.0, 0.001, -0.01}, "EPSG:4326", "rotated or sheared"},
+            // NAD83 / Massachusetts in US survey feet
+            {"feet.tif", {700000.0, 100.0, 0.0, 3000000.0, 0.0, -100.0}, "EPSG:2249", "not metres"},
+            {"oblong.tif", {340000.0, 90.0, 0.0, 5090000.0, 0.0, -30.0}, "EPSG:32632", "not square"},
+            // ED50, on the International 1924 ellipsoid
+            {"ed50.tif", {7.0, 0.01, 0.0, 46.0, 0.0, -0.01}, "EPSG:4230", "other than WGS84"},
+        };
+        for (const Case& c : cases) {
+            write_small_tif(dir / c.file, 4, 5, c.gt, c.crs, h);
+            refused(dir / c.file, c.why);
+        }
     }
     SECTION("a projected raster takes no lat/lon crop")
     {
