@@ -87,7 +87,7 @@ std::vector<float> small_heights()
 
 } // namespace
 
-TEST_CASE("gdal: a GeoTIFF made from the shared .hgt loads to the same grid and gives the same plan",
+TEST_CASE("a GeoTIFF made from the shared .hgt loads to the same grid and gives the same plan",
           "[terrain][gdal][real_tile]")
 {
     const auto hgt = mms::test::shared_data("dem/N45E007_srtm3/N45E007.hgt");
@@ -148,7 +148,7 @@ TEST_CASE("gdal: a GeoTIFF made from the shared .hgt loads to the same grid and 
     fs::remove_all(dir);
 }
 
-TEST_CASE("gdal: the tile warped to UTM 32N loads as a metric grid with the tile's heights in place",
+TEST_CASE("the tile warped to UTM 32N loads as a metric grid with the tile's heights in place",
           "[terrain][gdal][real_tile]")
 {
     const auto hgt = mms::test::shared_data("dem/N45E007_srtm3/N45E007.hgt");
@@ -189,7 +189,7 @@ TEST_CASE("gdal: the tile warped to UTM 32N loads as a metric grid with the tile
     fs::remove_all(dir);
 }
 
-TEST_CASE("gdal: nodata samples are voids under the readers' policies", "[terrain][gdal]")
+TEST_CASE("nodata samples are voids under the readers' policies", "[terrain][gdal]")
 {
     const fs::path dir = gdal_temp_dir();
     const fs::path file = dir / "voids.tif";
@@ -215,7 +215,7 @@ TEST_CASE("gdal: nodata samples are voids under the readers' policies", "[terrai
     fs::remove_all(dir);
 }
 
-TEST_CASE("gdal: unsupported rasters give mms::Error naming the file and the reason", "[terrain][gdal]")
+TEST_CASE("unsupported rasters give mms::Error naming the file and the reason", "[terrain][gdal]")
 {
     const fs::path dir = gdal_temp_dir();
     const std::vector<float> h = small_heights();
@@ -295,7 +295,7 @@ TEST_CASE("gdal: unsupported rasters give mms::Error naming the file and the rea
 
 #else
 
-TEST_CASE("gdal: without GDAL a GeoTIFF is refused with the line that says how to read it", "[terrain][gdal]")
+TEST_CASE("without GDAL a GeoTIFF is refused with the line that says how to read it", "[terrain][gdal]")
 {
     CHECK_THROWS_WITH(terrain::load_terrain("dem.tif"),
                       Catch::Contains("dem.tif") && Catch::Contains("MMS_WITH_GDAL=ON") && Catch::Contains("libgdal-dev"));

@@ -45,6 +45,11 @@ struct AnytimeSettings {
     /// Budget over the improving A* stages (deterministic); the greedy stage has its own bound,
     /// search.max_expansions, so a greedy path is never lost to this budget.
     std::size_t total_expansions = 60000;
+    /// While no stage has found a path, the A* stages may spend up to this many expansions in
+    /// all (when larger than total_expansions): a hard map (knife-edge ridges across a 90 m grid,
+    /// tests/mission/planning_terrain) gets the A* search it needs before the full greedy
+    /// fallback, and an easy one still stops at total_expansions once it has a path. 0: none.
+    std::size_t first_path_expansions = 0;
     std::optional<double> time_budget_s;     ///< optional wall-clock budget over the A* stages
 };
 
@@ -83,8 +88,8 @@ double astar_cost_of(const M& m, const AStarCost& cost, const PlanResult<M>& r, 
 /// search with the Dubins shot every 20 expansions within 1000, then as it is (no shot) within
 /// 4000 (Gressoney -> Pont-St-Martin's greedy needs 3142), then
 /// A* stages at weights 5, 3, 2, 1.5, 1.3, 1 with the terrain table (terrain_astar_cost) and the
-/// shot within 2000 expansions over all of them; a full greedy stage only if nothing was found
-/// (greedy_first = false). The shortest path is kept. On the 13 real-tile pairs of
+/// shot within 2000 expansions over all of them (60000 while none has a path); a full greedy
+/// stage only if nothing was found (greedy_first = false). The shortest path is kept. On the 13 real-tile pairs of
 /// bench_planning (Aosta tile, 90 m conservative grid) it is never longer than greedy nor than A*
 /// at weight 5 alone, and never longer than OMPL BIT* after 20 s; which stage is kept, per pair:
 /// `bench_planning --benchmark_filter=RealTile_KAStar_AnytimeTable` (the labels).
@@ -96,6 +101,7 @@ inline AnytimeSettings terrain_anytime_settings()
     as.plain_greedy_probe_expansions = 4000;
     as.greedy_probe_expansions = 1000;
     as.total_expansions = 2000;
+    as.first_path_expansions = 60000;
     as.search.max_expansions = 400000;
     as.search.shot.every = 20;
     as.cost = terrain_astar_cost(1.0); // the weight is set per stage
@@ -120,9 +126,10 @@ AnytimeResult<M> plan_anytime_with(const M& model, const Valid& validity,
     const AStarCost measure(s.cost); // the A* cost every stage's path is compared under
     std::size_t improving = 0; // expansions spent in the A* stages
     auto stage_settings = [&]() -> std::optional<SearchSettings> {
-        if (improving >= s.total_expansions) return std::nullopt;
+        const std::size_t budget = out.best ? s.total_expansions : std::max(s.total_expansions, s.first_path_expansions);
+        if (improving >= budget) return std::nullopt;
         SearchSettings ss = s.search;
-        ss.max_expansions = std::min(ss.max_expansions, s.total_expansions - improving);
+        ss.max_expansions = std::min(ss.max_expansions, budget - improving);
         if (s.time_budget_s) {
             const double left = *s.time_budget_s - elapsed();
             if (left <= 0.0) return std::nullopt;

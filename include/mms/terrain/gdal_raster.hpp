@@ -89,7 +89,7 @@ public:
     explicit GdalDataset(const std::filesystem::path& file) : name_(file.string())
     {
         GDALAllRegister(); // idempotent
-        ds_ = GDALOpenEx(name_.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr);
+        ds_ = GDALOpenEx(name_.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY | GDAL_OF_VERBOSE_ERROR, nullptr, nullptr, nullptr);
         if (!ds_) fail(name_, ": GDAL cannot open it as a raster (", GdalQuietErrors::last(), ")");
         describe();
     }
