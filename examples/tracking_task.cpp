@@ -29,7 +29,7 @@
 #include "mms/core/thread_pool.hpp"
 #include "mms/dynamics.hpp"
 #include "mms/io.hpp"
-#include "mms/io/trajectory_csv.hpp"
+#include "mms/mission/trajectory_csv.hpp"
 #include "mms/mission.hpp"
 #include "mms/mission/planner_limits.hpp"
 #include "mms/optim.hpp"
@@ -132,35 +132,6 @@ Planned plan(const Options& o)
     p.status = r.best.status;
     p.path = std::move(r.best.path);
     return p;
-}
-
-optim::AnyOptimizer make_optimizer(const Options& o)
-{
-    const std::uint64_t s = Rng::stream(o.seed, 1)();
-    if (o.optimizer == "pcx") {
-        optim::GeneticAlgorithmSettings g;
-        g.population = 48;
-        g.seed = s;
-        return optim::AnyOptimizer(optim::GeneticAlgorithm<optim::PcxG3>(g));
-    }
-    if (o.optimizer == "rs") {
-        optim::RandomShootingSettings r;
-        r.samples = 48;
-        r.sampling = optim::Sampling::gaussian; // about the warm start: uniform draws over +-1 rad/s are mostly wasted
-        r.seed = s;
-        return optim::AnyOptimizer(optim::RandomShooting(r));
-    }
-    if (o.optimizer == "cem") {
-        optim::CrossEntropySettings c;
-        c.samples = 48;
-        c.seed = s;
-        return optim::AnyOptimizer(optim::CrossEntropy(c));
-    }
-    optim::GeneticAlgorithmSettings g; // the paper: 48 individuals, tolerance 1e-3
-    g.population = 48;
-    g.tolerance = 1e-3;
-    g.seed = s;
-    return optim::AnyOptimizer(optim::GeneticAlgorithm<>(g));
 }
 
 control::AerosondeTrackingWeights weights(const Options& o)
@@ -279,7 +250,7 @@ bool report(const Options& o, const mission::FlightLog& log, const control::Aero
     const bool floors = s.rms_3d_m < rms_floor && s.max_3d_m < fl.max_3d_m &&
                         rad_to_deg(s.mean_abs_beta_rad) < fl.mean_beta_deg && clear;
     j["status"] = !flown ? "mission_failed" : (floors ? "ok" : "floors_missed");
-    j["tracking"] = io::to_json(s);
+    j["tracking"] = mission::to_json(s);
     j["floors"] = {{"rms_3d_m", rms_floor},
                    {"max_3d_m", fl.max_3d_m},
                    {"mean_abs_beta_deg", fl.mean_beta_deg},
@@ -382,15 +353,15 @@ int run(const Options& o)
                           o.optimizer.c_str(), o.solve_hz, static_cast<unsigned long long>(o.seed), o.record_every);
             rec = examples::SituationRecorder(o.record_dir, "tracking", src, o.record_every);
         }
-        control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{make_optimizer(o), &rec}, cost,
+        control::Nmpc ctl(model, examples::RecordingOptimizer<optim::AnyOptimizer>{mission::make_optimizer(o.optimizer, o.seed), &rec}, cost,
                           control::paper_nmpc_settings(o.max_generations), &pool);
         fly(ctl, examples::RecordingSupervisor<>({}, &rec));
     }
 
-    io::TrajectoryCsvOptions to;
+    mission::TrajectoryCsvOptions to;
     to.timing = o.timing;
-    io::write_trajectory_csv(dir / "trajectory.csv", log, to);
-    io::write_events_csv(dir / "events.csv", log.events);
+    mission::write_trajectory_csv(dir / "trajectory.csv", log, to);
+    mission::write_events_csv(dir / "events.csv", log.events);
 
     return report(o, log, w, st, cs, wall, dir, j) ? examples::exit_ok : examples::exit_failed;
 }
