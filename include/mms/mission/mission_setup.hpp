@@ -43,7 +43,9 @@ struct PlanningSettings {
     double clearance_m = 100.0;
     double goal_tolerance_m = 300.0, goal_altitude_tolerance_m = 150.0;
     bool terrain_heuristic = true; ///< per-goal terrain/climb-aware cost-to-go (search_costs.hpp): the maze needs it
-    std::size_t max_expansions = 60000; ///< anytime KA*: over all its stages
+    /// Anytime KA* (planning::terrain_anytime_settings, the default planner): the budget of its
+    /// A* stages; the greedy probes and the fallback have their own bounds.
+    std::size_t max_expansions = planning::terrain_anytime_settings().total_expansions;
     double crop_margin_m = 5000.0; ///< terrain kept around start and goal on a loaded tile
     double dem_spacing_m = 90.0;
     std::optional<double> ceiling_m;
@@ -79,22 +81,25 @@ inline void set_terrain(Scenario& sc, terrain::PlanningTerrain t)
     sc.surface_note = std::move(t.source_note);
 }
 
-/// A geographic tile's terrain for a mission from (start_lat, start_lon) to (goal_lat, goal_lon)
-/// (deg, both inside the tile): the tile cropped to their bounding box plus ps.crop_margin_m
-/// (kept inside the tile), loaded for planning at ps.dem_spacing_m with the map frame's origin at
-/// the window's centre. Throws mms::Error naming the file.
+/// A geographic DEM's terrain for a mission from (start_lat, start_lon) to (goal_lat, goal_lon)
+/// (deg, both inside it): the DEM (.hgt tile, or a geographic GDAL raster) cropped to their
+/// bounding box plus ps.crop_margin_m (kept inside the DEM), loaded for planning at
+/// ps.dem_spacing_m with the map frame's origin at the window's centre. Throws mms::Error naming
+/// the file.
 inline terrain::PlanningTerrain load_tile_terrain(const std::filesystem::path& file, double start_lat,
                                                   double start_lon, double goal_lat, double goal_lon,
                                                   const PlanningSettings& ps)
 {
-    const terrain::HgtTileId id = terrain::parse_hgt_tile_name(file.filename().string());
+    const terrain::DemKind kind = terrain::probe_dem(file);
+    MMS_CHECK(kind.geographic, file.string(), ": load_tile_terrain needs a geographic DEM (lat/lon); this one is metric");
+    const terrain::LatLonWindow& dem = kind.latlon;
     const double dlat = ps.crop_margin_m / 111320.0;
     const double dlon = dlat / std::cos(deg_to_rad(0.5 * (start_lat + goal_lat)));
     terrain::LatLonWindow w;
-    w.lat_min_deg = std::max<double>(id.lat_deg, std::min(start_lat, goal_lat) - dlat);
-    w.lat_max_deg = std::min<double>(id.lat_deg + 1, std::max(start_lat, goal_lat) + dlat);
-    w.lon_min_deg = std::max<double>(id.lon_deg, std::min(start_lon, goal_lon) - dlon);
-    w.lon_max_deg = std::min<double>(id.lon_deg + 1, std::max(start_lon, goal_lon) + dlon);
+    w.lat_min_deg = std::max(dem.lat_min_deg, std::min(start_lat, goal_lat) - dlat);
+    w.lat_max_deg = std::min(dem.lat_max_deg, std::max(start_lat, goal_lat) + dlat);
+    w.lon_min_deg = std::max(dem.lon_min_deg, std::min(start_lon, goal_lon) - dlon);
+    w.lon_max_deg = std::min(dem.lon_max_deg, std::max(start_lon, goal_lon) + dlon);
     terrain::TerrainLoadOptions lo;
     lo.spacing_m = ps.dem_spacing_m;
     lo.crop_latlon = w;
@@ -132,8 +137,10 @@ inline PlannerLimits aircraft_limits(const Scenario& sc, const PlanningSettings&
     return planner_limits(dynamics::make_aerosonde(), ls);
 }
 
-/// Plans start -> goal with anytime KA*: the paper's greedy cost finds a path in a few hundred
-/// expansions, then A* at falling weights improves it within one deterministic expansion budget.
+/// Plans start -> goal with the default planner, anytime KA* as planning::terrain_anytime_settings:
+/// the paper's greedy cost (with and without the Dubins shot) finds a path in a few hundred
+/// expansions, A* stages with the terrain table at falling weights try to shorten it within one
+/// deterministic expansion budget, and the shortest path is kept.
 inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
 {
     namespace pl = planning;
@@ -151,7 +158,7 @@ inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
     goal.position = sc.goal;
     goal.tolerance_m = ps.goal_tolerance_m;
     goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
-    pl::AnytimeSettings as;
+    pl::AnytimeSettings as = pl::terrain_anytime_settings();
     as.cost.terrain_heuristic = ps.terrain_heuristic;
     as.total_expansions = ps.max_expansions;
     auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, vs), {sc.start, sc.start_heading, 0.0}, goal, as);
