@@ -32,12 +32,40 @@ set(MMS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
 configure_file(${CMAKE_CURRENT_LIST_DIR}/mms_build_paths.hpp.in
   ${PROJECT_BINARY_DIR}/generated/mms_build_paths.hpp @ONLY)
 
-# mms_add_program(name SOURCES... [LIBS ...]) — an executable of ours with warnings on.
+# The heavy template specializations our programs share (the Aerosonde's lane kernels, its NMPC,
+# the GA, trim, KA*), compiled once per configuration: src/instances/extern_templates.hpp lists
+# them, src/instances/<unit>.cpp instantiates them, and every mms_add_program target sees the list
+# as `extern template` through a force-include and links this library. Internal only: the
+# installed headers and mms::mms are unchanged, the library is never installed, and nothing
+# builds it unless one of our programs links it. MMS_EXTERN_TEMPLATES=OFF: every program
+# instantiates its own copies again (same results: the same code, compiled more often).
+option(MMS_EXTERN_TEMPLATES "Compile the shared heavy template specializations once (src/instances/)" ON)
+set(MMS_INSTANCES_HEADER ${PROJECT_SOURCE_DIR}/src/instances/extern_templates.hpp)
+if(MMS_EXTERN_TEMPLATES)
+  add_library(mms_instances STATIC EXCLUDE_FROM_ALL
+    ${PROJECT_SOURCE_DIR}/src/instances/dynamics.cpp ${PROJECT_SOURCE_DIR}/src/instances/optim.cpp
+    ${PROJECT_SOURCE_DIR}/src/instances/control.cpp ${PROJECT_SOURCE_DIR}/src/instances/planning.cpp)
+  target_link_libraries(mms_instances PUBLIC mms::mms PRIVATE mms_warnings)
+endif()
+# A target built with flags that change the instantiated code (MMS_NATIVE_ARCH's -march=native:
+# other lane widths; pagmo's EIGEN_MALLOC_ALREADY_ALIGNED) must not call the shared copies: it
+# defines MMS_NO_EXTERN_TEMPLATES (the list is then empty) and instantiates its own.
+if(MMS_NATIVE_ARCH)
+  target_compile_definitions(mms_native_arch INTERFACE MMS_NO_EXTERN_TEMPLATES)
+endif()
+
+# mms_add_program(name SOURCES... [LIBS ...] [OWN_INSTANCES]) — an executable of ours with
+# warnings on, calling the shared specializations of mms_instances (above) unless OWN_INSTANCES
+# (a target compiled with its own instrumentation, e.g. the libFuzzer targets).
 function(mms_add_program name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "OWN_INSTANCES" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE mms::mms mms_warnings ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_BINARY_DIR}/generated)
+  if(MMS_EXTERN_TEMPLATES AND NOT ARG_OWN_INSTANCES)
+    target_compile_options(${name} PRIVATE "SHELL:-include ${MMS_INSTANCES_HEADER}")
+    target_link_libraries(${name} PRIVATE mms_instances)
+  endif()
 endfunction()
 
 # mms_link_optimizer_peers(target PREFIX) — link pagmo2 and NLopt to `target` when CMake finds them
@@ -53,7 +81,7 @@ function(mms_link_optimizer_peers target prefix)
       # aligned on every platform pagmo supports) so both sides agree, whatever the flags.
       target_link_libraries(${target} PRIVATE Pagmo::pagmo)
       target_compile_definitions(${target} PRIVATE ${prefix}_HAVE_PAGMO=1
-        EIGEN_MALLOC_ALREADY_ALIGNED=1)
+        EIGEN_MALLOC_ALREADY_ALIGNED=1 MMS_NO_EXTERN_TEMPLATES)
     endif()
   endif()
   if(MMS_WITH_NLOPT)

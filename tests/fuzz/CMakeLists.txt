@@ -6,7 +6,7 @@ endif()
 file(GLOB _mms_fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(_src IN LISTS _mms_fuzzers)
   get_filename_component(_name ${_src} NAME_WE)
-  mms_add_program(${_name} SOURCES ${_src})
+  mms_add_program(${_name} SOURCES ${_src} OWN_INSTANCES) # the instrumentation must cover all the code
   target_compile_options(${_name} PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined)
   target_link_options(${_name} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()

@@ -1,0 +1,5 @@
+// src/instances/control.cpp — the explicit instantiation definitions of extern_templates.hpp's
+// "control" entries (the mms_instances library, cmake/mms_helpers.cmake); the other units' entries
+// stay declarations here, so each specialization is compiled in exactly one of these files.
+#define MMS_INSTANCE_control template
+#include "extern_templates.hpp"
