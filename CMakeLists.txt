@@ -74,6 +74,13 @@ endif()
 if(MMS_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()
+# The shared specializations (docs/testing.md) reach the programs: the mission program's object
+# holds no copy of them, mms_instances one of each. Not where the programs instantiate their own.
+if(MMS_BUILD_TESTS AND MMS_BUILD_EXAMPLES AND MMS_EXTERN_TEMPLATES AND TARGET mission)
+  add_test(NAME "build: the programs call the heavy specializations compiled once in mms_instances"
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:mission>"
+      -DLIBRARY=$<TARGET_FILE:mms_instances> -P ${PROJECT_SOURCE_DIR}/src/instances/check_extern.cmake)
+endif()
 
 if(MMS_INSTALL)
   include(CMakePackageConfigHelpers)
