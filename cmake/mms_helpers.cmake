@@ -41,7 +41,7 @@ configure_file(${CMAKE_CURRENT_LIST_DIR}/mms_build_paths.hpp.in
 # instantiates its own copies again (same results: the same code, compiled more often).
 option(MMS_EXTERN_TEMPLATES "Compile the shared heavy template specializations once (src/instances/)" ON)
 set(MMS_INSTANCES_HEADER ${PROJECT_SOURCE_DIR}/src/instances/extern_templates.hpp)
-if(MMS_EXTERN_TEMPLATES)
+if(MMS_EXTERN_TEMPLATES AND (MMS_BUILD_TESTS OR MMS_BUILD_EXAMPLES OR MMS_BUILD_BENCH OR MMS_BUILD_FUZZERS))
   add_library(mms_instances STATIC EXCLUDE_FROM_ALL
     ${PROJECT_SOURCE_DIR}/src/instances/dynamics.cpp ${PROJECT_SOURCE_DIR}/src/instances/optim.cpp
     ${PROJECT_SOURCE_DIR}/src/instances/control.cpp ${PROJECT_SOURCE_DIR}/src/instances/planning.cpp)
