@@ -4,23 +4,33 @@
 // with its time and reason.
 //
 //   tracking  -> avoiding : a detected obstacle is on a collision course — its closest point of
-//                           approach (CPA) lies ahead within `look_ahead_s` and passes inside
-//                           `safety_radius_m` of its surface.
-//   avoiding  -> rejoining: the one being avoided is behind — its CPA is past (the range is
+//                           approach (CPA) lies ahead within `look_ahead_s` and inside the
+//                           protected volume (below); the earliest CPA is the most urgent.
+//   avoiding  -> rejoining: (a) the one being avoided is behind — its CPA is past (the range is
 //                           opening), also for a flight along the path's course, by at least
-//                           `behind_distance_m` of relative travel along that course — and clear
-//                           (no obstacle on a collision course), or it is no longer detected.
+//                           `behind_distance_m` of relative travel along that course — and no
+//                           obstacle is on a collision course (safety-radius protection only:
+//                           under well clear a rejoin 150 m past the CPA cuts back into the
+//                           cylinder); or (b) every detected obstacle is clear (is_clear: no
+//                           collision course, outside `clear_factor` times the protected volume
+//                           at its CPA, and behind or clear along the path's course), so
+//                           avoidance also ends for an intruder that diverges or turns away and is
+//                           never "behind" along the path; or (c) it is no longer detected.
 //                           Why a distance past the CPA: the rejoin cuts back towards the path, and
 //                           a cut started abeam would head back into the safety circle. Why not a
-//                           separation test: once the range opens the closest approach is over,
-//                           and an aircraft told to keep avoiding there would orbit the obstacle.
+//                           separation test alone: once the range opens the closest approach is
+//                           over, and an aircraft told to keep avoiding there would orbit it.
 //                           If rejoining turns back into a collision course, avoiding resumes.
 //   rejoining -> tracking : the cross-track error to the path is below `rejoin_cross_track_m`.
 //   rejoining -> avoiding : a (new) collision course, as from tracking.
+// Protection: `safety_radius` (a sphere of safety_radius_m about the obstacle's surface, the
+// default) or `well_clear` (the DO-365B non-cooperative well-clear cylinder about its centre,
+// 2200 ft horizontal and 450 ft vertical by default, configurable).
 // The logic only decides the mode; what each mode does (weights, feature reference) is the
 // supervisor's business (mission/sense_and_avoid.hpp).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -59,6 +69,36 @@ inline const char* to_string(AvoidanceMode m) noexcept
     return "?";
 }
 
+/// What the avoidance keeps free of other traffic.
+enum class Protection {
+    safety_radius, ///< a sphere of safety_radius_m about the obstacle's surface (the default)
+    well_clear,    ///< the DO-365-style well-clear cylinder (WellClear), about the obstacle's centre
+};
+
+inline const char* to_string(Protection p) noexcept
+{
+    return p == Protection::well_clear ? "well_clear" : "safety_radius";
+}
+
+/// A well-clear cylinder: horizontal and vertical separations of two aircraft's centres.
+/// Defaults: DO-365B's non-cooperative volume (2200 ft and 450 ft, no time threshold: a
+/// non-cooperative intruder's range rate is not trusted enough for tau).
+struct WellClear {
+    double horizontal_m = 2200.0 * 0.3048;
+    double vertical_m = 450.0 * 0.3048;
+
+    /// True when a relative position (NED) is inside the cylinder.
+    bool inside(const Vec3& relative_ned) const noexcept
+    {
+        return relative_ned.head<2>().norm() < horizontal_m && std::abs(relative_ned.z()) < vertical_m;
+    }
+    void validate() const
+    {
+        require_positive(horizontal_m, "well clear horizontal_m");
+        require_positive(vertical_m, "well clear vertical_m");
+    }
+};
+
 /// Thresholds of the mode logic.
 struct AvoidanceSettings {
     /// Required clearance from an obstacle's surface [m]. 150 m is the Aerosonde's turn radius
@@ -76,9 +116,26 @@ struct AvoidanceSettings {
     double behind_distance_m = 150.0;
     /// Cross-track error below which the path is rejoined [m] (issue 10: "back below 10 m").
     double rejoin_cross_track_m = 10.0;
+    Protection protection = Protection::safety_radius;
+    WellClear well_clear{}; ///< the volume of Protection::well_clear
+    /// "Clear" (the general end of avoidance) is this many times outside the protected volume.
+    /// 2: a static obstacle passed on the cone (1.5 safety radii) is clear about one safety radius
+    /// past abeam, as with behind_distance_m, so a rejoin started there does not cut back in.
+    double clear_factor = 2.0;
+
+    /// The horizontal distance the passing keeps from an obstacle's centre beyond its radius [m]:
+    /// `cone_margin` safety radii, or the well-clear radius plus the same absolute margin.
+    double passing_margin_m(double cone_margin) const noexcept
+    {
+        return protection == Protection::well_clear ? well_clear.horizontal_m + (cone_margin - 1.0) * safety_radius_m
+                                                    : cone_margin * safety_radius_m;
+    }
 
     void validate() const
     {
+        well_clear.validate();
+        MMS_CHECK(std::isfinite(clear_factor) && clear_factor >= 1.0,
+                  "avoidance clear_factor must be finite and >= 1, got ", clear_factor);
         require_positive(safety_radius_m, "avoidance safety_radius_m");
         require_positive(look_ahead_s, "avoidance look_ahead_s");
         require_positive(rejoin_cross_track_m, "avoidance rejoin_cross_track_m");
@@ -98,8 +155,17 @@ struct Threat {
     /// will do); the same as `cpa` when no path velocity was given.
     sensing::ClosestApproach path_cpa{};
     double path_relative_speed_mps = 0.0;
+    Vec3 relative_ned = Vec3::Zero();       ///< now, centre minus own CG
+    Vec3 relative_velocity_ned = Vec3::Zero(); ///< obstacle's minus own
+    Vec3 path_relative_velocity_ned = Vec3::Zero(); ///< obstacle's minus the path course's
 
     double cpa_separation_m() const noexcept { return cpa.distance_m - radius_m; }
+    /// The relative position (NED) at the CPA (now when it is past).
+    Vec3 relative_at_cpa() const noexcept { return relative_ned + std::max(cpa.time_s, 0.0) * relative_velocity_ned; }
+    Vec3 relative_at_path_cpa() const noexcept
+    {
+        return relative_ned + std::max(path_cpa.time_s, 0.0) * path_relative_velocity_ned;
+    }
     /// Relative travel since the CPA along the path's course [m] (negative before it).
     double past_cpa_m() const noexcept { return -path_cpa.time_s * path_relative_speed_mps; }
 };
@@ -120,6 +186,9 @@ inline Threat assess_threat(int obstacle_id, const Vec3& relative_ned, const Vec
     t.path_cpa = sensing::closest_approach(relative_ned, vp);
     t.path_relative_speed_mps = vp.norm();
     t.separation_m = relative_ned.norm() - radius_m;
+    t.relative_ned = relative_ned;
+    t.relative_velocity_ned = obstacle_velocity_ned - own_velocity_ned;
+    t.path_relative_velocity_ned = vp;
     return t;
 }
 
@@ -131,8 +200,22 @@ inline Threat assess_threat(int obstacle_id, const Vec3& relative_ned, const Vec
 /// heading (side * delta when static). A static obstacle gives asin(pass / R) (the edge of its collision cone); a moving
 /// one the velocity-obstacle edge for the own ground speed. Inside pass_m (R < pass_m) the offset
 /// moves aft, to pi/2 + acos(R / pass), so the aircraft opens the range instead of circling.
+/// Another obstacle a passing heading must also keep clear of (several intruders at once: the
+/// most urgent one is steered on, the heading chosen is safe against all of them).
+struct KeepOut {
+    Vec3 relative_ned = Vec3::Zero(); ///< centre minus own CG
+    Vec3 velocity_ned = Vec3::Zero(); ///< its inertial velocity
+    double pass_m = 0.0;              ///< horizontal distance to keep from its centre
+    /// A CPA later than this does not count (the mode logic's look-ahead) [s].
+    double horizon_s = std::numeric_limits<double>::infinity();
+};
+
+/// `others`: obstacles the heading must pass as well (horizontal CPA >= their pass_m, or past,
+/// or beyond their horizon); the first heading on `side` clear of all of them is taken, and when
+/// none is, the one clear of this obstacle alone (the most urgent one first).
 inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_velocity_ned,
-                              const Vec3& own_velocity_ned, double pass_m, double side)
+                              const Vec3& own_velocity_ned, double pass_m, double side,
+                              std::span<const KeepOut> others = {})
 {
     const Eigen::Vector2d r = relative_ned.head<2>(), vo = obstacle_velocity_ned.head<2>();
     const double range = r.norm(), speed = own_velocity_ned.head<2>().norm();
@@ -160,27 +243,42 @@ inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_vel
         }
     }
     const auto bearing_at = [&](double delta) { return angle_diff(los, centre - side * delta); };
-    const auto passes = [&](double delta) {
-        const double h = centre - side * delta;
-        const Eigen::Vector2d vrel = vo - speed * Eigen::Vector2d(std::cos(h), std::sin(h));
+    for (const KeepOut& k : others)
+        MMS_CHECK(k.relative_ned.allFinite() && k.velocity_ned.allFinite() && k.pass_m > 0.0 && !std::isnan(k.horizon_s),
+                  "passing_bearing: non-finite keep-out geometry or pass distance ", k.pass_m);
+    const auto clears = [&](const Eigen::Vector2d& rr, const Eigen::Vector2d& vobs, double pass, double horizon,
+                            const Eigen::Vector2d& own) {
+        const Eigen::Vector2d vrel = vobs - own;
         const double vv = vrel.squaredNorm();
-        const double t = vv > 1e-12 ? -r.dot(vrel) / vv : 0.0;
-        return t <= 0.0 || (r + t * vrel).norm() >= pass_m;
+        const double t = vv > 1e-12 ? -rr.dot(vrel) / vv : 0.0;
+        return t <= 0.0 || t > horizon || (rr + t * vrel).norm() >= pass;
+    };
+    const auto passes = [&](double delta, bool with_others) {
+        const double h = centre - side * delta;
+        const Eigen::Vector2d own = speed * Eigen::Vector2d(std::cos(h), std::sin(h));
+        if (!clears(r, vo, pass_m, std::numeric_limits<double>::infinity(), own)) return false;
+        if (with_others)
+            for (const KeepOut& k : others)
+                if (!clears(k.relative_ned.head<2>(), k.velocity_ned.head<2>(), k.pass_m, k.horizon_s, own)) return false;
+        return true;
     };
     // Scan in 1-degree steps for the first passing offset, then bisect it to 1e-6 rad.
     constexpr int scan = 180;
-    double lo = 0.0;
-    if (passes(0.0)) return bearing_at(0.0);
-    for (int k = 1; k <= scan; ++k) {
-        double hi = pi * k / scan;
-        if (passes(hi)) {
-            for (int it = 0; it < 30 && hi - lo > 1e-6; ++it) {
-                const double mid = 0.5 * (lo + hi);
-                (passes(mid) ? hi : lo) = mid;
+    for (const bool with_others : {true, false}) {
+        if (!with_others && others.empty()) break;
+        double lo = 0.0;
+        if (passes(0.0, with_others)) return bearing_at(0.0);
+        for (int k = 1; k <= scan; ++k) {
+            double hi = pi * k / scan;
+            if (passes(hi, with_others)) {
+                for (int it = 0; it < 30 && hi - lo > 1e-6; ++it) {
+                    const double mid = 0.5 * (lo + hi);
+                    (passes(mid, with_others) ? hi : lo) = mid;
+                }
+                return bearing_at(hi);
             }
-            return bearing_at(hi);
+            lo = hi;
         }
-        lo = hi;
     }
     return side * pi; // nothing passes (an intruder faster than us, dead astern): put it behind
 }
@@ -248,11 +346,33 @@ public:
     std::optional<int> active_obstacle() const noexcept { return active_; }
     const std::vector<ModeTransition>& transitions() const noexcept { return log_; }
 
-    /// True when `t` is a collision course under the settings.
+    /// True when `t` is a collision course under the settings: its CPA (on the present course)
+    /// lies ahead within the look-ahead and inside the protected volume.
     bool on_collision_course(const Threat& t) const noexcept
     {
-        return t.cpa.time_s >= 0.0 && t.cpa.time_s <= s_.look_ahead_s &&
-               t.cpa_separation_m() < s_.safety_radius_m;
+        return t.cpa.time_s >= 0.0 && t.cpa.time_s <= s_.look_ahead_s && inside_protected(t, t.relative_at_cpa(), 1.0);
+    }
+
+    /// The same test if the aircraft flew the path's course (what the rejoin will do).
+    bool on_collision_course_along_path(const Threat& t) const noexcept
+    {
+        return t.path_cpa.time_s >= 0.0 && t.path_cpa.time_s <= s_.look_ahead_s &&
+               inside_protected(t, t.relative_at_path_cpa(), 1.0);
+    }
+
+    /// Clear: no collision course on the present course; outside clear_factor times the
+    /// protected volume now if the range is opening, or at the CPA if it is closing; and along
+    /// the path's course behind by behind_distance_m (CPA past) or passing outside clear_factor
+    /// times the volume (CPA ahead). Why the path's course: the rejoin cuts back to the path, so
+    /// an obstacle clear of the present course only is not done with. A diverging intruder (one
+    /// that turned away) ends up clear however it goes, and a static obstacle falls behind as the
+    /// aircraft flies on, so avoidance always ends; what keeps it going is an obstacle that stays
+    /// on the path ahead.
+    bool is_clear(const Threat& t) const noexcept
+    {
+        if (on_collision_course(t) || inside_protected(t, t.relative_at_cpa(), s_.clear_factor)) return false;
+        if (t.path_cpa.time_s < 0.0) return t.past_cpa_m() >= s_.behind_distance_m;
+        return !inside_protected(t, t.relative_at_path_cpa(), s_.clear_factor);
     }
 
     /// Advances the logic at time t_s with the threats of the detected obstacles and the current
@@ -283,15 +403,23 @@ public:
                 active_ = urgent->obstacle_id; // follow the most urgent one
             } else {
                 const Threat* act = find(threats, *active_);
+                const bool all_clear = std::all_of(threats.begin(), threats.end(),
+                                                   [&](const Threat& t) { return is_clear(t); });
                 if (act == nullptr) {
                     change(t_s, AvoidanceMode::rejoining, *active_, "obstacle no longer detected");
-                } else if (act->cpa.time_s < 0.0 && act->path_cpa.time_s < 0.0 &&
+                } else if (s_.protection == Protection::safety_radius && act->cpa.time_s < 0.0 && act->path_cpa.time_s < 0.0 &&
                            act->past_cpa_m() >= s_.behind_distance_m) {
                     change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
                            mms::detail::concat("obstacle behind (path CPA ", detail::one_decimal(-act->path_cpa.time_s),
                                                " s, ", detail::one_decimal(act->past_cpa_m()),
                                                " m ago) and clear (separation ",
                                                detail::one_decimal(act->separation_m), " m, no collision course)"));
+                } else if (all_clear) {
+                    change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
+                           mms::detail::concat("every obstacle clear (", threats.size(),
+                                               " detected: none on a collision course, ranges opening, obstacle ",
+                                               act->obstacle_id, " at ", detail::one_decimal(act->separation_m),
+                                               " m from its surface)"));
                 }
             }
             break;
@@ -300,6 +428,15 @@ public:
     }
 
 private:
+    /// Inside `factor` times the protected volume at relative position `rel` (centre minus CG).
+    bool inside_protected(const Threat& t, const Vec3& rel, double factor) const noexcept
+    {
+        if (s_.protection == Protection::well_clear)
+            return rel.head<2>().norm() - t.radius_m < factor * s_.well_clear.horizontal_m &&
+                   std::abs(rel.z()) - t.radius_m < factor * s_.well_clear.vertical_m;
+        return rel.norm() - t.radius_m < factor * s_.safety_radius_m;
+    }
+
     /// The collision-course threat with the earliest CPA, or nullptr.
     const Threat* most_urgent(std::span<const Threat> threats) const noexcept
     {
@@ -323,8 +460,12 @@ private:
         change(t_s, AvoidanceMode::avoiding, t.obstacle_id,
                mms::detail::concat("obstacle ", t.obstacle_id, " on a collision course: CPA ",
                                    detail::one_decimal(t.cpa_separation_m()),
-                                   " m from its surface in ", detail::one_decimal(t.cpa.time_s),
-                                   " s (safety radius ", s_.safety_radius_m, " m)"));
+                                   " m from its surface in ", detail::one_decimal(t.cpa.time_s), " s (",
+                                   s_.protection == Protection::well_clear
+                                       ? mms::detail::concat("well clear ", detail::one_decimal(s_.well_clear.horizontal_m),
+                                                             " m / ", detail::one_decimal(s_.well_clear.vertical_m), " m")
+                                       : mms::detail::concat("safety radius ", s_.safety_radius_m, " m"),
+                                   ")"));
     }
 
     void change(double t_s, AvoidanceMode to, int id, std::string reason)
