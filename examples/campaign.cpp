@@ -14,6 +14,13 @@
 // every failure with the one command that replays it). `--replay I` flies mission I alone and
 // writes the mission program's outputs (trajectory.csv, events.csv, path*.csv, terrain.csv,
 // obstacles.csv, summary.json) for scripts/plot.py. docs/campaign.md: definitions and scaling.
+// `--encounters`: the encounter campaign (issue 31) instead of the static obstacle: each mission
+// draws 1 to --max-intruders intruders (each meeting the planned path at a CPA time of 40-200 s,
+// from any azimuth about the course there, 10-60 m/s, vertical rate +-5 m/s, a miss vector of
+// 0-300 m at any angle about the relative velocity: above, below or either side), flies them with
+// avoidance and again with avoidance off (the same draws: the unmitigated baseline), and writes
+// encounters.csv (one row per intruder) and summary.json (NMAC counts and the risk ratio, loss of
+// well clear, the minimum separations, terrain contacts).
 // Exit codes: 0 done (whatever the success rate), 2 bad input (one line on stderr).
 #include <algorithm>
 #include <array>
@@ -23,6 +30,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -56,6 +64,14 @@ struct Options {
     /// (docs/campaign.md, "Results"), at ~7x the CPU time.
     double solve_hz = 1.0;
     std::string out = "out/campaign";
+    bool encounters = false;         ///< the encounter campaign instead of the static obstacle
+    std::uint64_t max_intruders = 2; ///< intruders per mission: 1 to this many
+    /// An encounter flight stops this long after its last drawn CPA (0: at the path's end): the
+    /// encounter and the rejoin are over by then, and it halves the campaign's CPU time.
+    double tail_s = 60.0;
+    std::string protection = "safety-radius"; ///< safety-radius | well-clear (guidance::Protection)
+    double well_clear_h_m = guidance::WellClear{}.horizontal_m, well_clear_v_m = guidance::WellClear{}.vertical_m;
+    double cpa_offset_max_m = 300.0; ///< --encounters: miss distances U(0, this)
 };
 
 /// The dispersion ranges (half-widths), recorded in summary.json.
@@ -227,17 +243,20 @@ double error_quantile(const mission::FlightLog& log, double p)
     return e[std::min(e.size() - 1, k == 0 ? 0 : k - 1)];
 }
 
-Flown fly_one(const Leg& leg, const Options& o, std::uint64_t i, const Dispersions& d)
+/// Mission i of draw w flown among `obstacles` with the sense & avoid settings `sa` for at most
+/// duration_s (0: the flight's default limit).
+Flown fly_draw(const Leg& leg, const Options& o, std::uint64_t i, const Draw& w, std::vector<sensing::Obstacle> obstacles,
+               const mission::SenseAndAvoidSettings& sa, double duration_s)
 {
     Flown f;
     f.row.mission = i;
-    f.row.draw = draw(o.seed, i, leg.path, d);
-    const Draw& w = f.row.draw;
+    f.row.draw = w;
     f.row.seed = w.seed;
     f.scenario = leg.scenario;
-    f.scenario.obstacles = {w.obstacle};
+    f.scenario.obstacles = std::move(obstacles);
     const Conditions cond = conditions_of(o.conditions);
     mission::FlightConditions c;
+    c.duration_s = duration_s;
     c.seed = w.seed;
     c.wind_mps = cond.wind_mps;
     c.wind_from_deg = w.wind_from_deg;
@@ -247,6 +266,7 @@ Flown fly_one(const Leg& leg, const Options& o, std::uint64_t i, const Dispersio
     const auto plant = mismatched_plant(w);
     mission::FlightSettings fs;
     fs.solve_hz = o.solve_hz;
+    fs.sense_and_avoid = sa;
     try {
         f.flight = mission::fly(f.scenario, leg.path, c, fs, leg.planning, &plant);
         f.row.outcome = mission::judge(f.flight, f.scenario, leg.planning).status;
@@ -266,6 +286,12 @@ Flown fly_one(const Leg& leg, const Options& o, std::uint64_t i, const Dispersio
     f.row.corridor_v_m = s.corridor.max_vertical_m;
     f.row.corridor_exits = s.corridor.exits;
     return f;
+}
+
+Flown fly_one(const Leg& leg, const Options& o, std::uint64_t i, const Dispersions& d)
+{
+    const Draw w = draw(o.seed, i, leg.path, d);
+    return fly_draw(leg, o, i, w, {w.obstacle}, {}, 0.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -460,6 +486,369 @@ int run_replay(const Options& o)
     return examples::exit_ok;
 }
 
+// ---------------------------------------------------------------------------------------------
+// The encounter campaign (--encounters): intruders drawn against the planned path, each mission
+// flown with avoidance and without it.
+
+/// The encounter draw ranges (issue 31), recorded in summary.json.
+struct EncounterDispersions {
+    double cpa_time_min_s = 40.0, cpa_time_max_s = 200.0; ///< clipped to [0.3, 0.9] of a shorter leg
+    double speed_min_mps = 10.0, speed_max_mps = 60.0;     ///< horizontal
+    double vertical_rate_mps = 5.0;                        ///< +-, climbing or descending
+    double cpa_offset_max_m = 300.0;                       ///< the miss distance at the drawn CPA
+    double intruder_radius_m = 5.0;                        ///< its size: inside it is a collision
+};
+
+/// One drawn intruder and where it meets the plan.
+struct IntruderDraw {
+    double cpa_time_s = 0.0, cpa_offset_m = 0.0, speed_mps = 0.0, bearing_deg = 0.0, vertical_rate_mps = 0.0;
+    double miss_angle_deg = 0.0; ///< of the miss vector about the relative velocity (0: horizontal, 90: above)
+    std::string phase;           ///< of the path at the CPA: straight | turn | climb | descent, +"-low" near terrain
+    sensing::Obstacle obstacle;
+};
+
+/// What the path does at t: turning (course rate > 1 deg/s), climbing or descending (> 0.5 deg),
+/// or straight and level; "-low" when the planned clearance there is under 150 m.
+std::string path_phase(const planning::Path& path, const terrain::ElevationGrid& grid, double t)
+{
+    const double dt = 2.0, t0 = std::max(0.0, t - dt), t1 = std::min(path.duration(), t + dt);
+    const auto a = path.sample(t0), b = path.sample(t1), m = path.sample(t);
+    const double rate = std::abs(angle_diff(b.chi, a.chi)) / std::max(t1 - t0, 1e-9);
+    std::string p = rate > deg_to_rad(1.0)        ? "turn"
+                    : m.gamma > deg_to_rad(0.5)   ? "climb"
+                    : m.gamma < -deg_to_rad(0.5)  ? "descent"
+                                                  : "straight";
+    if (grid.contains(m.position.x(), m.position.y()) && grid.clearance(m.position) < 150.0) p += "-low";
+    return p;
+}
+
+/// The intruders of mission w (their own stream of the flight's seed, 3: streams 1 and 2 are the
+/// optimizer's and the turbulence's), ids 1..n.
+std::vector<IntruderDraw> draw_intruders(const Draw& w, const Options& o, const Leg& leg, const EncounterDispersions& e)
+{
+    Rng rng = Rng::stream(w.seed, 3);
+    const auto n = 1 + static_cast<std::uint64_t>(rng.uniform() * static_cast<double>(o.max_intruders));
+    const double dur = leg.path.duration();
+    const double t_lo = std::min(e.cpa_time_min_s, 0.3 * dur), t_hi = std::min(e.cpa_time_max_s, 0.9 * dur);
+    std::vector<IntruderDraw> out;
+    for (std::uint64_t k = 0; k < std::min<std::uint64_t>(n, o.max_intruders); ++k) {
+        IntruderDraw d;
+        d.cpa_time_s = rng.uniform(t_lo, t_hi);
+        d.bearing_deg = rng.uniform(0.0, 360.0);
+        d.speed_mps = rng.uniform(e.speed_min_mps, e.speed_max_mps);
+        d.vertical_rate_mps = rng.uniform(-e.vertical_rate_mps, e.vertical_rate_mps);
+        d.cpa_offset_m = rng.uniform(0.0, e.cpa_offset_max_m);
+        d.miss_angle_deg = rng.uniform(0.0, 360.0);
+        const planning::Waypoint at = leg.path.sample(d.cpa_time_s);
+        d.phase = path_phase(leg.path, leg.scenario.grid, d.cpa_time_s);
+        // It comes from azimuth `bearing` about the course at the CPA (0: head-on, 180: from behind).
+        const double from = at.chi + deg_to_rad(d.bearing_deg);
+        const Vec3 v(-d.speed_mps * std::cos(from), -d.speed_mps * std::sin(from), d.vertical_rate_mps);
+        const Vec3 own = at.speed * Vec3(std::cos(at.chi) * std::cos(at.gamma), std::sin(at.chi) * std::cos(at.gamma),
+                                         std::sin(at.gamma));
+        const Vec3 rel = v - own; // local frame, z up
+        const Vec3 e1 = rel.cross(Vec3::UnitZ()).normalized(); // horizontal, across the relative velocity
+        const Vec3 e2 = rel.normalized().cross(e1);             // the other axis normal to it (up-ish)
+        const double a = deg_to_rad(d.miss_angle_deg);
+        const Vec3 miss = d.cpa_offset_m * (std::cos(a) * e1 + std::sin(a) * e2);
+        d.obstacle.id = static_cast<int>(k + 1);
+        d.obstacle.radius_m = e.intruder_radius_m;
+        d.obstacle.velocity_mps = v;
+        d.obstacle.position_m = at.position + miss - d.cpa_time_s * v;
+        out.push_back(d);
+    }
+    return out;
+}
+
+/// One arm (with or without avoidance) of a flown encounter mission.
+struct Arm {
+    std::string outcome; ///< ok | collision | terrain | error: ...
+    std::vector<mission::EncounterRecord> encounters;
+    double min_clearance_m = 0.0;
+    bool terrain_contact = false;
+    double wall_s = 0.0;
+};
+
+struct EncounterMission {
+    std::uint64_t mission = 0, seed = 0;
+    std::vector<IntruderDraw> intruders;
+    Arm avoid, off;
+};
+
+mission::SenseAndAvoidSettings encounter_sense_and_avoid(const Options& o, bool steer)
+{
+    mission::SenseAndAvoidSettings sa;
+    sa.steer = steer;
+    sa.modes.protection = o.protection == "well-clear" ? guidance::Protection::well_clear : guidance::Protection::safety_radius;
+    sa.modes.well_clear = {o.well_clear_h_m, o.well_clear_v_m};
+    sa.encounter.well_clear = sa.modes.well_clear;
+    return sa;
+}
+
+Arm fly_arm(const Leg& leg, const Options& o, std::uint64_t i, const Draw& w, const std::vector<IntruderDraw>& in,
+            bool steer, Flown* keep = nullptr)
+{
+    std::vector<sensing::Obstacle> obs;
+    double last = 0.0;
+    for (const auto& d : in) {
+        obs.push_back(d.obstacle);
+        last = std::max(last, d.cpa_time_s);
+    }
+    const double limit = mission::default_time_limit_s(leg.path, conditions_of(o.conditions).wind_mps,
+                                                       mission::FlightSettings{}.time_margin_s);
+    const double duration = o.tail_s > 0.0 ? std::min(last + o.tail_s, limit) : 0.0;
+    Flown f = fly_draw(leg, o, i, w, obs, encounter_sense_and_avoid(o, steer), duration);
+    Arm a;
+    a.encounters = f.flight.sa.encounters;
+    a.min_clearance_m = f.row.min_clearance_m;
+    a.terrain_contact = f.flight.log.summary.stop == mission::StopReason::terrain || !(f.row.min_clearance_m > 0.0);
+    a.wall_s = f.row.wall_s;
+    a.outcome = f.row.outcome.rfind("error", 0) == 0 ? f.row.outcome
+                : f.flight.sa.collided                ? "collision"
+                : a.terrain_contact                   ? "terrain"
+                                                      : "ok";
+    a.encounters.resize(in.size()); // an error before the first step leaves none: empty records
+    if (keep) *keep = std::move(f);
+    return a;
+}
+
+EncounterMission fly_encounters(const Leg& leg, const Options& o, std::uint64_t i, Flown* keep = nullptr)
+{
+    EncounterMission m;
+    m.mission = i;
+    const Draw w = draw(o.seed, i, leg.path, Dispersions{});
+    m.seed = w.seed;
+    EncounterDispersions e;
+    e.cpa_offset_max_m = o.cpa_offset_max_m;
+    m.intruders = draw_intruders(w, o, leg, e);
+    m.avoid = fly_arm(leg, o, i, w, m.intruders, true, keep);
+    m.off = fly_arm(leg, o, i, w, m.intruders, false);
+    return m;
+}
+
+const char* encounter_csv_header =
+    "mission,intruder,seed,intruders,cpa_time_s,cpa_offset_m,speed_mps,bearing_deg,vertical_rate_mps,miss_angle_deg,"
+    "phase,avoid_outcome,avoid_min_range_m,avoid_horizontal_at_min_m,avoid_vertical_at_min_m,avoid_nmac,avoid_lowc,"
+    "avoid_lowc_s,avoid_min_clearance_m,avoid_terrain_contact,off_outcome,off_min_range_m,off_horizontal_at_min_m,"
+    "off_vertical_at_min_m,off_nmac,off_lowc,off_lowc_s,off_min_clearance_m,off_terrain_contact,wall_s";
+
+/// The rows of one mission, one per intruder (the mission's outcomes repeated on each).
+std::vector<std::string> encounter_lines(const EncounterMission& m)
+{
+    const auto clean = [](std::string t) {
+        std::replace(t.begin(), t.end(), ',', ';');
+        std::replace(t.begin(), t.end(), '\n', ' ');
+        return t;
+    };
+    const auto arm = [&](std::ostringstream& s, const Arm& a, std::size_t k) {
+        const auto& e = a.encounters[k];
+        s << clean(a.outcome) << ',' << fixed(e.min_range_m, 3) << ',' << fixed(e.horizontal_at_min_m, 3) << ','
+          << fixed(e.vertical_at_min_m, 3) << ',' << int(e.nmac) << ',' << int(e.lost_well_clear) << ','
+          << fixed(e.well_clear_loss_s, 3) << ',' << fixed(a.min_clearance_m, 3) << ',' << int(a.terrain_contact) << ',';
+    };
+    std::vector<std::string> lines;
+    for (std::size_t k = 0; k < m.intruders.size(); ++k) {
+        const IntruderDraw& d = m.intruders[k];
+        std::ostringstream s;
+        s << m.mission << ',' << (k + 1) << ',' << m.seed << ',' << m.intruders.size() << ',' << fixed(d.cpa_time_s, 3)
+          << ',' << fixed(d.cpa_offset_m, 3) << ',' << fixed(d.speed_mps, 3) << ',' << fixed(d.bearing_deg, 3) << ','
+          << fixed(d.vertical_rate_mps, 3) << ',' << fixed(d.miss_angle_deg, 3) << ',' << d.phase << ',';
+        arm(s, m.avoid, k);
+        arm(s, m.off, k);
+        s << fixed(m.avoid.wall_s + m.off.wall_s, 3);
+        lines.push_back(s.str());
+    }
+    return lines;
+}
+
+std::string encounter_replay_command(const Options& o, std::uint64_t i)
+{
+    std::ostringstream s;
+    s << "campaign --encounters --max-intruders " << o.max_intruders << " --tail-s " << fixed(o.tail_s, 1)
+      << " --protection " << o.protection << " --well-clear-h-m " << fixed(o.well_clear_h_m, 2) << " --well-clear-v-m "
+      << fixed(o.well_clear_v_m, 2) << " --cpa-offset-max-m " << fixed(o.cpa_offset_max_m, 1) << " --conditions " << o.conditions << " --seed " << o.seed << " --leg-start-s "
+      << fixed(o.leg_start_s, 1) << " --leg-s " << fixed(o.leg_s, 1) << " --solve-hz " << fixed(o.solve_hz, 1)
+      << " --replay " << i << " --out out/encounter-replay/" << i;
+    return s.str();
+}
+
+/// summary.json of encounter rows (header excluded): the same computation as campaign_merge.py's
+/// encounter_summary, from the rows' text.
+io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, const Options& o, const std::string& shard)
+{
+    // Columns: 0 mission, 1 intruder, 5 cpa_offset_m, 11 avoid_outcome, 12 avoid_min_range_m, 15 avoid_nmac,
+    // 16 avoid_lowc, 19 avoid_terrain_contact, 20 off_outcome (+9 for each avoid_ column).
+    struct Side {
+        std::size_t nmac = 0, lowc = 0, collisions = 0, terrain = 0, errors = 0;
+        std::vector<double> min_range;
+        io::Json nmac_rows = io::Json::array();
+    } sides[2];
+    std::size_t missions = 0, encounters = 0, offset0_nmac_off = 0, offset0 = 0;
+    for (const auto& line : lines) {
+        std::vector<std::string> f;
+        std::stringstream ss(line);
+        for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
+        const std::uint64_t mission = std::stoull(f[0]);
+        const bool first = f[1] == "1";
+        ++encounters;
+        if (first) ++missions;
+        for (int a = 0; a < 2; ++a) {
+            const std::size_t b = 11 + 9 * static_cast<std::size_t>(a);
+            Side& sd = sides[a];
+            const double r = std::strtod(f[b + 1].c_str(), nullptr);
+            if (std::isfinite(r)) sd.min_range.push_back(r);
+            if (f[b + 4] == "1") {
+                ++sd.nmac;
+                if (a == 0) sd.nmac_rows.push_back({{"mission", mission}, {"intruder", std::stoull(f[1])},
+                                                    {"min_range_m", r}, {"replay", encounter_replay_command(o, mission)}});
+            }
+            if (f[b + 5] == "1") ++sd.lowc;
+            if (first) {
+                if (f[b] == "collision") ++sd.collisions;
+                if (f[b + 8] == "1") ++sd.terrain;
+                if (f[b].rfind("error", 0) == 0) ++sd.errors;
+            }
+        }
+        if (std::strtod(f[5].c_str(), nullptr) < 50.0) {
+            ++offset0;
+            if (f[24] == "1") ++offset0_nmac_off;
+        }
+    }
+    const auto rate = [&](std::size_t k) {
+        return encounters ? io::Json(static_cast<double>(k) / static_cast<double>(encounters)) : io::Json(nullptr);
+    };
+    const auto side_json = [&](Side& sd) {
+        std::sort(sd.min_range.begin(), sd.min_range.end());
+        const auto rank = [&](double p) {
+            if (sd.min_range.empty()) return io::Json(nullptr);
+            const auto k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(sd.min_range.size())));
+            return io::Json(sd.min_range[std::min(sd.min_range.size() - 1, k == 0 ? 0 : k - 1)]);
+        };
+        // The distribution of the minimum 3-D separation (centre to centre), counts per bin.
+        const std::array<double, 8> edges{0.0, 50.0, 100.0, 152.4, 200.0, 300.0, 670.56, 1000.0};
+        io::Json hist = io::Json::array();
+        for (std::size_t k = 0; k < edges.size(); ++k) {
+            const double lo = edges[k], hi = k + 1 < edges.size() ? edges[k + 1] : std::numeric_limits<double>::infinity();
+            const auto c = std::count_if(sd.min_range.begin(), sd.min_range.end(), [&](double r) { return r >= lo && r < hi; });
+            hist.push_back({{"from_m", lo}, {"to_m", std::isfinite(hi) ? io::Json(hi) : io::Json(nullptr)}, {"count", c}});
+        }
+        return io::Json{{"nmac", sd.nmac},
+                        {"nmac_rate", rate(sd.nmac)},
+                        {"lost_well_clear", sd.lowc},
+                        {"lost_well_clear_rate", rate(sd.lowc)},
+                        {"collision_missions", sd.collisions},
+                        {"terrain_contact_missions", sd.terrain},
+                        {"error_missions", sd.errors},
+                        {"min_range_m", {{"min", rank(0.0)}, {"p05", rank(0.05)}, {"p50", rank(0.5)}}},
+                        {"min_range_histogram_m", hist},
+                        {"nmac_encounters", sd.nmac_rows}};
+    };
+    io::Json with = side_json(sides[0]), without = side_json(sides[1]);
+    const auto ratio = [](std::size_t a, std::size_t b) {
+        return b ? io::Json(static_cast<double>(a) / static_cast<double>(b)) : io::Json(nullptr);
+    };
+    without.erase("nmac_encounters");
+    return {{"program", "campaign --encounters"},
+            {"conditions", o.conditions},
+            {"campaign_seed", o.seed},
+            {"missions", o.missions},
+            {"shard", shard.empty() ? io::Json(nullptr) : io::Json(shard)},
+            {"flown_missions", missions},
+            {"encounters", encounters},
+            {"with_avoidance", with},
+            {"without_avoidance", without},
+            {"risk_ratio", ratio(sides[0].nmac, sides[1].nmac)},
+            {"well_clear_loss_ratio", ratio(sides[0].lowc, sides[1].lowc)},
+            {"unmitigated_nmac_at_cpa_offset_under_50_m", {{"encounters", offset0}, {"nmac", offset0_nmac_off}}},
+            {"leg", {{"start_s", o.leg_start_s}, {"duration_s", o.leg_s}}},
+            {"solve_hz", o.solve_hz},
+            {"max_intruders", o.max_intruders},
+            {"tail_s", o.tail_s},
+            {"protection", o.protection},
+            {"well_clear_m", {{"horizontal", o.well_clear_h_m}, {"vertical", o.well_clear_v_m}}},
+            {"definitions",
+             "NMAC: horizontal < 500 ft (152.4 m) and vertical < 100 ft (30.48 m) at the same time, centre to "
+             "centre; loss of well clear: inside the well_clear_m cylinder (DO-365B non-cooperative by default); "
+             "risk_ratio: NMACs with avoidance / without; min_range_m: the smallest 3-D centre distance of each "
+             "encounter; a flight stops tail_s after its last drawn CPA (tail_s 0: at the path's end)"},
+            {"draws",
+             "per mission 1 to max_intruders intruders; each meets the planned path at a CPA time U(40, 200) s "
+             "(within [0.3, 0.9] of a shorter leg) from an azimuth U(0, 360) deg about the course there, at "
+             "U(10, 60) m/s horizontal and U(-5, 5) m/s vertical, with a miss vector of U(0, cpa_offset_max_m) m "
+             "at an angle U(0, 360) deg about the relative velocity; radius 5 m"},
+            {"cpa_offset_max_m", o.cpa_offset_max_m}};
+}
+
+void write_encounters(const fs::path& dir, const std::vector<EncounterMission>& ms, const Options& o)
+{
+    examples::prepare_output_dir(dir);
+    std::vector<std::string> lines;
+    for (const auto& m : ms)
+        for (auto& l : encounter_lines(m)) lines.push_back(std::move(l));
+    {
+        std::ofstream csv(dir / "encounters.csv.partial", std::ios::binary);
+        csv << encounter_csv_header << '\n';
+        for (const auto& l : lines) csv << l << '\n';
+        MMS_CHECK(csv.good(), "cannot write ", (dir / "encounters.csv").string());
+    }
+    fs::rename(dir / "encounters.csv.partial", dir / "encounters.csv");
+    io::write_json(dir / "summary.json.partial", encounter_summary_from_lines(lines, o, o.shard));
+    fs::rename(dir / "summary.json.partial", dir / "summary.json");
+}
+
+int run_encounter_campaign(const Options& o)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto range = shard_range(o);
+    const std::uint64_t begin = range.first, end = range.second;
+    const Leg leg = make_leg(o);
+    std::vector<EncounterMission> ms(end - begin);
+    ThreadPool pool(static_cast<std::size_t>(o.threads));
+    pool.parallel_for(ms.size(), [&](std::size_t k, std::size_t) { ms[k] = fly_encounters(leg, o, begin + k); });
+    write_encounters(o.out, ms, o);
+    std::size_t n = 0, with = 0, without = 0;
+    for (const auto& m : ms)
+        for (std::size_t k = 0; k < m.intruders.size(); ++k) {
+            ++n;
+            with += m.avoid.encounters[k].nmac;
+            without += m.off.encounters[k].nmac;
+        }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("campaign: encounters: %zu encounters in %zu missions (%" PRIu64 "-%" PRIu64 " of %" PRIu64
+                "): NMAC %zu with avoidance, %zu without; wall %.1f s on %zu threads; wrote %s\n",
+                n, ms.size(), begin, end == 0 ? 0 : end - 1, o.missions, with, without, wall, pool.size(), o.out.c_str());
+    return examples::exit_ok;
+}
+
+/// --encounters --replay I: mission I with avoidance, the mission program's outputs, and its rows.
+int run_encounter_replay(const Options& o)
+{
+    const Leg leg = make_leg(o);
+    Flown f;
+    const EncounterMission m = fly_encounters(leg, o, *o.replay, &f);
+    const fs::path dir = examples::prepare_output_dir(o.out);
+    std::vector<io::ObstacleRecord> obs;
+    for (const auto& b : f.scenario.obstacles) obs.push_back({b.id, b.position_m, b.radius_m, b.velocity_mps});
+    io::write_path_csv(dir / "path.csv", leg.path);
+    io::write_path_csv(dir / "path_dense.csv", leg.path, std::nullopt, true);
+    io::write_terrain_csv(dir / "terrain.csv", leg.scenario.grid);
+    io::write_obstacles_csv(dir / "obstacles.csv", obs);
+    io::write_trajectory_csv(dir / "trajectory.csv", f.flight.log);
+    io::write_events_csv(dir / "events.csv", f.flight.log.events);
+    const std::vector<std::string> lines = encounter_lines(m);
+    Options one = o;
+    one.missions = 1;
+    io::Json j = encounter_summary_from_lines(lines, one, "");
+    j["program"] = "campaign --encounters --replay";
+    j["rows"] = lines;
+    j["flight"] = io::to_json(f.flight.log.summary);
+    io::write_json(dir / "summary.json", j);
+    std::printf("campaign: encounter replay of mission %" PRIu64 ": with avoidance %s, without %s; wrote %s\n%s\n",
+                *o.replay, m.avoid.outcome.c_str(), m.off.outcome.c_str(), dir.string().c_str(), encounter_csv_header);
+    for (const auto& l : lines) std::printf("%s\n", l.c_str());
+    return examples::exit_ok;
+}
+
 int run(Options o)
 {
     conditions_of(o.conditions);
@@ -471,11 +860,18 @@ int run(Options o)
     io::require_solve_rate(o.solve_hz, "--solve-hz");
     MMS_CHECK(!o.out.empty(), "--out must name a directory");
     shard_range(o);
+    MMS_CHECK(o.max_intruders >= 1 && o.max_intruders <= 8, "--max-intruders must be in [1, 8], got ", o.max_intruders);
+    MMS_CHECK(std::isfinite(o.tail_s) && o.tail_s >= 0.0, "--tail-s must be finite and >= 0, got ", o.tail_s);
+    MMS_CHECK(o.protection == "safety-radius" || o.protection == "well-clear",
+              "--protection must be safety-radius or well-clear, got '", o.protection, "'");
+    guidance::WellClear{o.well_clear_h_m, o.well_clear_v_m}.validate();
+    MMS_CHECK(std::isfinite(o.cpa_offset_max_m) && o.cpa_offset_max_m >= 0.0 && o.cpa_offset_max_m <= 5000.0,
+              "--cpa-offset-max-m must be in [0, 5000], got ", o.cpa_offset_max_m);
     if (o.replay) {
         MMS_CHECK(o.shard.empty(), "--replay and --shard do not combine");
-        return run_replay(o);
+        return o.encounters ? run_encounter_replay(o) : run_replay(o);
     }
-    return run_campaign(o);
+    return o.encounters ? run_encounter_campaign(o) : run_campaign(o);
 }
 
 } // namespace
@@ -511,6 +907,19 @@ int main(int argc, char** argv)
     app.add_option("--solve-hz", o.solve_hz, "NMPC solves per second (1: the paper's; 10: the receding weight set)")
         ->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();
+    app.add_flag("--encounters", o.encounters,
+                 "the encounter campaign: drawn intruders, each mission flown with and without avoidance");
+    app.add_option("--max-intruders", o.max_intruders, "--encounters: 1 to this many intruders per mission")
+        ->check(uint_check)
+        ->capture_default_str();
+    app.add_option("--tail-s", o.tail_s, "--encounters: stop this long after the last CPA (0: at the path's end)")
+        ->capture_default_str();
+    app.add_option("--protection", o.protection, "safety-radius | well-clear (DO-365B non-cooperative cylinder)")
+        ->capture_default_str();
+    app.add_option("--well-clear-h-m", o.well_clear_h_m, "well-clear horizontal radius (2200 ft)")->capture_default_str();
+    app.add_option("--well-clear-v-m", o.well_clear_v_m, "well-clear half height (450 ft)")->capture_default_str();
+    app.add_option("--cpa-offset-max-m", o.cpa_offset_max_m, "--encounters: miss distances drawn in [0, this] m")
+        ->capture_default_str();
     return mms::examples::run_example(app, argc, argv, [&] {
         if (rp->count() > 0) o.replay = replay;
         return run(o);

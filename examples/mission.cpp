@@ -308,6 +308,9 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
             {"duration_s", o.duration_s},
             {"solve_hz", o.solve_hz},
             {"threads", o.threads},
+            {"protection", o.protection},
+            {"well_clear_h_m", o.well_clear_h_m},
+            {"well_clear_v_m", o.well_clear_v_m},
             {"planner",
              {{"algorithm", "anytime kinematic A* (greedy eq. 2-4, then A* cost at weights 3, 2, 1.5, 1.3, 1)"},
               {"speed_mps", m.speed_mps},
@@ -322,6 +325,23 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
               {"max_expansions", ps.max_expansions},
               {"ceiling_m", ps.ceiling_m ? io::Json(*ps.ceiling_m) : io::Json(nullptr)},
               {"thin_tolerance_m", ps.thin_tolerance_m}}}};
+}
+
+/// Each obstacle's encounter (true state, every step): closest approach, NMAC, loss of well clear.
+io::Json encounters_json(const std::vector<mission::EncounterRecord>& es)
+{
+    io::Json a = io::Json::array();
+    for (const auto& e : es)
+        a.push_back({{"obstacle", e.obstacle_id},
+                     {"min_range_m", io::number(e.min_range_m)},
+                     {"min_range_t_s", e.min_range_t_s},
+                     {"horizontal_at_min_m", e.horizontal_at_min_m},
+                     {"vertical_at_min_m", e.vertical_at_min_m},
+                     {"min_horizontal_in_nmac_band_m", io::number(e.min_horizontal_in_nmac_band_m)},
+                     {"nmac", e.nmac},
+                     {"lost_well_clear", e.lost_well_clear},
+                     {"well_clear_loss_s", e.well_clear_loss_s}});
+    return a;
 }
 
 /// The envelope figures behind the planner's limits.
@@ -412,7 +432,8 @@ std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc,
                       {"rejoin_start_t_s", io::number(f.sa.rejoin_start_t_s)},
                       {"tracking_again_t_s", io::number(f.sa.tracking_again_t_s)},
                       {"collided", f.sa.collided},
-                      {"obstacle_violation", !v.obstacles_ok}};
+                      {"obstacle_violation", !v.obstacles_ok},
+                      {"encounters", encounters_json(f.sa.encounters)}};
     return v.status;
 }
 
@@ -442,6 +463,10 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     const bool planned = r.status == pl::PlanStatus::found;
     FlightSettings fs;
     fs.solve_hz = o.solve_hz;
+    fs.sense_and_avoid.modes.protection =
+        o.protection == "well-clear" ? guidance::Protection::well_clear : guidance::Protection::safety_radius;
+    fs.sense_and_avoid.modes.well_clear = {o.well_clear_h_m, o.well_clear_v_m};
+    fs.sense_and_avoid.encounter.well_clear = fs.sense_and_avoid.modes.well_clear;
     if (planned && sc.obstacles.empty()) sc.obstacles.push_back(mission::default_obstacle(r.path, fs));
     io::Json j;
     j["program"] = "mission";
@@ -544,6 +569,12 @@ int main(int argc, char** argv)
     app.add_option("--threads", o.threads, "worker threads (0: the hardware's)")
         ->check(CLI::Validator(unsigned_count, "UINT"))
         ->capture_default_str();
+    app.add_option("--protection", o.protection,
+                   "what sense & avoid keeps free: safety-radius (150 m from the surface) | well-clear (DO-365B "
+                   "non-cooperative cylinder)")
+        ->capture_default_str();
+    app.add_option("--well-clear-h-m", o.well_clear_h_m, "well-clear horizontal radius (2200 ft)")->capture_default_str();
+    app.add_option("--well-clear-v-m", o.well_clear_v_m, "well-clear half height (450 ft)")->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();
     // CLI11 reads "--start=" as a flag still waiting for its value and takes the next argument
     // (e.g. "--out"), which then reports a misleading error: an empty "--flag=" is refused here.

@@ -60,6 +60,12 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
   add_test(NAME "campaign: 2 missions on 2 threads give the rows and summary of 1 thread"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_threads.sh $<TARGET_FILE:campaign>
       ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_threads --conditions light --missions 2 --leg-s 20)
+  # The encounter campaign: deterministic across threads and shards, and its unmitigated rows at
+  # CPA offset 0 are NMACs. 3 missions on a 60 s leg, each flown twice (with and without avoidance).
+  add_test(NAME "campaign: encounters on 1 and 2 threads and 2 shards give the same rows; CPA offset 0 unmitigated is an NMAC"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounters.sh $<TARGET_FILE:campaign>
+      ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounters
+      --missions 3 --leg-s 60)
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
     "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"

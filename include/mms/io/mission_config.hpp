@@ -42,6 +42,10 @@ struct MissionOptions {
     double duration_s = 0.0;            ///< simulated time; 0: until the goal (bounded by the path)
     double solve_hz = 1.0;              ///< NMPC solves per second: 1 the paper's, 10 the receding weight set
     std::uint64_t threads = 0;          ///< 0: the hardware's
+    /// What sense & avoid keeps free: safety-radius (150 m from the obstacle's surface) or
+    /// well-clear (the DO-365B non-cooperative cylinder, the two sizes below).
+    std::string protection = "safety-radius";
+    double well_clear_h_m = 2200.0 * 0.3048, well_clear_v_m = 450.0 * 0.3048;
     std::string out = "out/mission";
 };
 
@@ -88,6 +92,9 @@ inline const std::vector<MissionConfigKey>& mission_config_keys()
         {"duration-s", ConfigType::number, &O::duration_s},
         {"solve-hz", ConfigType::number, &O::solve_hz},
         {"threads", ConfigType::count, &O::threads},
+        {"protection", ConfigType::text, &O::protection},
+        {"well-clear-h-m", ConfigType::number, &O::well_clear_h_m},
+        {"well-clear-v-m", ConfigType::number, &O::well_clear_v_m},
         {"out", ConfigType::text, &O::out},
     };
     return keys;
@@ -257,6 +264,10 @@ inline void validate_mission_options(const MissionOptions& o)
     MMS_CHECK(std::isfinite(o.duration_s) && o.duration_s >= 0.0, "duration-s must be finite and >= 0, got ",
               o.duration_s);
     MMS_CHECK(o.threads <= 1024, "threads must be at most 1024, got ", o.threads);
+    MMS_CHECK(one_of(o.protection, {"safety-radius", "well-clear"}),
+              "protection must be safety-radius or well-clear, got '", o.protection, "'");
+    for (const auto& [key, v] : {std::pair{"well-clear-h-m", o.well_clear_h_m}, std::pair{"well-clear-v-m", o.well_clear_v_m}})
+        MMS_CHECK(std::isfinite(v) && v > 0.0 && v <= 1e4, key, " must be in (0, 10000] m, got ", v);
     MMS_CHECK(!o.out.empty(), "out must name a directory");
     require_solve_rate(o.solve_hz, "solve-hz");
 }

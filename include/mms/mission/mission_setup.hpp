@@ -209,6 +209,8 @@ struct FlightSettings {
     double time_margin_s = 30.0;     ///< duration_s 0: default_time_limit_s (the path's duration in the wind) plus this
     int log_every = 2;               ///< trajectory.csv at 20 Hz (the summary uses every step)
     CorridorSettings corridor{};     ///< the promise the verdict keeps (mission/corridor.hpp)
+    /// Sense & avoid (protection volume, steer off for the unmitigated baseline, thresholds).
+    SenseAndAvoidSettings sense_and_avoid{};
 };
 
 /// What varies from one flight to the next.
@@ -315,7 +317,7 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     control::Nmpc ctl(model, make_optimizer(c.optimizer, c.seed), cost,
                       control::paper_nmpc_settings(fs.max_generations), &pool);
     using Sup = ProgressSupervisor<SenseAndAvoid>;
-    Sup sup{SenseAndAvoid(sc.obstacles, {}, &sc.grid)};
+    Sup sup{SenseAndAvoid(sc.obstacles, fs.sense_and_avoid, &sc.grid)};
     sup.show = c.progress && ::isatty(::fileno(stderr)) != 0;
     // The plant integrates its attitude as a unit quaternion (no stop at theta = +-90 deg); the
     // NMPC measures and predicts the paper's Euler state (dynamics::EulerObservation).

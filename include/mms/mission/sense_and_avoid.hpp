@@ -29,6 +29,7 @@
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/guidance/avoidance_modes.hpp"
+#include "mms/mission/encounter_metrics.hpp"
 #include "mms/mission/flight_log.hpp"
 #include "mms/sensing/detection.hpp"
 #include "mms/terrain/elevation_grid.hpp"
@@ -107,9 +108,12 @@ struct SenseAndAvoidSettings {
     /// one huge position error and weaves across the path (measured on the Aerosonde); a glide
     /// keeps the error small. tau = 8 s brings a 200 m offset under 10 m in ~24 s.
     double rejoin_time_constant_s = 8.0;
+    /// How each obstacle's encounter is judged (NMAC, well clear; SenseAndAvoidSummary::encounters).
+    EncounterThresholds encounter{};
 
     void validate() const
     {
+        encounter.validate();
         sensor.validate();
         range.validate();
         modes.validate();
@@ -140,6 +144,9 @@ struct SenseAndAvoidSummary {
     /// Feature error norm [rad] at each solve while avoiding (t, error), as the term weighs it
     /// (one-sided under the cone policy): the paper's Fig. 10.
     std::vector<std::pair<double, double>> avoiding_feature_error;
+    /// Per obstacle, in the order given: the closest approach, NMAC and loss of well clear (true
+    /// state, every integration step).
+    std::vector<EncounterRecord> encounters;
 };
 
 /// The supervisor. `obstacles` in the local frame; `terrain` (optional) occludes the camera.
@@ -153,6 +160,7 @@ public:
         for (const auto& o : obstacles_) o.validate();
         seen_.assign(obstacles_.size(), false);
         reference_ = s_.reference;
+        for (const auto& o : obstacles_) sum_.encounters.push_back({.obstacle_id = o.id});
     }
 
     [[nodiscard]] guidance::AvoidanceMode mode() const noexcept { return logic_.mode(); }
@@ -203,6 +211,15 @@ public:
         std::string side_reason;
         if (to == guidance::AvoidanceMode::avoiding && from != guidance::AvoidanceMode::avoiding)
             if (const Seen* act = active_seen()) side_reason = choose_side(*act, own);
+        // A more urgent obstacle took over: its side is chosen afresh (the last one's side can
+        // be the wrong one for it), once, and logged.
+        if (to == guidance::AvoidanceMode::avoiding && from == guidance::AvoidanceMode::avoiding &&
+            logic_.active_obstacle() != side_obstacle_)
+            if (const Seen* act = active_seen())
+                ctx.events.add(ctx.t_s, "mode",
+                               mms::detail::concat("avoiding: obstacle ", obstacles_[act->index].id,
+                                                   " is now the most urgent", choose_side(*act, own)));
+        if (to != guidance::AvoidanceMode::avoiding) side_obstacle_.reset();
         for (std::size_t k = before; k < logic_.transitions().size(); ++k) {
             guidance::ModeTransition tr = logic_.transitions()[k];
             if (tr.to == guidance::AvoidanceMode::avoiding && !side_reason.empty()) tr.reason += side_reason;
@@ -252,8 +269,13 @@ public:
     std::optional<std::string> stop(const View& v)
     {
         const Vec3 cg = v.flight.position_ned;
-        for (const auto& ob : obstacles_) {
-            const double sep = (ned_from_local(ob.position_at(v.t_s)) - cg).norm() - ob.radius_m;
+        const double dt = std::isfinite(last_stop_t_) ? v.t_s - last_stop_t_ : 0.0;
+        last_stop_t_ = v.t_s;
+        for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+            const sensing::Obstacle& ob = obstacles_[i];
+            const Vec3 rel = ned_from_local(ob.position_at(v.t_s)) - cg;
+            sum_.encounters[i].add(v.t_s, dt, rel, s_.encounter);
+            const double sep = rel.norm() - ob.radius_m;
             if (sep < sum_.min_separation_m) {
                 sum_.min_separation_m = sep;
                 sum_.min_separation_obstacle = ob.id;
@@ -383,6 +405,7 @@ private:
     /// returns the clause for the mode event's reason.
     std::string choose_side(const Seen& act, const sensing::OwnShip& own)
     {
+        side_obstacle_ = obstacles_[act.index].id;
         side_sign_ = s_.reference.zeta < 0.0 ? -1.0 : 1.0;
         std::string why = "the configured side";
         // An obstacle within ~0.6 deg of the nose counts as starboard (the paper's side).
@@ -390,7 +413,7 @@ private:
             side_sign_ = act.detection.feature.zeta < -1e-2 ? -1.0 : 1.0;
             why = "the side it is seen on";
         } else if (s_.side == AvoidanceSide::behind) {
-            const double rc = obstacles_[act.index].radius_m + s_.cone_margin * s_.modes.safety_radius_m;
+            const double rc = passing_distance(act.index);
             const guidance::PassingSide p = guidance::choose_passing_side(
                 act.estimate.relative_ned, act.estimate.velocity_ned, own.velocity_ned(), rc);
             side_sign_ = p.side;
@@ -409,10 +432,23 @@ private:
         reference_ = s_.reference;
         reference_.zeta = side_sign_ * std::abs(s_.reference.zeta);
         if (s_.reference_policy == FeatureReferencePolicy::safety_cone) {
-            const double rc = obstacles_[act.index].radius_m + s_.cone_margin * s_.modes.safety_radius_m;
+            // The heading passes the most urgent obstacle and, where one exists on this side, every
+            // other detected one too (several intruders at once).
+            keep_out_.clear();
+            for (const Seen& o : detections_)
+                if (o.index != act.index)
+                    keep_out_.push_back({o.estimate.relative_ned, o.estimate.velocity_ned, passing_distance(o.index),
+                                         s_.modes.look_ahead_s});
             reference_.zeta = guidance::passing_bearing(act.estimate.relative_ned, act.estimate.velocity_ned,
-                                                        own.velocity_ned(), rc, side_sign_);
+                                                        own.velocity_ned(), passing_distance(act.index), side_sign_,
+                                                        keep_out_);
         }
+    }
+
+    /// The horizontal distance from obstacle i's centre the cone passes at [m].
+    double passing_distance(std::size_t i) const noexcept
+    {
+        return obstacles_[i].radius_m + s_.modes.passing_margin_m(s_.cone_margin);
     }
 
     std::vector<sensing::Obstacle> obstacles_;
@@ -424,6 +460,9 @@ private:
     std::vector<Seen> detections_;
     sensing::Feature reference_{};
     double side_sign_ = 1.0;
+    std::optional<int> side_obstacle_; ///< the obstacle the side was chosen for
+    std::vector<guidance::KeepOut> keep_out_;
+    double last_stop_t_ = std::numeric_limits<double>::quiet_NaN();
     SenseAndAvoidSummary sum_;
     double rejoin_t0_ = 0.0;
     Vec3 rejoin_offset_ned_ = Vec3::Zero();
