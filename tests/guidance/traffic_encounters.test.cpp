@@ -147,7 +147,10 @@ TEST_CASE("intruders from behind and from every quarter, climbing and descending
                 const double b = passing_bearing(start - own, vo, v, pass, side);
                 const Vec3 vown = velocity_for_bearing(start - own, b);
                 const double cpa = horizontal_cpa(start - own, vo - vown);
-                if (speed < 25.0 || q != 4) CHECK(cpa >= pass - 0.5);
+                CHECK(cpa >= pass - 0.5);
+                // The overtaker from astern is let by with a turn away from the own course, not a
+                // reversal towards it (measured: a 159 deg turn never finished, a collision).
+                if (q == 4) CHECK(std::abs(std::atan2(vown.y(), vown.x())) < mms::pi / 2);
             }
         }
     }

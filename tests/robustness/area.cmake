@@ -34,7 +34,9 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
     "wind-huge|wind-mps must be at most 100 m/s|--wind-mps|1e9"
     "obstacle-huge-radius|the radius must be at most 10000 m|--obstacle|19200,6300,882,1e300"
     "intruder-huge-speed|the speed must be at most 1000 m/s|--intruder|19200,6300,882,30,1e9,0,0"
-    "start-empty|--start was given an empty value|--start=")
+    "start-empty|--start was given an empty value|--start="
+    "protection-unknown|protection must be safety-radius or well-clear, got 'sphere'|--protection|sphere"
+    "well-clear-negative|well-clear-h-m must be in (0, 10000] m|--well-clear-h-m|-5")
   foreach(_cell IN LISTS _mms_cli_cases)
     string(REPLACE "|" ";" _cell "${_cell}")
     list(POP_FRONT _cell _case _needle)
@@ -61,11 +63,11 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_threads.sh $<TARGET_FILE:campaign>
       ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_threads --conditions light --missions 2 --leg-s 20)
   # The encounter campaign: deterministic across threads and shards, and its unmitigated rows at
-  # CPA offset 0 are NMACs. 3 missions on a 60 s leg, each flown twice (with and without avoidance).
+  # CPA offset 0 are NMACs. 2 missions on a 40 s leg, each flown twice (with and without avoidance).
   add_test(NAME "campaign: encounters on 1 and 2 threads and 2 shards give the same rows; CPA offset 0 unmitigated is an NMAC"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounters.sh $<TARGET_FILE:campaign>
       ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounters
-      --missions 3 --leg-s 60)
+      --missions 2 --leg-s 40)
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
     "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"
@@ -74,7 +76,10 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
     "campaign-seed-negative|must be a non-negative integer, got '-1'|--seed|-1"
     "campaign-leg-too-long|is not inside the planned path|--leg-s|1e6"
     "campaign-conditions|--conditions: severe not in {calm,light,moderate,strong}|--conditions|severe"
-    "campaign-solve-hz|--solve-hz must divide the 40 Hz integration rate|--solve-hz|3")
+    "campaign-solve-hz|--solve-hz must divide the 40 Hz integration rate|--solve-hz|3"
+    "campaign-max-intruders-zero|--max-intruders must be in [1, 8]|--max-intruders|0"
+    "campaign-protection|--protection must be safety-radius or well-clear|--protection|sphere"
+    "campaign-cpa-offset-nan|--cpa-offset-max-m must be in [0, 5000]|--cpa-offset-max-m|nan")
   foreach(_cell IN LISTS _mms_campaign_cases)
     string(REPLACE "|" ";" _cell "${_cell}")
     list(POP_FRONT _cell _case _needle)

@@ -242,6 +242,11 @@ inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_vel
             centre = std::atan2(vi.y(), vi.x());
         }
     }
+    // An intruder overtaking from behind puts the intercept heading aft of abeam: a scan from
+    // there returned a near reversal (159 deg, measured) that the aircraft never finished before
+    // it was hit. From the own course a small turn away already lets the faster intruder by.
+    const double course = std::atan2(own_velocity_ned.y(), own_velocity_ned.x());
+    if (std::abs(angle_diff(centre, course)) > 0.5 * pi) centre = course;
     const auto bearing_at = [&](double delta) { return angle_diff(los, centre - side * delta); };
     for (const KeepOut& k : others)
         MMS_CHECK(k.relative_ned.allFinite() && k.velocity_ned.allFinite() && k.pass_m > 0.0 && !std::isnan(k.horizon_s),

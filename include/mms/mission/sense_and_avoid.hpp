@@ -33,6 +33,7 @@
 #include "mms/mission/flight_log.hpp"
 #include "mms/sensing/detection.hpp"
 #include "mms/terrain/elevation_grid.hpp"
+#include "mms/terrain/segment_query.hpp"
 
 namespace mms::mission {
 
@@ -110,6 +111,12 @@ struct SenseAndAvoidSettings {
     double rejoin_time_constant_s = 8.0;
     /// How each obstacle's encounter is judged (NMAC, well clear; SenseAndAvoidSummary::encounters).
     EncounterThresholds encounter{};
+    /// The behind side is kept only if the straight line along its heading clears the terrain by
+    /// terrain_side_margin_m over terrain_side_look_ahead_m (at the own altitude); else the other
+    /// side when it clears more. Why: an intruder from over the valley wall, passed behind, turned
+    /// the aircraft into the wall (two intruders in sequence, measured: terrain contact at 157 s).
+    /// 0: no terrain test.
+    double terrain_side_look_ahead_m = 1000.0, terrain_side_margin_m = 100.0;
 
     void validate() const
     {
@@ -121,6 +128,10 @@ struct SenseAndAvoidSettings {
                   "sense & avoid: tracking_scale_avoiding must be finite and >= 0, got ", tracking_scale_avoiding);
         MMS_CHECK(std::isfinite(rejoin_time_constant_s) && rejoin_time_constant_s >= 0.0,
                   "sense & avoid: rejoin_time_constant_s must be finite and >= 0, got ", rejoin_time_constant_s);
+        MMS_CHECK(std::isfinite(terrain_side_look_ahead_m) && terrain_side_look_ahead_m >= 0.0 &&
+                      std::isfinite(terrain_side_margin_m) && terrain_side_margin_m >= 0.0,
+                  "sense & avoid: terrain_side_look_ahead_m and terrain_side_margin_m must be finite and >= 0, got ",
+                  terrain_side_look_ahead_m, ", ", terrain_side_margin_m);
         MMS_CHECK(std::isfinite(cone_margin) && cone_margin >= 1.0,
                   "sense & avoid: cone_margin must be finite and >= 1, got ", cone_margin);
         control::FeatureTerm probe;
@@ -417,12 +428,27 @@ private:
             const guidance::PassingSide p = guidance::choose_passing_side(
                 act.estimate.relative_ned, act.estimate.velocity_ned, own.velocity_ned(), rc);
             side_sign_ = p.side;
+            const double own_turn = p.side > 0.0 ? p.turn_starboard_rad : p.turn_port_rad;
+            const double other_turn = p.side > 0.0 ? p.turn_port_rad : p.turn_starboard_rad;
+            const double own_clear = terrain_clearance_ahead(own, own_turn);
+            std::string terrain_why;
+            if (own_clear < s_.terrain_side_margin_m) {
+                const double other_clear = terrain_clearance_ahead(own, other_turn);
+                if (other_clear > own_clear) {
+                    side_sign_ = -p.side;
+                    terrain_why = mms::detail::concat("; the other side: terrain ",
+                                                      guidance::detail::one_decimal(own_clear), " m below the heading ",
+                                                      "behind it, ", guidance::detail::one_decimal(other_clear),
+                                                      " m on this side");
+                }
+            }
             why = mms::detail::concat(p.side < 0.0 ? "behind it: " : "", "moving ",
                                       guidance::detail::one_decimal(p.across_mps),
                                       " m/s across the line of sight; heading change ",
                                       guidance::detail::one_decimal(rad_to_deg(p.turn_starboard_rad)),
                                       " deg keeping it to starboard, ",
-                                      guidance::detail::one_decimal(rad_to_deg(p.turn_port_rad)), " deg to port");
+                                      guidance::detail::one_decimal(rad_to_deg(p.turn_port_rad)), " deg to port",
+                                      terrain_why);
         }
         return mms::detail::concat("; pass with it to ", side_sign_ > 0.0 ? "starboard" : "port", " (", why, ")");
     }
@@ -443,6 +469,22 @@ private:
                                                         own.velocity_ned(), passing_distance(act.index), side_sign_,
                                                         keep_out_);
         }
+    }
+
+    /// The lowest terrain clearance of the level line from the aircraft along its course turned
+    /// by `turn` [m], over terrain_side_look_ahead_m (cut at the grid's edge); infinity without
+    /// terrain or look-ahead.
+    double terrain_clearance_ahead(const sensing::OwnShip& own, double turn) const
+    {
+        if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0) return std::numeric_limits<double>::infinity();
+        const Vec3 a = own.position_local();
+        if (!terrain_->contains(a.x(), a.y())) return std::numeric_limits<double>::infinity();
+        const Vec3 v = own.velocity_ned();
+        const double h = std::atan2(v.y(), v.x()) + turn;
+        const Vec3 dir(std::cos(h), std::sin(h), 0.0);
+        double len = s_.terrain_side_look_ahead_m;
+        while (len > 1.0 && !terrain_->contains((a + len * dir).x(), (a + len * dir).y())) len *= 0.5;
+        return terrain::min_clearance_along(*terrain_, a, a + len * dir);
     }
 
     /// The horizontal distance from obstacle i's centre the cone passes at [m].
