@@ -451,12 +451,10 @@ int run_campaign(const Options& o)
     return examples::exit_ok;
 }
 
-/// --replay I: mission I alone, with the mission program's outputs (for scripts/plot.py).
-int run_replay(const Options& o)
+/// A replayed mission's files in the mission program's layout (for scripts/plot.py); returns the folder.
+fs::path write_flight_files(const std::string& out, const Leg& leg, const Flown& f)
 {
-    const Leg leg = make_leg(o);
-    const Flown f = fly_one(leg, o, *o.replay, Dispersions{});
-    const fs::path dir = examples::prepare_output_dir(o.out);
+    const fs::path dir = examples::prepare_output_dir(out);
     std::vector<io::ObstacleRecord> obs;
     for (const auto& b : f.scenario.obstacles) obs.push_back({b.id, b.position_m, b.radius_m, b.velocity_mps});
     io::write_path_csv(dir / "path.csv", leg.path);
@@ -465,6 +463,15 @@ int run_replay(const Options& o)
     io::write_obstacles_csv(dir / "obstacles.csv", obs);
     io::write_trajectory_csv(dir / "trajectory.csv", f.flight.log);
     io::write_events_csv(dir / "events.csv", f.flight.log.events);
+    return dir;
+}
+
+/// --replay I: mission I alone, with the mission program's outputs (for scripts/plot.py).
+int run_replay(const Options& o)
+{
+    const Leg leg = make_leg(o);
+    const Flown f = fly_one(leg, o, *o.replay, Dispersions{});
+    const fs::path dir = write_flight_files(o.out, leg, f);
     Options one = o;
     one.missions = 1;
     io::Json j = summary_from_lines({csv_line(f.row, o.conditions)}, one, "");
@@ -826,15 +833,7 @@ int run_encounter_replay(const Options& o)
     const Leg leg = make_leg(o);
     Flown f;
     const EncounterMission m = fly_encounters(leg, o, *o.replay, &f);
-    const fs::path dir = examples::prepare_output_dir(o.out);
-    std::vector<io::ObstacleRecord> obs;
-    for (const auto& b : f.scenario.obstacles) obs.push_back({b.id, b.position_m, b.radius_m, b.velocity_mps});
-    io::write_path_csv(dir / "path.csv", leg.path);
-    io::write_path_csv(dir / "path_dense.csv", leg.path, std::nullopt, true);
-    io::write_terrain_csv(dir / "terrain.csv", leg.scenario.grid);
-    io::write_obstacles_csv(dir / "obstacles.csv", obs);
-    io::write_trajectory_csv(dir / "trajectory.csv", f.flight.log);
-    io::write_events_csv(dir / "events.csv", f.flight.log.events);
+    const fs::path dir = write_flight_files(o.out, leg, f);
     const std::vector<std::string> lines = encounter_lines(m);
     Options one = o;
     one.missions = 1;
