@@ -29,9 +29,11 @@
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/guidance/avoidance_modes.hpp"
+#include "mms/mission/encounter_metrics.hpp"
 #include "mms/mission/flight_log.hpp"
 #include "mms/sensing/detection.hpp"
 #include "mms/terrain/elevation_grid.hpp"
+#include "mms/terrain/segment_query.hpp"
 
 namespace mms::mission {
 
@@ -107,9 +109,18 @@ struct SenseAndAvoidSettings {
     /// one huge position error and weaves across the path (measured on the Aerosonde); a glide
     /// keeps the error small. tau = 8 s brings a 200 m offset under 10 m in ~24 s.
     double rejoin_time_constant_s = 8.0;
+    /// How each obstacle's encounter is judged (NMAC, well clear; SenseAndAvoidSummary::encounters).
+    EncounterThresholds encounter{};
+    /// The behind side is kept only if the straight line along its heading clears the terrain by
+    /// terrain_side_margin_m over terrain_side_look_ahead_m (at the own altitude); else the other
+    /// side when it clears more. Why: an intruder from over the valley wall, passed behind, turned
+    /// the aircraft into the wall (two intruders in sequence, measured: terrain contact at 157 s).
+    /// 0: no terrain test.
+    double terrain_side_look_ahead_m = 1000.0, terrain_side_margin_m = 100.0;
 
     void validate() const
     {
+        encounter.validate();
         sensor.validate();
         range.validate();
         modes.validate();
@@ -117,6 +128,10 @@ struct SenseAndAvoidSettings {
                   "sense & avoid: tracking_scale_avoiding must be finite and >= 0, got ", tracking_scale_avoiding);
         MMS_CHECK(std::isfinite(rejoin_time_constant_s) && rejoin_time_constant_s >= 0.0,
                   "sense & avoid: rejoin_time_constant_s must be finite and >= 0, got ", rejoin_time_constant_s);
+        MMS_CHECK(std::isfinite(terrain_side_look_ahead_m) && terrain_side_look_ahead_m >= 0.0 &&
+                      std::isfinite(terrain_side_margin_m) && terrain_side_margin_m >= 0.0,
+                  "sense & avoid: terrain_side_look_ahead_m and terrain_side_margin_m must be finite and >= 0, got ",
+                  terrain_side_look_ahead_m, ", ", terrain_side_margin_m);
         MMS_CHECK(std::isfinite(cone_margin) && cone_margin >= 1.0,
                   "sense & avoid: cone_margin must be finite and >= 1, got ", cone_margin);
         control::FeatureTerm probe;
@@ -140,6 +155,9 @@ struct SenseAndAvoidSummary {
     /// Feature error norm [rad] at each solve while avoiding (t, error), as the term weighs it
     /// (one-sided under the cone policy): the paper's Fig. 10.
     std::vector<std::pair<double, double>> avoiding_feature_error;
+    /// Per obstacle, in the order given: the closest approach, NMAC and loss of well clear (true
+    /// state, every integration step).
+    std::vector<EncounterRecord> encounters;
 };
 
 /// The supervisor. `obstacles` in the local frame; `terrain` (optional) occludes the camera.
@@ -153,6 +171,7 @@ public:
         for (const auto& o : obstacles_) o.validate();
         seen_.assign(obstacles_.size(), false);
         reference_ = s_.reference;
+        for (const auto& o : obstacles_) sum_.encounters.push_back({.obstacle_id = o.id});
     }
 
     [[nodiscard]] guidance::AvoidanceMode mode() const noexcept { return logic_.mode(); }
@@ -203,6 +222,15 @@ public:
         std::string side_reason;
         if (to == guidance::AvoidanceMode::avoiding && from != guidance::AvoidanceMode::avoiding)
             if (const Seen* act = active_seen()) side_reason = choose_side(*act, own);
+        // A more urgent obstacle took over: its side is chosen afresh (the last one's side can
+        // be the wrong one for it), once, and logged.
+        if (to == guidance::AvoidanceMode::avoiding && from == guidance::AvoidanceMode::avoiding &&
+            logic_.active_obstacle() != side_obstacle_)
+            if (const Seen* act = active_seen())
+                ctx.events.add(ctx.t_s, "mode",
+                               mms::detail::concat("avoiding: obstacle ", obstacles_[act->index].id,
+                                                   " is now the most urgent", choose_side(*act, own)));
+        if (to != guidance::AvoidanceMode::avoiding) side_obstacle_.reset();
         for (std::size_t k = before; k < logic_.transitions().size(); ++k) {
             guidance::ModeTransition tr = logic_.transitions()[k];
             if (tr.to == guidance::AvoidanceMode::avoiding && !side_reason.empty()) tr.reason += side_reason;
@@ -252,8 +280,13 @@ public:
     std::optional<std::string> stop(const View& v)
     {
         const Vec3 cg = v.flight.position_ned;
-        for (const auto& ob : obstacles_) {
-            const double sep = (ned_from_local(ob.position_at(v.t_s)) - cg).norm() - ob.radius_m;
+        const double dt = std::isfinite(last_stop_t_) ? v.t_s - last_stop_t_ : 0.0;
+        last_stop_t_ = v.t_s;
+        for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+            const sensing::Obstacle& ob = obstacles_[i];
+            const Vec3 rel = ned_from_local(ob.position_at(v.t_s)) - cg;
+            sum_.encounters[i].add(v.t_s, dt, rel, s_.encounter);
+            const double sep = rel.norm() - ob.radius_m;
             if (sep < sum_.min_separation_m) {
                 sum_.min_separation_m = sep;
                 sum_.min_separation_obstacle = ob.id;
@@ -383,6 +416,7 @@ private:
     /// returns the clause for the mode event's reason.
     std::string choose_side(const Seen& act, const sensing::OwnShip& own)
     {
+        side_obstacle_ = obstacles_[act.index].id;
         side_sign_ = s_.reference.zeta < 0.0 ? -1.0 : 1.0;
         std::string why = "the configured side";
         // An obstacle within ~0.6 deg of the nose counts as starboard (the paper's side).
@@ -390,16 +424,31 @@ private:
             side_sign_ = act.detection.feature.zeta < -1e-2 ? -1.0 : 1.0;
             why = "the side it is seen on";
         } else if (s_.side == AvoidanceSide::behind) {
-            const double rc = obstacles_[act.index].radius_m + s_.cone_margin * s_.modes.safety_radius_m;
+            const double rc = passing_distance(act.index);
             const guidance::PassingSide p = guidance::choose_passing_side(
                 act.estimate.relative_ned, act.estimate.velocity_ned, own.velocity_ned(), rc);
             side_sign_ = p.side;
+            const double own_turn = p.side > 0.0 ? p.turn_starboard_rad : p.turn_port_rad;
+            const double other_turn = p.side > 0.0 ? p.turn_port_rad : p.turn_starboard_rad;
+            const double own_clear = terrain_clearance_ahead(own, own_turn);
+            std::string terrain_why;
+            if (own_clear < s_.terrain_side_margin_m) {
+                const double other_clear = terrain_clearance_ahead(own, other_turn);
+                if (other_clear > own_clear) {
+                    side_sign_ = -p.side;
+                    terrain_why = mms::detail::concat("; the other side: terrain ",
+                                                      guidance::detail::one_decimal(own_clear), " m below the heading ",
+                                                      "behind it, ", guidance::detail::one_decimal(other_clear),
+                                                      " m on this side");
+                }
+            }
             why = mms::detail::concat(p.side < 0.0 ? "behind it: " : "", "moving ",
                                       guidance::detail::one_decimal(p.across_mps),
                                       " m/s across the line of sight; heading change ",
                                       guidance::detail::one_decimal(rad_to_deg(p.turn_starboard_rad)),
                                       " deg keeping it to starboard, ",
-                                      guidance::detail::one_decimal(rad_to_deg(p.turn_port_rad)), " deg to port");
+                                      guidance::detail::one_decimal(rad_to_deg(p.turn_port_rad)), " deg to port",
+                                      terrain_why);
         }
         return mms::detail::concat("; pass with it to ", side_sign_ > 0.0 ? "starboard" : "port", " (", why, ")");
     }
@@ -409,10 +458,39 @@ private:
         reference_ = s_.reference;
         reference_.zeta = side_sign_ * std::abs(s_.reference.zeta);
         if (s_.reference_policy == FeatureReferencePolicy::safety_cone) {
-            const double rc = obstacles_[act.index].radius_m + s_.cone_margin * s_.modes.safety_radius_m;
+            // The heading passes the most urgent obstacle and, where one exists on this side, every
+            // other detected one too (several intruders at once).
+            keep_out_.clear();
+            for (const Seen& o : detections_)
+                if (o.index != act.index)
+                    keep_out_.push_back({o.estimate.relative_ned, o.estimate.velocity_ned, passing_distance(o.index),
+                                         s_.modes.look_ahead_s});
             reference_.zeta = guidance::passing_bearing(act.estimate.relative_ned, act.estimate.velocity_ned,
-                                                        own.velocity_ned(), rc, side_sign_);
+                                                        own.velocity_ned(), passing_distance(act.index), side_sign_,
+                                                        keep_out_);
         }
+    }
+
+    /// The lowest terrain clearance of the level line from the aircraft along its course turned
+    /// by `turn` [m], over terrain_side_look_ahead_m (cut at the grid's edge); infinity without
+    /// terrain or look-ahead.
+    double terrain_clearance_ahead(const sensing::OwnShip& own, double turn) const
+    {
+        if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0) return std::numeric_limits<double>::infinity();
+        const Vec3 a = own.position_local();
+        if (!terrain_->contains(a.x(), a.y())) return std::numeric_limits<double>::infinity();
+        const Vec3 v = own.velocity_ned();
+        const double h = std::atan2(v.y(), v.x()) + turn;
+        const Vec3 dir(std::cos(h), std::sin(h), 0.0);
+        double len = s_.terrain_side_look_ahead_m;
+        while (len > 1.0 && !terrain_->contains((a + len * dir).x(), (a + len * dir).y())) len *= 0.5;
+        return terrain::min_clearance_along(*terrain_, a, a + len * dir);
+    }
+
+    /// The horizontal distance from obstacle i's centre the cone passes at [m].
+    double passing_distance(std::size_t i) const noexcept
+    {
+        return obstacles_[i].radius_m + s_.modes.passing_margin_m(s_.cone_margin);
     }
 
     std::vector<sensing::Obstacle> obstacles_;
@@ -424,6 +502,9 @@ private:
     std::vector<Seen> detections_;
     sensing::Feature reference_{};
     double side_sign_ = 1.0;
+    std::optional<int> side_obstacle_; ///< the obstacle the side was chosen for
+    std::vector<guidance::KeepOut> keep_out_;
+    double last_stop_t_ = std::numeric_limits<double>::quiet_NaN();
     SenseAndAvoidSummary sum_;
     double rejoin_t0_ = 0.0;
     Vec3 rejoin_offset_ned_ = Vec3::Zero();
