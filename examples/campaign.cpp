@@ -402,20 +402,29 @@ io::Json summary_from_lines(const std::vector<std::string>& lines, const Options
 }
 
 /// Writes campaign.csv and summary.json (summary last) through temporary names.
+/// A shard's outputs, each written whole under a .partial name and then renamed: the table
+/// `csv_name` (header + lines), then summary.json (what campaign_merge.py takes for a finished
+/// shard), so an interrupted shard leaves neither half a table nor a summary without one.
+void write_shard_outputs(const fs::path& dir, const std::string& csv_name, const char* header,
+                         const std::vector<std::string>& lines, const io::Json& summary)
+{
+    {
+        std::ofstream csv(dir / (csv_name + ".partial"), std::ios::binary);
+        csv << header << '\n';
+        for (const auto& l : lines) csv << l << '\n';
+        MMS_CHECK(csv.good(), "cannot write ", (dir / csv_name).string());
+    }
+    fs::rename(dir / (csv_name + ".partial"), dir / csv_name);
+    io::write_json(dir / "summary.json.partial", summary);
+    fs::rename(dir / "summary.json.partial", dir / "summary.json");
+}
+
 void write_campaign(const fs::path& dir, const std::vector<Row>& rows, const Options& o)
 {
     examples::prepare_output_dir(dir);
     std::vector<std::string> lines;
     for (const auto& r : rows) lines.push_back(csv_line(r, o.conditions));
-    {
-        std::ofstream csv(dir / "campaign.csv.partial", std::ios::binary);
-        csv << csv_header << '\n';
-        for (const auto& l : lines) csv << l << '\n';
-        MMS_CHECK(csv.good(), "cannot write ", (dir / "campaign.csv").string());
-    }
-    fs::rename(dir / "campaign.csv.partial", dir / "campaign.csv");
-    io::write_json(dir / "summary.json.partial", summary_from_lines(lines, o, o.shard));
-    fs::rename(dir / "summary.json.partial", dir / "summary.json");
+    write_shard_outputs(dir, "campaign.csv", csv_header, lines, summary_from_lines(lines, o, o.shard));
 }
 
 /// --shard "i/n" into the [begin, end) of the missions (contiguous slices, 1-based i).
@@ -792,15 +801,8 @@ void write_encounters(const fs::path& dir, const std::vector<EncounterMission>& 
     std::vector<std::string> lines;
     for (const auto& m : ms)
         for (auto& l : encounter_lines(m)) lines.push_back(std::move(l));
-    {
-        std::ofstream csv(dir / "encounters.csv.partial", std::ios::binary);
-        csv << encounter_csv_header << '\n';
-        for (const auto& l : lines) csv << l << '\n';
-        MMS_CHECK(csv.good(), "cannot write ", (dir / "encounters.csv").string());
-    }
-    fs::rename(dir / "encounters.csv.partial", dir / "encounters.csv");
-    io::write_json(dir / "summary.json.partial", encounter_summary_from_lines(lines, o, o.shard));
-    fs::rename(dir / "summary.json.partial", dir / "summary.json");
+    write_shard_outputs(dir, "encounters.csv", encounter_csv_header, lines,
+                        encounter_summary_from_lines(lines, o, o.shard));
 }
 
 int run_encounter_campaign(const Options& o)
