@@ -5,8 +5,9 @@
 # matches what the programs call (they would compile their own copy again).
 # -DNM=... -DOBJECTS=... -DLIBRARY=...
 set(_symbols
-  "mms::dynamics::FixedWing<mms::dynamics::PistonPropeller>::derive_lanes<false, false>"
-  "mms::dynamics::FixedWing<mms::dynamics::PistonPropeller>::rk4_lanes<false, false>"
+  "mms::dynamics::lanes::sse2::Kernels<mms::dynamics::FixedWing<mms::dynamics::PistonPropeller> >::derive_lanes<false, false>"
+  "mms::dynamics::lanes::avx2::Kernels<mms::dynamics::FixedWing<mms::dynamics::PistonPropeller> >::rk4_lanes<false, false>"
+  "mms::dynamics::lanes::avx512::Kernels<mms::dynamics::FixedWing<mms::dynamics::PistonPropeller> >::rk4_lanes<false, false>"
   "mms::dynamics::TrimResult<mms::dynamics::FixedWing<mms::dynamics::PistonPropeller> > mms::dynamics::trim<"
   "::score_as<false>("
   "mms::optim::GeneticAlgorithm<mms::optim::SbxPolynomial>::minimize<mms::optim::BatchObjectiveRef&>")
