@@ -117,3 +117,17 @@ endif()
 # The include direction of include/mms against the table in docs/ARCHITECTURE.md (a script: no build).
 add_test(NAME "robustness: include direction of include/mms follows docs/ARCHITECTURE.md"
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/include_direction.py ${PROJECT_SOURCE_DIR})
+
+# Determinism across compilers: in the clang configuration, its mission program and the release
+# (g++) tree's, run with the same seed, write the same trajectory byte for byte (the default
+# mission, avoidance included, 383 s: measured identical on 7678 rows). The same lane ISA runs in
+# both (chosen from the CPU); across ISAs results agree to ~1e-12 only (README, MMS_ISA).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+  set(MMS_REFERENCE_MISSION ${PROJECT_SOURCE_DIR}/build/release/examples/mission CACHE FILEPATH
+    "the g++ (release preset) mission program the clang build's must match")
+  set(_name "robustness: mission built by g++ and by clang writes the same trajectory for the same seed")
+  add_test(NAME "${_name}"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cross_compiler_replay.sh ${MMS_REFERENCE_MISSION}
+      $<TARGET_FILE:mission> ${CMAKE_CURRENT_BINARY_DIR}/out/cross_compiler_replay)
+  set_tests_properties("${_name}" PROPERTIES SKIP_RETURN_CODE 77)
+endif()
