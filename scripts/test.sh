@@ -80,7 +80,7 @@ report() {
     # v5 lines: start_ms end_ms mtime output hash; a rebuilt output appears again, keep the last.
     tail -n +"$((lines + 1))" "$dir/.ninja_log" | awk -v d="$dir" -F'\t' \
       'NF >= 4 && $4 ~ /\.o$/ { t[$4] = $2 - $1 } END { for (o in t) printf "%d\t%s\t%s\n", t[o], d, o }'
-  done | sort -rn | head -n 10 >"$logs/slowest-compiles.txt"
+  done | sort -rn | awk 'NR <= 10' >"$logs/slowest-compiles.txt" # not head: its early exit is SIGPIPE to sort, fatal under pipefail
   if [ -s "$logs/slowest-compiles.txt" ]; then
     echo "== ten slowest compiles of this run (.ninja_log)"
     awk -F'\t' '{ d = $2; sub(/^.*\//, "", d); o = $3; sub(/^.*CMakeFiles\//, "", o); sub(/\.dir\//, ": ", o)
