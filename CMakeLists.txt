@@ -99,7 +99,8 @@ endif()
 if(MMS_BUILD_TESTS AND MMS_BUILD_EXAMPLES AND MMS_EXTERN_TEMPLATES AND TARGET mission)
   add_test(NAME "build: the programs call the heavy specializations compiled once in mms_instances"
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:mission>"
-      -DLIBRARY=$<TARGET_FILE:mms_instances> -P ${PROJECT_SOURCE_DIR}/src/instances/check_extern.cmake)
+      -DLIBRARY=$<TARGET_FILE:mms_instances> -DPROCESSOR=${CMAKE_SYSTEM_PROCESSOR}
+      -P ${PROJECT_SOURCE_DIR}/src/instances/check_extern.cmake)
 endif()
 
 if(MMS_INSTALL)
