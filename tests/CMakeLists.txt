@@ -7,6 +7,10 @@ include(Catch)
 add_library(mms_catch_main STATIC main.cpp)
 target_link_libraries(mms_catch_main PUBLIC Catch2::Catch2)
 target_compile_features(mms_catch_main PUBLIC cxx_std_20)
+# Catch2's own runner is not what the sanitizer stages check: compiled uninstrumented (the tests'
+# objects, which hold every mms instantiation, stay instrumented) it builds in a third of the
+# time under ASan+UBSan (34 -> 11 core-seconds) and TSan. A no-op where nothing is sanitized.
+target_compile_options(mms_catch_main PRIVATE -fno-sanitize=all)
 
 # mms_unity_sources(out area sources...): with MMS_UNITY_TESTS (default ON) an area's files are
 # compiled as two unity translation units (both cores busy), else one object per file. The test
