@@ -87,10 +87,16 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
       ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_threads --conditions light --missions 2 --leg-s 20 --solve-hz 1)
   # The encounter campaign: deterministic across threads and shards, and its unmitigated rows at
   # CPA offset 0 are NMACs. 2 missions on a 40 s leg, each flown twice (with and without avoidance).
-  add_test(NAME "campaign: encounters on 1 and 2 threads and 2 shards give the same rows; CPA offset 0 unmitigated is an NMAC"
+  # Two tests: the threaded part is named "campaign:" (the TSan stage runs it), the shards and
+  # offset-0 part, single-threaded, runs in the other stages only.
+  add_test(NAME "campaign: encounters on 1 and 2 threads give the same rows"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounters.sh $<TARGET_FILE:campaign>
-      ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounters
-      --missions 2 --leg-s 40 --solve-hz 1)
+      ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounters_threads
+      threads --missions 2 --leg-s 40 --solve-hz 1)
+  add_test(NAME "robustness: encounter campaign in 2 shards merged == one run; CPA offset 0 unmitigated is an NMAC"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounters.sh $<TARGET_FILE:campaign>
+      ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounters_shards
+      shards --missions 2 --leg-s 40 --solve-hz 1)
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
     "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"
