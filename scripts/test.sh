@@ -7,7 +7,7 @@
 #   3. clang++ build (-Werror) + ctest, its test_dynamics at -march=native (the batch lanes at this
 #      CPU's width, 8 under AVX-512; the g++ builds test the 2-lane SSE2 form)
 #   3b. TSan build of the threaded tests + ctest
-#   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30)
+#   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30), MMS_JOBS of them at once
 #   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
 # Then a table of each stage's wall time and the ten slowest compiles of this run (from each build
 # folder's .ninja_log). `--stage NAME` (repeatable, or a comma list) runs only those stages:
@@ -153,21 +153,29 @@ if want tsan; then
   stage_end tsan
 fi
 
-# Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time.
+# Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time, MMS_JOBS of them at
+# once (each is single-threaded: run one after the other, they left a core idle for the stage).
 if want fuzz; then
   stage_begin
-  echo "== fuzz: ${fuzz_seconds}s per target"
+  echo "== fuzz: ${fuzz_seconds}s per target, $jobs at a time"
   run_quiet "$logs/fuzz-configure.log" cmake --preset fuzz
   mark_ninja build/fuzz
   run_quiet "$logs/fuzz-build.log" cmake --build --preset fuzz -j "$jobs"
+  fuzz_names=()
   for fz in build/fuzz/tests/fuzz/fuzz_*; do
     [ -x "$fz" ] || continue
     name=$(basename "$fz"); name=${name#fuzz_}
     work=build/fuzz/corpus-work/$name
-    rm -rf "$work"; mkdir -p "$work"
+    rm -rf "$work" "$work.rc"; mkdir -p "$work"
     [ -d "tests/fuzz/corpus/$name" ] && cp -r "tests/fuzz/corpus/$name/." "$work/"
-    if "$fz" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" \
-         >"$logs/fuzz-$name.log" 2>&1; then
+    while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
+    ( rc=0; "$fz" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" \
+        >"$logs/fuzz-$name.log" 2>&1 || rc=$?; echo "$rc" >"$work.rc" ) &
+    fuzz_names+=("$name")
+  done
+  wait
+  for name in "${fuzz_names[@]}"; do
+    if [ "$(cat "build/fuzz/corpus-work/$name.rc" 2>/dev/null)" = 0 ]; then
       passed=$((passed + 1))
       echo "   fuzz_$name: $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$logs/fuzz-$name.log" | grep -o '[0-9]*$') runs, no crash"
     else
