@@ -122,8 +122,9 @@ public:
     {
         const double v = settings_.speed_mps;
         const double gamma = climb_angle_of(c.w);
-        const double dchi = turn_rate_max_ * c.u * t;
-        if (!settings_.wind.calm()) return drifted(s, gamma, dchi, t);
+        const double rate = turn_rate_max_ * c.u;
+        if (!settings_.wind.calm()) return drifted(s, gamma, rate, t);
+        const double dchi = rate * t;
         const double chord = v * std::cos(gamma) * t * detail::sinc(0.5 * dchi);
         const double mid = s.chi + 0.5 * dchi;
         State n;
@@ -168,7 +169,7 @@ public:
 private:
     /// propagate() in wind: heading psi0 from the course (the crab angle), the air helix and the
     /// drift, the ground course and flight-path angle at the end.
-    State drifted(const State& s, double gamma, double dchi, double t) const noexcept
+    State drifted(const State& s, double gamma, double rate, double t) const noexcept
     {
         const double v = settings_.speed_mps, vh = v * std::cos(gamma), vz = v * std::sin(gamma);
         const WindField& field = settings_.wind;
@@ -176,7 +177,6 @@ private:
         // The crosswind (to the right of the course) the heading must cancel: vh sin(psi - chi) = -w_n.
         const double w_n = -w0.x() * std::sin(s.chi) + w0.y() * std::cos(s.chi);
         const double psi0 = s.chi - std::asin(w_n / vh);
-        const double rate = dchi / (t > 0.0 ? t : 1.0);
         // The air-mass displacement after tau (the still-air helix from psi0, horizontal part).
         auto air = [&](double tau, double& ax, double& ay) {
             const double turn = rate * tau;
@@ -214,7 +214,7 @@ private:
             }
             n.position = Vec3(s.position.x() + ax + dx, s.position.y() + ay + dy, s.position.z() + vz * t);
         }
-        const double psi1 = psi0 + dchi;
+        const double psi1 = psi0 + rate * t;
         const Vec3 w1 = field.at(n.position);
         const double gx = vh * std::cos(psi1) + w1.x(), gy = vh * std::sin(psi1) + w1.y();
         const double gh = std::hypot(gx, gy);
