@@ -1,6 +1,6 @@
 // bench_dynamics — derivative evaluations/s of the Aerosonde (one state, a batch of 48 = the
 // paper's GA population), and 40-step RK4 rollouts/s (the paper's 1 s horizon at 40 Hz, §5).
-// Floors: issue #5, one 40-step Aerosonde rollout < 20 us on one core; issue #13, the same inside
+// Floors: one 40-step Aerosonde rollout < 20 us on one core, and the same inside
 // a batch of 48 (BatchRollout/48, counter per_candidate_us) <= 2 us per candidate, next to the
 // scalar figure (ScalarRollout/48) and the arithmetic limit (PeakMulAdd/*: flops_per_s).
 // flops_per_derivative: executed floating-point operations per column of one derivative (one RK4

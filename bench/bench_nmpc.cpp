@@ -5,7 +5,7 @@
 // machine's; run with --benchmark_repetitions=50 for the median and p99 (the "p99" statistic).
 // Counters: generations and rollouts (evaluations) per solve, rollouts/s. NmpcSolve_PaperGA_Wind
 // is the same solve with a 5 m/s steady wind in the prediction model and the reference re-timed in
-// it (what every solve in wind does with the estimate; issue 30: within 10 % of the still-air solve).
+// it (what every solve in wind does with the estimate; docs/wind_matrix.md: within 10 % of the still-air solve).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Bad input (issue #5 checks): NaN/inf state or control elements, invalid parameters and trim
+// Bad input: NaN/inf state or control elements, invalid parameters and trim
 // targets throw mms::Error naming the element; out-of-bound controls are clamped (documented).
 #include <catch2/catch.hpp>
 

@@ -1,4 +1,4 @@
-// Integrators and rollouts (issue #5 checks): RK4 converges at 4th order on a smooth manoeuvre
+// Integrators and rollouts: RK4 converges at 4th order on a smooth manoeuvre
 // (error ratio ~16 when dt halves), Euler at 1st order (~2); rollout equals stepping, uses the
 // profile at the RK4 stage times, batches equal single steps, and nothing allocates (malloc
 // counted, so Eigen's heap use would be seen).
@@ -123,7 +123,7 @@ TEST_CASE("batch derivative and batch RK4 equal the single-state versions", "[dy
         u(idx::elevator, k) += rng.uniform(-0.1, 0.1);
     }
     derivative_batch(m, x, u, xd);
-    // The model's vectorised batch path equals the scalar one to a few ulp (issue 13: 1e-12 relative).
+    // The model's vectorised batch path equals the scalar one to a few ulp (1e-12 relative).
     for (int k = 0; k < n; ++k)
         CHECK((xd.col(k) - m.derivative(x.col(k), u.col(k))).cwiseAbs().maxCoeff() <=
               1e-12 * m.derivative(x.col(k), u.col(k)).cwiseAbs().maxCoeff());

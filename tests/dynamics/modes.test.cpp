@@ -1,4 +1,4 @@
-// Linearisation and modes (issue #5 checks): central-difference A, B recover a known linear
+// Linearisation and modes: central-difference A, B recover a known linear
 // model; the AeroSim and B&M modes at 25 m/s match the independent calculation of aerosonde.md
 // §5.2 (every figure within 5 %; no difference above 5 % to explain).
 #include <catch2/catch.hpp>
@@ -64,7 +64,7 @@ TEST_CASE("AeroSim Aerosonde modes at 25 m/s, 1000 m, 2 kg fuel", "[dynamics][li
     REQUIRE(modes.dutch_roll.found);
     REQUIRE(modes.roll.found);
     REQUIRE(modes.spiral.found);
-    // Issue #5 / aerosonde.md §5.2: SP 11.4 rad/s, 0.45 (calc 11.38, 0.445); phugoid (with the
+    // aerosonde.md §5.2: SP 11.4 rad/s, 0.45 (calc 11.38, 0.445); phugoid (with the
     // omega_p state) 0.53, 0.11 (calc 0.531 imag, 0.113); propeller -3.2 1/s (calc -3.22);
     // dutch roll 6.0, 0.21 (calc 5.96, 0.214); roll -19.9; spiral +0.053.
     CHECK(rel_diff(modes.short_period.natural_frequency, 11.38) < 0.05);

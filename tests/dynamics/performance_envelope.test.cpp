@@ -1,4 +1,4 @@
-// Performance envelope (issue 9 "Envelope" checks): every entry is a converged trim with the
+// Performance envelope: every entry is a converged trim with the
 // controls inside their bounds; one degree past a limit needs a control out of bounds; the
 // steepest climb agrees with the excess-thrust estimate sin(gamma) ~ (T - D) / W; the issue's
 // independent AeroSim Aerosonde figures; ceiling and turn radius; bad input.
@@ -147,7 +147,7 @@ TEST_CASE("envelope: steepest climb agrees with the excess-thrust estimate sin(g
 
 TEST_CASE("envelope: AeroSim Aerosonde against the issue's independent figures", "[dynamics][envelope]")
 {
-    // Issue 9: at 25 m/s full throttle the steepest steady climb is about 2.3 deg at 850 m,
+    // At 25 m/s full throttle the steepest steady climb is about 2.3 deg at 850 m,
     // 1.8 deg at 1100 m, 1.3 deg at 1400 m; at 2000 m level flight needs ~94 % throttle; idle cannot
     // hold a -4 deg descent; at 20 m/s the climb is about 4.6 deg at 850 m. Ours: 2.36, 1.78,
     // 1.23, 94.3 %, -3.95 / -3.80 / -3.64 deg, 4.80 deg (the 20 m/s gap: see the report).

@@ -1,4 +1,4 @@
-// The quaternion-attitude plant (issue #30 item 4): it flies as the Euler-angle FixedWing away
+// The quaternion-attitude plant: it flies as the Euler-angle FixedWing away
 // from the singularity (the same derivative to 1e-15; 10 s of RK4 to 1e-9), over the top from a
 // vertical climb where FixedWing throws, keeping |q| = 1; the attitude conversions round-trip; bad
 // input names the problem.

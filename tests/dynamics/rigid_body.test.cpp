@@ -1,4 +1,4 @@
-// Free-body sanity of the 6-DOF equations (issue #5 checks): zero forces keep the velocity,
+// Free-body sanity of the 6-DOF equations: zero forces keep the velocity,
 // torque-free rotation about a principal axis keeps |omega|, a tumbling body conserves kinetic
 // energy and |angular momentum|, and the Euler-angle and position kinematics match the DCM.
 #include <catch2/catch.hpp>

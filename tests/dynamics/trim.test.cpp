@@ -1,4 +1,4 @@
-// Trim (issue #5 checks): residual < 1e-6, the published Beard & McLain 2nd-ed. trim within 2 %,
+// Trim: residual < 1e-6, the published Beard & McLain 2nd-ed. trim within 2 %,
 // the AeroSim cross-check (aerosonde.md §5.2) within 5 %, turns and climbs that fly as asked,
 // and a trimmed state flown open loop for 30 s that stays within stated bounds.
 #include <catch2/catch.hpp>

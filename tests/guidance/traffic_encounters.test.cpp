@@ -50,7 +50,7 @@ TEST_CASE("two intruders at once: the heading passes the most urgent one and the
     const double alone = passing_bearing(r1, v1, v, pass, -1.0);
     const Vec3 vown_alone = velocity_for_bearing(r1, alone);
     const Vec3 r2 = 40.0 * (vown_alone - v2);
-    REQUIRE(horizontal_cpa(r2, v2 - vown_alone) < pass); // the single-intruder heading is unsafe for #2
+    REQUIRE(horizontal_cpa(r2, v2 - vown_alone) < pass); // the single-intruder heading is unsafe for intruder 2
     const KeepOut other{r2, v2, pass, 90.0};
     const double both = passing_bearing(r1, v1, v, pass, -1.0, std::span<const KeepOut>(&other, 1));
     const Vec3 vown = velocity_for_bearing(r1, both);
@@ -70,13 +70,13 @@ TEST_CASE("two intruders in sequence: the most urgent is avoided first, then the
 {
     AvoidanceModeLogic logic;
     const Vec3 v(25, 0, 0);
-    // #1 head-on (CPA in 1500 / 45 = 33 s), #2 crossing later (CPA ~ 60 s).
+    // Intruder 1 head-on (CPA in 1500 / 45 = 33 s), intruder 2 crossing later (CPA ~ 60 s).
     const Vec3 own(0, 0, -1000);
     std::vector<Threat> th{traffic(own, v, {1500, 0, -1000}, {-20, 0, 0}, 1),
                            traffic(own, v, {1500, 1000, -1000}, {0, -1000.0 / 60.0, 0}, 2)};
     CHECK(logic.update(0.0, th, 0.0) == AvoidanceMode::avoiding);
     CHECK(logic.active_obstacle() == 1);
-    // #1 went by (behind, range opening); #2 still on a collision course: it takes over.
+    // Intruder 1 went by (behind, range opening); intruder 2 still on a collision course: it takes over.
     const Vec3 own2(900, -250, -1000);
     th = {traffic(own2, v, {1500 - 20 * 45.0, 0, -1000}, {-20, 0, 0}, 1),
           traffic(own2, v, {1500, 1000 - 45 * 1000.0 / 60.0, -1000}, {0, -1000.0 / 60.0, 0}, 2)};

@@ -2,7 +2,7 @@
 // settings (T_p = T_c = 1 s, 1 Hz, 40 Hz, slopes +-1): a straight level path flown from trim stays
 // within 1 m for 30 s, the flight log is bit-identical with 1 and 2 threads, at 10 Hz the
 // receding weight set flies a turn reversal far closer than the damped 1 Hz set, and in a 5 m/s
-// crosswind the default rate's preset holds that reversal (issue 30).
+// crosswind the default rate's preset holds that reversal (docs/wind_matrix.md).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -148,7 +148,7 @@ TEST_CASE("closed loop (Aerosonde): at 10 Hz the receding preset flies a turn re
     INFO("RMS 3-D damped " << damped.summary.rms_3d_m << " m, receding " << receding.summary.rms_3d_m << " m");
     // The damped set holds the roll rate near zero, so it rolls into the reversal late.
     CHECK(receding.summary.rms_3d_m < 0.5 * damped.summary.rms_3d_m);
-    CHECK(receding.summary.rms_3d_m < 2.5); // measured: 0.93 m (damped: 5.63 m; 1.37 m before issue 30's receding set)
+    CHECK(receding.summary.rms_3d_m < 2.5); // measured: 0.93 m (damped: 5.63 m; 1.37 m before the receding set, docs/wind_matrix.md)
     CHECK(receding.summary.mean_abs_beta_rad < deg_to_rad(0.5));
 }
 
@@ -163,7 +163,7 @@ TEST_CASE("closed loop (Aerosonde): in a 5 m/s crosswind the default rate's pres
     const double hz = default_solve_hz;
     REQUIRE(hz >= AerosondeTrackingWeights::receding_solve_hz);
     const auto now = fly_s_turn(tr, AerosondeTrackingWeights::for_solve_rate(hz), hz, wind);
-    // What the default flew before issue 30's change: the paper's 1 Hz with the damped set.
+    // What the default flew before the receding set (docs/wind_matrix.md): the paper's 1 Hz with the damped set.
     const auto paper = fly_s_turn(tr, AerosondeTrackingWeights::for_solve_rate(paper_solve_hz), paper_solve_hz, wind);
     // The earlier receding set at the same rate: roll rate free to 0.3 rad/s only, NED weights.
     auto earlier = AerosondeTrackingWeights::for_solve_rate(hz);

@@ -1,4 +1,4 @@
-// Wind-aware planning (issue 35 item 3): the kinematic model drifted by a forecast wind, ground
+// Wind-aware planning (docs/planning.md, wind-aware planning): the kinematic model drifted by a forecast wind, ground
 // times, the heuristic's bound in wind, the verifier's drifted limits. Hand-derived expectations
 // in the comments: V airspeed, W wind speed, R the air-mass turn radius, omega = V / R.
 #include <catch2/catch.hpp>

@@ -130,6 +130,11 @@ endif()
 add_test(NAME "robustness: include direction of include/mms follows docs/ARCHITECTURE.md"
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/include_direction.py ${PROJECT_SOURCE_DIR})
 
+# No issue numbers in the code (a script: no build): comments cite the doc that holds the fact;
+# the self-test first proves each form ("issue 30", "Issue #5", "#34") is caught.
+add_test(NAME "robustness: no issue numbers in the code, comments cite docs/"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/no_issue_numbers.py --self-test ${PROJECT_SOURCE_DIR})
+
 # The C++ against .clang-format (scripts/format_check.sh: clang-format-14; skips where it is
 # absent, fails so under CI=true). The self-test: a misformatted file fails by name, --fix
 # formats it. The tree itself is not checked yet: clang-format 14 cannot keep the concepts'

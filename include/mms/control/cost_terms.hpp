@@ -241,7 +241,7 @@ enum class PositionAxes : int {
 /// estimate (re-timed from the estimated ground speed), so an along-track error is a clock error
 /// more than a tracking one, while the across-track error is the distance to the path's tangent
 /// at the reference point whatever the timing; weighing them apart lets the across-track weight
-/// grow without the NMPC chasing the clock (measured: issue 30, docs/wind_matrix.md).
+/// grow without the NMPC chasing the clock (measured: docs/wind_matrix.md).
 struct PositionTracking {
     Vec3 weight = Vec3(1.0, 1.0, 1.0);
     PositionAxes axes = PositionAxes::ned;

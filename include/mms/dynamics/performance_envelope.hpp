@@ -1,5 +1,5 @@
 // mms/dynamics/performance_envelope.hpp — what the aircraft can fly in steady state, so the planner
-// asks only for that (issue 9 "flyable plans"; the gamma_max and R of the paper's eq. 1): at each
+// asks only for that (flyable plans: the gamma_max and R of the paper's eq. 1): at each
 // airspeed and altitude the steepest steady climb and descent with every control inside its bound
 // (eq. 12), the ceiling, and the minimum radius of a steady coordinated turn at a bank limit.
 //

@@ -5,7 +5,7 @@
 // local frame (x north, y east, z up) becomes the aircraft's NED frame (ned_from_local).
 //
 // The planner's times are ground times in the wind it planned with (still air by default; a
-// wind-aware plan's waypoints carry their forecast wind, issue 35). In another wind they cannot be
+// wind-aware plan's waypoints carry their forecast wind, docs/planning.md). In another wind they cannot be
 // kept: the reference is then re-timed by the ground speed the wind allows along the path at the
 // planned airspeed (the wind triangle, ground_speed_in_wind) over the plan's ground speed, so it
 // follows the aircraft's progress and a tailwind does not ask for a slower airspeed nor a

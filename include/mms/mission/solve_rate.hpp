@@ -1,6 +1,6 @@
 // mms/mission/solve_rate.hpp — the NMPC's solve rates by name, the one place every program takes
 // its default from (tracking_task, mission and its JSON config, campaign): the paper's 1 Hz, and
-// the default chosen from measurement (issue 30 item 5: tracking quality against CPU per flown
+// the default chosen from measurement (tracking quality against CPU per flown
 // second at 1, 2, 5 and 10 Hz, docs/wind_matrix.md).
 #pragma once
 

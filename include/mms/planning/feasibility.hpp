@@ -14,7 +14,7 @@
 // envelope. The terrain is a grid or a terrain::SourceSurface (the DEM as read, at its own
 // resolution): verify against the source, not the grid the planner searched on.
 //
-// In a forecast wind (FeasibilityLimits::wind; issue 35) the limits are the air mass's and the
+// In a forecast wind (FeasibilityLimits::wind; docs/planning.md, wind-aware planning) the limits are the air mass's and the
 // path is the ground track: at each chord the verifier takes the wind there and checks the ground
 // turn rate against what an air-mass turn at max_turn_rate gives over the ground on that course,
 // (V/R) sqrt(Vh^2 - w_n^2) / Vg (Vh the horizontal airspeed, w_n the crosswind, Vg the ground

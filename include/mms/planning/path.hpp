@@ -21,7 +21,7 @@ namespace mms::planning {
 
 /// One point of a path: time from the start, position, course, climb angle, speed, and the wind
 /// the plan assumed there. Course, climb angle, speed and time are the ground track's (in still
-/// air the same as the air mass's; a wind-aware plan's times are ground times, issue 35).
+/// air the same as the air mass's; a wind-aware plan's times are ground times, docs/planning.md "Wind-aware planning").
 struct Waypoint {
     double t_s = 0.0;
     Vec3 position = Vec3::Zero(); ///< x north, y east, z up, m
