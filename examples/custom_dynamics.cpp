@@ -85,15 +85,16 @@ int main(int argc, char** argv)
         cs.settle_s = 15.0;
         mission::ClosedLoop loop(model, ctl, path, cs);
         const auto log = loop.run(x0, user::AutopilotAircraft::Control(0.0, 0.0, 20.0));
-        const auto dir = examples::prepare_output_dir(out);
-        mission::write_trajectory_csv(dir / "trajectory.csv", log);
-        mission::write_events_csv(dir / "events.csv", log.events);
+        io::StagedOutputFolder files(out); // every file in place together, summary.json last
+        mission::write_trajectory_csv(files.file("trajectory.csv"), log);
+        mission::write_events_csv(files.file("events.csv"), log.events);
         const bool ok = log.summary.rms_3d_m < 5.0 && log.stop != mission::StopReason::error;
         io::Json j;
         j["status"] = ok ? "ok" : "tracking_failed";
         j["model"] = "user::AutopilotAircraft (examples/custom_dynamics.cpp)";
         j["tracking"] = mission::to_json(log.summary);
-        io::write_json(dir / "summary.json", j);
+        io::write_json(files.file("summary.json"), j);
+        files.commit();
         std::printf("custom_dynamics: %s, RMS 3-D error %.2f m after %.0f s, max %.2f m, %lld solves\n",
                     ok ? "ok" : "tracking failed", log.summary.rms_3d_m, cs.settle_s, log.summary.max_3d_m,
                     static_cast<long long>(log.summary.solves));

@@ -114,15 +114,16 @@ int main(int argc, char** argv)
         dynamics::PointMass::State x0;
         x0 << 0.0, 20.0, -1000.0, 20.0, 0.0, 0.0; // NED, 20 m east of the path; V, chi, gamma
         const auto log = loop.run(x0, dynamics::PointMass::Control(0.0, 1.0, 0.3));
-        const auto dir = examples::prepare_output_dir(out);
-        mission::write_trajectory_csv(dir / "trajectory.csv", log);
-        mission::write_events_csv(dir / "events.csv", log.events);
+        io::StagedOutputFolder files(out); // every file in place together, summary.json last
+        mission::write_trajectory_csv(files.file("trajectory.csv"), log);
+        mission::write_events_csv(files.file("events.csv"), log.events);
         const bool ok = log.summary.rms_3d_m < 5.0 && log.stop != mission::StopReason::error;
         io::Json j;
         j["status"] = ok ? "ok" : "tracking_failed";
         j["optimizer"] = "user::CompassSearch (examples/custom_optimizer.cpp)";
         j["tracking"] = mission::to_json(log.summary);
-        io::write_json(dir / "summary.json", j);
+        io::write_json(files.file("summary.json"), j);
+        files.commit();
         std::printf("custom_optimizer: %s, RMS 3-D error %.2f m after %.0f s, max %.2f m, %.0f evaluations per solve\n",
                     ok ? "ok" : "tracking failed", log.summary.rms_3d_m, cs.settle_s, log.summary.max_3d_m,
                     log.summary.mean_evaluations);

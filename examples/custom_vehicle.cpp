@@ -50,7 +50,7 @@ int plan_with(const Options& o, Cost cost)
     goal.position = valley.exit;
     goal.tolerance_m = 300.0;
     goal.altitude_tolerance_m = 150.0;
-    const auto dir = examples::prepare_output_dir(o.out);
+    io::StagedOutputFolder out(o.out); // every file in place together, summary.json last
     const auto r = planner.plan(start, goal);
 
     io::Json j;
@@ -62,7 +62,7 @@ int plan_with(const Options& o, Cost cost)
     j["parameters"] = {{"speed_mps", o.speed_mps}, {"max_bank_deg", o.max_bank_deg},
                        {"roll_rate_dps", o.roll_rate_dps}, {"clearance_m", o.clearance_m},
                        {"max_expansions", o.max_expansions}, {"goal", io::to_json(goal)}};
-    io::write_terrain_csv(dir / "terrain.csv", valley.grid);
+    io::write_terrain_csv(out.file("terrain.csv"), valley.grid);
     if (r) {
         pl::FeasibilityLimits lim;
         lim.speed_mps = o.speed_mps;
@@ -76,8 +76,8 @@ int plan_with(const Options& o, Cost cost)
         j["duration_s"] = r.path.duration();
         j["max_bank_deg_flown"] = rad_to_deg(max_bank);
         j["verifier"] = io::to_json(rep);
-        io::write_path_csv(dir / "path.csv", r.path);
-        io::write_path_csv(dir / "path_dense.csv", r.path, std::nullopt, true);
+        io::write_path_csv(out.file("path.csv"), r.path);
+        io::write_path_csv(out.file("path_dense.csv"), r.path, std::nullopt, true);
         std::printf("custom_vehicle (%s): ok, %.0f m, planned in %.1f ms (%zu expansions), feasible: %s\n",
                     o.cost.c_str(), r.path.length(), 1e3 * r.stats.time_s, r.stats.expansions,
                     rep.feasible ? "yes" : "no");
@@ -85,7 +85,8 @@ int plan_with(const Options& o, Cost cost)
         std::printf("custom_vehicle (%s): planning failed (%s) after %zu expansions\n", o.cost.c_str(),
                     std::string(pl::to_string(r.status)).c_str(), r.stats.expansions);
     }
-    io::write_json(dir / "summary.json", j);
+    io::write_json(out.file("summary.json"), j);
+    out.commit({"path.csv", "path_dense.csv"}); // a failed plan leaves no earlier path behind
     return r ? examples::exit_ok : examples::exit_failed;
 }
 

@@ -18,6 +18,7 @@
 #include "mms/dynamics/performance_envelope.hpp"
 #include "mms/io/csv.hpp"
 #include "mms/io/json.hpp"
+#include "mms/io/output_folder.hpp"
 #include "mms/mission/planner_limits.hpp"
 
 namespace {
@@ -88,8 +89,8 @@ int run(const Options& o)
     ps.envelope = es;
     const auto lim = mission::planner_limits(m, ps);
 
-    const auto dir = examples::prepare_output_dir(o.out);
-    io::CsvWriter csv(dir / "envelope.csv",
+    io::StagedOutputFolder out(o.out); // every file in place together, summary.json last
+    io::CsvWriter csv(out.file("envelope.csv"),
                       {"airspeed_mps", "altitude_m", "level_throttle", "level_converged", "climb_deg",
                        "climb_throttle", "descent_deg", "descent_throttle", "min_turn_radius_m", "turn_bank_deg",
                        "ceiling_m", "max_residual"});
@@ -124,7 +125,7 @@ int run(const Options& o)
         }
     }
     csv.close();
-    io::CsvWriter ccsv(dir / "ceiling.csv", {"airspeed_mps", "ceiling_m", "throttle_at_ceiling"});
+    io::CsvWriter ccsv(out.file("ceiling.csv"), {"airspeed_mps", "ceiling_m", "throttle_at_ceiling"});
     io::Json ceilings = io::Json::array();
     for (const auto& c : env.ceilings) {
         ccsv.row({c.airspeed_mps, c.ceiling_m, c.trim.control[idx::throttle]});
@@ -152,8 +153,9 @@ int run(const Options& o)
                            {"descent_margin", ps.descent_margin},
                            {"turn_margin", ps.turn_margin},
                            {"description", lim.description()}};
-    io::write_json(dir / "summary.json", j);
-    std::printf("\nwrote %s/{envelope.csv, ceiling.csv, summary.json}\n", dir.string().c_str());
+    io::write_json(out.file("summary.json"), j);
+    out.commit();
+    std::printf("\nwrote %s/{envelope.csv, ceiling.csv, summary.json}\n", out.dir().string().c_str());
     return examples::exit_ok;
 }
 } // namespace

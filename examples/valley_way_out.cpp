@@ -256,7 +256,7 @@ int run(const Options& opts, const CLI::App& app)
     goal.position = sc.goal;
     goal.tolerance_m = o.goal_tolerance_m;
     goal.altitude_tolerance_m = o.goal_altitude_tolerance_m;
-    const auto dir = examples::prepare_output_dir(o.out);
+    io::StagedOutputFolder out(o.out); // every file in place together, summary.json last
 
     const Outcome r = run_planner(o, sc, model, goal);
     const bool found = r.status == pl::PlanStatus::found;
@@ -275,7 +275,7 @@ int run(const Options& opts, const CLI::App& app)
                     {"spacing_north_m", sc.grid.geometry().spacing_north_m},
                     {"spacing_east_m", sc.grid.geometry().spacing_east_m}};
     j["parameters"] = parameters_json(o, sc, goal, ms);
-    io::write_terrain_csv(dir / "terrain.csv", sc.grid);
+    io::write_terrain_csv(out.file("terrain.csv"), sc.grid);
     if (found) {
         const pl::FeasibilityLimits lim = pl::feasibility_limits(model, o.clearance_m, o.ceiling_m);
         const auto rep = pl::verify_path(r.path, sc.source, lim, sc.start, goal);
@@ -292,8 +292,8 @@ int run(const Options& opts, const CLI::App& app)
             j["status"] = "infeasible"; // found on the planning grid but fails on the source DEM
             ok = false;
         }
-        io::write_path_csv(dir / "path.csv", r.path, sc.geo);
-        io::write_path_csv(dir / "path_dense.csv", r.path, sc.geo, true);
+        io::write_path_csv(out.file("path.csv"), r.path, sc.geo);
+        io::write_path_csv(out.file("path_dense.csv"), r.path, sc.geo, true);
         std::printf("%s: %s, %.0f m in %.1f s flight, planned in %.1f ms (%zu expansions), "
                     "clearance on the source DEM %.1f m, feasible: %s\n",
                     o.planner.c_str(), "ok", r.path.length(), r.path.duration(), 1e3 * r.stats.time_s,
@@ -302,7 +302,8 @@ int run(const Options& opts, const CLI::App& app)
         std::printf("%s: planning failed (%s) after %zu expansions in %.1f ms\n", o.planner.c_str(),
                     std::string(pl::to_string(r.status)).c_str(), r.stats.expansions, 1e3 * r.stats.time_s);
     }
-    io::write_json(dir / "summary.json", j);
+    io::write_json(out.file("summary.json"), j);
+    out.commit({"path.csv", "path_dense.csv"}); // a failed plan leaves no earlier path behind
     return ok ? examples::exit_ok : examples::exit_failed;
 }
 

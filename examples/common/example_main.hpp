@@ -1,10 +1,10 @@
-// examples/common/example_main.hpp — plumbing shared by the examples: the output directory and
-// the exit-code convention (0 ok, 1 the mission/planning failed, 2 bad input or usage, one line).
+// examples/common/example_main.hpp — plumbing shared by the examples: the exit-code convention
+// (0 ok, 1 the mission/planning failed, 2 bad input or usage, one line) and small flag parsers.
+// Outputs go through io::StagedOutputFolder (io/output_folder.hpp), the one safe-output mechanism.
 #pragma once
 
 #include <cstdio>
 #include <exception>
-#include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,18 +18,6 @@ namespace mms::examples {
 inline constexpr int exit_ok = 0;
 inline constexpr int exit_failed = 1;
 inline constexpr int exit_bad_input = 2;
-
-/// Creates `dir` (and parents) and removes a stale summary.json, so a failed run never leaves an
-/// old result behind. Throws mms::Error when the directory cannot be made.
-inline std::filesystem::path prepare_output_dir(const std::filesystem::path& dir)
-{
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    MMS_CHECK(!ec && std::filesystem::is_directory(dir), "cannot create output directory ",
-              dir.string(), (ec ? ": " + ec.message() : std::string()));
-    std::filesystem::remove(dir / "summary.json", ec);
-    return dir;
-}
 
 /// Parses "a,b,c" into three finite numbers; `flag` names the option in the error.
 inline std::vector<double> parse_triple(const std::string& text, const char* flag)
