@@ -40,6 +40,15 @@ namespace cf_loop_observation {
 namespace cf_loop_supervisor {
 #include "closed_loop.supervisor_wrong_signature.cpp"
 }
+namespace cf_loop_stop {
+#include "closed_loop.supervisor_stop_returns_bool.cpp"
+}
+namespace cf_loop_mode {
+#include "closed_loop.supervisor_mode_as_text.cpp"
+}
+namespace cf_cost_validate {
+#include "cost_term.validate_not_const.cpp"
+}
 namespace cf_cost_term {
 #include "cost_term.misnamed_stage.cpp"
 }
@@ -74,11 +83,14 @@ namespace cf_vm_accel {
 
 static_assert(mms::optim::BatchObjective<cf_batch_costs::Costs>);
 static_assert(mms::control::CostTerm<cf_cost_term::AltitudeHold>);
+static_assert(mms::control::ValidatedTerm<cf_cost_validate::AltitudeHold>);
 static_assert(mms::control::ClosedLoopController<cf_loop_ctl::SolveOnly>);
 static_assert(mms::mission::ObservationFor<cf_loop_observation::PositionOnly, mms::dynamics::Aerosonde,
                                            mms::dynamics::Aerosonde>);
 static_assert(mms::mission::SupervisorFor<cf_loop_supervisor::Watchdog,
                                           mms::control::L1Tecs<mms::dynamics::PistonPropeller>, mms::dynamics::Aerosonde>);
+static_assert(mms::mission::SupervisorStop<cf_loop_stop::Geofence, mms::dynamics::Aerosonde>);
+static_assert(mms::mission::SupervisorMode<cf_loop_mode::PhaseSupervisor>);
 static_assert(mms::dynamics::Dynamics<cf_dyn_control::Glider>);
 static_assert(mms::dynamics::Dynamics<cf_dyn_size::Oscillator>);
 static_assert(mms::dynamics::Dynamics<cf_dyn_derivative::Oscillator>);
@@ -91,7 +103,7 @@ static_assert(mms::planning::BoundedAcceleration<cf_vm_accel::Model>);
 TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]")
 {
     // Referencing each use() makes the compiler instantiate everything the wrong program did.
-    const std::array<const void*, 16> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
+    const std::array<const void*, 19> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
         reinterpret_cast<const void*>(&cf_loop_observation::use),
         reinterpret_cast<const void*>(&cf_loop_supervisor::use), reinterpret_cast<const void*>(&cf_dyn_control::use),
         reinterpret_cast<const void*>(&cf_loop_ctl::use),      reinterpret_cast<const void*>(&cf_loop_path::use_temporary),
@@ -99,6 +111,8 @@ TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]
         reinterpret_cast<const void*>(&cf_dyn_size::use),      reinterpret_cast<const void*>(&cf_dyn_derivative::use),
         reinterpret_cast<const void*>(&cf_integ_hold::use),    reinterpret_cast<const void*>(&cf_integ_profile::use),
         reinterpret_cast<const void*>(&cf_opt_not::use),       reinterpret_cast<const void*>(&cf_opt_result::use),
-        reinterpret_cast<const void*>(&cf_vm_propagate::use),  reinterpret_cast<const void*>(&cf_vm_accel::use)};
+        reinterpret_cast<const void*>(&cf_vm_propagate::use),  reinterpret_cast<const void*>(&cf_vm_accel::use),
+        reinterpret_cast<const void*>(&cf_loop_stop::use),     reinterpret_cast<const void*>(&cf_loop_mode::use),
+        reinterpret_cast<const void*>(&cf_cost_validate::use)};
     for (const void* u : uses) CHECK(u != nullptr);
 }

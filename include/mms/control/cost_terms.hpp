@@ -3,7 +3,7 @@
 // the reference point of the same time: 3-D position (eq. 11, Q diagonal), course/climb,
 // airspeed hold, sideslip, rate and attitude bounds as penalties, command effort and slope (R),
 // terrain clearance as a barrier. A user's term (e.g. sense & avoid's feature term) joins through
-// the concept, with no edit to the controller. CostSum composes terms with typed access, so a
+// the concept (CostTerm and its optional forms: control/concepts.hpp), with no edit to the controller. CostSum composes terms with typed access, so a
 // caller can change one term's weights between solves. A term may also score a whole block of
 // candidates at one step (StageBlock, BatchCostTerm: what depends on the reference alone computed
 // once per block); the NMPC adapts a term that has only the per-stage form, so both join alike.
@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include "mms/control/concepts.hpp"
 #include "mms/control/flight_sample.hpp"
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
@@ -57,16 +58,6 @@ struct SolveStart {
     std::span<const ReferencePoint> reference = {};
 };
 
-/// A cost term: `term.stage(stage) -> double` (>= 0 by convention; +inf allowed as a hard
-/// barrier). Optional: `term.validate()` throwing mms::Error on bad weights (the NMPC calls it
-/// before every solve, so a weight changed between solves is checked too), and
-/// `term.begin_solve(const SolveStart&)` to re-centre a nominal on the measured state (called
-/// once per solve, before the concurrent stage calls).
-template <class T>
-concept CostTerm = requires(const T& t, const Stage& s) {
-    { t.stage(s) } -> std::convertible_to<double>;
-};
-
 /// Step k (1..steps) of a block of candidates that share the solve's time grid and reference:
 /// candidate c's flight sample is flight[c], its raw state, command and slope the c-th column
 /// (column-major, state_dim and control_dim rows) of state, control and slope. `stage(c)` is the
@@ -94,23 +85,6 @@ struct StageBlock {
         return Stage{k, steps, t_s, dt, flight[c], {state + c * state_dim, state_dim}, control_of(c), slope_of(c), ref};
     }
 };
-
-/// Optional batch form of a CostTerm: `term.add_stage_costs(block, acc)` adds each candidate's
-/// stage cost to acc[c] (acc.size() == block.size()), the value stage(block.stage(c)) has (the
-/// built-in terms: bit for bit where the compiler contracts both alike, tests/control/
-/// cost_terms_batch.test.cpp). The NMPC calls it once per step and block of candidates instead
-/// of stage() once per candidate: what depends on the reference and the weights alone (trig of
-/// the reference course, the bank reference, size checks) is done once per block.
-template <class T>
-concept BatchCostTerm = CostTerm<T> && requires(const T& t, const StageBlock& b, std::span<double> acc) {
-    t.add_stage_costs(b, acc);
-};
-
-/// A term with a member named add_stage_costs that is not BatchCostTerm's (misspelled argument
-/// types, not const): checked where terms are used, so it is a compile error instead of a batch
-/// form that silently falls back to the per-stage calls.
-template <class T>
-concept PartialBatchCostTerm = !BatchCostTerm<T> && requires { &T::add_stage_costs; };
 
 /// What a hard constraint protects (a term's `hard_constraint`): the NMPC's fallback names the
 /// kinds it had to violate. Bits of a mask (ConstraintMask), so "terrain+obstacle" is one value.
@@ -140,23 +114,6 @@ inline constexpr ConstraintMask unscored_mask = 8u;
     add(unscored_mask, "unscored");
     return out.empty() ? "none" : out;
 }
-
-/// Optional capability of a term with a hard barrier (stage() = +inf): softening. The term names
-/// the constraint (`static constexpr ConstraintKind hard_constraint`) and measures how deep a
-/// stage is past it (`violation(stage)`, m, finite, > 0 exactly where stage() is +inf, else 0).
-/// When no candidate of a solve has a finite cost, the NMPC re-scores with these depths in place
-/// of the +inf (see Nmpc, "fallback") and flies the least-violating candidate.
-template <class T>
-concept SoftConstraint = CostTerm<T> && requires(const T& t, const Stage& s) {
-    { T::hard_constraint } -> std::convertible_to<ConstraintKind>;
-    { t.violation(s) } -> std::convertible_to<double>;
-};
-
-/// A term with half of SoftConstraint (a `hard_constraint` or a member named `violation`, not
-/// both, or of the wrong type): a misspelled member. Checked where terms are used (CostSum, Nmpc),
-/// so a typo is a compile error instead of a barrier that silently stays hard.
-template <class T>
-concept PartialSoftConstraint = !SoftConstraint<T> && (requires { T::hard_constraint; } || requires { &T::violation; });
 
 /// One stage scored with the hard terms softened: the ordinary (finite) part and the violation
 /// depth (m) with the kinds violated.
@@ -205,14 +162,20 @@ inline void check_weight(double w, const char* what)
 template <class T>
 void validate_term(const T& t)
 {
-    if constexpr (requires { t.validate(); }) t.validate();
+    static_assert(!DeclaresValidate<T> || ValidatedTerm<T>,
+                  "cost term: validate must be `void validate() const` (ValidatedTerm, mms/control/concepts.hpp): "
+                  "not const or takes arguments, so the weights would never be checked");
+    if constexpr (ValidatedTerm<T>) t.validate();
 }
 /// w * e^2 with w = inf and e = 0 counted as 0 (an infinite weight forbids, it does not poison).
 inline double weighted_square(double w, double e) noexcept { return e == 0.0 ? 0.0 : w * e * e; }
 template <class T>
 void begin_solve_term(T& t, const SolveStart& s)
 {
-    if constexpr (requires { t.begin_solve(s); }) t.begin_solve(s);
+    static_assert(!DeclaresBeginSolve<T> || BeginsSolve<T>,
+                  "cost term: begin_solve must be `void begin_solve(const SolveStart&)` (BeginsSolve, "
+                  "mms/control/concepts.hpp): mistyped, so it would never be called");
+    if constexpr (BeginsSolve<T>) t.begin_solve(s);
 }
 
 /// Adds term t's stage cost of every candidate of the block to acc: its batch form, or its

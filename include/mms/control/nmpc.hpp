@@ -134,14 +134,6 @@ struct NmpcSolution {
     }
 };
 
-/// Optional part of a SolveReport (control/concepts.hpp): the mode of the commands and why, as
-/// NmpcSolution has them. mission::ClosedLoop logs a solve outside tracking as an event of its mode.
-template <class S>
-concept ModeReport = requires(const std::remove_cvref_t<S>& s) {
-    { s.mode } -> std::convertible_to<NmpcMode>;
-    { s.reason() } -> std::convertible_to<std::string>;
-};
-
 namespace detail {
 /// The flight samples of a block of rolled-out states for the cost terms: flight_sample() per
 /// column, or, for the fixed-wing model, its air-data lanes (FixedWing::air_data_batch: the same
@@ -200,7 +192,7 @@ class Nmpc {
                   "Bounds&, const Eigen::VectorXd& warm_start, const Budget&)` for any BatchObjective F: "
                   "mms/optim/concepts.hpp)");
     static_assert(CostTerm<Cost>, "Nmpc: the cost does not model mms::control::CostTerm (`double stage(const "
-                                  "Stage&) const`: mms/control/cost_terms.hpp)");
+                                  "Stage&) const`: mms/control/concepts.hpp)");
     static_assert(!dynamics::PartialSafetyCommand<M>,
                   "Nmpc: the model's safety_command is not `Control safety_command(const State&) const` "
                   "(dynamics::SafetyCommand): misspelled or mistyped");

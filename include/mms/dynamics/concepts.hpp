@@ -1,6 +1,10 @@
-// mms/dynamics/concepts.hpp — the plug-in point of the NMPC's prediction model (paper eq. 20,
-// x_dot = f(x, u)): mms::dynamics::Dynamics, and the optional capabilities detected with `requires`
-// (control bounds, a batch derivative over many states for population rollouts, a safety command).
+// mms/dynamics/concepts.hpp — the plug-in points of the dynamics unit: the NMPC's prediction model
+// (paper eq. 20, x_dot = f(x, u)) mms::dynamics::Dynamics with its named optional capabilities
+// (control bounds, a batch derivative or RK4 step over many states for population rollouts, a
+// safety command, an unclamped derivative, the trim the envelope needs, the airframe's ranges),
+// the integrator and control profile of a rollout, and the fixed-wing model's propulsion policy.
+// A member declared with the wrong signature is a compile error where it is used (Partial* /
+// Declares* twins), not a capability silently off.
 #pragma once
 
 #include <Eigen/Core>
@@ -11,6 +15,15 @@
 #include "mms/dynamics/wind.hpp"
 
 namespace mms::dynamics {
+
+// Value types defined in dynamics/atmosphere.hpp, propulsion.hpp and trim.hpp (the concepts need
+// only their names).
+struct AirState;
+struct PropulsionForces;
+struct TrimTarget;
+struct TrimSettings;
+template <class Model>
+struct TrimResult;
 
 namespace detail {
 /// A fixed-size double column vector (no heap, copyable by value in hot loops).
@@ -109,5 +122,83 @@ void derivative_batch(const M& m, const StateBatch<M>& x, const ControlBatch<M>&
             xdot.col(k) = m.derivative(typename M::State(x.col(k)), typename M::Control(u.col(k)));
     }
 }
+
+/// Optional: the model's own RK4 step over a batch (FixedWing::rk4_step_batch: the four stages
+/// kept in registers), equal per column to Rk4::step with the control held.
+template <class M>
+concept BatchRk4Dynamics = Dynamics<M> && requires(const M& m, StateBatch<M>& x, const ControlBatch<M>& u,
+                                                   double dt) {
+    m.rk4_step_batch(x, u, dt);
+};
+
+/// Optional: `State derivative_unclamped(const State&, const Control&) const`, the derivative
+/// with the controls not clipped to their bounds (linearize differentiates a trim at a bound
+/// with it). DeclaresUnclampedDerivative: a member of that name, of whatever signature.
+template <class M>
+concept UnclampedDerivative = Dynamics<M> && requires(const M& m, detail::Exactly<typename M::State> x,
+                                                      detail::Exactly<typename M::Control> u) {
+    { m.derivative_unclamped(x, u) } -> std::convertible_to<typename M::State>;
+};
+template <class M>
+concept DeclaresUnclampedDerivative = requires { &M::derivative_unclamped; };
+
+/// Optional: the airframe's angle-of-attack range (`m.airframe().alpha_min / alpha_max`, rad): the
+/// envelope refuses a trim outside it (the aerodynamics are frozen there).
+template <class M>
+concept AirframeAlphaRange = requires(const M& m) {
+    { m.airframe().alpha_min } -> std::convertible_to<double>;
+    { m.airframe().alpha_max } -> std::convertible_to<double>;
+};
+/// Optional: the airframe's air-data range (`m.airframe().va_min / va_max`, m/s).
+template <class M>
+concept AirframeAirspeedRange = requires(const M& m) {
+    { m.airframe().va_min } -> std::convertible_to<double>;
+    { m.airframe().va_max } -> std::convertible_to<double>;
+};
+
+/// A model the performance envelope can be computed for: bounded controls and a `trim(model,
+/// target, settings)` (found by argument-dependent lookup) returning TrimResult<M>, whose status
+/// is `converged` only with every control inside its bounds (dynamics/trim.hpp).
+template <class M>
+concept Trimmable = BoundedControls<M> && requires(const M& m, const TrimTarget& t, const TrimSettings& s) {
+    { trim(m, t, s) } -> std::same_as<TrimResult<M>>;
+};
+
+namespace detail {
+/// The weakest control profile rollout/integrate hand to an integrator: a callable t -> Control
+/// passed as an lvalue (a user's integrator must accept any such callable, e.g. as a template).
+template <class M>
+struct ControlProfileArchetype {
+    typename M::Control operator()(double) const { return M::Control::Zero(); }
+};
+} // namespace detail
+
+/// An integrator of model M: both step forms of Rk4 / Euler, because rollout/integrate call the
+/// time-varying one and the NMPC's zero-order-hold paths call the fixed-control one:
+///   `step(m, x, u, dt)`          one step of dt with u held, and
+///   `step(m, x, t, dt, u_of_t)`  one step of dt from time t under the profile u_of_t(t).
+template <class I, class M>
+concept Integrator =
+    Dynamics<M> &&
+    requires(const I& i, const M& m, const typename M::State& x, const typename M::Control& u,
+             double t, double dt, detail::ControlProfileArchetype<M>& u_of_t) {
+        { i.step(m, x, u, dt) } -> std::convertible_to<typename M::State>;
+        { i.step(m, x, t, dt, u_of_t) } -> std::convertible_to<typename M::State>;
+    };
+
+/// A control profile for model M: callable as u_of_t(t) and returning (something convertible
+/// to) M::Control.
+template <class F, class M>
+concept ControlProfile = Dynamics<M> && std::invocable<F&, double> &&
+                         std::convertible_to<std::invoke_result_t<F&, double>, typename M::Control>;
+
+/// A propulsion policy of the fixed-wing model: forces from airspeed (saturated),
+/// propeller-speed state, throttle 0..1 and the air state. `validate()` throws mms::Error on bad
+/// parameters.
+template <class P>
+concept Propulsion = requires(const P& p, double va, double omega, double throttle, const AirState& air) {
+    { p.evaluate(va, omega, throttle, air) } -> std::same_as<PropulsionForces>;
+    p.validate();
+};
 
 } // namespace mms::dynamics

@@ -65,34 +65,6 @@ struct Euler {
     }
 };
 
-namespace detail {
-/// The weakest control profile rollout/integrate hand to an integrator: a callable t -> Control
-/// passed as an lvalue (a user's integrator must accept any such callable, e.g. as a template).
-template <class M>
-struct ControlProfileArchetype {
-    typename M::Control operator()(double) const { return M::Control::Zero(); }
-};
-} // namespace detail
-
-/// An integrator of model M: both step forms of Rk4 / Euler, because rollout/integrate call the
-/// time-varying one and the NMPC's zero-order-hold paths call the fixed-control one:
-///   `step(m, x, u, dt)`          one step of dt with u held, and
-///   `step(m, x, t, dt, u_of_t)`  one step of dt from time t under the profile u_of_t(t).
-template <class I, class M>
-concept Integrator =
-    Dynamics<M> &&
-    requires(const I& i, const M& m, const typename M::State& x, const typename M::Control& u,
-             double t, double dt, detail::ControlProfileArchetype<M>& u_of_t) {
-        { i.step(m, x, u, dt) } -> std::convertible_to<typename M::State>;
-        { i.step(m, x, t, dt, u_of_t) } -> std::convertible_to<typename M::State>;
-    };
-
-/// A control profile for model M: callable as u_of_t(t) and returning (something convertible
-/// to) M::Control.
-template <class F, class M>
-concept ControlProfile = Dynamics<M> && std::invocable<F&, double> &&
-                         std::convertible_to<std::invoke_result_t<F&, double>, typename M::Control>;
-
 template <Dynamics M>
 typename M::State rk4_step(const M& m, const typename M::State& x, const typename M::Control& u, double dt)
 {
@@ -138,14 +110,6 @@ typename M::State integrate(const M& m, const typename M::State& x0, ControlFn&&
     for (int k = 0; k < steps; ++k) x = integ.step(m, x, t0 + k * dt, dt, u_of_t);
     return x;
 }
-
-/// Optional: the model's own RK4 step over a batch (FixedWing::rk4_step_batch: the four stages
-/// kept in registers), equal per column to Rk4::step with the control held.
-template <class M>
-concept BatchRk4Dynamics = Dynamics<M> && requires(const M& m, StateBatch<M>& x, const ControlBatch<M>& u,
-                                                   double dt) {
-    m.rk4_step_batch(x, u, dt);
-};
 
 /// RK4 over a batch of states (one column per sample), zero-order-hold controls: the model's
 /// rk4_step_batch when it has one, else four derivative_batch calls. The stage buffers are

@@ -33,8 +33,11 @@ Linearization<state_dim_v<Model>, control_dim_v<Model>> linearize(const Model& m
     require_positive(relative_step, "linearize: relative_step");
     MMS_CHECK(x.allFinite() && u.allFinite(), "linearize: state and control must be finite");
     constexpr int n = state_dim_v<Model>, k = control_dim_v<Model>;
+    static_assert(!DeclaresUnclampedDerivative<Model> || UnclampedDerivative<Model>,
+                  "linearize: the model's derivative_unclamped is not `State derivative_unclamped(const State&, "
+                  "const Control&) const` (UnclampedDerivative, mms/dynamics/concepts.hpp)");
     auto f = [&m](const typename Model::State& xs, const typename Model::Control& us) {
-        if constexpr (requires { m.derivative_unclamped(xs, us); })
+        if constexpr (UnclampedDerivative<Model>)
             return typename Model::State(m.derivative_unclamped(xs, us));
         else
             return typename Model::State(m.derivative(xs, us));

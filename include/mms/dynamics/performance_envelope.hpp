@@ -27,14 +27,6 @@
 
 namespace mms::dynamics {
 
-/// A model the envelope can be computed for: bounded controls and a `trim(model, target,
-/// settings)` (found by argument-dependent lookup) returning TrimResult<M>, whose status is
-/// `converged` only with every control inside its bounds.
-template <class M>
-concept Trimmable = BoundedControls<M> && requires(const M& m, const TrimTarget& t, const TrimSettings& s) {
-    { trim(m, t, s) } -> std::same_as<TrimResult<M>>;
-};
-
 struct EnvelopeSettings {
     /// rad: bank limit of the turn (a typical small-UAV autopilot limit; the planner's margin
     /// comes on top, mission/planner_limits.hpp).
@@ -167,7 +159,7 @@ template <class M>
 bool trim_inside(const M& m, const TrimResult<M>& r) noexcept
 {
     if (r.status != TrimStatus::converged) return false;
-    if constexpr (requires { m.airframe().alpha_max; m.airframe().alpha_min; })
+    if constexpr (AirframeAlphaRange<M>)
         return r.alpha >= m.airframe().alpha_min && r.alpha <= m.airframe().alpha_max;
     return true;
 }
@@ -233,7 +225,7 @@ inline void check_airspeed_altitude(double airspeed, double altitude, const char
 template <class M>
 void check_model_airspeed(const M& m, double airspeed, const char* where)
 {
-    if constexpr (requires { m.airframe().va_min; m.airframe().va_max; }) {
+    if constexpr (AirframeAirspeedRange<M>) {
         const auto& a = m.airframe();
         MMS_CHECK(airspeed >= a.va_min && airspeed <= a.va_max, where, ": airspeed ", airspeed,
                   " m/s is outside the model's air-data range [", a.va_min, ", ", a.va_max,

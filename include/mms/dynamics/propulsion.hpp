@@ -14,6 +14,7 @@
 #include "mms/core/error.hpp"
 #include "mms/dynamics/atmosphere.hpp"
 #include "mms/dynamics/batch_math.hpp"
+#include "mms/dynamics/concepts.hpp" // Propulsion
 
 namespace mms::dynamics {
 
@@ -26,14 +27,6 @@ struct PropulsionForces {
     double shaft_power = 0.0;       ///< W delivered by the engine/motor
     double advance_ratio = 0.0;     ///< J = V/(n D)
     double manifold_pressure = 0.0; ///< kPa (piston engine only, else 0)
-};
-
-/// A propulsion policy: forces from airspeed (saturated), propeller-speed state, throttle 0..1
-/// and the air state. `validate()` throws mms::Error on bad parameters.
-template <class P>
-concept Propulsion = requires(const P& p, double va, double omega, double throttle, const AirState& air) {
-    { p.evaluate(va, omega, throttle, air) } -> std::same_as<PropulsionForces>;
-    p.validate();
 };
 
 namespace detail {

@@ -6,17 +6,19 @@
 //
 // THE loop of mms: sense & avoid and the mission program extend it through two policies, not by
 // writing another one.
-//  - Supervisor (SupervisorFor): `s.before_solve(ctx)` runs before every solve with
+//  - Supervisor (SupervisorFor, mission/concepts.hpp): `s.before_solve(ctx)` runs before every solve with
 //    ctx = {t, plant state, measured model state, plant flight sample, the reference window
 //    (mutable), the PathReference (re-sync), the controller (mutable: cost().get<Term>() weights,
-//    model()), the event log}. Optional members, detected: `int mode() const` (the mode column),
+//    model()), the event log}. Optional members (named concepts; one declared with another
+//    signature is a compile error): `int mode() const` (SupervisorMode: the mode column),
 //    `std::vector<std::string> columns() const` + `void log(const StepView&, std::span<double>)`
-//    (extra trajectory columns, e.g. sigma_rad), `std::optional<std::string> stop(const StepView&)`
-//    (an extra stop condition, e.g. obstacle collision). NoSupervisor is the default.
+//    (SupervisorColumns: extra trajectory columns, e.g. sigma_rad), `std::optional<std::string>
+//    stop(const StepView&)` (SupervisorStop: an extra stop condition, e.g. obstacle collision). NoSupervisor is the default.
 //  - Observation (ObservationFor): `obs.observe(plant, x_plant) -> Model::State` (exactly), what
 //    the controller measures. IdentityObservation (default) only fits a plant whose State is the
 //    model's: any other plant without an observation does not compile, naming ObservationFor.
-//    Optional `obs.actuate(u_model) -> Plant::Control` when the control types differ.
+//    Optional `obs.actuate(u_model) -> Plant::Control` (ObservationActuates) when the control
+//    types differ.
 //
 // The controller's wind: every step the air-data sensors (GNSS velocity, airspeed, flow angles,
 // attitude, with noise) feed a wind estimator (sensing/wind_estimator.hpp); before every solve its
@@ -47,6 +49,7 @@
 #include "mms/dynamics/integrators.hpp"
 #include "mms/dynamics/wind.hpp"
 #include "mms/guidance/reference.hpp"
+#include "mms/mission/concepts.hpp"
 #include "mms/mission/corridor.hpp"
 #include "mms/mission/flight_log.hpp"
 #include "mms/sensing/wind_estimator.hpp"
@@ -54,13 +57,6 @@
 #include "mms/terrain/source_surface.hpp"
 
 namespace mms::mission {
-
-/// What the controller measures of the plant: `obs.observe(plant, x) -> Model::State`.
-template <class Obs, class Plant, class Model>
-concept ObservationFor = dynamics::Dynamics<Plant> && dynamics::Dynamics<Model> &&
-                         requires(const Obs& o, const Plant& p, const typename Plant::State& x) {
-                             { o.observe(p, x) } -> std::same_as<typename Model::State>;
-                         };
 
 /// The plant's state is the model's (same State type).
 struct IdentityObservation {
@@ -92,16 +88,6 @@ struct StepView {
     const control::FlightSample& flight;
     const guidance::ReferencePoint& reference;
 };
-
-template <class S, class Controller, class Plant>
-concept SupervisorFor = requires(S& s, SupervisorContext<Controller, Plant>& ctx) { s.before_solve(ctx); };
-
-namespace detail {
-/// ObservationFor the controller's model, false (not an error) for a controller without a Model.
-template <class Obs, class Plant, class Controller>
-concept ObservesForController = requires { typename Controller::Model; } &&
-                                ObservationFor<Obs, Plant, typename Controller::Model>;
-} // namespace detail
 
 /// The default supervisor: pure tracking, mode 0.
 struct NoSupervisor {
@@ -216,6 +202,20 @@ class ClosedLoop {
                       SupervisorFor<Supervisor, Controller, Plant>,
                   "ClosedLoop: the supervisor does not model mms::mission::SupervisorFor "
                   "(`before_solve(SupervisorContext<Controller, Plant>&)`)");
+    static_assert(!DeclaresMode<Supervisor> || SupervisorMode<Supervisor>,
+                  "ClosedLoop: the supervisor's mode is not mms::mission::SupervisorMode (`int mode() const`, "
+                  "or an enum: mms/mission/concepts.hpp)");
+    static_assert(!DeclaresColumns<Supervisor> || SupervisorColumns<Supervisor, Plant>,
+                  "ClosedLoop: the supervisor's columns/log are not mms::mission::SupervisorColumns "
+                  "(`std::vector<std::string> columns() const` and `void log(const StepView<Plant>&, "
+                  "std::span<double>)`, both: mms/mission/concepts.hpp)");
+    static_assert(!DeclaresStop<Supervisor> || SupervisorStop<Supervisor, Plant>,
+                  "ClosedLoop: the supervisor's stop is not mms::mission::SupervisorStop "
+                  "(`std::optional<std::string> stop(const StepView<Plant>&)`: mms/mission/concepts.hpp)");
+    static_assert(!DeclaresActuate<Observation> || !control::ClosedLoopController<Controller> ||
+                      ObservationActuates<Observation, Plant, typename Controller::Model>,
+                  "ClosedLoop: the observation's actuate is not mms::mission::ObservationActuates "
+                  "(`Plant::Control actuate(const Model::Control&) const`: mms/mission/concepts.hpp)");
 
 public:
     using Model = typename Controller::Model;
@@ -279,7 +279,7 @@ public:
                    sensing::WindEstimator(settings_.wind_estimation.estimator),
                    sensing::AirDataSensors(settings_.wind_estimation.noise, Rng::stream(settings_.seed, 1)())};
         s.log.command_columns = command_column_names<Plant>();
-        if constexpr (requires { supervisor_.columns(); }) s.log.extra_columns = supervisor_.columns();
+        if constexpr (SupervisorColumns<Supervisor, Plant>) s.log.extra_columns = supervisor_.columns();
         s.extra.resize(s.log.extra_columns.size());
         if (settings_.turbulence) s.dryden.emplace(*settings_.turbulence, settings_.seed);
         ctl_.reset(0.0, u0);
@@ -344,7 +344,7 @@ private:
         if (settings_.stop_at_path_end && s.pref.finished(t))
             return std::pair{StopReason::path_end, std::string("end of the reference path")};
         if (i >= max_steps) return std::pair{StopReason::time_limit, "time limit " + fmt(settings_.duration_s) + " s"};
-        if constexpr (requires(const StepView<Plant>& view) { supervisor_.stop(view); }) {
+        if constexpr (SupervisorStop<Supervisor, Plant>) {
             const guidance::ReferencePoint ref = reference_for_step(s, i, t);
             const StepView<Plant> view{t, s.x, f, ref};
             if (auto why = supervisor_.stop(view)) return std::pair{StopReason::supervisor, *why};
@@ -431,7 +431,7 @@ private:
         const double wind_error = (s.controller_wind - settings_.wind.steady_ned).norm();
         s.acc.add_wind_error(t, wind_error);
         if (i % settings_.log_every != 0 && !last) return;
-        if constexpr (requires { supervisor_.columns(); }) {
+        if constexpr (SupervisorColumns<Supervisor, Plant>) {
             const StepView<Plant> view{t, s.x, f, ref};
             supervisor_.log(view, std::span<double>(s.extra));
         }
@@ -469,7 +469,7 @@ private:
 
     int mode() const
     {
-        if constexpr (requires { supervisor_.mode(); })
+        if constexpr (SupervisorMode<Supervisor>)
             return static_cast<int>(supervisor_.mode());
         else
             return 0;
@@ -477,7 +477,7 @@ private:
 
     PlantControl actuate(const typename Model::Control& u) const
     {
-        if constexpr (requires { obs_.actuate(u); }) {
+        if constexpr (ObservationActuates<Observation, Plant, Model>) {
             return obs_.actuate(u);
         } else {
             static_assert(std::same_as<PlantControl, typename Model::Control>,

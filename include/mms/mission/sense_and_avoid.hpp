@@ -40,6 +40,7 @@
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/guidance/avoidance_modes.hpp"
+#include "mms/mission/concepts.hpp" // CostWithTerm
 #include "mms/mission/encounter_metrics.hpp"
 #include "mms/mission/flight_log.hpp"
 #include "mms/sensing/bearings_only_tracker.hpp"
@@ -50,18 +51,6 @@
 #include "mms/terrain/segment_query.hpp"
 
 namespace mms::mission {
-
-namespace detail {
-template <class T, class Tuple>
-struct tuple_has : std::false_type {};
-template <class T, class... Ts>
-struct tuple_has<T, std::tuple<Ts...>> : std::bool_constant<(std::is_same_v<T, Ts> || ...)> {};
-} // namespace detail
-
-/// A cost with typed term access (control::CostSum) that holds term T.
-template <class Cost, class T>
-concept CostWithTerm = requires(Cost& c) { c.terms(); } &&
-                       detail::tuple_has<T, std::remove_cvref_t<decltype(std::declval<Cost&>().terms())>>::value;
 
 /// The range source of a program's flag: tracked (the camera's bearings-only tracker) or oracle
 /// (the simulator's truth, sensing::RangeSource::true_range: studies only).
