@@ -79,6 +79,9 @@ namespace cf_vm_propagate {
 namespace cf_vm_accel {
 #include "vehicle_model.no_max_acceleration.cpp"
 }
+namespace cf_vm_descent {
+#include "vehicle_model.descent_limit_takes_state.cpp"
+}
 // clang-format on
 
 static_assert(mms::optim::BatchObjective<cf_batch_costs::Costs>);
@@ -99,11 +102,12 @@ static_assert(mms::optim::Optimizer<cf_opt_not::PatternSearch>);
 static_assert(mms::optim::Optimizer<cf_opt_result::PatternSearch>);
 static_assert(mms::planning::VehicleModel<cf_vm_propagate::Model>);
 static_assert(mms::planning::BoundedAcceleration<cf_vm_accel::Model>);
+static_assert(mms::planning::DescentLimit<cf_vm_descent::Model>);
 
 TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]")
 {
     // Referencing each use() makes the compiler instantiate everything the wrong program did.
-    const std::array<const void*, 19> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
+    const std::array<const void*, 20> uses{reinterpret_cast<const void*>(&cf_cost_term::use),
         reinterpret_cast<const void*>(&cf_loop_observation::use),
         reinterpret_cast<const void*>(&cf_loop_supervisor::use), reinterpret_cast<const void*>(&cf_dyn_control::use),
         reinterpret_cast<const void*>(&cf_loop_ctl::use),      reinterpret_cast<const void*>(&cf_loop_path::use_temporary),
@@ -113,6 +117,6 @@ TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]
         reinterpret_cast<const void*>(&cf_opt_not::use),       reinterpret_cast<const void*>(&cf_opt_result::use),
         reinterpret_cast<const void*>(&cf_vm_propagate::use),  reinterpret_cast<const void*>(&cf_vm_accel::use),
         reinterpret_cast<const void*>(&cf_loop_stop::use),     reinterpret_cast<const void*>(&cf_loop_mode::use),
-        reinterpret_cast<const void*>(&cf_cost_validate::use)};
+        reinterpret_cast<const void*>(&cf_cost_validate::use),  reinterpret_cast<const void*>(&cf_vm_descent::use)};
     for (const void* u : uses) CHECK(u != nullptr);
 }

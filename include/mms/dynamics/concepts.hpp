@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <concepts>
+#include <string_view>
 #include <type_traits>
 
 #include "mms/core/error.hpp"
@@ -154,6 +155,12 @@ template <class M>
 concept AirframeAirspeedRange = requires(const M& m) {
     { m.airframe().va_min } -> std::convertible_to<double>;
     { m.airframe().va_max } -> std::convertible_to<double>;
+};
+
+/// Optional: the airframe's name (`m.airframe().name`), for the planner limits' report.
+template <class M>
+concept NamedAirframe = requires(const M& m) {
+    { m.airframe().name } -> std::convertible_to<std::string_view>;
 };
 
 /// A model the performance envelope can be computed for: bounded controls and a `trim(model,

@@ -197,7 +197,7 @@ PlannerLimits planner_limits(const M& model, const PlannerLimitSettings& s = {},
     const std::vector<double> band = s.band_altitudes();
     PlannerLimits out;
     out.settings = s;
-    if constexpr (requires { model.airframe().name; })
+    if constexpr (dynamics::NamedAirframe<M>)
         out.aircraft = model.airframe().name;
     else
         out.aircraft = "the model";

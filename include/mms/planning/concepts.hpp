@@ -3,12 +3,19 @@
 // (eq. 2-4 or an A* cost-to-come) and the validity test of a motion (map, clearance, ceiling).
 //
 // Each concept is built from small detail:: pieces so that a user's model that lacks something
-// fails at the planner's declaration with the name of the missing piece.
+// fails at the planner's declaration with the name of the missing piece. The optional
+// capabilities the planner, its costs and the verifier use when present (a climb limit, an
+// airspeed in wind, an explanation of an invalid point, ...) are named concepts here too, and a
+// type that declares one of those members with another signature fails to compile with a message
+// naming the concept (detail::*Capabilities, checked by KinematicAStar and feasibility_limits),
+// instead of planning with the capability silently off. Detection is by the member's name
+// (`&T::name`): a member template or an overload set is taken as declared correctly.
 #pragma once
 
 #include <concepts>
 #include <cstddef>
 #include <ranges>
+#include <string>
 #include <type_traits>
 
 #include "mms/core/frames.hpp"
@@ -16,6 +23,7 @@
 namespace mms::planning {
 
 struct GoalRegion;
+class WindField; // planning/wind_field.hpp
 
 namespace detail {
 
@@ -69,10 +77,12 @@ concept ReportsWaypoint = requires(const M& m, const typename M::State& s) {
 ///   `max_acceleration(command)`: a bound on |d^2 p / dt^2| within a step. Optional for KA*
 ///   itself but REQUIRED by the default validity, TerrainValidity (its clearance bound along the
 ///   arc: see BoundedAcceleration); a model without it must come with its own Validity;
-///   `max_climb_angle()` (sharpens the A* heuristic), `extra_key(state) -> int` (one more lattice
-///   coordinate for duplicate detection, e.g. a bank-angle bin), `max_altitude()` (the vehicle's
-///   ceiling, m: KA* refuses a start or goal above it); for the verifier (StatesLimits in
-///   feasibility.hpp) `max_turn_rate()`, `min_speed()` / `max_speed()`, `min_climb_angle()`.
+///   `max_climb_angle()` (ClimbLimit: sharpens the A* heuristic), `extra_key(state) -> int`
+///   (ExtraLatticeKey: one more lattice coordinate for duplicate detection, e.g. a bank-angle
+///   bin), `max_altitude()` (VehicleCeiling: KA* refuses a start or goal above it); for the
+///   verifier (StatesLimits) `max_turn_rate()`, `min_speed()` / `max_speed()` (SpeedRange),
+///   `min_climb_angle()` (DescentLimit); in a forecast wind `airspeed(state)`, `wind(state)`,
+///   `wind_field()` and `ground_speed_factor()` (the concepts below).
 template <class M>
 concept VehicleModel = detail::HasStateAndCommand<M> && detail::HasCommandSet<M> &&
                        detail::Propagates<M> && detail::ReportsWaypoint<M>;
@@ -114,5 +124,148 @@ concept Validity = VehicleModel<M> &&
         { v.point_valid(p) } -> std::convertible_to<bool>;
         { v.transition_valid(m, s, c, s) } -> std::convertible_to<bool>;
     };
+
+// --- Optional capabilities of a VehicleModel -------------------------------------------------
+
+/// `max_turn_rate()`, rad/s: the verifier's turn limit and the Dubins shot's radius.
+template <class M>
+concept TurnRateLimit = requires(const M& m) {
+    { m.max_turn_rate() } -> std::convertible_to<double>;
+};
+/// `max_climb_angle()`, rad > 0: the A* heuristic's climb bound, the verifier's, the shot's slope.
+template <class M>
+concept ClimbLimit = requires(const M& m) {
+    { m.max_climb_angle() } -> std::convertible_to<double>;
+};
+/// `min_climb_angle()`, rad < 0: the steepest descent (without it descent is limited like climb).
+template <class M>
+concept DescentLimit = requires(const M& m) {
+    { m.min_climb_angle() } -> std::convertible_to<double>;
+};
+/// `min_speed()` and `max_speed()`, m/s (without them the verifier takes a constant speed).
+template <class M>
+concept SpeedRange = requires(const M& m) {
+    { m.min_speed() } -> std::convertible_to<double>;
+    { m.max_speed() } -> std::convertible_to<double>;
+};
+/// `max_altitude()`, m: the vehicle's ceiling.
+template <class M>
+concept VehicleCeiling = requires(const M& m) {
+    { m.max_altitude() } -> std::convertible_to<double>;
+};
+/// `extra_key(state) -> int`: one more lattice coordinate for duplicate detection.
+template <class M>
+concept ExtraLatticeKey = requires(const M& m, const typename M::State& s) {
+    { m.extra_key(s) } -> std::convertible_to<int>;
+};
+/// `effort(command)`: the A* cost's effort weight for a command that is not a PaperCommand.
+template <class M>
+concept CommandEffort = requires(const M& m, const typename M::Command& c) {
+    { m.effort(c) } -> std::convertible_to<double>;
+};
+/// `airspeed(state)`, m/s: a model flying in a wind states its airspeed (speed() is the ground's).
+template <class M>
+concept ReportsAirspeed = requires(const M& m, const typename M::State& s) {
+    { m.airspeed(s) } -> std::convertible_to<double>;
+};
+/// `wind(state)`, m/s (local frame): the forecast wind a waypoint carries.
+template <class M>
+concept ReportsWind = requires(const M& m, const typename M::State& s) {
+    { m.wind(s) } -> std::convertible_to<Vec3>;
+};
+/// `wind_field()`: the forecast wind the model flies in (the verifier checks the drifted limits).
+template <class M>
+concept FliesInWindField = requires(const M& m) {
+    { m.wind_field() } -> std::convertible_to<const WindField&>;
+};
+/// `ground_speed_factor()`: (V + max |W|) / V, the most the ground covers per unit of air distance.
+template <class M>
+concept GroundSpeedFactor = requires(const M& m) {
+    { m.ground_speed_factor() } -> std::convertible_to<double>;
+};
+/// A model flying in a wind it can tell the Dubins shot about.
+template <class M>
+concept ShotKnowsWind = GroundSpeedFactor<M> && ReportsAirspeed<M> && FliesInWindField<M>;
+
+/// What a model must state for the verifier (feasibility_limits) to take its limits from it.
+template <class M>
+concept StatesLimits = VehicleModel<M> && TurnRateLimit<M> && ClimbLimit<M>;
+
+// --- Optional capabilities of a Validity and a SearchCost ---------------------------------------
+
+/// `explain(point) -> std::string`: why a point is invalid (error messages).
+template <class V>
+concept ExplainsPoint = requires(const V& v, const Vec3& p) {
+    { v.explain(p) } -> std::convertible_to<std::string>;
+};
+/// `chord_valid(a, b, max_deviation_m) -> bool`: a straight chord, for the Dubins shot.
+template <class V>
+concept ChecksChords = requires(const V& v, const Vec3& a, double dev) {
+    { v.chord_valid(a, a, dev) } -> std::convertible_to<bool>;
+};
+/// A validity over a terrain grid (TerrainValidity): `grid()`, `settings().min_clearance_m`,
+/// `ceiling()`; the A* cost's terrain table is built from them.
+template <class V>
+concept TerrainBacked = requires(const V& v) {
+    v.grid();
+    v.settings().min_clearance_m;
+    v.ceiling();
+};
+/// `cost.prepare(model, validity, goal, start)`: per-goal work before a search (e.g. the terrain table).
+template <class C, class M, class V>
+concept PreparesForGoal = requires(C& c, const M& m, const V& v, const GoalRegion& goal, const Vec3& start) {
+    c.prepare(m, v, goal, start);
+};
+/// `segment_cost(length_m, u_abs, w_abs) -> double`: the cost of a straight or turning piece (the shot's).
+template <class C>
+concept CostsSegments = requires(const C& c, double length, double u_abs, double w_abs) {
+    { c.segment_cost(length, u_abs, w_abs) } -> std::convertible_to<double>;
+};
+
+namespace detail {
+/// Every optional capability a model, a validity or a cost declares (a member of that name) has
+/// the signature of its concept: one static_assert each, so the message names the concept.
+/// Instantiated (::checked) by KinematicAStar and feasibility_limits.
+template <class M>
+struct VehicleCapabilities {
+    static_assert(!requires { &M::max_turn_rate; } || TurnRateLimit<M>,
+                  "vehicle model: max_turn_rate is not `double max_turn_rate() const` (TurnRateLimit)");
+    static_assert(!requires { &M::max_climb_angle; } || ClimbLimit<M>,
+                  "vehicle model: max_climb_angle is not `double max_climb_angle() const` (ClimbLimit)");
+    static_assert(!requires { &M::min_climb_angle; } || DescentLimit<M>,
+                  "vehicle model: min_climb_angle is not `double min_climb_angle() const` (DescentLimit)");
+    static_assert((!requires { &M::min_speed; } && !requires { &M::max_speed; }) || SpeedRange<M>,
+                  "vehicle model: min_speed/max_speed are not both `double ...() const` (SpeedRange)");
+    static_assert(!requires { &M::max_altitude; } || VehicleCeiling<M>,
+                  "vehicle model: max_altitude is not `double max_altitude() const` (VehicleCeiling)");
+    static_assert(!requires { &M::extra_key; } || ExtraLatticeKey<M>,
+                  "vehicle model: extra_key is not `int extra_key(const State&) const` (ExtraLatticeKey)");
+    static_assert(!requires { &M::effort; } || CommandEffort<M>,
+                  "vehicle model: effort is not `double effort(const Command&) const` (CommandEffort)");
+    static_assert(!requires { &M::airspeed; } || ReportsAirspeed<M>,
+                  "vehicle model: airspeed is not `double airspeed(const State&) const` (ReportsAirspeed)");
+    static_assert(!requires { &M::wind; } || ReportsWind<M>,
+                  "vehicle model: wind is not `Vec3 wind(const State&) const` (ReportsWind)");
+    static_assert(!requires { &M::wind_field; } || FliesInWindField<M>,
+                  "vehicle model: wind_field is not `const WindField& wind_field() const` (FliesInWindField)");
+    static_assert(!requires { &M::ground_speed_factor; } || GroundSpeedFactor<M>,
+                  "vehicle model: ground_speed_factor is not `double ground_speed_factor() const` (GroundSpeedFactor)");
+    static constexpr bool checked = true;
+};
+template <class V>
+struct ValidityCapabilities {
+    static_assert(!requires { &V::explain; } || ExplainsPoint<V>,
+                  "validity: explain is not `std::string explain(const Vec3&) const` (ExplainsPoint)");
+    static_assert(!requires { &V::chord_valid; } || ChecksChords<V>,
+                  "validity: chord_valid is not `bool chord_valid(const Vec3&, const Vec3&, double) const` (ChecksChords)");
+    static constexpr bool checked = true;
+};
+template <class C>
+struct CostCapabilities {
+    static_assert(!requires { &C::segment_cost; } || CostsSegments<C>,
+                  "search cost: segment_cost is not `double segment_cost(double, double, double) const` (CostsSegments)");
+    static constexpr bool checked = true;
+};
+} // namespace detail
 
 } // namespace mms::planning

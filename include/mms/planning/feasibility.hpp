@@ -61,24 +61,17 @@ struct FeasibilityLimits {
     double descent() const noexcept { return max_descent_rad.value_or(max_climb_rad); }
 };
 
-/// What a model must state for the verifier to take its limits from it.
-template <class M>
-concept StatesLimits = VehicleModel<M> && requires(const M& m) {
-    { m.max_turn_rate() } -> std::convertible_to<double>;  // rad/s
-    { m.max_climb_angle() } -> std::convertible_to<double>; // rad, > 0
-};
-
-/// The limits a path of model m must respect, read from the model. Optional capabilities:
-/// `min_speed()` / `max_speed()` (m/s; without them the model flies at constant speed, that of
+/// The limits a path of model m must respect, read from the model (StatesLimits,
+/// planning/concepts.hpp). Optional capabilities: `min_speed()` / `max_speed()` (SpeedRange) (m/s; without them the model flies at constant speed, that of
 /// speed(State{})), `min_climb_angle()` (rad, the steepest descent as a negative angle; without
 /// it descent is limited like climb).
 template <StatesLimits M>
 FeasibilityLimits feasibility_limits(const M& m, double min_clearance_m,
                                      std::optional<double> ceiling_m = std::nullopt)
 {
+    static_assert(detail::VehicleCapabilities<M>::checked);
     FeasibilityLimits l;
-    if constexpr (requires { { m.min_speed() } -> std::convertible_to<double>;
-                             { m.max_speed() } -> std::convertible_to<double>; }) {
+    if constexpr (SpeedRange<M>) {
         l.min_speed_mps = static_cast<double>(m.min_speed());
         l.max_speed_mps = static_cast<double>(m.max_speed());
         l.speed_mps = *l.max_speed_mps;
@@ -87,18 +80,18 @@ FeasibilityLimits feasibility_limits(const M& m, double min_clearance_m,
                       "feasibility_limits: a model without min_speed()/max_speed() is taken to fly "
                       "at constant speed, read from speed(State{}); its State must be default-constructible");
         // A model flying in a wind states its airspeed (speed() is over the ground).
-        if constexpr (requires { { m.airspeed(typename M::State{}) } -> std::convertible_to<double>; })
+        if constexpr (ReportsAirspeed<M>)
             l.speed_mps = static_cast<double>(m.airspeed(typename M::State{}));
         else
             l.speed_mps = static_cast<double>(m.speed(typename M::State{}));
     }
     l.max_turn_rate_radps = static_cast<double>(m.max_turn_rate());
     l.max_climb_rad = static_cast<double>(m.max_climb_angle());
-    if constexpr (requires { { m.min_climb_angle() } -> std::convertible_to<double>; })
+    if constexpr (DescentLimit<M>)
         l.max_descent_rad = -static_cast<double>(m.min_climb_angle());
     l.min_clearance_m = min_clearance_m;
     l.ceiling_m = ceiling_m;
-    if constexpr (requires { { m.wind_field() } -> std::convertible_to<const WindField&>; })
+    if constexpr (FliesInWindField<M>)
         l.wind = m.wind_field();
     return l;
 }

@@ -85,6 +85,9 @@ class KinematicAStar {
     static_assert(!VehicleModel<M> || Validity<Valid, M>,
                   "KinematicAStar: the validity does not model mms::planning::Validity (point_valid(p), "
                   "transition_valid(m, s, c, s): mms/planning/concepts.hpp)");
+    // The optional capabilities each declares have their concept's signature (one message each).
+    static_assert(detail::VehicleCapabilities<M>::checked && detail::ValidityCapabilities<Valid>::checked &&
+                  detail::CostCapabilities<Cost>::checked);
 
 public:
     using Model = M;
@@ -132,7 +135,7 @@ public:
         const double chi0 = static_cast<double>(model_.heading(start));
         MMS_CHECK(std::isfinite(chi0), "KA*: start heading is not finite, got ", chi0, " rad at (", p0.x(), ", ",
                   p0.y(), ", ", p0.z(), ")");
-        if constexpr (requires { { model_.max_altitude() } -> std::convertible_to<double>; }) {
+        if constexpr (VehicleCeiling<M>) {
             const double top = model_.max_altitude(); // the vehicle's own ceiling
             MMS_CHECK(p0.z() <= top, "KA*: start altitude ", p0.z(),
                       " m is above the vehicle's ceiling max_altitude() = ", top, " m");
@@ -145,7 +148,7 @@ public:
             fail("KA*: goal (", goal.position.x(), ", ", goal.position.y(), ", ",
                  goal.position.z(), ") is invalid", why(goal.position));
 
-        if constexpr (requires { cost_.prepare(model_, validity_, goal, p0); })
+        if constexpr (PreparesForGoal<Cost, M, Valid>)
             cost_.prepare(model_, validity_, goal, p0); // e.g. the per-goal terrain heuristic table
         Result result;
         origin_ = p0 - Vec3(0.5 * settings_.lattice.cell_m, 0.5 * settings_.lattice.cell_m,
@@ -207,7 +210,7 @@ public:
         // Heading bins centred on 0, 2 pi / bins, ...: a straight course stays in its bin.
         int h = static_cast<int>(std::floor(wrap_two_pi(static_cast<double>(model_.heading(s))) * inv_bin_ + 0.5));
         k.h = h >= bins ? h - bins : h;
-        if constexpr (requires { { model_.extra_key(s) } -> std::convertible_to<int>; })
+        if constexpr (ExtraLatticeKey<M>)
             k.extra = static_cast<std::int32_t>(model_.extra_key(s));
         return k;
     }
@@ -226,7 +229,7 @@ private:
     }
     std::string why(const Vec3& p) const
     {
-        if constexpr (requires { { validity_.explain(p) } -> std::convertible_to<std::string>; }) {
+        if constexpr (ExplainsPoint<Valid>) {
             std::string w = validity_.explain(p);
             return w.empty() ? w : ": " + w;
         } else {
@@ -238,19 +241,15 @@ private:
     /// A valid Dubins shot from s into the goal, when the model and validity allow one.
     std::optional<DubinsShot> try_shot(const State& s, const GoalRegion& goal) const
     {
-        if constexpr (requires(const Vec3& a) {
-                          { model_.max_turn_rate() } -> std::convertible_to<double>;
-                          { model_.max_climb_angle() } -> std::convertible_to<double>;
-                          { validity_.chord_valid(a, a, 0.0) } -> std::convertible_to<bool>;
-                      }) {
+        if constexpr (TurnRateLimit<M> && ClimbLimit<M> && ChecksChords<Valid>) {
             const Vec3 p = model_.position(s);
             if (goal.horizontal_distance(p) > settings_.shot.range_m) return std::nullopt;
             double up = static_cast<double>(model_.max_climb_angle());
             double down = up;
-            if constexpr (requires { { model_.min_climb_angle() } -> std::convertible_to<double>; })
+            if constexpr (DescentLimit<M>)
                 down = -static_cast<double>(model_.min_climb_angle());
             double r = static_cast<double>(model_.speed(s)) / static_cast<double>(model_.max_turn_rate());
-            if constexpr (requires { model_.airspeed(s); }) {
+            if constexpr (ReportsAirspeed<M>) {
                 // In wind the shot's circles and slope are over the ground, flyable on every
                 // course in the strongest wind W = (k - 1) V: downwind, where an air turn at V/R
                 // is the widest ground turn, R (V + W)^2 / V^2, and a climb the shallowest,
@@ -273,11 +272,7 @@ private:
     /// (airspeed() and wind_field()), else 1: the still-air shot.
     double wind_factor() const
     {
-        if constexpr (requires(const State& x) {
-                          { model_.ground_speed_factor() } -> std::convertible_to<double>;
-                          { model_.airspeed(x) } -> std::convertible_to<double>;
-                          model_.wind_field().at(Vec3{});
-                      })
+        if constexpr (ShotKnowsWind<M>)
             return static_cast<double>(model_.ground_speed_factor());
         else
             return 1.0;
@@ -286,14 +281,14 @@ private:
     /// The shot's cost under Cost (its length when Cost has no segment_cost).
     double shot_cost(const DubinsShot& shot) const
     {
-        if constexpr (requires { cost_.segment_cost(1.0, 1.0, 1.0); }) {
+        if constexpr (CostsSegments<Cost>) {
             // Turning on the arcs and loops (|u| = 1 at most), climbing at gamma throughout.
             const double lh = shot.horizontal_length(), c = std::cos(shot.gamma);
             const double turning = (lh - shot.planar.length_m[1] * (shot.planar.word[1] == DubinsPath::Seg::S)) / c;
             double w = 0.0;
-            if constexpr (requires { { model_.max_climb_angle() } -> std::convertible_to<double>; })
+            if constexpr (ClimbLimit<M>)
                 w = std::abs(shot.gamma) / static_cast<double>(model_.max_climb_angle());
-            if constexpr (requires { { model_.min_climb_angle() } -> std::convertible_to<double>; })
+            if constexpr (DescentLimit<M>)
                 if (shot.gamma < 0.0) w = std::abs(shot.gamma / static_cast<double>(model_.min_climb_angle()));
             return cost_.segment_cost(turning, 1.0, w) + cost_.segment_cost(shot.length() - turning, 0.0, w);
         } else {
@@ -304,7 +299,7 @@ private:
     /// adds its length and cost.
     void append_shot(const DubinsShot& shot, const GoalRegion& goal, Result& r) const
     {
-        if constexpr (requires(const State& x) { model_.airspeed(x); model_.wind_field().at(Vec3{}); })
+        if constexpr (ReportsAirspeed<M> && FliesInWindField<M>)
             if (wind_factor() > 1.0) return append_shot_in_wind(shot, r);
         const double v = static_cast<double>(model_.speed(r.states.back()));
         const double lh = shot.horizontal_length(), c = std::cos(shot.gamma);
@@ -374,9 +369,9 @@ private:
         }
         r.shot_length_m = shot.length();
         double w_abs = std::abs(shot.gamma) / static_cast<double>(model_.max_climb_angle());
-        if constexpr (requires { { model_.min_climb_angle() } -> std::convertible_to<double>; })
+        if constexpr (DescentLimit<M>)
             if (shot.gamma < 0.0) w_abs = std::abs(shot.gamma / static_cast<double>(model_.min_climb_angle()));
-        if constexpr (requires { cost_.segment_cost(1.0, 1.0, 1.0); })
+        if constexpr (CostsSegments<Cost>)
             r.shot_cost = cost_.segment_cost(v * t_turn, 1.0, w_abs) + cost_.segment_cost(v * t_straight, 0.0, w_abs);
         else
             r.shot_cost = shot.length();
@@ -422,7 +417,7 @@ private:
         w.chi = model_.heading(s);
         w.gamma = model_.climb_angle(s);
         w.speed = model_.speed(s);
-        if constexpr (requires { { model_.wind(s) } -> std::convertible_to<Vec3>; }) w.wind = model_.wind(s);
+        if constexpr (ReportsWind<M>) w.wind = model_.wind(s);
         return w;
     }
 

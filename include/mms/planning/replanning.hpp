@@ -63,7 +63,7 @@ public:
     }
     std::string explain(const Vec3& p) const
     {
-        if constexpr (requires { { inner_.explain(p) } -> std::convertible_to<std::string>; }) {
+        if constexpr (ExplainsPoint<Inner>) {
             std::string w = inner_.explain(p);
             if (!w.empty()) return w;
         }
@@ -143,7 +143,7 @@ private:
         const NoFlyValidity<Valid> v(validity_, spheres_);
         // Share the cached table: the table ignores no-fly spheres, which only add cost, so it
         // stays a lower bound.
-        if constexpr (requires { cost_.prepare(model_, validity_, goal_, Vec3(model_.position(start))); })
+        if constexpr (PreparesForGoal<AStarCost, M, Valid>)
             cost_.prepare(model_, validity_, goal_, Vec3(model_.position(start)));
         return plan_anytime_with(model_, v, start, goal_, settings_, cost_);
     }

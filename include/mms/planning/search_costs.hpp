@@ -113,12 +113,12 @@ public:
     void prepare(const M& m, const Valid& v, const GoalRegion& goal, const Vec3& start)
     {
         if (!s_.terrain_heuristic) return;
-        if constexpr (requires { v.grid(); v.settings().min_clearance_m; v.ceiling(); m.max_climb_angle(); }) {
+        if constexpr (TerrainBacked<Valid> && ClimbLimit<M>) {
             if (!table_) table_ = std::make_shared<TerrainHeuristic>();
             if (table_->built_for(goal)) return;
             const double up = static_cast<double>(m.max_climb_angle());
             double down = up;
-            if constexpr (requires { { m.min_climb_angle() } -> std::convertible_to<double>; })
+            if constexpr (DescentLimit<M>)
                 down = -static_cast<double>(m.min_climb_angle());
             table_->build(v.grid(), v.settings().min_clearance_m, v.ceiling(), up, down, goal, start,
                           s_.terrain);
@@ -133,14 +133,14 @@ public:
     {
         // In wind the air-mass distance (airspeed x time), which the heuristic bounds below.
         double length;
-        if constexpr (requires { { m.airspeed(from) } -> std::convertible_to<double>; })
+        if constexpr (ReportsAirspeed<M>)
             length = 0.5 * (m.airspeed(from) + m.airspeed(to)) * m.step_time();
         else
             length = 0.5 * (m.speed(from) + m.speed(to)) * m.step_time();
         double effort = 0.0;
         if constexpr (PaperCommand<typename M::Command>)
             effort = s_.turn_penalty * std::abs(c.u) + s_.climb_penalty * std::abs(c.w);
-        else if constexpr (requires { { m.effort(c) } -> std::convertible_to<double>; })
+        else if constexpr (CommandEffort<M>)
             effort = m.effort(c);
         return length * (1.0 + effort);
     }
@@ -165,13 +165,13 @@ public:
         const double dh = std::max(0.0, goal.horizontal_distance(p) - goal.tolerance_m);
         const double dz = std::max(0.0, std::abs(p.z() - goal.position.z()) - goal.altitude_tolerance_m);
         double k = 1.0; // exactly 1 in still air: the still-air bound, bit for bit
-        if constexpr (requires { { m.ground_speed_factor() } -> std::convertible_to<double>; })
+        if constexpr (GroundSpeedFactor<M>)
             k = static_cast<double>(m.ground_speed_factor());
         double h = std::sqrt(dh * dh + dz * dz) / k;
-        if constexpr (requires { { m.max_climb_angle() } -> std::convertible_to<double>; }) {
+        if constexpr (ClimbLimit<M>) {
             double limit = static_cast<double>(m.max_climb_angle());
             // Going down, the steepest descent bounds it (min_climb_angle() < 0, when stated).
-            if constexpr (requires { { m.min_climb_angle() } -> std::convertible_to<double>; })
+            if constexpr (DescentLimit<M>)
                 if (p.z() > goal.position.z()) limit = -static_cast<double>(m.min_climb_angle());
             h = std::max(h, dz / std::sin(limit));
         }

@@ -122,7 +122,7 @@ template <planning::VehicleModel M, std::ranges::input_range States>
                 if (order_ok) order_ok = (Vec3(m.position(m.step(s, c))) - Vec3(m.position(m.step(s, again)))).norm() == 0.0;
                 if (std::isfinite(T) && T > 0.0) detail::examine_arc(m, s, c, set, f);
             }
-            if constexpr (requires { m.extra_key(s); }) key_ok = key_ok && m.extra_key(s) == m.extra_key(s);
+            if constexpr (planning::ExtraLatticeKey<M>) key_ok = key_ok && m.extra_key(s) == m.extra_key(s);
         }
         rep.check(samples > 0, "vehicle.samples.nonempty", "no sample state given");
         rep.check(order_ok, "vehicle.commands.stable_order",
@@ -147,7 +147,7 @@ template <planning::VehicleModel M, std::ranges::input_range States>
         else
             rep.skip("vehicle.max_acceleration.bounds_arc",
                      "no max_acceleration(command): the default TerrainValidity needs it (bring your own Validity)");
-        if constexpr (requires(const typename M::State& s) { m.extra_key(s); })
+        if constexpr (planning::ExtraLatticeKey<M>)
             rep.check(key_ok, "vehicle.extra_key.deterministic", "extra_key(s) differs between two calls");
     } catch (const std::exception& e) {
         rep.check(false, "vehicle.no_unexpected_exception", e.what());
