@@ -176,7 +176,9 @@ SpeedCandidate evaluate_speed(const M& m, double v, const std::vector<double>& b
             c.turn_bank_rad = turn.bank_rad;
             c.turn_altitude_m = h;
         }
-        if constexpr (requires { level.control[dynamics::idx::throttle]; })
+        // A control vector with a throttle slot (the fixed wing's); Eigen's operator[] compiles for
+        // any index, so this is a size check, not a `requires`.
+        if constexpr (M::Control::RowsAtCompileTime > dynamics::idx::throttle)
             c.max_level_throttle = std::max(c.max_level_throttle, double(level.control[dynamics::idx::throttle]));
         if (!c.reason.empty()) break; // this speed is out: the rest of the band is not needed
     }
