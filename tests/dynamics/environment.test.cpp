@@ -43,7 +43,7 @@ TEST_CASE("AeroSim propeller and engine tables", "[dynamics][propulsion]")
 {
     const PistonPropeller prop;
     const auto& p = prop.params();
-    // Coefficients at the trim advance ratio (aerosonde.md §5.2 "handy checks").
+    // Coefficients at the trim advance ratio (docs/aerosonde.md §5.2 "handy checks").
     CHECK(detail::interp1(p.advance_ratio, p.thrust_coeff, 0.5674) == Approx(0.0162).margin(1e-4));
     CHECK(detail::interp1(p.advance_ratio, p.power_coeff, 0.5674) == Approx(0.0167).margin(1e-4));
     // Linear extrapolation beyond the last breakpoint.

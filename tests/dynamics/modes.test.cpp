@@ -1,5 +1,5 @@
 // Linearisation and modes: central-difference A, B recover a known linear
-// model; the AeroSim and B&M modes at 25 m/s match the independent calculation of aerosonde.md
+// model; the AeroSim and B&M modes at 25 m/s match the independent calculation of docs/aerosonde.md
 // §5.2 (every figure within 5 %; no difference above 5 % to explain).
 #include <catch2/catch.hpp>
 
@@ -64,7 +64,7 @@ TEST_CASE("AeroSim Aerosonde modes at 25 m/s, 1000 m, 2 kg fuel", "[dynamics][li
     REQUIRE(modes.dutch_roll.found);
     REQUIRE(modes.roll.found);
     REQUIRE(modes.spiral.found);
-    // aerosonde.md §5.2: SP 11.4 rad/s, 0.45 (calc 11.38, 0.445); phugoid (with the
+    // docs/aerosonde.md §5.2: SP 11.4 rad/s, 0.45 (calc 11.38, 0.445); phugoid (with the
     // omega_p state) 0.53, 0.11 (calc 0.531 imag, 0.113); propeller -3.2 1/s (calc -3.22);
     // dutch roll 6.0, 0.21 (calc 5.96, 0.214); roll -19.9; spiral +0.053.
     CHECK(rel_diff(modes.short_period.natural_frequency, 11.38) < 0.05);
@@ -87,7 +87,7 @@ TEST_CASE("Beard & McLain 2nd-ed. modes at 25 m/s", "[dynamics][linearize]")
     const auto r = trim(m, t);
     REQUIRE(r);
     const auto modes = aircraft_modes(linearize(m, r.state, r.control));
-    // calc (aerosonde.md §5.2): SP 11.01 / 0.443; phugoid 0.500 / 0.210; DR 4.79 / 0.238;
+    // calc (docs/aerosonde.md §5.2): SP 11.01 / 0.443; phugoid 0.500 / 0.210; DR 4.79 / 0.238;
     // roll -22.44; spiral +0.0894. The omega_p state relaxes at -1/tau = -20 1/s (decoupled).
     CHECK(rel_diff(modes.short_period.natural_frequency, 11.01) < 0.05);
     CHECK(rel_diff(modes.short_period.damping, 0.443) < 0.05);

@@ -1,5 +1,5 @@
 // Trim: residual < 1e-6, the published Beard & McLain 2nd-ed. trim within 2 %,
-// the AeroSim cross-check (aerosonde.md §5.2) within 5 %, turns and climbs that fly as asked,
+// the AeroSim cross-check (docs/aerosonde.md §5.2) within 5 %, turns and climbs that fly as asked,
 // and a trimmed state flown open loop for 30 s that stays within stated bounds.
 #include <catch2/catch.hpp>
 
@@ -19,7 +19,7 @@ TEST_CASE("Beard & McLain 2nd ed. at 25 m/s: the published trim within 2 %", "[d
         const auto r = trim(m, t);
         REQUIRE(r);
         CHECK(r.residual_norm < 1e-6);
-        // Published (mavsim solution, aerosonde.md §5.1): alpha = theta = 0.0500, de = -0.12478, dt = 0.67675.
+        // Published (mavsim solution, docs/aerosonde.md §5.1): alpha = theta = 0.0500, de = -0.12478, dt = 0.67675.
         CHECK(rel_diff(r.alpha, 0.0500) < 0.02);
         CHECK(rel_diff(r.state[idx::theta], 0.0500) < 0.02);
         CHECK(rel_diff(r.control[idx::elevator], -0.1248) < 0.02);
@@ -37,7 +37,7 @@ TEST_CASE("AeroSim Aerosonde trim: cross-check against the independent calculati
     struct Case {
         double va, h, fuel, alpha, de, thr, rpm;
     };
-    // aerosonde.md §5.2 (calc, not a publication). Our throttle runs 0.5-0.7 % above the calc's
+    // docs/aerosonde.md §5.2 (calc, not a publication). Our throttle runs 0.5-0.7 % above the calc's
     // and rpm 0.1 % above: all within 1 %, well inside the 5 % the issue allows.
     const Case cases[] = {{25, 1000, 2, 0.05636, -0.07502, 0.7015, 5204},
                           {23, 1000, 2, 0.07516, -0.14224, 0.5663, 4830},

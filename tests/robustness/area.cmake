@@ -130,9 +130,10 @@ endif()
 add_test(NAME "robustness: include direction of include/mms follows docs/ARCHITECTURE.md"
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/include_direction.py ${PROJECT_SOURCE_DIR})
 
-# No issue numbers in the code (a script: no build): comments cite the doc that holds the fact;
-# the self-test first proves each form ("issue 30", "Issue #5", "#34") is caught.
-add_test(NAME "robustness: no issue numbers in the code, comments cite docs/"
+# No issue numbers in the code, and the headers cite only files of the repository (a script: no
+# build): comments cite the doc that holds the fact. The self-test first proves that each form of
+# an issue number and a citation of a missing file is caught.
+add_test(NAME "robustness: no issue numbers in the code, headers cite only repository files"
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/no_issue_numbers.py --self-test ${PROJECT_SOURCE_DIR})
 
 # The C++ against .clang-format (scripts/format_check.sh: clang-format-14; skips where it is

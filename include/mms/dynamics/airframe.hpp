@@ -1,6 +1,6 @@
 // mms/dynamics/airframe.hpp — one value type holding a fixed-wing airframe's parameters (geometry,
 // fuel-dependent mass properties, aerodynamic coefficients, air-data saturations, control bounds),
-// loaded by default from AeroSim's Aerosonde set (aerosonde.md §1), or Beard & McLain 2nd ed. (§3.2).
+// loaded by default from AeroSim's Aerosonde set (docs/aerosonde.md §1), or Beard & McLain 2nd ed. (§3.2).
 #pragma once
 
 #include <cmath>
@@ -129,7 +129,7 @@ private:
     static constexpr double pi_v = 3.14159265358979323846;
 };
 
-/// AeroSim's Aerosonde (aerosondeconfig.m, Unmanned Dynamics 2002; aerosonde.md §1): the model the
+/// AeroSim's Aerosonde (aerosondeconfig.m, Unmanned Dynamics 2002; docs/aerosonde.md §1): the model the
 /// paper linked. `fuel_kg` in [0, 5] (the demos and the oracles use 2 kg, m = 10.5 kg).
 inline AirframeParams aerosim_aerosonde_airframe(double fuel_kg = 2.0)
 {
@@ -163,7 +163,7 @@ inline AirframeParams aerosim_aerosonde_airframe(double fuel_kg = 2.0)
 }
 
 /// Beard & McLain, Small Unmanned Aircraft 2nd ed. (mavsim_python aerosonde_parameters.py;
-/// aerosonde.md §3.2): m = 11 kg, no CG offsets, sigmoid stall, parabolic drag with CDp = 0.
+/// docs/aerosonde.md §3.2): m = 11 kg, no CG offsets, sigmoid stall, parabolic drag with CDp = 0.
 /// Note its aileron derivatives have the opposite sign to AeroSim's.
 inline AirframeParams beard_mclain_aerosonde_airframe()
 {

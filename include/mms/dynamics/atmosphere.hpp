@@ -1,5 +1,5 @@
 // mms/dynamics/atmosphere.hpp — the air the airframe flies in: the ISA troposphere (the flat-earth
-// stand-in for AeroSim's 1976 standard atmosphere, aerosonde.md §2.8) or a constant density
+// stand-in for AeroSim's 1976 standard atmosphere, docs/aerosonde.md §2.8) or a constant density
 // (Beard & McLain's rho = 1.2682 kg/m^3).
 #pragma once
 

@@ -1,6 +1,6 @@
 // mms/dynamics/fixed_wing.hpp — the rigid-body 6-DOF fixed-wing model in body axes with NED
 // position and the propeller speed as a state: the paper's eq. 18 state and eq. 20 dynamics,
-// with AeroSim's force/moment build-up (aerosonde.md §2) or Beard & McLain's (§3.3).
+// with AeroSim's force/moment build-up (docs/aerosonde.md §2) or Beard & McLain's (§3.3).
 //
 // State (eq. 18): u v w [m/s, body, relative to the ground]  p q r [rad/s, body]
 //   phi theta psi [rad, 3-2-1]  x y z [m, NED, z = -altitude above mean sea level]  omega_p [rad/s].

@@ -1,7 +1,7 @@
 // mms/dynamics/propulsion.hpp — propulsion policies of the fixed-wing model: AeroSim's piston
 // engine + fixed-pitch propeller with the propeller speed omega_p as a state (the 13th state of
-// the paper's eq. 18; aerosonde.md §1.3-1.4, §2.3-2.5), and Beard & McLain's (2nd ed.) quasi-steady
-// electric motor + propeller (aerosonde.md §3.2-3.3), where omega_p is algebraic.
+// the paper's eq. 18; docs/aerosonde.md §1.3-1.4, §2.3-2.5), and Beard & McLain's (2nd ed.) quasi-steady
+// electric motor + propeller (docs/aerosonde.md §3.2-3.3), where omega_p is algebraic.
 #pragma once
 
 #include <array>
@@ -107,7 +107,7 @@ inline void check_finite_table(const Array& ys, const char* what)
 }
 } // namespace detail
 
-/// AeroSim piston engine + fixed-pitch propeller (Aerosonde sample, aerosonde.md §1.3-1.4). Tables
+/// AeroSim piston engine + fixed-pitch propeller (Aerosonde sample, docs/aerosonde.md §1.3-1.4). Tables
 /// are AeroSim's, interpolated linearly with linear extrapolation as AeroSim's LUT blocks do.
 struct PistonPropellerParams {
     double prop_radius = 0.254;      ///< m
@@ -168,7 +168,7 @@ struct PistonPropellerParams {
 };
 
 /// Piston engine + fixed-pitch propeller: omega_dot = (Q_engine + Q_prop) / (J_engine + J_prop)
-/// (aerosonde.md §2.5); thrust CT rho n^2 D^4 on +x; the airframe feels -Q_engine about x.
+/// (docs/aerosonde.md §2.5); thrust CT rho n^2 D^4 on +x; the airframe feels -Q_engine about x.
 class PistonPropeller {
 public:
     explicit PistonPropeller(PistonPropellerParams p = {}) : p_(p)
@@ -249,7 +249,7 @@ private:
     std::array<detail::SegmentTable, std::tuple_size_v<decltype(PistonPropellerParams::rpm)>> power_rows_{};
 };
 
-/// Beard & McLain 2nd-edition quasi-steady DC motor + propeller (aerosonde.md §3.2-3.3).
+/// Beard & McLain 2nd-edition quasi-steady DC motor + propeller (docs/aerosonde.md §3.2-3.3).
 struct QuasiSteadyMotorParams {
     double prop_diameter = 0.508;                   ///< m (20 in)
     double motor_kv = (1.0 / 145.0) * 60.0 / two_pi; ///< V s/rad (KV = 145 rpm/V)
