@@ -1,9 +1,8 @@
 // Mistake: an NMPC cost term whose weight check validate() is not const. Before the optional
-// capabilities were named, the NMPC (which validates through a const reference) silently never
-// called it, so a negative weight flew. Expect: ValidatedTerm named.
+// capabilities were named, the cost (which validates its terms through const references, before
+// every solve) silently never called it, so a negative weight flew. Expect: ValidatedTerm named.
 // expect-concept: ValidatedTerm
-#include "mms/control/nmpc.hpp"
-#include "mms/optim/genetic_algorithm.hpp"
+#include "mms/control/cost_terms.hpp"
 
 struct AltitudeHold {
     double weight = 1.0;
@@ -20,9 +19,6 @@ struct AltitudeHold {
 
 void use()
 {
-    mms::control::NmpcSettings settings;
-    settings.slope_lower = Eigen::Vector3d::Constant(-1.0);
-    settings.slope_upper = Eigen::Vector3d::Constant(1.0);
-    mms::control::Nmpc ctl(mms::dynamics::PointMass{}, mms::optim::GeneticAlgorithm<>{}, AltitudeHold{}, settings);
-    (void)ctl;
+    const mms::control::CostSum<AltitudeHold, mms::control::PositionTracking> cost;
+    cost.validate();
 }

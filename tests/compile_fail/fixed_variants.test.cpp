@@ -102,7 +102,7 @@ static_assert(mms::optim::Optimizer<cf_opt_not::PatternSearch>);
 static_assert(mms::optim::Optimizer<cf_opt_result::PatternSearch>);
 static_assert(mms::planning::VehicleModel<cf_vm_propagate::Model>);
 static_assert(mms::planning::BoundedAcceleration<cf_vm_accel::Model>);
-static_assert(mms::planning::DescentLimit<cf_vm_descent::Model>);
+static_assert(mms::planning::DescentLimit<cf_vm_descent::GentleDescent>);
 
 TEST_CASE("compile-fail controls: every fixed variant compiles", "[compile_fail]")
 {
