@@ -48,8 +48,8 @@ struct MissionOptions {
     double wind_from_deg = 0.0;         ///< direction the wind blows from, deg from north
     std::string turbulence = "none";    ///< none | light | moderate (Dryden)
     std::string wind_source = "estimated"; ///< the controller's wind: estimated | oracle | still-air
-    /// The wind the plan assumes (docs/planning.md, wind-aware planning): "mission" (the flight's wind-mps / wind-from-deg),
-    /// "none" (still air) or "SPEED,FROM_DEG" (m/s, deg from north).
+    /// The wind the plan assumes (docs/planning.md, wind-aware planning): "mission" (the flight's
+    /// wind-mps / wind-from-deg), "none" (still air) or "SPEED,FROM_DEG" (m/s, deg from north).
     std::string plan_wind = "mission";
     double duration_s = 0.0;            ///< simulated time; 0: until the goal (bounded by the path)
     double solve_hz = mission::default_solve_hz; ///< NMPC solves per second (mission/solve_rate.hpp; 1: the paper's)

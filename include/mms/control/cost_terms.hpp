@@ -3,8 +3,9 @@
 // the reference point of the same time: 3-D position (eq. 11, Q diagonal), course/climb,
 // airspeed hold, sideslip, rate and attitude bounds as penalties, command effort and slope (R),
 // terrain clearance as a barrier. A user's term (e.g. sense & avoid's feature term) joins through
-// the concept (CostTerm and its optional forms: control/concepts.hpp), with no edit to the controller. CostSum composes terms with typed access, so a
-// caller can change one term's weights between solves. A term may also score a whole block of
+// the concept (CostTerm and its optional forms: control/concepts.hpp), with no edit to the
+// controller. CostSum composes terms with typed access, so a caller can change one term's weights
+// between solves. A term may also score a whole block of
 // candidates at one step (StageBlock, BatchCostTerm: what depends on the reference alone computed
 // once per block); the NMPC adapts a term that has only the per-stage form, so both join alike.
 #pragma once

@@ -13,7 +13,8 @@
 //    signature is a compile error): `int mode() const` (SupervisorMode: the mode column),
 //    `std::vector<std::string> columns() const` + `void log(const StepView&, std::span<double>)`
 //    (SupervisorColumns: extra trajectory columns, e.g. sigma_rad), `std::optional<std::string>
-//    stop(const StepView&)` (SupervisorStop: an extra stop condition, e.g. obstacle collision). NoSupervisor is the default.
+//    stop(const StepView&)` (SupervisorStop: an extra stop condition, e.g. obstacle collision).
+//    NoSupervisor is the default.
 //  - Observation (ObservationFor): `obs.observe(plant, x_plant) -> Model::State` (exactly), what
 //    the controller measures. IdentityObservation (default) only fits a plant whose State is the
 //    model's: any other plant without an observation does not compile, naming ObservationFor.

@@ -50,7 +50,7 @@ struct PlanningSettings {
     double dem_spacing_m = 90.0;
     std::optional<double> ceiling_m;
     double thin_tolerance_m = 5.0; ///< waypoint export: max 3-D deviation from the dense path
-    /// The forecast wind the plan is made in (docs/planning.md, wind-aware planning: turn radii, climb angles and times of the
+    /// The forecast wind the plan is made in (docs/planning.md: turn radii, climb angles and times of the
     /// ground track in it; the verifier checks the drifted limits). Calm: the still-air plan.
     planning::WindField wind;
 };

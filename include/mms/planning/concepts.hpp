@@ -257,13 +257,15 @@ struct ValidityCapabilities {
     static_assert(!requires { &V::explain; } || ExplainsPoint<V>,
                   "validity: explain is not `std::string explain(const Vec3&) const` (ExplainsPoint)");
     static_assert(!requires { &V::chord_valid; } || ChecksChords<V>,
-                  "validity: chord_valid is not `bool chord_valid(const Vec3&, const Vec3&, double) const` (ChecksChords)");
+                  "validity: chord_valid is not `bool chord_valid(const Vec3&, const Vec3&, double) const` "
+                  "(ChecksChords)");
     static constexpr bool checked = true;
 };
 template <class C>
 struct CostCapabilities {
     static_assert(!requires { &C::segment_cost; } || CostsSegments<C>,
-                  "search cost: segment_cost is not `double segment_cost(double, double, double) const` (CostsSegments)");
+                  "search cost: segment_cost is not `double segment_cost(double, double, double) const` "
+                  "(CostsSegments)");
     static constexpr bool checked = true;
 };
 } // namespace detail

@@ -14,7 +14,7 @@
 // envelope. The terrain is a grid or a terrain::SourceSurface (the DEM as read, at its own
 // resolution): verify against the source, not the grid the planner searched on.
 //
-// In a forecast wind (FeasibilityLimits::wind; docs/planning.md, wind-aware planning) the limits are the air mass's and the
+// In a forecast wind (FeasibilityLimits::wind; docs/planning.md) the limits are the air mass's and the
 // path is the ground track: at each chord the verifier takes the wind there and checks the ground
 // turn rate against what an air-mass turn at max_turn_rate gives over the ground on that course,
 // (V/R) sqrt(Vh^2 - w_n^2) / Vg (Vh the horizontal airspeed, w_n the crosswind, Vg the ground
@@ -62,9 +62,10 @@ struct FeasibilityLimits {
 };
 
 /// The limits a path of model m must respect, read from the model (StatesLimits,
-/// planning/concepts.hpp). Optional capabilities: `min_speed()` / `max_speed()` (SpeedRange) (m/s; without them the model flies at constant speed, that of
-/// speed(State{})), `min_climb_angle()` (rad, the steepest descent as a negative angle; without
-/// it descent is limited like climb).
+/// planning/concepts.hpp). Optional capabilities: `min_speed()` / `max_speed()` (SpeedRange, m/s;
+/// without them the model flies at constant speed, that of speed(State{}), or airspeed(State{})
+/// with ReportsAirspeed), `min_climb_angle()` (DescentLimit, rad, the steepest descent as a
+/// negative angle; without it descent is limited like climb), `wind_field()` (FliesInWindField).
 template <StatesLimits M>
 FeasibilityLimits feasibility_limits(const M& m, double min_clearance_m,
                                      std::optional<double> ceiling_m = std::nullopt)

@@ -10,7 +10,7 @@
 // The turn rate is the paper's (V/R) u, so the horizontal radius of a climbing turn is
 // R cos(gamma) / |u| (the verifier checks the turn RATE against V/R).
 //
-// In a forecast wind (settings.wind, wind_field.hpp; docs/planning.md, wind-aware planning) eq. 1 is the motion in the AIR
+// In a forecast wind (settings.wind, wind_field.hpp; docs/planning.md) eq. 1 is the motion in the AIR
 // MASS: the heading psi turns at (V/R) u and the air velocity V (cos psi cos gamma, sin psi cos
 // gamma, sin gamma) is drifted by the wind, so the ground track of a turn is a trochoid. The state
 // then reports the GROUND track: chi its course, gamma its flight-path angle, speed() its speed,

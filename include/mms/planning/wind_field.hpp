@@ -1,4 +1,4 @@
-// mms/planning/wind_field.hpp — the forecast wind a plan is made in (docs/planning.md, wind-aware planning): calm, one
+// mms/planning/wind_field.hpp — the forecast wind a plan is made in (docs/planning.md): calm, one
 // constant wind, or a horizontal wind field sampled on a grid (bilinear between the nodes, held
 // at the nearest edge outside it). The kinematic model drifts its air-mass motion by it, the
 // verifier checks a path against the limits the aircraft has in it.
