@@ -260,3 +260,31 @@ TEST_CASE("cost terms: the airspeed reference converges on the reference point a
     CHECK(converging.stage(d.stage()) == Approx(0.0).margin(1e-12));
     CHECK_THROWS_AS((AirspeedHold{1.0, -1.0}.validate()), Error);
 }
+
+TEST_CASE("cost terms: the energy weight weighs height plus V^2/2g against the reference's, not each alone",
+          "[control][cost]")
+{
+    StageData d;
+    d.ref.course = 0.0;
+    d.ref.airspeed = 20.0;
+    d.ref.position_ned = Vec3(0.0, 0.0, -1000.0);
+    d.f.position_ned = d.ref.position_ned;
+    d.f.airspeed = 20.0;
+    const double g = AirspeedHold::gravity;
+    const AirspeedHold energy{0.0, 0.0, 3.0};
+    CHECK(energy.stage(d.stage()) == Approx(0.0).margin(1e-15));
+    // 10 m low at the reference speed: 10 m of energy missing.
+    d.f.position_ned.z() += 10.0;
+    CHECK(energy.stage(d.stage()) == Approx(3.0 * 100.0));
+    // The same 10 m low but as fast as that height is worth: the energy is the reference's (the
+    // position and airspeed terms share it out; this one only asks for thrust when it is short).
+    d.f.airspeed = std::sqrt(20.0 * 20.0 + 2.0 * g * 10.0);
+    CHECK(energy.stage(d.stage()) == Approx(0.0).margin(1e-9));
+    // Low and slow add up: 10 m and (400 - 324) / 2g m.
+    d.f.airspeed = 18.0;
+    const double e = 10.0 + (400.0 - 324.0) / (2.0 * g);
+    CHECK(energy.stage(d.stage()) == Approx(3.0 * e * e));
+    // Beside the airspeed weight: the two add.
+    CHECK(AirspeedHold{2.0, 0.0, 3.0}.stage(d.stage()) == Approx(2.0 * 4.0 + 3.0 * e * e));
+    CHECK_THROWS_AS((AirspeedHold{1.0, 0.0, -1.0}.validate()), Error);
+}

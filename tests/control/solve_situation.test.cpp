@@ -113,6 +113,7 @@ TEST_CASE("control: a situation file round-trips exactly", "[control][situation]
     ft.level_frame = true;
     v.best_known_decision = v.decision;
     v.best_known_cost = 0.1 + 0.2; // not a short decimal
+    v.cost.get<AirspeedHold>().energy_weight = 0.75;
     const SolveSituation w = parse(situation_text(v));
     CHECK(situation_text(w) == situation_text(v));
     CHECK(!w.terrain);
@@ -121,6 +122,7 @@ TEST_CASE("control: a situation file round-trips exactly", "[control][situation]
     CHECK(w.cost.get<FeatureTerm>().active);
     CHECK(w.cost.get<FeatureTerm>().obstacle_ned == ft.obstacle_ned);
     CHECK(w.best_known_cost == v.best_known_cost);
+    CHECK(w.cost.get<AirspeedHold>().energy_weight == 0.75);
     // The replayed cost of the parsed copy is the original's, bit for bit.
     CHECK(replay_cost(w, w.decision) == replay_cost(v, v.decision));
 }

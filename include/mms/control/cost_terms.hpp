@@ -431,13 +431,22 @@ struct AttitudeTracking {
 
 /// Airspeed hold at the reference speed (the paper: "keep this speed constant"), (m/s)^2;
 /// `convergence_time_s` > 0 bends it to close an along-track lag (see converging_airspeed).
+/// `energy_weight` (per m^2) also weighs the specific total energy error, height plus V^2 / 2g
+/// against the reference's (TECS's quantity): over a 1 s horizon thrust moves the energy, not
+/// the height, so without it the throttle is nearly free in the prediction and a climb is taken
+/// from the airspeed alone. Measured on the mission in light turbulence (5 m/s from 90 deg, 2 Hz,
+/// docs/wind_matrix.md): the throttle at 0 for 25 s while the airspeed fell from 22 to 16 m/s,
+/// then a downdraft took 26 m of height the elevator could not win back.
 struct AirspeedHold {
     double weight = 0.0;
     double convergence_time_s = 0.0;
+    double energy_weight = 0.0;
+    static constexpr double gravity = 9.81; ///< m/s^2, the energy's V^2 / 2g
     void validate() const
     {
         detail::check_weight(weight, "AirspeedHold: weight");
         detail::check_weight(convergence_time_s, "AirspeedHold: convergence_time_s");
+        detail::check_weight(energy_weight, "AirspeedHold: energy_weight");
     }
     double stage(const Stage& s) const noexcept { return cost(s.flight, detail::ConvergingReference(s.ref, convergence_time_s)); }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
@@ -447,7 +456,15 @@ struct AirspeedHold {
     }
     double cost(const FlightSample& f, const detail::ConvergingReference& conv) const noexcept
     {
-        return detail::weighted_square(weight, f.airspeed - conv.airspeed(f.position_ned));
+        const double v_ref = conv.airspeed(f.position_ned);
+        double c = detail::weighted_square(weight, f.airspeed - v_ref);
+        if (energy_weight > 0.0) {
+            // Specific energy (m): height (-z) plus V^2 / 2g, each against the reference's.
+            const double e = (conv.ref.position_ned.z() - f.position_ned.z()) +
+                             (f.airspeed * f.airspeed - v_ref * v_ref) / (2.0 * gravity);
+            c += detail::weighted_square(energy_weight, e);
+        }
+        return c;
     }
 };
 

@@ -60,6 +60,15 @@ struct AerosondeTrackingWeights {
     double convergence_time_s = 0.0;
     /// AirspeedHold::convergence_time_s: the airspeed bent to close an along-track lag (0: off).
     double airspeed_convergence_time_s = 0.0;
+    /// AirspeedHold::energy_weight: the specific total energy error, per m^2 (0: off). The
+    /// receding set weighs it at 1: over a 1 s prediction thrust shows in the energy, not yet in
+    /// the height, so without it the throttle is nearly free and the GA leaves it at idle while
+    /// the elevator trades airspeed for height. The default mission in light turbulence (5 m/s
+    /// from 90 deg, 2 Hz) held its throttle at 0 for 25 s while the airspeed fell from 22 to
+    /// 16 m/s, then lost 26 m to a downdraft (corridor_violation); at 1 it holds the corridor
+    /// (9.7 m vertical at most), at 5 the vertical excursions grow again (14 m; moderate
+    /// turbulence 98 m against 57 m at 1).
+    double energy_per_m2 = 0.0;
 
     /// The weights for a solve rate. At the paper's 1 Hz, the weights above: the prediction ends
     /// at the next solve, so every body rate is damped. From 2 Hz on only part of each prediction
@@ -69,7 +78,9 @@ struct AerosondeTrackingWeights {
     /// the ground turn asks for 30-38 deg), the three re-centrings (with an along-track airspeed
     /// bend, AirspeedHold) close the offsets the damped set leaves, and the position is weighed
     /// in the path's axes, across it five times the along-track (PositionTracking): the clock
-    /// of the re-timed reference is an estimate, the distance to the path is not.
+    /// of the re-timed reference is an estimate, the distance to the path is not. The specific
+    /// total energy error is weighed too (energy_per_m2), so thrust answers a height or speed
+    /// deficit the 1 s prediction would otherwise leave to the elevator.
     /// Measured on the tracking task (300 s of the valley path, examples/tracking_task.cpp,
     /// docs/wind_matrix.md), RMS distance to the path at 2 Hz in 5 m/s from 270 deg: 1.21 m with
     /// the earlier receding set (roll 0.3 rad/s, NED position weights), 0.88 m with the roll at
@@ -88,6 +99,7 @@ struct AerosondeTrackingWeights {
             w.convergence_time_s = 3.0;
             w.airspeed_convergence_time_s = 3.0;
             w.airspeed_per_mps2 = 2.0;
+            w.energy_per_m2 = 1.0;
         }
         return w;
     }
@@ -108,7 +120,7 @@ inline TrackingCost aerosonde_tracking_cost(const Eigen::Vector4d& trim_command,
     c.get<CourseClimbTracking>() = {w.course_per_rad2, w.climb_per_rad2, w.convergence_time_s};
     c.get<AttitudeTracking>() = {w.bank_per_rad2, w.pitch_per_rad2, trim_alpha_rad, 9.81, w.pitch_from_measured_alpha,
                                  w.convergence_time_s};
-    c.get<AirspeedHold>() = {w.airspeed_per_mps2, w.airspeed_convergence_time_s};
+    c.get<AirspeedHold>() = {w.airspeed_per_mps2, w.airspeed_convergence_time_s, w.energy_per_m2};
     c.get<SideslipPenalty>().weight = w.sideslip_per_rad2;
     c.get<RateLimits>() = {w.rate_limit_radps, w.rate_excess_per_radps2, w.rates_about_reference_turn};
     c.get<AttitudeLimits>() = {w.max_bank_rad, w.max_pitch_rad, w.attitude_excess_per_rad2};
