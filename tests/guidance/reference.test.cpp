@@ -60,6 +60,29 @@ TEST_CASE("reference: re-sync when behind, not when offset sideways", "[guidance
     CHECK(ref.distance_to_path(Vec3(325.0, 7.0, -1003.0)) == Approx(std::hypot(7.0, 3.0)));
 }
 
+TEST_CASE("reference: past the path's ends the corridor's offset is across and vertical only, not the lead",
+          "[guidance][reference][corridor]")
+{
+    // North at 25 m/s for 10 s: from (0, 0, 1000) to (250, 0, 1000) in the local frame (z up).
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 25.0, 10.0);
+    const PathReference ref(path);
+    // 40 m past the end, 3 m east and 2 m high: offset (0, 3, 2), not (40, 3, 2).
+    const Vec3 past = ref.offset_near(Vec3(290.0, 3.0, -1002.0), 10.0);
+    CHECK(past.x() == Approx(0.0).margin(1e-9));
+    CHECK(past.y() == Approx(3.0));
+    CHECK(past.z() == Approx(2.0));
+    // Before the start likewise; along the path the closest point was always across.
+    const Vec3 before = ref.offset_near(Vec3(-30.0, -4.0, -1000.0), 0.0);
+    CHECK(before.x() == Approx(0.0).margin(1e-9));
+    CHECK(before.y() == Approx(-4.0));
+    const Vec3 along = ref.offset_near(Vec3(100.0, 5.0, -999.0), 4.0);
+    CHECK(along.x() == Approx(0.0).margin(1e-9));
+    CHECK(along.y() == Approx(5.0));
+    CHECK(along.z() == Approx(-1.0));
+    // Behind the end, still on the path's side of it: unchanged.
+    CHECK(ref.offset_near(Vec3(240.0, 6.0, -1000.0), 10.0).y() == Approx(6.0));
+}
+
 TEST_CASE("reference: bad input is a clear mms::Error", "[guidance][reference][bad_input]")
 {
     const planning::Path empty;

@@ -208,11 +208,25 @@ public:
 
     /// `p_ned` minus the closest point of the path near path time `around`, in the local frame
     /// (x north, y east, z up): its horizontal and vertical parts are the corridor's measures.
+    /// Past either end the path is taken on along its end's direction: an aircraft ahead of its
+    /// re-timed reference when that reaches the end is offset only across and vertically (as
+    /// anywhere along the path), not by its lead. Measured before (the default mission, light
+    /// turbulence, 5 m/s from 135 deg): 0.2 m across, then 10, 21, 31, 41, 49 m in the last 2 s,
+    /// a corridor_violation that was the aircraft's lead past the goal.
     [[nodiscard]] Vec3 offset_near(const Vec3& p_ned, double around) const
     {
         const Vec3 p = ned_to_local(p_ned);
         const Closest c = closest(p, around, settings_.search_window_s);
-        return p - c.point;
+        Vec3 e = p - c.point;
+        const auto& d = path_->dense();
+        if (c.t >= d.back().t_s) {
+            const Vec3 u = direction_ned_local(d.back());
+            e -= std::max(0.0, e.dot(u)) * u;
+        } else if (c.t <= d.front().t_s) {
+            const Vec3 u = direction_ned_local(d.front());
+            e -= std::min(0.0, e.dot(u)) * u;
+        }
+        return e;
     }
 
 private:
