@@ -204,3 +204,41 @@ TEST_CASE("mission setup: the default time limit is the path's duration at the g
     CHECK_THROWS_WITH(mission::default_time_limit_s(path, std::nan(""), 30.0), Catch::Contains("must be finite"));
     CHECK_THROWS_WITH(mission::default_time_limit_s(path, 0.0, -1.0), Catch::Contains("the margin >= 0"));
 }
+
+TEST_CASE("closed loop (Aerosonde): an aircraft that reaches the path's end ahead of its reference keeps its corridor "
+          "(its lead past the end is not an offset from the path)",
+          "[mission][closed_loop][aerosonde][corridor]")
+{
+    const Trimmed tr(20.0);
+    REQUIRE(static_cast<bool>(tr.trim));
+    // 6 s north at 20 m/s; the aircraft starts on the path 35 m ahead of the reference's point
+    // (inside the 40 m re-sync distance: the reference keeps its clock). The airspeed bend closes
+    // at most 2 m/s of it, so the reference reaches the end with the aircraft ~20-25 m past it,
+    // on the path's line: the default mission in light turbulence from 45 and 135 deg ended
+    // like this, 30 and 49 m past its end, and was judged corridor_violation.
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 20.0, 6.0);
+    InitialOffset ahead;
+    ahead.position_m = Vec3(35.0, 0.0, 0.0); // local x north: along the path
+    const StartOnPath st = start_on_path(tr.model, path, Vec3::Zero(), ahead);
+    optim::GeneticAlgorithmSettings ga;
+    ga.population = 48;
+    ga.tolerance = 1e-3;
+    ga.seed = 5;
+    const auto w = AerosondeTrackingWeights::for_solve_rate(default_solve_hz);
+    Nmpc ctl(tr.model, optim::GeneticAlgorithm<>(ga), aerosonde_tracking_cost(st.trim.control, nullptr, 0.0, w, st.trim.alpha),
+             paper_nmpc_settings(), nullptr);
+    ClosedLoopSettings cs;
+    cs.duration_s = 20.0;
+    cs.settle_s = 0.0;
+    cs.solve_hz = default_solve_hz;
+    cs.corridor.horizontal_m = 15.0; // tighter than the lead, far wider than the aircraft's offset across
+    ClosedLoop loop(tr.model, ctl, path, cs);
+    const auto log = loop.run(st.x0, st.trim.control);
+    REQUIRE(log.stop == StopReason::path_end);
+    const Vec3 lead = log.rows.back().position - path.dense().back().position; // both local, z up
+    INFO("past the end by " << lead.x() << " m; corridor max " << log.summary.corridor.max_horizontal_m << " m across, "
+                            << log.summary.corridor.max_vertical_m << " m vertically");
+    REQUIRE(lead.x() > cs.corridor.horizontal_m); // the situation the test is about
+    CHECK(log.summary.corridor.held());
+    CHECK(log.summary.corridor.max_horizontal_m < 3.0);
+}
