@@ -148,7 +148,7 @@ TEST_CASE("closed loop (Aerosonde): at 10 Hz the receding preset flies a turn re
     INFO("RMS 3-D damped " << damped.summary.rms_3d_m << " m, receding " << receding.summary.rms_3d_m << " m");
     // The damped set holds the roll rate near zero, so it rolls into the reversal late.
     CHECK(receding.summary.rms_3d_m < 0.5 * damped.summary.rms_3d_m);
-    CHECK(receding.summary.rms_3d_m < 2.5); // measured: 0.93 m (damped: 5.63 m; 1.37 m before issue 30's receding set)
+    CHECK(receding.summary.rms_3d_m < 2.5); // measured: 0.88 m (damped: 5.63 m; 0.93 m before the energy weight, 1.37 m before issue 30's receding set)
     CHECK(receding.summary.mean_abs_beta_rad < deg_to_rad(0.5));
 }
 
@@ -177,8 +177,8 @@ TEST_CASE("closed loop (Aerosonde): in a 5 m/s crosswind the default rate's pres
                                           << now.summary.max_path_distance_m << " m; paper's 1 Hz "
                                           << paper.summary.rms_path_distance_m << " m; earlier receding set "
                                           << before.summary.rms_path_distance_m << " m");
-    CHECK(now.summary.rms_path_distance_m < 1.8); // measured: 1.22 m (paper's 1 Hz 3.81 m, earlier set 3.33 m)
-    CHECK(now.summary.max_path_distance_m < 3.5); // measured: 2.22 m
+    CHECK(now.summary.rms_path_distance_m < 1.8); // measured: 1.16 m (1.22 m before the energy weight; paper's 1 Hz 3.81 m, earlier set 3.33 m)
+    CHECK(now.summary.max_path_distance_m < 3.5); // measured: 2.39 m (2.22 m before the energy weight)
     CHECK(paper.summary.rms_path_distance_m > 1.8);
     CHECK(before.summary.rms_path_distance_m > 1.8);
     CHECK(now.summary.wind_error_max_mps < 0.5);
