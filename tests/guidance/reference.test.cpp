@@ -1,6 +1,7 @@
 // Receding reference window (guidance::PathReference): sampled by time along the path, converted
 // once from the planner's local frame (z up) to NED, re-synced to the closest point when the
-// aircraft falls behind, not when it is merely off to the side; bad input is an mms::Error.
+// aircraft falls behind, not when it is merely off to the side; the corridor's offset past the
+// path's ends is across and vertical only; bad input is an mms::Error.
 #include <catch2/catch.hpp>
 
 #include <cmath>

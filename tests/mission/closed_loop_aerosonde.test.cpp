@@ -1,8 +1,9 @@
 // Closed loop with the AeroSim Aerosonde as plant and prediction model at the paper's NMPC
 // settings (T_p = T_c = 1 s, 1 Hz, 40 Hz, slopes +-1): a straight level path flown from trim stays
 // within 1 m for 30 s, the flight log is bit-identical with 1 and 2 threads, at 10 Hz the
-// receding weight set flies a turn reversal far closer than the damped 1 Hz set, and in a 5 m/s
-// crosswind the default rate's preset holds that reversal (issue 30).
+// receding weight set flies a turn reversal far closer than the damped 1 Hz set, in a 5 m/s
+// crosswind the default rate's preset holds that reversal (issue 30), and an aircraft that
+// reaches the path's end ahead of its reference keeps its corridor.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -148,7 +149,8 @@ TEST_CASE("closed loop (Aerosonde): at 10 Hz the receding preset flies a turn re
     INFO("RMS 3-D damped " << damped.summary.rms_3d_m << " m, receding " << receding.summary.rms_3d_m << " m");
     // The damped set holds the roll rate near zero, so it rolls into the reversal late.
     CHECK(receding.summary.rms_3d_m < 0.5 * damped.summary.rms_3d_m);
-    CHECK(receding.summary.rms_3d_m < 2.5); // measured: 0.88 m (damped: 5.63 m; 0.93 m before the energy weight, 1.37 m before issue 30's receding set)
+    // measured: 0.88 m (damped: 5.63 m; 0.93 m before the energy weight, 1.37 m before issue 30's receding set)
+    CHECK(receding.summary.rms_3d_m < 2.5);
     CHECK(receding.summary.mean_abs_beta_rad < deg_to_rad(0.5));
 }
 
@@ -177,7 +179,8 @@ TEST_CASE("closed loop (Aerosonde): in a 5 m/s crosswind the default rate's pres
                                           << now.summary.max_path_distance_m << " m; paper's 1 Hz "
                                           << paper.summary.rms_path_distance_m << " m; earlier receding set "
                                           << before.summary.rms_path_distance_m << " m");
-    CHECK(now.summary.rms_path_distance_m < 1.8); // measured: 1.16 m (1.22 m before the energy weight; paper's 1 Hz 3.81 m, earlier set 3.33 m)
+    // measured: 1.16 m (1.22 m before the energy weight; paper's 1 Hz 3.81 m, earlier set 3.33 m)
+    CHECK(now.summary.rms_path_distance_m < 1.8);
     CHECK(now.summary.max_path_distance_m < 3.5); // measured: 2.39 m (2.22 m before the energy weight)
     CHECK(paper.summary.rms_path_distance_m > 1.8);
     CHECK(before.summary.rms_path_distance_m > 1.8);
@@ -213,9 +216,10 @@ TEST_CASE("closed loop (Aerosonde): an aircraft that reaches the path's end ahea
     REQUIRE(static_cast<bool>(tr.trim));
     // 6 s north at 20 m/s; the aircraft starts on the path 35 m ahead of the reference's point
     // (inside the 40 m re-sync distance: the reference keeps its clock). The airspeed bend closes
-    // at most 2 m/s of it, so the reference reaches the end with the aircraft ~20-25 m past it,
-    // on the path's line: the default mission in light turbulence from 45 and 135 deg ended
-    // like this, 30 and 49 m past its end, and was judged corridor_violation.
+    // at most 2 m/s of it, so the reference reaches the end with the aircraft past it on the
+    // path's line (measured: 28.5 m past, 0.09 m across at most). The default mission in light
+    // turbulence from 45 and 135 deg ended like this, 30 and 49 m past its end, and was judged
+    // corridor_violation.
     const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 20.0, 6.0);
     InitialOffset ahead;
     ahead.position_m = Vec3(35.0, 0.0, 0.0); // local x north: along the path
@@ -225,8 +229,8 @@ TEST_CASE("closed loop (Aerosonde): an aircraft that reaches the path's end ahea
     ga.tolerance = 1e-3;
     ga.seed = 5;
     const auto w = AerosondeTrackingWeights::for_solve_rate(default_solve_hz);
-    Nmpc ctl(tr.model, optim::GeneticAlgorithm<>(ga), aerosonde_tracking_cost(st.trim.control, nullptr, 0.0, w, st.trim.alpha),
-             paper_nmpc_settings(), nullptr);
+    Nmpc ctl(tr.model, optim::GeneticAlgorithm<>(ga),
+             aerosonde_tracking_cost(st.trim.control, nullptr, 0.0, w, st.trim.alpha), paper_nmpc_settings(), nullptr);
     ClosedLoopSettings cs;
     cs.duration_s = 20.0;
     cs.settle_s = 0.0;
