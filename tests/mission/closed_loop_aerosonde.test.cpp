@@ -149,7 +149,7 @@ TEST_CASE("closed loop (Aerosonde): at 10 Hz the receding preset flies a turn re
     INFO("RMS 3-D damped " << damped.summary.rms_3d_m << " m, receding " << receding.summary.rms_3d_m << " m");
     // The damped set holds the roll rate near zero, so it rolls into the reversal late.
     CHECK(receding.summary.rms_3d_m < 0.5 * damped.summary.rms_3d_m);
-    // measured: 0.88 m (damped: 5.63 m; 0.93 m before the energy weight, 1.37 m before the receding set, docs/wind_matrix.md)
+    // measured: 0.88 m (damped: 5.63 m; 0.93 m before the energy weight, 1.37 m before the receding set)
     CHECK(receding.summary.rms_3d_m < 2.5);
     CHECK(receding.summary.mean_abs_beta_rad < deg_to_rad(0.5));
 }
