@@ -211,12 +211,14 @@ static void NmpcSolve_ThreeIntruders(benchmark::State& st)
         (void)sa.stop(mission::StepView<dynamics::Aerosonde>{tf, s.x0, f, ref});
     }
     mission::EventLog events;
+    double time_limit_s = 600.0;
     double evaluations = 0.0, solves = 0.0;
     for (auto _ : st) {
         pref.fill(t, cg, ctl.steps(), ctl.dt(), window);
         ctl.reset(t, s.trim.control);
         const auto t0 = std::chrono::steady_clock::now();
-        mission::SupervisorContext<decltype(ctl), dynamics::Aerosonde> ctx{t, s.x0, s.x0, f, window, pref, ctl, events};
+        mission::SupervisorContext<decltype(ctl), dynamics::Aerosonde> ctx{t, s.x0, s.x0, f, window, pref, ctl, events,
+                                                                       time_limit_s};
         sa.before_solve(ctx);
         const auto& sol = ctl.solve(t, s.x0, window);
         st.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -207,6 +207,73 @@ void add_obstacles(Scenario& s, const io::MissionOptions& o)
     for (const auto& t : o.intruders) add(t, true);
 }
 
+/// --no-fly a,b,alt,r,announced_s: the volumes announced in flight, local positions, checked.
+std::vector<mission::NoFlyVolume> no_fly_volumes(const Scenario& s, const io::MissionOptions& o)
+{
+    const std::string form = std::string(s.geo ? "lat_deg,lon_deg,alt_m" : "x_m,y_m,z_m") + ",radius_m,announced_s";
+    std::vector<mission::NoFlyVolume> out;
+    for (const auto& text : o.no_fly) {
+        const auto v = parse_numbers(text, 5, "--no-fly", form.c_str());
+        MMS_CHECK(v[3] > 0.0 && v[3] <= io::max_obstacle_radius_m, "--no-fly ", text, ": the radius must be in (0, ",
+                  io::max_obstacle_radius_m, "] m, got ", num(v[3]), " m");
+        MMS_CHECK(v[4] >= 0.0 && v[4] <= 1e6, "--no-fly ", text, ": the announcement time must be in [0, 1e6] s, got ",
+                  num(v[4]), " s");
+        mission::NoFlyVolume nf{{to_local(v, s), v[3]}, v[4]};
+        MMS_CHECK(s.grid.contains(nf.sphere.centre.x(), nf.sphere.centre.y()), "--no-fly ", text, " is outside the terrain");
+        out.push_back(nf);
+    }
+    return out;
+}
+
+/// Re-planning in flight for summary.json: the announced volumes, every attempt, the paths.
+io::Json replanning_json(const mission::ReplanSummary& r, const mission::ReplanSettings& s, const pl::Path& first)
+{
+    io::Json volumes = io::Json::array();
+    for (const auto& v : r.no_fly)
+        volumes.push_back({{"centre_m", io::to_json(v.volume.sphere.centre)},
+                           {"radius_m", v.volume.sphere.radius_m},
+                           {"announced_t_s", v.volume.announced_t_s},
+                           {"announced", v.announced},
+                           {"min_distance_m", io::number(v.min_distance_m)},
+                           {"min_distance_t_s", io::number(v.min_distance_t_s)},
+                           {"violated", v.violated()}});
+    io::Json events = io::Json::array();
+    for (const auto& e : r.events)
+        events.push_back({{"t_s", e.t_s},
+                          {"reason", e.reason},
+                          {"switched", e.switched},
+                          {"outcome", e.outcome},
+                          {"start_m", io::to_json(e.start)},
+                          {"remaining_before_m", e.remaining_before_m},
+                          {"length_after_m", io::number(e.length_after_m)},
+                          {"duration_after_s", io::number(e.duration_after_s)},
+                          {"expansions", e.expansions},
+                          {"cpu_s", e.cpu_s},
+                          {"wall_s", e.wall_s},
+                          {"verifier_feasible", e.feasible},
+                          {"verifier_violations", e.violations},
+                          {"min_clearance_m", io::number(e.min_clearance_m)},
+                          {"clearance_surface", "source"},
+                          {"no_fly_clearance_m", io::number(e.no_fly_clearance_m)},
+                          {"time_limit_s", io::number(e.time_limit_s)}});
+    return {{"enabled", r.enabled},
+            {"max_replans", s.max_replans},
+            {"max_attempts", s.max_attempts},
+            {"attempts", r.attempts},
+            {"count", r.replans},
+            {"times_s", [&] {
+                 io::Json t = io::Json::array();
+                 for (const auto& e : r.events)
+                     if (e.switched) t.push_back(e.t_s);
+                 return t;
+             }()},
+            {"first_path_length_m", first.length()},
+            {"final_path_length_m", r.paths.empty() ? first.length() : r.paths.back().length()},
+            {"corridor", "judged against the path in force at each time"},
+            {"no_fly", volumes},
+            {"events", events}};
+}
+
 /// The mission's flight conditions from its options (the flight itself: mission::fly).
 mission::FlightConditions flight_conditions(const io::MissionOptions& o)
 {
@@ -248,7 +315,7 @@ std::vector<io::ObstacleRecord> obstacle_records(const Scenario& sc)
 
 const std::vector<std::string> output_names{"path.csv", "path_dense.csv", "terrain.csv", "obstacles.csv",
                                             "trajectory.csv", "events.csv", "path.plan", "path.waypoints",
-                                            "path.geojson", "summary.json"};
+                                            "path.geojson", "path_replanned.csv", "summary.json"};
 
 /// The wind the plan assumed (summary.json parameters.planner.wind and planning.wind).
 io::Json plan_wind_json(const io::MissionOptions& o)
@@ -287,6 +354,8 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
             {"protection", o.protection},
             {"well_clear_h_m", o.well_clear_h_m},
             {"well_clear_v_m", o.well_clear_v_m},
+            {"no_fly", o.no_fly},
+            {"max_replans", o.max_replans},
             {"planner",
              {{"algorithm", "anytime kinematic A* (greedy eq. 2-4, then A* cost at weights 3, 2, 1.5, 1.3, 1)"},
               {"speed_mps", m.speed_mps},
@@ -450,6 +519,7 @@ std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc,
     j["flight"]["goal_altitude_error_m"] = io::number(v.goal_altitude_error_m);
     j["flight"]["goal_reached"] = v.goal_reached;
     j["flight"]["terrain_violation"] = !v.terrain_ok;
+    j["flight"]["no_fly_violation"] = !v.no_fly_ok;
     j["flight"]["corridor_violation"] = !v.corridor_ok || !v.clearance_promise_ok;
     j["flight"]["clearance_promised_m"] = v.promised_clearance_m; // planned clearance minus the corridor's allowance
     j["flight"]["trim_throttle"] = f.trim_throttle;
@@ -490,6 +560,7 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     ps.wind = mission::forecast_wind(plan_wind.speed_mps, plan_wind.from_deg);
     Scenario sc = load_scenario(o, ps);
     add_obstacles(sc, o);
+    const std::vector<mission::NoFlyVolume> no_fly = no_fly_volumes(sc, o);
 
     // Input is valid: from here on a failure is the mission's (exit 1), not the user's.
     io::StagedOutputFolder out(o.out);
@@ -502,6 +573,10 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     fs.sense_and_avoid.modes.well_clear = {o.well_clear_h_m, o.well_clear_v_m};
     fs.sense_and_avoid.encounter.well_clear = fs.sense_and_avoid.modes.well_clear;
     fs.sense_and_avoid.range.source = mission::range_source_from_string(o.range_source);
+    fs.replan.no_fly = no_fly;
+    fs.replan.max_replans = static_cast<int>(o.max_replans);
+    fs.replan.max_attempts = 2 * fs.replan.max_replans;
+    if (planned) fs.replan_model = r.model;
     if (planned && sc.obstacles.empty()) sc.obstacles.push_back(mission::default_obstacle(r.path, fs));
     io::Json j;
     j["program"] = "mission";
@@ -526,12 +601,18 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
         status = flight_json(j, f, sc, r.path, ps);
         mission::write_trajectory_csv(out.file("trajectory.csv"), f.log);
         mission::write_events_csv(out.file("events.csv"), f.log.events);
+        j["replanning"] = replanning_json(f.replan, fs.replan, r.path);
+        if (!f.replan.paths.empty()) io::write_path_csv(out.file("path_replanned.csv"), f.replan.paths.back(), sc.geo, true);
         std::printf("mission: %s: planned %.0f m in %.2f s (%zu export waypoints); flew %.0f s in %.1f s "
                     "(%.1fx real time), RMS tracking %.1f m, min clearance %.0f m, obstacle passed at %.0f m\n",
                     status.c_str(), r.path.length(), r.stats.time_s,
                     static_cast<std::size_t>(j["export"]["waypoints"]), f.log.summary.flown_s, f.wall_s,
                     f.log.summary.flown_s / std::max(f.wall_s, 1e-9), f.log.summary.rms_3d_m,
                     f.log.summary.min_clearance_m, f.sa.min_separation_m);
+        for (const auto& e : f.replan.events)
+            std::printf("mission: re-plan at %.1f s: %s (%.0f m left of the path in force -> %.0f m, %.0f ms CPU)\n",
+                        e.t_s, e.switched ? "switched" : e.outcome.c_str(), e.remaining_before_m, e.length_after_m,
+                        1e3 * e.cpu_s);
     } else {
         j["planning"] = {{"status", std::string(pl::to_string(r.status))},
                          {"limits", limits_json(r)},
@@ -619,6 +700,13 @@ int main(int argc, char** argv)
         ->capture_default_str();
     app.add_option("--well-clear-h-m", o.well_clear_h_m, "well-clear horizontal radius (2200 ft)")->capture_default_str();
     app.add_option("--well-clear-v-m", o.well_clear_v_m, "well-clear half height (450 ft)")->capture_default_str();
+    app.add_option("--no-fly", o.no_fly,
+                   "no-fly volume announced in flight lat,lon,alt_m,radius_m,announced_s (x,y,z,... metric): the "
+                   "mission re-plans when its path enters it; repeatable")
+        ->allow_extra_args(false);
+    app.add_option("--max-replans", o.max_replans, "re-plans in flight when the path is blocked (0: never)")
+        ->check(CLI::Validator(unsigned_count, "UINT"))
+        ->capture_default_str();
     app.add_option("--out", o.out, "output directory")->capture_default_str();
     // CLI11 reads "--start=" as a flag still waiting for its value and takes the next argument
     // (e.g. "--out"), which then reports a misleading error: an empty "--flag=" is refused here.

@@ -58,6 +58,9 @@ struct MissionOptions {
     /// well-clear (the DO-365B non-cooperative cylinder, the two sizes below).
     std::string protection = "safety-radius";
     double well_clear_h_m = 2200.0 * 0.3048, well_clear_v_m = 450.0 * 0.3048;
+    /// No-fly volumes announced in flight: "lat,lon,alt_m,radius_m,announced_s" (x,y,z,... metric)
+    std::vector<std::string> no_fly;
+    std::uint64_t max_replans = 3; ///< re-plans in flight when the path is blocked (0: never)
     std::string out = "out/mission";
 };
 
@@ -109,6 +112,8 @@ inline const std::vector<MissionConfigKey>& mission_config_keys()
         {"protection", ConfigType::text, &O::protection},
         {"well-clear-h-m", ConfigType::number, &O::well_clear_h_m},
         {"well-clear-v-m", ConfigType::number, &O::well_clear_v_m},
+        {"no-fly", ConfigType::position_list, &O::no_fly},
+        {"max-replans", ConfigType::count, &O::max_replans},
         {"out", ConfigType::text, &O::out},
     };
     return keys;
@@ -313,6 +318,7 @@ inline void validate_mission_options(const MissionOptions& o)
               "protection must be safety-radius or well-clear, got '", o.protection, "'");
     for (const auto& [key, v] : {std::pair{"well-clear-h-m", o.well_clear_h_m}, std::pair{"well-clear-v-m", o.well_clear_v_m}})
         MMS_CHECK(std::isfinite(v) && v > 0.0 && v <= 1e4, key, " must be in (0, 10000] m, got ", v);
+    MMS_CHECK(o.max_replans <= 100, "max-replans must be at most 100, got ", o.max_replans);
     MMS_CHECK(!o.out.empty(), "out must name a directory");
     require_solve_rate(o.solve_hz, "solve-hz");
 }

@@ -100,6 +100,20 @@ public:
     }
 
     [[nodiscard]] const planning::Path& path() const noexcept { return *path_; }
+
+    /// From loop time t on, follows `path` (which must outlive this reference) from its path time
+    /// `path_t_s`: a re-planned path (mission/replanning.hpp) takes over. The wind, the settings
+    /// and the re-sync count carry over. Throws mms::Error as the constructor on a short path.
+    void switch_path(const planning::Path& path, double t, double path_t_s = 0.0)
+    {
+        MMS_CHECK(!path.empty() && path.dense().size() >= 2 && path.duration() > 0.0,
+                  "PathReference::switch_path: the new path needs >= 2 samples and a positive duration");
+        MMS_CHECK(std::isfinite(t) && std::isfinite(path_t_s), "PathReference::switch_path: non-finite time");
+        path_ = &path;
+        path_calm_ = std::all_of(path.dense().begin(), path.dense().end(),
+                                 [](const planning::Waypoint& w) { return w.wind.isZero(0.0); });
+        set_anchor(t, path_t_s);
+    }
     /// Path time at loop time t: exact at the anchor and along the last window; elsewhere
     /// extrapolated at the anchor's rate.
     [[nodiscard]] double path_time(double t) const noexcept

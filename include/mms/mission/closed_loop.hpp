@@ -82,6 +82,9 @@ struct SupervisorContext {
     guidance::PathReference& path_reference;
     Controller& controller;
     EventLog& events;
+    /// The flight's time limit [s] (ClosedLoopSettings::duration_s at the start): a supervisor
+    /// that switches to a longer path (mission/replanning.hpp) moves it.
+    double& time_limit_s;
 };
 
 /// What a supervisor sees at every integration step (for its log columns and stop condition).
@@ -285,9 +288,10 @@ public:
         ctl_.reset(0.0, u0);
         set_plant_wind(s.plant, Vec3::Zero());
         prime_wind_estimate(s, dt);
-        const auto max_steps = static_cast<std::int64_t>(std::floor(settings_.duration_s / dt + 1e-9));
+        s.time_limit_s = settings_.duration_s;
         for (std::int64_t i = 0;; ++i) {
             const double t = static_cast<double>(i) * dt;
+            const auto max_steps = static_cast<std::int64_t>(std::floor(s.time_limit_s / dt + 1e-9));
             using control::flight_sample; // unqualified below: a user's model's overload is found by ADL
             const control::FlightSample f = flight_sample(s.plant, s.x);
             const double clearance = clearance_at(local_from_ned(f.position_ned));
@@ -324,6 +328,7 @@ private:
         double cost = std::numeric_limits<double>::quiet_NaN(), solve_ms = std::numeric_limits<double>::quiet_NaN();
         std::int64_t evaluations = 0;
         std::vector<double> extra{};
+        double time_limit_s = 0.0; ///< settings' duration_s, or where a supervisor moved it
     };
     using Stop = std::optional<std::pair<StopReason, std::string>>;
 
@@ -343,7 +348,7 @@ private:
                              "clearance " + fmt(clearance) + " m below " + fmt(settings_.min_clearance_m) + " m"};
         if (settings_.stop_at_path_end && s.pref.finished(t))
             return std::pair{StopReason::path_end, std::string("end of the reference path")};
-        if (i >= max_steps) return std::pair{StopReason::time_limit, "time limit " + fmt(settings_.duration_s) + " s"};
+        if (i >= max_steps) return std::pair{StopReason::time_limit, "time limit " + fmt(s.time_limit_s) + " s"};
         if constexpr (requires(const StepView<Plant>& view) { supervisor_.stop(view); }) {
             const guidance::ReferencePoint ref = reference_for_step(s, i, t);
             const StepView<Plant> view{t, s.x, f, ref};
@@ -399,7 +404,7 @@ private:
             const Vec3 mpos = flight_sample(ctl_.model(), xm).position_ned;
             if (s.pref.fill(t, mpos, ctl_.steps(), ctl_.dt(), s.window))
                 s.log.events.add(t, "resync", "path time offset " + fmt(s.pref.offset()) + " s");
-            SupervisorContext<Controller, Plant> ctx{t, s.x, xm, f, s.window, s.pref, ctl_, s.log.events};
+            SupervisorContext<Controller, Plant> ctx{t, s.x, xm, f, s.window, s.pref, ctl_, s.log.events, s.time_limit_s};
             supervisor_.before_solve(ctx);
             const auto& sol = ctl_.solve(t, xm, s.window);
             s.cost = sol.result.cost;

@@ -30,6 +30,7 @@
 #include "mms/mission/closed_loop.hpp"
 #include "mms/mission/flight_setup.hpp"
 #include "mms/mission/planner_limits.hpp"
+#include "mms/mission/replanning.hpp"
 #include "mms/mission/sense_and_avoid.hpp"
 #include "mms/optim.hpp"
 #include "mms/planning.hpp"
@@ -140,6 +141,28 @@ inline PlannerLimits aircraft_limits(const Scenario& sc, const PlanningSettings&
     return planner_limits(dynamics::make_aerosonde(), ls);
 }
 
+/// What the mission's planner searches with (the validity, the goal region, the anytime stages):
+/// the first plan and every re-plan in flight (mission/replanning.hpp) use the same.
+struct PlanningProblem {
+    planning::TerrainValiditySettings validity;
+    planning::GoalRegion goal;
+    planning::AnytimeSettings anytime;
+};
+
+inline PlanningProblem planning_problem(const Scenario& sc, const PlanningSettings& ps)
+{
+    PlanningProblem p;
+    p.validity.min_clearance_m = ps.clearance_m;
+    p.validity.ceiling_m = ps.ceiling_m;
+    p.goal.position = sc.goal;
+    p.goal.tolerance_m = ps.goal_tolerance_m;
+    p.goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
+    p.anytime = planning::terrain_anytime_settings();
+    p.anytime.cost.terrain_heuristic = ps.terrain_heuristic;
+    p.anytime.total_expansions = ps.max_expansions;
+    return p;
+}
+
 /// Plans start -> goal with the default planner, anytime KA* as planning::terrain_anytime_settings:
 /// the paper's greedy cost (with and without the Dubins shot) finds a path in a few hundred
 /// expansions, A* stages with the terrain table at falling weights try to shorten it within one
@@ -155,17 +178,9 @@ inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
     out.model = out.limits.model;
     out.model.wind = ps.wind;
     const pl::KinematicModel model(out.model);
-    pl::TerrainValiditySettings vs;
-    vs.min_clearance_m = ps.clearance_m;
-    vs.ceiling_m = ps.ceiling_m;
-    pl::GoalRegion goal;
-    goal.position = sc.goal;
-    goal.tolerance_m = ps.goal_tolerance_m;
-    goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
-    pl::AnytimeSettings as = pl::terrain_anytime_settings();
-    as.cost.terrain_heuristic = ps.terrain_heuristic;
-    as.total_expansions = ps.max_expansions;
-    auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, vs), {sc.start, sc.start_heading, 0.0}, goal, as);
+    const PlanningProblem pp = planning_problem(sc, ps);
+    auto r = pl::plan_anytime(model, pl::TerrainValidity(sc.grid, pp.validity), {sc.start, sc.start_heading, 0.0},
+                              pp.goal, pp.anytime);
     out.stages = r.stages;
     out.status = r.best.status;
     out.stats = r.best.stats;
@@ -178,18 +193,23 @@ inline PlanOutcome plan(const Scenario& sc, const PlanningSettings& ps)
 
 /// The verifier's limits for a mission's plan: the planner's model (eq. 1), the clearance and
 /// the ceiling it planned with.
-inline planning::FeasibilityLimits plan_limits(const PlanOutcome& r, const PlanningSettings& ps)
+inline planning::FeasibilityLimits plan_limits(const planning::KinematicModelSettings& m, const PlanningSettings& ps)
 {
-    const planning::KinematicModel model(r.model);
+    const planning::KinematicModel model(m);
     planning::FeasibilityLimits lim;
-    lim.speed_mps = r.model.speed_mps;
+    lim.speed_mps = m.speed_mps;
     lim.max_turn_rate_radps = model.max_turn_rate();
     lim.max_climb_rad = model.max_climb_angle();
-    lim.max_descent_rad = r.model.max_descent_rad;
+    lim.max_descent_rad = m.max_descent_rad;
     lim.min_clearance_m = ps.clearance_m;
     lim.ceiling_m = ps.ceiling_m;
-    lim.wind = r.model.wind;
+    lim.wind = m.wind;
     return lim;
+}
+
+inline planning::FeasibilityLimits plan_limits(const PlanOutcome& r, const PlanningSettings& ps)
+{
+    return plan_limits(r.model, ps);
 }
 
 /// Which terrain verify_plan measures the clearance on.
@@ -202,10 +222,7 @@ inline planning::FeasibilityReport verify_plan(const Scenario& sc, const PlanOut
                                                VerifySurface on = VerifySurface::source)
 {
     require_terrain(sc, "verify_plan");
-    planning::GoalRegion goal;
-    goal.position = sc.goal;
-    goal.tolerance_m = ps.goal_tolerance_m;
-    goal.altitude_tolerance_m = ps.goal_altitude_tolerance_m;
+    const planning::GoalRegion goal = planning_problem(sc, ps).goal;
     const auto lim = plan_limits(r, ps);
     return on == VerifySurface::source ? planning::verify_path(r.path, sc.surface, lim, sc.start, goal)
                                        : planning::verify_path(r.path, sc.grid, lim, sc.start, goal);
@@ -222,6 +239,11 @@ struct FlightSettings {
     CorridorSettings corridor{};     ///< the promise the verdict keeps (mission/corridor.hpp)
     /// Sense & avoid (protection volume, steer off for the unmitigated baseline, thresholds).
     SenseAndAvoidSettings sense_and_avoid{};
+    /// Re-planning in flight (mission/replanning.hpp): its bounds and the no-fly volumes announced.
+    ReplanSettings replan{};
+    /// The first plan's model (PlanOutcome::model): set, the flight re-plans when its path is
+    /// blocked, with the first plan's planner and verifier; unset (e.g. a campaign leg), never.
+    std::optional<planning::KinematicModelSettings> replan_model;
 };
 
 /// What varies from one flight to the next.
@@ -302,6 +324,7 @@ struct ProgressSupervisor {
 struct FlightOutcome {
     FlightLog log;
     SenseAndAvoidSummary sa;
+    ReplanSummary replan;
     double wall_s = 0.0;
     double trim_throttle = 0.0;
 };
@@ -341,10 +364,16 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     ThreadPool pool(c.threads);
     control::Nmpc ctl(model, make_optimizer(c.optimizer, c.seed), cost,
                       control::paper_nmpc_settings(fs.max_generations), &pool);
-    using Sup = ProgressSupervisor<SenseAndAvoid>;
+    using Sup = ProgressSupervisor<ReplanningSenseAndAvoid>;
     SenseAndAvoidSettings sas = fs.sense_and_avoid;
     sas.sensing_seed = Rng::stream(c.seed, 4)(); // the camera's and the reports' noise: the seed's stream 4
-    Sup sup{SenseAndAvoid(sc.obstacles, std::move(sas), &sc.grid)};
+    std::optional<ReplanProblem> replan;
+    if (fs.replan_model) {
+        const PlanningProblem pp = planning_problem(sc, ps);
+        replan = ReplanProblem{*fs.replan_model, pp.validity, pp.goal, pp.anytime, plan_limits(*fs.replan_model, ps),
+                               &sc.grid, &sc.surface, c.wind_mps, fs.time_margin_s};
+    }
+    Sup sup{ReplanningSenseAndAvoid(SenseAndAvoid(sc.obstacles, std::move(sas), &sc.grid), fs.replan, std::move(replan))};
     sup.show = c.progress;
     // The plant integrates its attitude as a unit quaternion (no stop at theta = +-90 deg); the
     // NMPC measures and predicts the paper's Euler state (dynamics::EulerObservation).
@@ -355,7 +384,8 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     out.log = loop.run(dynamics::quaternion_state(x0), trim.control);
     out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     loop.supervisor().finish();
-    out.sa = loop.supervisor().inner.summary();
+    out.sa = loop.supervisor().inner.sense_and_avoid().summary();
+    out.replan = loop.supervisor().inner.summary();
     out.trim_throttle = trim.control[dynamics::idx::throttle];
     return out;
 }
@@ -381,12 +411,13 @@ inline sensing::Obstacle default_obstacle(const planning::Path& path, const Flig
 /// A mission's verdict. Success ("ok") = the flight ended at the path's end (no time limit, no
 /// error, no supervisor stop) inside the goal region (planner tolerances), the clearance above
 /// the terrain stayed > 0 (no contact), no obstacle was entered (separation to its surface
-/// > 0, no collision flagged by sense & avoid), and the plan's promise held: the corridor about
+/// > 0, no collision flagged by sense & avoid), no announced no-fly volume was entered after its
+/// announcement (mission/replanning.hpp), and the plan's promise held: the corridor about
 /// the path while tracking (mission/corridor.hpp) and a terrain clearance of at least the planned
 /// one minus the corridor's allowance over the whole flight ("corridor_violation" otherwise).
 struct Verdict {
     double goal_horizontal_error_m = 0.0, goal_altitude_error_m = 0.0;
-    bool goal_reached = false, terrain_ok = false, obstacles_ok = false;
+    bool goal_reached = false, terrain_ok = false, obstacles_ok = false, no_fly_ok = false;
     bool corridor_ok = false, clearance_promise_ok = false;
     double promised_clearance_m = 0.0; ///< planned clearance minus the allowance
     std::string status; ///< "ok" or what went wrong first (terrain, obstacle, corridor, stop, goal)
@@ -403,6 +434,7 @@ inline Verdict judge(const FlightOutcome& f, const Scenario& sc, const PlanningS
     v.goal_reached = v.goal_horizontal_error_m <= ps.goal_tolerance_m && v.goal_altitude_error_m <= ps.goal_altitude_tolerance_m;
     v.terrain_ok = sum.min_clearance_m > 0.0;
     v.obstacles_ok = !f.sa.collided && f.sa.min_separation_m > 0.0;
+    v.no_fly_ok = f.replan.no_fly_ok();
     v.corridor_ok = sum.corridor.held();
     v.promised_clearance_m = ps.clearance_m - corridor.clearance_allowance_m;
     v.clearance_promise_ok = sum.min_clearance_m >= v.promised_clearance_m;
@@ -410,6 +442,8 @@ inline Verdict judge(const FlightOutcome& f, const Scenario& sc, const PlanningS
         v.status = "terrain violation";
     else if (!v.obstacles_ok)
         v.status = "obstacle violation";
+    else if (!v.no_fly_ok)
+        v.status = "no-fly violation";
     else if (!v.corridor_ok || !v.clearance_promise_ok)
         v.status = "corridor_violation";
     else if (sum.stop != StopReason::path_end)

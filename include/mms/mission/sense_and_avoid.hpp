@@ -260,6 +260,13 @@ public:
     [[nodiscard]] const SenseAndAvoidSettings& settings() const noexcept { return s_; }
     /// The feature reference in force (after the side choice).
     [[nodiscard]] const sensing::Feature& reference() const noexcept { return reference_; }
+    /// The detected obstacles' threats at the last solve, as the mode logic was given them (from
+    /// the range source's estimate, not the truth).
+    [[nodiscard]] std::span<const guidance::Threat> threats() const noexcept { return threats_; }
+
+    /// The closed loop now follows another path (re-planning, mission/replanning.hpp), which starts
+    /// at the aircraft: a rejoin glide in progress has no offset left to decay.
+    void path_switched() noexcept { rejoin_offset_ned_ = Vec3::Zero(); }
 
     /// The ClosedLoop hook: detect, run the mode logic, set the cost for this solve.
     template <class Ctx>

@@ -117,10 +117,17 @@ public:
     /// The first plan to `goal` (forgets earlier no-fly spheres when the goal changes).
     AnytimeResult<M> plan(const State& start, const GoalRegion& goal)
     {
+        set_goal(goal);
+        return run(start);
+    }
+
+    /// The goal of a plan made elsewhere (the mission's first plan, mission::plan): replan()
+    /// works from here on without a plan() first. Forgets the no-fly spheres when the goal changes.
+    void set_goal(const GoalRegion& goal)
+    {
         if (!(goal.position == goal_.position)) spheres_.clear();
         goal_ = goal;
         has_goal_ = true;
-        return run(start);
     }
 
     /// Re-plans from `current` to the same goal with `new_spheres` added to those already known.

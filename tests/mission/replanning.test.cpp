@@ -1,0 +1,154 @@
+// Re-planning in flight (mission/replanning.hpp, issue 31 item 5): a no-fly volume announced on
+// the path makes the mission plan again from the aircraft's state, the new path passes the
+// first plan's verifier and clears the volume, the closed loop flies it to the goal inside its
+// corridor; without re-planning the same flight enters the volume (judged "no-fly violation");
+// a volume that leaves no way to the goal gives a logged failure within the search bound.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "mms/mission/mission_setup.hpp"
+#include "mms/terrain.hpp"
+
+using namespace mms;
+using namespace mms::mission;
+
+namespace {
+
+/// Flat ground at 500 m, 6 km north x 3 km east (90 m grid, its own source); the leg runs north
+/// along east 1500 m at 700 m for 4 km.
+Scenario flat_leg()
+{
+    terrain::GridGeometry g{0.0, 0.0, 90.0, 90.0, 67, 34};
+    Scenario sc;
+    set_terrain(sc, terrain::planning_terrain_from_grid(
+                        terrain::ElevationGrid(g, std::vector<float>(static_cast<std::size_t>(g.rows) * g.cols, 500.0f)),
+                        "flat 500 m"));
+    sc.start = Vec3(500.0, 1500.0, 700.0);
+    sc.goal = Vec3(4500.0, 1500.0, 700.0);
+    sc.start_heading = 0.0;
+    return sc;
+}
+
+struct Planned {
+    Scenario sc = flat_leg();
+    PlanningSettings ps;
+    PlanOutcome r;
+    Planned() : r(plan(sc, ps)) {}
+};
+
+const Planned& planned()
+{
+    static const Planned p;
+    return p;
+}
+
+/// The volume on the straight path half way, announced 20 s into the flight (~1 km before it).
+NoFlyVolume volume_on_path() { return {{Vec3(2500.0, 1500.0, 700.0), 200.0}, 20.0}; }
+
+FlightOutcome fly_leg(int max_replans, std::vector<NoFlyVolume> volumes, double duration_s = 0.0,
+                      std::size_t max_expansions = 40000)
+{
+    const Planned& p = planned();
+    FlightSettings fs;
+    fs.replan.no_fly = std::move(volumes);
+    fs.replan.max_replans = max_replans;
+    fs.replan.max_attempts = std::max(1, 2 * max_replans);
+    fs.replan.max_expansions = max_expansions;
+    fs.replan_model = p.r.model;
+    FlightConditions c;
+    c.threads = 1;
+    c.duration_s = duration_s;
+    return fly(p.sc, p.r.path, c, fs, p.ps);
+}
+
+bool has_event(const FlightOutcome& f, const std::string& kind)
+{
+    for (const auto& e : f.log.events.events)
+        if (e.kind == kind) return true;
+    return false;
+}
+
+} // namespace
+
+TEST_CASE("replanning: a no-fly volume announced on the path is re-planned around and the goal reached",
+          "[mission][replanning]")
+{
+    const Planned& p = planned();
+    REQUIRE(p.r.status == planning::PlanStatus::found);
+    // The first path runs through the volume (else nothing would need re-planning).
+    const NoFlyVolume v = volume_on_path();
+    double first_min = 1e9;
+    for (const auto& w : p.r.path.dense()) first_min = std::min(first_min, (w.position - v.sphere.centre).norm());
+    REQUIRE(first_min < v.sphere.radius_m);
+
+    const FlightOutcome f = fly_leg(3, {v});
+    REQUIRE(f.replan.enabled);
+    REQUIRE(f.replan.replans == 1);
+    const ReplanEvent& e = f.replan.events.front();
+    CHECK(e.switched);
+    CHECK(e.t_s == Approx(20.0).margin(0.5)); // at the announcement's solve
+    CHECK(e.reason.find("no-fly volume 1") != std::string::npos);
+    CHECK(e.feasible); // the first plan's verifier, on the source surface
+    CHECK(e.violations.empty());
+    CHECK(e.min_clearance_m >= p.ps.clearance_m - 1e-6);
+    CHECK(e.no_fly_clearance_m > 0.0);
+    CHECK(e.length_after_m > e.remaining_before_m); // around it, not through it
+    CHECK(e.start.x() > p.sc.start.x() + 200.0);    // from where the aircraft was, not the start
+    CHECK(has_event(f, "replan"));
+    CHECK(has_event(f, "no-fly"));
+    // The path in force is the new one: the flight ends at its end, in the goal region, and
+    // never enters the volume; the corridor was judged against the new path and held.
+    REQUIRE(f.replan.paths.size() == 1);
+    CHECK(f.log.summary.stop == StopReason::path_end);
+    CHECK(f.replan.no_fly.front().announced);
+    CHECK(f.replan.no_fly.front().min_distance_m > 0.0);
+    CHECK(f.log.summary.corridor.held());
+    CHECK(judge(f, p.sc, p.ps).status == "ok");
+}
+
+TEST_CASE("replanning: without re-planning the same flight enters the announced volume", "[mission][replanning]")
+{
+    const Planned& p = planned();
+    const FlightOutcome f = fly_leg(0, {volume_on_path()}, 120.0);
+    CHECK_FALSE(f.replan.enabled);
+    CHECK(f.replan.attempts == 0);
+    CHECK(f.replan.no_fly.front().violated());
+    CHECK(judge(f, p.sc, p.ps).status == "no-fly violation");
+}
+
+TEST_CASE("replanning: no way to the goal is a logged failure within the search bound, the flight goes on",
+          "[mission][replanning]")
+{
+    const Planned& p = planned();
+    // A volume over the goal: every path to it enters the volume's planning margin.
+    const NoFlyVolume around_goal{{p.sc.goal, 600.0}, 10.0};
+    const FlightOutcome f = fly_leg(1, {around_goal}, 30.0, 3000);
+    REQUIRE(f.replan.attempts >= 1);
+    CHECK(f.replan.replans == 0);
+    const ReplanEvent& e = f.replan.events.front();
+    CHECK_FALSE(e.switched);
+    CHECK(e.outcome.rfind("no path", 0) == 0);
+    CHECK(e.expansions <= 3 * 3000 + 5000); // the attempt's bound (greedy probes, stages, final greedy)
+    CHECK(f.log.summary.stop == StopReason::time_limit); // flown on, on the path in force
+}
+
+TEST_CASE("replanning: bad settings and volumes are mms::Error", "[mission][replanning]")
+{
+    ReplanSettings s;
+    s.no_fly = {{{Vec3(0.0, 0.0, 0.0), -5.0}, 0.0}};
+    CHECK_THROWS_AS(s.validate(), Error);
+    s.no_fly = {{{Vec3(std::nan(""), 0.0, 0.0), 5.0}, 0.0}};
+    CHECK_THROWS_AS(s.validate(), Error);
+    s.no_fly = {{{Vec3(0.0, 0.0, 0.0), 5.0}, -1.0}};
+    CHECK_THROWS_AS(s.validate(), Error);
+    s.no_fly.clear();
+    s.max_replans = 4;
+    s.max_attempts = 2;
+    CHECK_THROWS_AS(s.validate(), Error);
+    s.max_attempts = 8;
+    s.detour_limit_s = std::nan("");
+    CHECK_THROWS_AS(s.validate(), Error);
+}
