@@ -38,7 +38,8 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
         "intruder": [45.7, 7.5, 900, 20, 0, -15, 0],
         "wind-mps": 5, "wind-from-deg": 270.5, "turbulence": "light", "plan-wind": "6,250",
         "wind-source": "oracle", "range-source": "tracked", "protection": "well-clear", "well-clear-h-m": 700, "well-clear-v-m": 150,
-        "duration-s": 30.5, "solve-hz": 10, "threads": 2, "out": "out/x"
+        "duration-s": 30.5, "solve-hz": 10, "threads": 2, "no-fly": [45.7, 7.45, 900, 300, 60], "max-replans": 2,
+        "out": "out/x"
     })";
     MissionOptions o;
     io::apply_mission_config(doc, o, none);
@@ -66,6 +67,9 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
     CHECK(o.duration_s == 30.5);
     CHECK(o.solve_hz == 10.0);
     CHECK(o.threads == 2);
+    REQUIRE(o.no_fly.size() == 1);
+    CHECK(o.no_fly[0] == "45.7,7.45,900,300,60");
+    CHECK(o.max_replans == 2);
     CHECK(o.out == "out/x");
     CHECK_NOTHROW(io::validate_mission_options(o));
     // Every key of the table was exercised by this document.

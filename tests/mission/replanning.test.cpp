@@ -123,16 +123,23 @@ TEST_CASE("replanning: no way to the goal is a logged failure within the search 
           "[mission][replanning]")
 {
     const Planned& p = planned();
-    // A volume over the goal: every path to it enters the volume's planning margin.
-    const NoFlyVolume around_goal{{p.sc.goal, 600.0}, 10.0};
-    const FlightOutcome f = fly_leg(1, {around_goal}, 30.0, 3000);
-    REQUIRE(f.replan.attempts >= 1);
+    // A volume across the whole map half way (east 0-3000 m, up to 2300 m): start and goal stay
+    // outside it, no path between them does.
+    const NoFlyVolume wall{{Vec3(2500.0, 1500.0, 700.0), 1600.0}, 10.0};
+    const FlightOutcome f = fly_leg(1, {wall}, 30.0, 3000);
+    REQUIRE(f.replan.attempts == 1); // max_attempts 2, min_interval_s 20: the second falls after 30 s
     CHECK(f.replan.replans == 0);
     const ReplanEvent& e = f.replan.events.front();
     CHECK_FALSE(e.switched);
-    CHECK(e.outcome.rfind("no path", 0) == 0);
-    CHECK(e.expansions <= 3 * 3000 + 5000); // the attempt's bound (greedy probes, stages, final greedy)
+    CHECK(e.outcome.rfind("no path: the search", 0) == 0);
+    CHECK(e.expansions > 3000);      // it searched...
+    CHECK(e.expansions <= 4 * 3000); // ...within the attempt's bound (probes, A* stages, last greedy)
     CHECK(f.log.summary.stop == StopReason::time_limit); // flown on, on the path in force
+    // A volume over the goal is refused at once, naming it.
+    const FlightOutcome g = fly_leg(1, {{{p.sc.goal, 600.0}, 10.0}}, 15.0, 3000);
+    REQUIRE(g.replan.attempts == 1);
+    CHECK(g.replan.events.front().outcome.find("goal") != std::string::npos);
+    CHECK(g.replan.events.front().outcome.find("no-fly sphere") != std::string::npos);
 }
 
 TEST_CASE("replanning: bad settings and volumes are mms::Error", "[mission][replanning]")

@@ -82,7 +82,8 @@ struct ReplanSettings {
     double no_fly_margin_m = 50.0;
     /// A moving obstacle's track over this long is kept out of the new path (spheres along it) [s].
     double sweep_s = 60.0;
-    /// Search budget of one attempt (the anytime stages' first path and the final greedy).
+    /// Search bound of one attempt: each of its four parts (the two greedy probes, the A* stages,
+    /// the last greedy search) stops within this many expansions, so an attempt within 4 times it.
     std::size_t max_expansions = 40000;
     std::vector<NoFlyVolume> no_fly; ///< announced during the flight (or at its start)
 
@@ -261,9 +262,12 @@ private:
                            mms::detail::concat("volume ", i + 1, " announced: radius ", guidance::detail::one_decimal(v.radius_m),
                                                " m at (", guidance::detail::one_decimal(v.centre.x()), ", ",
                                                guidance::detail::one_decimal(v.centre.y()), ", ",
-                                               guidance::detail::one_decimal(v.centre.z()), "); the path in force passes ",
-                                               guidance::detail::one_decimal(d), " m from its surface",
-                                               on_path ? " (blocked)" : ""));
+                                               guidance::detail::one_decimal(v.centre.z()), "); ",
+                                               on_path ? mms::detail::concat("the path in force enters it by ",
+                                                                             guidance::detail::one_decimal(-d), " m (blocked)")
+                                                       : mms::detail::concat("the path in force passes ",
+                                                                             guidance::detail::one_decimal(d),
+                                                                             " m from its surface")));
         }
     }
 
@@ -358,6 +362,9 @@ private:
         try {
             if (!planner_) {
                 planning::AnytimeSettings as = pb.anytime;
+                as.greedy_probe_expansions = std::min(as.greedy_probe_expansions, s_.max_expansions);
+                as.plain_greedy_probe_expansions = std::min(as.plain_greedy_probe_expansions, s_.max_expansions);
+                as.total_expansions = std::min(as.total_expansions, s_.max_expansions);
                 as.first_path_expansions = std::min(as.first_path_expansions, s_.max_expansions);
                 as.search.max_expansions = std::min(as.search.max_expansions, s_.max_expansions);
                 planner_.emplace(model, planning::TerrainValidity(*pb.grid, pb.validity), as);
