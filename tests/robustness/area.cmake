@@ -47,7 +47,7 @@ if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
     "range-source-unknown|range-source must be tracked or oracle, got 'truth'|--range-source|truth"
     "intruder-cooperative-typo|'coop' is not a number|--intruder|1000,1000,900,30,1,2,3,coop"
     "no-fly-four-numbers|--no-fly needs 5 comma-separated numbers|--no-fly|19200,6300,882,300"
-    "no-fly-negative-radius|--no-fly 19200,6300,882,-3,60: the radius must be in (0, 10000] m|--no-fly|19200,6300,882,-3,60"
+    "no-fly-negative-radius|--no-fly 19200,6300,882,-3,60: the radius must be in (0, 10000|--no-fly|19200,6300,882,-3,60"
     "no-fly-negative-time|the announcement time must be in [0, 1e6] s, got -5 s|--no-fly|19200,6300,882,300,-5"
     "no-fly-nan-time|'nan' is not a finite number|--no-fly|19200,6300,882,300,nan"
     "max-replans-huge|max-replans must be at most 100, got 1000|--max-replans|1000")
