@@ -2,7 +2,8 @@
 // (examples/mission.cpp) and the Monte Carlo campaign (examples/campaign.cpp): the scenario
 // (terrain, start, goal, obstacles), the plan (anytime Kinematic A*, section 2, eq. 1-4, within
 // the Aerosonde's envelope), the flight (mission::ClosedLoop: the NMPC of section 5, eq. 15-20, at
-// 1 Hz solves and 40 Hz integration, with sense & avoid, section 6), and the verdict.
+// 1 Hz solves and 40 Hz integration, with sense & avoid, section 6, and re-planning in flight when
+// the path is blocked, mission/replanning.hpp), and the verdict.
 //
 // The flight takes its conditions as data (wind, Dryden turbulence, seed, initial-state offsets)
 // and optionally a plant distinct from the controller's model (model mismatch): the campaign
@@ -371,7 +372,7 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     if (fs.replan_model) {
         const PlanningProblem pp = planning_problem(sc, ps);
         replan = ReplanProblem{*fs.replan_model, pp.validity, pp.goal, pp.anytime, plan_limits(*fs.replan_model, ps),
-                               &sc.grid, &sc.surface, c.wind_mps, fs.time_margin_s};
+                               &sc.grid, &sc.surface, c.duration_s <= 0.0, c.wind_mps, fs.time_margin_s};
     }
     Sup sup{ReplanningSenseAndAvoid(SenseAndAvoid(sc.obstacles, std::move(sas), &sc.grid), fs.replan, std::move(replan))};
     sup.show = c.progress;

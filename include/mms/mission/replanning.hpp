@@ -20,7 +20,7 @@
 // apart, each within max_expansions of the search (no time budget); a failed attempt (no path, an
 // aircraft inside a volume, a path the verifier rejects) is logged with its reason and the flight
 // goes on with the path in force and the local avoidance. A switch moves the flight's time limit
-// to the new path's end plus the margin the first limit had.
+// to the new path's end plus the margin the first limit had (unless the limit was given).
 #pragma once
 
 #include <algorithm>
@@ -109,7 +109,9 @@ struct ReplanProblem {
     planning::FeasibilityLimits limits;
     const terrain::ElevationGrid* grid = nullptr;     ///< what the planner searches
     const terrain::SourceSurface* surface = nullptr;  ///< what the verifier measures clearance on
-    /// The new time limit: default_time_limit_s of the new path in this wind with this margin.
+    /// The new time limit: default_time_limit_s of the new path in this wind with this margin
+    /// (false: the flight's limit stands, e.g. one the user gave).
+    bool extend_time_limit = true;
     double wind_speed_mps = 0.0, time_margin_s = 30.0;
 };
 
@@ -213,8 +215,9 @@ public:
         std::vector<std::string> reasons;
         std::vector<planning::NoFlySphere> obstacle_spheres;
         announce(ctx, reasons);
+        if (!sum_.enabled) return; // the volumes are still announced and judged
         blocking_obstacles(ctx, reasons, obstacle_spheres);
-        if (reasons.empty() || !sum_.enabled) return;
+        if (reasons.empty()) return;
         if (sum_.replans >= s_.max_replans || sum_.attempts >= s_.max_attempts) return;
         if (ctx.t_s - last_attempt_t_ < s_.min_interval_s) return;
         // The obstacles as seen now (the announced volumes are pending since their announcement).
@@ -419,8 +422,9 @@ private:
         sa_.path_switched();
         // The new end, as the first limit was set (the new path's duration in the headwind, plus
         // the margin), never before the old one.
-        ctx.time_limit_s =
-            std::max(ctx.time_limit_s, ctx.t_s + default_time_limit_s(now, pb.wind_speed_mps, pb.time_margin_s));
+        if (pb.extend_time_limit)
+            ctx.time_limit_s =
+                std::max(ctx.time_limit_s, ctx.t_s + default_time_limit_s(now, pb.wind_speed_mps, pb.time_margin_s));
         ++sum_.replans;
         sum_.paths.push_back(now);
         e.switched = true;
