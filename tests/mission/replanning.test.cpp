@@ -109,6 +109,33 @@ TEST_CASE("replanning: a no-fly volume announced on the path is re-planned aroun
     CHECK(judge(f, p.sc, p.ps).status == "ok");
 }
 
+TEST_CASE("replanning: a detected obstacle too large for a local detour is re-planned around", "[mission][replanning]")
+{
+    const Planned& p = planned();
+    Planned big = p; // the same plan, a 300 m obstacle on it half way (detected inside 2 km of its surface)
+    big.sc.obstacles.push_back({1, Vec3(2500.0, 1500.0, 700.0), 300.0, Vec3::Zero()});
+    FlightSettings fs;
+    fs.replan_model = p.r.model;
+    FlightConditions c;
+    c.threads = 1;
+    c.duration_s = 40.0;
+    const FlightOutcome f = fly(big.sc, p.r.path, c, fs, p.ps);
+    REQUIRE(f.replan.replans == 1);
+    const ReplanEvent& e = f.replan.events.front();
+    CHECK(e.reason.find("obstacle 1 blocks the path") != std::string::npos);
+    CHECK(e.reason.find("a detour would pass 525.0 m") != std::string::npos); // 300 + 1.5 x 150 m
+    CHECK(e.feasible);
+    // The new path keeps the passing distance from its centre (sampled: a few metres of chord).
+    double closest = 1e9;
+    for (const auto& w : f.replan.paths.front().dense())
+        closest = std::min(closest, (w.position - big.sc.obstacles.front().position_m).norm());
+    CHECK(closest > 500.0);
+    // The default obstacle's size (60 m) is left to the local detour.
+    Planned small = p;
+    small.sc.obstacles.push_back({1, Vec3(2500.0, 1500.0, 700.0), 60.0, Vec3::Zero()});
+    CHECK(fly(small.sc, p.r.path, c, fs, p.ps).replan.attempts == 0);
+}
+
 TEST_CASE("replanning: without re-planning the same flight enters the announced volume", "[mission][replanning]")
 {
     const Planned& p = planned();

@@ -12,9 +12,9 @@
 //    known) that the remaining path enters: re-planned at once (the new path keeps no_fly_margin_m
 //    more);
 //  - a detected obstacle (the range source's estimate, as the mode logic sees it) whose
-//    protected sphere (radius + safety radius) the remaining path enters, where either the local
-//    detour would stray more than max_detour_offset_m from the path (radius + passing margin: a
-//    large obstacle), or it is still avoided detour_limit_s after the closest approach predicted
+//    protected sphere (radius + safety radius, or well-clear radius) the remaining path enters,
+//    where either the local detour would stray more than max_detour_offset_m from the path (radius
+//    + the cone's 1.5 safety radii: a large obstacle), or it is still avoided detour_limit_s after the closest approach predicted
 //    when its avoidance started (a lingering obstacle or intruder that stays on the path).
 // Bounded and deterministic: at most max_replans switches and max_attempts attempts, min_interval_s
 // apart, each within max_expansions of the search (no time budget); a failed attempt (no path, an
@@ -288,7 +288,9 @@ private:
                                                       : ss.modes.safety_radius_m);
             const double d = remaining_distance(ctx, centre, vel);
             if (d >= protect) continue;
-            const double pass = th.radius_m + ss.modes.passing_margin_m(ss.cone_margin);
+            // The obstacle's own size decides, not the protection's: under well clear every
+            // intruder's passing distance (745 m) would count as large.
+            const double pass = th.radius_m + ss.cone_margin * ss.modes.safety_radius_m;
             const bool large = pass > s_.max_detour_offset_m;
             const bool lingering = avoiding_id_ == th.obstacle_id && ctx.t_s - expected_pass_t_ >= s_.detour_limit_s;
             if (!large && !lingering) continue;
@@ -299,11 +301,13 @@ private:
                                             " m from its centre, beyond ", s_.max_detour_offset_m, " m")
                       : mms::detail::concat("still avoided ", guidance::detail::one_decimal(ctx.t_s - expected_pass_t_),
                                             " s after the closest approach predicted, still on the path")));
-            // Its track over sweep_s (one sphere when static), kept out at the passing distance.
+            // Its track over sweep_s (one sphere when static), kept out at the protection's passing
+            // distance (as the cone passes it).
+            const double keep = th.radius_m + ss.modes.passing_margin_m(ss.cone_margin);
             const double speed = vel.norm();
-            const int n = speed * s_.sweep_s > 0.5 * pass ? static_cast<int>(std::ceil(speed * s_.sweep_s / (0.5 * pass))) : 0;
+            const int n = speed * s_.sweep_s > 0.5 * keep ? static_cast<int>(std::ceil(speed * s_.sweep_s / (0.5 * keep))) : 0;
             for (int k = 0; k <= n; ++k)
-                spheres.push_back({centre + (n > 0 ? s_.sweep_s * k / n : 0.0) * vel, pass});
+                spheres.push_back({centre + (n > 0 ? s_.sweep_s * k / n : 0.0) * vel, keep});
         }
     }
 
