@@ -14,11 +14,12 @@
 //  - a detected obstacle (the range source's estimate, as the mode logic sees it) whose
 //    protected sphere (radius + safety radius, or well-clear radius) the remaining path enters,
 //    where either the local detour would stray more than max_detour_offset_m from the path (radius
-//    + the cone's 1.5 safety radii: a large obstacle), or it is still avoided detour_limit_s after the closest approach predicted
-//    when its avoidance started (a lingering obstacle or intruder that stays on the path).
+//    + the cone's 1.5 safety radii: a large obstacle), or it is still avoided detour_limit_s after
+//    the closest approach predicted when its avoidance started (a lingering obstacle or intruder
+//    that stays on the path).
 // Bounded and deterministic: at most max_replans switches and max_attempts attempts, min_interval_s
-// apart, each within max_expansions of the search (no time budget); a failed attempt (no path, an
-// aircraft inside a volume, a path the verifier rejects) is logged with its reason and the flight
+// apart, each search part within max_expansions (no time budget); a failed attempt (no path, the
+// goal or the aircraft inside a volume, a path the verifier rejects) is logged with its reason and the flight
 // goes on with the path in force and the local avoidance. A switch moves the flight's time limit
 // to the new path's end plus the margin the first limit had (unless the limit was given).
 #pragma once
