@@ -112,7 +112,7 @@ TEST_CASE("cost terms: the batch form scores each candidate as stage() does", "[
 {
     STATIC_REQUIRE(BatchCostTerm<TrackingCost>);
     STATIC_REQUIRE(BatchCostTerm<AttitudeTracking>);
-    STATIC_REQUIRE(!BatchCostTerm<PositionTracking>); // nothing to hoist: the adapter's loop is its batch form
+    STATIC_REQUIRE(BatchCostTerm<PositionTracking>); // the path axes' cos/sin once per block
     STATIC_REQUIRE(!BatchCostTerm<BelowFloor>);
     STATIC_REQUIRE(PartialBatchCostTerm<MutableBatch>);
     STATIC_REQUIRE(!PartialBatchCostTerm<BelowFloor>);
@@ -135,6 +135,11 @@ TEST_CASE("cost terms: the batch form scores each candidate as stage() does", "[
     cost.begin_solve(SolveStart{0.0, data.flight[0], applied, window});
 
     CHECK(worst_batch_error(cost, data) <= tolerance);
+    // The position error in both axes sets: the path axes rotate by the reference course (the
+    // receding set's), the NED axes do not.
+    REQUIRE(cost.get<PositionTracking>().axes == PositionAxes::path);
+    CHECK(worst_batch_error(cost.get<PositionTracking>(), data) <= tolerance);
+    CHECK(worst_batch_error(PositionTracking{Vec3(1.0, 5.0, 2.0), PositionAxes::ned}, data) <= tolerance);
     CHECK(worst_batch_error(cost.get<CourseClimbTracking>(), data) <= tolerance);
     CHECK(worst_batch_error(cost.get<AttitudeTracking>(), data) <= tolerance);
     CHECK(worst_batch_error(cost.get<AirspeedHold>(), data) <= tolerance);

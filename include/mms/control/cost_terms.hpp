@@ -249,13 +249,28 @@ struct PositionTracking {
     {
         for (int i = 0; i < 3; ++i) detail::check_weight(weight[i], "PositionTracking: weight");
     }
-    double stage(const Stage& s) const noexcept
+    /// The reference course's cosine and sine (the path axes): what the batch form takes once
+    /// per block where stage() takes it per candidate.
+    struct PathAxes {
+        double cos_course = 1.0, sin_course = 0.0;
+    };
+    [[nodiscard]] PathAxes path_axes(const ReferencePoint& ref) const noexcept
     {
-        Vec3 e = s.flight.position_ned - s.ref.position_ned;
-        if (axes == PositionAxes::path) {
-            const double c = std::cos(s.ref.course), sn = std::sin(s.ref.course);
-            e = Vec3(c * e.x() + sn * e.y(), -sn * e.x() + c * e.y(), e.z());
-        }
+        if (axes != PositionAxes::path) return {};
+        return {std::cos(ref.course), std::sin(ref.course)};
+    }
+    double stage(const Stage& s) const noexcept { return cost(s.flight, s.ref, path_axes(s.ref)); }
+    void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
+    {
+        const PathAxes a = path_axes(b.ref);
+        for (std::size_t c = 0; c < b.size(); ++c) acc[c] += cost(b.flight[c], b.ref, a); // (detail::add_each is below)
+    }
+    /// The stage cost with the path axes `a` of `ref` (path_axes(ref)).
+    double cost(const FlightSample& f, const ReferencePoint& ref, const PathAxes& a) const noexcept
+    {
+        Vec3 e = f.position_ned - ref.position_ned;
+        if (axes == PositionAxes::path)
+            e = Vec3(a.cos_course * e.x() + a.sin_course * e.y(), -a.sin_course * e.x() + a.cos_course * e.y(), e.z());
         return detail::weighted_square(weight.x(), e.x()) + detail::weighted_square(weight.y(), e.y()) +
                detail::weighted_square(weight.z(), e.z());
     }
