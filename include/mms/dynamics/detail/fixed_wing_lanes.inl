@@ -104,6 +104,12 @@ struct Kernels<FixedWing<Prop>> {
     /// core could not overlap one part's divisions with the next part's work (7 % of a rollout).
     /// But not inlined into rk4_lanes: one copy called per stage ran BatchRollout/48 5 % faster
     /// than four inlined copies (75 KB of code), measured side by side.
+    /// Where the time goes (BatchRollout/48, AVX-512, 1.83 us per candidate, each part removed
+    /// in turn and timed side by side): a third outside this function (rk4_lanes' loads,
+    /// transposes, stage sums and stores: a trivial derivative leaves 0.60 us), the propulsion
+    /// 12 %, the three sincos 6 %. Neither the divider nor one block's latency is the limit:
+    /// three divisions and the density series (13 multiply-adds) taken off changed nothing, and
+    /// two blocks interleaved phase by phase in one call ran 2 % slower.
     template <bool WindAxes, bool AlphaDot>
     [[gnu::flatten, gnu::noinline]] static void derive_lanes(const Model& m, LaneBlock& L, Eigen::Index count, const char* where, V (&xd)[13])
     {
