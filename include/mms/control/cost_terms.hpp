@@ -3,8 +3,9 @@
 // the reference point of the same time: 3-D position (eq. 11, Q diagonal), course/climb,
 // airspeed hold, sideslip, rate and attitude bounds as penalties, command effort and slope (R),
 // terrain clearance as a barrier. A user's term (e.g. sense & avoid's feature term) joins through
-// the concept, with no edit to the controller. CostSum composes terms with typed access, so a
-// caller can change one term's weights between solves. A term may also score a whole block of
+// the concept (CostTerm and its optional forms: control/concepts.hpp), with no edit to the
+// controller. CostSum composes terms with typed access, so a caller can change one term's weights
+// between solves. A term may also score a whole block of
 // candidates at one step (StageBlock, BatchCostTerm: what depends on the reference alone computed
 // once per block); the NMPC adapts a term that has only the per-stage form, so both join alike.
 #pragma once
@@ -24,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "mms/control/concepts.hpp"
 #include "mms/control/flight_sample.hpp"
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
@@ -57,16 +59,6 @@ struct SolveStart {
     std::span<const ReferencePoint> reference = {};
 };
 
-/// A cost term: `term.stage(stage) -> double` (>= 0 by convention; +inf allowed as a hard
-/// barrier). Optional: `term.validate()` throwing mms::Error on bad weights (the NMPC calls it
-/// before every solve, so a weight changed between solves is checked too), and
-/// `term.begin_solve(const SolveStart&)` to re-centre a nominal on the measured state (called
-/// once per solve, before the concurrent stage calls).
-template <class T>
-concept CostTerm = requires(const T& t, const Stage& s) {
-    { t.stage(s) } -> std::convertible_to<double>;
-};
-
 /// Step k (1..steps) of a block of candidates that share the solve's time grid and reference:
 /// candidate c's flight sample is flight[c], its raw state, command and slope the c-th column
 /// (column-major, state_dim and control_dim rows) of state, control and slope. `stage(c)` is the
@@ -94,23 +86,6 @@ struct StageBlock {
         return Stage{k, steps, t_s, dt, flight[c], {state + c * state_dim, state_dim}, control_of(c), slope_of(c), ref};
     }
 };
-
-/// Optional batch form of a CostTerm: `term.add_stage_costs(block, acc)` adds each candidate's
-/// stage cost to acc[c] (acc.size() == block.size()), the value stage(block.stage(c)) has (the
-/// built-in terms: bit for bit where the compiler contracts both alike, tests/control/
-/// cost_terms_batch.test.cpp). The NMPC calls it once per step and block of candidates instead
-/// of stage() once per candidate: what depends on the reference and the weights alone (trig of
-/// the reference course, the bank reference, size checks) is done once per block.
-template <class T>
-concept BatchCostTerm = CostTerm<T> && requires(const T& t, const StageBlock& b, std::span<double> acc) {
-    t.add_stage_costs(b, acc);
-};
-
-/// A term with a member named add_stage_costs that is not BatchCostTerm's (misspelled argument
-/// types, not const): checked where terms are used, so it is a compile error instead of a batch
-/// form that silently falls back to the per-stage calls.
-template <class T>
-concept PartialBatchCostTerm = !BatchCostTerm<T> && requires { &T::add_stage_costs; };
 
 /// What a hard constraint protects (a term's `hard_constraint`): the NMPC's fallback names the
 /// kinds it had to violate. Bits of a mask (ConstraintMask), so "terrain+obstacle" is one value.
@@ -140,23 +115,6 @@ inline constexpr ConstraintMask unscored_mask = 8u;
     add(unscored_mask, "unscored");
     return out.empty() ? "none" : out;
 }
-
-/// Optional capability of a term with a hard barrier (stage() = +inf): softening. The term names
-/// the constraint (`static constexpr ConstraintKind hard_constraint`) and measures how deep a
-/// stage is past it (`violation(stage)`, m, finite, > 0 exactly where stage() is +inf, else 0).
-/// When no candidate of a solve has a finite cost, the NMPC re-scores with these depths in place
-/// of the +inf (see Nmpc, "fallback") and flies the least-violating candidate.
-template <class T>
-concept SoftConstraint = CostTerm<T> && requires(const T& t, const Stage& s) {
-    { T::hard_constraint } -> std::convertible_to<ConstraintKind>;
-    { t.violation(s) } -> std::convertible_to<double>;
-};
-
-/// A term with half of SoftConstraint (a `hard_constraint` or a member named `violation`, not
-/// both, or of the wrong type): a misspelled member. Checked where terms are used (CostSum, Nmpc),
-/// so a typo is a compile error instead of a barrier that silently stays hard.
-template <class T>
-concept PartialSoftConstraint = !SoftConstraint<T> && (requires { T::hard_constraint; } || requires { &T::violation; });
 
 /// One stage scored with the hard terms softened: the ordinary (finite) part and the violation
 /// depth (m) with the kinds violated.
@@ -205,14 +163,20 @@ inline void check_weight(double w, const char* what)
 template <class T>
 void validate_term(const T& t)
 {
-    if constexpr (requires { t.validate(); }) t.validate();
+    static_assert(!DeclaresValidate<T> || ValidatedTerm<T>,
+                  "cost term: validate must be `void validate() const` (ValidatedTerm, mms/control/concepts.hpp): "
+                  "not const or takes arguments, so the weights would never be checked");
+    if constexpr (ValidatedTerm<T>) t.validate();
 }
 /// w * e^2 with w = inf and e = 0 counted as 0 (an infinite weight forbids, it does not poison).
 inline double weighted_square(double w, double e) noexcept { return e == 0.0 ? 0.0 : w * e * e; }
 template <class T>
 void begin_solve_term(T& t, const SolveStart& s)
 {
-    if constexpr (requires { t.begin_solve(s); }) t.begin_solve(s);
+    static_assert(!DeclaresBeginSolve<T> || BeginsSolve<T>,
+                  "cost term: begin_solve must be `void begin_solve(const SolveStart&)` (BeginsSolve, "
+                  "mms/control/concepts.hpp): mistyped, so it would never be called");
+    if constexpr (BeginsSolve<T>) t.begin_solve(s);
 }
 
 /// Adds term t's stage cost of every candidate of the block to acc: its batch form, or its
@@ -241,7 +205,7 @@ enum class PositionAxes : int {
 /// estimate (re-timed from the estimated ground speed), so an along-track error is a clock error
 /// more than a tracking one, while the across-track error is the distance to the path's tangent
 /// at the reference point whatever the timing; weighing them apart lets the across-track weight
-/// grow without the NMPC chasing the clock (measured: issue 30, docs/wind_matrix.md).
+/// grow without the NMPC chasing the clock (measured: docs/wind_matrix.md).
 struct PositionTracking {
     Vec3 weight = Vec3(1.0, 1.0, 1.0);
     PositionAxes axes = PositionAxes::ned;
@@ -446,13 +410,22 @@ struct AttitudeTracking {
 
 /// Airspeed hold at the reference speed (the paper: "keep this speed constant"), (m/s)^2;
 /// `convergence_time_s` > 0 bends it to close an along-track lag (see converging_airspeed).
+/// `energy_weight` (per m^2) also weighs the specific total energy error, height plus V^2 / 2g
+/// against the reference's (TECS's quantity): over a 1 s horizon thrust moves the energy, not
+/// the height, so without it the throttle is nearly free in the prediction and a climb is taken
+/// from the airspeed alone. Measured on the mission in light turbulence (5 m/s from 90 deg, 2 Hz,
+/// docs/wind_matrix.md): the throttle at 0 for 25 s while the airspeed fell from 22 to 16 m/s,
+/// then a downdraft took 26 m of height the elevator could not win back.
 struct AirspeedHold {
     double weight = 0.0;
     double convergence_time_s = 0.0;
+    double energy_weight = 0.0;
+    static constexpr double gravity = 9.81; ///< m/s^2, the energy's V^2 / 2g
     void validate() const
     {
         detail::check_weight(weight, "AirspeedHold: weight");
         detail::check_weight(convergence_time_s, "AirspeedHold: convergence_time_s");
+        detail::check_weight(energy_weight, "AirspeedHold: energy_weight");
     }
     double stage(const Stage& s) const noexcept { return cost(s.flight, detail::ConvergingReference(s.ref, convergence_time_s)); }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
@@ -462,7 +435,15 @@ struct AirspeedHold {
     }
     double cost(const FlightSample& f, const detail::ConvergingReference& conv) const noexcept
     {
-        return detail::weighted_square(weight, f.airspeed - conv.airspeed(f.position_ned));
+        const double v_ref = conv.airspeed(f.position_ned);
+        double c = detail::weighted_square(weight, f.airspeed - v_ref);
+        if (energy_weight > 0.0) {
+            // Specific energy (m): height (-z) plus V^2 / 2g, each against the reference's.
+            const double e = (conv.ref.position_ned.z() - f.position_ned.z()) +
+                             (f.airspeed * f.airspeed - v_ref * v_ref) / (2.0 * gravity);
+            c += detail::weighted_square(energy_weight, e);
+        }
+        return c;
     }
 };
 

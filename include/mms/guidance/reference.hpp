@@ -5,7 +5,7 @@
 // local frame (x north, y east, z up) becomes the aircraft's NED frame (ned_from_local).
 //
 // The planner's times are ground times in the wind it planned with (still air by default; a
-// wind-aware plan's waypoints carry their forecast wind, issue 35). In another wind they cannot be
+// wind-aware plan's waypoints carry their forecast wind, docs/planning.md). In another wind they cannot be
 // kept: the reference is then re-timed by the ground speed the wind allows along the path at the
 // planned airspeed (the wind triangle, ground_speed_in_wind) over the plan's ground speed, so it
 // follows the aircraft's progress and a tailwind does not ask for a slower airspeed nor a
@@ -208,11 +208,25 @@ public:
 
     /// `p_ned` minus the closest point of the path near path time `around`, in the local frame
     /// (x north, y east, z up): its horizontal and vertical parts are the corridor's measures.
+    /// Past either end the path is taken on along its end's direction: an aircraft ahead of its
+    /// re-timed reference when that reaches the end is offset only across and vertically (as
+    /// anywhere along the path), not by its lead. Measured before (the default mission, light
+    /// turbulence, 5 m/s from 135 deg): 0.2 m across, then 10, 21, 31, 41, 49 m in the last 2 s,
+    /// a corridor_violation that was the aircraft's lead past the goal.
     [[nodiscard]] Vec3 offset_near(const Vec3& p_ned, double around) const
     {
         const Vec3 p = ned_to_local(p_ned);
         const Closest c = closest(p, around, settings_.search_window_s);
-        return p - c.point;
+        Vec3 e = p - c.point;
+        const auto& d = path_->dense();
+        if (c.t >= d.back().t_s) {
+            const Vec3 u = direction_ned_local(d.back());
+            e -= std::max(0.0, e.dot(u)) * u;
+        } else if (c.t <= d.front().t_s) {
+            const Vec3 u = direction_ned_local(d.front());
+            e -= std::min(0.0, e.dot(u)) * u;
+        }
+        return e;
     }
 
 private:
