@@ -49,7 +49,7 @@ const Planned& planned()
 NoFlyVolume volume_on_path() { return {{Vec3(2500.0, 1500.0, 700.0), 200.0}, 20.0}; }
 
 FlightOutcome fly_leg(int max_replans, std::vector<NoFlyVolume> volumes, double duration_s = 0.0,
-                      std::size_t max_expansions = 40000)
+                      std::size_t max_expansions = 40000, FlightConditions c = {})
 {
     const Planned& p = planned();
     FlightSettings fs;
@@ -58,8 +58,9 @@ FlightOutcome fly_leg(int max_replans, std::vector<NoFlyVolume> volumes, double 
     fs.replan.max_attempts = std::max(1, 2 * max_replans);
     fs.replan.max_expansions = max_expansions;
     fs.replan_model = p.r.model;
-    FlightConditions c;
-    c.threads = 1;
+    // Two threads: the path switch happens while the NMPC's pool rolls out against the reference,
+    // which the TSan stage checks (results do not depend on the thread count).
+    c.threads = 2;
     c.duration_s = duration_s;
     return fly(p.sc, p.r.path, c, fs, p.ps);
 }
@@ -107,6 +108,24 @@ TEST_CASE("replanning: a no-fly volume announced on the path is re-planned aroun
     CHECK(f.replan.no_fly.front().min_distance_m > 0.0);
     CHECK(f.log.summary.corridor.held());
     CHECK(judge(f, p.sc, p.ps).status == "ok");
+}
+
+TEST_CASE("replanning: in a 5 m/s crosswind with light turbulence the announced volume is re-planned around too",
+          "[mission][replanning][wind]")
+{
+    FlightConditions c;
+    c.wind_mps = 5.0;
+    c.wind_from_deg = 90.0; // from the east, across the northbound leg
+    c.turbulence = "light";
+    const FlightOutcome f = fly_leg(3, {volume_on_path()}, 0.0, 40000, c);
+    REQUIRE(f.replan.replans == 1);
+    CHECK(f.replan.events.front().switched);
+    CHECK(f.replan.events.front().feasible);
+    REQUIRE(f.replan.paths.size() == 1);
+    CHECK(f.log.summary.stop == StopReason::path_end);
+    CHECK(f.replan.no_fly.front().min_distance_m > 0.0);
+    CHECK(f.log.summary.corridor.held());
+    CHECK(judge(f, planned().sc, planned().ps).status == "ok");
 }
 
 TEST_CASE("replanning: a detected obstacle too large for a local detour is re-planned around", "[mission][replanning]")
