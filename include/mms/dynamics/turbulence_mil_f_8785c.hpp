@@ -155,9 +155,9 @@ private:
 /// above the terrain (W20 = 15, 30, 45 kt below 1000 ft). mms::Error on any other name.
 inline std::optional<DrydenModel> turbulence_from_name(std::string_view name)
 {
-    if (name == "light") return DrydenModel::mil_f_8785c(TurbulenceSeverity::light);
-    if (name == "moderate") return DrydenModel::mil_f_8785c(TurbulenceSeverity::moderate);
-    if (name == "severe") return DrydenModel::mil_f_8785c(TurbulenceSeverity::severe);
+    // The names are to_string's, so the table and the summary's spelling cannot drift apart.
+    for (const auto s : {TurbulenceSeverity::light, TurbulenceSeverity::moderate, TurbulenceSeverity::severe})
+        if (name == to_string(s)) return DrydenModel::mil_f_8785c(s);
     MMS_CHECK(name == "none", "turbulence must be none, light, moderate or severe, got '", std::string(name), "'");
     return std::nullopt;
 }
