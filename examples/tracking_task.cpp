@@ -64,7 +64,7 @@ struct Options {
     // Cost weights (control::AerosondeTrackingWeights), for tuning.
     std::vector<double> w_position, w_effort, w_slope;
     std::string position_axes; ///< ned | path; empty: the preset's
-    std::optional<double> w_beta, w_speed, w_rates, w_course, w_climb, w_bank, w_pitch;
+    std::optional<double> w_beta, w_speed, w_energy, w_rates, w_course, w_climb, w_bank, w_pitch;
     std::vector<double> rate_limit;
     std::optional<bool> pitch_from_measured_alpha, effort_about_applied, rates_about_turn; ///< unset: the preset's
     std::optional<double> convergence_s;
@@ -151,6 +151,7 @@ control::AerosondeTrackingWeights weights(const Options& o)
     if (o.w_slope.size() == 4) w.slope_per_unit2 = Eigen::Vector4d(o.w_slope.data());
     if (o.w_beta) w.sideslip_per_rad2 = *o.w_beta;
     if (o.w_speed) w.airspeed_per_mps2 = *o.w_speed;
+    if (o.w_energy) w.energy_per_m2 = *o.w_energy;
     if (o.w_rates) {
         w.rate_excess_per_radps2 = *o.w_rates;
         w.attitude_excess_per_rad2 = *o.w_rates;
@@ -447,6 +448,7 @@ int main(int argc, char** argv)
     tune->add_option("--w-slope", o.w_slope, "slope weights")->expected(4)->delimiter(',');
     tune->add_option("--w-beta", o.w_beta, "sideslip weight per rad^2");
     tune->add_option("--w-speed", o.w_speed, "airspeed weight per (m/s)^2");
+    tune->add_option("--w-energy", o.w_energy, "specific total energy error weight per m^2 (0: off)");
     tune->add_option("--w-rates", o.w_rates, "rate and attitude excess weight");
     tune->add_option("--w-course", o.w_course, "course weight per rad^2");
     tune->add_option("--w-climb", o.w_climb, "climb weight per rad^2");

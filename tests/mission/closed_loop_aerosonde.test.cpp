@@ -265,12 +265,11 @@ TEST_CASE("closed loop (Aerosonde): an aircraft that reaches the path's end ahea
 {
     const Trimmed tr(20.0);
     REQUIRE(static_cast<bool>(tr.trim));
-    // 6 s north at 20 m/s; the aircraft starts on the path 35 m ahead of the reference's point
-    // (inside the 40 m re-sync distance: the reference keeps its clock). The airspeed bend closes
-    // at most 2 m/s of it, so the reference reaches the end with the aircraft past it on the
-    // path's line (measured: 28.5 m past, 0.09 m across at most). The default mission in light
-    // turbulence from 45 and 135 deg ended like this, 30 and 49 m past its end, and was judged
-    // corridor_violation.
+    // 6 s north at 20 m/s; the aircraft starts on the path 35 m ahead of the reference's point,
+    // inside a 40 m re-sync distance (the default's 4 m would re-sync it): the reference keeps its clock. The airspeed
+    // bend closes at most 2 m/s of it, so the reference reaches the end with the aircraft past it on the path's line
+    // (measured: 28.5 m past, 0.09 m across at most). The default mission in light turbulence from 45 and 135 deg ended
+    // like this, 30 and 49 m past its end, and was judged corridor_violation.
     const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 20.0, 6.0);
     InitialOffset ahead;
     ahead.position_m = Vec3(35.0, 0.0, 0.0); // local x north: along the path
@@ -287,6 +286,7 @@ TEST_CASE("closed loop (Aerosonde): an aircraft that reaches the path's end ahea
     cs.settle_s = 0.0;
     cs.solve_hz = default_solve_hz;
     cs.corridor.horizontal_m = 15.0; // tighter than the lead, far wider than the aircraft's offset across
+    cs.reference.resync_distance_m = 40.0;
     ClosedLoop loop(tr.model, ctl, path, cs);
     const auto log = loop.run(st.x0, st.trim.control);
     REQUIRE(log.stop == StopReason::path_end);

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "control/fixtures.hpp"
@@ -66,7 +67,17 @@ TEST_CASE("closed loop (point mass): a straight line is acquired from 30 m off a
     CHECK(log.summary.rms_path_distance_m < 1.0);
     CHECK(log.rows.back().error().norm() < 0.5);
     CHECK(log.summary.solves == 30);
-    CHECK(log.summary.resyncs == 0);
+    // The 30 m offset does not drift the timing: a re-sync (if any) comes only once the aircraft
+    // is back near the path's line and behind or ahead along it, never during the acquisition.
+    CHECK(log.summary.resyncs <= 1);
+    for (const auto& e : log.events.events) {
+        if (e.kind != "resync") continue;
+        const auto& row = log.rows.at(static_cast<std::size_t>(std::lround(e.t_s * 40.0)));
+        const Vec3 off = row.position - Vec3(0, 0, 1000);
+        const double across = -std::sin(0.3) * off.x() + std::cos(0.3) * off.y();
+        INFO("re-sync at " << e.t_s << " s, " << across << " m across, " << off.z() << " m vertically");
+        CHECK(std::hypot(across, off.z()) < 5.0);
+    }
     CHECK(log.rows.size() == 30 * 40 + 1);
 }
 

@@ -50,8 +50,13 @@ struct ReferenceSettings {
     /// Re-sync when the aircraft is farther than this from the timed reference point and the
     /// closest point of the path is nearer: the reference then jumps to the closest point's time
     /// (the aircraft fell behind or ran ahead). A plain cross-track offset moves the closest
-    /// point little, so it does not drift the timing.
-    double resync_distance_m = 40.0;
+    /// point little, so it does not drift the timing. 4 m (0.2 s at the Aerosonde's 20 m/s): in
+    /// turbulence the gusts move the aircraft along the path by more than the wind triangle's
+    /// re-timing predicts, and a reference left 20-40 m behind on a turn asks for the turn where
+    /// the aircraft has already been. tracking_task in 5 m/s + light MIL-F-8785C from 90 deg:
+    /// 1.94 m RMS to the path at 40 m, 1.01 at 10, 0.90 at 4, 0.87 at 2 (docs/wind_matrix.md);
+    /// steady wind and calm air are unchanged at 4 m (0.41 m at 8 m/s from 225 deg).
+    double resync_distance_m = 4.0;
     /// Half-width of the search for the closest point around the current path time, s.
     double search_window_s = 60.0;
     /// Re-time the reference from the ground speed in the wind given by set_wind() (false: the
