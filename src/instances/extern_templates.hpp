@@ -58,10 +58,11 @@ MMS_INSTANCE_dynamics class mms::dynamics::FixedWing<mms::dynamics::PistonPropel
         mms::dynamics::Aerosonde::StateBatch&);                                                                        \
     MMS_INSTANCE_dynamics void mms::dynamics::lanes::ISA::Kernels<mms::dynamics::Aerosonde>::derive_lanes<W, A>(       \
         const mms::dynamics::Aerosonde&, mms::dynamics::lanes::ISA::Kernels<mms::dynamics::Aerosonde>::LaneBlock&,     \
-        Eigen::Index, const char*, mms::dynamics::lanes::ISA::V(&)[13]);                                               \
+        Eigen::Index, const char*, mms::dynamics::lanes::ISA::V(&)[13], mms::dynamics::lanes::ISA::V(*)[8]);           \
     MMS_INSTANCE_dynamics void mms::dynamics::lanes::ISA::Kernels<mms::dynamics::Aerosonde>::rk4_lanes<W, A>(          \
-        const mms::dynamics::Aerosonde&, mms::dynamics::Aerosonde::StateBatch&,                                        \
-        const mms::dynamics::Aerosonde::ControlBatch&, Eigen::Index, Eigen::Index, double, bool)
+        const mms::dynamics::Aerosonde&, const mms::dynamics::Aerosonde::StateBatch&,                                  \
+        const mms::dynamics::Aerosonde::ControlBatch&, Eigen::Index, Eigen::Index, double, bool,                       \
+        mms::dynamics::Aerosonde::AirDataBatch*, mms::dynamics::Aerosonde::StateBatch&)
 #define MMS_FIXED_WING_LANES_ISA(ISA)                                                                                  \
     MMS_FIXED_WING_LANES(ISA, false, false);                                                                           \
     MMS_FIXED_WING_LANES(ISA, false, true);                                                                            \

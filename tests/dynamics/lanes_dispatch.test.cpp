@@ -200,6 +200,57 @@ TEST_CASE("lanes dispatch: each ISA gives the same bits whatever the columns' gr
     }
 }
 
+TEST_CASE("lanes dispatch: the rollout step with air data gives the in-place step's and air_data_batch's bits",
+          "[dynamics][batch][dispatch]")
+{
+    // The NMPC's rollout steps x_k into another batch and takes x_k's air data from the step's
+    // first stage (FixedWing::rk4_step_batch with an air data output): on every ISA that must be
+    // the in-place step and air_data_batch() exactly, x_k left as it was, over several steps
+    // (the attitude moving), with lane tails, in still air and in wind with gusts, and in place.
+    for (const bool windy : {false, true}) {
+        Aerosonde m = make_aerosonde(2.0);
+        if (windy) m.set_wind(Wind{mms::Vec3(6.0, -4.0, 1.0), mms::Vec3(1.5, -0.7, 0.4)});
+        for (const Eigen::Index n : {1, 13, 48}) {
+            std::mt19937_64 rng(45 + static_cast<unsigned>(n));
+            Aerosonde::StateBatch x(13, n);
+            Aerosonde::ControlBatch u(4, n);
+            dispatch_random_batch(rng, m, x, u);
+            // Near trim (as dispatch_run's rollout), with some rolled and yawed far.
+            for (Eigen::Index k = 0; k < n; ++k)
+                x.col(k).head<9>() << 20.0, 0.05 * x(idx::v, k), 1.0, 0.1 * x(idx::p, k), 0.1 * x(idx::q, k),
+                    0.1 * x(idx::r, k), x(idx::phi, k), 0.05, x(idx::psi, k);
+            const Aerosonde::Control mid = 0.5 * (m.control_lower() + m.control_upper());
+            const Aerosonde::ControlBatch uc = (0.2 * (u.colwise() - mid)).colwise() + mid;
+            for (lanes::Isa isa : dispatch_supported_isas()) {
+                const DispatchIsaScope scope(isa);
+                INFO("ISA " << lanes::to_string(isa) << ", " << n << " columns, wind " << windy);
+                Aerosonde::StateBatch xk = x, xin_place = x, x_next(13, n), x_alias = x;
+                Aerosonde::AirDataBatch air(8, n), air_ref(8, n), air_alias(8, n);
+                for (int step = 0; step < 5; ++step) {
+                    m.air_data_batch(xin_place, air_ref);
+                    m.rk4_step_batch(xin_place, uc, 0.025);
+                    const Aerosonde::StateBatch before = xk;
+                    m.rk4_step_batch(xk, x_next, uc, 0.025, air);
+                    CHECK(dispatch_identical(xk, before));
+                    CHECK(dispatch_identical(x_next, xin_place));
+                    CHECK(dispatch_identical(air, air_ref));
+                    m.rk4_step_batch(x_alias, x_alias, uc, 0.025, air_alias); // x_next = x: in place
+                    CHECK(dispatch_identical(x_alias, xin_place));
+                    CHECK(dispatch_identical(air_alias, air_ref));
+                    xk = x_next;
+                }
+            }
+        }
+    }
+    // Sizes are checked: an air data or next-state batch of another width is an mms::Error.
+    const Aerosonde m = make_aerosonde(2.0);
+    Aerosonde::StateBatch x = Aerosonde::StateBatch::Zero(13, 4), x_next(13, 4), x_short(13, 3);
+    const Aerosonde::ControlBatch u = Aerosonde::ControlBatch::Zero(4, 4);
+    Aerosonde::AirDataBatch air(8, 4), air_short(8, 3);
+    CHECK_THROWS_AS(m.rk4_step_batch(x, x_next, u, 0.025, air_short), mms::Error);
+    CHECK_THROWS_AS(m.rk4_step_batch(x, x_short, u, 0.025, air), mms::Error);
+}
+
 TEST_CASE("lanes dispatch: the ISA names, widths and a bad MMS_ISA value", "[dynamics][batch][dispatch]")
 {
     CHECK(lanes::width_of(lanes::Isa::sse2) == 2);

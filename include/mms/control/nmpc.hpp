@@ -136,12 +136,25 @@ struct NmpcSolution {
 
 namespace detail {
 /// The flight samples of a block of rolled-out states for the cost terms: flight_sample() per
-/// column, or, for the fixed-wing model, its air-data lanes (FixedWing::air_data_batch: the same
-/// sample to a few ulp, without three libm sin/cos, an atan2 and an asin per column, and with
-/// the course and climb the course/climb term would otherwise take from two more atan2).
+/// column, or, for the fixed-wing model, its air-data lanes (the same sample to a few ulp, without
+/// three libm sin/cos, an atan2 and an asin per column, and with the course and climb the
+/// course/climb term would otherwise take from two more atan2). The rollout steps through it:
+/// step() takes the block from x_k to x_{k+1} (another batch) and keeps what sample() needs of
+/// x_k; the fixed-wing step takes x_k's air data from the step's first stage
+/// (FixedWing::rk4_step_batch with an air data output: the attitude and air data that stage
+/// computes anyway), so the states are not loaded into the lanes a second time; finish() stands
+/// in for the step after the horizon's end.
 template <class M>
 struct BlockSampler {
     void init(Eigen::Index) {}
+    void step(const M& m, dynamics::Rk4Batch<M>& rk, const dynamics::StateBatch<M>& x, dynamics::StateBatch<M>& x_next,
+              const dynamics::ControlBatch<M>& u, double dt)
+    {
+        x_next = x;
+        rk.step(m, x_next, u, dt);
+    }
+    void finish(const M&, const dynamics::StateBatch<M>&) {}
+    /// The samples of x_k (the states step() started from, or finish()'s).
     void sample(const M& m, const dynamics::StateBatch<M>& x, Eigen::Index count, std::vector<FlightSample>& out)
     {
         for (Eigen::Index c = 0; c < count; ++c)
@@ -154,11 +167,16 @@ struct BlockSampler<dynamics::FixedWing<Prop>> {
     using Model = dynamics::FixedWing<Prop>;
     typename Model::AirDataBatch air;
     void init(Eigen::Index b) { air.resize(Eigen::NoChange, b); }
-    void sample(const Model& m, const typename Model::StateBatch& x, Eigen::Index, std::vector<FlightSample>& out)
+    void step(const Model& m, dynamics::Rk4Batch<Model>&, const typename Model::StateBatch& x,
+              typename Model::StateBatch& x_next, const typename Model::ControlBatch& u, double dt)
+    {
+        m.rk4_step_batch(x, x_next, u, dt, air);
+    }
+    void finish(const Model& m, const typename Model::StateBatch& x) { m.air_data_batch(x, air); }
+    void sample(const Model&, const typename Model::StateBatch& x, Eigen::Index, std::vector<FlightSample>& out)
     {
         namespace ix = dynamics::idx;
         using row = typename Model::air_row;
-        m.air_data_batch(x, air);
         for (Eigen::Index c = 0; c < x.cols(); ++c) {
             FlightSample& f = out[static_cast<std::size_t>(c)];
             f.position_ned = Vec3(x(ix::x, c), x(ix::y, c), x(ix::z, c));
@@ -329,8 +347,8 @@ public:
 private:
     /// Per-thread rollout buffers for one block of candidates.
     struct Scratch {
-        dynamics::StateBatch<M> x;
-        dynamics::ControlBatch<M> u, slope;
+        dynamics::StateBatch<M> x, x_stage; ///< x_stage: the states a stage is scored at
+        dynamics::ControlBatch<M> u, slope, u_next, slope_next;
         dynamics::Rk4Batch<M> rk;
         std::vector<Profile> profiles;
         Eigen::VectorXd cost, violation; ///< violation: the soft pass's V, m s
@@ -342,8 +360,11 @@ private:
         void init(const Profile& proto, Eigen::Index b)
         {
             x.resize(nx, b);
+            x_stage.resize(nx, b);
             u.resize(nu, b);
             slope.resize(nu, b);
+            u_next.resize(nu, b);
+            slope_next.resize(nu, b);
             rk.resize(b);
             profiles.assign(static_cast<std::size_t>(b), proto);
             cost.resize(b);
@@ -566,47 +587,64 @@ private:
             s.cost[c] = 0.0;
             if constexpr (Soft) s.violation[c] = 0.0, s.kinds[static_cast<std::size_t>(c)] = 0;
         }
-        if (record) (*record)[0] = x0_;
-        for (int k = 0; k < steps_; ++k) {
-            // Every candidate's profile has the controller's time grid: the step is located once.
-            const typename Profile::Place place = profile_.locate((k + 0.5) * dt_);
-            for (Eigen::Index c = 0; c < b; ++c) {
-                const Profile& p = s.profiles[static_cast<std::size_t>(c)];
-                s.u.col(c) = p.at(place);
-                s.slope.col(c) = p.slope_at(place);
-            }
-            s.rk.step(model_, s.x, s.u, dt_);
-            s.sampler.sample(model_, s.x, count, s.samples);
-            const StageBlock block{.k = k + 1,
-                                   .steps = steps_,
-                                   .t_s = t0_ + (k + 1) * dt_,
-                                   .dt = dt_,
-                                   .flight =
-                                       std::span<const FlightSample>(s.samples.data(), static_cast<std::size_t>(count)),
-                                   .state = s.x.data(),
-                                   .control = s.u.data(),
-                                   .slope = s.slope.data(),
-                                   .state_dim = nx,
-                                   .control_dim = nu,
-                                   .ref = ref_->points[static_cast<std::size_t>(k) + 1]};
-            if constexpr (Soft) {
-                for (Eigen::Index c = 0; c < count; ++c) {
-                    SoftStageCost sc;
-                    detail::add_soft_stage(cost_, block.stage(static_cast<std::size_t>(c)), sc);
-                    s.cost[c] += dt_ * sc.cost;
-                    s.violation[c] += dt_ * sc.violation;
-                    s.kinds[static_cast<std::size_t>(c)] |= sc.kinds;
+        // Step k (k < steps) takes the block from x_k to x_{k+1} under u_k; stage k (k >= 1) is
+        // scored at x_k with the command and slope of the step into it (u_{k-1}), once the step
+        // from x_k has given the sampler x_k's air data.
+        for (int k = 0; k <= steps_; ++k) {
+            s.x.swap(s.x_stage); // x_k to x_stage (no copy: the step writes x_{k+1} to s.x)
+            if (k < steps_) {
+                // Every candidate's profile has the controller's time grid: the step is located once.
+                const typename Profile::Place place = profile_.locate((k + 0.5) * dt_);
+                for (Eigen::Index c = 0; c < b; ++c) {
+                    const Profile& p = s.profiles[static_cast<std::size_t>(c)];
+                    s.u_next.col(c) = p.at(place);
+                    s.slope_next.col(c) = p.slope_at(place);
                 }
+                s.sampler.step(model_, s.rk, s.x_stage, s.x, s.u_next, dt_);
             } else {
-                // The cost's batch form (or its stage() per candidate): the same sum per candidate.
-                s.stage_cost.head(count).setZero();
-                detail::add_stage_costs(cost_, block,
-                                        std::span<double>(s.stage_cost.data(), static_cast<std::size_t>(count)));
-                for (Eigen::Index c = 0; c < count; ++c) s.cost[c] += dt_ * s.stage_cost[c];
+                s.sampler.finish(model_, s.x_stage);
             }
-            if (record) (*record)[static_cast<std::size_t>(k) + 1] = s.x.col(0);
+            if (k > 0) score_stage<Soft>(k, count, s);
+            s.u.swap(s.u_next); // (u_next's storage is refilled by the next step)
+            s.slope.swap(s.slope_next);
+            if (record) (*record)[static_cast<std::size_t>(k)] = s.x_stage.col(0);
         }
         for (Eigen::Index c = 0; c < count; ++c) costs[c] = Soft ? soft_cost(s.violation[c], s.cost[c]) : s.cost[c];
+    }
+
+    /// Adds stage k's cost (at the states in s.x_stage, the command and slope in s.u and s.slope)
+    /// of candidates 0 .. count - 1 to s.cost (Soft: the soft cost's parts).
+    template <bool Soft>
+    void score_stage(int k, Eigen::Index count, Scratch& s) const
+    {
+        s.sampler.sample(model_, s.x_stage, count, s.samples);
+        const StageBlock block{.k = k,
+                               .steps = steps_,
+                               .t_s = t0_ + k * dt_,
+                               .dt = dt_,
+                               .flight =
+                                   std::span<const FlightSample>(s.samples.data(), static_cast<std::size_t>(count)),
+                               .state = s.x_stage.data(),
+                               .control = s.u.data(),
+                               .slope = s.slope.data(),
+                               .state_dim = nx,
+                               .control_dim = nu,
+                               .ref = ref_->points[static_cast<std::size_t>(k)]};
+        if constexpr (Soft) {
+            for (Eigen::Index c = 0; c < count; ++c) {
+                SoftStageCost sc;
+                detail::add_soft_stage(cost_, block.stage(static_cast<std::size_t>(c)), sc);
+                s.cost[c] += dt_ * sc.cost;
+                s.violation[c] += dt_ * sc.violation;
+                s.kinds[static_cast<std::size_t>(c)] |= sc.kinds;
+            }
+        } else {
+            // The cost's batch form (or its stage() per candidate): the same sum per candidate.
+            s.stage_cost.head(count).setZero();
+            detail::add_stage_costs(cost_, block,
+                                    std::span<double>(s.stage_cost.data(), static_cast<std::size_t>(count)));
+            for (Eigen::Index c = 0; c < count; ++c) s.cost[c] += dt_ * s.stage_cost[c];
+        }
     }
 
     void record_prediction()

@@ -189,14 +189,7 @@ public:
     /// it): Rk4::step on every column, with Rk4Batch's stage arithmetic, the same clamping,
     /// checks and errors as derivative_batch() on each stage, but the four stages computed on the
     /// lanes: each column is loaded and stored once per step instead of once per stage.
-    void rk4_step_batch(StateBatch& x, const ControlBatch& u, double dt) const
-    {
-        MMS_CHECK(x.cols() == u.cols(), "FixedWing::rk4_step_batch: ", x.cols(), " states, ", u.cols(), " controls");
-        if (!all_finite(x) || !all_finite(u)) [[unlikely]]
-            for (Eigen::Index k = 0; k < x.cols(); ++k)
-                check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::rk4_step_batch");
-        lanes::on_active_isa([&](auto isa) { kernels(isa).rk4_step_batch(*this, x, u, dt); });
-    }
+    void rk4_step_batch(StateBatch& x, const ControlBatch& u, double dt) const { step_batch(x, x, u, dt, nullptr); }
 
     /// Rows of air_data_batch(): the NED velocity, then the air data against the model's wind.
     using AirDataBatch = Eigen::Matrix<double, 8, Eigen::Dynamic>;
@@ -215,6 +208,19 @@ public:
     {
         MMS_CHECK(out.cols() == x.cols(), "FixedWing::air_data_batch: ", x.cols(), " states, ", out.cols(), " outputs");
         lanes::on_active_isa([&](auto isa) { kernels(isa).air_data_batch(*this, x, out); });
+    }
+
+    /// The same step from x into x_next (sized as x; x itself steps in place), also writing to
+    /// `air_before` (8 x x.cols(), pre-sized) air_data_batch() of x, the same bits, from the first
+    /// stage's attitude and air data: a rollout that scores every step's state gets them without
+    /// a second pass over the states (their loads, three sin/cos, two square roots and two atan2
+    /// per column again), and keeps x for its costs without a copy.
+    void rk4_step_batch(const StateBatch& x, StateBatch& x_next, const ControlBatch& u, double dt,
+                        AirDataBatch& air_before) const
+    {
+        MMS_CHECK(air_before.cols() == x.cols() && x_next.cols() == x.cols(), "FixedWing::rk4_step_batch: ", x.cols(),
+                  " states, ", x_next.cols(), " next states, ", air_before.cols(), " air data outputs");
+        step_batch(x, x_next, u, dt, &air_before);
     }
 
     /// Air data, coefficients, forces and propulsion at (x, u) (controls clamped like derivative()).
@@ -256,6 +262,17 @@ private:
         static constexpr auto kernels(Tag) noexcept
     {
         return typename Tag::template kernels<FixedWing>{};
+    }
+
+    /// rk4_step_batch() from x into x_next, with its air data output or without (null).
+    void step_batch(const StateBatch& x, StateBatch& x_next, const ControlBatch& u, double dt,
+                    AirDataBatch* air_before) const
+    {
+        MMS_CHECK(x.cols() == u.cols(), "FixedWing::rk4_step_batch: ", x.cols(), " states, ", u.cols(), " controls");
+        if (!all_finite(x) || !all_finite(u)) [[unlikely]]
+            for (Eigen::Index k = 0; k < x.cols(); ++k)
+                check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::rk4_step_batch");
+        lanes::on_active_isa([&](auto isa) { kernels(isa).rk4_step_batch(*this, x, x_next, u, dt, air_before); });
     }
 
     static constexpr const char* state_names[13] = {"u",     "v",   "w", "p", "q", "r",      "phi",

@@ -22,13 +22,16 @@ struct Kernels<FixedWing<Prop>> {
             fn(m, x, u, j0, std::min<Eigen::Index>(width, x.cols() - j0), xdot);
     }
 
-    /// rk4_step_batch() on inputs already checked.
-    static void rk4_step_batch(const Model& m, StateBatch& x, const ControlBatch& u, double dt)
+    /// rk4_step_batch() on inputs already checked, from x into x_next (x itself, or another batch
+    /// of its size); `air_before` (sized, or null) gets the air data of x, taken from the first
+    /// stage's lanes.
+    static void rk4_step_batch(const Model& m, const StateBatch& x, StateBatch& x_next, const ControlBatch& u,
+                               double dt, AirDataBatch* air_before)
     {
         const Rk4LanesFn fn = rk4_lanes_fn(m);
         constexpr Eigen::Index group = rk4_group * width;
         for (Eigen::Index j0 = 0; j0 < x.cols(); j0 += group)
-            fn(m, x, u, j0, std::min<Eigen::Index>(group, x.cols() - j0), dt, false);
+            fn(m, x, u, j0, std::min<Eigen::Index>(group, x.cols() - j0), dt, false, air_before, x_next);
     }
 
     /// air_data_batch() (sizes checked): flattened, as derive_lanes().
@@ -39,25 +42,12 @@ struct Kernels<FixedWing<Prop>> {
             LaneBlock L;
             load_columns(x.col(j0).data(), x.outerStride(), count, L.X);
             lanes_attitude(m, L);
-            V va, alpha, beta, vxz;
-            sqrt(L.vxz2, vxz);
-            sqrt(V(L.vxz2 + L.vr * L.vr), va);
-            atan2(L.wr, L.ur, alpha);
-            atan2(L.vr, vxz, beta);
-            const V zero{};
-            beta = va > zero ? beta : zero;
-            const V &u = L.X[idx::u], &v = L.X[idx::v], &w = L.X[idx::w];
-            const V vn = L.R[0] * u + L.R[1] * v + L.R[2] * w;
-            const V ve = L.R[3] * u + L.R[4] * v + L.R[5] * w;
-            const V vd = L.R[6] * u + L.R[7] * v + L.R[8] * w;
-            V vne, course, climb;
-            sqrt(V(vn * vn + ve * ve), vne);
-            atan2(ve, vn, course);
-            atan2(V(zero - vd), vne, climb);
+            sqrt(L.vxz2, L.vxz);
+            sqrt(V(L.vxz2 + L.vr * L.vr), L.va);
+            atan2(L.wr, L.ur, L.alpha_raw);
+            atan2(L.vr, L.vxz, L.beta_raw);
             V rows[8];
-            rows[air_row::vn] = vn, rows[air_row::ve] = ve, rows[air_row::vd] = vd, rows[air_row::airspeed] = va;
-            rows[air_row::alpha] = alpha, rows[air_row::beta] = beta, rows[air_row::course] = course;
-            rows[air_row::climb] = climb;
+            air_rows(L, rows);
             store_columns(rows, out.col(j0).data(), out.outerStride(), count);
         }
     }
@@ -68,9 +58,29 @@ struct Kernels<FixedWing<Prop>> {
         V X[13], U[4];
         V sf, cf, st, ct, sp, cp, R[9], wsx, wsy, wsz;
         V ur, vr, wr, vxz2, vxz, va, ca, sa, cb, sb;
+        V alpha_raw, beta_raw; // atan2(w_r, u_r), atan2(v_r, V_xz) before eval()'s guards
         V va_s, a_s, b_s, sn, cs, cl_static;
         V rho, pressure, temperature, thrust, roll_torque, omega_dot;
     };
+
+    /// air_data_batch()'s rows from L's attitude and air data (L.va, L.vxz, L.alpha_raw and
+    /// L.beta_raw set): the NED velocity, airspeed, alpha, beta, course and climb. Shared by
+    /// air_data_batch() and the rollout's first stage (rk4_lanes), so both give the same bits.
+    static void air_rows(const LaneBlock& L, V (&rows)[8]) noexcept
+    {
+        const V zero{};
+        const V &u = L.X[idx::u], &v = L.X[idx::v], &w = L.X[idx::w];
+        const V vn = L.R[0] * u + L.R[1] * v + L.R[2] * w;
+        const V ve = L.R[3] * u + L.R[4] * v + L.R[5] * w;
+        const V vd = L.R[6] * u + L.R[7] * v + L.R[8] * w;
+        V vne, course, climb;
+        sqrt(V(vn * vn + ve * ve), vne);
+        atan2(ve, vn, course);
+        atan2(V(zero - vd), vne, climb);
+        rows[air_row::vn] = vn, rows[air_row::ve] = ve, rows[air_row::vd] = vd, rows[air_row::airspeed] = L.va;
+        rows[air_row::alpha] = L.alpha_raw, rows[air_row::beta] = L.va > zero ? L.beta_raw : zero;
+        rows[air_row::course] = course, rows[air_row::climb] = climb;
+    }
 
     /// Which eval_lanes instantiation the airframe needs: the force axes and the alpha_dot loop
     /// change the shape of the force code, so they are template arguments decided once per batch.
@@ -111,9 +121,11 @@ struct Kernels<FixedWing<Prop>> {
     /// 12 %, the three sincos 6 %. Neither the divider nor one block's latency is the limit:
     /// three divisions and the density series (13 multiply-adds) taken off changed nothing, and
     /// two blocks interleaved phase by phase in one call ran 2 % slower.
+    /// `air` (null, or the rows to fill): air_data_batch()'s rows of the state evaluated, from this
+    /// derivative's own attitude and air data.
     template <bool WindAxes, bool AlphaDot>
     [[gnu::flatten, gnu::noinline]] static void derive_lanes(const Model& m, LaneBlock& L, Eigen::Index count,
-                                                             const char* where, V (&xd)[13])
+                                                             const char* where, V (&xd)[13], V (*air)[8] = nullptr)
     {
         lanes_attitude(m, L);
         const V act = abs(L.ct);
@@ -121,6 +133,7 @@ struct Kernels<FixedWing<Prop>> {
             for (Eigen::Index k = 0; k < count; ++k)
                 if (!(std::abs(L.ct[k]) > 2e-6)) check_lane(L, k, where);
         lanes_air_data(m, L);
+        if (air) air_rows(L, *air);
         Kernels<Atmosphere>::at(m.env_.atmosphere, V(-L.X[idx::z]), L.rho, L.pressure, L.temperature);
         lanes_propulsion(m, L);
         lanes_lift(m, L);
@@ -141,15 +154,18 @@ struct Kernels<FixedWing<Prop>> {
     /// are independent, so the core overlaps one's dependency chain with the other's.
     static constexpr int rk4_group = 2;
 
-    /// Rk4::step (held controls) on columns j0 .. j0 + count - 1 of x (count <= rk4_group lane
-    /// blocks), in place, the four stages on the lanes: k1 = f(x), k2 = f(x + dt/2 k1),
+    /// Rk4::step (held controls) on columns j0 .. j0 + count - 1 of xb (count <= rk4_group lane
+    /// blocks) into the same columns of xb_next, which may be xb itself (a group is loaded whole
+    /// before it is stored), the four stages on the lanes: k1 = f(x), k2 = f(x + dt/2 k1),
     /// k3 = f(x + dt/2 k2), k4 = f(x + dt k3), x += dt/6 (k1 + 2 (k2 + k3) + k4), the expressions
     /// of Rk4Batch::step. `checked` tests every stage state as derivative_batch() tests its input
-    /// (the re-run after a non-finite step). Flattened too (loads, stage sums, stores), but the
-    /// derivative stays a call (derive_lanes).
+    /// (the re-run after a non-finite step). `air_before` (null, or sized): the first stage's air
+    /// data rows of xb's columns (air_data_batch()'s, the same bits). Flattened too (loads, stage
+    /// sums, stores), but the derivative stays a call (derive_lanes).
     template <bool WindAxes, bool AlphaDot>
-    [[gnu::flatten]] static void rk4_lanes(const Model& m, StateBatch& xb, const ControlBatch& ub, Eigen::Index j0,
-                                           Eigen::Index count, double dt, bool checked)
+    [[gnu::flatten]] static void rk4_lanes(const Model& m, const StateBatch& xb, const ControlBatch& ub,
+                                           Eigen::Index j0, Eigen::Index count, double dt, bool checked,
+                                           AirDataBatch* air_before, StateBatch& xb_next)
     {
         constexpr const char* where = "FixedWing::rk4_step_batch";
         constexpr int G = rk4_group;
@@ -163,7 +179,9 @@ struct Kernels<FixedWing<Prop>> {
             for (int i = 0; i < 13; ++i) x0[b][i] = L[b].X[i];
         }
         const double h = 0.5 * dt;
-        for (int b = 0; b < nb; ++b) derive_lanes<WindAxes, AlphaDot>(m, L[b], n[b], where, k1[b]);
+        V air[G][8];
+        for (int b = 0; b < nb; ++b)
+            derive_lanes<WindAxes, AlphaDot>(m, L[b], n[b], where, k1[b], air_before ? &air[b] : nullptr);
         for (int b = 0; b < nb; ++b) {
             for (int i = 0; i < 13; ++i) L[b].X[i] = x0[b][i] + h * k1[b][i];
             if (checked) check_finite_lanes(L[b], n[b], where);
@@ -193,12 +211,13 @@ struct Kernels<FixedWing<Prop>> {
         // step with derivative_batch()'s per-stage checks, so the same stage throws the same error
         // (a result that merely overflows is stored: the next step's input check throws).
         if (!checked && any(bad != 0.0)) [[unlikely]] {
-            rk4_lanes<WindAxes, AlphaDot>(m, xb, ub, j0, count, dt, true);
+            rk4_lanes<WindAxes, AlphaDot>(m, xb, ub, j0, count, dt, true, air_before, xb_next);
             return;
         }
         for (int b = 0; b < nb; ++b) {
             const Eigen::Index jb = j0 + b * width;
-            store_columns(x0[b], xb.col(jb).data(), xb.outerStride(), n[b]);
+            store_columns(x0[b], xb_next.col(jb).data(), xb_next.outerStride(), n[b]);
+            if (air_before) store_columns(air[b], air_before->col(jb).data(), air_before->outerStride(), n[b]);
         }
     }
 
@@ -210,8 +229,8 @@ struct Kernels<FixedWing<Prop>> {
                 if (!std::isfinite(L.X[i][k])) check_lane(L, k, where);
     }
 
-    using Rk4LanesFn = void (*)(const Model&, StateBatch&, const ControlBatch&, Eigen::Index, Eigen::Index, double,
-                                bool);
+    using Rk4LanesFn = void (*)(const Model&, const StateBatch&, const ControlBatch&, Eigen::Index, Eigen::Index,
+                                double, bool, AirDataBatch*, StateBatch&);
     static Rk4LanesFn rk4_lanes_fn(const Model& m) noexcept
     {
         const bool wind = m.a_.force_axes == ForceAxes::wind;
@@ -263,11 +282,11 @@ struct Kernels<FixedWing<Prop>> {
     static void lanes_air_data(const Model& m, LaneBlock& L) noexcept
     {
         const V zero{}, one = zero + 1.0;
-        V alpha, beta;
         sqrt(L.vxz2, L.vxz);
         sqrt(V(L.vxz2 + L.vr * L.vr), L.va);
-        atan2(L.wr, L.ur, alpha);
-        atan2(L.vr, L.vxz, beta); // = asin(v_r / V_a), better conditioned
+        atan2(L.wr, L.ur, L.alpha_raw);
+        atan2(L.vr, L.vxz, L.beta_raw); // = asin(v_r / V_a), better conditioned
+        V alpha = L.alpha_raw, beta = L.beta_raw;
         const Mask has_xz = L.vxz > 1e-9, has_v = L.va > 1e-9;
         const V inv = 1.0 / (has_xz ? L.vxz : one), inv_v = 1.0 / (has_v ? L.va : one);
         L.ca = has_xz ? L.ur * inv : one;
