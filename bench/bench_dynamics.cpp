@@ -177,10 +177,17 @@ BENCHMARK(BM_PointMassRollout40)->Unit(benchmark::kMicrosecond);
 // and the alpha_dot loop in closed form (4109 / 8 before it; 567 was a whole-function count
 // taken before the short forms existed).
 constexpr double flops_per_derivative = 506.0;
-static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& start, const Aerosonde& model)
+// What a rollout also computes of every state it passes: nothing (the figure above), the air data
+// in a pass of its own (air_data_batch of each state, then the step: the NMPC's samples before
+// the fused step), or taken from the step's first stage (rk4_step_batch with an air data output,
+// into a second state batch: what the NMPC's rollout runs).
+enum class AirData { none, separate, from_step };
+static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& start, const Aerosonde& model,
+                          AirData air_data = AirData::none)
 {
     const auto n = static_cast<Eigen::Index>(st.range(0));
-    Aerosonde::StateBatch x(13, n);
+    Aerosonde::StateBatch x(13, n), x_next(13, n);
+    Aerosonde::AirDataBatch air(8, n);
     Aerosonde::ControlBatch u(4, n), slope(4, n);
     mms::Rng rng(3);
     for (Eigen::Index k = 0; k < n; ++k)
@@ -192,9 +199,16 @@ static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& sta
             const double tau = (k + 0.5) * 0.025;
             u.noalias() = tau * slope; // the harness's ramps as one array expression, not per column
             u.colwise() += start.control;
+            if (air_data == AirData::from_step) {
+                model.rk4_step_batch(x, x_next, u, 0.025, air);
+                x.swap(x_next);
+                continue;
+            }
+            if (air_data == AirData::separate) model.air_data_batch(x, air);
             integ.step(model, x, u, 0.025);
         }
         benchmark::DoNotOptimize(x.data());
+        benchmark::DoNotOptimize(air.data());
         benchmark::ClobberMemory();
     }
     st.SetItemsProcessed(st.iterations() * n);
@@ -217,6 +231,17 @@ BENCHMARK(BM_BatchRollout)->Name("BatchRollout")->Arg(48)->Arg(8)->Arg(16)->Unit
 BENCHMARK(BM_BatchRolloutTurned)->Name("BatchRollout/heading120_1050m")->Arg(48)->Unit(benchmark::kMicrosecond);
 // And in a steady wind (the still-air short form not taken).
 BENCHMARK(BM_BatchRolloutWindy)->Name("BatchRollout/wind5ms")->Arg(48)->Unit(benchmark::kMicrosecond);
+// With every state's air data, as the NMPC scores them: in a pass of its own, or from the step.
+static void BM_BatchRolloutAirSeparate(benchmark::State& st)
+{
+    batch_rollout(st, setup().trimmed, setup().model, AirData::separate);
+}
+static void BM_BatchRolloutAirFromStep(benchmark::State& st)
+{
+    batch_rollout(st, setup().trimmed, setup().model, AirData::from_step);
+}
+BENCHMARK(BM_BatchRolloutAirSeparate)->Name("BatchRollout/air_data_separate")->Arg(48)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BatchRolloutAirFromStep)->Name("BatchRollout/air_data_from_step")->Arg(48)->Unit(benchmark::kMicrosecond);
 
 // The same 48 candidates column by column through the scalar derivative (the pre-batch path).
 static void BM_ScalarRollout(benchmark::State& st)
