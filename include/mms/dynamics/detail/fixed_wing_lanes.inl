@@ -42,12 +42,13 @@ struct Kernels<FixedWing<Prop>> {
             LaneBlock L;
             load_columns(x.col(j0).data(), x.outerStride(), count, L.X);
             lanes_attitude(m, L);
+            V alpha, beta;
             sqrt(L.vxz2, L.vxz);
             sqrt(V(L.vxz2 + L.vr * L.vr), L.va);
-            atan2(L.wr, L.ur, L.alpha_raw);
-            atan2(L.vr, L.vxz, L.beta_raw);
+            atan2(L.wr, L.ur, alpha);
+            atan2(L.vr, L.vxz, beta);
             V rows[8];
-            air_rows(L, rows);
+            air_rows(L, alpha, beta, rows);
             store_columns(rows, out.col(j0).data(), out.outerStride(), count);
         }
     }
@@ -58,15 +59,15 @@ struct Kernels<FixedWing<Prop>> {
         V X[13], U[4];
         V sf, cf, st, ct, sp, cp, R[9], wsx, wsy, wsz;
         V ur, vr, wr, vxz2, vxz, va, ca, sa, cb, sb;
-        V alpha_raw, beta_raw; // atan2(w_r, u_r), atan2(v_r, V_xz) before eval()'s guards
         V va_s, a_s, b_s, sn, cs, cl_static;
         V rho, pressure, temperature, thrust, roll_torque, omega_dot;
     };
 
-    /// air_data_batch()'s rows from L's attitude and air data (L.va, L.vxz, L.alpha_raw and
-    /// L.beta_raw set): the NED velocity, airspeed, alpha, beta, course and climb. Shared by
-    /// air_data_batch() and the rollout's first stage (rk4_lanes), so both give the same bits.
-    static void air_rows(const LaneBlock& L, V (&rows)[8]) noexcept
+    /// air_data_batch()'s rows from L's attitude and airspeed (L.va set) and alpha = atan2(w_r,
+    /// u_r), beta = atan2(v_r, V_xz) (before eval()'s guards): the NED velocity, airspeed, alpha,
+    /// beta, course and climb. Shared by air_data_batch() and the rollout's first stage
+    /// (lanes_air_data), so both give the same bits.
+    static void air_rows(const LaneBlock& L, const V& alpha, const V& beta, V (&rows)[8]) noexcept
     {
         const V zero{};
         const V &u = L.X[idx::u], &v = L.X[idx::v], &w = L.X[idx::w];
@@ -78,7 +79,7 @@ struct Kernels<FixedWing<Prop>> {
         atan2(ve, vn, course);
         atan2(V(zero - vd), vne, climb);
         rows[air_row::vn] = vn, rows[air_row::ve] = ve, rows[air_row::vd] = vd, rows[air_row::airspeed] = L.va;
-        rows[air_row::alpha] = L.alpha_raw, rows[air_row::beta] = L.va > zero ? L.beta_raw : zero;
+        rows[air_row::alpha] = alpha, rows[air_row::beta] = L.va > zero ? beta : zero;
         rows[air_row::course] = course, rows[air_row::climb] = climb;
     }
 
@@ -132,8 +133,7 @@ struct Kernels<FixedWing<Prop>> {
         if (any(!(act > 2e-6))) [[unlikely]] // |cos theta| > 2e-6 is clear of the scalar check's 1e-6
             for (Eigen::Index k = 0; k < count; ++k)
                 if (!(std::abs(L.ct[k]) > 2e-6)) check_lane(L, k, where);
-        lanes_air_data(m, L);
-        if (air) air_rows(L, *air);
+        lanes_air_data(m, L, air);
         Kernels<Atmosphere>::at(m.env_.atmosphere, V(-L.X[idx::z]), L.rho, L.pressure, L.temperature);
         lanes_propulsion(m, L);
         lanes_lift(m, L);
@@ -278,15 +278,17 @@ struct Kernels<FixedWing<Prop>> {
         L.vxz2 = L.ur * L.ur + L.wr * L.wr;
     }
 
-    /// Airspeed, alpha, beta and their sines/cosines, saturated as eval() saturates them.
-    static void lanes_air_data(const Model& m, LaneBlock& L) noexcept
+    /// Airspeed, alpha, beta and their sines/cosines, saturated as eval() saturates them; `air`
+    /// (null, or the rows to fill) gets air_data_batch()'s rows of the state.
+    static void lanes_air_data(const Model& m, LaneBlock& L, V (*air)[8] = nullptr) noexcept
     {
         const V zero{}, one = zero + 1.0;
+        V alpha, beta;
         sqrt(L.vxz2, L.vxz);
         sqrt(V(L.vxz2 + L.vr * L.vr), L.va);
-        atan2(L.wr, L.ur, L.alpha_raw);
-        atan2(L.vr, L.vxz, L.beta_raw); // = asin(v_r / V_a), better conditioned
-        V alpha = L.alpha_raw, beta = L.beta_raw;
+        atan2(L.wr, L.ur, alpha);
+        atan2(L.vr, L.vxz, beta); // = asin(v_r / V_a), better conditioned
+        if (air) air_rows(L, alpha, beta, *air);
         const Mask has_xz = L.vxz > 1e-9, has_v = L.va > 1e-9;
         const V inv = 1.0 / (has_xz ? L.vxz : one), inv_v = 1.0 / (has_v ? L.va : one);
         L.ca = has_xz ? L.ur * inv : one;
