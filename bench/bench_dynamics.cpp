@@ -180,7 +180,9 @@ constexpr double flops_per_derivative = 506.0;
 // What a rollout also computes of every state it passes: nothing (the figure above), the air data
 // in a pass of its own (air_data_batch of each state, then the step: the NMPC's samples before
 // the fused step), or taken from the step's first stage (rk4_step_batch with an air data output,
-// into a second state batch: what the NMPC's rollout runs).
+// into a second state batch: what the NMPC's rollout runs). Per candidate, CPU time, medians of 5,
+// this AVX-512 machine loaded by other jobs: default build 1.87-1.91 (none), 2.09-2.14
+// (separate), 2.00 us (from_step); -DMMS_NATIVE_ARCH=ON 1.78-1.81, 2.01-2.02, 1.88-1.89 us.
 enum class AirData { none, separate, from_step };
 static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& start, const Aerosonde& model,
                           AirData air_data = AirData::none)

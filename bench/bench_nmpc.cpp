@@ -6,6 +6,11 @@
 // Counters: generations and rollouts (evaluations) per solve, rollouts/s. NmpcSolve_PaperGA_Wind
 // is the same solve with a 5 m/s steady wind in the prediction model and the reference re-timed in
 // it (what every solve in wind does with the estimate; docs/wind_matrix.md: within 10 % of the still-air solve).
+// NmpcSolve_PaperGA/threads:1/block:0, CPU time, medians of 5, this 2-core AVX-512 machine loaded by
+// other jobs (load 7-12), main and this tree alternated: default build 4.28 -> 4.15 and 4.34 -> 4.19
+// ms, -DMMS_NATIVE_ARCH=ON 4.29 -> 4.21 and 4.28 -> 4.17 ms, with each state's air data taken from
+// the rollout step's first stage (FixedWing::rk4_step_batch with an air data output) instead of a
+// separate air_data_batch pass; the same generations, rollouts and bits.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
