@@ -289,3 +289,30 @@ TEST_CASE("cost terms: the energy weight weighs height plus V^2/2g against the r
     CHECK(AirspeedHold{2.0, 0.0, 3.0}.stage(d.stage()) == Approx(2.0 * 4.0 + 3.0 * e * e));
     CHECK_THROWS_AS((AirspeedHold{1.0, 0.0, -1.0}.validate()), Error);
 }
+
+TEST_CASE("cost terms: the airspeed bend stops at its floor, never above the reference's own speed", "[control][cost]")
+{
+    StageData d;
+    d.ref.course = pi / 2; // east
+    d.ref.airspeed = 20.0;
+    d.ref.position_ned = Vec3(0.0, 0.0, -1000.0);
+    d.f.position_ned = Vec3(0.0, 6.0, -1000.0); // 6 m ahead: the 3 s bend asks for 18 m/s
+    d.f.airspeed = 18.0;
+    const AirspeedHold free{2.0, 3.0}, floored{2.0, 3.0, 0.0, 19.5};
+    CHECK(free.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    // Floored at 19.5 m/s: 1.5 m/s short of it.
+    CHECK(floored.stage(d.stage()) == Approx(2.0 * 1.5 * 1.5));
+    d.f.airspeed = 19.5;
+    CHECK(floored.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    // Behind the point the bend still asks for more (3 m in 3 s: 1 m/s).
+    d.f.position_ned = Vec3(0.0, -3.0, -1000.0);
+    d.f.airspeed = 21.0;
+    CHECK(floored.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    // A path slower than the floor keeps its own speed: the floor never raises the reference.
+    d.ref.airspeed = 18.0;
+    d.f.position_ned = d.ref.position_ned;
+    d.f.airspeed = 18.0;
+    CHECK(floored.stage(d.stage()) == Approx(0.0).margin(1e-12));
+    CHECK_THROWS_AS((AirspeedHold{1.0, 0.0, 0.0, -1.0}.validate()), Error);
+    CHECK_THROWS_AS((AirspeedHold{1.0, 0.0, 0.0, std::nan("")}.validate()), Error);
+}

@@ -3,10 +3,12 @@
 // within 1 m for 30 s, the flight log is bit-identical with 1 and 2 threads, at 10 Hz the
 // receding weight set flies a turn reversal far closer than the damped 1 Hz set, in a 5 m/s
 // crosswind the default rate's preset holds that reversal (docs/wind_matrix.md), in 8 m/s its course-led
-// weights hold it closer than the bank-led ones, and an aircraft that reaches the path's end ahead of
-// its reference keeps its corridor.
+// weights hold it closer than the bank-led ones, an aircraft that reaches the path's end ahead of
+// its reference keeps its corridor, and one ahead of its clock meets a downdraft with the airspeed
+// it needs to hold its height.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <sstream>
@@ -98,6 +100,49 @@ FlightLog fly_level(const Trimmed& tr, Opt opt, double duration, ThreadPool* poo
     auto x0 = tr.trim.state;
     x0[dynamics::idx::z] += altitude_offset; // NED down: + is lower
     return loop.run(x0, tr.trim.control);
+}
+
+/// The Aerosonde in a column of sinking air: between two north positions the air moves down at
+/// `down_mps` (a sharp-edged downdraft the aircraft flies into), elsewhere it is still.
+struct DowndraftColumn : dynamics::Aerosonde {
+    double north_begin_m = 0.0, north_end_m = 0.0, down_mps = 0.0;
+    State derivative(const State& x, const Control& u) const
+    {
+        const double north = x[dynamics::idx::x];
+        if (north < north_begin_m || north >= north_end_m) return dynamics::Aerosonde::derivative(x, u);
+        dynamics::Aerosonde in_column(*this);
+        in_column.set_wind(dynamics::Wind{Vec3(0.0, 0.0, down_mps), Vec3::Zero()});
+        return in_column.derivative(x, u);
+    }
+};
+
+/// A level northbound leg at 20 m/s from trim, started `ahead_m` ahead of its clock (a dispersed
+/// start, or a gust that carried the aircraft forward), into a 2.5 m/s downdraft 200-600 m north
+/// (~20 s): the height lost below the path at its worst, m.
+double height_lost_in_downdraft(const AerosondeTrackingWeights& w, double ahead_m)
+{
+    const Trimmed tr(20.0);
+    REQUIRE(static_cast<bool>(tr.trim));
+    const double hz = default_solve_hz;
+    Nmpc ctl(tr.model, make_optimizer("ga", 1),
+             aerosonde_tracking_cost(tr.trim.control, nullptr, 0.0, w, tr.trim.alpha), paper_nmpc_settings(), nullptr);
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, 0.0, 20.0, 60.0);
+    ClosedLoopSettings cs;
+    cs.duration_s = 32.0;
+    cs.settle_s = 0.0;
+    cs.solve_hz = hz;
+    DowndraftColumn plant{tr.model};
+    plant.north_begin_m = 200.0;
+    plant.north_end_m = 600.0;
+    plant.down_mps = 2.5;
+    ClosedLoop loop(plant, ctl, path, cs);
+    auto x0 = tr.trim.state;
+    x0[dynamics::idx::x] += ahead_m;
+    const auto log = loop.run(x0, tr.trim.control);
+    REQUIRE(log.stop == StopReason::time_limit);
+    double lost = 0.0;
+    for (const auto& r : log.rows) lost = std::max(lost, r.reference.z() - r.position.z());
+    return lost;
 }
 
 } // namespace
@@ -296,4 +341,24 @@ TEST_CASE("closed loop (Aerosonde): an aircraft that reaches the path's end ahea
     REQUIRE(lead.x() > cs.corridor.horizontal_m); // the situation the test is about
     CHECK(log.summary.corridor.held());
     CHECK(log.summary.corridor.max_horizontal_m < 3.0);
+}
+
+TEST_CASE("closed loop (Aerosonde): ahead of its clock, the default rate's preset meets a 2.5 m/s downdraft with "
+          "the airspeed it needs, and loses less height than without the bend's floor",
+          "[mission][closed_loop][aerosonde][wind]")
+{
+    // 30 m ahead the along-track bend asked for 18 m/s: the aircraft idled down to the best-climb
+    // band before the downdraft, and then had no kinetic energy left to trade for height (the
+    // moderate campaign's missions 15, 44 and 57, docs/campaign.md).
+    const auto preset = AerosondeTrackingWeights::for_solve_rate(default_solve_hz);
+    REQUIRE(preset.airspeed_bend_floor_mps > 0.0);
+    auto unfloored = preset;
+    unfloored.airspeed_bend_floor_mps = 0.0;
+    const double now = height_lost_in_downdraft(preset, 30.0);
+    const double before = height_lost_in_downdraft(unfloored, 30.0);
+    INFO("height lost below the path: " << now << " m with the floor, " << before << " m without");
+    // Measured: 19.0 m, and 24.3 m without the floor. 50 m of sinking air against the steady
+    // climb's 1.68 m/s x 20 s and the 20 -> 17.5 m/s of kinetic energy (4.8 m): ~12 m at best.
+    CHECK(now < 21.0);
+    CHECK(before > 21.0);
 }

@@ -425,15 +425,12 @@ struct AttitudeTracking {
 /// `bend_floor_mps` (> 0) keeps the bent speed at or above min(floor, the reference's own speed):
 /// an aircraft ahead of its clock may slow down to let it catch up, but not into the speed band
 /// just above the best climb, or a downdraft finds it with no kinetic energy to trade for height
-/// and the throttle at idle (the moderate campaign's missions 15 and 44, docs/campaign.md).
-/// `below_floor_weight` (per (m/s)^2) adds the airspeed below that floor: the kinetic energy is
-/// kept for the height until a height deficit outweighs it (a pilot's margin above best climb).
+/// and the throttle at idle (the moderate campaign's missions 44 and 57, docs/campaign.md).
 struct AirspeedHold {
     double weight = 0.0;
     double convergence_time_s = 0.0;
     double energy_weight = 0.0;
     double bend_floor_mps = 0.0;
-    double below_floor_weight = 0.0;
     static constexpr double gravity = 9.81; ///< m/s^2, the energy's V^2 / 2g
     void validate() const
     {
@@ -441,7 +438,6 @@ struct AirspeedHold {
         detail::check_weight(convergence_time_s, "AirspeedHold: convergence_time_s");
         detail::check_weight(energy_weight, "AirspeedHold: energy_weight");
         detail::check_weight(bend_floor_mps, "AirspeedHold: bend_floor_mps");
-        detail::check_weight(below_floor_weight, "AirspeedHold: below_floor_weight");
     }
     double stage(const Stage& s) const noexcept
     {
@@ -454,11 +450,8 @@ struct AirspeedHold {
     }
     double cost(const FlightSample& f, const detail::ConvergingReference& conv) const noexcept
     {
-        const double floor = std::min(bend_floor_mps, conv.ref.airspeed);
-        const double v_ref = std::max(conv.airspeed(f.position_ned), floor);
+        const double v_ref = std::max(conv.airspeed(f.position_ned), std::min(bend_floor_mps, conv.ref.airspeed));
         double c = detail::weighted_square(weight, f.airspeed - v_ref);
-        if (below_floor_weight > 0.0)
-            c += detail::weighted_square(below_floor_weight, std::max(0.0, floor - f.airspeed));
         if (energy_weight > 0.0) {
             // Specific energy (m): height (-z) plus V^2 / 2g, each against the reference's.
             const double e = (conv.ref.position_ned.z() - f.position_ned.z()) +

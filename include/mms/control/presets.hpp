@@ -73,10 +73,12 @@ struct AerosondeTrackingWeights {
     /// AirspeedHold::bend_floor_mps: the along-track bend never holds the airspeed below this
     /// (0: off). The Aerosonde's steepest steady climb is at 18 m/s (5.4 deg, 1.68 m/s at 900 m;
     /// examples/performance_envelope) and its elevator holds no slower level flight than ~17.5 m/s.
+    /// The receding set floors it at 20 m/s, the cruise: ahead of its clock the aircraft idled
+    /// down to 18 m/s and met a downdraft with no kinetic energy left (a 2.5 m/s, 20 s downdraft
+    /// 30 m ahead: 24.3 m lost, 19.0 m floored; moderate campaign missions 0-59: 40 ok, was 39).
+    /// An extra weight below the floor (30 per (m/s)^2) lost 1 m less in that downdraft but no
+    /// campaign mission more (missions 0-39: 22 ok, 23 without it), so there is none.
     double airspeed_bend_floor_mps = 0.0;
-    /// AirspeedHold::below_floor_weight, per (m/s)^2: the airspeed below that floor costs this
-    /// much more, so the kinetic energy is kept until a height deficit outweighs it (0: off).
-    double airspeed_below_floor_per_mps2 = 0.0;
 
     /// The weights for a solve rate. At the paper's 1 Hz, the weights above: the prediction ends
     /// at the next solve, so every body rate is damped. From 2 Hz on only part of each prediction
@@ -140,7 +142,7 @@ inline TrackingCost aerosonde_tracking_cost(const Eigen::Vector4d& trim_command,
     c.get<AttitudeTracking>() = {
         w.bank_per_rad2, w.pitch_per_rad2, trim_alpha_rad, 9.81, w.pitch_from_measured_alpha, w.convergence_time_s};
     c.get<AirspeedHold>() = {w.airspeed_per_mps2, w.airspeed_convergence_time_s, w.energy_per_m2,
-                             w.airspeed_bend_floor_mps, w.airspeed_below_floor_per_mps2};
+                             w.airspeed_bend_floor_mps};
     c.get<SideslipPenalty>().weight = w.sideslip_per_rad2;
     c.get<RateLimits>() = {w.rate_limit_radps, w.rate_excess_per_radps2, w.rates_about_reference_turn};
     c.get<AttitudeLimits>() = {w.max_bank_rad, w.max_pitch_rad, w.attitude_excess_per_rad2};

@@ -313,11 +313,11 @@ inline void read_cost(const Parsed& p, SolveSituation& s)
     }
     {
         // Two values (weight, convergence time) before the energy weight was recorded, three
-        // before the floor (its speed and weight).
+        // before the bend's floor.
         const Line& l = p.get("airspeed_hold");
-        const auto v = p.numbers(l, "airspeed_hold", std::clamp<std::size_t>(l.tokens.size(), 2, 5));
+        const auto v = p.numbers(l, "airspeed_hold", std::clamp<std::size_t>(l.tokens.size(), 2, 4));
         const auto at = [&](std::size_t i) { return i < v.size() ? v[i] : 0.0; };
-        c.get<AirspeedHold>() = {v[0], v[1], at(2), at(3), at(4)};
+        c.get<AirspeedHold>() = {v[0], v[1], at(2), at(3)};
     }
     c.get<SideslipPenalty>().weight = p.numbers("sideslip_penalty", 1)[0];
     {
@@ -411,8 +411,7 @@ inline void read_cost(const Parsed& p, SolveSituation& s)
     line(o, "attitude_tracking", at.bank_weight, at.pitch_weight, at.pitch_offset_rad, at.gravity,
          at.offset_from_measured_alpha, at.convergence_time_s);
     line(o, "airspeed_hold", c.get<AirspeedHold>().weight, c.get<AirspeedHold>().convergence_time_s,
-         c.get<AirspeedHold>().energy_weight, c.get<AirspeedHold>().bend_floor_mps,
-         c.get<AirspeedHold>().below_floor_weight);
+         c.get<AirspeedHold>().energy_weight, c.get<AirspeedHold>().bend_floor_mps);
     line(o, "sideslip_penalty", c.get<SideslipPenalty>().weight);
     const auto& rl = c.get<RateLimits>();
     line(o, "rate_limits", rl.limit_radps.x(), rl.limit_radps.y(), rl.limit_radps.z(), rl.weight,
