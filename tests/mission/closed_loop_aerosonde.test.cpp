@@ -357,7 +357,7 @@ TEST_CASE("closed loop (Aerosonde): ahead of its clock, the default rate's prese
     const double now = height_lost_in_downdraft(preset, 30.0);
     const double before = height_lost_in_downdraft(unfloored, 30.0);
     INFO("height lost below the path: " << now << " m with the floor, " << before << " m without");
-    // Measured: 19.0 m, and 24.3 m without the floor. 50 m of sinking air against the steady
+    // Measured: 18.3 m, and 24.3 m without the floor. 50 m of sinking air against the steady
     // climb's 1.68 m/s x 20 s and the 20 -> 17.5 m/s of kinetic energy (4.8 m): ~12 m at best.
     CHECK(now < 21.0);
     CHECK(before > 21.0);

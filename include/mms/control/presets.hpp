@@ -75,7 +75,7 @@ struct AerosondeTrackingWeights {
     /// examples/performance_envelope) and its elevator holds no slower level flight than ~17.5 m/s.
     /// The receding set floors it at 20 m/s, the cruise: ahead of its clock the aircraft idled
     /// down to 18 m/s and met a downdraft with no kinetic energy left (a 2.5 m/s, 20 s downdraft
-    /// 30 m ahead: 24.3 m lost, 19.0 m floored; moderate campaign missions 0-59: 40 ok, was 39).
+    /// 30 m ahead: 24.3 m lost, 18.3 m floored; moderate campaign missions 0-59: 40 ok, was 39).
     /// An extra weight below the floor (30 per (m/s)^2) lost 1 m less in that downdraft but no
     /// campaign mission more (missions 0-39: 22 ok, 23 without it), so there is none.
     double airspeed_bend_floor_mps = 0.0;
