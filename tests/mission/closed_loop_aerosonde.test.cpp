@@ -118,8 +118,9 @@ struct DowndraftColumn : dynamics::Aerosonde {
 
 /// A level northbound leg at 20 m/s from trim, started `ahead_m` ahead of its clock (a dispersed
 /// start, or a gust that carried the aircraft forward), into a 2.5 m/s downdraft 200-600 m north
-/// (~20 s): the height lost below the path at its worst, m.
-double height_lost_in_downdraft(const AerosondeTrackingWeights& w, double ahead_m)
+/// (~20 s), the reference re-synced from `resync_m` off its point: the height lost below the path
+/// at its worst, m.
+double height_lost_in_downdraft(const AerosondeTrackingWeights& w, double ahead_m, double resync_m)
 {
     const Trimmed tr(20.0);
     REQUIRE(static_cast<bool>(tr.trim));
@@ -131,6 +132,7 @@ double height_lost_in_downdraft(const AerosondeTrackingWeights& w, double ahead_
     cs.duration_s = 32.0;
     cs.settle_s = 0.0;
     cs.solve_hz = hz;
+    cs.reference.resync_distance_m = resync_m;
     DowndraftColumn plant{tr.model};
     plant.north_begin_m = 200.0;
     plant.north_end_m = 600.0;
@@ -354,11 +356,18 @@ TEST_CASE("closed loop (Aerosonde): ahead of its clock, the default rate's prese
     REQUIRE(preset.airspeed_bend_floor_mps > 0.0);
     auto unfloored = preset;
     unfloored.airspeed_bend_floor_mps = 0.0;
-    const double now = height_lost_in_downdraft(preset, 30.0);
-    const double before = height_lost_in_downdraft(unfloored, 30.0);
+    // The reference keeps its clock here (re-synced from 40 m): the floor is what holds the
+    // airspeed. With the default 4 m re-sync the reference jumps to the aircraft at the first
+    // solve, no bend asks for less speed, and the floor is not needed (checked last).
+    const double now = height_lost_in_downdraft(preset, 30.0, 40.0);
+    const double before = height_lost_in_downdraft(unfloored, 30.0, 40.0);
     INFO("height lost below the path: " << now << " m with the floor, " << before << " m without");
     // Measured: 18.3 m, and 24.3 m without the floor. 50 m of sinking air against the steady
     // climb's 1.68 m/s x 20 s and the 20 -> 17.5 m/s of kinetic energy (4.8 m): ~12 m at best.
     CHECK(now < 21.0);
     CHECK(before > 21.0);
+    // Measured: 16.9 m with the floor, 17.1 m without.
+    const double resynced = height_lost_in_downdraft(unfloored, 30.0, guidance::ReferenceSettings{}.resync_distance_m);
+    INFO("re-synced from the default distance, without the floor: " << resynced << " m");
+    CHECK(resynced < 21.0);
 }
