@@ -79,7 +79,113 @@ TrackRun run_track(
     return out;
 }
 
+/// A collision course: own ship at 25 m/s north from the origin, 1000 m up, never manoeuvring; an
+/// intruder of `radius_m` from the right flying west at 20 m/s that would hit it at 60 s (a constant
+/// bearing, 1921 m away at the start). The default camera's noise (3 mrad bearing, 1 mrad angular
+/// radius), every frame detected; with `looming` the tracker also fuses the angular size.
+TrackRun run_collision_course(bool looming, std::uint64_t seed, double radius_m, double seconds = 55.0)
+{
+    CameraSettings camera;
+    camera.p_max = 1.0;
+    camera.frame_drop_probability = 0.0;
+    camera.range_50_m = 1e6;
+    TrackRun out;
+    BearingsOnlyTracker tracker;
+    const Vec3 intruder0(1500.0, 1200.0, -1000.0), intruder_v(0.0, -20.0, 0.0);
+    const double dt = 1.0 / camera.frame_rate_hz;
+    for (int k = 0; k <= static_cast<int>(seconds * camera.frame_rate_hz); ++k) {
+        const double t = k * dt;
+        const Vec3 own(25.0 * t, 0.0, -1000.0);
+        OwnShip o;
+        o.position_ned = own;
+        o.velocity_body = Vec3(25.0, 0.0, 0.0);
+        Detection d;
+        d.obstacle_id = 4;
+        d.visibility = Visibility::detected;
+        d.true_relative_ned = intruder0 + t * intruder_v - own;
+        d.true_range_m = d.true_relative_ned.norm();
+        d.true_separation_m = d.true_range_m - radius_m;
+        const BearingMeasurement m = measure_bearing(d, o, k, camera, seed);
+        REQUIRE(m.detected);
+        if (!tracker.initialised()) {
+            tracker.initialise(t, m.unit_ned, own);
+        } else {
+            tracker.predict(t, own);
+            tracker.update(m.unit_ned);
+        }
+        if (looming) tracker.update_size(m.angular_radius_rad, radius_m);
+        ++out.frames;
+        if (k % static_cast<int>(camera.frame_rate_hz) == 0) {
+            out.history.push_back(tracker.estimate());
+            out.true_range.push_back(d.true_range_m);
+        }
+    }
+    return out;
+}
+
 } // namespace
+
+TEST_CASE("tracker with the looming cue: the range of a collision course is found and bounded without a manoeuvre",
+          "[sensing][tracker][looming]")
+{
+    // On a constant bearing the bearings alone leave the range at the prior's (1-sigma above 25 %
+    // of it throughout); the angular size of a 5 m intruder with 1 mrad of noise per frame gives it.
+    // Stated bound, for each of 5 seeds, from 10 s on (range <= 1600 m): the range within 15 % of
+    // the truth and within 3 of its own sigmas, the sigma under 20 % of the range (the observable
+    // bound of the mode logic's default), the velocity within 5 m/s from 30 s on.
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        const TrackRun with = run_collision_course(true, seed, 5.0), without = run_collision_course(false, seed, 5.0);
+        REQUIRE(with.history.size() == 56);
+        for (std::size_t s = 10; s < with.history.size(); ++s) {
+            const TrackEstimate& e = with.history[s];
+            const double err = e.range_m - with.true_range[s];
+            INFO("seed " << seed << ", t " << s << " s: range " << e.range_m << " m, true " << with.true_range[s]
+                         << " m, sigma " << e.range_sigma_m << " m, velocity " << e.velocity_ned.transpose()
+                         << "; bearings only: " << without.history[s].range_m << " m, sigma "
+                         << without.history[s].range_sigma_m << " m");
+            CHECK(std::abs(err) < 0.15 * with.true_range[s]);
+            CHECK(std::abs(err) < 3.0 * e.range_sigma_m + 1.0);
+            CHECK(e.range_sigma_m < 0.2 * e.range_m);
+            if (s >= 30) CHECK((e.velocity_ned - Vec3(0.0, -20.0, 0.0)).norm() < 5.0);
+            CHECK(without.history[s].range_sigma_m > 0.25 * without.true_range[s]);
+        }
+    }
+}
+
+TEST_CASE("camera: the angular size is the disc's with the stated noise, never negative", "[sensing][camera][looming]")
+{
+    CHECK(angular_radius(5.0, 1000.0) == Approx(std::asin(0.005)));
+    CHECK(angular_radius(60.0, 60.0) == Approx(0.5 * mms::pi));
+    CHECK(angular_radius(0.0, 10.0) == 0.0);
+    CameraSettings c;
+    c.frame_drop_probability = 0.0;
+    c.p_max = 1.0;
+    c.range_50_m = 1e6;
+    OwnShip o;
+    o.velocity_body = Vec3(25.0, 0.0, 0.0);
+    Detection d;
+    d.visibility = Visibility::detected;
+    d.true_relative_ned = Vec3(500.0, 0.0, 0.0);
+    d.true_range_m = 500.0;
+    d.true_separation_m = 490.0; // a 10 m sphere: 20 mrad
+    double sum = 0.0, sq = 0.0;
+    const int n = 4000;
+    for (int k = 0; k < n; ++k) {
+        const BearingMeasurement m = measure_bearing(d, o, k, c, 5);
+        REQUIRE(m.detected);
+        CHECK(m.angular_radius_rad >= 0.0);
+        const double e = m.angular_radius_rad - std::asin(10.0 / 500.0);
+        sum += e;
+        sq += e * e;
+    }
+    CHECK(std::abs(sum / n) < 1e-4);
+    CHECK(std::sqrt(sq / n) == Approx(c.size_sigma_rad).epsilon(0.05));
+    // Far off the disc shrinks under the noise: the measurement is cut at 0, never negative.
+    d.true_relative_ned = Vec3(20000.0, 0.0, 0.0);
+    d.true_range_m = 20000.0;
+    d.true_separation_m = 19999.0;
+    for (int k = 0; k < 200; ++k) CHECK(measure_bearing(d, o, k, c, 5).angular_radius_rad >= 0.0);
+}
 
 TEST_CASE("tracker: converges on a constant-velocity intruder when the own ship manoeuvres", "[sensing][tracker]")
 {
@@ -197,6 +303,16 @@ TEST_CASE("tracker, camera and cooperative source: bad input is an mms::Error na
     TrackerSettings ts;
     ts.bearing_sigma_rad = -1e-3;
     CHECK_THROWS_WITH(BearingsOnlyTracker(ts), Contains("bearing_sigma_rad"));
+    ts = TrackerSettings{};
+    ts.size_sigma_rad = -1e-3;
+    CHECK_THROWS_WITH(BearingsOnlyTracker(ts), Contains("size_sigma_rad"));
+    // The looming cue: a negative or NaN size, a negative or NaN physical radius.
+    CHECK_THROWS_WITH(t.update_size(-0.01, 5.0), Contains("angular radius must be in [0, pi/2] rad, got -0.01"));
+    CHECK_THROWS_WITH(t.update_size(nan, 5.0), Contains("angular radius"));
+    CHECK_THROWS_WITH(t.update_size(0.01, -5.0), Contains("obstacle radius"));
+    CHECK_THROWS_WITH(t.update_size(0.01, nan), Contains("obstacle radius"));
+    CHECK_THROWS_WITH(angular_radius(-1.0, 100.0), Contains("radius must be finite and >= 0 m, got -1"));
+    CHECK_THROWS_WITH(angular_radius(1.0, nan), Contains("range must be finite"));
 
     CameraSettings c;
     c.bearing_sigma_rad = -0.001;
@@ -209,6 +325,11 @@ TEST_CASE("tracker, camera and cooperative source: bad input is an mms::Error na
     c = CameraSettings{};
     c.frame_drop_probability = -0.1;
     CHECK_THROWS_WITH(c.validate(), Contains("frame_drop_probability"));
+    c = CameraSettings{};
+    c.size_sigma_rad = -0.002;
+    CHECK_THROWS_WITH(c.validate(), Contains("size_sigma_rad must be in [0, 0.5] rad, got -0.002"));
+    c.size_sigma_rad = nan;
+    CHECK_THROWS_WITH(c.validate(), Contains("size_sigma_rad"));
     // The intruder at the camera centre: no bearing.
     Detection d;
     d.visibility = Visibility::detected;

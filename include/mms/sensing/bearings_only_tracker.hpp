@@ -30,6 +30,12 @@
 // velocity_sigma_h_mps / velocity_sigma_v_mps. Measured (the test's crossing intruder, 3 mrad at
 // 10 Hz): with a +-45 deg weave the range is within 5 % after 60 s (1-sigma ~5 %); flying straight
 // the 1-sigma stays above 40 % of the range and the estimate within ~1.5 sigma of the truth.
+// The looming cue (update_size): the measured angular radius alpha of an obstacle of known physical
+// radius a, h(p) = asin(a / |p|), H = -a / (|p|^2 sqrt(1 - a^2 / |p|^2)) u^T on p, noise
+// size_sigma_rad: the range a camera measures in every frame, also on a constant bearing, where the
+// bearings alone leave it unobservable (above). Its rate is the time to contact whatever the size
+// (alpha / alpha-dot = -R / R-dot); here the size is taken as known (the obstacle's radius, as the
+// passing distance already assumes), and a size error is a range error of the same fraction.
 // Complexity: `filters` 6x6 EKFs per frame (bench/bench_sensing.cpp: TrackerStep).
 #pragma once
 
@@ -39,8 +45,10 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/core/frames.hpp"
 #include "mms/sensing/camera_measurement.hpp"
@@ -55,6 +63,7 @@ struct TrackerSettings {
     double velocity_sigma_v_mps = 10.0;   ///< and vertical
     double acceleration_psd = 0.1;        ///< white acceleration [m^2/s^3]: nearly constant velocity
     double bearing_sigma_rad = 3e-3;      ///< as the camera's (CameraSettings::bearing_sigma_rad)
+    double size_sigma_rad = 1e-3;         ///< as the camera's (CameraSettings::size_sigma_rad)
     double prune_weight = 1e-6;           ///< a hypothesis below this weight is dropped
     /// Each update's likelihood enters the weights to this power (1: Bayes' rule as it stands).
     /// Why below 1: frames at 10 Hz are not independent evidence about the range (each EKF's
@@ -75,6 +84,7 @@ struct TrackerSettings {
         MMS_CHECK(std::isfinite(acceleration_psd) && acceleration_psd >= 0.0,
                   "tracker acceleration_psd must be finite and >= 0, got ", acceleration_psd);
         require_positive(bearing_sigma_rad, "tracker bearing_sigma_rad");
+        require_positive(size_sigma_rad, "tracker size_sigma_rad");
         MMS_CHECK(prune_weight >= 0.0 && prune_weight < 1.0, "tracker prune_weight must be in [0, 1), got ",
                   prune_weight);
         MMS_CHECK(weight_exponent > 0.0 && weight_exponent <= 1.0, "tracker weight_exponent must be in (0, 1], got ",
@@ -90,6 +100,7 @@ struct TrackEstimate {
     Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero(); ///< of (p, v)
     double range_m = 0.0;
     double range_sigma_m = 0.0;        ///< standard deviation along the line of sight
+    double velocity_sigma_mps = 0.0;   ///< the velocity's standard deviation in its worst direction
     int hypotheses = 0;                ///< EKFs left in the bank
 };
 
@@ -192,6 +203,35 @@ public:
         normalise();
     }
 
+    /// Fuses one measured angular radius [rad] (>= 0) of an obstacle of physical radius
+    /// `radius_m` (> 0) at the current time: the looming cue (header).
+    void update_size(double angular_radius_rad, double radius_m)
+    {
+        require_initialised();
+        MMS_CHECK(std::isfinite(angular_radius_rad) && angular_radius_rad >= 0.0 && angular_radius_rad <= 0.5 * pi,
+                  "tracker angular radius must be in [0, pi/2] rad, got ", angular_radius_rad);
+        require_positive(radius_m, "tracker obstacle radius [m]");
+        const double r2 = s_.size_sigma_rad * s_.size_sigma_rad;
+        for (Hypothesis& h : bank_) {
+            const double range = h.x.head<3>().norm();
+            // Inside the sphere the size saturates at pi/2: no range left to linearise about.
+            if (!(range > radius_m * 1.001)) continue;
+            const Vec3 u = h.x.head<3>() / range;
+            const double q = radius_m / range;
+            const double z = angular_radius_rad - std::asin(q);
+            Eigen::Matrix<double, 1, 6> hm = Eigen::Matrix<double, 1, 6>::Zero();
+            hm.head<3>() = (-q / (range * std::sqrt(1.0 - q * q))) * u.transpose();
+            const Vec6 pht = h.P * hm.transpose();
+            const double sm = (hm * pht)(0) + r2;
+            const Vec6 k = pht / sm;
+            h.x += k * z;
+            const Mat6 ikh = Mat6::Identity() - k * hm;
+            h.P = ikh * h.P * ikh.transpose() + r2 * k * k.transpose();
+            h.log_w += s_.weight_exponent * (-0.5 * z * z / sm - 0.5 * std::log(sm));
+        }
+        normalise();
+    }
+
     /// The mixture reduced to one Gaussian, at the tracker's time.
     [[nodiscard]] TrackEstimate estimate() const
     {
@@ -211,6 +251,8 @@ public:
         e.range_m = e.relative_ned.norm();
         const Vec3 u = e.range_m > 0.0 ? Vec3(e.relative_ned / e.range_m) : Vec3::UnitX();
         e.range_sigma_m = std::sqrt(std::max(0.0, u.dot(cov.topLeftCorner<3, 3>() * u)));
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> vel(cov.bottomRightCorner<3, 3>(), Eigen::EigenvaluesOnly);
+        e.velocity_sigma_mps = std::sqrt(std::max(0.0, vel.eigenvalues().maxCoeff()));
         e.hypotheses = static_cast<int>(bank_.size());
         return e;
     }

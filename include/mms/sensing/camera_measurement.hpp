@@ -13,7 +13,12 @@
 //  - a detected obstacle's line of sight is the true one rotated by two independent Gaussian angles
 //    of bearing_sigma_rad (default 3 mrad: a centroid of ~1 pixel of a 1.7 mrad-IFOV camera with
 //    the attitude's error folded in) about two axes normal to it: isotropic on the sphere, no
-//    singularity at the poles (the feature's zeta is undefined there, the unit vector is not).
+//    singularity at the poles (the feature's zeta is undefined there, the unit vector is not);
+//  - and its angular size (the looming cue): the angular radius asin(radius / range) of its disc,
+//    plus a Gaussian error of size_sigma_rad (default 1 mrad: the disc's edges to about half a
+//    pixel of a 1.7 mrad-IFOV camera), never below 0. A camera measures it in every frame; with
+//    the obstacle's physical size it gives the range, and it grows on a constant bearing, where
+//    the bearings alone leave the range unobservable.
 // Determinism: the draws of frame k for obstacle `id` come only from Rng::stream of (seed, id, k),
 // so the result never depends on the order or the number of calls (nor on threads).
 #pragma once
@@ -41,6 +46,7 @@ struct CameraSettings {
     double range_50_m = 1600.0;      ///< range (to the surface) of half p_max
     double range_width_m = 150.0;    ///< the logistic's width
     double frame_drop_probability = 0.02;
+    double size_sigma_rad = 1e-3; ///< error of the measured angular radius (the looming cue)
 
     void validate() const
     {
@@ -51,6 +57,8 @@ struct CameraSettings {
         MMS_CHECK(p_max >= 0.0 && p_max <= 1.0, "camera p_max must be a probability in [0, 1], got ", p_max);
         MMS_CHECK(frame_drop_probability >= 0.0 && frame_drop_probability <= 1.0,
                   "camera frame_drop_probability must be a probability in [0, 1], got ", frame_drop_probability);
+        MMS_CHECK(std::isfinite(size_sigma_rad) && size_sigma_rad >= 0.0 && size_sigma_rad <= 0.5,
+                  "camera size_sigma_rad must be in [0, 0.5] rad, got ", size_sigma_rad);
         require_positive(range_50_m, "camera range_50_m");
         require_positive(range_width_m, "camera range_width_m");
     }
@@ -69,7 +77,18 @@ struct BearingMeasurement {
     bool detected = false;
     Vec3 unit_ned = Vec3::UnitX(); ///< the measured line of sight (NED), unit; valid when detected
     Feature feature{};             ///< the same in the camera's features (body axes)
+    double angular_radius_rad = 0.0; ///< the measured angular radius of its disc (>= 0); valid when detected
 };
+
+/// The true angular radius [rad] of a sphere of `radius_m` whose centre is `range_m` away (pi/2
+/// from inside it). Throws mms::Error on a negative or non-finite size or range.
+inline double angular_radius(double radius_m, double range_m)
+{
+    MMS_CHECK(std::isfinite(radius_m) && radius_m >= 0.0, "angular size: radius must be finite and >= 0 m, got ",
+              radius_m);
+    MMS_CHECK(std::isfinite(range_m) && range_m > 0.0, "angular size: range must be finite and > 0 m, got ", range_m);
+    return radius_m >= range_m ? 0.5 * pi : std::asin(radius_m / range_m);
+}
 
 /// The frame index of time t at the camera's rate (frame k is taken at k / frame_rate_hz).
 inline std::int64_t frame_index(double t_s, const CameraSettings& c)
@@ -110,6 +129,9 @@ inline BearingMeasurement measure_bearing(const Detection& d, const OwnShip& own
     const auto [e1, e2] = tangent_basis(u);
     const double a = c.bearing_sigma_rad * rng.normal(), b = c.bearing_sigma_rad * rng.normal();
     m.unit_ned = (u + a * e1 + b * e2).normalized();
+    // Drawn after the bearing's: the bearing noise of a seed is the same with or without it.
+    const double radius = std::max(0.0, range - d.true_separation_m);
+    m.angular_radius_rad = std::max(0.0, angular_radius(radius, range) + c.size_sigma_rad * rng.normal());
     m.detected = true;
     m.feature = project(own.ned_from_body_matrix().transpose() * m.unit_ned);
     return m;
