@@ -124,6 +124,40 @@ TEST_CASE("a lost obstacle ends the avoidance; a new threat interrupts the rejoi
     CHECK(two.active_obstacle() == 2);
 }
 
+TEST_CASE("an unobservable track is never judged clear or behind: the avoidance goes on until it is observable",
+          "[guidance][avoidance][observable]")
+{
+    // The tracker's failure this guards against: a static obstacle 1000 m ahead whose estimate,
+    // with the range unobservable, swung to an intruder pacing away at 40 m/s. Taken at its word
+    // it is clear (ranges opening, no collision course) and the aircraft rejoins into it.
+    const Vec3 own(0, 0, -1000), v(25, 0, 0);
+    const std::vector<Threat> ahead{threat(own, v, {1000, 0, -1000}, Vec3::Zero(), 10, 3)};
+    Threat swung = threat(own, v, {1000, 0, -1000}, Vec3(40, 0, 0), 10, 3);
+    for (const bool observable : {true, false}) {
+        AvoidanceModeLogic logic;
+        REQUIRE(logic.update(0.0, ahead, 0.0) == AvoidanceMode::avoiding);
+        swung.observable = observable;
+        const std::vector<Threat> th{swung};
+        CHECK(logic.is_clear(swung) == observable);
+        const AvoidanceMode m = logic.update(1.0, th, 50.0);
+        CHECK(m == (observable ? AvoidanceMode::rejoining : AvoidanceMode::avoiding));
+    }
+    // The first test's script (static obstacle 1500 m ahead, passed 300 m aside) with its track
+    // unobservable from 40 s to 90 s: no rejoin at 66 s (behind), only once it is observable again.
+    AvoidanceModeLogic logic;
+    const Vec3 obs(1500.0, 0.0, -1000.0);
+    double rejoin_t = -1.0;
+    for (double t = 0.0; t <= 120.0; t += 0.5) {
+        const double y = t < 20.0 ? -15.0 * t : -300.0;
+        std::vector<Threat> th{threat(Vec3(25.0 * t, y, -1000.0), v, obs, Vec3::Zero(), 20.0)};
+        th[0].observable = t < 40.0 || t >= 90.0;
+        const AvoidanceMode before = logic.mode();
+        if (logic.update(t, th, std::abs(y)) == AvoidanceMode::rejoining && before == AvoidanceMode::avoiding)
+            rejoin_t = t;
+    }
+    CHECK(rejoin_t == Approx(90.0));
+}
+
 TEST_CASE("avoidance logic bad input throws mms::Error", "[guidance][avoidance][bad-input]")
 {
     AvoidanceSettings s;

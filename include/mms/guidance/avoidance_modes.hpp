@@ -21,6 +21,9 @@
 //                           separation test alone: once the range opens the closest approach is
 //                           over, and an aircraft told to keep avoiding there would orbit it.
 //                           If rejoining turns back into a collision course, avoiding resumes.
+//                           (a) and (b) need an observable threat (Threat::observable: a tracked
+//                           obstacle's covariance within bounds): an estimate that may be far off
+//                           is never taken as behind or clear, so the avoidance goes on.
 //   rejoining -> tracking : the cross-track error to the path is below `rejoin_cross_track_m`.
 //   rejoining -> avoiding : a (new) collision course, as from tracking.
 // Protection: `safety_radius` (a sphere of safety_radius_m about the obstacle's surface, the
@@ -158,6 +161,10 @@ struct Threat {
     Vec3 relative_ned = Vec3::Zero();       ///< now, centre minus own CG
     Vec3 relative_velocity_ned = Vec3::Zero(); ///< obstacle's minus own
     Vec3 path_relative_velocity_ned = Vec3::Zero(); ///< obstacle's minus the path course's
+    /// The relative state is known well enough to judge the obstacle clear (a tracked obstacle's
+    /// covariance within bounds, mission/sense_and_avoid.hpp); false: never clear nor behind, the
+    /// avoidance goes on (it still ends when the obstacle is no longer detected).
+    bool observable = true;
 
     double cpa_separation_m() const noexcept { return cpa.distance_m - radius_m; }
     /// The relative position (NED) at the CPA (now when it is past).
@@ -376,7 +383,8 @@ public:
     /// on the path ahead.
     bool is_clear(const Threat& t) const noexcept
     {
-        if (on_collision_course(t) || inside_protected(t, t.relative_at_cpa(), s_.clear_factor)) return false;
+        if (!t.observable || on_collision_course(t) || inside_protected(t, t.relative_at_cpa(), s_.clear_factor))
+            return false;
         if (t.path_cpa.time_s < 0.0) return t.past_cpa_m() >= s_.behind_distance_m;
         return !inside_protected(t, t.relative_at_path_cpa(), s_.clear_factor);
     }
@@ -412,7 +420,7 @@ public:
                     std::all_of(threats.begin(), threats.end(), [&](const Threat& t) { return is_clear(t); });
                 if (act == nullptr) {
                     change(t_s, AvoidanceMode::rejoining, *active_, "obstacle no longer detected");
-                } else if (s_.protection == Protection::safety_radius && act->cpa.time_s < 0.0 &&
+                } else if (s_.protection == Protection::safety_radius && act->observable && act->cpa.time_s < 0.0 &&
                            act->path_cpa.time_s < 0.0 && act->past_cpa_m() >= s_.behind_distance_m) {
                     change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
                            mms::detail::concat("obstacle behind (path CPA ", detail::one_decimal(-act->path_cpa.time_s),

@@ -160,6 +160,16 @@ struct SenseAndAvoidSettings {
     /// prior 0) put the CPA beyond the look-ahead and started the avoidance 67 s after the
     /// detection where the oracle started at once (campaign --encounters mission 3).
     double credible_weight = 0.05;
+    /// The tracker fuses the camera's angular size of each obstacle (the looming cue,
+    /// sensing/bearings_only_tracker.hpp update_size) besides its bearing. false: bearings only.
+    bool looming = true;
+    /// A tracked obstacle's track is observable while its range 1-sigma is at most
+    /// observable_range_fraction of the range and its velocity 1-sigma (worst direction) at most
+    /// observable_velocity_sigma_mps; the mode logic judges only an observable obstacle clear
+    /// (guidance::Threat::observable). Why: on a constant bearing the bearings-only range is the
+    /// prior's, and during the avoidance turn its estimate swung: a static obstacle 2 km ahead was
+    /// taken as pacing at ~40 m/s, judged clear and flown into (the default mission, hit at 122 s).
+    double observable_range_fraction = 0.2, observable_velocity_sigma_mps = 5.0;
     std::uint64_t sensing_seed = 1; ///< the camera's and the reports' noise
 
     void validate() const
@@ -168,6 +178,8 @@ struct SenseAndAvoidSettings {
         tracker.validate();
         cooperative.validate();
         require_positive(track_timeout_s, "sense & avoid track_timeout_s");
+        require_positive(observable_range_fraction, "sense & avoid observable_range_fraction");
+        require_positive(observable_velocity_sigma_mps, "sense & avoid observable_velocity_sigma_mps");
         MMS_CHECK(credible_weight >= 0.0 && credible_weight <= 1.0,
                   "sense & avoid credible_weight must be in [0, 1], got ", credible_weight);
         MMS_CHECK(std::isfinite(track_drop_s) && track_drop_s >= track_timeout_s,
@@ -313,6 +325,7 @@ public:
             const sensing::RelativeEstimate e = most_urgent_credible(i, *est, own, path_velocity, ctx.t_s);
             threats_.push_back(guidance::assess_threat(ob.id, e.relative_ned, e.velocity_ned, own.velocity_ned(),
                                                        ob.radius_m, path_velocity));
+            threats_.back().observable = observable(i, own, ctx.t_s);
             detections_.push_back({d, e, i});
         }
         const double cross_track =
@@ -469,6 +482,8 @@ private:
                     s.track->predict(t, own.position_ned);
                     s.track->update(m.unit_ned);
                 }
+                // The looming cue: the disc's angular size, with the obstacle's known radius.
+                if (s_.looming && ob.radius_m > 0.0) s.track->update_size(m.angular_radius_rad, ob.radius_m);
                 s.last_detection_t_s = t;
                 break;
             }
@@ -510,6 +525,17 @@ private:
         }
         if (!d.detected()) return std::nullopt;
         return sensing::estimate_relative(d, own, s_.range);
+    }
+
+    /// Whether obstacle i's relative state is known well enough to judge it clear: always but for
+    /// a tracked one, whose track must meet the observable_* bounds.
+    bool observable(std::size_t i, const sensing::OwnShip& own, double t) const
+    {
+        if (source_of(obstacles_[i]) != sensing::RangeSource::tracked || !sensed_[i].track) return true;
+        const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
+        const sensing::TrackEstimate te = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned);
+        return te.range_sigma_m <= s_.observable_range_fraction * te.range_m &&
+               te.velocity_sigma_mps <= s_.observable_velocity_sigma_mps;
     }
 
     /// For a tracked obstacle: the credible EKF of its bank on a collision course (on the present
