@@ -152,7 +152,8 @@ TEST_CASE("tracker with the looming cue: the range of a collision course is foun
     }
 }
 
-TEST_CASE("camera: the angular size is the disc's with the stated noise, never negative", "[sensing][camera][looming]")
+TEST_CASE("camera: the angular size is the disc's with the stated noise, within [0, pi/2]",
+          "[sensing][camera][looming]")
 {
     CHECK(angular_radius(5.0, 1000.0) == Approx(std::asin(0.005)));
     CHECK(angular_radius(60.0, 60.0) == Approx(0.5 * mms::pi));
@@ -185,6 +186,18 @@ TEST_CASE("camera: the angular size is the disc's with the stated noise, never n
     d.true_range_m = 20000.0;
     d.true_separation_m = 19999.0;
     for (int k = 0; k < 200; ++k) CHECK(measure_bearing(d, o, k, c, 5).angular_radius_rad >= 0.0);
+    // From inside the sphere (the step a collision ends the flight) it is cut at pi/2: a tracker
+    // fed with it refuses nothing (measured: pi/2 + noise was an mms::Error in a collision).
+    d.true_relative_ned = Vec3(5.0, 0.0, 0.0);
+    d.true_range_m = 5.0;
+    d.true_separation_m = -5.0;
+    BearingsOnlyTracker t;
+    t.initialise(0.0, Vec3::UnitX(), Vec3::Zero());
+    for (int k = 0; k < 200; ++k) {
+        const BearingMeasurement m = measure_bearing(d, o, k, c, 5);
+        CHECK(m.angular_radius_rad <= 0.5 * mms::pi);
+        CHECK_NOTHROW(t.update_size(m.angular_radius_rad, 10.0));
+    }
 }
 
 TEST_CASE("tracker: converges on a constant-velocity intruder when the own ship manoeuvres", "[sensing][tracker]")

@@ -16,7 +16,7 @@
 //    singularity at the poles (the feature's zeta is undefined there, the unit vector is not);
 //  - and its angular size (the looming cue): the angular radius asin(radius / range) of its disc,
 //    plus a Gaussian error of size_sigma_rad (default 1 mrad: the disc's edges to about half a
-//    pixel of a 1.7 mrad-IFOV camera), never below 0. A camera measures it in every frame; with
+//    pixel of a 1.7 mrad-IFOV camera), cut to [0, pi/2]. A camera measures it in every frame; with
 //    the obstacle's physical size it gives the range, and it grows on a constant bearing, where
 //    the bearings alone leave the range unobservable.
 // Determinism: the draws of frame k for obstacle `id` come only from Rng::stream of (seed, id, k),
@@ -131,7 +131,9 @@ inline BearingMeasurement measure_bearing(const Detection& d, const OwnShip& own
     m.unit_ned = (u + a * e1 + b * e2).normalized();
     // Drawn after the bearing's: the bearing noise of a seed is the same with or without it.
     const double radius = std::max(0.0, range - d.true_separation_m);
-    m.angular_radius_rad = std::max(0.0, angular_radius(radius, range) + c.size_sigma_rad * rng.normal());
+    // Cut to [0, pi/2]: a disc is never negative, nor more than the half sphere (the camera inside
+    // the obstacle, at the step that ends the flight as a collision).
+    m.angular_radius_rad = std::clamp(angular_radius(radius, range) + c.size_sigma_rad * rng.normal(), 0.0, 0.5 * pi);
     m.detected = true;
     m.feature = project(own.ned_from_body_matrix().transpose() * m.unit_ned);
     return m;
