@@ -22,9 +22,10 @@
 // avoidance and again with avoidance off (the same draws: the unmitigated baseline), and writes
 // encounters.csv (one row per intruder) and summary.json (NMAC counts and the risk ratio, loss of
 // well clear, the minimum separations, terrain contacts). `--range-source tracked` gives the
-// avoidance the camera's bearings through the bearings-only tracker instead of the oracle's true
-// relative state (the default, labelled in summary.json); `--cooperative-fraction F` makes each
-// intruder cooperative (ADS-B-like reports) with probability F.
+// avoidance the camera's bearings and angular sizes through the bearings-only tracker instead of
+// the oracle's true relative state (the default, labelled in summary.json);
+// `--cooperative-fraction F` makes each intruder cooperative (ADS-B-like reports) with
+// probability F.
 // Exit codes: 0 done (whatever the success rate), 2 bad input (one line on stderr).
 #include <algorithm>
 #include <array>
@@ -819,8 +820,10 @@ io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, con
                   "U(10, 60) m/s horizontal and U(-5, 5) m/s vertical, with a miss vector of U(0, cpa_offset_max_m) m "
                   "at an angle U(0, 360) deg about the relative velocity; radius 5 m"},
         {"cpa_offset_max_m", o.cpa_offset_max_m},
-        {"range_source", o.range_source == "oracle" ? "oracle (the simulator's true relative state, studies only)"
-                                                    : "tracked (the camera's noisy bearings, bearings-only tracker)"},
+        {"range_source",
+         o.range_source == "oracle"
+             ? "oracle (the simulator's true relative state, studies only)"
+             : "tracked (the camera's noisy bearings and angular sizes, bearings-only tracker with the looming cue)"},
         {"cooperative_fraction", o.cooperative_fraction}};
 }
 
@@ -963,7 +966,8 @@ int main(int argc, char** argv)
         ->capture_default_str();
     app.add_option("--range-source", o.range_source,
                    "--encounters: a non-cooperative intruder's range and velocity: tracked (the camera's noisy "
-                   "bearings, bearings-only tracker) | oracle (the simulator's truth, studies only)")
+                   "bearings and angular sizes, bearings-only tracker with the looming cue) | oracle (the "
+                   "simulator's truth, studies only)")
         ->capture_default_str();
     app.add_option("--cooperative-fraction", o.cooperative_fraction,
                    "--encounters: each intruder is cooperative (ADS-B-like reports) with this probability")

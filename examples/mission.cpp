@@ -414,7 +414,7 @@ std::string range_source_note(const mission::SenseAndAvoidSummary& sa)
         s += text;
     };
     add(oracle, "oracle: the simulator's true relative position and velocity (studies only, not a sensor)");
-    add(tracked, "tracked: the camera's noisy bearings through the bearings-only tracker");
+    add(tracked, "tracked: the camera's noisy bearings and angular sizes through the bearings-only tracker");
     add(cooperative, "cooperative: the obstacle's own ADS-B-like reports");
     return s;
 }
@@ -700,8 +700,9 @@ int main(int argc, char** argv)
                    "air) | SPEED,FROM_DEG (m/s, deg from north)")
         ->capture_default_str();
     app.add_option("--range-source", o.range_source,
-                   "a non-cooperative obstacle's range and velocity: tracked (the camera's noisy bearings through "
-                   "the bearings-only tracker) | oracle (the simulator's truth for every obstacle, studies only)")
+                   "a non-cooperative obstacle's range and velocity: tracked (the camera's noisy bearings and angular "
+                   "sizes through the bearings-only tracker with the looming cue) | oracle (the simulator's truth for "
+                   "every obstacle, studies only)")
         ->capture_default_str();
     app.add_option("--duration-s", o.duration_s, "simulated flight time (0: until the goal)")->capture_default_str();
     app.add_option(
