@@ -14,8 +14,9 @@
 // The sensor sees the plant's true state (the paper's noise-free navigation system); the range
 // behind the prediction comes from the RangePolicy (sensing/detection.hpp; default: true range).
 // Under RangeSource::tracked the camera is a real sensor (sensing/camera_measurement.hpp: frames at
-// its rate, detection probability by range, bearing noise) and each non-cooperative obstacle's
-// relative state is its bearings-only track (sensing/bearings_only_tracker.hpp), started at its
+// its rate, detection probability by range, bearing noise, angular size) and each non-cooperative
+// obstacle's relative state is its bearings-only track with the looming cue
+// (sensing/bearings_only_tracker.hpp; judged clear only while observable), started at its
 // first detection, coasting through missed frames, "detected" while its last detection is at most
 // track_timeout_s old. Under every source but true_range, a `cooperative` obstacle is known from its
 // ADS-B-like reports (sensing/cooperative_source.hpp) instead. The frames and reports are taken in
