@@ -135,10 +135,7 @@ TEST_CASE("camera: the angular size is the disc's with the stated noise, within 
     CHECK(angular_radius(5.0, 1000.0) == Approx(std::asin(0.005)));
     CHECK(angular_radius(60.0, 60.0) == Approx(0.5 * mms::pi));
     CHECK(angular_radius(0.0, 10.0) == 0.0);
-    CameraSettings c;
-    c.frame_drop_probability = 0.0;
-    c.p_max = 1.0;
-    c.range_50_m = 1e6;
+    const CameraSettings c = every_frame_camera();
     OwnShip o;
     o.velocity_body = Vec3(25.0, 0.0, 0.0);
     Detection d;
