@@ -25,23 +25,41 @@ struct TrackRun {
     int detections = 0, frames = 0;
 };
 
+/// The default camera's noise (3 mrad bearing, 1 mrad angular radius) with every frame detected.
+CameraSettings every_frame_camera()
+{
+    CameraSettings c;
+    c.p_max = 1.0;
+    c.frame_drop_probability = 0.0;
+    c.range_50_m = 1e6;
+    return c;
+}
+
+/// The intruder of a run: start (NED), velocity, radius, and whether the tracker fuses its angular
+/// size (the looming cue). By default a point crossing: 1500 m ahead and 600 m to the right,
+/// flying west at 20 m/s (it would pass ~400 m ahead).
+struct TrackedIntruder {
+    Vec3 start_ned{1500.0, 600.0, -1000.0};
+    Vec3 velocity_ned{0.0, -20.0, 0.0};
+    double radius_m = 0.0;
+    bool looming = false;
+};
+
+/// A collision course: from the right flying west at 20 m/s, it would hit the own ship (north at
+/// 25 m/s, never manoeuvring) at 60 s: a constant bearing, 1921 m away at the start.
+TrackedIntruder collision_course(double radius_m, bool looming)
+{
+    return {Vec3(1500.0, 1200.0, -1000.0), Vec3(0.0, -20.0, 0.0), radius_m, looming};
+}
+
 /// Own ship at 25 m/s from the origin, 1000 m up, heading north; with `weave` it turns +-45 deg
 /// (a 60 s period S-weave: the manoeuvre that gives range observability), else flies straight.
-/// The intruder starts 1500 m ahead and 600 m to the right, flying west at 20 m/s (a crossing
-/// that would pass ~400 m ahead). The camera at 10 Hz, 3 mrad, every frame detected unless
-/// `camera` says otherwise.
-TrackRun run_track(
-    bool weave, std::uint64_t seed, double seconds = 90.0, CameraSettings camera = [] {
-        CameraSettings c;
-        c.p_max = 1.0;
-        c.frame_drop_probability = 0.0;
-        c.range_50_m = 1e6;
-        return c;
-    }())
+/// The camera at 10 Hz, 3 mrad, every frame detected unless `camera` says otherwise.
+TrackRun run_track(bool weave, std::uint64_t seed, double seconds = 90.0, CameraSettings camera = every_frame_camera(),
+                   const TrackedIntruder& in = {})
 {
     TrackRun out;
     BearingsOnlyTracker tracker;
-    const Vec3 intruder0(1500.0, 600.0, -1000.0), intruder_v(0.0, -20.0, 0.0);
     Vec3 own(0.0, 0.0, -1000.0);
     const double dt = 1.0 / camera.frame_rate_hz;
     for (int k = 0; k <= static_cast<int>(seconds * camera.frame_rate_hz); ++k) {
@@ -55,9 +73,9 @@ TrackRun run_track(
         Detection d;
         d.obstacle_id = 7;
         d.visibility = Visibility::detected;
-        d.true_relative_ned = intruder0 + t * intruder_v - own;
+        d.true_relative_ned = in.start_ned + t * in.velocity_ned - own;
         d.true_range_m = d.true_relative_ned.norm();
-        d.true_separation_m = d.true_range_m;
+        d.true_separation_m = d.true_range_m - in.radius_m;
         const BearingMeasurement m = measure_bearing(d, o, k, camera, seed);
         ++out.frames;
         if (m.detected) {
@@ -68,6 +86,7 @@ TrackRun run_track(
                 tracker.predict(t, own);
                 tracker.update(m.unit_ned);
             }
+            if (in.looming) tracker.update_size(m.angular_radius_rad, in.radius_m);
         } else if (tracker.initialised()) {
             tracker.predict(t, own);
         }
@@ -80,6 +99,80 @@ TrackRun run_track(
 }
 
 } // namespace
+
+TEST_CASE("tracker with the looming cue: the range of a collision course is found and bounded without a manoeuvre",
+          "[sensing][tracker][looming]")
+{
+    // On a constant bearing the bearings alone leave the range at the prior's (1-sigma above 25 %
+    // of it throughout); the angular size of a 5 m intruder with 1 mrad of noise per frame gives it.
+    // Stated bound, for each of 5 seeds, from 10 s on (range <= 1600 m): the range within 15 % of
+    // the truth and within 3 of its own sigmas, the sigma under 10 % of the range (half the mode
+    // logic's observable bound), the velocity within 5 m/s from 40 s on. Measured over the seeds:
+    // at most 9.2 %, 2.2 sigmas, a sigma of 7.2 %; velocity 1.9 m/s (6.9 m/s at 30 s).
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        const TrackRun with = run_track(false, seed, 55.0, every_frame_camera(), collision_course(5.0, true));
+        const TrackRun without = run_track(false, seed, 55.0, every_frame_camera(), collision_course(5.0, false));
+        REQUIRE(with.history.size() == 56);
+        for (std::size_t s = 10; s < with.history.size(); ++s) {
+            const TrackEstimate& e = with.history[s];
+            const double err = e.range_m - with.true_range[s];
+            INFO("seed " << seed << ", t " << s << " s: range " << e.range_m << " m, true " << with.true_range[s]
+                         << " m, sigma " << e.range_sigma_m << " m, velocity " << e.velocity_ned.transpose()
+                         << "; bearings only: " << without.history[s].range_m << " m, sigma "
+                         << without.history[s].range_sigma_m << " m");
+            CHECK(std::abs(err) < 0.15 * with.true_range[s]);
+            CHECK(std::abs(err) < 3.0 * e.range_sigma_m + 1.0);
+            CHECK(e.range_sigma_m < 0.1 * e.range_m);
+            if (s >= 40) CHECK((e.velocity_ned - Vec3(0.0, -20.0, 0.0)).norm() < 5.0);
+            CHECK(without.history[s].range_sigma_m > 0.25 * without.true_range[s]);
+        }
+    }
+}
+
+TEST_CASE("camera: the angular size is the disc's with the stated noise, within [0, pi/2]",
+          "[sensing][camera][looming]")
+{
+    CHECK(angular_radius(5.0, 1000.0) == Approx(std::asin(0.005)));
+    CHECK(angular_radius(60.0, 60.0) == Approx(0.5 * mms::pi));
+    CHECK(angular_radius(0.0, 10.0) == 0.0);
+    const CameraSettings c = every_frame_camera();
+    OwnShip o;
+    o.velocity_body = Vec3(25.0, 0.0, 0.0);
+    Detection d;
+    d.visibility = Visibility::detected;
+    d.true_relative_ned = Vec3(500.0, 0.0, 0.0);
+    d.true_range_m = 500.0;
+    d.true_separation_m = 490.0; // a 10 m sphere: 20 mrad
+    double sum = 0.0, sq = 0.0;
+    const int n = 4000;
+    for (int k = 0; k < n; ++k) {
+        const BearingMeasurement m = measure_bearing(d, o, k, c, 5);
+        REQUIRE(m.detected);
+        CHECK(m.angular_radius_rad >= 0.0);
+        const double e = m.angular_radius_rad - std::asin(10.0 / 500.0);
+        sum += e;
+        sq += e * e;
+    }
+    CHECK(std::abs(sum / n) < 1e-4);
+    CHECK(std::sqrt(sq / n) == Approx(c.size_sigma_rad).epsilon(0.05));
+    // Far off the disc shrinks under the noise: the measurement is cut at 0, never negative.
+    d.true_relative_ned = Vec3(20000.0, 0.0, 0.0);
+    d.true_range_m = 20000.0;
+    d.true_separation_m = 19999.0;
+    for (int k = 0; k < 200; ++k) CHECK(measure_bearing(d, o, k, c, 5).angular_radius_rad >= 0.0);
+    // From inside the sphere (the step a collision ends the flight) it is cut at pi/2: a tracker
+    // fed with it refuses nothing (measured: pi/2 + noise was an mms::Error in a collision).
+    d.true_relative_ned = Vec3(5.0, 0.0, 0.0);
+    d.true_range_m = 5.0;
+    d.true_separation_m = -5.0;
+    BearingsOnlyTracker t;
+    t.initialise(0.0, Vec3::UnitX(), Vec3::Zero());
+    for (int k = 0; k < 200; ++k) {
+        const BearingMeasurement m = measure_bearing(d, o, k, c, 5);
+        CHECK(m.angular_radius_rad <= 0.5 * mms::pi);
+        CHECK_NOTHROW(t.update_size(m.angular_radius_rad, 10.0));
+    }
+}
 
 TEST_CASE("tracker: converges on a constant-velocity intruder when the own ship manoeuvres", "[sensing][tracker]")
 {
@@ -197,6 +290,16 @@ TEST_CASE("tracker, camera and cooperative source: bad input is an mms::Error na
     TrackerSettings ts;
     ts.bearing_sigma_rad = -1e-3;
     CHECK_THROWS_WITH(BearingsOnlyTracker(ts), Contains("bearing_sigma_rad"));
+    ts = TrackerSettings{};
+    ts.size_sigma_rad = -1e-3;
+    CHECK_THROWS_WITH(BearingsOnlyTracker(ts), Contains("size_sigma_rad"));
+    // The looming cue: a negative or NaN size, a negative or NaN physical radius.
+    CHECK_THROWS_WITH(t.update_size(-0.01, 5.0), Contains("angular radius must be in [0, pi/2] rad, got -0.01"));
+    CHECK_THROWS_WITH(t.update_size(nan, 5.0), Contains("angular radius"));
+    CHECK_THROWS_WITH(t.update_size(0.01, -5.0), Contains("obstacle radius"));
+    CHECK_THROWS_WITH(t.update_size(0.01, nan), Contains("obstacle radius"));
+    CHECK_THROWS_WITH(angular_radius(-1.0, 100.0), Contains("radius must be finite and >= 0 m, got -1"));
+    CHECK_THROWS_WITH(angular_radius(1.0, nan), Contains("range must be finite"));
 
     CameraSettings c;
     c.bearing_sigma_rad = -0.001;
@@ -209,6 +312,11 @@ TEST_CASE("tracker, camera and cooperative source: bad input is an mms::Error na
     c = CameraSettings{};
     c.frame_drop_probability = -0.1;
     CHECK_THROWS_WITH(c.validate(), Contains("frame_drop_probability"));
+    c = CameraSettings{};
+    c.size_sigma_rad = -0.002;
+    CHECK_THROWS_WITH(c.validate(), Contains("size_sigma_rad must be in [0, 0.5] rad, got -0.002"));
+    c.size_sigma_rad = nan;
+    CHECK_THROWS_WITH(c.validate(), Contains("size_sigma_rad"));
     // The intruder at the camera centre: no bearing.
     Detection d;
     d.visibility = Visibility::detected;
