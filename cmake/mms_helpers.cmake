@@ -92,3 +92,19 @@ function(mms_link_optimizer_peers target prefix)
     endif()
   endif()
 endfunction()
+
+# MMS_BUILT_EXAMPLES: the example programs this tree builds (examples/<name>.cpp), every one unless
+# MMS_EXAMPLES_ONLY lists some (the clang preset: `mission`, the one the cross-compiler replay
+# compares; docs/testing.md says what each stage proves). A test that runs an example is
+# registered only where it is built: `if(<name> IN_LIST MMS_BUILT_EXAMPLES)`.
+set(MMS_EXAMPLES_ONLY "" CACHE STRING "Build only these examples (a ;-list of names; empty: every example)")
+set(MMS_BUILT_EXAMPLES "")
+if(MMS_BUILD_EXAMPLES)
+  file(GLOB _mms_example_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.cpp)
+  foreach(_src IN LISTS _mms_example_sources)
+    get_filename_component(_name ${_src} NAME_WE)
+    if(NOT MMS_EXAMPLES_ONLY OR _name IN_LIST MMS_EXAMPLES_ONLY)
+      list(APPEND MMS_BUILT_EXAMPLES ${_name})
+    endif()
+  endforeach()
+endif()

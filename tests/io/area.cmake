@@ -19,7 +19,7 @@ endif()
 
 # The mission program (examples/mission.cpp): every bad input exits 2 with one stderr line and no
 # output left behind; the default run plans and exports.
-if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+if(mission IN_LIST MMS_BUILT_EXAMPLES)
   foreach(_case dem-missing dem-truncated dem-unparsable dem-extension start-outside goal-outside
                 start-under goal-under start-outside-valley start-not-numbers obstacle-negative
                 obstacle-short unknown-flag bad-optimizer config-not-json config-unknown-key
@@ -36,7 +36,7 @@ endif()
 # long one): the embedded valley; a time-limit stop (exit 1, outputs still complete); the real
 # Aosta tile (skipped with a message without ../shared, failed under CI=true). Each output is
 # checked file by file (tests/io/check_mission_output.py).
-if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+if(mission IN_LIST MMS_BUILT_EXAMPLES)
   # The obstacle is beside the 48 s leg, detected at the start but off any collision course: on
   # so short a leg an avoidance leaves no time to rejoin before the path ends (goal not reached),
   # which the demo's long leg and the sense & avoid tests cover instead.

@@ -22,7 +22,7 @@ foreach(_case full lean)
   set_tests_properties("replay: headless browser, ${_case} fixture" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 # The real mission program's output, when the examples are built.
-if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+if(mission IN_LIST MMS_BUILT_EXAMPLES)
   add_test(NAME "replay: headless browser, mission program output"
     COMMAND ${MMS_REPLAY_PYTHON} ${_replay_test} browser --mission $<TARGET_FILE:mission>
       --shots ${CMAKE_CURRENT_BINARY_DIR}/replay-shots)

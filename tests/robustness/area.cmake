@@ -9,7 +9,7 @@ endif()
 
 # Determinism: the mission program replayed with the same seed on 1 and 2 threads writes the same
 # trajectory (a 4 s flight on the embedded valley; solve_ms, a wall-clock timing, excluded).
-if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+if(mission IN_LIST MMS_BUILT_EXAMPLES)
   add_test(NAME "robustness: mission same seed on 1 and 2 threads gives a byte-identical trajectory"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/same_seed_replay.sh $<TARGET_FILE:mission>
       ${CMAKE_CURRENT_BINARY_DIR}/out/same_seed_replay --duration-s 4 --solve-hz 1)
@@ -17,7 +17,7 @@ endif()
 
 # The mission program in the bad-input matrix: the classes tests/io's cases do not cover (NaN/inf,
 # wrong entry sizes, out of range, huge). Each: exit 2, one stderr line naming the problem, no output.
-if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+if(mission IN_LIST MMS_BUILT_EXAMPLES)
   set(_mms_cli_cases
     "wind-nan|wind-mps must be finite|--wind-mps|nan"
     "wind-inf|wind-mps must be finite|--wind-mps|inf"
@@ -64,7 +64,7 @@ endif()
 # scripts/campaign_merge.py equal one run byte for byte (wall-clock columns aside), and --replay
 # reproduces a mission's row. 3 missions on a 30 s leg (the mechanics, not the outcomes): ~20 s in
 # release on an idle machine (7 runs, each planning the valley once).
-if(MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/campaign.cpp)
+if(campaign IN_LIST MMS_BUILT_EXAMPLES)
   set(_name "robustness: campaign 2 shards through GNU parallel merged == one run; replay reproduces a row")
   add_test(NAME "${_name}"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_shards.sh $<TARGET_FILE:campaign>
@@ -173,7 +173,7 @@ endif()
 # (g++) tree's, run with the same seed, write the same trajectory byte for byte (the default
 # mission, avoidance included, 383 s: measured identical on 7678 rows). The same lane ISA runs in
 # both (chosen from the CPU); across ISAs results agree to ~1e-12 only (README, MMS_ISA).
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND MMS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/mission.cpp)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND mission IN_LIST MMS_BUILT_EXAMPLES)
   set(MMS_REFERENCE_MISSION ${PROJECT_SOURCE_DIR}/build/release/examples/mission CACHE FILEPATH
     "the g++ (release preset) mission program the clang build's must match")
   set(_name "robustness: mission built by g++ and by clang writes the same trajectory for the same seed")
