@@ -4,8 +4,9 @@
 #   1b. slurm: the campaign's Slurm recipe on a one-node Slurm cluster (the release build's
 #      campaign program, scripts/slurm_local.sh; its ctest skips where Slurm cannot start)
 #   2. ASan+UBSan build + ctest
-#   3. clang++ build (-Werror) + ctest, its test_dynamics at -march=native (the batch lanes at this
-#      CPU's width, 8 under AVX-512; the g++ builds test the 2-lane SSE2 form)
+#   3. clang++ build (-Werror) + ctest: the tests and the mission program (the cross-compiler
+#      replay), its test_dynamics at -march=native (the batch lanes at this CPU's width, 8 under
+#      AVX-512; the g++ builds test the 2-lane SSE2 form)
 #   3b. TSan build of the threaded tests + ctest
 #   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30), MMS_JOBS of them at once
 #   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
