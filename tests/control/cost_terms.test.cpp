@@ -215,6 +215,36 @@ TEST_CASE("cost terms: AttitudeTracking's bank references from begin_solve are t
     CHECK(score(cached, 7, window[7]) != score(AttitudeTracking{300.0, 100.0, 0.1, 9.81, false}, 7, window[7]));
 }
 
+TEST_CASE("cost terms: the pitch reference is the air-relative climb of the path's vertical speed", "[control][cost]")
+{
+    // Pitch minus alpha is the climb through the air mass. The path climbs 0.05 rad over the
+    // ground; at 28 m/s ground speed and 20 m/s airspeed (an 8 m/s tailwind) its vertical speed
+    // is flown 0.07 rad up through the air, at 12 m/s (a headwind) 0.03 rad. A term that took
+    // the ground climb for the air one would score the flyable pitch and miss the other.
+    StageData d;
+    d.ref.climb = 0.05;
+    d.ref.airspeed = 20.0;
+    d.f.phi = 0.0;
+    const AttitudeTracking pitch{0.0, 100.0, 0.1, 9.81, false};
+    const auto cost_at = [&](double ground_speed, double air_climb) {
+        d.ref.ground_speed = ground_speed;
+        d.f.theta = 0.1 + air_climb;
+        return pitch.stage(d.stage());
+    };
+    for (const double vg : {28.0, 12.0, 20.0}) {
+        const double air_climb = 0.05 * vg / 20.0;
+        CHECK(cost_at(vg, air_climb) == Approx(0.0).margin(1e-15));
+        if (vg != 20.0) CHECK(cost_at(vg, 0.05) == Approx(100.0 * (air_climb - 0.05) * (air_climb - 0.05)));
+    }
+    // Within 0.2 % of the exact asin(V_g sin(gamma) / V_a) at 6 deg in the 40 % tailwind.
+    const double gamma = 6.0 * pi / 180.0, exact = std::asin(28.0 * std::sin(gamma) / 20.0);
+    CHECK(gamma * 28.0 / 20.0 == Approx(exact).epsilon(2e-3));
+    // Still air (no ground speed given: the airspeed) is the ground climb itself.
+    d.ref.ground_speed = 0.0;
+    d.f.theta = 0.15;
+    CHECK(pitch.stage(d.stage()) == Approx(0.0).margin(1e-15));
+}
+
 TEST_CASE("cost terms: course and climb references converge on the reference point", "[control][cost]")
 {
     StageData d;

@@ -266,8 +266,19 @@ struct ConvergingReference {
     const ReferencePoint& ref;
     double tau_s;
     double sin_course = 0.0, cos_course = 0.0, reach = 0.0;
+    /// The air-relative climb angle over the ground one along the reference, V_g / V_a: the path's
+    /// vertical speed V_g sin(gamma) flown at the airspeed V_a climbs asin(V_g sin(gamma) / V_a)
+    /// through the air mass, which pitch minus alpha measures (gamma V_g / V_a at the Aerosonde's
+    /// few degrees: 0.2 % off at 6 deg in a 40 % tailwind). 1 in still air, and where the
+    /// reference gives no ground speed or airspeed. Without it the pitch
+    /// term asks a tailwind climb for too little pitch and a headwind one for too much, and holds
+    /// the height off the path (steady 8 m/s from 270 deg: 0.40 m RMS height against L1/TECS's
+    /// 0.27 m, whose TECS converts the climb alike, docs/wind_matrix.md).
+    double air_climb_ratio = 1.0;
 
-    ConvergingReference(const ReferencePoint& r, double tau) noexcept : ref(r), tau_s(tau)
+    ConvergingReference(const ReferencePoint& r, double tau) noexcept
+        : ref(r), tau_s(tau),
+          air_climb_ratio(r.ground_speed > 0.0 && r.airspeed > 0.0 ? r.ground_speed / r.airspeed : 1.0)
     {
         if (!on()) return;
         sin_course = std::sin(r.course);
@@ -408,7 +419,7 @@ struct AttitudeTracking {
         // Banked, gamma ~ theta - alpha cos(phi): the offset scaled so a steady banked turn on the
         // path's climb is not asked for extra pitch (which it would pay for in altitude).
         const double offset = offset_from_measured_alpha ? pitch_offset_rad * std::cos(f.phi) : pitch_offset_rad;
-        const double climb = conv.climb(f.position_ned);
+        const double climb = conv.climb(f.position_ned) * conv.air_climb_ratio;
         return detail::weighted_square(bank_weight, wrap_pi(f.phi - bank)) +
                detail::weighted_square(pitch_weight, f.theta - climb - offset);
     }
