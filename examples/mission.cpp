@@ -398,6 +398,17 @@ io::Json encounters_json(const std::vector<mission::EncounterRecord>& es)
     return a;
 }
 
+/// What the verdict held the avoidance to (its protection's promise), in words.
+std::string separation_promise_note(const mission::SenseAndAvoidSummary& sa)
+{
+    if (sa.protection == guidance::Protection::well_clear)
+        return "well clear of every obstacle (no loss of well clear)";
+    char b[96];
+    std::snprintf(b, sizeof b, "every obstacle's surface at least %.0f m away (the safety radius)",
+                  sa.promised_separation_m);
+    return b;
+}
+
 /// Where the avoidance's relative states came from, in words: the oracle named as such.
 std::string range_source_note(const mission::SenseAndAvoidSummary& sa)
 {
@@ -541,6 +552,8 @@ std::string flight_json(io::Json& j, const FlightOutcome& f, const Scenario& sc,
                       {"tracking_again_t_s", io::number(f.sa.tracking_again_t_s)},
                       {"collided", f.sa.collided},
                       {"obstacle_violation", !v.obstacles_ok},
+                      {"separation_violation", !v.separation_ok},
+                      {"promised_separation", separation_promise_note(f.sa)},
                       {"encounters", encounters_json(f.sa.encounters)},
                       {"range_source", range_source_note(f.sa)},
                       {"sensing", sensing_json(f.sa.sensing)}};

@@ -122,6 +122,9 @@ def main():
             fail("status ok but the goal was not reached at the path's end")
         if s["flight"]["terrain_violation"] or s["avoidance"]["obstacle_violation"]:
             fail("terrain or obstacle violation")
+        if want == "ok" and s["avoidance"].get("separation_violation", True):
+            fail("status ok but the avoidance's separation promise (%s) was not kept: %s m"
+                 % (s["avoidance"].get("promised_separation"), s["avoidance"]["min_separation_m"]))
         last = float(traj[-1][th.index("t_s")])
         if abs(last - s["flight"]["flown_s"]) > 0.05:
             fail("trajectory.csv ends at %.3f s, the summary says %.3f s" % (last, s["flight"]["flown_s"]))

@@ -217,4 +217,23 @@ TEST_CASE("wind: a flight pushed off its path is judged corridor_violation", "[m
     g.log.summary.stop = StopReason::path_end;
     sc.goal = g.log.rows.back().position;
     CHECK(judge(g, sc, ps).status == "ok");
+
+    // The avoidance's promise is part of the verdict: the same flight passing an obstacle's
+    // surface at 120 m under the 150 m safety radius did not keep it; at 150 m it did; inside the
+    // obstacle is the graver verdict.
+    g.sa.promised_separation_m = 150.0;
+    g.sa.min_separation_m = 120.0;
+    CHECK(judge(g, sc, ps).status == "separation_violation");
+    CHECK_FALSE(judge(g, sc, ps).separation_ok);
+    g.sa.min_separation_m = 150.0;
+    CHECK(judge(g, sc, ps).status == "ok");
+    g.sa.min_separation_m = -1.0;
+    CHECK(judge(g, sc, ps).status == "obstacle violation");
+    // Under the well-clear protection the promise is well clear, whatever the distance.
+    g.sa.protection = guidance::Protection::well_clear;
+    g.sa.min_separation_m = 400.0;
+    g.sa.encounters = {EncounterRecord{.obstacle_id = 1}, EncounterRecord{.obstacle_id = 2}};
+    CHECK(judge(g, sc, ps).status == "ok");
+    g.sa.encounters[1].lost_well_clear = true;
+    CHECK(judge(g, sc, ps).status == "separation_violation");
 }

@@ -427,6 +427,7 @@ inline sensing::Obstacle default_obstacle(const planning::Path& path, const Flig
 struct Verdict {
     double goal_horizontal_error_m = 0.0, goal_altitude_error_m = 0.0;
     bool goal_reached = false, terrain_ok = false, obstacles_ok = false, no_fly_ok = false;
+    bool separation_ok = false; ///< the avoidance's promise kept (SenseAndAvoidSummary::separation_kept)
     bool corridor_ok = false, clearance_promise_ok = false;
     double promised_clearance_m = 0.0; ///< planned clearance minus the allowance
     std::string status; ///< "ok" or what went wrong first (terrain, obstacle, corridor, stop, goal)
@@ -444,6 +445,7 @@ inline Verdict judge(const FlightOutcome& f, const Scenario& sc, const PlanningS
         v.goal_horizontal_error_m <= ps.goal_tolerance_m && v.goal_altitude_error_m <= ps.goal_altitude_tolerance_m;
     v.terrain_ok = sum.min_clearance_m > 0.0;
     v.obstacles_ok = !f.sa.collided && f.sa.min_separation_m > 0.0;
+    v.separation_ok = f.sa.separation_kept();
     v.no_fly_ok = f.replan.no_fly_ok();
     v.corridor_ok = sum.corridor.held();
     v.promised_clearance_m = ps.clearance_m - corridor.clearance_allowance_m;
@@ -452,6 +454,8 @@ inline Verdict judge(const FlightOutcome& f, const Scenario& sc, const PlanningS
         v.status = "terrain violation";
     else if (!v.obstacles_ok)
         v.status = "obstacle violation";
+    else if (!v.separation_ok)
+        v.status = "separation_violation";
     else if (!v.no_fly_ok)
         v.status = "no-fly violation";
     else if (!v.corridor_ok || !v.clearance_promise_ok)

@@ -248,6 +248,18 @@ struct SenseAndAvoidSummary {
     /// Per obstacle, in the order given: what its sensor gave (frames and detections of the camera,
     /// or reports) and the range error of the estimate the solves used.
     std::vector<SensingRecord> sensing;
+    /// What the avoidance promises (its protection, guidance::AvoidanceSettings), and so what a
+    /// verdict holds the flight to: under the safety radius no obstacle's surface nearer than
+    /// `promised_separation_m`; under well clear no encounter that lost well clear.
+    guidance::Protection protection = guidance::Protection::safety_radius;
+    double promised_separation_m = 0.0;
+    [[nodiscard]] bool separation_kept() const noexcept
+    {
+        if (protection == guidance::Protection::well_clear)
+            return std::none_of(encounters.begin(), encounters.end(),
+                                [](const EncounterRecord& e) { return e.lost_well_clear; });
+        return !(min_separation_m < promised_separation_m);
+    }
 };
 
 /// The supervisor. `obstacles` in the local frame; `terrain` (optional) occludes the camera.
@@ -262,6 +274,8 @@ public:
         seen_.assign(obstacles_.size(), false);
         sensed_.assign(obstacles_.size(), Sensed{});
         reference_ = s_.reference;
+        sum_.protection = s_.modes.protection;
+        sum_.promised_separation_m = s_.modes.safety_radius_m;
         for (const auto& o : obstacles_) {
             sum_.encounters.push_back({.obstacle_id = o.id});
             sum_.sensing.push_back({.obstacle_id = o.id, .source = source_of(o)});
