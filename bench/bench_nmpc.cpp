@@ -3,6 +3,13 @@
 // 103 m radius turn from 2 m below and 3 m outside it. Floor: median < 50 ms on one core.
 // Each repetition is one solve from the same situation (controller reset), so the spread is the
 // machine's; run with --benchmark_repetitions=50 for the median and p99 (the "p99" statistic).
+// Columns: "Time" is the wall-clock latency of one solve (manual time, ctl.solve() alone): the
+// figure a control loop waits for, and the one the threaded cases exist for. "CPU" is the CPU
+// time of the whole process over the iteration (MeasureProcessCPUTime: the pool's workers, their
+// spin-waits between generations included), so on two threads it is the work spent, not the
+// main thread's share of it. On one thread the two agree unless the machine is loaded (wall
+// counts the time the thread waited for a core); on two threads wall can only drop below CPU
+// when both cores are free.
 // Counters: generations and rollouts (evaluations) per solve, rollouts/s. NmpcSolve_PaperGA_Wind
 // is the same solve with a 5 m/s steady wind in the prediction model and the reference re-timed in
 // it (what every solve in wind does with the estimate; docs/wind_matrix.md: within 10 % of the still-air solve).
@@ -124,13 +131,21 @@ static void NmpcSolve_PaperGA(benchmark::State& st)
 {
     solve_bench(st, paper_ga(), static_cast<std::size_t>(st.range(0)), st.range(1));
 }
+// On one thread the main thread's CPU time is the process's; on two, the workers' is counted too
+// (the name gains "process_time").
 BENCHMARK(NmpcSolve_PaperGA)
     ->Args({1, 0})
-    ->Args({2, 0})
     ->Args({1, 16})
+    ->ArgNames({"threads", "block"})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p99", p99);
+BENCHMARK(NmpcSolve_PaperGA)
+    ->Args({2, 0})
     ->Args({2, 16})
     ->ArgNames({"threads", "block"})
     ->UseManualTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("p99", p99);
 
