@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <span>
 #include <vector>
@@ -156,6 +157,10 @@ TEST_CASE("cost terms: the batch form scores each candidate as stage() does", "[
     CHECK(worst_batch_error(cost.get<CommandEffort>(), data) <= tolerance);
     CHECK(worst_batch_error(cost.get<SlopeEffort>(), data) <= tolerance);
     CHECK(worst_batch_error(cost.get<TerrainClearance>(), data) <= tolerance);
+    // Limits the block's banks (|phi| < 0.9) and pitches (|theta| < 0.4) cross, and the default's.
+    STATIC_REQUIRE(BatchCostTerm<AttitudeLimits>);
+    CHECK(worst_batch_error(AttitudeLimits{0.3, 0.1, 2.0}, data) <= tolerance);
+    CHECK(worst_batch_error(cost.get<AttitudeLimits>(), data) <= tolerance);
     // The window's cached bank at step k, and a point the cache does not hold (computed).
     RandomBlock off = data;
     off.ref.course_rate = -0.3;
@@ -164,6 +169,38 @@ TEST_CASE("cost terms: the batch form scores each candidate as stage() does", "[
     const auto plain = with_term(aerosonde_tracking_cost(Eigen::Vector4d(0.0, 0.05, 0.0, 0.4)), BelowFloor{});
     CHECK(worst_batch_error(plain, data) <= tolerance);
     CHECK(worst_batch_error(BelowFloor{}, data) == 0.0);
+}
+
+TEST_CASE("cost terms: the effort terms' batch form with an infinite weight and held controls",
+          "[control][cost][batch]")
+{
+    // 13 candidates (a chunk of eight and a short one); control 1 held (slope and command on the
+    // nominal: e = 0, where an infinite weight must give 0, not inf * 0 = NaN) in every other one.
+    RandomBlock data(13, 5, 0.0);
+    const Eigen::Vector4d nominal(0.01, -0.03, 0.0, 0.4);
+    for (std::size_t c = 0; c < 13; c += 2) data.slope[c * 4 + 1] = 0.0, data.control[c * 4 + 1] = nominal[1];
+    data.slope[4 * 4 + 2] = -0.0;
+    const SlopeEffort held{Eigen::Vector4d(1.0, std::numeric_limits<double>::infinity(), 2.0, 0.0)};
+    CommandEffort effort;
+    effort.weight = held.weight;
+    effort.nominal = nominal;
+    // The held candidates finite, the others infinite, and the batch form equal to stage().
+    const StageBlock b = data.block();
+    std::vector<double> slope_acc(b.size(), 0.0), effort_acc(b.size(), 0.0);
+    held.add_stage_costs(b, slope_acc);
+    effort.add_stage_costs(b, effort_acc);
+    for (std::size_t c = 0; c < b.size(); ++c) {
+        INFO("candidate " << c);
+        CHECK(std::isfinite(slope_acc[c]) == (c % 2 == 0));
+        CHECK(std::isfinite(effort_acc[c]) == (c % 2 == 0));
+        CHECK(slope_acc[c] == held.stage(b.stage(c)));
+        CHECK(effort_acc[c] == effort.stage(b.stage(c)));
+    }
+    // Finite weights (the unconditional form): still stage()'s value, and the same with a nominal.
+    const SlopeEffort finite{Eigen::Vector4d(1.0, 3.0, 2.0, 0.0)};
+    effort.weight = finite.weight;
+    CHECK(worst_batch_error(finite, data) <= tolerance);
+    CHECK(worst_batch_error(effort, data) <= tolerance);
 }
 
 TEST_CASE("cost terms: a size mismatch in the batch form is an mms::Error naming the term", "[control][cost][batch]")

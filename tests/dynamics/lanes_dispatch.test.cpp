@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -273,4 +274,41 @@ TEST_CASE("lanes dispatch: the ISA names, widths and a bad MMS_ISA value", "[dyn
     // The process default is the widest supported unless MMS_ISA names one.
     const char* env = std::getenv("MMS_ISA");
     if (!env || !*env) CHECK(lanes::active_isa() == lanes::widest_supported());
+}
+
+TEST_CASE("lanes dispatch: the batch input check finds a NaN or an infinity anywhere, on every ISA",
+          "[dynamics][batch][dispatch]")
+{
+    // Every length across the four-vector chunks and the tail (AVX-512: 32 per chunk), one bad
+    // value at every position, against std::isfinite; then the batch calls' error on each ISA.
+    const double bad[] = {std::nan(""), std::numeric_limits<double>::infinity(),
+                          -std::numeric_limits<double>::infinity()};
+    for (lanes::Isa isa : dispatch_supported_isas()) {
+        const DispatchIsaScope scope(isa);
+        INFO("ISA " << lanes::to_string(isa));
+        for (Eigen::Index n = 0; n <= 70; ++n) {
+            Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(n, -1e300, 1e300);
+            if (n > 2) v[1] = -0.0, v[2] = 5e-324; // a signed zero and a subnormal are finite
+            const auto check = [&](const Eigen::VectorXd& x) {
+                return lanes::on_active_isa(
+                    [&](auto t) { return decltype(t)::template kernels<Aerosonde>::all_finite(x); });
+            };
+            CHECK(check(v));
+            for (Eigen::Index p = 0; p < n; ++p)
+                for (const double b : bad) {
+                    Eigen::VectorXd w = v;
+                    w[p] = b;
+                    INFO("n = " << n << ", position " << p << ", value " << b);
+                    CHECK(!check(w));
+                }
+        }
+        const Aerosonde m = make_aerosonde();
+        Aerosonde::StateBatch x(13, 19), xd(13, 19);
+        Aerosonde::ControlBatch u(4, 19);
+        std::mt19937_64 rng(3);
+        dispatch_random_batch(rng, m, x, u);
+        x(7, 17) = std::numeric_limits<double>::infinity();
+        CHECK_THROWS_WITH(m.derivative_batch(x, u, xd), Catch::Contains("state[7] (theta) must be finite"));
+        CHECK_THROWS_WITH(m.rk4_step_batch(x, u, 0.025), Catch::Contains("state[7] (theta) must be finite"));
+    }
 }

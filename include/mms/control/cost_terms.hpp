@@ -514,10 +514,16 @@ struct AttitudeLimits {
         detail::check_weight(max_bank_rad, "AttitudeLimits: max_bank_rad");
         detail::check_weight(max_pitch_rad, "AttitudeLimits: max_pitch_rad");
     }
-    double stage(const Stage& s) const noexcept
+    double stage(const Stage& s) const noexcept { return cost(s.flight); }
+    /// The same per candidate, without a Stage built for each (1.3 % of an NMPC solve).
+    void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
-        return detail::weighted_square(weight, std::max(0.0, std::abs(s.flight.phi) - max_bank_rad)) +
-               detail::weighted_square(weight, std::max(0.0, std::abs(s.flight.theta) - max_pitch_rad));
+        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f); });
+    }
+    double cost(const FlightSample& f) const noexcept
+    {
+        return detail::weighted_square(weight, std::max(0.0, std::abs(f.phi) - max_bank_rad)) +
+               detail::weighted_square(weight, std::max(0.0, std::abs(f.theta) - max_pitch_rad));
     }
 };
 
@@ -532,15 +538,45 @@ double per_control_stage(const Term& t, const char* name, std::span<const double
               values.size(), " controls");
     return t.cost(values);
 }
-/// Its batch form: the size checked once per block, not per candidate; `column(c)` is candidate
-/// c's values.
-template <class Term, class Column>
-void add_per_control(const Term& t, const char* name, const StageBlock& b, std::span<double> acc, Column&& column)
+/// The batch form of a term whose cost() is sum_i weighted_square(weight_i, v_i - nominal_i):
+/// `values` is the block's command or slope (column-major, control_dim rows), `nominal` null for
+/// zeros. The size checked once per block, not per candidate; each candidate's sum in cost()'s
+/// order (v - 0 = v exactly), so the same bits, but eight candidates' sums side by side: one
+/// candidate at a time, each sum is a chain of dependent additions behind a branch on e = 0, and
+/// the two effort terms took 6 % of an NMPC solve. With every weight finite that branch is left
+/// out: w e^2 at e = +-0 is already +0, as weighted_square() gives (only an infinite weight
+/// needs it, inf * 0 being NaN).
+template <bool FiniteWeights>
+void add_weighted_squares(const double* w, const double* values, const double* nominal, std::size_t n,
+                          std::span<double> acc) noexcept
+{
+    constexpr std::size_t chunk = 8;
+    for (std::size_t c0 = 0; c0 < acc.size(); c0 += chunk) {
+        const std::size_t m = std::min(chunk, acc.size() - c0);
+        const double* v = values + c0 * n;
+        double sum[chunk] = {};
+        for (std::size_t i = 0; i < n; ++i) {
+            const double wi = w[i], nom = nominal ? nominal[i] : 0.0;
+            for (std::size_t j = 0; j < m; ++j) {
+                const double e = v[j * n + i] - nom;
+                sum[j] += FiniteWeights ? wi * e * e : weighted_square(wi, e);
+            }
+        }
+        for (std::size_t j = 0; j < m; ++j) acc[c0 + j] += sum[j];
+    }
+}
+template <class Term>
+void add_per_control(const Term& t, const char* name, const StageBlock& b, const double* values, const double* nominal,
+                     std::span<double> acc)
 {
     if (t.weight.size() == 0) return;
     MMS_CHECK(static_cast<std::size_t>(t.weight.size()) == b.control_dim, name, ": ", t.weight.size(), " weights for ",
               b.control_dim, " controls");
-    add_each(b, acc, [&](const FlightSample&, std::size_t c) { return t.cost(column(c)); });
+    const std::span<double> block = acc.first(b.size());
+    if (t.weight.allFinite())
+        add_weighted_squares<true>(t.weight.data(), values, nominal, b.control_dim, block);
+    else
+        add_weighted_squares<false>(t.weight.data(), values, nominal, b.control_dim, block);
 }
 } // namespace detail
 
@@ -571,7 +607,7 @@ struct CommandEffort {
     double stage(const Stage& s) const { return detail::per_control_stage(*this, "CommandEffort", s.control); }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const
     {
-        detail::add_per_control(*this, "CommandEffort", b, acc, [&b](std::size_t c) { return b.control_of(c); });
+        detail::add_per_control(*this, "CommandEffort", b, b.control, nominal.size() ? nominal.data() : nullptr, acc);
     }
     double cost(std::span<const double> control) const noexcept
     {
@@ -594,7 +630,7 @@ struct SlopeEffort {
     double stage(const Stage& s) const { return detail::per_control_stage(*this, "SlopeEffort", s.slope); }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const
     {
-        detail::add_per_control(*this, "SlopeEffort", b, acc, [&b](std::size_t c) { return b.slope_of(c); });
+        detail::add_per_control(*this, "SlopeEffort", b, b.slope, nullptr, acc);
     }
     double cost(std::span<const double> slope) const noexcept
     {

@@ -179,10 +179,13 @@ public:
     {
         MMS_CHECK(x.cols() == u.cols() && x.cols() == xdot.cols(), "FixedWing::derivative_batch: ", x.cols(),
                   " states, ", u.cols(), " controls, ", xdot.cols(), " outputs");
-        if (!all_finite(x) || !all_finite(u)) [[unlikely]]
-            for (Eigen::Index k = 0; k < x.cols(); ++k)
-                check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::derivative_batch");
-        lanes::on_active_isa([&](auto isa) { kernels(isa).derivative_batch(*this, x, u, xdot); });
+        lanes::on_active_isa([&](auto isa) {
+            const auto k = kernels(isa);
+            if (!k.all_finite(x) || !k.all_finite(u)) [[unlikely]]
+                for (Eigen::Index c = 0; c < x.cols(); ++c)
+                    check_inputs(State(x.col(c)), Control(u.col(c)), "FixedWing::derivative_batch");
+            k.derivative_batch(*this, x, u, xdot);
+        });
     }
 
     /// One classic RK4 step of dt over the batch, in place, controls held (Rk4Batch::step calls
@@ -269,24 +272,18 @@ private:
                     AirDataBatch* air_before) const
     {
         MMS_CHECK(x.cols() == u.cols(), "FixedWing::rk4_step_batch: ", x.cols(), " states, ", u.cols(), " controls");
-        if (!all_finite(x) || !all_finite(u)) [[unlikely]]
-            for (Eigen::Index k = 0; k < x.cols(); ++k)
-                check_inputs(State(x.col(k)), Control(u.col(k)), "FixedWing::rk4_step_batch");
-        lanes::on_active_isa([&](auto isa) { kernels(isa).rk4_step_batch(*this, x, x_next, u, dt, air_before); });
+        lanes::on_active_isa([&](auto isa) {
+            const auto k = kernels(isa);
+            if (!k.all_finite(x) || !k.all_finite(u)) [[unlikely]]
+                for (Eigen::Index c = 0; c < x.cols(); ++c)
+                    check_inputs(State(x.col(c)), Control(u.col(c)), "FixedWing::rk4_step_batch");
+            k.rk4_step_batch(*this, x, x_next, u, dt, air_before);
+        });
     }
 
     static constexpr const char* state_names[13] = {"u",     "v",   "w", "p", "q", "r",      "phi",
                                                     "theta", "psi", "x", "y", "z", "omega_p"};
     static constexpr const char* control_names[4] = {"elevator", "aileron", "rudder", "throttle"};
-
-    /// Every entry finite: x * 0 is NaN exactly where x is not finite, and the sum of the
-    /// products is NaN if any is. Eigen's allFinite() tests entry by entry with an early exit, a
-    /// scalar loop that took 7 % of a batch rollout; this sum runs on its packets.
-    template <class Mat>
-    static bool all_finite(const Mat& m) noexcept
-    {
-        return !std::isnan((m.array() * 0.0).sum());
-    }
 
     [[gnu::cold, gnu::noinline]] static void check_inputs(const State& x, const Control& u, const char* where)
     {

@@ -184,6 +184,26 @@ inline void gather(const double* base, const Mask& i, V& out) noexcept
     for (int k = 0; k < width; ++k) out[k] = base[i[k]];
 }
 
+/// Whether all n doubles from `first` on are finite: x * 0 is NaN exactly where x is not finite,
+/// and a sum of them is NaN if one is, here over four lanes of accumulators (FixedWing's input
+/// check before every batch step: Eigen's sum of the 13 x 48 batch kept to 2 lanes outside the
+/// pass, 3 % of an NMPC solve). The same answer as the scalar test for every input.
+inline bool all_finite(const double* first, Eigen::Index n) noexcept
+{
+    V acc[4] = {};
+    Eigen::Index i = 0;
+    for (; i + 4 * width <= n; i += 4 * width)
+        for (int a = 0; a < 4; ++a) {
+            V v;
+            std::memcpy(&v, first + i + a * width, sizeof v);
+            acc[a] += v * 0.0;
+        }
+    double tail = 0.0;
+    for (; i < n; ++i) tail += first[i] * 0.0;
+    const V sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    return !any(sum != sum) && tail == tail;
+}
+
 namespace impl {
 // One round of the in-register transpose: rows i and i + S (bit S of i clear) exchange the
 // elements whose column has bit S set, r[i][p] <-> r[i + S][p - S]. After the rounds S = 1, 2,

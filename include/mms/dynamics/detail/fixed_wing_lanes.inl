@@ -14,6 +14,13 @@ struct Kernels<FixedWing<Prop>> {
     using AirDataBatch = typename Model::AirDataBatch;
     using air_row = typename Model::air_row;
 
+    /// Every entry of a batch finite (its storage is contiguous: a plain Eigen matrix).
+    template <class Mat>
+    static bool all_finite(const Mat& m) noexcept
+    {
+        return lanes::MMS_LANES_ISA::all_finite(m.data(), m.size());
+    }
+
     /// derivative_batch() on inputs already checked.
     static void derivative_batch(const Model& m, const StateBatch& x, const ControlBatch& u, StateBatch& xdot)
     {
