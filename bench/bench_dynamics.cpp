@@ -12,6 +12,10 @@
 // short forms of sincos, atan2 and the engine tables, still air, linear lift, no singular pitch:
 // counted at run time, no block leaves them): 4045 / 8. The unmodified function, both sides of
 // every branch, counts 6485. FMA contraction lowers the instruction count, not the work.
+// The batch step's input check (every entry finite) on the active ISA's lanes, four vectors of
+// accumulators, instead of Eigen's sum outside the pass: BatchRollout/48 per candidate, CPU
+// medians of 5, main and this tree alternated at load 8-9: default build 1.88 -> 1.82 and 1.87 ->
+// 1.81 us, -DMMS_NATIVE_ARCH=ON 1.80 -> 1.76 and 1.80 -> 1.76 us (default within 3 % of native).
 #include <benchmark/benchmark.h>
 
 #include <array>

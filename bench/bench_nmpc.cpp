@@ -18,6 +18,14 @@
 // ms, -DMMS_NATIVE_ARCH=ON 4.29 -> 4.21 and 4.28 -> 4.17 ms, with each state's air data taken from
 // the rollout step's first stage (FixedWing::rk4_step_batch with an air data output) instead of a
 // separate air_data_batch pass; the same generations, rollouts and bits.
+// Then the effort terms' batch form over raw arrays (eight candidates' sums side by side),
+// AttitudeLimits' batch form and the batch input check on the active ISA's lanes: CPU medians of
+// 5, main and this tree alternated, load 7-10 on the 2 cores: default build 4.14 -> 3.96 and 4.18
+// -> 4.03 ms, -DMMS_NATIVE_ARCH=ON 4.20 -> 4.02 and 4.19 -> 4.12 ms; the same generations,
+// rollouts and bits (tracking_task and mission trajectories byte-identical). Two threads, block
+// 0, same sitting: wall 16.6-17.3 ms against 16.8-17.5 on main, process CPU 6.3 ms (the workers'
+// spin-waits between generations included): under that load wall says nothing about the 2.5 ms
+// floor (at load 2.3, main: 9.2 ms wall, 2.8 ms main-thread CPU).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
