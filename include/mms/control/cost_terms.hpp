@@ -541,7 +541,8 @@ double per_control_stage(const Term& t, const char* name, std::span<const double
 /// The batch form of a term whose cost() is sum_i weighted_square(weight_i, v_i - nominal_i):
 /// `values` is the block's command or slope (column-major, control_dim rows), `nominal` null for
 /// zeros. The size checked once per block, not per candidate; each candidate's sum in cost()'s
-/// order (v - 0 = v exactly), so the same bits, but eight candidates' sums side by side: one
+/// order (v - 0 = v exactly), so the same bits (a build that contracts to FMA may contract the
+/// two forms apart, as the batch tests allow), but eight candidates' sums side by side: one
 /// candidate at a time, each sum is a chain of dependent additions behind a branch on e = 0, and
 /// the two effort terms took 6 % of an NMPC solve. With every weight finite that branch is left
 /// out: w e^2 at e = +-0 is already +0, as weighted_square() gives (only an infinite weight
