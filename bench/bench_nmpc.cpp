@@ -3,6 +3,13 @@
 // 103 m radius turn from 2 m below and 3 m outside it. Floor: median < 50 ms on one core.
 // Each repetition is one solve from the same situation (controller reset), so the spread is the
 // machine's; run with --benchmark_repetitions=50 for the median and p99 (the "p99" statistic).
+// Columns: "Time" is the wall-clock latency of one solve (manual time, ctl.solve() alone): the
+// figure a control loop waits for, and the one the threaded cases exist for. "CPU" is the CPU
+// time of the whole process over the iteration (MeasureProcessCPUTime: the pool's workers, their
+// spin-waits between generations included), so on two threads it is the work spent, not the
+// main thread's share of it. On one thread the two agree unless the machine is loaded (wall
+// counts the time the thread waited for a core); on two threads wall can only drop below CPU
+// when both cores are free.
 // Counters: generations and rollouts (evaluations) per solve, rollouts/s. NmpcSolve_PaperGA_Wind
 // is the same solve with a 5 m/s steady wind in the prediction model and the reference re-timed in
 // it (what every solve in wind does with the estimate; docs/wind_matrix.md: within 10 % of the still-air solve).
@@ -11,6 +18,14 @@
 // ms, -DMMS_NATIVE_ARCH=ON 4.29 -> 4.21 and 4.28 -> 4.17 ms, with each state's air data taken from
 // the rollout step's first stage (FixedWing::rk4_step_batch with an air data output) instead of a
 // separate air_data_batch pass; the same generations, rollouts and bits.
+// Then the effort terms' batch form over raw arrays (eight candidates' sums side by side),
+// AttitudeLimits' batch form and the batch input check on the active ISA's lanes: CPU medians of
+// 5, main and this tree alternated, load 7-10 on the 2 cores: default build 4.14 -> 3.96 and 4.18
+// -> 4.03 ms, -DMMS_NATIVE_ARCH=ON 4.20 -> 4.02 and 4.19 -> 4.12 ms; the same generations,
+// rollouts and bits (tracking_task and mission trajectories byte-identical). Two threads, block
+// 0, same sitting: wall 16.6-17.3 ms against 16.8-17.5 on main, process CPU 6.3 ms (the workers'
+// spin-waits between generations included): under that load wall says nothing about the 2.5 ms
+// floor (at load 2.3, main: 9.2 ms wall, 2.8 ms main-thread CPU).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -124,13 +139,21 @@ static void NmpcSolve_PaperGA(benchmark::State& st)
 {
     solve_bench(st, paper_ga(), static_cast<std::size_t>(st.range(0)), st.range(1));
 }
+// On one thread the main thread's CPU time is the process's; on two, the workers' is counted too
+// (the name gains "process_time").
 BENCHMARK(NmpcSolve_PaperGA)
     ->Args({1, 0})
-    ->Args({2, 0})
     ->Args({1, 16})
+    ->ArgNames({"threads", "block"})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p99", p99);
+BENCHMARK(NmpcSolve_PaperGA)
+    ->Args({2, 0})
     ->Args({2, 16})
     ->ArgNames({"threads", "block"})
     ->UseManualTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("p99", p99);
 
