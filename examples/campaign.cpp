@@ -10,6 +10,10 @@
 //     the aircraft's height above the terrain, docs/turbulence.md):
 //     calm (none), light (5 m/s, light), moderate (8 m/s, moderate), strong (12 m/s, light).
 // Each mission flies the whole default mission path unless --leg-s cuts a leg out of it.
+// `--controller l1tecs` flies the same missions with the L1/TECS autopilot (control/l1_tecs.hpp) in
+// the same closed loop; it has no sense & avoid, so it needs `--no-obstacle` (the obstacle is still
+// drawn, so every other draw is the same, but not flown): the NMPC with `--no-obstacle` flies the
+// same flights, which is how the two compare.
 // Mission i's draws come only from Rng::stream(--seed, i): results do not depend on --shard or
 // --threads. Outputs in --out: campaign.csv (one row per mission) and summary.json (success rate,
 // every failure with the one command that replays it). `--replay I` flies mission I alone and
@@ -59,6 +63,8 @@ namespace fs = std::filesystem;
 
 struct Options {
     std::string conditions = "calm";
+    std::string controller = "nmpc"; ///< nmpc | l1tecs (mission::controller_from_string)
+    bool no_obstacle = false;        ///< the drawn obstacle is not flown (l1tecs needs it)
     std::uint64_t seed = 1;
     std::uint64_t missions = 200;
     std::string shard;          ///< "i/n", 1-based; empty: all missions
@@ -270,6 +276,7 @@ Flown fly_draw(const Leg& leg, const Options& o, std::uint64_t i, const Draw& w,
     c.wind_mps = cond.wind_mps;
     c.wind_from_deg = w.wind_from_deg;
     c.turbulence = cond.turbulence;
+    c.controller = mission::controller_from_string(o.controller);
     c.threads = 1; // missions run in parallel, each on one thread (results do not depend on it)
     c.offset = w.offset;
     const auto plant = mismatched_plant(w);
@@ -300,7 +307,9 @@ Flown fly_draw(const Leg& leg, const Options& o, std::uint64_t i, const Draw& w,
 Flown fly_one(const Leg& leg, const Options& o, std::uint64_t i, const Dispersions& d)
 {
     const Draw w = draw(o.seed, i, leg.path, d);
-    return fly_draw(leg, o, i, w, {w.obstacle}, {}, 0.0);
+    std::vector<sensing::Obstacle> obstacles;
+    if (!o.no_obstacle) obstacles.push_back(w.obstacle);
+    return fly_draw(leg, o, i, w, std::move(obstacles), {}, 0.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -312,7 +321,7 @@ const char* csv_header = "mission,seed,conditions,outcome,tracking_rms_m,trackin
                          "min_clearance_m,min_obstacle_distance_m,solve_ms_p50,solve_ms_p99,wall_s,wind_from_deg,"
                          "offset_north_m,offset_east_m,offset_up_m,offset_heading_deg,offset_airspeed_mps,"
                          "mass_scale,obstacle_x_m,obstacle_y_m,obstacle_z_m,obstacle_radius_m,"
-                         "corridor_max_horizontal_m,corridor_max_vertical_m,corridor_exits";
+                         "corridor_max_horizontal_m,corridor_max_vertical_m,corridor_exits,controller,obstacle_flown";
 
 std::string fixed(double v, int decimals)
 {
@@ -322,14 +331,14 @@ std::string fixed(double v, int decimals)
     return b;
 }
 
-std::string csv_line(const Row& r, const std::string& conditions)
+std::string csv_line(const Row& r, const Options& o)
 {
     const auto& w = r.draw;
     std::string outcome = r.outcome;
     std::replace(outcome.begin(), outcome.end(), ',', ';'); // one CSV field, no quoting needed
     std::replace(outcome.begin(), outcome.end(), '\n', ' ');
     std::ostringstream s;
-    s << r.mission << ',' << r.seed << ',' << conditions << ',' << outcome << ',' << fixed(r.rms_m, 3) << ','
+    s << r.mission << ',' << r.seed << ',' << o.conditions << ',' << outcome << ',' << fixed(r.rms_m, 3) << ','
       << fixed(r.p95_m, 3) << ',' << fixed(r.max_m, 3) << ',' << fixed(r.min_clearance_m, 3) << ','
       << fixed(r.min_obstacle_m, 3) << ',' << fixed(r.solve_p50_ms, 3) << ',' << fixed(r.solve_p99_ms, 3) << ','
       << fixed(r.wall_s, 3) << ',' << fixed(w.wind_from_deg, 3) << ',' << fixed(w.offset.position_m.x(), 3) << ','
@@ -338,7 +347,7 @@ std::string csv_line(const Row& r, const std::string& conditions)
       << fixed(w.mass_scale, 4) << ',' << fixed(w.obstacle.position_m.x(), 3) << ','
       << fixed(w.obstacle.position_m.y(), 3) << ',' << fixed(w.obstacle.position_m.z(), 3) << ','
       << fixed(w.obstacle.radius_m, 3) << ',' << fixed(r.corridor_h_m, 3) << ',' << fixed(r.corridor_v_m, 3) << ','
-      << r.corridor_exits;
+      << r.corridor_exits << ',' << o.controller << ',' << (o.no_obstacle ? 0 : 1);
     return s.str();
 }
 
@@ -348,7 +357,8 @@ std::string replay_command(const Options& o, std::uint64_t i)
     std::ostringstream s;
     s << "campaign --conditions " << o.conditions << " --seed " << o.seed << " --leg-start-s "
       << fixed(o.leg_start_s, 1) << " --leg-s " << fixed(o.leg_s, 1) << " --solve-hz " << fixed(o.solve_hz, 1)
-      << " --replay " << i << " --out out/campaign-replay/" << o.conditions << "-" << i;
+      << " --controller " << o.controller << (o.no_obstacle ? " --no-obstacle" : "") << " --replay " << i
+      << " --out out/campaign-replay/" << o.conditions << "-" << i;
     return s.str();
 }
 
@@ -395,6 +405,8 @@ io::Json summary_from_lines(const std::vector<std::string>& lines, const Options
     const std::size_t n = lines.size();
     return {{"program", "campaign"},
             {"conditions", o.conditions},
+            {"controller", o.controller},
+            {"obstacle", !o.no_obstacle},
             {"campaign_seed", o.seed},
             {"missions", o.missions},
             {"shard", shard.empty() ? io::Json(nullptr) : io::Json(shard)},
@@ -435,7 +447,7 @@ void write_shard_outputs(const fs::path& dir, const std::string& csv_name, const
 void write_campaign(const fs::path& dir, const std::vector<Row>& rows, const Options& o)
 {
     std::vector<std::string> lines;
-    for (const auto& r : rows) lines.push_back(csv_line(r, o.conditions));
+    for (const auto& r : rows) lines.push_back(csv_line(r, o));
     write_shard_outputs(dir, "campaign.csv", csv_header, lines, summary_from_lines(lines, o, o.shard));
 }
 
@@ -465,10 +477,11 @@ int run_campaign(const Options& o)
     write_campaign(o.out, rows, o);
     const auto ok = std::count_if(rows.begin(), rows.end(), [](const Row& r) { return r.outcome == "ok"; });
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("campaign: %s: %lld/%zu missions succeeded (missions %" PRIu64 "-%" PRIu64 " of %" PRIu64
+    std::printf("campaign: %s, %s%s: %lld/%zu missions succeeded (missions %" PRIu64 "-%" PRIu64 " of %" PRIu64
                 ", leg %.0f s, plan %.1f s, wall %.1f s on %zu threads); wrote %s\n",
-                o.conditions.c_str(), static_cast<long long>(ok), rows.size(), begin, end == 0 ? 0 : end - 1,
-                o.missions, leg.path.duration(), leg.plan_wall_s, wall, pool.size(), o.out.c_str());
+                o.conditions.c_str(), o.controller.c_str(), o.no_obstacle ? ", no obstacle" : "",
+                static_cast<long long>(ok), rows.size(), begin, end == 0 ? 0 : end - 1, o.missions, leg.path.duration(),
+                leg.plan_wall_s, wall, pool.size(), o.out.c_str());
     return examples::exit_ok;
 }
 
@@ -496,10 +509,10 @@ int run_replay(const Options& o)
     const fs::path& dir = out.dir();
     Options one = o;
     one.missions = 1;
-    io::Json j = summary_from_lines({csv_line(f.row, o.conditions)}, one, "");
+    io::Json j = summary_from_lines({csv_line(f.row, o)}, one, "");
     j["program"] = "campaign --replay";
     j["status"] = f.row.outcome;
-    j["row"] = csv_line(f.row, o.conditions);
+    j["row"] = csv_line(f.row, o);
     j["flight"] = mission::to_json(f.flight.log.summary);
     j["avoidance"] = {{"min_separation_m", io::number(f.flight.sa.min_separation_m)},
                       {"collided", f.flight.sa.collided},
@@ -512,7 +525,7 @@ int run_replay(const Options& o)
                 "obstacle passed at %.0f m; wrote %s\n",
                 *o.replay, o.conditions.c_str(), f.row.outcome.c_str(), f.row.rms_m, f.row.max_m, f.row.min_clearance_m,
                 f.row.min_obstacle_m, dir.string().c_str());
-    std::printf("%s\n%s\n", csv_header, csv_line(f.row, o.conditions).c_str());
+    std::printf("%s\n%s\n", csv_header, csv_line(f.row, o).c_str());
     return examples::exit_ok;
 }
 
@@ -888,6 +901,12 @@ int run_encounter_replay(const Options& o)
 int run(Options o)
 {
     conditions_of(o.conditions);
+    // The autopilot has no cost for sense & avoid to steer: refused, not flown through the obstacle.
+    MMS_CHECK(mission::controller_from_string(o.controller) == mission::ControllerKind::nmpc ||
+                  (o.no_obstacle && !o.encounters),
+              "--controller l1tecs has no sense & avoid: it flies only with --no-obstacle, and not --encounters");
+    MMS_CHECK(!(o.no_obstacle && o.encounters), "--no-obstacle and --encounters do not combine (the intruders are the "
+                                                "encounter campaign's obstacles)");
     MMS_CHECK(o.missions >= 1 && o.missions <= 100000000, "--missions must be in [1, 1e8], got ", o.missions);
     MMS_CHECK(o.threads <= 1024, "--threads must be at most 1024, got ", o.threads);
     MMS_CHECK(std::isfinite(o.leg_start_s) && o.leg_start_s >= 0.0, "--leg-start-s must be >= 0, got ", o.leg_start_s);
@@ -933,6 +952,12 @@ int main(int argc, char** argv)
                    "strong (12 m/s, light)")
         ->check(CLI::IsMember({"calm", "light", "moderate", "strong"}))
         ->capture_default_str();
+    app.add_option("--controller", o.controller,
+                   "nmpc (the paper's) | l1tecs (L1 guidance + TECS + PID loops at 40 Hz; no sense & avoid: needs "
+                   "--no-obstacle)")
+        ->capture_default_str();
+    app.add_flag("--no-obstacle", o.no_obstacle,
+                 "the drawn obstacle is not flown (every other draw the same): both controllers' same flights");
     app.add_option("--seed", o.seed, "campaign seed: mission i draws from stream (seed, i)")
         ->check(uint_check)
         ->capture_default_str();

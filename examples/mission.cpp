@@ -8,6 +8,8 @@
 //   path.csv, path_dense.csv, terrain.csv, obstacles.csv, summary.json (status, figures, every
 //   parameter, the seed), path.plan (QGroundControl), path.waypoints (QGC WPL 110), path.geojson.
 // Options: flags (--help) or a JSON config (--config FILE, same keys as the flags; flags win).
+// --controller l1tecs flies the plan with the L1/TECS autopilot instead of the NMPC (the same loop,
+// start and wind estimate); it has no sense & avoid, so only with --no-obstacle (no default obstacle).
 // Exit codes: 0 mission completed, 1 mission failed (e.g. no path), 2 bad input (one line on
 // stderr, and no output left that looks like a result: files are written to a temporary folder
 // inside --out and moved in place at the end).
@@ -281,6 +283,7 @@ io::Json replanning_json(const mission::ReplanSummary& r, const mission::ReplanS
 mission::FlightConditions flight_conditions(const io::MissionOptions& o)
 {
     mission::FlightConditions c;
+    c.controller = mission::controller_from_string(o.controller);
     c.optimizer = o.optimizer;
     c.seed = o.seed;
     c.wind_mps = o.wind_mps;
@@ -346,8 +349,10 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
             {"start_m", io::to_json(sc.start)},
             {"goal_m", io::to_json(sc.goal)},
             {"start_heading_rad", sc.start_heading},
+            {"controller", o.controller},
             {"optimizer", o.optimizer},
             {"seed", o.seed},
+            {"no_obstacle", o.no_obstacle},
             {"obstacle", o.obstacles},
             {"intruder", o.intruders},
             {"obstacles", obstacles},
@@ -586,9 +591,11 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     fs.replan.max_replans = static_cast<int>(o.max_replans);
     fs.replan.max_attempts = 2 * fs.replan.max_replans;
     if (planned) fs.replan_model = r.model;
-    if (planned && sc.obstacles.empty()) sc.obstacles.push_back(mission::default_obstacle(r.path, fs));
+    if (planned && sc.obstacles.empty() && !o.no_obstacle)
+        sc.obstacles.push_back(mission::default_obstacle(r.path, fs));
     io::Json j;
     j["program"] = "mission";
+    j["controller"] = o.controller;
     j["terrain"] = {{"source", sc.source},
                     {"planning_grid", sc.grid_note},
                     {"source_surface", sc.surface_note},
@@ -634,9 +641,13 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     j["parameters"] = parameters_json(o, ps, sc, r.model);
     j["parameters"]["flight"] = {
         {"aircraft", "AeroSim Aerosonde (6-DOF, piston engine)"},
+        {"controller", o.controller},
         {"nmpc", "paper section 5: T_p = T_c = 1 s, 40 Hz integration (the paper solves at 1 Hz)"},
+        {"l1tecs", "L1 guidance + TECS + PID loops at every 40 Hz step, control::L1TecsSettings defaults "
+                   "(docs/l1_tecs.md); no sense & avoid"},
         {"max_generations", fs.max_generations},
         {"solve_hz", fs.solve_hz},
+        {"controller_hz", o.controller == "l1tecs" ? fs.l1tecs.integration_hz : fs.solve_hz},
         {"trajectory_every_n_steps", fs.log_every},
         {"time_margin_s", fs.time_margin_s},
         {"default_obstacle_radius_m", fs.default_obstacle_radius_m},
@@ -664,6 +675,11 @@ int main(int argc, char** argv)
         "DEM file (.hgt or a geographic GeoTIFF: lat/lon; .asc or a projected GeoTIFF: metric); default: the embedded synthetic valley");
     app.add_option("--start", o.start, "start: lat,lon,alt_m on a geographic DEM, x,y,z metres otherwise");
     app.add_option("--goal", o.goal, "goal: lat,lon,alt_m on a geographic DEM, x,y,z metres otherwise");
+    app.add_option("--controller", o.controller,
+                   "nmpc (the paper's) | l1tecs (L1 guidance + TECS + PID loops at 40 Hz, the conventional "
+                   "autopilot; no sense & avoid: needs --no-obstacle)")
+        ->check(CLI::IsMember({"nmpc", "l1tecs"}))
+        ->capture_default_str();
     app.add_option("--optimizer", o.optimizer, "NMPC horizon search: ga | pcx | rs | cem")
         ->check(CLI::IsMember({"ga", "pcx", "rs", "cem"}))
         ->capture_default_str();
@@ -678,6 +694,8 @@ int main(int argc, char** argv)
     app.add_option("--obstacle", o.obstacles,
                    "static obstacle lat,lon,alt_m,radius_m (x,y,z,r on metric terrain); repeatable")
         ->allow_extra_args(false);
+    app.add_flag("--no-obstacle", o.no_obstacle,
+                 "no default obstacle on the path (the same flight for both controllers)");
     app.add_option("--intruder", o.intruders,
                    "moving obstacle lat,lon,alt_m,radius_m,vn_mps,ve_mps,vu_mps (x,y,z,... metric), then "
                    "',cooperative' for traffic that broadcasts its state (ADS-B-like); repeatable")

@@ -240,8 +240,8 @@ mission::ClosedLoopSettings loop_settings(const Options& o, const Planned& p)
     c.duration_s = o.duration_s;
     c.threads = o.threads;
     c.wind_source = mission::wind_source_from_string(o.wind_source);
-    const double solve_hz = o.controller == "l1tecs" ? 40.0 : o.solve_hz; // the autopilot runs every 40 Hz step
-    mission::ClosedLoopSettings cs = mission::flight_loop_settings(c, p.path, solve_hz, 0.0);
+    c.controller = mission::controller_from_string(o.controller); // l1tecs: every 40 Hz step
+    mission::ClosedLoopSettings cs = mission::flight_loop_settings(c, p.path, o.solve_hz, 0.0);
     cs.terrain = &p.valley.grid;
     cs.min_clearance_m = o.min_clearance_m;
     cs.log_every = o.log_every;
@@ -356,7 +356,7 @@ int run(const Options& o)
         log = loop.run(dynamics::quaternion_state(st.x0), trim.control);
         wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
-    if (o.controller == "l1tecs") {
+    if (mission::controller_from_string(o.controller) == mission::ControllerKind::l1tecs) {
         control::L1Tecs ctl(model, l1tecs_settings(o));
         fly(ctl, mission::NoSupervisor{});
     } else {

@@ -6,8 +6,8 @@ summary.json (encounter_summary, campaign.cpp's encounter_summary_from_lines lin
 
 usage: scripts/campaign_merge.py --out DIR SHARD_DIR [SHARD_DIR ...]
 
-Every shard must come from the same campaign (conditions, seed, mission count, leg, solve rate), the shards
-must be disjoint and together cover missions 0..N-1. An incomplete set (a shard that failed, was
+Every shard must come from the same campaign (conditions, controller, obstacle, seed, mission count, leg,
+solve rate), the shards must be disjoint and together cover missions 0..N-1. An incomplete set (a shard that failed, was
 cancelled or has not finished: its folder absent, or without campaign.csv and summary.json) is
 refused, the message naming the missing shard indices (from the "shard": "i/n" of the shards
 present) in the form sbatch --array takes, so a rerun of only those completes the campaign
@@ -23,7 +23,8 @@ import math
 import os
 import sys
 
-SAME = ("program", "conditions", "campaign_seed", "missions", "leg", "solve_hz", "success_definition", "terrain")
+SAME = ("program", "conditions", "controller", "obstacle", "campaign_seed", "missions", "leg", "solve_hz",
+        "success_definition", "terrain")
 ENCOUNTER_SAME = ("program", "conditions", "campaign_seed", "missions", "leg", "solve_hz", "max_intruders", "tail_s",
                   "protection", "well_clear_m", "definitions", "draws", "cpa_offset_max_m", "range_source",
                   "cooperative_fraction")
@@ -111,10 +112,10 @@ def fixed1(v):
 def replay_command(s, mission):
     leg = s["leg"]
     c = s["conditions"]
-    return ("campaign --conditions %s --seed %d --leg-start-s %s --leg-s %s --solve-hz %s --replay %d "
-            "--out out/campaign-replay/%s-%d" % (c, s["campaign_seed"], fixed1(leg["start_s"]),
-                                                  fixed1(leg["duration_s"]), fixed1(s["solve_hz"]), mission,
-                                                  c, mission))
+    return ("campaign --conditions %s --seed %d --leg-start-s %s --leg-s %s --solve-hz %s --controller %s%s "
+            "--replay %d --out out/campaign-replay/%s-%d"
+            % (c, s["campaign_seed"], fixed1(leg["start_s"]), fixed1(leg["duration_s"]), fixed1(s["solve_hz"]),
+               s["controller"], "" if s["obstacle"] else " --no-obstacle", mission, c, mission))
 
 
 def nearest_rank(sorted_values, p):

@@ -36,12 +36,17 @@ namespace mms::io {
 struct MissionOptions {
     std::string dem;              ///< DEM file (.hgt / .asc); empty: the embedded synthetic valley
     std::string start, goal;      ///< "lat,lon,alt_m" on a geographic tile, "x,y,z" metres otherwise
+    /// The closed loop's controller: nmpc (the paper's) | l1tecs (the L1/TECS autopilot: no sense
+    /// & avoid, so only with no_obstacle and no obstacle, intruder or no-fly volume)
+    std::string controller = "nmpc";
     std::string optimizer = "ga"; ///< NMPC horizon search: ga | pcx | rs | cem
     std::uint64_t seed = 1;
     std::vector<std::string> obstacles; ///< "lat,lon,alt_m,radius_m" (x,y,z,r on metric terrain)
     /// obstacle + velocity: "...,radius_m,vn_mps,ve_mps,vu_mps", then ",cooperative" for traffic that
     /// broadcasts its state (ADS-B-like reports instead of the camera's track)
     std::vector<std::string> intruders;
+    /// No default obstacle on the path (a flag, not a config key: "obstacle" lists the file's own)
+    bool no_obstacle = false;
     /// Where a non-cooperative obstacle's range and velocity come from: tracked (the camera's
     /// bearings-only tracker) | oracle (the simulator's truth, studies only; every obstacle then).
     std::string range_source = "oracle";
@@ -97,6 +102,7 @@ inline const std::vector<MissionConfigKey>& mission_config_keys()
         {"dem", ConfigType::text, &O::dem},
         {"start", ConfigType::position, &O::start},
         {"goal", ConfigType::position, &O::goal},
+        {"controller", ConfigType::text, &O::controller},
         {"optimizer", ConfigType::text, &O::optimizer},
         {"seed", ConfigType::count, &O::seed},
         {"obstacle", ConfigType::position_list, &O::obstacles},
@@ -297,6 +303,14 @@ inline void validate_mission_options(const MissionOptions& o)
     auto one_of = [](const std::string& v, std::initializer_list<const char*> set) {
         return std::any_of(set.begin(), set.end(), [&](const char* s) { return v == s; });
     };
+    MMS_CHECK(one_of(o.controller, {"nmpc", "l1tecs"}), "controller must be nmpc or l1tecs, got '", o.controller, "'");
+    MMS_CHECK(!o.no_obstacle || (o.obstacles.empty() && o.intruders.empty()),
+              "no-obstacle contradicts the obstacle(s) and intruder(s) given");
+    // The autopilot has no cost for sense & avoid to steer and no re-planning: refused, not flown
+    // through the obstacle.
+    MMS_CHECK(o.controller != "l1tecs" || (o.no_obstacle && o.no_fly.empty()),
+              "controller l1tecs has no sense & avoid and no re-planning: fly it with --no-obstacle and without "
+              "obstacle, intruder or no-fly volumes (or fly them with the NMPC)");
     MMS_CHECK(one_of(o.optimizer, {"ga", "pcx", "rs", "cem"}), "optimizer must be ga, pcx, rs or cem, got '",
               o.optimizer, "'");
     (void)dynamics::turbulence_from_name(o.turbulence); // the flying programs' one table

@@ -5,6 +5,7 @@
 // airspeed and climb angle, headed into the wind (crabbed) so that its ground track starts along
 // the path's course, with the body velocity over the ground (the plant's state) that flight in
 // that air mass gives, so the aircraft starts flying in the wind, not with a wind step at t = 0.
+// And the controller by name (`--controller`): the NMPC or the L1/TECS autopilot.
 #pragma once
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
@@ -73,6 +75,22 @@ inline Eigen::Index optimizer_population(const std::string& name)
     if (name == "cem") return optim::CrossEntropySettings{}.samples;
     MMS_CHECK(name == "ga", "optimizer must be ga, pcx, rs or cem, got '", name, "'");
     return optim::SbxPolynomial::default_population;
+}
+
+/// The closed loop's controller: the one meaning of `--controller` in every program.
+enum class ControllerKind : int {
+    nmpc = 0,   ///< the paper's NMPC (control/nmpc.hpp), solved at the flight's solve rate
+    l1tecs = 1, ///< the conventional L1 + TECS + PID autopilot (control/l1_tecs.hpp), every 40 Hz step
+};
+
+inline std::string_view to_string(ControllerKind k) noexcept { return k == ControllerKind::l1tecs ? "l1tecs" : "nmpc"; }
+
+/// The controller by name (nmpc | l1tecs); mms::Error on any other.
+inline ControllerKind controller_from_string(std::string_view name)
+{
+    if (name == "l1tecs") return ControllerKind::l1tecs;
+    MMS_CHECK(name == "nmpc", "controller must be nmpc or l1tecs, got '", std::string(name), "'");
+    return ControllerKind::nmpc;
 }
 
 /// Steady wind of `speed` blowing FROM `from_deg` (deg from north), i.e. the air moving towards

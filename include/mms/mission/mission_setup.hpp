@@ -5,9 +5,10 @@
 // 1 Hz solves and 40 Hz integration, with sense & avoid, section 6, and re-planning in flight when
 // the path is blocked, mission/replanning.hpp), and the verdict.
 //
-// The flight takes its conditions as data (wind, Dryden turbulence, seed, initial-state offsets)
-// and optionally a plant distinct from the controller's model (model mismatch): the campaign
-// draws them, the mission program reads them from its flags, and both fly through fly() below.
+// The flight takes its conditions as data (wind, Dryden turbulence, seed, initial-state offsets,
+// the controller: the NMPC or the L1/TECS autopilot) and optionally a plant distinct from the
+// controller's model (model mismatch): the campaign draws them, the mission program reads them
+// from its flags, and both fly through fly() below.
 #pragma once
 
 #include <algorithm>
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "mms/control.hpp"
+#include "mms/control/l1_tecs.hpp"
 #include "mms/core/random.hpp"
 #include "mms/core/thread_pool.hpp"
 #include "mms/dynamics.hpp"
@@ -244,10 +246,14 @@ struct FlightSettings {
     /// The first plan's model (PlanOutcome::model): set, the flight re-plans when its path is
     /// blocked, with the first plan's planner and verifier; unset (e.g. a campaign leg), never.
     std::optional<planning::KinematicModelSettings> replan_model;
+    control::L1TecsSettings l1tecs{}; ///< the autopilot's gains, when the flight's controller is l1tecs
 };
 
 /// What varies from one flight to the next.
 struct FlightConditions {
+    /// nmpc, or l1tecs: the autopilot, which has no cost for sense & avoid to steer (fly() refuses
+    /// it with obstacles or no-fly volumes).
+    ControllerKind controller = ControllerKind::nmpc;
     std::string optimizer = "ga"; ///< NMPC horizon search: ga | pcx | rs | cem
     std::uint64_t seed = 1; ///< optimizer stream 1, turbulence stream 2, sensors stream 4
     double wind_mps = 0.0, wind_from_deg = 0.0; ///< steady wind, blowing FROM the direction
@@ -261,7 +267,8 @@ struct FlightConditions {
 
 /// What the flags every flying program shares mean for its closed loop (the optimizer's are in
 /// make_optimizer): the time limit (duration_s, or 0: default_time_limit_s in the wind plus the
-/// program's margin), the solve rate, the steady wind and the turbulence by name on the plant,
+/// program's margin), the controller's rate (the NMPC's `solve_hz`; the L1/TECS autopilot runs
+/// every integration step), the steady wind and the turbulence by name on the plant,
 /// the turbulence seed (stream 2 of the flight's seed) and the controller's wind source. The one
 /// place those flags become settings: fly() and the tracking task both start from it, so a flag
 /// cannot drift to another meaning in one program.
@@ -270,7 +277,7 @@ inline ClosedLoopSettings flight_loop_settings(const FlightConditions& c, const 
 {
     ClosedLoopSettings cs;
     cs.duration_s = c.duration_s > 0.0 ? c.duration_s : default_time_limit_s(path, c.wind_mps, time_margin_s);
-    cs.solve_hz = solve_hz;
+    cs.solve_hz = c.controller == ControllerKind::l1tecs ? control::L1TecsSettings{}.integration_hz : solve_hz;
     cs.wind = steady_wind(c.wind_mps, c.wind_from_deg);
     cs.turbulence = dynamics::turbulence_from_name(c.turbulence);
     cs.seed = Rng::stream(c.seed, 2)();
@@ -321,6 +328,24 @@ struct ProgressSupervisor {
     }
 };
 
+/// The supervisor of a flight without sense & avoid (the L1/TECS autopilot: no cost for the
+/// feature term to steer): tracking throughout, no extra columns, no extra stop.
+struct TrackingOnly {
+    template <class Ctx>
+    void before_solve(Ctx&) noexcept
+    {}
+    guidance::AvoidanceMode mode() const noexcept { return guidance::AvoidanceMode::tracking; }
+    std::vector<std::string> columns() const { return {}; }
+    template <class View>
+    void log(const View&, std::span<double>) noexcept
+    {}
+    template <class View>
+    std::optional<std::string> stop(const View&) noexcept
+    {
+        return std::nullopt;
+    }
+};
+
 struct FlightOutcome {
     FlightLog log;
     SenseAndAvoidSummary sa;
@@ -329,8 +354,11 @@ struct FlightOutcome {
     double trim_throttle = 0.0;
 };
 
-/// Flies `path` over the scenario with the NMPC (tracking cost with the terrain and feature
-/// terms) and sense & avoid. `plant`: the aircraft flown, when it is not the controller's model
+/// Flies `path` over the scenario with the flight's controller: the NMPC (tracking cost with the
+/// terrain and feature terms) with sense & avoid and re-planning, or the L1/TECS autopilot
+/// (fs.l1tecs) tracking the path alone: it has no cost for sense & avoid to steer, so a scenario
+/// with obstacles or announced no-fly volumes is an mms::Error for it, not a flight that silently
+/// ignores them. `plant`: the aircraft flown, when it is not the controller's model
 /// (model-mismatch studies), integrated with a quaternion attitude; wind and turbulence act on
 /// the plant only, the controller gets the wind estimated from its air data.
 inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const FlightConditions& c,
@@ -346,7 +374,31 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     cs.corridor = fs.corridor;
     const StartOnPath start = start_on_path(model, path, cs.wind.steady_ned, c.offset);
     const auto& trim = start.trim;
-    const auto& x0 = start.x0;
+    FlightOutcome out;
+    out.trim_throttle = trim.control[dynamics::idx::throttle];
+    // The one loop of either controller. The plant integrates its attitude as a unit quaternion
+    // (no stop at theta = +-90 deg); the controllers measure the paper's Euler state
+    // (dynamics::EulerObservation). Returns the supervisor as it ended.
+    auto run = [&](auto& ctl, auto sup) {
+        sup.show = c.progress;
+        ClosedLoop loop(dynamics::QuaternionAerosonde(plant ? *plant : model), ctl, path, cs, std::move(sup),
+                        dynamics::EulerObservation{});
+        const auto t0 = std::chrono::steady_clock::now();
+        out.log = loop.run(dynamics::quaternion_state(start.x0), trim.control);
+        out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        loop.supervisor().finish();
+        return std::move(loop.supervisor().inner);
+    };
+    if (c.controller == ControllerKind::l1tecs) {
+        MMS_CHECK(sc.obstacles.empty(), "fly: the L1/TECS autopilot has no sense & avoid (its guidance has no cost ",
+                  "for the feature term to steer), and the scenario has ", sc.obstacles.size(),
+                  " obstacle(s): fly it without obstacles, or with the NMPC");
+        MMS_CHECK(fs.replan.no_fly.empty(), "fly: the L1/TECS autopilot does not re-plan round no-fly volumes, and ",
+                  fs.replan.no_fly.size(), " are announced: fly them with the NMPC");
+        control::L1Tecs ctl(model, fs.l1tecs);
+        run(ctl, ProgressSupervisor<TrackingOnly>{});
+        return out;
+    }
 
     // The mission trims once, level, at the start and flies hundreds of seconds at other
     // altitudes, in turns and around obstacles: re-centre the pitch reference on the measured
@@ -364,7 +416,6 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     ThreadPool pool(c.threads);
     control::Nmpc ctl(model, make_optimizer(c.optimizer, c.seed), cost,
                       control::paper_nmpc_settings(fs.max_generations), &pool);
-    using Sup = ProgressSupervisor<ReplanningSenseAndAvoid>;
     SenseAndAvoidSettings sas = fs.sense_and_avoid;
     sas.sensing_seed = Rng::stream(c.seed, 4)(); // the camera's and the reports' noise: the seed's stream 4
     std::optional<ReplanProblem> replan;
@@ -381,21 +432,11 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
                                c.wind_mps,
                                fs.time_margin_s};
     }
-    Sup sup{
-        ReplanningSenseAndAvoid(SenseAndAvoid(sc.obstacles, std::move(sas), &sc.grid), fs.replan, std::move(replan))};
-    sup.show = c.progress;
-    // The plant integrates its attitude as a unit quaternion (no stop at theta = +-90 deg); the
-    // NMPC measures and predicts the paper's Euler state (dynamics::EulerObservation).
-    ClosedLoop loop(dynamics::QuaternionAerosonde(plant ? *plant : model), ctl, path, cs, std::move(sup),
-                    dynamics::EulerObservation{});
-    FlightOutcome out;
-    const auto t0 = std::chrono::steady_clock::now();
-    out.log = loop.run(dynamics::quaternion_state(x0), trim.control);
-    out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    loop.supervisor().finish();
-    out.sa = loop.supervisor().inner.sense_and_avoid().summary();
-    out.replan = loop.supervisor().inner.summary();
-    out.trim_throttle = trim.control[dynamics::idx::throttle];
+    const ReplanningSenseAndAvoid sup =
+        run(ctl, ProgressSupervisor<ReplanningSenseAndAvoid>{ReplanningSenseAndAvoid(
+                     SenseAndAvoid(sc.obstacles, std::move(sas), &sc.grid), fs.replan, std::move(replan))});
+    out.sa = sup.sense_and_avoid().summary();
+    out.replan = sup.summary();
     return out;
 }
 
