@@ -118,6 +118,12 @@ def replay_command(s, mission):
                s["controller"], "" if s["obstacle"] else " --no-obstacle", mission, c, mission))
 
 
+def json_number(text):
+    """A CSV figure as nlohmann-json writes the double: inf or nan (no obstacle flown) as null."""
+    v = float(text)
+    return v if math.isfinite(v) else None
+
+
 def nearest_rank(sorted_values, p):
     if not sorted_values:
         return None
@@ -144,7 +150,7 @@ def summary_from_lines(lines, s):
         if math.isfinite(mx) and mx > worst_max:
             worst_max = mx
             worst = {"mission": mission, "outcome": outcome, "tracking_max_m": mx,
-                     "min_clearance_m": float(f[7]), "min_obstacle_distance_m": float(f[8]),
+                     "min_clearance_m": json_number(f[7]), "min_obstacle_distance_m": json_number(f[8]),
                      "replay": replay_command(s, mission)}
     rms.sort()
     n = len(lines)

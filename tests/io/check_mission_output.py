@@ -1,10 +1,12 @@
 #!/usr/bin/python3
-"""tests/io/check_mission_output.py OUT_DIR [--status S] [--flown] [--geographic] — checks a run's output.
+"""tests/io/check_mission_output.py OUT_DIR [--status S] [--flown] [--geographic] [--solve-hz HZ]
+[--controller nmpc|l1tecs] — checks a run's output.
 
 Every file is there; summary.json has status S (default "ok") and the figures; the exports parse back (the
 QGC plan fields QGC reads, 12 tab-separated fields per WPL line, a GeoJSON FeatureCollection whose
 path matches path.csv's ends); with --flown trajectory.csv has every column of the schema and no
-NaN, events.csv has its header and a stop event. No leftover temporary folder. Exit 0 or 1.
+NaN, events.csv has its header and a stop event, and the controller asked flew at its rate (the
+NMPC at HZ, default 2; L1/TECS every 40 Hz step). No leftover temporary folder. Exit 0 or 1.
 """
 import csv
 import json
@@ -130,9 +132,18 @@ def main():
         if s["parameters"]["solve_hz"] != hz or s["parameters"]["flight"]["solve_hz"] != hz:
             fail("summary.json solve_hz %s / %s, expected %s"
                  % (s["parameters"]["solve_hz"], s["parameters"]["flight"]["solve_hz"], hz))
+        # The controller asked (--controller, default nmpc) is the one recorded and flown: the NMPC
+        # at the solve rate, the L1/TECS autopilot every 40 Hz integration step.
+        ctl = sys.argv[sys.argv.index("--controller") + 1] if "--controller" in sys.argv else "nmpc"
+        if s["controller"] != ctl or s["parameters"]["flight"]["controller"] != ctl:
+            fail("summary.json controller %s / %s, expected %s"
+                 % (s["controller"], s["parameters"]["flight"]["controller"], ctl))
+        rate = 40.0 if ctl == "l1tecs" else hz
+        if s["parameters"]["flight"]["controller_hz"] != rate:
+            fail("summary.json controller_hz %s, expected %s" % (s["parameters"]["flight"]["controller_hz"], rate))
         solves = s["flight"]["solves"]
-        if abs(solves - s["flight"]["flown_s"] * hz) > 1.0:
-            fail("%d solves in %.2f s flown, expected %.0f at %s Hz" % (solves, s["flight"]["flown_s"], s["flight"]["flown_s"] * hz, hz))
+        if abs(solves - s["flight"]["flown_s"] * rate) > 1.0:
+            fail("%d solves in %.2f s flown, expected %.0f at %s Hz" % (solves, s["flight"]["flown_s"], s["flight"]["flown_s"] * rate, rate))
     print("ok: %s (%d export waypoints%s)" % (d, len(m["items"]), ", flown" if flown else ""))
     return 0
 

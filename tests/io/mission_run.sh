@@ -30,4 +30,7 @@ flown=()
 # The solve rate asked, if any, is checked against the one recorded and flown.
 rate=()
 for ((i = 1; i <= $#; ++i)); do [ "${!i}" = --solve-hz ] && { j=$((i + 1)); rate=(--solve-hz "${!j}"); }; done
-exec /usr/bin/python3 "$here/check_mission_output.py" "$out" --status "$want_status" "${geo[@]}" "${flown[@]}" "${rate[@]}"
+# The controller asked, if any, likewise.
+ctl=()
+for ((i = 1; i <= $#; ++i)); do [ "${!i}" = --controller ] && { j=$((i + 1)); ctl=(--controller "${!j}"); }; done
+exec /usr/bin/python3 "$here/check_mission_output.py" "$out" --status "$want_status" "${geo[@]}" "${flown[@]}" "${rate[@]}" "${ctl[@]}"

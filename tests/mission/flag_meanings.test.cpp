@@ -2,13 +2,15 @@
 // low-altitude table in the tracking task and the medium-altitude one in the mission; the
 // tracking task's summary said 48 individuals for pcx, which has 100). Both programs turn them
 // into closed-loop settings through mission::flight_loop_settings and the optimizer through
-// make_optimizer, so these meanings are checked once, here.
+// make_optimizer, so these meanings are checked once, here. And the controller: fly() flies the one
+// the flight names (the NMPC or the L1/TECS autopilot), the autopilot never with obstacles.
 #include <catch2/catch.hpp>
 
 #include <vector>
 
 #include "mms/core/random.hpp"
 #include "mms/mission/mission_setup.hpp"
+#include "mms/terrain.hpp"
 
 using namespace mms;
 using namespace mms::mission;
@@ -77,4 +79,76 @@ TEST_CASE("shared flags: --optimizer names one optimizer, whose population the s
         INFO(name);
         CHECK(first_batch == optimizer_population(name));
     }
+}
+
+TEST_CASE("shared flags: --controller names one controller, whose rate the closed loop runs at", "[mission][flags]")
+{
+    CHECK(controller_from_string("nmpc") == ControllerKind::nmpc);
+    CHECK(controller_from_string("l1tecs") == ControllerKind::l1tecs);
+    CHECK(to_string(ControllerKind::l1tecs) == "l1tecs");
+    CHECK_THROWS_AS(controller_from_string("pid"), mms::Error);
+    CHECK_THROWS_AS(controller_from_string("L1TECS"), mms::Error);
+    const auto path = straight_path();
+    FlightConditions c;
+    CHECK(flight_loop_settings(c, path, 2.0, 0.0).solve_hz == 2.0);
+    // The autopilot runs every integration step, whatever the NMPC's rate asked.
+    c.controller = ControllerKind::l1tecs;
+    CHECK(flight_loop_settings(c, path, 2.0, 0.0).solve_hz == control::L1TecsSettings{}.integration_hz);
+}
+
+namespace {
+/// Flat ground at 500 m; a 3 km leg north at 700 m, planned by the mission's planner.
+struct FlatLeg {
+    Scenario sc;
+    PlanningSettings ps;
+    PlanOutcome r;
+    FlatLeg()
+    {
+        terrain::GridGeometry g{0.0, 0.0, 90.0, 90.0, 56, 34};
+        set_terrain(
+            sc, terrain::planning_terrain_from_grid(
+                    terrain::ElevationGrid(g, std::vector<float>(static_cast<std::size_t>(g.rows) * g.cols, 500.0f)),
+                    "flat 500 m"));
+        sc.start = Vec3(500.0, 1500.0, 700.0);
+        sc.goal = Vec3(3500.0, 1500.0, 700.0);
+        r = plan(sc, ps);
+    }
+};
+} // namespace
+
+TEST_CASE("fly: the flight's controller choice reaches the closed loop; L1/TECS refuses obstacles", "[mission][flags]")
+{
+    const FlatLeg leg;
+    REQUIRE(leg.r.status == planning::PlanStatus::found);
+    FlightConditions c;
+    c.threads = 1;
+    c.wind_mps = 5.0, c.wind_from_deg = 60.0;
+    const FlightSettings fs;
+
+    c.controller = ControllerKind::l1tecs;
+    const FlightOutcome a = fly(leg.sc, leg.r.path, c, fs, leg.ps);
+    const auto& s = a.log.summary;
+    // The autopilot flew: a command every 40 Hz step (the last step, the stop, is not solved) and
+    // no search (an NMPC solve scores hundreds of candidates).
+    CHECK(s.solves >= s.steps - 1);
+    CHECK(s.mean_evaluations == 0.0);
+    CHECK(judge(a, leg.sc, leg.ps).status == "ok");
+    CHECK(s.rms_path_distance_m < 2.0);
+
+    // The NMPC on the same leg (a few seconds of it): at its 2 Hz, each solve a search.
+    c.controller = ControllerKind::nmpc;
+    c.duration_s = 3.0;
+    const FlightOutcome n = fly(leg.sc, leg.r.path, c, fs, leg.ps);
+    CHECK(n.log.summary.solves == 6);
+    CHECK(n.log.summary.mean_evaluations > 48.0);
+
+    // No sense & avoid behind the autopilot: an obstacle or a no-fly volume is refused, not flown
+    // through.
+    c.controller = ControllerKind::l1tecs;
+    Scenario with_obstacle = leg.sc;
+    with_obstacle.obstacles.push_back(default_obstacle(leg.r.path, fs));
+    CHECK_THROWS_AS(fly(with_obstacle, leg.r.path, c, fs, leg.ps), mms::Error);
+    FlightSettings no_fly = fs;
+    no_fly.replan.no_fly.push_back({{Vec3(2000.0, 1500.0, 700.0), 200.0}, 20.0});
+    CHECK_THROWS_AS(fly(leg.sc, leg.r.path, c, no_fly, leg.ps), mms::Error);
 }

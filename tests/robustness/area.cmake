@@ -50,7 +50,12 @@ if(mission IN_LIST MMS_BUILT_EXAMPLES)
     "no-fly-negative-radius|--no-fly 19200,6300,882,-3,60: the radius must be in (0, 10000|--no-fly|19200,6300,882,-3,60"
     "no-fly-negative-time|the announcement time must be in [0, 1e6] s, got -5 s|--no-fly|19200,6300,882,300,-5"
     "no-fly-nan-time|'nan' is not a finite number|--no-fly|19200,6300,882,300,nan"
-    "max-replans-huge|max-replans must be at most 100, got 1000|--max-replans|1000")
+    "max-replans-huge|max-replans must be at most 100, got 1000|--max-replans|1000"
+    "controller-unknown|--controller: pid not in {nmpc,l1tecs}|--controller|pid"
+    "controller-l1tecs-default-obstacle|controller l1tecs has no sense & avoid|--controller|l1tecs"
+    "controller-l1tecs-obstacle|controller l1tecs has no sense & avoid|--controller|l1tecs|--obstacle|19200,6300,882,30"
+    "controller-l1tecs-no-fly|controller l1tecs has no sense & avoid|--controller|l1tecs|--no-obstacle|--no-fly|19200,6300,882,300,60"
+    "no-obstacle-with-obstacle|no-obstacle contradicts the obstacle(s)|--no-obstacle|--obstacle|19200,6300,882,30")
   foreach(_cell IN LISTS _mms_cli_cases)
     string(REPLACE "|" ";" _cell "${_cell}")
     list(POP_FRONT _cell _case _needle)
@@ -70,6 +75,14 @@ if(campaign IN_LIST MMS_BUILT_EXAMPLES)
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_shards.sh $<TARGET_FILE:campaign>
       ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_shards
       --conditions light --missions 3 --leg-s 30 --solve-hz 1)
+  set_tests_properties("${_name}" PROPERTIES SKIP_REGULAR_EXPRESSION "^skipped:")
+  # The same contract for the L1/TECS autopilot's campaign (no obstacle flown), on a longer leg
+  # (the autopilot costs ~1/10 of the NMPC's CPU): its rows, summary and replay name l1tecs.
+  set(_name "robustness: campaign --controller l1tecs --no-obstacle in 2 shards merged == one run; replay reproduces a row")
+  add_test(NAME "${_name}"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_shards.sh $<TARGET_FILE:campaign>
+      ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_shards_l1tecs
+      --conditions light --missions 3 --leg-s 60 --controller l1tecs --no-obstacle)
   set_tests_properties("${_name}" PROPERTIES SKIP_REGULAR_EXPRESSION "^skipped:")
   # The Slurm recipe of docs/campaign.md (its campaign.sbatch block, extracted by the test) as an
   # array job on a one-node cluster (scripts/slurm_local.sh): merged == one run; a failed and a
@@ -121,7 +134,11 @@ if(campaign IN_LIST MMS_BUILT_EXAMPLES)
     "campaign-cpa-offset-nan|--cpa-offset-max-m must be in [0, 5000]|--cpa-offset-max-m|nan"
     "campaign-range-source|--range-source must be tracked or oracle, got 'truth'|--range-source|truth"
     "campaign-cooperative-fraction|--cooperative-fraction must be a probability in [0, 1], got 2|--cooperative-fraction|2"
-    "campaign-cooperative-fraction-nan|--cooperative-fraction must be a probability in [0, 1]|--cooperative-fraction|nan")
+    "campaign-cooperative-fraction-nan|--cooperative-fraction must be a probability in [0, 1]|--cooperative-fraction|nan"
+    "campaign-controller-unknown|controller must be nmpc or l1tecs, got 'pid'|--controller|pid"
+    "campaign-controller-l1tecs-obstacle|--controller l1tecs has no sense & avoid: it flies only with --no-obstacle|--controller|l1tecs"
+    "campaign-controller-l1tecs-encounters|--controller l1tecs has no sense & avoid|--controller|l1tecs|--no-obstacle|--encounters"
+    "campaign-no-obstacle-encounters|--no-obstacle and --encounters do not combine|--no-obstacle|--encounters")
   foreach(_cell IN LISTS _mms_campaign_cases)
     string(REPLACE "|" ";" _cell "${_cell}")
     list(POP_FRONT _cell _case _needle)

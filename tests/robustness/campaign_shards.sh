@@ -4,7 +4,7 @@
 # GNU parallel, merged by scripts/campaign_merge.py; the merged campaign.csv and summary.json equal
 # the single run's byte for byte apart from the wall-clock columns (solve_ms_p50, solve_ms_p99,
 # wall_s), and shard 1 alone is refused naming shard 2; (3) --replay of one mission reproduces its
-# row. Without `parallel` the test skips with a line, except under CI=true where it fails.
+# row; (4) the rows and the summary name the controller flown. Without `parallel` the test skips with a line, except under CI=true where it fails.
 set -u
 prog=$1 merge=$2 work=$3
 shift 3
@@ -34,6 +34,16 @@ cmp -s "$work/single/summary.json" "$work/merged/summary.json" ||
   fail "merged summary.json differs: $(diff "$work/single/summary.json" "$work/merged/summary.json" | head -10)"
 rows=$(($(wc -l <"$work/single/campaign.csv") - 1))
 [ "$rows" -ge 2 ] || fail "only $rows rows"
+# Every row and the summary name the controller asked (--controller, default nmpc), and whether the
+# drawn obstacle was flown (--no-obstacle: not).
+want_ctl=nmpc want_obs=1
+for ((i = 1; i <= $#; ++i)); do
+  [ "${!i}" = --controller ] && { j=$((i + 1)); want_ctl=${!j}; }
+  [ "${!i}" = --no-obstacle ] && want_obs=0
+done
+got=$(tail -n +2 "$work/single/campaign.csv" | cut -d, -f27,28 | sort -u)
+[ "$got" = "$want_ctl,$want_obs" ] || fail "the rows' controller,obstacle_flown are '$got', expected $want_ctl,$want_obs"
+grep -q "\"controller\": \"$want_ctl\"" "$work/single/summary.json" || fail "summary.json does not name $want_ctl"
 # The shards are a real split: each holds some rows, not all.
 for s in 1 2; do
   n=$(($(wc -l <"$work/shard-$s/campaign.csv") - 1))
