@@ -288,14 +288,17 @@ TEST_CASE("closed loop (Aerosonde): in an 8 m/s wind the default rate's preset, 
 TEST_CASE("mission setup: the default time limit is the path's duration at the ground speed a full headwind leaves",
           "[mission][time_limit]")
 {
-    // 25 m/s for 100 s (2.5 km): in still air 100 s; into 5 m/s, 2.5 km at 20 m/s = 125 s; a wind
-    // above half the airspeed is capped at half the airspeed (2x), so the limit stays bounded.
+    // 25 m/s for 100 s (2.5 km): in still air 100 s; into 5 m/s, 2.5 km at 20 m/s = 125 s; into
+    // 15 m/s (the strong campaign's 12 at 20 m/s), 2.5 km at 10 m/s; a wind above four fifths of
+    // the airspeed is capped there (5x), so the limit stays bounded.
     const auto path = t::straight_path(Vec3(0, 0, 1000), 0.3, 0.0, 25.0, 100.0);
     REQUIRE(path.duration() == Approx(100.0));
     CHECK(mission::default_time_limit_s(path, 0.0, 30.0) == Approx(130.0));
     CHECK(mission::default_time_limit_s(path, 5.0, 30.0) == Approx(155.0));
     CHECK(mission::default_time_limit_s(path, -5.0, 30.0) == Approx(155.0)); // a speed, whatever its sign
-    CHECK(mission::default_time_limit_s(path, 20.0, 0.0) == Approx(200.0));
+    CHECK(mission::default_time_limit_s(path, 15.0, 0.0) == Approx(250.0));
+    CHECK(mission::default_time_limit_s(path, 20.0, 0.0) == Approx(500.0));
+    CHECK(mission::default_time_limit_s(path, 24.0, 0.0) == Approx(500.0));
     // No NaN limit from a path that cannot be timed, nor from a NaN wind.
     CHECK_THROWS_WITH(mission::default_time_limit_s(planning::Path{}, 0.0, 30.0), Catch::Contains("the path is empty"));
     auto dense = path.dense();

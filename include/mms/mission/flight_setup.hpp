@@ -113,7 +113,7 @@ inline planning::WindField forecast_wind(double speed_mps, double from_deg)
 }
 
 /// The flight's time limit when none is given: the path's duration at the ground speed the full
-/// steady wind leaves as a headwind (at least half the airspeed), plus the margin. The planner's
+/// steady wind leaves as a headwind (at least a fifth of the airspeed), plus the margin. The planner's
 /// speeds are airspeeds in still air, and the NMPC holds the airspeed: a 5 m/s headwind makes a
 /// 20 m/s leg a third longer. A limit that ignored the wind stopped missions on their way (the
 /// light campaign: 43 of its 53 failures were time limits, at a mean headwind of 3.1 m/s along
@@ -128,7 +128,10 @@ inline double default_time_limit_s(const planning::Path& path, double wind_mps, 
     // A waypoint at rest has no duration to scale (0 / 0): such a path is not flyable.
     MMS_CHECK(std::isfinite(v) && v > 0.0, "default_time_limit_s: the path's slowest speed must be > 0, got ", v,
               " m/s");
-    const double ground = std::max(v - std::abs(wind_mps), 0.5 * v);
+    // The floor only bounds the limit where the wind nears the airspeed. At half the airspeed it
+    // stopped the strong campaign's missions (12 m/s at 20 m/s: 8 m/s over the ground into it)
+    // on their way, on the path and in time with it, when the path ran into the wind.
+    const double ground = std::max(v - std::abs(wind_mps), 0.2 * v);
     return path.duration() * v / ground + margin_s;
 }
 
