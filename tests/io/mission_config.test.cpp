@@ -33,7 +33,7 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
     const std::string doc = R"({
         // the Aosta tile
         "dem": "N45E007.hgt", "start": [45.737, 7.32, 950], "goal": "45.598,7.795,750",
-        "optimizer": "cem", "seed": 77, /* two obstacles */
+        "controller": "nmpc", "optimizer": "cem", "seed": 77, /* two obstacles */
         "obstacle": [[45.7, 7.4, 900, 50], "45.65,7.6,800,30"],
         "intruder": [45.7, 7.5, 900, 20, 0, -15, 0],
         "wind-mps": 5, "wind-from-deg": 270.5, "turbulence": "light", "plan-wind": "6,250",
@@ -46,6 +46,7 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
     CHECK(o.dem == "N45E007.hgt");
     CHECK(o.start == "45.737,7.32,950");
     CHECK(o.goal == "45.598,7.795,750");
+    CHECK(o.controller == "nmpc");
     CHECK(o.optimizer == "cem");
     CHECK(o.seed == 77);
     REQUIRE(o.obstacles.size() == 2);
@@ -119,6 +120,16 @@ TEST_CASE("mission config: value checks after the merge", "[io][config]")
     CHECK_NOTHROW(io::validate_mission_options(o));
     o.optimizer = "sgd";
     CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("optimizer must be ga, pcx, rs or cem"));
+    o = {};
+    o.controller = "pid";
+    CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("controller must be nmpc or l1tecs"));
+    // L1/TECS has no sense & avoid: only without the default obstacle, and with no other.
+    o.controller = "l1tecs";
+    CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("controller l1tecs has no sense & avoid"));
+    o.no_obstacle = true;
+    CHECK_NOTHROW(io::validate_mission_options(o));
+    o.no_fly = {"1,2,900,50,10"};
+    CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("controller l1tecs has no sense & avoid"));
     o = {};
     o.turbulence = "gusty";
     CHECK_THROWS_WITH(io::validate_mission_options(o), Catch::Contains("turbulence"));
