@@ -5,6 +5,7 @@
 // airspeed and climb angle, headed into the wind (crabbed) so that its ground track starts along
 // the path's course, with the body velocity over the ground (the plant's state) that flight in
 // that air mass gives, so the aircraft starts flying in the wind, not with a wind step at t = 0.
+// And the controller by name (`--controller`): the NMPC or the L1/TECS autopilot.
 #pragma once
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
@@ -75,6 +77,22 @@ inline Eigen::Index optimizer_population(const std::string& name)
     return optim::SbxPolynomial::default_population;
 }
 
+/// The closed loop's controller: the one meaning of `--controller` in every program.
+enum class ControllerKind : int {
+    nmpc = 0,   ///< the paper's NMPC (control/nmpc.hpp), solved at the flight's solve rate
+    l1tecs = 1, ///< the conventional L1 + TECS + PID autopilot (control/l1_tecs.hpp), every 40 Hz step
+};
+
+inline std::string_view to_string(ControllerKind k) noexcept { return k == ControllerKind::l1tecs ? "l1tecs" : "nmpc"; }
+
+/// The controller by name (nmpc | l1tecs); mms::Error on any other.
+inline ControllerKind controller_from_string(std::string_view name)
+{
+    if (name == "l1tecs") return ControllerKind::l1tecs;
+    MMS_CHECK(name == "nmpc", "controller must be nmpc or l1tecs, got '", std::string(name), "'");
+    return ControllerKind::nmpc;
+}
+
 /// Steady wind of `speed` blowing FROM `from_deg` (deg from north), i.e. the air moving towards
 /// the opposite direction (NED velocity of the air).
 inline dynamics::Wind steady_wind(double speed_mps, double from_deg)
@@ -95,7 +113,7 @@ inline planning::WindField forecast_wind(double speed_mps, double from_deg)
 }
 
 /// The flight's time limit when none is given: the path's duration at the ground speed the full
-/// steady wind leaves as a headwind (at least half the airspeed), plus the margin. The planner's
+/// steady wind leaves as a headwind (at least a fifth of the airspeed), plus the margin. The planner's
 /// speeds are airspeeds in still air, and the NMPC holds the airspeed: a 5 m/s headwind makes a
 /// 20 m/s leg a third longer. A limit that ignored the wind stopped missions on their way (the
 /// light campaign: 43 of its 53 failures were time limits, at a mean headwind of 3.1 m/s along
@@ -110,7 +128,10 @@ inline double default_time_limit_s(const planning::Path& path, double wind_mps, 
     // A waypoint at rest has no duration to scale (0 / 0): such a path is not flyable.
     MMS_CHECK(std::isfinite(v) && v > 0.0, "default_time_limit_s: the path's slowest speed must be > 0, got ", v,
               " m/s");
-    const double ground = std::max(v - std::abs(wind_mps), 0.5 * v);
+    // The floor only bounds the limit where the wind nears the airspeed. At half the airspeed it
+    // stopped the strong campaign's missions (12 m/s at 20 m/s: 8 m/s over the ground into it)
+    // on their way, on the path and in time with it, when the path ran into the wind.
+    const double ground = std::max(v - std::abs(wind_mps), 0.2 * v);
     return path.duration() * v / ground + margin_s;
 }
 
