@@ -16,9 +16,10 @@ target_compile_options(mms_catch_main PRIVATE -fno-sanitize=all)
 # compiled as MMS_UNITY_BATCHES unity translation units (default 1), else one object per file.
 # The test files of one area instantiate the same heavy templates of a header-only library (the
 # lane kernels, the NMPC, the closed loop): compiled once per batch, test_dynamics took ~120
-# core-seconds at -O3 instead of ~370 as one object per file, and test_mission 45.9 as one batch
-# against 74.1 as two (docs/testing.md). Both cores stay busy without a second batch: a tree
-# compiles a dozen areas, examples and the shared instances side by side. A second batch halves
+# core-seconds at -O3 instead of ~370 as one object per file, and the release tree's test
+# objects 382 as one batch per area against 506 as two (docs/testing.md). Both cores stay busy
+# without a second batch: a tree compiles a dozen areas, examples and the shared instances side
+# by side. A second batch halves
 # what one edited test file recompiles, at the cost of compiling the shared part twice. Helpers
 # at namespace scope therefore need distinct names across an area's files. The batches #include
 # the files relative to tests/ (CMake's own UNITY_BUILD writes absolute paths), so a clone
