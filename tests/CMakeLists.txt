@@ -19,11 +19,11 @@ target_compile_options(mms_catch_main PRIVATE -fno-sanitize=all)
 # core-seconds at -O3 instead of ~370 as one object per file, and the release tree's test
 # objects 382 as one batch per area against 506 as two (docs/testing.md). Both cores stay busy
 # without a second batch: a tree compiles a dozen areas, examples and the shared instances side
-# by side. A second batch halves
-# what one edited test file recompiles, at the cost of compiling the shared part twice. Helpers
-# at namespace scope therefore need distinct names across an area's files. The batches #include
-# the files relative to tests/ (CMake's own UNITY_BUILD writes absolute paths), so a clone
-# elsewhere still hits ccache. MMS_UNITY_TESTS OFF: quicker edit-rebuild cycles.
+# by side. A second batch halves what one edited test file recompiles, at the cost of compiling
+# the shared part twice. Helpers at namespace scope therefore need distinct names across an
+# area's files. The batches #include the files relative to tests/ (CMake's own UNITY_BUILD
+# writes absolute paths), so a clone elsewhere still hits ccache. MMS_UNITY_TESTS OFF: quicker
+# edit-rebuild cycles.
 if(NOT MMS_UNITY_BATCHES MATCHES "^[1-9][0-9]*$")
   message(FATAL_ERROR "MMS_UNITY_BATCHES must be a whole number >= 1, got '${MMS_UNITY_BATCHES}'")
 endif()
