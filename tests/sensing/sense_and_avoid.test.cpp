@@ -198,6 +198,72 @@ TEST_CASE("sense & avoid with the tracked source: a head-on intruder is avoided 
     CHECK(h.summary.sensing.front().range_error_sq_sum_m2 != r.range_error_sq_sum_m2);
 }
 
+namespace {
+bool has_mode_event(const Flight& f, const std::string& text)
+{
+    return std::any_of(f.log.events.events.begin(), f.log.events.events.end(),
+                       [&](const auto& e) { return e.kind == "mode" && e.detail.find(text) != std::string::npos; });
+}
+} // namespace
+
+TEST_CASE("sense & avoid with the tracked source: the vertical escape from a young track waits for what the "
+          "track supports and does not descend into an intruder that passes below",
+          "[sensing][sense-and-avoid][tracker]")
+{
+    // A beam intruder from the right at 37 m/s, descending at 4.9 m/s, meeting the path at 30 s
+    // with no horizontal miss, 33 m below the own track: the encounter campaign's mission whose
+    // tracker descended into it. The camera sees it only inside 450 m (as from behind terrain),
+    // ~10 s before its CPA, when it is still ~16 m above: a fresh track, its vertical velocity
+    // the prior's 0, predicts it passing above.
+    const double tc = 30.0;
+    const Vec3 vi(0.0, -37.0, -4.9);
+    const sensing::Obstacle intruder = sphere(Vec3(25.0 * tc, 0.0, 1000.0 - 33.0) - tc * vi, 5.0, vi);
+    mission::SenseAndAvoidSettings sas = point_mass_sas();
+    sas.range.source = sensing::RangeSource::tracked;
+    sas.sensor.max_range_m = 450.0;
+    // The direction chosen once from the young track's credible estimate (the former rule).
+    mission::SenseAndAvoidSettings before = sas;
+    before.vertical_support_sigmas = 0.0;
+    const Flight old_rule = fly({intruder}, before, 40.0);
+    CHECK(has_mode_event(old_rule, "descend up to"));
+    // By the worst case over the track's uncertainty, chosen again while the track is young: no
+    // descent, and it climbs once the track shows the intruder passing below.
+    const Flight f = fly({intruder}, sas, 40.0);
+    CHECK_FALSE(has_mode_event(f, "descend up to"));
+    CHECK(has_mode_event(f, "climb up to"));
+    REQUIRE(f.summary.encounters.size() == 1);
+    REQUIRE(old_rule.summary.encounters.size() == 1);
+    CHECK_FALSE(f.summary.collided);
+    CHECK(std::abs(f.summary.encounters.front().vertical_at_min_m) >
+          std::abs(old_rule.summary.encounters.front().vertical_at_min_m));
+}
+
+TEST_CASE("sense & avoid with the tracked source: an intruder closing on a constant bearing is avoided at its "
+          "first detection, before its range is observable",
+          "[sensing][sense-and-avoid][tracker]")
+{
+    // An intruder 40 deg off the nose to the left, closing at ~45 m/s on a constant bearing from
+    // ~1.9 km: the bearings fit one pacing the own ship as well, and from the velocity prior's
+    // mean (0) every EKF took that one: the avoidance waited for the looming cue.
+    const double tc = 45.0, off = deg_to_rad(-40.0);
+    const Vec3 meet(25.0 * tc, 0.0, 1000.0);
+    const Vec3 vi(-20.0 * std::cos(off) - 0.0, -20.0 * std::sin(off), 0.0); // 20 m/s towards the own track
+    const Vec3 start = meet - tc * vi;
+    const sensing::Obstacle intruder = sphere(start, 5.0, vi);
+    mission::SenseAndAvoidSettings sas = point_mass_sas();
+    sas.range.source = sensing::RangeSource::tracked;
+    mission::SenseAndAvoidSettings means_only = sas;
+    means_only.young_track_sigmas = 0.0;
+    const Flight late = fly({intruder}, means_only, 40.0);
+    const Flight f = fly({intruder}, sas, 40.0);
+    INFO("first detection " << f.summary.first_detection_t_s << " s; avoiding from " << f.summary.avoid_start_t_s
+                            << " s (the EKFs' means only: " << late.summary.avoid_start_t_s << " s)");
+    REQUIRE(std::isfinite(f.summary.first_detection_t_s));
+    CHECK(f.summary.avoid_start_t_s <= f.summary.first_detection_t_s + 1.0);
+    CHECK(!(late.summary.avoid_start_t_s <= late.summary.first_detection_t_s + 3.0));
+    CHECK_FALSE(f.summary.collided);
+}
+
 TEST_CASE("sense & avoid: a cooperative intruder is known from its reports, not the camera",
           "[sensing][sense-and-avoid][cooperative]")
 {
@@ -235,6 +301,15 @@ TEST_CASE("sense & avoid settings: bad input throws mms::Error", "[sensing][sens
     CHECK_THROWS_WITH(mission::SenseAndAvoid({}, s), Catch::Contains("vertical_escape_m must be finite and >= 0"));
     s = {};
     s.vertical_escape_rate_mps = 0.0;
+    CHECK_THROWS_AS(mission::SenseAndAvoid({}, s), Error);
+    s = {};
+    s.young_track_sigmas = -1.0;
+    CHECK_THROWS_WITH(mission::SenseAndAvoid({}, s), Catch::Contains("young_track_sigmas"));
+    s = {};
+    s.young_track_max_speed_mps = std::nan("");
+    CHECK_THROWS_AS(mission::SenseAndAvoid({}, s), Error);
+    s = {};
+    s.vertical_support_sigmas = -0.5;
     CHECK_THROWS_AS(mission::SenseAndAvoid({}, s), Error);
     s = {};
     s.sensor.max_range_m = 0.0;

@@ -161,6 +161,26 @@ struct SenseAndAvoidSettings {
     /// prior 0) put the CPA beyond the look-ahead and started the avoidance 67 s after the
     /// detection where the oracle started at once (campaign --encounters mission 3).
     double credible_weight = 0.05;
+    /// While a tracked obstacle's track is not observable, each credible EKF is also tested with
+    /// its velocity along the line of sight (what the bearings do not see) closing faster by
+    /// young_track_sigmas of that EKF's own uncertainty along it, the intruder's speed at most
+    /// young_track_max_speed_mps (the encounter campaign draws up to 60 m/s), its velocity across
+    /// the line of sight (what the bearings do see) kept; the earlier collision course of the two
+    /// is the threat. Why: a constant bearing fits an intruder on a collision course and one pacing
+    /// the own ship alike, and from the velocity prior's mean (0) every EKF took the pacing one:
+    /// two intruders closing at ~40 m/s from ~2 km were avoided 9.5 and 10 s after their first
+    /// detection where the oracle avoided them at once (campaign --encounters, missions 42 and 45).
+    /// 0 sigmas: the EKFs' means only.
+    double young_track_sigmas = 2.0, young_track_max_speed_mps = 60.0;
+    /// The vertical escape's direction (climb, descend, none) is chosen by its worst case over the
+    /// obstacle's height at its CPA within vertical_support_sigmas of the estimate's uncertainty
+    /// (a tracked obstacle's covariance; the oracle's and the reports' are taken as exact), and
+    /// while the track is not observable it is chosen again at each solve, kept unless another is
+    /// better in the worst case. Why: 0.5 s after a first detection the track put a descending
+    /// intruder 30 m above at its CPA (truth: 33 m below) and the aircraft descended into it
+    /// (campaign --encounters mission 43). 0: the credible estimate the mode logic was given,
+    /// chosen once (as before).
+    double vertical_support_sigmas = 1.0;
     /// The tracker fuses the camera's angular size of each obstacle (the looming cue,
     /// sensing/bearings_only_tracker.hpp update_size) besides its bearing. false: bearings only.
     bool looming = true;
@@ -181,6 +201,12 @@ struct SenseAndAvoidSettings {
         require_positive(track_timeout_s, "sense & avoid track_timeout_s");
         require_positive(observable_range_fraction, "sense & avoid observable_range_fraction");
         require_positive(observable_velocity_sigma_mps, "sense & avoid observable_velocity_sigma_mps");
+        MMS_CHECK(std::isfinite(young_track_sigmas) && young_track_sigmas >= 0.0 &&
+                      std::isfinite(young_track_max_speed_mps) && young_track_max_speed_mps >= 0.0 &&
+                      std::isfinite(vertical_support_sigmas) && vertical_support_sigmas >= 0.0,
+                  "sense & avoid: young_track_sigmas, young_track_max_speed_mps and vertical_support_sigmas must be "
+                  "finite and >= 0, got ",
+                  young_track_sigmas, ", ", young_track_max_speed_mps, ", ", vertical_support_sigmas);
         MMS_CHECK(credible_weight >= 0.0 && credible_weight <= 1.0,
                   "sense & avoid credible_weight must be in [0, 1], got ", credible_weight);
         MMS_CHECK(std::isfinite(track_drop_s) && track_drop_s >= track_timeout_s,
@@ -323,10 +349,11 @@ public:
             }
             if (!detected) continue;
             record_estimate(i, *est, d, ctx.t_s);
-            const sensing::RelativeEstimate e = most_urgent_credible(i, *est, own, path_velocity, ctx.t_s);
+            const bool obs = observable(i, own, ctx.t_s);
+            const sensing::RelativeEstimate e = most_urgent_credible(i, *est, own, path_velocity, ctx.t_s, obs);
             threats_.push_back(guidance::assess_threat(ob.id, e.relative_ned, e.velocity_ned, own.velocity_ned(),
                                                        ob.radius_m, path_velocity));
-            threats_.back().observable = observable(i, own, ctx.t_s);
+            threats_.back().observable = obs;
             detections_.push_back({d, e, i});
         }
         const double cross_track =
@@ -344,7 +371,7 @@ public:
         if (to == guidance::AvoidanceMode::avoiding && from != guidance::AvoidanceMode::avoiding)
             if (const Seen* act = active_seen()) {
                 side_reason = choose_side(*act, own);
-                side_reason += choose_vertical(*act, own, above_path);
+                side_reason += choose_vertical(*act, own, above_path, ctx.t_s);
             }
         // A more urgent obstacle took over: its side is chosen afresh (the last one's side can
         // be the wrong one for it), once, and logged.
@@ -352,13 +379,26 @@ public:
             logic_.active_obstacle() != side_obstacle_)
             if (const Seen* act = active_seen()) {
                 const std::string side = choose_side(*act, own);
-                const std::string vertical = choose_vertical(*act, own, above_path);
+                const std::string vertical = choose_vertical(*act, own, above_path, ctx.t_s);
                 ctx.events.add(ctx.t_s, "mode",
                                mms::detail::concat("avoiding: obstacle ", obstacles_[act->index].id,
                                                    " is now the most urgent", side, vertical));
             }
+        // A direction chosen from a track not yet observable is chosen again as the track grows
+        // (kept unless another is better in the worst case), and each change is logged.
+        if (to == guidance::AvoidanceMode::avoiding && from == guidance::AvoidanceMode::avoiding &&
+            logic_.active_obstacle() == side_obstacle_ && vertical_provisional_)
+            if (const Seen* act = active_seen()) {
+                const double before_target = vertical_target_m_;
+                const std::string vertical = choose_vertical(*act, own, above_path, ctx.t_s, before_target);
+                if (vertical_target_m_ != before_target)
+                    ctx.events.add(ctx.t_s, "mode",
+                                   mms::detail::concat("avoiding: vertical escape from obstacle ",
+                                                       obstacles_[act->index].id, " chosen again", vertical));
+            }
         if (to != guidance::AvoidanceMode::avoiding) {
             side_obstacle_.reset();
+            vertical_provisional_ = false;
             vertical_target_m_ = vertical_now_m_ = 0.0; // the rejoin glide takes the aircraft back
             vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
         }
@@ -540,31 +580,77 @@ private:
     }
 
     /// For a tracked obstacle: the credible EKF of its bank on a collision course (on the present
-    /// course or the path's) with the earliest CPA, else `mean` (see credible_weight).
+    /// course or the path's) with the earliest CPA, else `mean` (see credible_weight); while the
+    /// track is not `observable`, each EKF also closing faster along the line of sight
+    /// (young_track_velocity).
     sensing::RelativeEstimate most_urgent_credible(std::size_t i, const sensing::RelativeEstimate& mean,
-                                                   const sensing::OwnShip& own, const Vec3& path_velocity,
-                                                   double t) const
+                                                   const sensing::OwnShip& own, const Vec3& path_velocity, double t,
+                                                   bool observable) const
     {
         if (mean.source != sensing::RangeSource::tracked) return mean;
         const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
         sensing::RelativeEstimate best = mean;
         double best_t = std::numeric_limits<double>::infinity();
-        for (const auto& h : tr.hypotheses_at(std::max(t, tr.time_s()), own.position_ned)) {
-            if (h.weight < s_.credible_weight) continue;
-            const guidance::Threat th =
-                guidance::assess_threat(obstacles_[i].id, h.relative_ned, h.velocity_ned, own.velocity_ned(),
-                                        obstacles_[i].radius_m, path_velocity);
+        const auto consider = [&](const Vec3& relative, const Vec3& velocity) {
+            const guidance::Threat th = guidance::assess_threat(
+                obstacles_[i].id, relative, velocity, own.velocity_ned(), obstacles_[i].radius_m, path_velocity);
             const bool threat = logic_.on_collision_course(th) || logic_.on_collision_course_along_path(th);
             const double when = std::min(th.cpa.time_s >= 0.0 ? th.cpa.time_s : best_t,
                                          th.path_cpa.time_s >= 0.0 ? th.path_cpa.time_s : best_t);
             if (threat && when < best_t) {
                 best_t = when;
-                best.relative_ned = h.relative_ned;
-                best.velocity_ned = h.velocity_ned;
-                best.range_m = h.relative_ned.norm();
+                best.relative_ned = relative;
+                best.velocity_ned = velocity;
+                best.range_m = relative.norm();
             }
+        };
+        for (const auto& h : tr.hypotheses_at(std::max(t, tr.time_s()), own.position_ned)) {
+            if (h.weight < s_.credible_weight) continue;
+            consider(h.relative_ned, h.velocity_ned);
+            if (!observable && s_.young_track_sigmas > 0.0) consider(h.relative_ned, young_track_velocity(h));
         }
         return best;
+    }
+
+    /// An EKF's velocity with its component along the line of sight moved towards the own ship by
+    /// young_track_sigmas of its standard deviation there, the speed capped at
+    /// young_track_max_speed_mps (never below the EKF's own speed), the part across the line of
+    /// sight as estimated: the faster closing a constant bearing cannot rule out.
+    Vec3 young_track_velocity(const sensing::TrackHypothesis& h) const
+    {
+        const double range = h.relative_ned.norm();
+        if (!(range > 0.0)) return h.velocity_ned;
+        const Vec3 u = h.relative_ned / range; // towards the obstacle
+        const double along = h.velocity_ned.dot(u);      // < 0: towards the own ship
+        const Vec3 across = h.velocity_ned - along * u;
+        const double sigma = std::sqrt(std::max(0.0, u.dot(h.velocity_covariance * u)));
+        const double cap = std::max(s_.young_track_max_speed_mps, h.velocity_ned.norm());
+        const double room = std::sqrt(std::max(0.0, cap * cap - across.squaredNorm()));
+        // room >= -along: the cap is at least the EKF's own speed.
+        return across - std::min(room, -along + s_.young_track_sigmas * sigma) * u;
+    }
+
+    /// A tracked obstacle's height over the own CG `t_cpa` from now by its track's mean, and that
+    /// height's standard deviation by the track's covariance [m]; empty for other sources.
+    std::optional<std::pair<double, double>> tracked_height_at(std::size_t i, const sensing::OwnShip& own, double t,
+                                                               double t_cpa) const
+    {
+        if (source_of(obstacles_[i]) != sensing::RangeSource::tracked || !sensed_[i].track) return std::nullopt;
+        const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
+        const sensing::TrackEstimate te = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned);
+        // Height up: -(z + t vz_rel); the own vertical velocity is known, so its variance is the track's.
+        const double above = -(te.relative_ned.z() + t_cpa * (te.velocity_ned.z() - own.velocity_ned().z()));
+        const double var =
+            te.covariance(2, 2) + 2.0 * t_cpa * te.covariance(2, 5) + t_cpa * t_cpa * te.covariance(5, 5);
+        return std::pair{above, std::sqrt(std::max(0.0, var))};
+    }
+
+    /// Whether obstacle i was observable at this solve (its threat's flag).
+    bool observable_now(std::size_t i) const noexcept
+    {
+        for (const guidance::Threat& t : threats_)
+            if (t.obstacle_id == obstacles_[i].id) return t.observable;
+        return true;
     }
 
     void record_estimate(std::size_t i, const sensing::RelativeEstimate& e, const sensing::Detection& d, double t)
@@ -744,17 +830,40 @@ private:
     /// for the mode event's reason. A re-choice keeps the offset reached and ramps on from it; a
     /// new avoidance (e.g. from a rejoin still above the path) starts from the own height over the
     /// path, `above_path_m`, so the window does not step back to the path's altitude first.
-    std::string choose_vertical(const Seen& act, const sensing::OwnShip& own, double above_path_m)
+    /// Each direction is judged by its worst case over the obstacle's height at its CPA +- its
+    /// uncertainty (vertical_support_sigmas); `incumbent_m` (a re-choice's target so far, 0 for
+    /// a first choice) is kept unless another direction is better in that worst case (a direction
+    /// held is not given up for none).
+    std::string choose_vertical(const Seen& act, const sensing::OwnShip& own, double above_path_m, double t,
+                                double incumbent_m = 0.0)
     {
         vertical_target_m_ = 0.0;
+        vertical_provisional_ = false;
         const bool fresh = !std::isfinite(vertical_t_s_); // a new avoidance, nothing flown yet
         if (fresh) vertical_now_m_ = 0.0;
         // Static obstacles stay with the horizontal cone (0.5 m/s: a tracked static one's noise).
-        if (!s_.steer || s_.vertical_escape_m <= 0.0 || act.estimate.velocity_ned.norm() < 0.5) return "";
+        // (A direction held is kept: see below.)
+        if (!s_.steer || s_.vertical_escape_m <= 0.0 || (act.estimate.velocity_ned.norm() < 0.5 && incumbent_m == 0.0))
+            return "";
         const Vec3 vrel = act.estimate.velocity_ned - own.velocity_ned();
         const double t_cpa = std::max(0.0, sensing::closest_approach(act.estimate.relative_ned, vrel).time_s);
-        const double above = -(act.estimate.relative_ned + t_cpa * vrel).z(); // its height over the CG at the CPA
-        if (std::abs(above) >= s_.vertical_escape_m) return "";
+        double above = -(act.estimate.relative_ned + t_cpa * vrel).z(); // its height over the CG at the CPA
+        double spread = 0.0;
+        // A track: its mean height then, and the spread its covariance leaves; chosen again at
+        // the next solves while it is not observable.
+        if (const auto h =
+                s_.vertical_support_sigmas > 0.0 ? tracked_height_at(act.index, own, t, t_cpa) : std::nullopt) {
+            above = h->first;
+            spread = s_.vertical_support_sigmas * h->second;
+            vertical_provisional_ = !observable_now(act.index);
+        }
+        // The smallest vertical miss over the heights [above - spread, above + spread] with the
+        // own offset `offset` (up positive).
+        const auto worst = [&](double offset) {
+            const double lo = above - spread - offset, hi = above + spread - offset;
+            return lo <= 0.0 && hi >= 0.0 ? 0.0 : std::min(std::abs(lo), std::abs(hi));
+        };
+        if (worst(0.0) >= s_.vertical_escape_m && incumbent_m == 0.0) return "";
         if (fresh) vertical_now_m_ = std::clamp(above_path_m, -s_.vertical_escape_m, s_.vertical_escape_m);
         // The offset reachable by the CPA, from the one already flown, either way.
         const double up = std::min(s_.vertical_escape_m, vertical_now_m_ + s_.vertical_escape_rate_mps * t_cpa);
@@ -762,17 +871,27 @@ private:
         const double clear_ahead =
             std::min(terrain_clearance_ahead(own, 0.0), terrain_clearance_ahead(own, side_turn_rad_));
         const bool may_descend = clear_ahead - down >= s_.terrain_side_margin_m;
-        double best = std::abs(above);
-        if (std::abs(above - up) > best) {
-            best = std::abs(above - up);
+        const auto reached = [&](double target) { return target > 0.0 ? up : target < 0.0 ? -down : 0.0; };
+        if (incumbent_m > 0.0 || (incumbent_m < 0.0 && may_descend)) vertical_target_m_ = incumbent_m;
+        double best = worst(reached(vertical_target_m_));
+        // A direction held is given up only for the other one: back to none and on again, as the
+        // estimate's CPA time moved, lost the offset flown (measured: a toggle every 1-2 s).
+        if (vertical_target_m_ == 0.0 && worst(0.0) > best) {
+            best = worst(0.0);
+            vertical_target_m_ = 0.0;
+        }
+        if (worst(up) > best) {
+            best = worst(up);
             vertical_target_m_ = s_.vertical_escape_m;
         }
-        if (may_descend && std::abs(above + down) > best) {
-            best = std::abs(above + down);
+        if (may_descend && worst(-down) > best) {
+            best = worst(-down);
             vertical_target_m_ = -s_.vertical_escape_m;
         }
-        const std::string when = mms::detail::concat(guidance::detail::one_decimal(above), " m above at its CPA in ",
-                                                     guidance::detail::one_decimal(t_cpa), " s");
+        const std::string when =
+            mms::detail::concat(guidance::detail::one_decimal(above),
+                                spread > 0.0 ? mms::detail::concat(" +- ", guidance::detail::one_decimal(spread)) : "",
+                                " m above at its CPA in ", guidance::detail::one_decimal(t_cpa), " s");
         if (vertical_target_m_ == 0.0) {
             if (fresh) vertical_now_m_ = 0.0; // nothing to ramp from or to
             return mms::detail::concat("; no vertical escape (it passes ", when,
@@ -865,6 +984,8 @@ private:
     /// positive, metres from the path's altitude) and that solve's time.
     double vertical_target_m_ = 0.0, vertical_now_m_ = 0.0;
     double vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
+    /// The direction was chosen from a track not yet observable: chosen again at the next solve.
+    bool vertical_provisional_ = false;
     std::vector<guidance::KeepOut> keep_out_;
     double last_stop_t_ = std::numeric_limits<double>::quiet_NaN();
     SenseAndAvoidSummary sum_;

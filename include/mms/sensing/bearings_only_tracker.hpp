@@ -104,11 +104,13 @@ struct TrackEstimate {
     int hypotheses = 0;                ///< EKFs left in the bank
 };
 
-/// One EKF of the bank: its weight and mean.
+/// One EKF of the bank: its weight, mean, and the covariance of its velocity (how far the
+/// velocity along the line of sight, which the bearings do not see, may be from the mean).
 struct TrackHypothesis {
     double weight = 0.0;
     Vec3 relative_ned = Vec3::Zero();
     Vec3 velocity_ned = Vec3::Zero();
+    Eigen::Matrix3d velocity_covariance = Eigen::Matrix3d::Zero();
 };
 
 class BearingsOnlyTracker {
@@ -273,7 +275,8 @@ public:
         BearingsOnlyTracker copy = *this;
         copy.predict(t_s, own_position_ned);
         std::vector<TrackHypothesis> out;
-        for (const Hypothesis& h : copy.bank_) out.push_back({std::exp(h.log_w), h.x.head<3>(), h.x.tail<3>()});
+        for (const Hypothesis& h : copy.bank_)
+            out.push_back({std::exp(h.log_w), h.x.head<3>(), h.x.tail<3>(), h.P.bottomRightCorner<3, 3>()});
         return out;
     }
 
