@@ -238,8 +238,8 @@ TEST_CASE("sense & avoid with the tracked source: the vertical escape from a you
           std::abs(old_rule.summary.encounters.front().vertical_at_min_m));
 }
 
-TEST_CASE("sense & avoid with the tracked source: an intruder closing on a constant bearing is avoided at its "
-          "first detection, before its range is observable",
+TEST_CASE("sense & avoid with the tracked source: an intruder closing on a constant bearing is avoided within a "
+          "second of its first detection, before its range is observable",
           "[sensing][sense-and-avoid][tracker]")
 {
     // An intruder at 20 m/s heading 140 deg (south-east), meeting the own track 45 s ahead: seen
@@ -261,7 +261,8 @@ TEST_CASE("sense & avoid with the tracked source: an intruder closing on a const
                             << " s (the EKFs' means only: " << late.summary.avoid_start_t_s << " s)");
     REQUIRE(std::isfinite(f.summary.first_detection_t_s));
     CHECK(f.summary.avoid_start_t_s <= f.summary.first_detection_t_s + 1.0);
-    // Measured: detected at 1 s, avoided from 1 s; from the means only, from 4 s.
+    // Measured: detected at 1 s, avoided from 1 s (2 s with young_track_after_s = 1 s); from the
+    // means only, from 4 s.
     CHECK(!(late.summary.avoid_start_t_s <= late.summary.first_detection_t_s + 2.0));
     CHECK_FALSE(f.summary.collided);
 }

@@ -171,7 +171,11 @@ struct SenseAndAvoidSettings {
     /// two intruders closing at ~40 m/s from ~2 km were avoided 9.5 and 10 s after their first
     /// detection where the oracle avoided them at once (campaign --encounters, missions 42 and 45).
     /// 0 sigmas: the EKFs' means only.
-    double young_track_sigmas = 2.0, young_track_max_speed_mps = 60.0;
+    /// The test starts once the track is young_track_after_s old: its first frames are the looming
+    /// cue's to rule out the ranges it contradicts (at the first frame the bank's nearest EKFs,
+    /// 260-680 m for an intruder seen at 1.9 km, were still credible, and closing faster they
+    /// turned the aircraft 63 deg at once, into the valley floor later: mission 36).
+    double young_track_sigmas = 2.0, young_track_max_speed_mps = 60.0, young_track_after_s = 1.0;
     /// The vertical escape's direction (climb, descend, none) is chosen by its worst case over the
     /// obstacle's height at its CPA within vertical_support_sigmas of the estimate's uncertainty
     /// (a tracked obstacle's covariance; the oracle's and the reports' are taken as exact), and
@@ -203,10 +207,12 @@ struct SenseAndAvoidSettings {
         require_positive(observable_velocity_sigma_mps, "sense & avoid observable_velocity_sigma_mps");
         MMS_CHECK(std::isfinite(young_track_sigmas) && young_track_sigmas >= 0.0 &&
                       std::isfinite(young_track_max_speed_mps) && young_track_max_speed_mps >= 0.0 &&
+                      std::isfinite(young_track_after_s) && young_track_after_s >= 0.0 &&
                       std::isfinite(vertical_support_sigmas) && vertical_support_sigmas >= 0.0,
-                  "sense & avoid: young_track_sigmas, young_track_max_speed_mps and vertical_support_sigmas must be "
-                  "finite and >= 0, got ",
-                  young_track_sigmas, ", ", young_track_max_speed_mps, ", ", vertical_support_sigmas);
+                  "sense & avoid: young_track_sigmas, young_track_max_speed_mps, young_track_after_s and "
+                  "vertical_support_sigmas must be finite and >= 0, got ",
+                  young_track_sigmas, ", ", young_track_max_speed_mps, ", ", young_track_after_s, ", ",
+                  vertical_support_sigmas);
         MMS_CHECK(credible_weight >= 0.0 && credible_weight <= 1.0,
                   "sense & avoid credible_weight must be in [0, 1], got ", credible_weight);
         MMS_CHECK(std::isfinite(track_drop_s) && track_drop_s >= track_timeout_s,
@@ -482,6 +488,7 @@ private:
     struct Sensed {
         std::optional<sensing::BearingsOnlyTracker> track;
         double last_detection_t_s = -std::numeric_limits<double>::infinity();
+        double track_start_t_s = 0.0; ///< the track's first detection
         std::int64_t next_frame = 0;
         std::optional<sensing::CooperativeReport> report;
         std::int64_t next_report = 0;
@@ -519,6 +526,7 @@ private:
                 if (!s.track) {
                     s.track.emplace(s_.tracker);
                     s.track->initialise(t, m.unit_ned, own.position_ned);
+                    s.track_start_t_s = t;
                 } else {
                     s.track->predict(t, own.position_ned);
                     s.track->update(m.unit_ned);
@@ -607,7 +615,8 @@ private:
         for (const auto& h : tr.hypotheses_at(std::max(t, tr.time_s()), own.position_ned)) {
             if (h.weight < s_.credible_weight) continue;
             consider(h.relative_ned, h.velocity_ned);
-            if (!observable && s_.young_track_sigmas > 0.0) consider(h.relative_ned, young_track_velocity(h));
+            if (!observable && s_.young_track_sigmas > 0.0 && t - sensed_[i].track_start_t_s >= s_.young_track_after_s)
+                consider(h.relative_ned, young_track_velocity(h));
         }
         return best;
     }
