@@ -262,7 +262,7 @@ TEST_CASE("sense & avoid with the tracked source: an intruder closing on a const
     REQUIRE(std::isfinite(f.summary.first_detection_t_s));
     CHECK(f.summary.avoid_start_t_s <= f.summary.first_detection_t_s + 1.0);
     // Measured: detected at 1 s, avoided from 1 s (2 s with young_track_after_s = 1 s); from the
-    // means only, from 4 s.
+    // EKFs' means only, from 4 s.
     CHECK(!(late.summary.avoid_start_t_s <= late.summary.first_detection_t_s + 2.0));
     CHECK_FALSE(f.summary.collided);
 }

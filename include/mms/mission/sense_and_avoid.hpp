@@ -171,11 +171,13 @@ struct SenseAndAvoidSettings {
     /// two intruders closing at ~40 m/s from ~2 km were avoided 9.5 and 10 s after their first
     /// detection where the oracle avoided them at once (campaign --encounters, missions 42 and 45).
     /// 0 sigmas: the EKFs' means only.
-    /// The test starts once the track is young_track_after_s old: its first frames are the looming
-    /// cue's to rule out the ranges it contradicts (at the first frame the bank's nearest EKFs,
-    /// 260-680 m for an intruder seen at 1.9 km, were still credible, and closing faster they
-    /// turned the aircraft 63 deg at once, into the valley floor later: mission 36).
-    double young_track_sigmas = 2.0, young_track_max_speed_mps = 60.0, young_track_after_s = 1.0;
+    /// The test starts once the track is young_track_after_s old (0: at its first detection). At
+    /// the first frame the bank's nearest EKFs (a few hundred metres for an intruder seen at
+    /// 1.9 km) are still credible and, closing faster, can turn the aircraft hard at once (63 deg,
+    /// into the valley floor later: encounter mission 36). Measured on the encounter campaign's
+    /// first 50 missions (docs/campaign.md): 0 s, 2 NMACs and that terrain contact; 1 s, no
+    /// terrain contact but 6 NMACs (the late detections lose the second). 0 is the default.
+    double young_track_sigmas = 2.0, young_track_max_speed_mps = 60.0, young_track_after_s = 0.0;
     /// The vertical escape's direction (climb, descend, none) is chosen by its worst case over the
     /// obstacle's height at its CPA within vertical_support_sigmas of the estimate's uncertainty
     /// (a tracked obstacle's covariance; the oracle's and the reports' are taken as exact), and
