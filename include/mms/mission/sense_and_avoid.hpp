@@ -947,7 +947,7 @@ private:
             const double off = towards_target(vertical_now_m_, p.t_s - t);
             p.position_ned.z() -= off;
             if (off != vertical_target_m_) {
-                const double v = std::max(rate, guidance::ground_speed_of(p));
+                const double v = std::max(rate, control::ground_speed_of(p));
                 p.climb += (vertical_target_m_ > off ? 1.0 : -1.0) * std::asin(rate / v);
             }
         }
