@@ -419,9 +419,12 @@ io::Json summary_from_lines(const std::vector<std::string>& lines, const Options
             {"tracking_rms_m", {{"p50", rank(0.5)}, {"p95", rank(0.95)}, {"max", rank(1.0)}}},
             {"leg", {{"start_s", o.leg_start_s}, {"duration_s", o.leg_s}}}, // duration 0: to the path's end
             {"solve_hz", o.solve_hz},
-            {"success_definition", "the flight ends at the path's end (no time limit, error or supervisor stop) "
-                                   "inside the goal region (300 m horizontal, 150 m vertical), with terrain "
-                                   "clearance > 0 throughout and no obstacle entered (separation to its surface > 0)"},
+            {"success_definition", "mission::judge's ok: the flight ends at the path's end (no time limit, error or "
+                                   "supervisor stop) inside the goal region (300 m horizontal, 150 m vertical), with "
+                                   "terrain clearance > 0 throughout, no obstacle entered, no obstacle's surface "
+                                   "nearer than the safety radius (the avoidance's promise), and the corridor held "
+                                   "(while tracking within 30 m horizontally and 20 m vertically of the path, "
+                                   "clearance never below the planned one minus 50 m)"},
             {"terrain", "the embedded synthetic valley: its grid is its own source, so min_clearance_m is on the "
                         "terrain the planner searched and the aircraft flies over"}};
 }
