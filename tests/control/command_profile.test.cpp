@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <vector>
 
 #include "mms/control/command_profile.hpp"
 #include "mms/core/random.hpp"
@@ -128,4 +129,40 @@ TEST_CASE("command profile: bad horizons and limits are a clear mms::Error", "[c
     l2 = lim;
     l2.upper[0] = -1.0;
     CHECK_THROWS_AS(CommandProfile<4>(l2, horizon(1.0, 1.0, 1.0)), Error);
+}
+
+TEST_CASE("command profile block: every candidate's command and slope are its own profile's, bit for bit",
+          "[control][profile][batch]")
+{
+    const auto lim = paper_limits();
+    Rng rng(7);
+    for (int nc : {1, 3}) {
+        const Horizon h = horizon(1.5, 1.0, nc);
+        const CommandProfile<4> proto(lim, h);
+        const Eigen::Index b = 5;
+        CommandProfileBlock<4> block(proto, b);
+        std::vector<CommandProfile<4>> own(static_cast<std::size_t>(b), proto);
+        const Eigen::Vector4d u0(0.45, -0.2, 0.1, 0.95); // near the bounds: some ramps clamp
+        for (Eigen::Index c = 0; c < b; ++c) {
+            Eigen::VectorXd a(4 * nc);
+            for (int i = 0; i < a.size(); ++i) a[i] = rng.uniform(-3.0, 3.0); // beyond eq. 16 too
+            block.set(c, u0, a);
+            own[static_cast<std::size_t>(c)].set(u0, a);
+        }
+        CommandProfileBlock<4>::Block u(4, b), slope(4, b);
+        // Before the first ramp, on every segment, at its joins and after T_c (held).
+        for (double tau : {-0.1, 0.0, 0.0125, 0.3, 1.0 / 3.0, 0.5, 0.99, 1.0, 1.2}) {
+            const auto place = proto.locate(tau);
+            block.at(place, u);
+            block.slope_at(place, slope);
+            for (Eigen::Index c = 0; c < b; ++c) {
+                const auto& p = own[static_cast<std::size_t>(c)];
+                for (int i = 0; i < 4; ++i) {
+                    REQUIRE(u(i, c) == p.at(place)[i]);
+                    REQUIRE(slope(i, c) == p.slope_at(place)[i]);
+                }
+            }
+        }
+    }
+    CHECK_THROWS_AS(CommandProfileBlock<4>(CommandProfile<4>(lim, horizon(1.0, 1.0, 1.0)), 0), Error);
 }

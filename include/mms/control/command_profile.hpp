@@ -2,6 +2,7 @@
 // command horizon T_c split into n_c = T_c * f_c segments each control ramps linearly from the
 // value applied now with a bounded slope (eq. 13-14, 16-17), is held from T_c to T_p (eq. 15),
 // and is clamped to the command bounds (eq. 12). The decision vector is the slopes.
+// CommandProfileBlock: the profiles of a block of candidates, one column each (the batch rollout).
 #pragma once
 
 #include <algorithm>
@@ -158,9 +159,15 @@ public:
     {
         if (p.phase != Place::Phase::ramp) return knots_.col(p.k);
         Control u;
-        for (int i = 0; i < NU; ++i)
-            u[i] = std::clamp(knots_(i, p.k) + slopes_(i, p.k) * p.s, limits_.lower[i], limits_.upper[i]);
+        for (int i = 0; i < NU; ++i) u[i] = ramp(knots_(i, p.k), slopes_(i, p.k), p.s, i);
         return u;
+    }
+
+    /// Control i on a ramp from `knot` at `slope`, s seconds into the segment (eq. 12-clamped):
+    /// at()'s arithmetic, shared with CommandProfileBlock so both give the same bits.
+    [[nodiscard]] double ramp(double knot, double slope, double s, int i) const noexcept
+    {
+        return std::clamp(knot + slope * s, limits_.lower[i], limits_.upper[i]);
     }
 
     /// The segment slope (eq. 16-clamped) in force at tau (the first one before it); zero after T_c.
@@ -177,6 +184,68 @@ private:
     double ds_ = 0.0; ///< horizon_.segment_s(), kept: at() runs per candidate per step
     Knots knots_;
     Knots slopes_;
+};
+
+/// The command profiles of a block of candidates, one column each, for the NMPC's batch rollout:
+/// set() builds candidate c's profile with CommandProfile::set (the same checks and knots), and
+/// at() / slope_at() give every candidate's value at one Place (the block shares the time grid)
+/// as CommandProfile::at / slope_at give it, bit for bit. Kept as two matrices (segment k of
+/// candidate c at rows k * NU .. k * NU + NU - 1 of column c) so the per-step loop runs over the
+/// block's columns instead of one out-of-line call per candidate and step.
+template <int NU>
+class CommandProfileBlock {
+public:
+    using Profile = CommandProfile<NU>;
+    using Control = typename Profile::Control;
+    using Block = Eigen::Matrix<double, NU, Eigen::Dynamic>;
+    using Place = typename Profile::Place;
+
+    CommandProfileBlock(const Profile& proto, Eigen::Index candidates) : proto_(proto)
+    {
+        MMS_CHECK(candidates >= 1, "CommandProfileBlock: candidates must be >= 1, got ", candidates);
+        const Eigen::Index nc = proto_.segments();
+        knots_.setZero(NU * (nc + 1), candidates);
+        slopes_.setZero(NU * nc, candidates);
+    }
+
+    [[nodiscard]] Eigen::Index candidates() const noexcept { return knots_.cols(); }
+    [[nodiscard]] const Profile& profile() const noexcept { return proto_; }
+
+    /// Candidate c's profile from the command applied now and its decision vector (as
+    /// CommandProfile::set; the last one set is left in profile()).
+    template <class Derived>
+    void set(Eigen::Index c, const Control& u_now, const Eigen::MatrixBase<Derived>& decision)
+    {
+        MMS_CHECK(c >= 0 && c < candidates(), "CommandProfileBlock: candidate ", c, " outside [0, ", candidates(), ")");
+        proto_.set(u_now, decision);
+        knots_.col(c) = proto_.knots().reshaped();
+        slopes_.col(c) = proto_.slopes().reshaped();
+    }
+
+    /// Every candidate's command at p (CommandProfile::at) into out's columns (NU x candidates()).
+    void at(const Place& p, Block& out) const noexcept
+    {
+        const Eigen::Index b = candidates(), row = Eigen::Index{p.k} * NU;
+        if (p.phase != Place::Phase::ramp) {
+            out = knots_.middleRows(row, NU);
+            return;
+        }
+        for (Eigen::Index c = 0; c < b; ++c)
+            for (int i = 0; i < NU; ++i) out(i, c) = proto_.ramp(knots_(row + i, c), slopes_(row + i, c), p.s, i);
+    }
+
+    /// Every candidate's slope at p (CommandProfile::slope_at) into out's columns.
+    void slope_at(const Place& p, Block& out) const noexcept
+    {
+        if (p.phase == Place::Phase::held)
+            out.setZero();
+        else
+            out = slopes_.middleRows(Eigen::Index{p.k} * NU, NU);
+    }
+
+private:
+    Profile proto_; ///< the limits and horizon; set()'s working copy
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> knots_, slopes_;
 };
 
 } // namespace mms::control

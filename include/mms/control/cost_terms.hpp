@@ -59,6 +59,18 @@ struct SolveStart {
     std::span<const ReferencePoint> reference = {};
 };
 
+/// A reference point's course sine and cosine: what the path-relative terms take of it. The NMPC
+/// takes them once per solve and step (StageBlock::course_trig), where each block of candidates
+/// took them once per term, step and block: up to 8 libm calls per step and block, 4 % of an
+/// NMPC solve in one block and twice that in two (measured, bench_nmpc block:48 against 24).
+struct CourseTrig {
+    double sin = 0.0, cos = 1.0;
+    [[nodiscard]] static CourseTrig of(const ReferencePoint& r) noexcept
+    {
+        return {std::sin(r.course), std::cos(r.course)};
+    }
+};
+
 /// Step k (1..steps) of a block of candidates that share the solve's time grid and reference:
 /// candidate c's flight sample is flight[c], its raw state, command and slope the c-th column
 /// (column-major, state_dim and control_dim rows) of state, control and slope. `stage(c)` is the
@@ -74,6 +86,7 @@ struct StageBlock {
     const double* slope = nullptr;
     std::size_t state_dim = 0, control_dim = 0;
     const ReferencePoint& ref;
+    const CourseTrig* course_trig = nullptr; ///< CourseTrig::of(ref), or null: the terms take it
 
     [[nodiscard]] std::size_t size() const noexcept { return flight.size(); }
     [[nodiscard]] std::span<const double> control_of(std::size_t c) const noexcept
@@ -229,15 +242,16 @@ struct PositionTracking {
     struct PathAxes {
         double cos_course = 1.0, sin_course = 0.0;
     };
-    [[nodiscard]] PathAxes path_axes(const ReferencePoint& ref) const noexcept
+    [[nodiscard]] PathAxes path_axes(const ReferencePoint& ref, const CourseTrig* trig = nullptr) const noexcept
     {
         if (axes != PositionAxes::path) return {};
-        return {std::cos(ref.course), std::sin(ref.course)};
+        const CourseTrig t = trig ? *trig : CourseTrig::of(ref);
+        return {t.cos, t.sin};
     }
     double stage(const Stage& s) const noexcept { return cost(s.flight, s.ref, path_axes(s.ref)); }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
-        const PathAxes a = path_axes(b.ref);
+        const PathAxes a = path_axes(b.ref, b.course_trig);
         detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f, b.ref, a); });
     }
     /// The stage cost with the path axes `a` of `ref` (path_axes(ref)).
@@ -276,13 +290,16 @@ struct ConvergingReference {
     /// 0.27 m, whose TECS converts the climb alike, docs/wind_matrix.md).
     double air_climb_ratio = 1.0;
 
-    ConvergingReference(const ReferencePoint& r, double tau) noexcept
+    ConvergingReference(const ReferencePoint& r, double tau) noexcept : ConvergingReference(r, tau, nullptr) {}
+    /// With the reference course's sine and cosine given (StageBlock::course_trig; null: taken here).
+    ConvergingReference(const ReferencePoint& r, double tau, const CourseTrig* trig) noexcept
         : ref(r), tau_s(tau),
           air_climb_ratio(r.ground_speed > 0.0 && r.airspeed > 0.0 ? r.ground_speed / r.airspeed : 1.0)
     {
         if (!on()) return;
-        sin_course = std::sin(r.course);
-        cos_course = std::cos(r.course);
+        const CourseTrig t = trig ? *trig : CourseTrig::of(r);
+        sin_course = t.sin;
+        cos_course = t.cos;
         reach = std::max(r.airspeed, 1.0) * tau;
     }
     [[nodiscard]] bool on() const noexcept { return tau_s > 0.0; }
@@ -335,7 +352,7 @@ struct CourseClimbTracking {
     }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
-        const detail::ConvergingReference conv(b.ref, convergence_time_s);
+        const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
         detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f, conv); });
     }
     double cost(const FlightSample& f, const detail::ConvergingReference& conv) const noexcept
@@ -411,7 +428,7 @@ struct AttitudeTracking {
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
         const double bank = reference_bank(b.k, b.ref);
-        const detail::ConvergingReference conv(b.ref, convergence_time_s);
+        const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
         detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f, bank, conv); });
     }
     double cost(const FlightSample& f, double bank, const detail::ConvergingReference& conv) const noexcept
@@ -456,7 +473,7 @@ struct AirspeedHold {
     }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
-        const detail::ConvergingReference conv(b.ref, convergence_time_s);
+        const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
         detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f, conv); });
     }
     double cost(const FlightSample& f, const detail::ConvergingReference& conv) const noexcept

@@ -345,12 +345,14 @@ public:
     }
 
 private:
-    /// Per-thread rollout buffers for one block of candidates.
-    struct Scratch {
+    /// Per-thread rollout buffers for one block of candidates. A cache line of its own: the step
+    /// swaps the matrices' pointers (a write to this struct) every step, and two threads' scratch
+    /// side by side in scratch_ would pass the shared line back and forth.
+    struct alignas(64) Scratch {
         dynamics::StateBatch<M> x, x_stage; ///< x_stage: the states a stage is scored at
         dynamics::ControlBatch<M> u, slope, u_next, slope_next;
         dynamics::Rk4Batch<M> rk;
-        std::vector<Profile> profiles;
+        std::optional<CommandProfileBlock<nu>> profiles;
         Eigen::VectorXd cost, violation; ///< violation: the soft pass's V, m s
         Eigen::VectorXd stage_cost;      ///< one step's cost per candidate (the cost's batch form)
         std::vector<ConstraintMask> kinds; ///< the soft pass's violated kinds
@@ -366,7 +368,7 @@ private:
             u_next.resize(nu, b);
             slope_next.resize(nu, b);
             rk.resize(b);
-            profiles.assign(static_cast<std::size_t>(b), proto);
+            profiles.emplace(proto, b);
             cost.resize(b);
             violation.resize(b);
             stage_cost.resize(b);
@@ -504,6 +506,8 @@ private:
         std::span<const ReferencePoint> ref;
         if (ref_) ref = ref_->points;
         detail::begin_solve_term(cost_, SolveStart{t0_, f0, std::span<const double>(u0_.data(), nu), ref});
+        course_trig_.resize(ref.size()); // allocates on the first solve only
+        for (std::size_t k = 0; k < ref.size(); ++k) course_trig_[k] = CourseTrig::of(ref[k]);
     }
 
     void shift_warm_start(double t)
@@ -532,11 +536,13 @@ private:
                   pop.rows(), " x ", pop.cols(), " with ", costs.size(), " costs");
         const Eigen::Index m = pop.cols(), b = block_for(m);
         const auto blocks = static_cast<std::size_t>((m + b - 1) / b);
-        for (auto& s : scratch_) // allocates only when the block size changes (the first solve)
-            if (s.x.cols() != b) s.init(profile_, b);
         auto body = [&](std::size_t i, std::size_t worker) {
+            // Sized by the thread that uses it (only when the block size changes: the first solve),
+            // so its buffers come from that thread's allocator arena, apart from the other threads'.
+            Scratch& s = scratch_[worker];
+            if (s.x.cols() != b) s.init(profile_, b);
             const Eigen::Index j0 = static_cast<Eigen::Index>(i) * b;
-            run_block_safe<Soft>(pop, j0, std::min(b, m - j0), scratch_[worker], costs.data() + j0);
+            run_block_safe<Soft>(pop, j0, std::min(b, m - j0), s, costs.data() + j0);
         };
         if (pool_)
             pool_->parallel_for(blocks, body);
@@ -582,7 +588,7 @@ private:
     {
         const Eigen::Index b = s.x.cols();
         for (Eigen::Index c = 0; c < b; ++c) {
-            s.profiles[static_cast<std::size_t>(c)].set(u0_, pop.col(j0 + std::min(c, count - 1)));
+            s.profiles->set(c, u0_, pop.col(j0 + std::min(c, count - 1)));
             s.x.col(c) = x0_;
             s.cost[c] = 0.0;
             if constexpr (Soft) s.violation[c] = 0.0, s.kinds[static_cast<std::size_t>(c)] = 0;
@@ -595,11 +601,8 @@ private:
             if (k < steps_) {
                 // Every candidate's profile has the controller's time grid: the step is located once.
                 const typename Profile::Place place = profile_.locate((k + 0.5) * dt_);
-                for (Eigen::Index c = 0; c < b; ++c) {
-                    const Profile& p = s.profiles[static_cast<std::size_t>(c)];
-                    s.u_next.col(c) = p.at(place);
-                    s.slope_next.col(c) = p.slope_at(place);
-                }
+                s.profiles->at(place, s.u_next);
+                s.profiles->slope_at(place, s.slope_next);
                 s.sampler.step(model_, s.rk, s.x_stage, s.x, s.u_next, dt_);
             } else {
                 s.sampler.finish(model_, s.x_stage);
@@ -629,7 +632,10 @@ private:
                                .slope = s.slope.data(),
                                .state_dim = nx,
                                .control_dim = nu,
-                               .ref = ref_->points[static_cast<std::size_t>(k)]};
+                               .ref = ref_->points[static_cast<std::size_t>(k)],
+                               .course_trig = static_cast<std::size_t>(k) < course_trig_.size()
+                                                  ? &course_trig_[static_cast<std::size_t>(k)]
+                                                  : nullptr};
         if constexpr (Soft) {
             for (Eigen::Index c = 0; c < count; ++c) {
                 SoftStageCost sc;
@@ -678,6 +684,7 @@ private:
     State x0_ = State::Zero();
     double t0_ = 0.0;
     const ReferenceWindow* ref_ = nullptr;
+    std::vector<CourseTrig> course_trig_; ///< the window's, per step (begin_solve)
     std::vector<Scratch> scratch_; ///< one per pool thread
     Scratch single_;               ///< one candidate: evaluate() and the recorded prediction
     std::vector<State> record_;
