@@ -54,7 +54,8 @@ struct RandomBlock {
             for (std::size_t i = 0; i < nu; ++i) control.push_back(0.5 * U(rng)), slope.push_back(U(rng));
         }
     }
-    [[nodiscard]] StageBlock block() const
+    /// `trig`: the reference course's sine and cosine as the NMPC hands them (null: the terms take them).
+    [[nodiscard]] StageBlock block(const CourseTrig* trig = nullptr) const
     {
         return StageBlock{.k = k,
                           .steps = 40,
@@ -66,7 +67,8 @@ struct RandomBlock {
                           .slope = slope.data(),
                           .state_dim = nx,
                           .control_dim = nu,
-                          .ref = ref};
+                          .ref = ref,
+                          .course_trig = trig};
     }
 };
 
@@ -80,9 +82,9 @@ constexpr double tolerance = 0.0;
 
 /// The worst relative difference between the batch form and stage() over the block's candidates.
 template <class Term>
-double worst_batch_error(const Term& term, const RandomBlock& data)
+double worst_batch_error(const Term& term, const RandomBlock& data, const CourseTrig* trig = nullptr)
 {
-    const StageBlock b = data.block();
+    const StageBlock b = data.block(trig);
     std::vector<double> acc(b.size(), 0.0);
     control::detail::add_stage_costs(term, b, std::span<double>(acc));
     double worst = 0.0;
@@ -157,6 +159,13 @@ TEST_CASE("cost terms: the batch form scores each candidate as stage() does", "[
     CHECK(worst_batch_error(cost.get<CommandEffort>(), data) <= tolerance);
     CHECK(worst_batch_error(cost.get<SlopeEffort>(), data) <= tolerance);
     CHECK(worst_batch_error(cost.get<TerrainClearance>(), data) <= tolerance);
+    // With the course's sine and cosine taken once per solve and step (the NMPC's blocks): the
+    // same costs (the bent references and the path axes read them).
+    const CourseTrig trig = CourseTrig::of(data.ref);
+    CHECK(worst_batch_error(cost, data, &trig) <= tolerance);
+    CHECK(worst_batch_error(cost.get<PositionTracking>(), data, &trig) <= tolerance);
+    CHECK(worst_batch_error(cost.get<CourseClimbTracking>(), data, &trig) <= tolerance);
+    CHECK(worst_batch_error(cost.get<AirspeedHold>(), data, &trig) <= tolerance);
     // Limits the block's banks (|phi| < 0.9) and pitches (|theta| < 0.4) cross, and the default's.
     STATIC_REQUIRE(BatchCostTerm<AttitudeLimits>);
     CHECK(worst_batch_error(AttitudeLimits{0.3, 0.1, 2.0}, data) <= tolerance);
