@@ -26,6 +26,23 @@
 // 0, same sitting: wall 16.6-17.3 ms against 16.8-17.5 on main, process CPU 6.3 ms (the workers'
 // spin-waits between generations included): under that load wall says nothing about the 2.5 ms
 // floor (at load 2.3, main: 9.2 ms wall, 2.8 ms main-thread CPU).
+// Then the block's command profiles as one CommandProfileBlock (no out-of-line at() per candidate
+// and step), each thread's Scratch on a cache line of its own and sized by its thread, and the
+// window's course sine/cosine once per solve (StageBlock::course_trig): default build (AVX-512
+// dispatched), CPU medians of 5, main and this tree alternated in one sitting at load 10-12:
+// threads:1/block:0 4.04 -> 3.93, 4.00 -> 3.95, 3.99 -> 3.90 ms; _Receding/threads:1 5.31 -> 5.24,
+// 5.38 -> 5.26, 5.27 -> 5.20 ms; the same generations, rollouts and bits (tracking_task 300 s at 1
+// and 2 Hz, calm and 5 m/s from 270 deg, and mission --threads 1: trajectories byte-identical).
+// Two threads' process CPU (spin-waits included) 6.39-6.48 ms on main against 4.95-6.50 on this
+// tree, wall 15-17 ms on both: at that load nothing about the wall floors can be read.
+// block:24 and block:8 on one thread are the per-block overhead a finer split pays: 4.09 and 4.38
+// ms against 3.93 for one block of 48 (the rk4 groups of one lane vector, the terms' per-block
+// set-up); that is why two threads run one block each.
+// NmpcSolve_PaperGA_Receding: the default 2 Hz flight's weight set (AerosondeTrackingWeights::
+// for_solve_rate) costs 1.7 times the paper set per generation (250 against 146 us of CPU per generation); sampled,
+// libm takes 36 % of it (atan 17 %: the course and climb bends, the climb's computed by both CourseClimbTracking and
+// AttitudeTracking; cos 12 % and sincos 7 %: RateLimits' reference-turn rates and AttitudeTracking's banked pitch
+// offset, cos(phi) twice), derive_lanes 32 %.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -85,11 +102,11 @@ double p99(const std::vector<double>& v)
 
 template <class Optimizer>
 void solve_bench(benchmark::State& st, Optimizer opt, std::size_t threads, Eigen::Index block = 0,
-                 const Vec3& wind_ned = Vec3::Zero())
+                 const Vec3& wind_ned = Vec3::Zero(),
+                 const control::AerosondeTrackingWeights& w = {}) // the tuned defaults of the tracking task
 {
     const auto& s = situation();
     ThreadPool pool(threads);
-    control::AerosondeTrackingWeights w; // the tuned defaults of the tracking task
     control::NmpcSettings settings = control::paper_nmpc_settings();
     settings.block_size = block;
     auto model = s.model;
@@ -135,6 +152,7 @@ optim::GeneticAlgorithm<> paper_ga()
 
 // block 0: the default, one block of candidates per thread (48 = 2 x 24 on 2 threads); 16, the
 // former fixed size, makes 3 blocks: on 2 threads one thread rolls out 32 candidates, the other 16.
+// On one thread, 24 is the share each of two threads rolls out, 8 one lane vector per block.
 static void NmpcSolve_PaperGA(benchmark::State& st)
 {
     solve_bench(st, paper_ga(), static_cast<std::size_t>(st.range(0)), st.range(1));
@@ -144,6 +162,8 @@ static void NmpcSolve_PaperGA(benchmark::State& st)
 BENCHMARK(NmpcSolve_PaperGA)
     ->Args({1, 0})
     ->Args({1, 16})
+    ->Args({1, 24})
+    ->Args({1, 8})
     ->ArgNames({"threads", "block"})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
@@ -151,6 +171,7 @@ BENCHMARK(NmpcSolve_PaperGA)
 BENCHMARK(NmpcSolve_PaperGA)
     ->Args({2, 0})
     ->Args({2, 16})
+    ->Args({2, 8})
     ->ArgNames({"threads", "block"})
     ->UseManualTime()
     ->MeasureProcessCPUTime()
@@ -160,6 +181,22 @@ BENCHMARK(NmpcSolve_PaperGA)
 // One thread, 5 m/s from the west (NED velocity of the air (0, 5, 0)), beside {1, 0} above.
 static void NmpcSolve_PaperGA_Wind(benchmark::State& st) { solve_bench(st, paper_ga(), 1, 0, Vec3(0.0, 5.0, 0.0)); }
 BENCHMARK(NmpcSolve_PaperGA_Wind)->UseManualTime()->Unit(benchmark::kMillisecond)->ComputeStatistics("p99", p99);
+
+// The weight set the default 2 Hz flight solves with (AerosondeTrackingWeights::for_solve_rate:
+// path axes, bent course, climb and airspeed references), one and two threads, block 0.
+static void NmpcSolve_PaperGA_Receding(benchmark::State& st)
+{
+    solve_bench(st, paper_ga(), static_cast<std::size_t>(st.range(0)), 0, Vec3::Zero(),
+                control::AerosondeTrackingWeights::for_solve_rate(2.0));
+}
+BENCHMARK(NmpcSolve_PaperGA_Receding)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseManualTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("p99", p99);
 
 static void NmpcSolve_PCX(benchmark::State& st)
 {
