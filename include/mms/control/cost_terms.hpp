@@ -61,8 +61,8 @@ struct SolveStart {
 
 /// A reference point's course sine and cosine: what the path-relative terms take of it. The NMPC
 /// takes them once per solve and step (StageBlock::course_trig), where each block of candidates
-/// took them once per term, step and block: up to 8 libm calls per step and block, 4 % of an
-/// NMPC solve in one block and twice that in two (measured, bench_nmpc block:48 against 24).
+/// took them once per term, step and block: with the receding weight set (path axes, bent
+/// references) 8 libm calls per step, block and generation, for 41 values per solve.
 struct CourseTrig {
     double sin = 0.0, cos = 1.0;
     [[nodiscard]] static CourseTrig of(const ReferencePoint& r) noexcept
