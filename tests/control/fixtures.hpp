@@ -1,5 +1,6 @@
 // Shared fixtures of the control/mission tests: analytic reference paths (straight line,
-// constant-radius turn) and a point-mass NMPC at the paper's horizon settings.
+// constant-radius turn), a point-mass NMPC at the paper's horizon settings and the Aerosonde in a
+// column of sinking or rising air.
 #pragma once
 
 #include <cmath>
@@ -92,5 +93,20 @@ inline optim::GeneticAlgorithm<> small_ga(Eigen::Index population = 24, std::uin
     g.seed = seed;
     return optim::GeneticAlgorithm<>(g);
 }
+
+/// The Aerosonde in a column of vertically moving air: between two north positions the air moves
+/// down at `down_mps` (< 0: rising; a sharp-edged downdraft or updraft the aircraft flies into),
+/// elsewhere it is still. The controller is not told: it sees it as the plant's response.
+struct VerticalAirColumn : dynamics::Aerosonde {
+    double north_begin_m = 0.0, north_end_m = 0.0, down_mps = 0.0;
+    State derivative(const State& x, const Control& u) const
+    {
+        const double north = x[dynamics::idx::x];
+        if (north < north_begin_m || north >= north_end_m) return dynamics::Aerosonde::derivative(x, u);
+        dynamics::Aerosonde in_column(*this);
+        in_column.set_wind(dynamics::Wind{Vec3(0.0, 0.0, down_mps), Vec3::Zero()});
+        return in_column.derivative(x, u);
+    }
+};
 
 } // namespace mms::test

@@ -102,20 +102,6 @@ FlightLog fly_level(const Trimmed& tr, Opt opt, double duration, ThreadPool* poo
     return loop.run(x0, tr.trim.control);
 }
 
-/// The Aerosonde in a column of sinking air: between two north positions the air moves down at
-/// `down_mps` (a sharp-edged downdraft the aircraft flies into), elsewhere it is still.
-struct DowndraftColumn : dynamics::Aerosonde {
-    double north_begin_m = 0.0, north_end_m = 0.0, down_mps = 0.0;
-    State derivative(const State& x, const Control& u) const
-    {
-        const double north = x[dynamics::idx::x];
-        if (north < north_begin_m || north >= north_end_m) return dynamics::Aerosonde::derivative(x, u);
-        dynamics::Aerosonde in_column(*this);
-        in_column.set_wind(dynamics::Wind{Vec3(0.0, 0.0, down_mps), Vec3::Zero()});
-        return in_column.derivative(x, u);
-    }
-};
-
 /// A level northbound leg at 20 m/s from trim, started `ahead_m` ahead of its clock (a dispersed
 /// start, or a gust that carried the aircraft forward), into a 2.5 m/s downdraft 200-600 m north
 /// (~20 s), the reference re-synced from `resync_m` off its point: the height lost below the path
@@ -133,7 +119,7 @@ double height_lost_in_downdraft(const AerosondeTrackingWeights& w, double ahead_
     cs.settle_s = 0.0;
     cs.solve_hz = hz;
     cs.reference.resync_distance_m = resync_m;
-    DowndraftColumn plant{tr.model};
+    t::VerticalAirColumn plant{tr.model};
     plant.north_begin_m = 200.0;
     plant.north_end_m = 600.0;
     plant.down_mps = 2.5;
