@@ -69,7 +69,7 @@ struct Options {
     std::optional<bool> pitch_from_measured_alpha, effort_about_applied, rates_about_turn; ///< unset: the preset's
     std::optional<double> convergence_s;
     // The autopilot's guidance knobs (control::L1TecsSettings), for tuning; unset: its defaults.
-    std::optional<double> l1_period_s, l1_damping, curvature_lead_s, max_bank_deg;
+    std::optional<double> l1_period_s, l1_damping, curvature_lead_s, max_bank_deg, idle_overspeed_mps;
     std::string out = "out/tracking_task";
     std::string record_dir; ///< --record-situations: every record_every-th solve as a SolveSituation file
     int record_every = 10;
@@ -198,6 +198,7 @@ control::L1TecsSettings l1tecs_settings(const Options& o)
 {
     control::L1TecsSettings s;
     if (o.l1_period_s) s.l1_period_s = *o.l1_period_s;
+    if (o.idle_overspeed_mps) s.idle_overspeed_mps = *o.idle_overspeed_mps;
     if (o.l1_damping) s.l1_damping = *o.l1_damping;
     if (o.curvature_lead_s) s.curvature_lead_s = *o.curvature_lead_s;
     if (o.max_bank_deg) s.max_bank_rad = deg_to_rad(*o.max_bank_deg);
@@ -220,6 +221,7 @@ io::Json l1tecs_json(const control::L1TecsSettings& s)
             {"max_climb_rad", s.max_climb_rad},
             {"max_accel_mps2", s.max_accel_mps2},
             {"speed_weight", s.speed_weight},
+            {"idle_overspeed_mps", s.idle_overspeed_mps},
             {"throttle_pi_ff", {s.throttle_kp, s.throttle_ki, s.throttle_ff}},
             {"pitch_pi", {s.pitch_kp, s.pitch_ki}},
             {"max_pitch_rad", s.max_pitch_rad},
@@ -475,6 +477,8 @@ int main(int argc, char** argv)
     ap->add_option("--l1-damping", o.l1_damping, "L1 damping");
     ap->add_option("--curvature-lead-s", o.curvature_lead_s, "the path's curvature read this far ahead");
     ap->add_option("--max-bank-deg", o.max_bank_deg, "bank limit");
+    ap->add_option("--idle-overspeed-mps", o.idle_overspeed_mps,
+                   "at idle and high, the pitch holds the height up to this airspeed over the reference (0: off)");
     app.add_option("--out", o.out, "output directory")->capture_default_str();
     app.add_option("--record-situations", o.record_dir,
                    "write every --record-every-th NMPC solve to this directory as a situation file (bench/data)");

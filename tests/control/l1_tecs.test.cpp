@@ -1,11 +1,14 @@
 // The L1/TECS autopilot (control/l1_tecs.hpp) in mission::ClosedLoop with the AeroSim Aerosonde
 // as plant at 40 Hz: a straight line (started 20 m off the path and 2 m below it) and a 200 m
 // turn at 20 m/s converge in still air and in a 6 m/s steady wind (the controller's wind the
-// estimate); bad settings, a slower solve rate and a skipped step are mms::Errors; the NMPC and
-// the autopilot model ClosedLoopController, an int does not.
+// estimate); at idle throttle in rising air on a descent the pitch sheds the energy into airspeed
+// and keeps the aircraft near its path; bad settings, a slower solve rate and a skipped step are mms::Errors; the NMPC
+// and the autopilot model ClosedLoopController, an int does not.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "control/fixtures.hpp"
 #include "mms/control.hpp"
@@ -66,7 +69,55 @@ L1Flight fly_l1tecs(const planning::Path& path, double wind_mps, const Vec3& off
     return f;
 }
 
+/// A -4 deg descent at 20 m/s (near the planner's steepest: 70 % of the idle glide) into a
+/// column of air rising 2 m/s from 200 to 800 m north (~25 s): the largest height above the path
+/// (m) and the largest airspeed (m/s) flown.
+std::pair<double, double> l1tecs_in_rising_air(const control::L1TecsSettings& s)
+{
+    const auto model = dynamics::make_aerosonde();
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, deg_to_rad(-4.0), 20.0, 70.0);
+    const auto st = mission::start_on_path(model, path, Vec3::Zero());
+    t::VerticalAirColumn plant{model};
+    plant.north_begin_m = 200.0;
+    plant.north_end_m = 800.0;
+    plant.down_mps = -2.0;
+    control::L1Tecs ctl(model, s);
+    mission::ClosedLoopSettings cs;
+    cs.duration_s = 55.0;
+    cs.settle_s = 0.0;
+    cs.solve_hz = 40.0;
+    mission::ClosedLoop loop(plant, ctl, path, cs);
+    const auto log = loop.run(st.x0, st.trim.control);
+    REQUIRE(log.stop == mission::StopReason::time_limit);
+    double high = 0.0, fastest = 0.0;
+    for (const auto& r : log.rows) {
+        high = std::max(high, r.position.z() - r.reference.z()); // local z up
+        fastest = std::max(fastest, r.airspeed);
+    }
+    return {high, fastest};
+}
+
 } // namespace
+
+TEST_CASE("L1/TECS: at idle in rising air on a descent the pitch takes the energy into airspeed, not height",
+          "[control][l1tecs][mission][wind]")
+{
+    // The moderate campaign's L1/TECS failures above the band (docs/campaign.md): the throttle at
+    // idle, the pitch balancing height against speed, the updraft's energy left in height.
+    const control::L1TecsSettings now;
+    REQUIRE(now.idle_overspeed_mps > 0.0);
+    auto balanced = now;
+    balanced.idle_overspeed_mps = 0.0; // the pitch keeps speed_weight 1 at idle
+    const auto [high, fastest] = l1tecs_in_rising_air(now);
+    const auto [high_balanced, fastest_balanced] = l1tecs_in_rising_air(balanced);
+    INFO("above the path: " << high << " m (fastest " << fastest << " m/s); balanced at idle " << high_balanced
+                            << " m (" << fastest_balanced << " m/s)");
+    // Measured: 8.2 m against 34.4 m; the 20 m band of the corridor.
+    CHECK(high < 12.0);
+    CHECK(high_balanced > 20.0);
+    // The airspeed is held near the allowance (20 + 8 m/s), not let run away.
+    CHECK(fastest < 20.0 + now.idle_overspeed_mps + 3.0);
+}
 
 TEST_CASE("L1/TECS: a straight line started 20 m off and 2 m below converges, calm and in wind",
           "[control][l1tecs][mission]")
@@ -116,6 +167,8 @@ TEST_CASE("L1/TECS: bad settings, a solve rate below the step rate and a skipped
     bad([](auto& s) { s.l1_damping = std::nan(""); });
     bad([](auto& s) { s.max_bank_rad = 1.5; });
     bad([](auto& s) { s.speed_weight = 2.5; });
+    bad([](auto& s) { s.idle_overspeed_mps = -1.0; });
+    bad([](auto& s) { s.weight_time_constant_s = 0.0; });
     bad([](auto& s) { s.roll_ki = -1.0; });
     bad([](auto& s) { s.window_s = 0.01; });
     bad([](auto& s) { s.curvature_lead_s = 10.0; });

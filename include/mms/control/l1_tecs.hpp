@@ -60,6 +60,14 @@ struct L1TecsSettings {
     double max_climb_rad = 0.2; ///< the climb/descent angle demand's limit
     double max_accel_mps2 = 2.0; ///< the acceleration demand's limit
     double speed_weight = 1.0; ///< PX4's SPDWEIGHT: 0 pitch holds height only, 2 speed only, 1 both
+    /// At idle throttle with an energy excess only the pitch is left to take energy out of the
+    /// height: the pitch then holds the height alone (speed weight 0) and lets the airspeed rise
+    /// up to this much above the reference (ArduPilot's TECS option that lets descents exceed the
+    /// cruise speed, for airframes whose idle glide cannot shed the excess at cruise). An updraft
+    /// stronger than the idle sink is then paid for in airspeed, whose drag takes it out, not in
+    /// height. 0: off (the pitch keeps speed_weight).
+    double idle_overspeed_mps = 8.0;
+    double weight_time_constant_s = 1.0; ///< the speed weight moves to the saturated one this smoothly
     double throttle_kp = 1.2, throttle_ki = 0.5, throttle_ff = 1.0; ///< per rad of energy-rate error / demand
     double pitch_kp = 2.0, pitch_ki = 1.0; ///< pitch demand per rad of energy-balance-rate error (and /s)
     double max_pitch_rad = 0.35; ///< the NMPC's pitch limit
@@ -94,6 +102,8 @@ struct L1TecsSettings {
         positive(max_accel_mps2, "max_accel_mps2");
         MMS_CHECK(std::isfinite(speed_weight) && speed_weight >= 0.0 && speed_weight <= 2.0,
                   "L1TecsSettings: speed_weight must be in [0, 2], got ", speed_weight);
+        non_negative(idle_overspeed_mps, "idle_overspeed_mps");
+        positive(weight_time_constant_s, "weight_time_constant_s");
         positive(height_gain, "height_gain");
         positive(speed_gain, "speed_gain");
         positive(roll_kp, "roll_kp");
@@ -235,11 +245,20 @@ public:
         const double vdot = air_acceleration(x, f, va, airspeed);
         const double e_gamma = gamma_cmd - gamma, e_accel = (accel_cmd - vdot) / g;
         const double e_total = e_gamma + e_accel;
-        const double e_balance = (2.0 - settings_.speed_weight) * e_gamma - settings_.speed_weight * e_accel;
-        if (!solved_) i_pitch_ = f.theta; // bumpless: the pitch demand starts at the pitch flown
+        if (!solved_) { // bumpless: the pitch demand starts at the pitch flown
+            i_pitch_ = f.theta;
+            speed_weight_ = settings_.speed_weight;
+        }
         const double thr_raw =
             i_throttle_ + settings_.throttle_kp * e_total + settings_.throttle_ff * (gamma_cmd + accel_cmd / g);
         const double thr = std::clamp(thr_raw, lower_[ix::throttle], upper_[ix::throttle]);
+        // The throttle at idle with energy to shed and the aircraft high: the pitch holds the
+        // height alone while the airspeed stays below the overspeed allowance.
+        const bool shed_by_pitch = settings_.idle_overspeed_mps > 0.0 && thr_raw < lower_[ix::throttle] &&
+                                   alt > alt_ref && f.airspeed < v_ref + settings_.idle_overspeed_mps;
+        const double weight_target = shed_by_pitch ? 0.0 : settings_.speed_weight;
+        speed_weight_ += (weight_target - speed_weight_) * std::min(h / settings_.weight_time_constant_s, 1.0);
+        const double e_balance = (2.0 - speed_weight_) * e_gamma - speed_weight_ * e_accel;
         integrate(i_throttle_, settings_.throttle_ki * e_total * h, thr_raw, thr, lower_[ix::throttle],
                   upper_[ix::throttle]);
         const double pitch_raw = i_pitch_ + settings_.pitch_kp * e_balance + turn_pitch(f, airspeed);
@@ -392,6 +411,7 @@ private:
     Control sign_ = Control::Ones(), lower_ = Control::Zero(), upper_ = Control::Zero();
     Control u_ = Control::Zero();
     double i_aileron_ = 0.0, i_elevator_ = 0.0, i_rudder_ = 0.0, i_throttle_ = 0.0, i_pitch_ = 0.0;
+    double speed_weight_ = 1.0; ///< the pitch's speed weight in force (settings' or the saturated one)
     double t_last_ = 0.0;
     bool solved_ = false;
     Solution sol_{};
