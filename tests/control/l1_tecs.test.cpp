@@ -69,13 +69,13 @@ L1Flight fly_l1tecs(const planning::Path& path, double wind_mps, const Vec3& off
     return f;
 }
 
-/// A -4 deg descent at 20 m/s (near the planner's steepest: 70 % of the idle glide) into a
-/// column of air rising 2 m/s from 200 to 800 m north (~25 s): the largest height above the path
-/// (m) and the largest airspeed (m/s) flown.
+/// A -1.5 deg descent at 20 m/s (the planner's steepest: 70 % of the Aerosonde's idle glide,
+/// -2.2 deg at 20 m/s) into a column of air rising 2 m/s from 200 to 800 m north (~25 s): the
+/// largest height above the path (m) and the largest airspeed (m/s) flown.
 std::pair<double, double> l1tecs_in_rising_air(const control::L1TecsSettings& s)
 {
     const auto model = dynamics::make_aerosonde();
-    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, deg_to_rad(-4.0), 20.0, 70.0);
+    const auto path = t::straight_path(Vec3(0, 0, 1000), 0.0, deg_to_rad(-1.5), 20.0, 70.0);
     const auto st = mission::start_on_path(model, path, Vec3::Zero());
     t::VerticalAirColumn plant{model};
     plant.north_begin_m = 200.0;
@@ -99,11 +99,12 @@ std::pair<double, double> l1tecs_in_rising_air(const control::L1TecsSettings& s)
 
 } // namespace
 
-TEST_CASE("L1/TECS: at idle in rising air on a descent the pitch takes the energy into airspeed, not height",
+TEST_CASE("L1/TECS: at idle in rising air on the steepest descent the pitch takes the energy into airspeed, not height",
           "[control][l1tecs][mission][wind]")
 {
     // The moderate campaign's L1/TECS failures above the band (docs/campaign.md): the throttle at
-    // idle, the pitch balancing height against speed, the updraft's energy left in height.
+    // idle and the pitch balancing height against speed leave part of the updraft's energy in
+    // height; in gusts the estimator does not follow, 20-89 m of it.
     const control::L1TecsSettings now;
     REQUIRE(now.idle_overspeed_mps > 0.0);
     auto balanced = now;
@@ -112,9 +113,9 @@ TEST_CASE("L1/TECS: at idle in rising air on a descent the pitch takes the energ
     const auto [high_balanced, fastest_balanced] = l1tecs_in_rising_air(balanced);
     INFO("above the path: " << high << " m (fastest " << fastest << " m/s); balanced at idle " << high_balanced
                             << " m (" << fastest_balanced << " m/s)");
-    // Measured: 8.2 m against 34.4 m; the 20 m band of the corridor.
-    CHECK(high < 12.0);
-    CHECK(high_balanced > 20.0);
+    // Measured: 0.48 m against 2.1 m balanced.
+    CHECK(high < 1.0);
+    CHECK(high_balanced > 1.5);
     // The airspeed is held near the allowance (20 + 8 m/s), not let run away.
     CHECK(fastest < 20.0 + now.idle_overspeed_mps + 3.0);
 }
