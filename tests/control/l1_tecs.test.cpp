@@ -1,9 +1,9 @@
 // The L1/TECS autopilot (control/l1_tecs.hpp) in mission::ClosedLoop with the AeroSim Aerosonde
 // as plant at 40 Hz: a straight line (started 20 m off the path and 2 m below it) and a 200 m
 // turn at 20 m/s converge in still air and in a 6 m/s steady wind (the controller's wind the
-// estimate); at idle throttle in rising air on a descent the pitch sheds the energy into airspeed
-// and keeps the aircraft near its path; bad settings, a slower solve rate and a skipped step are mms::Errors; the NMPC
-// and the autopilot model ClosedLoopController, an int does not.
+// estimate); at idle throttle in rising air on a descent the pitch sheds the energy into
+// airspeed and keeps the aircraft near its path; bad settings, a slower solve rate and a skipped
+// step are mms::Errors; the NMPC and the autopilot model ClosedLoopController, an int does not.
 #include <catch2/catch.hpp>
 
 #include <algorithm>

@@ -4,8 +4,9 @@
 // receding weight set flies a turn reversal far closer than the damped 1 Hz set, in a 5 m/s
 // crosswind the default rate's preset holds that reversal (docs/wind_matrix.md), in 8 m/s its course-led
 // weights hold it closer than the bank-led ones, an aircraft that reaches the path's end ahead of
-// its reference keeps its corridor, and one ahead of its clock meets a downdraft with the airspeed
-// it needs to hold its height.
+// its reference keeps its corridor, one ahead of its clock meets a downdraft with the airspeed
+// it needs to hold its height, and in a steady downdraft it climbs through the air at the
+// airframe's best.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -104,9 +105,13 @@ FlightLog fly_level(const Trimmed& tr, Opt opt, double duration, ThreadPool* poo
 
 /// A level northbound leg at 20 m/s from trim, started `ahead_m` ahead of its clock (a dispersed
 /// start, or a gust that carried the aircraft forward), into a 2.5 m/s downdraft 200-600 m north
-/// (~20 s), the reference re-synced from `resync_m` off its point: the height lost below the path
-/// at its worst, m.
-double height_lost_in_downdraft(const AerosondeTrackingWeights& w, double ahead_m, double resync_m)
+/// (~20 s), the reference re-synced from `resync_m` off its point.
+struct DowndraftFlight {
+    double lost_m = 0.0;         ///< the height below the path at its worst
+    double sink_mps = 0.0;       ///< the net sink over 21-31 s, the column's second half (it is left at ~33 s)
+    double throttle_full = 0.0;  ///< the fraction of 21-31 s at full throttle
+};
+DowndraftFlight fly_into_downdraft(const AerosondeTrackingWeights& w, double ahead_m, double resync_m)
 {
     const Trimmed tr(20.0);
     REQUIRE(static_cast<bool>(tr.trim));
@@ -128,9 +133,20 @@ double height_lost_in_downdraft(const AerosondeTrackingWeights& w, double ahead_
     x0[dynamics::idx::x] += ahead_m;
     const auto log = loop.run(x0, tr.trim.control);
     REQUIRE(log.stop == StopReason::time_limit);
-    double lost = 0.0;
-    for (const auto& r : log.rows) lost = std::max(lost, r.reference.z() - r.position.z());
-    return lost;
+    DowndraftFlight f;
+    double z_begin = 0.0, z_end = 0.0;
+    int n = 0, full = 0;
+    for (const auto& r : log.rows) {
+        f.lost_m = std::max(f.lost_m, r.reference.z() - r.position.z()); // local z up
+        if (r.t_s < 21.0 || r.t_s > 31.0) continue;
+        if (n++ == 0) z_begin = r.position.z();
+        z_end = r.position.z();
+        full += r.command[dynamics::idx::throttle] > 0.99;
+    }
+    REQUIRE(n > 0);
+    f.sink_mps = (z_begin - z_end) / 10.0;
+    f.throttle_full = static_cast<double>(full) / n;
+    return f;
 }
 
 } // namespace
@@ -348,15 +364,34 @@ TEST_CASE("closed loop (Aerosonde): ahead of its clock, the default rate's prese
     // The reference keeps its clock here (re-synced from 40 m): the floor is what holds the
     // airspeed. With the default 4 m re-sync the reference jumps to the aircraft at the first
     // solve, no bend asks for less speed, and the floor is not needed (checked last).
-    const double now = height_lost_in_downdraft(preset, 30.0, 40.0);
-    const double before = height_lost_in_downdraft(unfloored, 30.0, 40.0);
+    const double now = fly_into_downdraft(preset, 30.0, 40.0).lost_m;
+    const double before = fly_into_downdraft(unfloored, 30.0, 40.0).lost_m;
     INFO("height lost below the path: " << now << " m with the floor, " << before << " m without");
     // Measured: 18.3 m, and 24.3 m without the floor. 50 m of sinking air against the steady
     // climb's 1.68 m/s x 20 s and the 20 -> 17.5 m/s of kinetic energy (4.8 m): ~12 m at best.
     CHECK(now < 21.0);
     CHECK(before > 21.0);
     // Measured: 16.9 m with the floor, 17.1 m without.
-    const double resynced = height_lost_in_downdraft(unfloored, 30.0, guidance::ReferenceSettings{}.resync_distance_m);
+    const double resynced = fly_into_downdraft(unfloored, 30.0, guidance::ReferenceSettings{}.resync_distance_m).lost_m;
     INFO("re-synced from the default distance, without the floor: " << resynced << " m");
     CHECK(resynced < 21.0);
+}
+
+TEST_CASE("closed loop (Aerosonde): in a 2.5 m/s downdraft the default rate's preset climbs through the air at the "
+          "airframe's best at full throttle",
+          "[mission][closed_loop][aerosonde][wind]")
+{
+    // The moderate campaign's NMPC failures hold the elevator at its stop for tens of seconds in
+    // downdrafts (docs/campaign.md): on the Aerosonde the stop is where the steadiest climb is
+    // (1.68 m/s at 18 m/s, 900 m; below ~17.5 m/s the elevator holds no level flight), so the
+    // net sink in 2.5 m/s of sinking air can be no less than ~0.82 m/s. A controller that pitched
+    // into a phugoid, or held its cruise speed, would sink faster.
+    const auto f = fly_into_downdraft(AerosondeTrackingWeights::for_solve_rate(default_solve_hz), 0.0,
+                                      guidance::ReferenceSettings{}.resync_distance_m);
+    INFO("net sink " << f.sink_mps << " m/s at full throttle " << 100.0 * f.throttle_full << " % of the time; "
+                     << f.lost_m << " m lost");
+    // Measured: 0.83 m/s, full throttle all the time (16.3 m lost by 32 s).
+    CHECK(f.throttle_full > 0.95);
+    CHECK(f.sink_mps < 0.9);
+    CHECK(f.sink_mps > 0.7); // the airframe's limit: a faster climb would be a modelling error
 }
