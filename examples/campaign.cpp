@@ -525,9 +525,9 @@ int run_replay(const Options& o)
     io::write_json(out.file("summary.json"), j);
     out.commit();
     std::printf("campaign: replay of mission %" PRIu64 " (%s): %s, RMS %.1f m, max %.1f m, min clearance %.0f m, "
-                "obstacle passed at %.0f m; wrote %s\n",
+                "%s; wrote %s\n",
                 *o.replay, o.conditions.c_str(), f.row.outcome.c_str(), f.row.rms_m, f.row.max_m, f.row.min_clearance_m,
-                f.row.min_obstacle_m, dir.string().c_str());
+                examples::obstacle_passed(f.row.min_obstacle_m).c_str(), dir.string().c_str());
     std::printf("%s\n%s\n", csv_header, csv_line(f.row, o).c_str());
     return examples::exit_ok;
 }

@@ -634,10 +634,11 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
         if (!f.replan.paths.empty())
             io::write_path_csv(out.file("path_replanned.csv"), f.replan.paths.back(), sc.geo, true);
         std::printf("mission: %s: planned %.0f m in %.2f s (%zu export waypoints); flew %.0f s in %.1f s "
-                    "(%.1fx real time), RMS tracking %.1f m, min clearance %.0f m, obstacle passed at %.0f m\n",
+                    "(%.1fx real time), RMS tracking %.1f m, min clearance %.0f m, %s\n",
                     status.c_str(), r.path.length(), r.stats.time_s, static_cast<std::size_t>(j["export"]["waypoints"]),
                     f.log.summary.flown_s, f.wall_s, f.log.summary.flown_s / std::max(f.wall_s, 1e-9),
-                    f.log.summary.rms_3d_m, f.log.summary.min_clearance_m, f.sa.min_separation_m);
+                    f.log.summary.rms_3d_m, f.log.summary.min_clearance_m,
+                    examples::obstacle_passed(f.sa.min_separation_m).c_str());
         for (const auto& e : f.replan.events)
             std::printf("mission: re-plan at %.1f s: %s (%.0f m left of the path in force -> %.0f m, %.0f ms CPU)\n",
                         e.t_s, e.switched ? "switched" : e.outcome.c_str(), e.remaining_before_m, e.length_after_m,

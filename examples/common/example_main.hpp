@@ -1,8 +1,10 @@
 // examples/common/example_main.hpp — plumbing shared by the examples: the exit-code convention
-// (0 ok, 1 the mission/planning failed, 2 bad input or usage, one line) and small flag parsers.
+// (0 ok, 1 the mission/planning failed, 2 bad input or usage, one line), small flag parsers and
+// the closing line's words.
 // Outputs go through io::StagedOutputFolder (io/output_folder.hpp), the one safe-output mechanism.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <sstream>
@@ -37,6 +39,16 @@ inline std::vector<double> parse_triple(const std::string& text, const char* fla
     }
     MMS_CHECK(v.size() == 3, flag, " needs three comma-separated numbers, got '", text, "'");
     return v;
+}
+
+/// The closing line's words for the nearest obstacle: "obstacle passed at 184 m", or "no
+/// obstacle flown" when there was none (the separation is then +inf, not a distance to print).
+inline std::string obstacle_passed(double min_separation_m)
+{
+    if (std::isinf(min_separation_m) && min_separation_m > 0.0) return "no obstacle flown";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "obstacle passed at %.0f m", min_separation_m);
+    return buf;
 }
 
 /// Runs `body()` (which returns the exit code) after CLI11 parsing: usage errors and mms::Error

@@ -4,7 +4,8 @@
 //
 // The file is a JSON object; // and /* */ comments are allowed (nlohmann-json's ignore_comments)
 // so a config documents itself (examples/mission.json). Values: strings for text flags, numbers
-// for numeric ones, non-negative integers for counts and the seed; a position ("start", "goal") is
+// for numeric ones, non-negative integers for counts and the seed, true/false for a flag
+// ("no-obstacle"); a position ("start", "goal") is
 // "a,b,c" or [a, b, c]; "obstacle" / "intruder" are one such entry or an array of them. Any
 // unknown key, wrong type or document that is not JSON throws mms::Error naming the key and the
 // type, in one line. The reader takes bytes (std::string_view): a fuzzer can drive it directly.
@@ -45,7 +46,7 @@ struct MissionOptions {
     /// obstacle + velocity: "...,radius_m,vn_mps,ve_mps,vu_mps", then ",cooperative" for traffic that
     /// broadcasts its state (ADS-B-like reports instead of the camera's track)
     std::vector<std::string> intruders;
-    /// No default obstacle on the path (a flag, not a config key: "obstacle" lists the file's own)
+    /// No default obstacle on the path ("obstacle" lists the mission's own, flown either way)
     bool no_obstacle = false;
     /// Where a non-cooperative obstacle's range and velocity come from: tracked (the camera's
     /// bearings-only tracker) | oracle (the simulator's truth, studies only; every obstacle then).
@@ -71,7 +72,7 @@ struct MissionOptions {
 };
 
 /// What a config value may be.
-enum class ConfigType { text, number, count, position, position_list };
+enum class ConfigType { text, number, count, flag, position, position_list };
 
 inline const char* to_string(ConfigType t) noexcept
 {
@@ -79,6 +80,7 @@ inline const char* to_string(ConfigType t) noexcept
     case ConfigType::text: return "a string";
     case ConfigType::number: return "a number";
     case ConfigType::count: return "a non-negative integer";
+    case ConfigType::flag: return "true or false";
     case ConfigType::position: return "a position (\"a,b,c\" or [a, b, c])";
     case ConfigType::position_list: return "an entry (\"a,b,...\" or [a, b, ...]) or an array of them";
     }
@@ -90,7 +92,7 @@ struct MissionConfigKey {
     const char* key;
     ConfigType type;
     std::variant<std::string MissionOptions::*, double MissionOptions::*, std::uint64_t MissionOptions::*,
-                 std::vector<std::string> MissionOptions::*>
+                 bool MissionOptions::*, std::vector<std::string> MissionOptions::*>
         member;
 };
 
@@ -106,6 +108,7 @@ inline const std::vector<MissionConfigKey>& mission_config_keys()
         {"optimizer", ConfigType::text, &O::optimizer},
         {"seed", ConfigType::count, &O::seed},
         {"obstacle", ConfigType::position_list, &O::obstacles},
+        {"no-obstacle", ConfigType::flag, &O::no_obstacle},
         {"intruder", ConfigType::position_list, &O::intruders},
         {"wind-mps", ConfigType::number, &O::wind_mps},
         {"wind-from-deg", ConfigType::number, &O::wind_from_deg},
@@ -177,6 +180,10 @@ inline void apply_config_value(const MissionConfigKey& k, const Json& v, Mission
     case ConfigType::count:
         if (!v.is_number_unsigned()) wrong();
         o.*std::get<std::uint64_t MissionOptions::*>(k.member) = v.get<std::uint64_t>();
+        break;
+    case ConfigType::flag:
+        if (!v.is_boolean()) wrong();
+        o.*std::get<bool MissionOptions::*>(k.member) = v.get<bool>();
         break;
     case ConfigType::position:
         o.*std::get<std::string MissionOptions::*>(k.member) = config_entry(v, k.key, k.type, source);

@@ -35,7 +35,7 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
         "dem": "N45E007.hgt", "start": [45.737, 7.32, 950], "goal": "45.598,7.795,750",
         "controller": "nmpc", "optimizer": "cem", "seed": 77, /* two obstacles */
         "obstacle": [[45.7, 7.4, 900, 50], "45.65,7.6,800,30"],
-        "intruder": [45.7, 7.5, 900, 20, 0, -15, 0],
+        "intruder": [45.7, 7.5, 900, 20, 0, -15, 0], "no-obstacle": true,
         "wind-mps": 5, "wind-from-deg": 270.5, "turbulence": "light", "plan-wind": "6,250",
         "wind-source": "oracle", "range-source": "tracked", "protection": "well-clear", "well-clear-h-m": 700, "well-clear-v-m": 150,
         "duration-s": 30.5, "solve-hz": 10, "threads": 2, "no-fly": [45.7, 7.45, 900, 300, 60], "max-replans": 2,
@@ -57,6 +57,7 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
     CHECK(o.wind_mps == 5.0);
     CHECK(o.wind_from_deg == 270.5);
     CHECK(o.turbulence == "light");
+    CHECK(o.no_obstacle);
     CHECK(o.wind_source == "oracle");
     CHECK(o.range_source == "tracked");
     CHECK(o.protection == "well-clear");
@@ -108,6 +109,8 @@ TEST_CASE("mission config: bad documents name the key and the type in one line",
     has(error_of(R"({"threads": 1.5})"), "key 'threads' must be a non-negative integer");
     has(error_of(R"({"wind-mps": "fast"})"), "key 'wind-mps' must be a number, got string");
     has(error_of(R"({"optimizer": 3})"), "key 'optimizer' must be a string, got integer");
+    has(error_of(R"({"no-obstacle": 1})"), "key 'no-obstacle' must be true or false, got integer 1");
+    has(error_of(R"({"no-obstacle": "yes"})"), "key 'no-obstacle' must be true or false, got string");
     has(error_of(R"({"start": [1, "2", 3]})"), "key 'start' must be a position");
     has(error_of(R"({"obstacle": {"x": 1}})"), "key 'obstacle' must be an entry");
     has(error_of(R"({"obstacle": [true]})"), "key 'obstacle' must be an entry");

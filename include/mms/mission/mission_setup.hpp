@@ -285,9 +285,11 @@ inline ClosedLoopSettings flight_loop_settings(const FlightConditions& c, const 
     return cs;
 }
 
-/// Wraps the sense & avoid supervisor to print a progress line on stderr before each solve
-/// (sim time, mode, tracking error, real-time factor), only when asked (whether stderr is a
-/// terminal is the program's business, not the library's).
+/// Wraps a supervisor to print a progress line on stderr before each solve (sim time, mode,
+/// tracking error, real-time factor), only when asked (whether stderr is a terminal is the
+/// program's business, not the library's). It declares the mode, columns and stop of the loop's
+/// supervisor concepts only where the inner one does, so wrapping NoSupervisor (a flight without
+/// sense & avoid) adds no mode, column or stop of its own.
 template <class Inner>
 struct ProgressSupervisor {
     Inner inner;
@@ -307,42 +309,43 @@ struct ProgressSupervisor {
                                ? 0.0
                                : (ctx.flight.position_ned - ctx.reference.points.front().position_ned).norm();
         std::fprintf(stderr, "\rmission: t %6.1f s  %-9s  tracking error %6.1f m  %5.1fx real time ", ctx.t_s,
-                     guidance::to_string(inner.mode()), err, wall > 0.0 ? ctx.t_s / wall : 0.0);
+                     mode_name(), err, wall > 0.0 ? ctx.t_s / wall : 0.0);
         std::fflush(stderr);
     }
     void finish() const
     {
         if (show) std::fprintf(stderr, "\n");
     }
-    int mode() const { return static_cast<int>(inner.mode()); }
-    std::vector<std::string> columns() const { return inner.columns(); }
+    int mode() const
+        requires SupervisorMode<Inner>
+    {
+        return static_cast<int>(inner.mode());
+    }
+    std::vector<std::string> columns() const
+        requires requires(const Inner& i) { i.columns(); }
+    {
+        return inner.columns();
+    }
     template <class View>
+        requires requires(Inner& i, const View& v, std::span<double> out) { i.log(v, out); }
     void log(const View& v, std::span<double> out)
     {
         inner.log(v, out);
     }
     template <class View>
+        requires requires(Inner& i, const View& v) { i.stop(v); }
     std::optional<std::string> stop(const View& v)
     {
         return inner.stop(v);
     }
-};
 
-/// The supervisor of a flight without sense & avoid (the L1/TECS autopilot: no cost for the
-/// feature term to steer): tracking throughout, no extra columns, no extra stop.
-struct TrackingOnly {
-    template <class Ctx>
-    void before_solve(Ctx&) noexcept
-    {}
-    guidance::AvoidanceMode mode() const noexcept { return guidance::AvoidanceMode::tracking; }
-    std::vector<std::string> columns() const { return {}; }
-    template <class View>
-    void log(const View&, std::span<double>) noexcept
-    {}
-    template <class View>
-    std::optional<std::string> stop(const View&) noexcept
+private:
+    const char* mode_name() const
     {
-        return std::nullopt;
+        if constexpr (requires { guidance::to_string(inner.mode()); })
+            return guidance::to_string(inner.mode());
+        else
+            return guidance::to_string(guidance::AvoidanceMode::tracking);
     }
 };
 
@@ -396,7 +399,7 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
         MMS_CHECK(fs.replan.no_fly.empty(), "fly: the L1/TECS autopilot does not re-plan round no-fly volumes, and ",
                   fs.replan.no_fly.size(), " are announced: fly them with the NMPC");
         control::L1Tecs ctl(model, fs.l1tecs);
-        run(ctl, ProgressSupervisor<TrackingOnly>{});
+        run(ctl, ProgressSupervisor<NoSupervisor>{});
         return out;
     }
 
