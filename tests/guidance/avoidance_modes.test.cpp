@@ -263,3 +263,32 @@ TEST_CASE("passing side and bearing: behind a crossing intruder from either side
                     mms::Error);
     CHECK_THROWS_AS(choose_passing_side(Vec3(1000, 0, 0), Vec3::Zero(), v, -1.0), mms::Error);
 }
+
+TEST_CASE("crab angle: the heading course - crab flies the ground course in any wind", "[guidance][avoidance][wind]")
+{
+    const double va = 20.0;
+    // Every course and every wind direction at 5 and 12 m/s: the air velocity along the heading plus
+    // the wind points along the course (what the cone's bearing is measured from), ahead of it.
+    for (const double w : {5.0, 12.0})
+        for (int c = 0; c < 16; ++c)
+            for (int d = 0; d < 16; ++d) {
+                const double course = mms::wrap_pi(c * mms::pi / 8.0), from = d * mms::pi / 8.0;
+                const Vec3 wind = -w * Vec3(std::cos(from), std::sin(from), 0.0); // blowing from `from`
+                const double heading = course - crab_angle(course, va, wind);
+                const Vec3 ground = va * Vec3(std::cos(heading), std::sin(heading), 0.0) + wind;
+                INFO("course " << course << " wind from " << from << " at " << w);
+                CHECK(mms::angle_diff(std::atan2(ground.y(), ground.x()), course) == Approx(0.0).margin(1e-9));
+                CHECK(ground.head<2>().norm() > 0.0);
+            }
+    // The default mission's case: 12 m/s from north, course 74.6 deg: 35.3 deg, the heading left of the
+    // course (the wind from the left pushes the track right of the nose).
+    const double course = 74.6 * mms::pi / 180.0;
+    CHECK(crab_angle(course, va, Vec3(-12.0, 0.0, 0.0)) == Approx(std::asin(12.0 * std::sin(course) / va)));
+    CHECK(crab_angle(course, va, Vec3(-12.0, 0.0, 0.0)) * 180.0 / mms::pi == Approx(35.3).margin(0.1));
+    // Head and tail winds need none; no airspeed, none; a crosswind beyond the airspeed is held short of 90 deg.
+    CHECK(crab_angle(0.0, va, Vec3(-8.0, 0.0, 0.0)) == Approx(0.0).margin(1e-12));
+    CHECK(crab_angle(0.0, va, Vec3(8.0, 0.0, 0.0)) == Approx(0.0).margin(1e-12));
+    CHECK(crab_angle(0.3, 0.5, Vec3(0.0, 10.0, 0.0)) == 0.0);
+    CHECK(crab_angle(0.0, va, Vec3(0.0, 30.0, 0.0)) == Approx(std::asin(0.95)));
+    CHECK(crab_angle(0.0, va, Vec3(0.0, -30.0, 0.0)) == Approx(-std::asin(0.95)));
+}

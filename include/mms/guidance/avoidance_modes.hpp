@@ -296,6 +296,19 @@ inline double passing_bearing(const Vec3& relative_ned, const Vec3& obstacle_vel
     return side * pi; // nothing passes (an intruder faster than us, dead astern): put it behind
 }
 
+/// The crab angle (ground course minus heading, rad) that flies the ground course `course` at the
+/// horizontal airspeed `airspeed_mps` in the wind `wind_ned`: asin of the wind across the course
+/// (to its right) over the airspeed. The heading course - crab then has ground course `course`.
+/// A wind across the course at or above the airspeed has no such heading: the crab is held at
+/// asin(0.95) (72 deg); below 1 m/s of airspeed it is 0.
+inline double crab_angle(double course, double airspeed_mps, const Vec3& wind_ned) noexcept
+{
+    constexpr double min_airspeed_mps = 1.0, max_sin_crab = 0.95;
+    if (!(airspeed_mps > min_airspeed_mps)) return 0.0;
+    const double across = -wind_ned.x() * std::sin(course) + wind_ned.y() * std::cos(course);
+    return std::asin(std::clamp(across / airspeed_mps, -max_sin_crab, max_sin_crab));
+}
+
 /// The passing side chosen when avoidance starts, and the heading change each side's
 /// velocity-obstacle edge (passing_bearing) needs from the current course.
 struct PassingSide {

@@ -83,6 +83,9 @@ struct SupervisorContext {
     /// The flight's time limit [s] (ClosedLoopSettings::duration_s at the start): a supervisor
     /// that switches to a longer path (mission/replanning.hpp) moves it.
     double& time_limit_s;
+    /// The steady wind the controller is given for this solve (its estimate, NED, m/s; zero in
+    /// still air): what a supervisor may use to turn a ground course into a heading.
+    Vec3 wind_ned = Vec3::Zero();
 };
 
 /// What a supervisor sees at every integration step (for its log columns and stop condition).
@@ -415,7 +418,7 @@ private:
             if (s.pref.fill(t, mpos, ctl_.steps(), ctl_.dt(), s.window))
                 s.log.events.add(t, "resync", "path time offset " + fmt(s.pref.offset()) + " s");
             SupervisorContext<Controller, Plant> ctx{
-                t, s.x, xm, f, s.window, s.pref, ctl_, s.log.events, s.time_limit_s};
+                t, s.x, xm, f, s.window, s.pref, ctl_, s.log.events, s.time_limit_s, s.controller_wind};
             supervisor_.before_solve(ctx);
             const auto& sol = ctl_.solve(t, xm, s.window);
             s.cost = sol.result.cost;

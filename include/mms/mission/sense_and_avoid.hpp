@@ -748,6 +748,7 @@ private:
             if constexpr (CostWithTerm<Cost, control::CourseClimbTracking>) {
                 nominal_course_ = cost.template get<control::CourseClimbTracking>().course_weight;
                 nominal_climb_ = cost.template get<control::CourseClimbTracking>().climb_weight;
+                nominal_convergence_ = cost.template get<control::CourseClimbTracking>().convergence_time_s;
             }
             nominal_saved_ = true;
         }
@@ -768,12 +769,20 @@ private:
             cost.template get<control::CourseClimbTracking>().course_weight =
                 avoiding ? scale * std::min(nominal_course_, avoiding_course_basis_per_rad2) : nominal_course_;
             cost.template get<control::CourseClimbTracking>().climb_weight = scale * nominal_climb_;
+            cost.template get<control::CourseClimbTracking>().convergence_time_s = nominal_convergence_;
         }
         ft.active = false;
         if (!avoiding) return;
         const Seen* act = active_seen();
         if (act == nullptr) return;
-        update_reference(*act, own);
+        update_reference(*act, own, ctx.wind_ned);
+        if (s_.reference_policy == FeatureReferencePolicy::safety_cone) {
+            // The course term flies the cone's course, not the path's bent back towards it: held
+            // on the path's, it cancelled the feature term's bound (the turn fell 0.1-0.5 rad short).
+            for (auto& p : ctx.reference.points) p.course = cone_course_;
+            if constexpr (CostWithTerm<Cost, control::CourseClimbTracking>)
+                cost.template get<control::CourseClimbTracking>().convergence_time_s = 0.0;
+        }
         ft.active = true;
         ft.t0_s = ctx.t_s;
         ft.obstacle_ned = own.position_ned + act->estimate.relative_ned;
@@ -953,7 +962,7 @@ private:
         }
     }
 
-    void update_reference(const Seen& act, const sensing::OwnShip& own)
+    void update_reference(const Seen& act, const sensing::OwnShip& own, const Vec3& wind_ned)
     {
         reference_ = s_.reference;
         reference_.zeta = side_sign_ * std::abs(s_.reference.zeta);
@@ -965,9 +974,21 @@ private:
                 if (o.index != act.index)
                     keep_out_.push_back({o.estimate.relative_ned, o.estimate.velocity_ned, passing_distance(o.index),
                                          s_.modes.look_ahead_s});
-            reference_.zeta =
+            // passing_bearing is the obstacle's bearing from the ground course that passes (the cone
+            // is one of relative motion); the term measures it from the heading (the level frame).
+            // In wind the two differ by the crab angle of that course: held off the nose at the
+            // cone's bearing, the aircraft's track pointed at the obstacle (12 m/s from 0 deg: a
+            // 35 deg crab, passed at 121 m of the 150 m safety radius). The crab comes from the wind
+            // triangle of the course asked for, with the controller's wind estimate, not from the
+            // heading flown now (that one swings with every turn and fed back into the reference).
+            const double bearing_from_course =
                 guidance::passing_bearing(act.estimate.relative_ned, act.estimate.velocity_ned, own.velocity_ned(),
                                           passing_distance(act.index), side_sign_, keep_out_);
+            const Vec3& r = act.estimate.relative_ned;
+            cone_course_ = wrap_pi(std::atan2(r.y(), r.x()) - bearing_from_course);
+            const Vec3 air = own.velocity_ned() - wind_ned;
+            reference_.zeta =
+                wrap_pi(bearing_from_course + guidance::crab_angle(cone_course_, air.head<2>().norm(), wind_ned));
         }
     }
 
@@ -1018,7 +1039,8 @@ private:
     Vec3 rejoin_offset_ned_ = Vec3::Zero();
     bool nominal_saved_ = false;
     Vec3 nominal_position_ = Vec3::Zero();
-    double nominal_course_ = 0.0, nominal_climb_ = 0.0;
+    double nominal_course_ = 0.0, nominal_climb_ = 0.0, nominal_convergence_ = 0.0;
+    double cone_course_ = 0.0; ///< the ground course the cone's bearing asks for [rad]
     /// The course weight the feature weights were chosen against (the damped set's, per rad^2).
     static constexpr double avoiding_course_basis_per_rad2 = 1000.0;
 };
