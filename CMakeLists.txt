@@ -82,12 +82,18 @@ endif()
 
 include(cmake/mms_helpers.cmake)
 
+# The examples before the tests: ninja 1.11 starts the ready objects in the order the targets are
+# defined, and an example program is among a tree's longest compiles (the campaign in tsan's, the
+# mission program in clang's: defined last, each compiled alone on one core at the end of the
+# build while the other idled). Their tests are registered in tests/, which needs no example defined.
 if(MMS_BUILD_TESTS)
   enable_testing()
-  add_subdirectory(tests)
 endif()
 if(MMS_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(MMS_BUILD_TESTS)
+  add_subdirectory(tests)
 endif()
 if(MMS_BUILD_BENCH)
   add_subdirectory(bench)

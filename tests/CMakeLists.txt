@@ -68,6 +68,21 @@ endfunction()
 # list: it would still be right, only compiled as before the shared specializations.
 set(_mms_areas_without_instances core terrain)
 file(GLOB _mms_areas LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+# The longest compiles first: ninja 1.11 starts the ready objects in the order the targets are
+# defined, so an area defined last and compiling 60 s (test_testing under ASan) ran alone on one
+# core at the end of the tree's build while the other idled. The longest areas (the cold runs'
+# .ninja_log, each tree alike) are defined first, the rest after them as globbed; a missing or new
+# area only changes the order, never what is built.
+set(_mms_areas_longest_first dynamics mission control optim testing robustness sensing planning io gdal)
+set(_mms_areas_in_order "")
+foreach(_area IN LISTS _mms_areas_longest_first)
+  list(FIND _mms_areas ${CMAKE_CURRENT_SOURCE_DIR}/${_area} _at)
+  if(_at GREATER -1)
+    list(APPEND _mms_areas_in_order ${CMAKE_CURRENT_SOURCE_DIR}/${_area})
+  endif()
+endforeach()
+list(REMOVE_ITEM _mms_areas ${_mms_areas_in_order})
+set(_mms_areas ${_mms_areas_in_order} ${_mms_areas})
 foreach(_dir IN LISTS _mms_areas)
   if(NOT IS_DIRECTORY ${_dir})
     continue()
