@@ -148,6 +148,19 @@ TEST_CASE("terrain heuristic: a window and a sky slab keep it a lower bound", "[
     const AStarCost flat{};
     AnytimeSettings as;
     as.total_expansions = 3000;
+    // The A* cost of a path actually found from each start. The searches use the default cost,
+    // not the tables below, so their costs are the same for every window and slab: found once,
+    // each table's bound is checked against all of them.
+    const Vec3 p(500, 2500, 300);
+    const std::vector<Vec3> starts{p, Vec3(600, 2000, 300), Vec3(1000, 3200, 400), Vec3(3000, 1500, 400),
+                                   Vec3(600, 500, 300)};
+    std::vector<double> found_cost;
+    for (const Vec3& s : starts) {
+        INFO("start " << s.transpose());
+        const auto r = plan_anytime(model, valid, KinematicModel::State{s, 0.0, 0.0}, goal, as);
+        REQUIRE(r);
+        found_cost.push_back(r.astar_cost);
+    }
     for (const double window : {800.0, 0.0}) {
         for (const double sky : {200.0, 0.0}) {
             INFO("window " << window << " sky " << sky);
@@ -158,17 +171,13 @@ TEST_CASE("terrain heuristic: a window and a sky slab keep it a lower bound", "[
             cs.terrain.window_margin_m = window;
             cs.terrain.sky_margin_m = sky;
             AStarCost with_table(cs);
-            const Vec3 p(500, 2500, 300);
             with_table.prepare(model, valid, goal, p);
             REQUIRE(with_table.terrain_table() != nullptr);
             // Still informed: the mesa or the detour round it is more than the straight line.
             CHECK(with_table.heuristic(model, p, goal) > 1.05 * flat.heuristic(model, p, goal));
-            for (const Vec3& s :
-                 {p, Vec3(600, 2000, 300), Vec3(1000, 3200, 400), Vec3(3000, 1500, 400), Vec3(600, 500, 300)}) {
-                INFO("start " << s.transpose());
-                const auto r = plan_anytime(model, valid, KinematicModel::State{s, 0.0, 0.0}, goal, as);
-                REQUIRE(r);
-                CHECK(with_table.terrain_table()->bound(s) <= r.astar_cost);
+            for (std::size_t i = 0; i < starts.size(); ++i) {
+                INFO("start " << starts[i].transpose());
+                CHECK(with_table.terrain_table()->bound(starts[i]) <= found_cost[i]);
             }
         }
     }
