@@ -112,7 +112,10 @@ foreach(_dir IN LISTS _mms_areas)
   if(EXISTS ${_dir}/area.cmake)
     include(${_dir}/area.cmake)
   endif()
-  catch_discover_tests(${MMS_TEST_TARGET} TEST_PREFIX "${_area}: "
+  # `-w NoTests`: a ctest entry whose name selects no test case fails (exit 2) instead of passing
+  # with nothing run. Debian's CatchAddTests.cmake splits a listed name at ';', and the halves of
+  # eight such names had passed that way, never run.
+  catch_discover_tests(${MMS_TEST_TARGET} TEST_PREFIX "${_area}: " EXTRA_ARGS -w NoTests
     PROPERTIES ENVIRONMENT "MMS_SHARED_DATA_DIR=${MMS_SHARED_DATA_DIR}" COST ${MMS_TEST_COST})
 endforeach()
 

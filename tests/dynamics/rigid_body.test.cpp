@@ -81,7 +81,7 @@ TEST_CASE("tumbling free body conserves kinetic energy and |H|", "[dynamics][rig
     CHECK((j * w1).norm() == Approx(h0).epsilon(1e-9));
 }
 
-TEST_CASE("Euler-angle rates reproduce dR/dt = R [omega]x; position rate = R v", "[dynamics][rigid_body]")
+TEST_CASE("Euler-angle rates reproduce dR/dt = R [omega]x, position rate = R v", "[dynamics][rigid_body]")
 {
     const auto m = free_body(0.8244, 1.135, 1.759, 0.1204);
     mms::Rng rng(5);

@@ -98,7 +98,7 @@ TEST_CASE("moving intruders: head-on, crossing and overtaken are judged by their
     CHECK(first_mode({400, 0, -1000}, {30, 0, 0}) == AvoidanceMode::tracking);
 }
 
-TEST_CASE("a lost obstacle ends the avoidance; a new threat interrupts the rejoin", "[guidance][avoidance]")
+TEST_CASE("a lost obstacle ends the avoidance, a new threat interrupts the rejoin", "[guidance][avoidance]")
 {
     AvoidanceModeLogic logic;
     const Vec3 own(0, 0, -1000), v(25, 0, 0);

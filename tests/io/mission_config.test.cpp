@@ -28,14 +28,14 @@ std::string error_of(std::string_view doc)
 }
 } // namespace
 
-TEST_CASE("mission config: every key sets its option; comments allowed", "[io][config]")
+TEST_CASE("mission config: every key sets its option, comments allowed", "[io][config]")
 {
     const std::string doc = R"({
         // the Aosta tile
         "dem": "N45E007.hgt", "start": [45.737, 7.32, 950], "goal": "45.598,7.795,750",
         "controller": "nmpc", "optimizer": "cem", "seed": 77, /* two obstacles */
         "obstacle": [[45.7, 7.4, 900, 50], "45.65,7.6,800,30"],
-        "intruder": [45.7, 7.5, 900, 20, 0, -15, 0], "no-obstacle": true,
+        "intruder": [45.7, 7.5, 900, 20, 0, -15, 0], "no-obstacle": false,
         "wind-mps": 5, "wind-from-deg": 270.5, "turbulence": "light", "plan-wind": "6,250",
         "wind-source": "oracle", "range-source": "tracked", "protection": "well-clear", "well-clear-h-m": 700, "well-clear-v-m": 150,
         "duration-s": 30.5, "solve-hz": 10, "threads": 2, "no-fly": [45.7, 7.45, 900, 300, 60], "max-replans": 2,
@@ -57,7 +57,7 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
     CHECK(o.wind_mps == 5.0);
     CHECK(o.wind_from_deg == 270.5);
     CHECK(o.turbulence == "light");
-    CHECK(o.no_obstacle);
+    CHECK_FALSE(o.no_obstacle); // true contradicts the obstacles above: the next case sets it
     CHECK(o.wind_source == "oracle");
     CHECK(o.range_source == "tracked");
     CHECK(o.protection == "well-clear");
@@ -78,6 +78,16 @@ TEST_CASE("mission config: every key sets its option; comments allowed", "[io][c
     const io::Json j = io::Json::parse(doc, nullptr, true, true);
     for (const auto& k : io::mission_config_keys()) CHECK(j.contains(k.key));
     CHECK(j.size() == io::mission_config_keys().size());
+}
+
+TEST_CASE("mission config: the no-obstacle flag is true or false", "[io][config]")
+{
+    MissionOptions o;
+    io::apply_mission_config(R"({"no-obstacle": true})", o, none);
+    CHECK(o.no_obstacle);
+    CHECK_NOTHROW(io::validate_mission_options(o));
+    io::apply_mission_config(R"({"no-obstacle": false})", o, none);
+    CHECK_FALSE(o.no_obstacle);
 }
 
 TEST_CASE("mission config: flags given on the command line win", "[io][config]")

@@ -94,7 +94,7 @@ TEST_CASE("thinning: a larger tolerance keeps no more points, and the tolerance 
     CHECK(t.waypoints.size() > 2);
 }
 
-TEST_CASE("thinning: a straight climb thins to its two ends; a single turn keeps its knee", "[io][thinning]")
+TEST_CASE("thinning: a straight climb thins to its two ends, a single turn keeps its knee", "[io][thinning]")
 {
     std::vector<Waypoint> line;
     for (int i = 0; i <= 400; ++i) line.push_back({0.25 * i, Vec3(3.0 * i, 4.0 * i, 500.0 + 0.5 * i), 0.9, 0.1, 25.0});

@@ -116,7 +116,7 @@ struct FlatLeg {
 };
 } // namespace
 
-TEST_CASE("fly: the flight's controller choice reaches the closed loop; L1/TECS refuses obstacles", "[mission][flags]")
+TEST_CASE("fly: the flight's controller choice reaches the closed loop, L1/TECS refuses obstacles", "[mission][flags]")
 {
     const FlatLeg leg;
     REQUIRE(leg.r.status == planning::PlanStatus::found);

@@ -99,7 +99,7 @@ TEST_CASE("verifier: catches each kind of violation", "[planning][verifier]")
     CHECK_THROWS_AS(verify_path(Path{}, grid, lim, Vec3::Zero(), goal_at(Vec3::Zero())), Error);
 }
 
-TEST_CASE("path: sample() interpolates and clamps; bad paths are errors", "[planning][path]")
+TEST_CASE("path: sample() interpolates and clamps, bad paths are errors", "[planning][path]")
 {
     const auto p = polyline({Vec3(0, 0, 0), Vec3(100, 0, 0), Vec3(100, 100, 0)}, 10);
     CHECK(p.duration() == Approx(20.0));

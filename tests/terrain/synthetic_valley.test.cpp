@@ -11,7 +11,7 @@
 using mms::Vec3;
 using namespace mms::terrain;
 
-TEST_CASE("synthetic valley: same seed, same terrain; another seed, another", "[terrain][valley]")
+TEST_CASE("synthetic valley: same seed, same terrain, another seed, another", "[terrain][valley]")
 {
     const SyntheticValley a = make_synthetic_valley();
     const SyntheticValley b = make_synthetic_valley();
@@ -86,7 +86,7 @@ TEST_CASE("synthetic valley: floor, walls, start and exit as stated", "[terrain]
     }
 }
 
-TEST_CASE("synthetic valley: size and spacing are configurable; bad settings throw", "[terrain][valley]")
+TEST_CASE("synthetic valley: size and spacing are configurable, bad settings throw", "[terrain][valley]")
 {
     SyntheticValleyParams p;
     p.rows = 120;
