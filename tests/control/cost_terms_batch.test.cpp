@@ -5,6 +5,7 @@
 // form solves to the same decision as the batch form, whatever the thread count.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -54,8 +55,9 @@ struct RandomBlock {
             for (std::size_t i = 0; i < nu; ++i) control.push_back(0.5 * U(rng)), slope.push_back(U(rng));
         }
     }
-    /// `trig`: the reference course's sine and cosine as the NMPC hands them (null: the terms take them).
-    [[nodiscard]] StageBlock block(const CourseTrig* trig = nullptr) const
+    /// `trig`: the reference course's sine and cosine as the NMPC hands them (null: the terms take
+    /// them); `shared`: the values the terms share (null: CostSum provides them, a term takes its own).
+    [[nodiscard]] StageBlock block(const SinCos* trig = nullptr, SharedSampleValues* shared = nullptr) const
     {
         return StageBlock{.k = k,
                           .steps = 40,
@@ -68,7 +70,8 @@ struct RandomBlock {
                           .state_dim = nx,
                           .control_dim = nu,
                           .ref = ref,
-                          .course_trig = trig};
+                          .course_trig = trig,
+                          .shared = shared};
     }
 };
 
@@ -82,9 +85,10 @@ constexpr double tolerance = 0.0;
 
 /// The worst relative difference between the batch form and stage() over the block's candidates.
 template <class Term>
-double worst_batch_error(const Term& term, const RandomBlock& data, const CourseTrig* trig = nullptr)
+double worst_batch_error(const Term& term, const RandomBlock& data, const SinCos* trig = nullptr,
+                         SharedSampleValues* shared = nullptr)
 {
-    const StageBlock b = data.block(trig);
+    const StageBlock b = data.block(trig, shared);
     std::vector<double> acc(b.size(), 0.0);
     control::detail::add_stage_costs(term, b, std::span<double>(acc));
     double worst = 0.0;
@@ -161,7 +165,7 @@ TEST_CASE("cost terms: the batch form scores each candidate as stage() does", "[
     CHECK(worst_batch_error(cost.get<TerrainClearance>(), data) <= tolerance);
     // With the course's sine and cosine taken once per solve and step (the NMPC's blocks): the
     // same costs (the bent references and the path axes read them).
-    const CourseTrig trig = CourseTrig::of(data.ref);
+    const SinCos trig = SinCos::of(data.ref.course);
     CHECK(worst_batch_error(cost, data, &trig) <= tolerance);
     CHECK(worst_batch_error(cost.get<PositionTracking>(), data, &trig) <= tolerance);
     CHECK(worst_batch_error(cost.get<CourseClimbTracking>(), data, &trig) <= tolerance);
@@ -178,6 +182,41 @@ TEST_CASE("cost terms: the batch form scores each candidate as stage() does", "[
     const auto plain = with_term(aerosonde_tracking_cost(Eigen::Vector4d(0.0, 0.05, 0.0, 0.4)), BelowFloor{});
     CHECK(worst_batch_error(plain, data) <= tolerance);
     CHECK(worst_batch_error(BelowFloor{}, data) == 0.0);
+}
+
+TEST_CASE("cost terms: the values the terms share (SharedSampleValues) score as each term's own",
+          "[control][cost][batch]")
+{
+    // The default 2 Hz set: the climb bend (course/climb and pitch terms) and the bank's sine and
+    // cosine (pitch offset, reference turn) are each taken by two terms.
+    const AerosondeTrackingWeights w = AerosondeTrackingWeights::for_solve_rate(2.0);
+    REQUIRE((w.pitch_from_measured_alpha && w.rates_about_reference_turn && w.convergence_time_s > 0.0));
+    TrackingCost cost = aerosonde_tracking_cost(Eigen::Vector4d(0.0, 0.05, 0.0, 0.4), nullptr, 0.0, w, 0.04);
+    // 150 candidates: CostSum's chunks of 64, 64 and 22, each with its own shared values.
+    STATIC_REQUIRE(SharedSampleValues::capacity == 64);
+    const RandomBlock big(150, 23, 0.3);
+    std::vector<ReferencePoint> window(41, big.ref);
+    cost.begin_solve(SolveStart{0.0, big.flight[0], std::array<double, 4>{0.0, 0.05, 0.0, 0.4}, window});
+    CHECK(worst_batch_error(cost, big) <= tolerance);
+
+    // The terms in turn on one block's shared values: each reads what the one before filled, and
+    // a term with another convergence time (another bend) must not read the first one's.
+    const RandomBlock data(40, 29, 3.1);
+    SharedSampleValues shared;
+    const auto& attitude = cost.get<AttitudeTracking>();
+    CHECK(worst_batch_error(attitude, data, nullptr, &shared) <= tolerance); // fills bends and cosines
+    CHECK(worst_batch_error(cost.get<CourseClimbTracking>(), data, nullptr, &shared) <= tolerance);
+    CHECK(worst_batch_error(cost.get<RateLimits>(), data, nullptr, &shared) <= tolerance);
+    CourseClimbTracking slower = cost.get<CourseClimbTracking>();
+    slower.convergence_time_s = 7.0;
+    slower.climb_weight = 1e6; // the bend's share of the cost far above the course's rounding
+    CHECK(worst_batch_error(slower, data, nullptr, &shared) <= tolerance);
+    CHECK(worst_batch_error(attitude, data, nullptr, &shared) <= tolerance); // back to the first bend
+    // Both in one sum, and a sum inside a sum (the inner one reads the outer one's values).
+    const CostSum<CourseClimbTracking, AttitudeTracking, RateLimits> mixed(slower, attitude, cost.get<RateLimits>());
+    CHECK(worst_batch_error(mixed, big) <= tolerance);
+    const CostSum<TrackingCost, CourseClimbTracking> nested(cost, slower);
+    CHECK(worst_batch_error(nested, big) <= tolerance);
 }
 
 TEST_CASE("cost terms: the effort terms' batch form with an infinite weight and held controls",

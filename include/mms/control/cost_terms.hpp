@@ -59,17 +59,18 @@ struct SolveStart {
     std::span<const ReferencePoint> reference = {};
 };
 
-/// A reference point's course sine and cosine: what the path-relative terms take of it. The NMPC
-/// takes them once per solve and step (StageBlock::course_trig), where each block of candidates
-/// took them once per term, step and block: with the receding weight set (path axes, bent
-/// references) 8 libm calls per step, block and generation, for 41 values per solve.
-struct CourseTrig {
+/// An angle's sine and cosine (std::sin and std::cos, which g++ merges into one sincos call: the
+/// same bits as each alone). Of a reference point's course, what the path-relative terms take of
+/// it: the NMPC takes them once per solve and step (StageBlock::course_trig), where each block of
+/// candidates took them once per term, step and block (with the receding weight set, 8 libm calls
+/// per step, block and generation, for 41 values per solve). Of a sample's bank, what two terms
+/// take of it (SharedSampleValues).
+struct SinCos {
     double sin = 0.0, cos = 1.0;
-    [[nodiscard]] static CourseTrig of(const ReferencePoint& r) noexcept
-    {
-        return {std::sin(r.course), std::cos(r.course)};
-    }
+    [[nodiscard]] static SinCos of(double angle) noexcept { return {std::sin(angle), std::cos(angle)}; }
 };
+
+class SharedSampleValues;
 
 /// Step k (1..steps) of a block of candidates that share the solve's time grid and reference:
 /// candidate c's flight sample is flight[c], its raw state, command and slope the c-th column
@@ -86,7 +87,10 @@ struct StageBlock {
     const double* slope = nullptr;
     std::size_t state_dim = 0, control_dim = 0;
     const ReferencePoint& ref;
-    const CourseTrig* course_trig = nullptr; ///< CourseTrig::of(ref), or null: the terms take it
+    const SinCos* course_trig = nullptr; ///< SinCos::of(ref.course), or null: the terms take it
+    /// What several terms take of the same sample, computed once for the block on first use
+    /// (CostSum's batch form provides it); null: each term takes its own.
+    SharedSampleValues* shared = nullptr;
 
     [[nodiscard]] std::size_t size() const noexcept { return flight.size(); }
     [[nodiscard]] std::span<const double> control_of(std::size_t c) const noexcept
@@ -100,6 +104,23 @@ struct StageBlock {
     [[nodiscard]] Stage stage(std::size_t c) const noexcept
     {
         return Stage{k, steps, t_s, dt, flight[c], {state + c * state_dim, state_dim}, control_of(c), slope_of(c), ref};
+    }
+    /// Candidates c0 .. c0 + n - 1 as a block of their own, with the shared values `s`.
+    [[nodiscard]] StageBlock part(std::size_t c0, std::size_t n, SharedSampleValues* s) const noexcept
+    {
+        return StageBlock{k,
+                          steps,
+                          t_s,
+                          dt,
+                          flight.subspan(c0, n),
+                          state + c0 * state_dim,
+                          control + c0 * control_dim,
+                          slope + c0 * control_dim,
+                          state_dim,
+                          control_dim,
+                          ref,
+                          course_trig,
+                          s};
     }
 };
 
@@ -242,10 +263,10 @@ struct PositionTracking {
     struct PathAxes {
         double cos_course = 1.0, sin_course = 0.0;
     };
-    [[nodiscard]] PathAxes path_axes(const ReferencePoint& ref, const CourseTrig* trig = nullptr) const noexcept
+    [[nodiscard]] PathAxes path_axes(const ReferencePoint& ref, const SinCos* trig = nullptr) const noexcept
     {
         if (axes != PositionAxes::path) return {};
-        const CourseTrig t = trig ? *trig : CourseTrig::of(ref);
+        const SinCos t = trig ? *trig : SinCos::of(ref.course);
         return {t.cos, t.sin};
     }
     double stage(const Stage& s) const noexcept { return cost(s.flight, s.ref, path_axes(s.ref)); }
@@ -292,32 +313,36 @@ struct ConvergingReference {
 
     ConvergingReference(const ReferencePoint& r, double tau) noexcept : ConvergingReference(r, tau, nullptr) {}
     /// With the reference course's sine and cosine given (StageBlock::course_trig; null: taken here).
-    ConvergingReference(const ReferencePoint& r, double tau, const CourseTrig* trig) noexcept
+    ConvergingReference(const ReferencePoint& r, double tau, const SinCos* trig) noexcept
         : ref(r), tau_s(tau),
           air_climb_ratio(r.ground_speed > 0.0 && r.airspeed > 0.0 ? r.ground_speed / r.airspeed : 1.0)
     {
         if (!on()) return;
-        const CourseTrig t = trig ? *trig : CourseTrig::of(r);
+        const SinCos t = trig ? *trig : SinCos::of(r.course);
         sin_course = t.sin;
         cos_course = t.cos;
         reach = std::max(r.airspeed, 1.0) * tau;
     }
     [[nodiscard]] bool on() const noexcept { return tau_s > 0.0; }
 
-    /// The climb alone (AttitudeTracking's pitch reference): one atan fewer than course_climb().
-    [[nodiscard]] double climb(const Vec3& position_ned) const noexcept
+    /// The climb's bend at a position (0 when off): the one atan both the course/climb and the
+    /// pitch terms take of it (SharedSampleValues::climb_bends computes it once for both).
+    [[nodiscard]] double climb_bend(const Vec3& position_ned) const noexcept
     {
-        if (!on()) return ref.climb;
-        const double dz = position_ned.z() - ref.position_ned.z();
-        return ref.climb + std::clamp(std::atan(dz / reach), -max_climb_bend_rad, max_climb_bend_rad); // dz > 0: below
+        if (!on()) return 0.0;
+        const double dz = position_ned.z() - ref.position_ned.z(); // dz > 0: below
+        return std::clamp(std::atan(dz / reach), -max_climb_bend_rad, max_climb_bend_rad);
     }
-    [[nodiscard]] std::pair<double, double> course_climb(const Vec3& position_ned) const noexcept
+    /// The climb bent by `bend` (climb_bend() of the position): AttitudeTracking's pitch reference.
+    [[nodiscard]] double climb(double bend) const noexcept { return on() ? ref.climb + bend : ref.climb; }
+    /// The course and climb, the climb bent by `bend` (climb_bend() of the same position).
+    [[nodiscard]] std::pair<double, double> course_climb(const Vec3& position_ned, double bend) const noexcept
     {
         if (!on()) return {ref.course, ref.climb};
         const Vec3 e = position_ned - ref.position_ned;
         const double right = -sin_course * e.x() + cos_course * e.y();
         return {ref.course - std::clamp(std::atan(right / reach), -max_course_bend_rad, max_course_bend_rad),
-                climb(position_ned)};
+                climb(bend)};
     }
     /// The airspeed that closes the along-track offset over tau_s: the along-track counterpart.
     /// The position term sees a timing lag as little as an offset within a 1 s horizon, so
@@ -335,6 +360,73 @@ struct ConvergingReference {
 };
 } // namespace detail
 
+/// What several built-in terms take of the same sample of a block (of at most `capacity`
+/// candidates: CostSum splits a larger one), each value computed for the whole block the first time a term asks for it
+/// and read by the others: the bank's sine and cosine (AttitudeTracking's re-centred pitch offset, RateLimits'
+/// reference turn) and the converging climb's bend (CourseClimbTracking's and AttitudeTracking's pitch reference: one
+/// atan each). The same call on the same sample, so the same bits as each term taking its own; libm was 36 % of the
+/// receding set's solve, and these calls taken twice about a third of it. CostSum's batch form provides one per chunk
+/// of its block; a term scored on its own block (shared = null) takes its own.
+class SharedSampleValues {
+public:
+    static constexpr std::size_t capacity = 64;
+
+    /// std::sin and std::cos of each candidate's bank, flight[c].phi (one sincos call each).
+    [[nodiscard]] const double* bank_sin(std::span<const FlightSample> flight) noexcept
+    {
+        fill_bank(flight);
+        return bank_sin_.data();
+    }
+    [[nodiscard]] const double* bank_cos(std::span<const FlightSample> flight) noexcept
+    {
+        fill_bank(flight);
+        return bank_cos_.data();
+    }
+    /// conv.climb_bend(flight[c].position_ned) of each candidate c (recomputed when asked with
+    /// another bend: a term with its own convergence time).
+    [[nodiscard]] const double* climb_bends(const detail::ConvergingReference& conv,
+                                            std::span<const FlightSample> flight) noexcept
+    {
+        if (!(bend_reach_ == conv.reach && bend_ref_down_ == conv.ref.position_ned.z())) {
+            for (std::size_t c = 0; c < flight.size(); ++c) climb_bend_[c] = conv.climb_bend(flight[c].position_ned);
+            bend_reach_ = conv.reach, bend_ref_down_ = conv.ref.position_ned.z();
+        }
+        return climb_bend_.data();
+    }
+
+private:
+    void fill_bank(std::span<const FlightSample> flight) noexcept
+    {
+        if (bank_filled_) return;
+        for (std::size_t c = 0; c < flight.size(); ++c) {
+            const SinCos t = SinCos::of(flight[c].phi);
+            bank_sin_[c] = t.sin, bank_cos_[c] = t.cos;
+        }
+        bank_filled_ = true;
+    }
+    bool bank_filled_ = false;
+    double bend_reach_ = std::numeric_limits<double>::quiet_NaN(), bend_ref_down_ = 0.0; ///< NaN: none
+    // Left uninitialised: written before they are read, and a chunk's are filled only if asked for.
+    std::array<double, capacity> bank_sin_, bank_cos_, climb_bend_;
+};
+
+namespace detail {
+/// The block's shared bank sines or cosines per candidate, or null (no shared values).
+[[nodiscard]] inline const double* shared_bank_sin(const StageBlock& b) noexcept
+{
+    return b.shared ? b.shared->bank_sin(b.flight) : nullptr;
+}
+[[nodiscard]] inline const double* shared_bank_cos(const StageBlock& b) noexcept
+{
+    return b.shared ? b.shared->bank_cos(b.flight) : nullptr;
+}
+/// The block's shared climb bends at `conv` per candidate, or null (none shared, or the bend off).
+[[nodiscard]] inline const double* shared_climb_bends(const StageBlock& b, const ConvergingReference& conv) noexcept
+{
+    return b.shared && conv.on() ? b.shared->climb_bends(conv, b.flight) : nullptr;
+}
+} // namespace detail
+
 /// Course and climb angle (of the ground velocity) against the reference's, rad^2;
 /// `convergence_time_s` > 0 bends them towards the reference point (see converging_course_climb).
 struct CourseClimbTracking {
@@ -348,17 +440,22 @@ struct CourseClimbTracking {
     }
     double stage(const Stage& s) const noexcept
     {
-        return cost(s.flight, detail::ConvergingReference(s.ref, convergence_time_s));
+        const detail::ConvergingReference conv(s.ref, convergence_time_s);
+        return cost(s.flight, conv, conv.climb_bend(s.flight.position_ned));
     }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
         const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
-        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f, conv); });
+        const double* bends = detail::shared_climb_bends(b, conv);
+        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t c) {
+            return cost(f, conv, bends ? bends[c] : conv.climb_bend(f.position_ned));
+        });
     }
-    double cost(const FlightSample& f, const detail::ConvergingReference& conv) const noexcept
+    /// The stage cost with the climb bend `bend` (conv.climb_bend() of the sample's position).
+    double cost(const FlightSample& f, const detail::ConvergingReference& conv, double bend) const noexcept
     {
         const auto [course, climb] = ground_course_climb(f);
-        const auto [course_ref, climb_ref] = conv.course_climb(f.position_ned);
+        const auto [course_ref, climb_ref] = conv.course_climb(f.position_ned, bend);
         return detail::weighted_square(course_weight, angle_diff(course, course_ref)) +
                detail::weighted_square(climb_weight, climb - climb_ref);
     }
@@ -423,20 +520,30 @@ struct AttitudeTracking {
     }
     double stage(const Stage& s) const noexcept
     {
-        return cost(s.flight, reference_bank(s), detail::ConvergingReference(s.ref, convergence_time_s));
+        const detail::ConvergingReference conv(s.ref, convergence_time_s);
+        const double cos_bank = offset_from_measured_alpha ? std::cos(s.flight.phi) : 1.0;
+        return cost(s.flight, reference_bank(s), conv, conv.climb_bend(s.flight.position_ned), cos_bank);
     }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
         const double bank = reference_bank(b.k, b.ref);
         const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
-        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f, bank, conv); });
+        const double* bends = detail::shared_climb_bends(b, conv);
+        const double* cos_banks = offset_from_measured_alpha ? detail::shared_bank_cos(b) : nullptr;
+        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t c) {
+            const double cos_bank = cos_banks ? cos_banks[c] : offset_from_measured_alpha ? std::cos(f.phi) : 1.0;
+            return cost(f, bank, conv, bends ? bends[c] : conv.climb_bend(f.position_ned), cos_bank);
+        });
     }
-    double cost(const FlightSample& f, double bank, const detail::ConvergingReference& conv) const noexcept
+    /// The stage cost with the climb bend `bend` (conv.climb_bend() of the sample's position) and
+    /// the bank's cosine `cos_bank` (read only with offset_from_measured_alpha).
+    double cost(const FlightSample& f, double bank, const detail::ConvergingReference& conv, double bend,
+                double cos_bank) const noexcept
     {
         // Banked, gamma ~ theta - alpha cos(phi): the offset scaled so a steady banked turn on the
         // path's climb is not asked for extra pitch (which it would pay for in altitude).
-        const double offset = offset_from_measured_alpha ? pitch_offset_rad * std::cos(f.phi) : pitch_offset_rad;
-        const double climb = conv.climb(f.position_ned) * conv.air_climb_ratio;
+        const double offset = offset_from_measured_alpha ? pitch_offset_rad * cos_bank : pitch_offset_rad;
+        const double climb = conv.climb(bend) * conv.air_climb_ratio;
         return detail::weighted_square(bank_weight, wrap_pi(f.phi - bank)) +
                detail::weighted_square(pitch_weight, f.theta - climb - offset);
     }
@@ -511,18 +618,29 @@ struct RateLimits {
         detail::check_weight(weight, "RateLimits: weight");
         for (int i = 0; i < 3; ++i) detail::check_weight(limit_radps[i], "RateLimits: limit_radps");
     }
-    double stage(const Stage& s) const noexcept { return cost(s.flight, s.ref.course_rate); }
+    double stage(const Stage& s) const noexcept
+    {
+        return cost(s.flight, s.ref.course_rate, about_reference_turn ? SinCos::of(s.flight.phi) : SinCos{});
+    }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
         const double course_rate = b.ref.course_rate;
-        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f, course_rate); });
+        const double* sin_banks = about_reference_turn ? detail::shared_bank_sin(b) : nullptr;
+        const double* cos_banks = about_reference_turn ? detail::shared_bank_cos(b) : nullptr;
+        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t c) {
+            const SinCos bank = sin_banks              ? SinCos{sin_banks[c], cos_banks[c]}
+                                : about_reference_turn ? SinCos::of(f.phi)
+                                                       : SinCos{};
+            return cost(f, course_rate, bank);
+        });
     }
-    double cost(const FlightSample& f, double course_rate) const noexcept
+    /// The stage cost with the bank's sine and cosine `bank` (read only about_reference_turn).
+    double cost(const FlightSample& f, double course_rate, const SinCos& bank) const noexcept
     {
         Vec3 nominal = Vec3::Zero();
         if (about_reference_turn) {
             const double w = course_rate * std::cos(f.theta);
-            nominal = Vec3(0.0, w * std::sin(f.phi), w * std::cos(f.phi));
+            nominal = Vec3(0.0, w * bank.sin, w * bank.cos);
         }
         double c = 0.0;
         for (int i = 0; i < 3; ++i)
@@ -734,10 +852,20 @@ public:
         return std::apply([&s](const auto&... t) { return (0.0 + ... + static_cast<double>(t.stage(s))); }, terms_);
     }
     /// The batch form, term after term (each term's batch form, or its stage() per candidate):
-    /// acc[c] gets the terms in stage()'s order, so from acc[c] = 0 it ends at stage()'s sum.
+    /// acc[c] gets the terms in stage()'s order, so from acc[c] = 0 it ends at stage()'s sum. The
+    /// terms share what they take of the same sample (SharedSampleValues), a chunk of the block
+    /// at a time (a block that brings its own, an enclosing CostSum's, is scored whole).
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const
     {
-        std::apply([&](const auto&... t) { (detail::add_stage_costs(t, b, acc), ...); }, terms_);
+        const auto each_term = [&](const StageBlock& part, std::span<double> part_acc) {
+            std::apply([&](const auto&... t) { (detail::add_stage_costs(t, part, part_acc), ...); }, terms_);
+        };
+        if (b.shared && b.size() <= SharedSampleValues::capacity) return each_term(b, acc);
+        for (std::size_t c0 = 0; c0 < b.size(); c0 += SharedSampleValues::capacity) {
+            const std::size_t n = std::min(SharedSampleValues::capacity, b.size() - c0);
+            SharedSampleValues shared;
+            each_term(b.part(c0, n, &shared), acc.subspan(c0, n));
+        }
     }
     /// The stage with every SoftConstraint term softened (their depth instead of their +inf).
     SoftStageCost soft_stage(const Stage& s) const

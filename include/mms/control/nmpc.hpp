@@ -507,7 +507,7 @@ private:
         if (ref_) ref = ref_->points;
         detail::begin_solve_term(cost_, SolveStart{t0_, f0, std::span<const double>(u0_.data(), nu), ref});
         course_trig_.resize(ref.size()); // allocates on the first solve only
-        for (std::size_t k = 0; k < ref.size(); ++k) course_trig_[k] = CourseTrig::of(ref[k]);
+        for (std::size_t k = 0; k < ref.size(); ++k) course_trig_[k] = SinCos::of(ref[k].course);
     }
 
     void shift_warm_start(double t)
@@ -684,7 +684,7 @@ private:
     State x0_ = State::Zero();
     double t0_ = 0.0;
     const ReferenceWindow* ref_ = nullptr;
-    std::vector<CourseTrig> course_trig_; ///< the window's, per step (begin_solve)
+    std::vector<SinCos> course_trig_; ///< the window's, per step (begin_solve)
     std::vector<Scratch> scratch_; ///< one per pool thread
     Scratch single_;               ///< one candidate: evaluate() and the recorded prediction
     std::vector<State> record_;
