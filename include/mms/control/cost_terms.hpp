@@ -89,7 +89,7 @@ struct StageBlock {
     const ReferencePoint& ref;
     const SinCos* course_trig = nullptr; ///< SinCos::of(ref.course), or null: the terms take it
     /// What several terms take of the same sample, computed once for the block on first use
-    /// (CostSum's batch form provides it); null: each term takes its own.
+    /// (CostSum's batch form provides it); null: a term that reads it makes its own.
     SharedSampleValues* shared = nullptr;
 
     [[nodiscard]] std::size_t size() const noexcept { return flight.size(); }
@@ -360,13 +360,14 @@ struct ConvergingReference {
 };
 } // namespace detail
 
-/// What several built-in terms take of the same sample of a block (of at most `capacity`
-/// candidates: CostSum splits a larger one), each value computed for the whole block the first time a term asks for it
-/// and read by the others: the bank's sine and cosine (AttitudeTracking's re-centred pitch offset, RateLimits'
-/// reference turn) and the converging climb's bend (CourseClimbTracking's and AttitudeTracking's pitch reference: one
-/// atan each). The same call on the same sample, so the same bits as each term taking its own; libm was 36 % of the
-/// receding set's solve, and these calls taken twice about a third of it. CostSum's batch form provides one per chunk
-/// of its block; a term scored on its own block (shared = null) takes its own.
+/// What several built-in terms take of the same sample of a block of at most `capacity`
+/// candidates, each value computed for the whole block the first time a term asks for it and
+/// read by the others: the bank's sine and cosine (AttitudeTracking's re-centred pitch offset,
+/// RateLimits' reference turn) and the converging climb's bend (CourseClimbTracking's climb and
+/// AttitudeTracking's pitch reference: one atan each). The same call on the same sample, so the
+/// same bits as stage() taking its own; libm was 36 % of the receding set's solve, and these
+/// calls taken twice about a third of it. CostSum's batch form gives one to each chunk of its
+/// block (detail::with_shared_values), which its terms share; a term scored alone makes its own.
 class SharedSampleValues {
 public:
     static constexpr std::size_t capacity = 64;
@@ -382,8 +383,8 @@ public:
         fill_bank(flight);
         return bank_cos_.data();
     }
-    /// conv.climb_bend(flight[c].position_ned) of each candidate c (recomputed when asked with
-    /// another bend: a term with its own convergence time).
+    /// conv.climb_bend(flight[c].position_ned) of each candidate c (0 with the bend off; recomputed
+    /// when asked with another bend: a term with its own convergence time).
     [[nodiscard]] const double* climb_bends(const detail::ConvergingReference& conv,
                                             std::span<const FlightSample> flight) noexcept
     {
@@ -411,19 +412,17 @@ private:
 };
 
 namespace detail {
-/// The block's shared bank sines or cosines per candidate, or null (no shared values).
-[[nodiscard]] inline const double* shared_bank_sin(const StageBlock& b) noexcept
+/// f(part, part_acc) over b in parts that carry shared values: b whole when it brings its own (an
+/// enclosing CostSum's), else chunks of at most SharedSampleValues::capacity, each its own.
+template <class F>
+void with_shared_values(const StageBlock& b, std::span<double> acc, F&& f)
 {
-    return b.shared ? b.shared->bank_sin(b.flight) : nullptr;
-}
-[[nodiscard]] inline const double* shared_bank_cos(const StageBlock& b) noexcept
-{
-    return b.shared ? b.shared->bank_cos(b.flight) : nullptr;
-}
-/// The block's shared climb bends at `conv` per candidate, or null (none shared, or the bend off).
-[[nodiscard]] inline const double* shared_climb_bends(const StageBlock& b, const ConvergingReference& conv) noexcept
-{
-    return b.shared && conv.on() ? b.shared->climb_bends(conv, b.flight) : nullptr;
+    if (b.shared && b.size() <= SharedSampleValues::capacity) return f(b, acc);
+    for (std::size_t c0 = 0; c0 < b.size(); c0 += SharedSampleValues::capacity) {
+        const std::size_t n = std::min(SharedSampleValues::capacity, b.size() - c0);
+        SharedSampleValues shared;
+        f(b.part(c0, n, &shared), acc.subspan(c0, n));
+    }
 }
 } // namespace detail
 
@@ -446,9 +445,10 @@ struct CourseClimbTracking {
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
         const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
-        const double* bends = detail::shared_climb_bends(b, conv);
-        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t c) {
-            return cost(f, conv, bends ? bends[c] : conv.climb_bend(f.position_ned));
+        detail::with_shared_values(b, acc, [&](const StageBlock& part, std::span<double> part_acc) {
+            const double* bends = part.shared->climb_bends(conv, part.flight);
+            detail::add_each(part, part_acc,
+                             [&](const FlightSample& f, std::size_t c) { return cost(f, conv, bends[c]); });
         });
     }
     /// The stage cost with the climb bend `bend` (conv.climb_bend() of the sample's position).
@@ -528,11 +528,12 @@ struct AttitudeTracking {
     {
         const double bank = reference_bank(b.k, b.ref);
         const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
-        const double* bends = detail::shared_climb_bends(b, conv);
-        const double* cos_banks = offset_from_measured_alpha ? detail::shared_bank_cos(b) : nullptr;
-        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t c) {
-            const double cos_bank = cos_banks ? cos_banks[c] : offset_from_measured_alpha ? std::cos(f.phi) : 1.0;
-            return cost(f, bank, conv, bends ? bends[c] : conv.climb_bend(f.position_ned), cos_bank);
+        detail::with_shared_values(b, acc, [&](const StageBlock& part, std::span<double> part_acc) {
+            const double* bends = part.shared->climb_bends(conv, part.flight);
+            const double* cos_banks = offset_from_measured_alpha ? part.shared->bank_cos(part.flight) : nullptr;
+            detail::add_each(part, part_acc, [&](const FlightSample& f, std::size_t c) {
+                return cost(f, bank, conv, bends[c], cos_banks ? cos_banks[c] : 1.0);
+            });
         });
     }
     /// The stage cost with the climb bend `bend` (conv.climb_bend() of the sample's position) and
@@ -625,13 +626,16 @@ struct RateLimits {
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
         const double course_rate = b.ref.course_rate;
-        const double* sin_banks = about_reference_turn ? detail::shared_bank_sin(b) : nullptr;
-        const double* cos_banks = about_reference_turn ? detail::shared_bank_cos(b) : nullptr;
-        detail::add_each(b, acc, [&](const FlightSample& f, std::size_t c) {
-            const SinCos bank = sin_banks              ? SinCos{sin_banks[c], cos_banks[c]}
-                                : about_reference_turn ? SinCos::of(f.phi)
-                                                       : SinCos{};
-            return cost(f, course_rate, bank);
+        if (!about_reference_turn) {
+            detail::add_each(b, acc, [&](const FlightSample& f, std::size_t) { return cost(f, course_rate, {}); });
+            return;
+        }
+        detail::with_shared_values(b, acc, [&](const StageBlock& part, std::span<double> part_acc) {
+            const double *sin_banks = part.shared->bank_sin(part.flight),
+                         *cos_banks = part.shared->bank_cos(part.flight);
+            detail::add_each(part, part_acc, [&](const FlightSample& f, std::size_t c) {
+                return cost(f, course_rate, SinCos{sin_banks[c], cos_banks[c]});
+            });
         });
     }
     /// The stage cost with the bank's sine and cosine `bank` (read only about_reference_turn).
@@ -857,15 +861,9 @@ public:
     /// at a time (a block that brings its own, an enclosing CostSum's, is scored whole).
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const
     {
-        const auto each_term = [&](const StageBlock& part, std::span<double> part_acc) {
+        detail::with_shared_values(b, acc, [&](const StageBlock& part, std::span<double> part_acc) {
             std::apply([&](const auto&... t) { (detail::add_stage_costs(t, part, part_acc), ...); }, terms_);
-        };
-        if (b.shared && b.size() <= SharedSampleValues::capacity) return each_term(b, acc);
-        for (std::size_t c0 = 0; c0 < b.size(); c0 += SharedSampleValues::capacity) {
-            const std::size_t n = std::min(SharedSampleValues::capacity, b.size() - c0);
-            SharedSampleValues shared;
-            each_term(b.part(c0, n, &shared), acc.subspan(c0, n));
-        }
+        });
     }
     /// The stage with every SoftConstraint term softened (their depth instead of their +inf).
     SoftStageCost soft_stage(const Stage& s) const
