@@ -43,6 +43,15 @@
 // libm takes 36 % of it (atan 17 %: the course and climb bends, the climb's computed by both CourseClimbTracking and
 // AttitudeTracking; cos 12 % and sincos 7 %: RateLimits' reference-turn rates and AttitudeTracking's banked pitch
 // offset, cos(phi) twice), derive_lanes 32 %.
+// Then the values two terms take of the same sample computed once per block chunk
+// (SharedSampleValues: the climb bend's atan, the bank's sine and cosine): default build
+// (AVX-512 dispatched), CPU medians of 5, the previous tree and this one alternated in one
+// sitting at load 5-7: _Receding/threads:1 5.15 -> 4.53, 5.17 -> 4.52, 5.16 -> 4.54 ms (226 us
+// per generation, -12 %); threads:1/block:0 (the paper set, no bends: nothing shared) 3.85 ->
+// 3.82, 3.84 -> 3.80, 3.86 -> 3.82 ms; the same generations, rollouts and bits (tracking_task 300 s at 1 and 2 Hz, calm and
+// 5 m/s from 270 deg, mission --threads 1: trajectories byte-identical). Sampled after, the
+// receding solve's libm is 28 % (atan 12.6 %: the course and the climb bends, one each; sincos
+// 8.2 %: the bank's, for both terms; cos 7.2 %: RateLimits' cos(theta)), derive_lanes 37 %.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
