@@ -56,7 +56,7 @@ struct RandomBlock {
         }
     }
     /// `trig`: the reference course's sine and cosine as the NMPC hands them (null: the terms take
-    /// them); `shared`: the values the terms share (null: CostSum provides them, a term takes its own).
+    /// them); `shared`: the values the terms share (null: the batch forms make their own per chunk).
     [[nodiscard]] StageBlock block(const SinCos* trig = nullptr, SharedSampleValues* shared = nullptr) const
     {
         return StageBlock{.k = k,

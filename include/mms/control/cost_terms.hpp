@@ -7,7 +7,8 @@
 // controller. CostSum composes terms with typed access, so a caller can change one term's weights
 // between solves. A term may also score a whole block of
 // candidates at one step (StageBlock, BatchCostTerm: what depends on the reference alone computed
-// once per block); the NMPC adapts a term that has only the per-stage form, so both join alike.
+// once per block; what two terms take of the same sample, once for both: SharedSampleValues); the
+// NMPC adapts a term that has only the per-stage form, so both join alike.
 #pragma once
 
 #include <algorithm>
