@@ -129,6 +129,70 @@ TEST_CASE("tracker with the looming cue: the range of a collision course is foun
     }
 }
 
+namespace {
+
+/// The nearest range among a fresh bank's hypotheses of weight >= `credible` after its first
+/// `frames` camera frames (10 Hz, every frame detected) of a 5 m intruder on the collision course
+/// above, first seen 1921 m away, fusing bearing and angular size with `s`.
+double nearest_credible_range(std::uint64_t seed, int frames, double credible, TrackerSettings s = {})
+{
+    const TrackedIntruder in = collision_course(5.0, true);
+    const CameraSettings camera = every_frame_camera();
+    BearingsOnlyTracker tracker(s);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < frames; ++k) {
+        const double t = k / camera.frame_rate_hz;
+        const Vec3 own(25.0 * t, 0.0, -1000.0);
+        OwnShip o;
+        o.position_ned = own;
+        o.velocity_body = Vec3(25.0, 0.0, 0.0);
+        Detection d;
+        d.visibility = Visibility::detected;
+        d.true_relative_ned = in.start_ned + t * in.velocity_ned - own;
+        d.true_range_m = d.true_relative_ned.norm();
+        d.true_separation_m = d.true_range_m - in.radius_m;
+        const BearingMeasurement m = measure_bearing(d, o, k, camera, seed);
+        REQUIRE(m.detected);
+        if (k == 0) {
+            tracker.initialise(t, m.unit_ned, own);
+        } else {
+            tracker.predict(t, own);
+            tracker.update(m.unit_ned);
+        }
+        tracker.update_size(m.angular_radius_rad, in.radius_m);
+        nearest = std::numeric_limits<double>::infinity();
+        for (const TrackHypothesis& h : tracker.hypotheses_at(t, own))
+            if (h.weight >= credible) nearest = std::min(nearest, h.relative_ned.norm());
+    }
+    return nearest;
+}
+
+} // namespace
+
+TEST_CASE("tracker with the looming cue: a fresh bank's first frames rule out the ranges the size contradicts",
+          "[sensing][tracker][looming]")
+{
+    // At 1921 m a 5 m sphere measures 2.6 +- 1 mrad; the bank's hypotheses at 138, 243 and 430 m
+    // predict 36, 21 and 12 mrad. Those (and any the size contradicts) must not stay credible
+    // (weight 0.05, SenseAndAvoidSettings::credible_weight): from the first frame to the tenth no
+    // credible hypothesis nearer than 40 % of the true range (3 sigmas of a single frame's size
+    // put it beyond ~900 m), for each of 20 seeds.
+    for (std::uint64_t seed = 1; seed <= 20; ++seed)
+        for (int frames = 1; frames <= 10; ++frames) {
+            INFO("seed " << seed << ", " << frames << " frames");
+            CHECK(nearest_credible_range(seed, frames, 0.05) > 0.4 * 1921.0);
+        }
+    // At the bearings' power (0.1) the size's likelihood leaves them credible: the first frame kept
+    // a hypothesis within 40 % of the true range for most seeds (each EKF update moves it outwards
+    // rather than down-weighting it).
+    TrackerSettings tempered;
+    tempered.size_weight_exponent = 0.1;
+    int near_kept = 0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed)
+        if (nearest_credible_range(seed, 1, 0.05, tempered) < 0.4 * 1921.0) ++near_kept;
+    CHECK(near_kept >= 15);
+}
+
 TEST_CASE("camera: the angular size is the disc's with the stated noise, within [0, pi/2]",
           "[sensing][camera][looming]")
 {
@@ -293,6 +357,9 @@ TEST_CASE("tracker, camera and cooperative source: bad input is an mms::Error na
     ts = TrackerSettings{};
     ts.size_sigma_rad = -1e-3;
     CHECK_THROWS_WITH(BearingsOnlyTracker(ts), Contains("size_sigma_rad"));
+    ts = TrackerSettings{};
+    ts.size_weight_exponent = 0.0;
+    CHECK_THROWS_WITH(BearingsOnlyTracker(ts), Contains("size_weight_exponent must be in (0, 1], got 0"));
     // The looming cue: a negative or NaN size, a negative or NaN physical radius.
     CHECK_THROWS_WITH(t.update_size(-0.01, 5.0), Contains("angular radius must be in [0, pi/2] rad, got -0.01"));
     CHECK_THROWS_WITH(t.update_size(nan, 5.0), Contains("angular radius"));

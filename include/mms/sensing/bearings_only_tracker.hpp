@@ -72,6 +72,17 @@ struct TrackerSettings {
     /// crossing intruder (tests/sensing/bearings_only_tracker.test.cpp), 1254 m estimated for a
     /// true 600 m with a 1-sigma of 105 m. 0.1: one frame in ten counts, one a second at 10 Hz.
     double weight_exponent = 0.1;
+    /// The same power for the angular size's likelihood (update_size). 1: the size's error is drawn
+    /// afresh in each frame, and it is what rules out the bank's nearest hypotheses at a first
+    /// detection: a 5 m sphere seen at 1.9 km measures 2.6 +- 1 mrad, where the hypotheses started
+    /// at 243 and 430 m predict 20.6 and 11.6 mrad (5 and 4 of their innovation sigmas). At 0.1 (the
+    /// bearings' power) the first frame left both credible (weights 0.07 and 0.11), moved outwards
+    /// to 440 and 690 m by their EKF updates rather than down-weighted; at 1 the first is pruned
+    /// (< 1e-6) and the second weighs 4e-5 (tests/sensing/bearings_only_tracker.test.cpp). Closing faster, such a
+    /// hypothesis put the collision 4.6 s away: the aircraft turned 63 deg at once and, later, met
+    /// the valley floor (campaign --encounters, mission 36 with the tracked source). The bank does
+    /// not collapse onto a wrong range as it did on the bearings: the size makes the range observable.
+    double size_weight_exponent = 1.0;
 
     void validate() const
     {
@@ -89,6 +100,8 @@ struct TrackerSettings {
                   prune_weight);
         MMS_CHECK(weight_exponent > 0.0 && weight_exponent <= 1.0, "tracker weight_exponent must be in (0, 1], got ",
                   weight_exponent);
+        MMS_CHECK(size_weight_exponent > 0.0 && size_weight_exponent <= 1.0,
+                  "tracker size_weight_exponent must be in (0, 1], got ", size_weight_exponent);
     }
 };
 
@@ -229,7 +242,7 @@ public:
             h.x += k * z;
             const Mat6 ikh = Mat6::Identity() - k * hm;
             h.P = ikh * h.P * ikh.transpose() + r2 * k * k.transpose();
-            h.log_w += s_.weight_exponent * (-0.5 * z * z / sm - 0.5 * std::log(sm));
+            h.log_w += s_.size_weight_exponent * (-0.5 * z * z / sm - 0.5 * std::log(sm));
         }
         normalise();
     }
