@@ -4,10 +4,13 @@
 // corridor; without re-planning the same flight enters the volume (judged "no-fly violation");
 // a volume that leaves no way to the goal gives a logged failure within the search bound; an
 // intruder that lingers on the path ahead past the detour limit triggers an attempt. On the same
-// leg, sense & avoid's vertical escape against an intruder overtaking from behind.
+// leg, sense & avoid's vertical escape against an intruder overtaking from behind, and the turn
+// the safety cone asks flown, not cut short by the course term.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -280,4 +283,55 @@ TEST_CASE("sense & avoid on the same leg: an intruder overtaking from behind is 
     for (const auto& ev : g.log.events.events)
         escaped = escaped || (ev.kind == "mode" && ev.detail.find("climb up to") != std::string::npos);
     CHECK_FALSE(escaped);
+}
+
+namespace {
+
+/// The smallest shortfall [rad] of the avoided obstacle's bearing from the cone's bound in force
+/// (the zeta_rad and zeta_ref_rad columns, on the bound's side) over the rows from `from_s` to
+/// `to_s` after the avoidance started: how close the turn came to the heading the cone asked.
+double closest_to_cone(const FlightOutcome& f, double from_s, double to_s)
+{
+    const auto col = [&](const std::string& name) {
+        const auto it = std::find(f.log.extra_columns.begin(), f.log.extra_columns.end(), name);
+        REQUIRE(it != f.log.extra_columns.end());
+        return static_cast<std::size_t>(it - f.log.extra_columns.begin());
+    };
+    const std::size_t zeta = col("zeta_rad"), bound = col("zeta_ref_rad"), n = f.log.extra_columns.size();
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < f.log.rows.size(); ++k) {
+        const double t = f.log.rows[k].t_s - f.sa.avoid_start_t_s;
+        if (f.log.rows[k].mode != 1 || t < from_s || t > to_s) continue;
+        const double z = f.log.extra[k * n + zeta], b = f.log.extra[k * n + bound];
+        best = std::min(best, (b >= 0.0 ? 1.0 : -1.0) * angle_diff(b, z));
+    }
+    return best;
+}
+
+} // namespace
+
+TEST_CASE("sense & avoid on the same leg: the turn the cone asks is flown and not cut by the course term",
+          "[mission][sense-and-avoid]")
+{
+    // A 60 m sphere on the path 900 m ahead (the default mission's obstacle, detected at once):
+    // the cone asks asin(285 / R), 18.5 deg at first, growing as it nears. With the course term's
+    // reference the path's course bent back towards the path (200 per rad^2 while avoiding,
+    // against the feature term's 300) the two settled with the bearing short of the bound: the
+    // encounter campaign's mission 11 turned 14 of the 23 deg asked (an NMAC), and this flight
+    // came no closer than 8.4 deg to the bound 4-16 s into the avoidance. With the cone's course
+    // as the reference (no bend) it comes within 1.4 deg (measured).
+    const Planned& p = planned();
+    Planned enc = p;
+    enc.sc.obstacles.push_back({1, p.r.path.sample(900.0 / 20.0).position, 60.0, Vec3::Zero()});
+    FlightSettings fs;
+    fs.replan.max_replans = 0;
+    fs.replan.max_attempts = 0;
+    FlightConditions c;
+    c.threads = 1;
+    c.duration_s = 20.0;
+    const FlightOutcome f = fly(enc.sc, p.r.path, c, fs, p.ps);
+    REQUIRE(f.sa.avoid_start_t_s < 1.0);
+    const double closest = closest_to_cone(f, 4.0, 16.0);
+    INFO("closest to the cone's bound 4-16 s into the avoidance: " << rad_to_deg(closest) << " deg short");
+    CHECK(closest < deg_to_rad(3.0));
 }
