@@ -176,7 +176,9 @@ struct SenseAndAvoidSettings {
     /// 1.9 km) are still credible and, closing faster, can turn the aircraft hard at once (63 deg,
     /// into the valley floor later: encounter mission 36). Measured on the encounter campaign's
     /// first 50 missions (docs/campaign.md): 0 s, 2 NMACs and that terrain contact; 1 s, no
-    /// terrain contact but 6 NMACs (the late detections lose the second). 0 is the default.
+    /// terrain contact but 6 NMACs (the late detections lose the second). 0 is the default; since
+    /// the size's likelihood rules those EKFs out at the first frame
+    /// (sensing::TrackerSettings::size_weight_exponent), 0 s has 1 NMAC and no terrain contact.
     double young_track_sigmas = 2.0, young_track_max_speed_mps = 60.0, young_track_after_s = 0.0;
     /// The vertical escape's direction (climb, descend, none) is chosen by its worst case over the
     /// obstacle's height at its CPA within vertical_support_sigmas of the estimate's uncertainty
