@@ -25,10 +25,9 @@
 // 0-300 m at any angle about the relative velocity: above, below or either side), flies them with
 // avoidance and again with avoidance off (the same draws: the unmitigated baseline), and writes
 // encounters.csv (one row per intruder) and summary.json (NMAC counts and the risk ratio, loss of
-// well clear, the minimum separations, terrain contacts). The avoidance is given the camera's
-// bearings and angular sizes through the bearings-only tracker (`--range-source tracked`, the
-// default); `--range-source oracle` gives it the simulator's true relative state instead (studies
-// only, labelled in summary.json);
+// well clear, the minimum separations, terrain contacts). `--range-source tracked` gives the
+// avoidance the camera's bearings and angular sizes through the bearings-only tracker instead of
+// the oracle's true relative state (the default, labelled in summary.json);
 // `--cooperative-fraction F` makes each intruder cooperative (ADS-B-like reports) with
 // probability F.
 // Exit codes: 0 done (whatever the success rate), 2 bad input (one line on stderr).
@@ -86,7 +85,7 @@ struct Options {
     double well_clear_h_m = guidance::WellClear{}.horizontal_m, well_clear_v_m = guidance::WellClear{}.vertical_m;
     double cpa_offset_max_m = 300.0; ///< --encounters: miss distances U(0, this)
     /// --encounters: a non-cooperative intruder's range and velocity: tracked | oracle (the truth)
-    std::string range_source = "tracked";
+    std::string range_source = "oracle";
     double cooperative_fraction = 0.0; ///< --encounters: each intruder cooperative (ADS-B-like) with this probability
 };
 
@@ -995,8 +994,8 @@ int main(int argc, char** argv)
         ->capture_default_str();
     app.add_option("--range-source", o.range_source,
                    "--encounters: a non-cooperative intruder's range and velocity: tracked (the camera's noisy "
-                   "bearings and angular sizes, bearings-only tracker with the looming cue; the default) | oracle "
-                   "(the simulator's truth, studies only)")
+                   "bearings and angular sizes, bearings-only tracker with the looming cue) | oracle (the "
+                   "simulator's truth, studies only)")
         ->capture_default_str();
     app.add_option("--cooperative-fraction", o.cooperative_fraction,
                    "--encounters: each intruder is cooperative (ADS-B-like reports) with this probability")

@@ -733,8 +733,8 @@ int main(int argc, char** argv)
         ->capture_default_str();
     app.add_option("--range-source", o.range_source,
                    "a non-cooperative obstacle's range and velocity: tracked (the camera's noisy bearings and angular "
-                   "sizes through the bearings-only tracker with the looming cue; the default) | oracle (the "
-                   "simulator's truth for every obstacle, studies only)")
+                   "sizes through the bearings-only tracker with the looming cue) | oracle (the simulator's truth for "
+                   "every obstacle, studies only)")
         ->capture_default_str();
     app.add_option("--duration-s", o.duration_s, "simulated flight time (0: until the goal)")->capture_default_str();
     app.add_option(

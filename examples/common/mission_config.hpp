@@ -49,9 +49,8 @@ struct MissionOptions {
     /// No default obstacle on the path ("obstacle" lists the mission's own, flown either way)
     bool no_obstacle = false;
     /// Where a non-cooperative obstacle's range and velocity come from: tracked (the camera's
-    /// bearings-only tracker, the default: on the encounter campaign's first 50 missions as safe as
-    /// the oracle, docs/campaign.md) | oracle (the simulator's truth, studies only; every obstacle then).
-    std::string range_source = "tracked";
+    /// bearings-only tracker) | oracle (the simulator's truth, studies only; every obstacle then).
+    std::string range_source = "oracle";
     double wind_mps = 0.0;
     double wind_from_deg = 0.0;         ///< direction the wind blows from, deg from north
     std::string turbulence = "none";    ///< none | light | moderate | severe (MIL-F-8785C at the height)

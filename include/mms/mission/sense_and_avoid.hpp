@@ -178,7 +178,7 @@ struct SenseAndAvoidSettings {
     /// first 50 missions (docs/campaign.md): 0 s, 2 NMACs and that terrain contact; 1 s, no
     /// terrain contact but 6 NMACs (the late detections lose the second). 0 is the default; since
     /// the size's likelihood rules those EKFs out at the first frame
-    /// (sensing::TrackerSettings::size_weight_exponent), 0 s has 1 NMAC and no terrain contact.
+    /// (sensing::TrackerSettings::size_weight_exponent), 0 s has no terrain contact there either.
     double young_track_sigmas = 2.0, young_track_max_speed_mps = 60.0, young_track_after_s = 0.0;
     /// The vertical escape's direction (climb, descend, none) is chosen by its worst case over the
     /// obstacle's height at its CPA within vertical_support_sigmas of the estimate's uncertainty
