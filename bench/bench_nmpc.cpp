@@ -48,10 +48,10 @@
 // (AVX-512 dispatched), CPU medians of 5, the previous tree and this one alternated in one
 // sitting at load 5-7: _Receding/threads:1 5.15 -> 4.53, 5.17 -> 4.52, 5.16 -> 4.54 ms (226 us
 // per generation, -12 %); threads:1/block:0 (the paper set, no bends: nothing shared) 3.85 ->
-// 3.82, 3.84 -> 3.80, 3.86 -> 3.82 ms; the same generations, rollouts and bits (tracking_task 300 s at 1 and 2 Hz, calm and
-// 5 m/s from 270 deg, mission --threads 1: trajectories byte-identical). Sampled after, the
-// receding solve's libm is 28 % (atan 12.6 %: the course and the climb bends, one each; sincos
-// 8.2 %: the bank's, for both terms; cos 7.2 %: RateLimits' cos(theta)), derive_lanes 37 %.
+// 3.82, 3.84 -> 3.80, 3.86 -> 3.82 ms; the same generations, rollouts and bits (tracking_task 300 s at 1 and 2 Hz, calm
+// and 5 m/s from 270 deg, mission --threads 1: trajectories byte-identical). Sampled after, the receding solve's libm
+// is 28 % (atan 12.6 %: the course and the climb bends, one each; sincos 8.2 %: the bank's, for both terms; cos 7.2 %:
+// RateLimits' cos(theta)), derive_lanes 37 %.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -91,7 +91,7 @@ struct Situation {
         trim = dynamics::trim(model, tt);
         x0 = trim.state;
         x0[dynamics::idx::x] = 0.0;
-        x0[dynamics::idx::y] = -3.0;   // 3 m outside the turn
+        x0[dynamics::idx::y] = -3.0; // 3 m outside the turn
         x0[dynamics::idx::z] = -998.0; // 2 m low
     }
 };

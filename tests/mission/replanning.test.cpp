@@ -4,8 +4,11 @@
 // corridor; without re-planning the same flight enters the volume (judged "no-fly violation");
 // a volume that leaves no way to the goal gives a logged failure within the search bound; an
 // intruder that lingers on the path ahead past the detour limit triggers an attempt. On the same
-// leg, sense & avoid's vertical escape against an intruder overtaking from behind, and the turn
-// the safety cone asks flown, not cut short by the course term.
+// leg, sense & avoid's vertical escape against an intruder overtaking from behind, the turn
+// the safety cone asks flown, not cut short by the course term, and a static obstacle passed in a
+// 12 m/s crosswind: the cone's bearing is from the ground course, the level camera's from the
+// heading, ~37 deg apart there (held off the nose at the cone's bearing, the track pointed at the
+// obstacle: the default mission in 12 m/s from north passed at 121 m of the 150 m promised).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -334,4 +337,31 @@ TEST_CASE("sense & avoid on the same leg: the turn the cone asks is flown and no
     const double closest = closest_to_cone(f, 4.0, 16.0);
     INFO("closest to the cone's bound 4-16 s into the avoidance: " << rad_to_deg(closest) << " deg short");
     CHECK(closest < deg_to_rad(3.0));
+}
+
+TEST_CASE("sense & avoid on the same leg: in a 12 m/s crosswind the static obstacle is passed outside the "
+          "safety radius",
+          "[mission][sense-and-avoid][wind]")
+{
+    const Planned& p = planned();
+    REQUIRE(p.r.status == planning::PlanStatus::found);
+    Scenario sc = p.sc;
+    sc.obstacles.push_back({1, Vec3(3000.0, 1500.0, 700.0), 60.0, Vec3::Zero()});
+    const FlightSettings fs;
+    // From the left and from the right of the northbound leg; the flight ends past the obstacle.
+    for (const double from_deg : {270.0, 90.0}) {
+        FlightConditions c;
+        c.wind_mps = 12.0;
+        c.wind_from_deg = from_deg;
+        c.threads = 1;
+        c.duration_s = 160.0;
+        const FlightOutcome f = fly(sc, p.r.path, c, fs, p.ps);
+        INFO("wind from " << from_deg << " deg: passed " << f.sa.min_separation_m << " m from the surface, "
+                          << f.sa.promised_separation_m << " m promised");
+        CHECK_FALSE(f.sa.collided);
+        CHECK(std::isfinite(f.sa.avoid_start_t_s)); // it did avoid
+        CHECK(f.sa.promised_separation_m == 150.0);
+        CHECK(f.sa.separation_kept());
+        CHECK(f.log.summary.min_clearance_m > 100.0);
+    }
 }
