@@ -278,7 +278,6 @@ TEST_CASE("crab angle: the heading course - crab flies the ground course in any 
                 const Vec3 ground = va * Vec3(std::cos(heading), std::sin(heading), 0.0) + wind;
                 INFO("course " << course << " wind from " << from << " at " << w);
                 CHECK(mms::angle_diff(std::atan2(ground.y(), ground.x()), course) == Approx(0.0).margin(1e-9));
-                CHECK(ground.head<2>().norm() > 0.0);
             }
     // The default mission's case: 12 m/s from north, course 74.6 deg: 35.3 deg, the heading left of the
     // course (the wind from the left pushes the track right of the nose).

@@ -42,6 +42,7 @@ TEST_CASE("mission config: every key sets its option, comments allowed", "[io][c
         "out": "out/x"
     })";
     MissionOptions o;
+    o.no_obstacle = true; // the document's false must be applied, not the default kept
     io::apply_mission_config(doc, o, none);
     CHECK(o.dem == "N45E007.hgt");
     CHECK(o.start == "45.737,7.32,950");
@@ -57,7 +58,7 @@ TEST_CASE("mission config: every key sets its option, comments allowed", "[io][c
     CHECK(o.wind_mps == 5.0);
     CHECK(o.wind_from_deg == 270.5);
     CHECK(o.turbulence == "light");
-    CHECK_FALSE(o.no_obstacle); // true contradicts the obstacles above: the next case sets it
+    CHECK_FALSE(o.no_obstacle); // true would contradict the obstacles above: the next case sets it
     CHECK(o.wind_source == "oracle");
     CHECK(o.range_source == "tracked");
     CHECK(o.protection == "well-clear");
