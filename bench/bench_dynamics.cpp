@@ -193,7 +193,7 @@ static void batch_rollout(benchmark::State& st, const TrimResult<Aerosonde>& sta
 {
     const auto n = static_cast<Eigen::Index>(st.range(0));
     Aerosonde::StateBatch x(13, n), x_next(13, n);
-    Aerosonde::AirDataBatch air(8, n);
+    Aerosonde::AirDataBatch air(Aerosonde::air_row::count, n);
     Aerosonde::ControlBatch u(4, n), slope(4, n);
     mms::Rng rng(3);
     for (Eigen::Index k = 0; k < n; ++k)

@@ -58,7 +58,8 @@ MMS_INSTANCE_dynamics class mms::dynamics::FixedWing<mms::dynamics::PistonPropel
         mms::dynamics::Aerosonde::StateBatch&);                                                                        \
     MMS_INSTANCE_dynamics void mms::dynamics::lanes::ISA::Kernels<mms::dynamics::Aerosonde>::derive_lanes<W, A>(       \
         const mms::dynamics::Aerosonde&, mms::dynamics::lanes::ISA::Kernels<mms::dynamics::Aerosonde>::LaneBlock&,     \
-        Eigen::Index, const char*, mms::dynamics::lanes::ISA::V(&)[13], mms::dynamics::lanes::ISA::V(*)[8]);           \
+        Eigen::Index, const char*, mms::dynamics::lanes::ISA::V(&)[13],                                                \
+        mms::dynamics::lanes::ISA::V(*)[mms::dynamics::Aerosonde::air_row::count]);                                    \
     MMS_INSTANCE_dynamics void mms::dynamics::lanes::ISA::Kernels<mms::dynamics::Aerosonde>::rk4_lanes<W, A>(          \
         const mms::dynamics::Aerosonde&, const mms::dynamics::Aerosonde::StateBatch&,                                  \
         const mms::dynamics::Aerosonde::ControlBatch&, Eigen::Index, Eigen::Index, double, bool,                       \

@@ -162,7 +162,7 @@ TEST_CASE("air_data_batch equals control::flight_sample's air data and NED veloc
     Aerosonde::StateBatch x(13, 21);
     Aerosonde::ControlBatch u(4, 21);
     random_batch(rng, m, x, u);
-    Aerosonde::AirDataBatch air(8, 21);
+    Aerosonde::AirDataBatch air(Aerosonde::air_row::count, 21);
     m.air_data_batch(x, air);
     for (Eigen::Index k = 0; k < x.cols(); ++k) {
         const Aerosonde::State xs = x.col(k);
@@ -177,6 +177,9 @@ TEST_CASE("air_data_batch equals control::flight_sample's air data and NED veloc
         CHECK(close(air(row::beta, k), std::asin(va.y() / va.norm()), 1e-12, 1e-12));
         CHECK(close(air(row::course, k), std::atan2(vn.y(), vn.x()), 1e-12, 1e-12));
         CHECK(close(air(row::climb, k), std::atan2(-vn.z(), std::hypot(vn.x(), vn.y())), 1e-12, 1e-12));
+        CHECK(close(air(row::sin_phi, k), std::sin(xs[idx::phi]), 1e-15, 1e-16));
+        CHECK(close(air(row::cos_phi, k), std::cos(xs[idx::phi]), 1e-15, 1e-16));
+        CHECK(close(air(row::cos_theta, k), std::cos(xs[idx::theta]), 1e-15, 1e-16));
     }
 }
 

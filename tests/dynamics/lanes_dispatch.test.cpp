@@ -82,7 +82,7 @@ DispatchResults dispatch_run(const M& m, const typename M::StateBatch& x, const 
     typename M::StateBatch xd(13, x.cols()), xs = x;
     m.derivative_batch(x, u, xd);
     r.xdot = xd;
-    typename M::AirDataBatch air(8, x.cols());
+    typename M::AirDataBatch air(M::air_row::count, x.cols());
     m.air_data_batch(x, air);
     r.air = air;
     // Near trim, so that 40 steps stay inside the envelope (the random states above leave it).
@@ -226,7 +226,8 @@ TEST_CASE("lanes dispatch: the rollout step with air data gives the in-place ste
                 const DispatchIsaScope scope(isa);
                 INFO("ISA " << lanes::to_string(isa) << ", " << n << " columns, wind " << windy);
                 Aerosonde::StateBatch xk = x, xin_place = x, x_next(13, n), x_alias = x;
-                Aerosonde::AirDataBatch air(8, n), air_ref(8, n), air_alias(8, n);
+                Aerosonde::AirDataBatch air(Aerosonde::air_row::count, n), air_ref(Aerosonde::air_row::count, n),
+                    air_alias(Aerosonde::air_row::count, n);
                 for (int step = 0; step < 5; ++step) {
                     m.air_data_batch(xin_place, air_ref);
                     m.rk4_step_batch(xin_place, uc, 0.025);
@@ -247,7 +248,7 @@ TEST_CASE("lanes dispatch: the rollout step with air data gives the in-place ste
     const Aerosonde m = make_aerosonde(2.0);
     Aerosonde::StateBatch x = Aerosonde::StateBatch::Zero(13, 4), x_next(13, 4), x_short(13, 3);
     const Aerosonde::ControlBatch u = Aerosonde::ControlBatch::Zero(4, 4);
-    Aerosonde::AirDataBatch air(8, 4), air_short(8, 3);
+    Aerosonde::AirDataBatch air(Aerosonde::air_row::count, 4), air_short(Aerosonde::air_row::count, 3);
     CHECK_THROWS_AS(m.rk4_step_batch(x, x_next, u, 0.025, air_short), mms::Error);
     CHECK_THROWS_AS(m.rk4_step_batch(x, x_short, u, 0.025, air), mms::Error);
 }
@@ -310,5 +311,40 @@ TEST_CASE("lanes dispatch: the batch input check finds a NaN or an infinity anyw
         x(7, 17) = std::numeric_limits<double>::infinity();
         CHECK_THROWS_WITH(m.derivative_batch(x, u, xd), Catch::Contains("state[7] (theta) must be finite"));
         CHECK_THROWS_WITH(m.rk4_step_batch(x, u, 0.025), Catch::Contains("state[7] (theta) must be finite"));
+    }
+}
+
+TEST_CASE("lanes dispatch: atan2_array gives each value the same bits alone and in a run, within 3 ulp of libm",
+          "[dynamics][batch][dispatch]")
+{
+    // The NMPC's converging bends: atan(offset / reach) of a block's offsets at once, and of one
+    // offset alone (a term scored by stage()): the two must agree bit for bit on each ISA.
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    std::vector<double> y(37);
+    for (std::size_t i = 0; i < y.size(); ++i)
+        y[i] = (i % 4 == 0 ? 200.0 : 8.0) * U(rng); // inside and outside atan2's small-angle form
+    y[3] = 0.0, y[5] = -0.0, y[6] = 1e-300;
+    const double reach = 60.0;
+    for (lanes::Isa isa : dispatch_supported_isas()) {
+        const DispatchIsaScope scope(isa);
+        INFO("ISA " << lanes::to_string(isa));
+        std::vector<double> all(y.size()), off(y.size());
+        lanes::atan2_array(y.data(), reach, all.data(), y.size());
+        lanes::atan2_array(y.data() + 1, reach, off.data(), y.size() - 1); // every value in another lane
+        for (std::size_t i = 0; i < y.size(); ++i) {
+            INFO("y = " << y[i]);
+            double one = 0.0;
+            lanes::atan2_array(&y[i], reach, &one, 1);
+            CHECK(std::memcmp(&one, &all[i], sizeof one) == 0);
+            if (i > 0) CHECK(std::memcmp(&off[i - 1], &all[i], sizeof one) == 0);
+            const double ref = std::atan2(y[i], reach);
+            CHECK(std::abs(all[i] - ref) <= 3.0 * std::abs(std::nextafter(ref, 2.0 * ref) - ref) + 1e-320);
+            CHECK(std::signbit(all[i]) == std::signbit(y[i]));
+        }
+        const double past = 7.0; // n = 0 writes nothing
+        double untouched = past;
+        lanes::atan2_array(y.data(), reach, &untouched, 0);
+        CHECK(untouched == past);
     }
 }

@@ -237,6 +237,16 @@ decltype(auto) on_active_isa(F&& f)
     return f(sse2::tag{});
 }
 
+/// out[i] = atan2(y[i], x) for i < n (to 3 ulp of std::atan2, as atan2() on the lanes), on the
+/// active ISA's lanes: for scalar code with a run of them (the NMPC cost terms' converging
+/// bends, one per candidate and stage: libm's atan was 13 % of a solve with the receding
+/// weights). Each value has the same bits whatever n and its place in y, so one value taken alone
+/// equals the same value taken in a block (for a given ISA).
+inline void atan2_array(const double* y, double x, double* out, std::size_t n)
+{
+    on_active_isa([&](auto isa) { atan2_array(isa, y, x, out, n); });
+}
+
 // The build's own ISA (what the compile flags give: -march=native on this machine is avx512) under
 // the plain lanes:: names (lanes::V, lanes::sincos, ...), for tests and code outside the dispatch.
 #if MMS_LANES_DISPATCH && defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512BW__) &&                    \

@@ -194,18 +194,24 @@ public:
     /// lanes: each column is loaded and stored once per step instead of once per stage.
     void rk4_step_batch(StateBatch& x, const ControlBatch& u, double dt) const { step_batch(x, x, u, dt, nullptr); }
 
-    /// Rows of air_data_batch(): the NED velocity, then the air data against the model's wind.
-    using AirDataBatch = Eigen::Matrix<double, 8, Eigen::Dynamic>;
+    /// Rows of air_data_batch(): the NED velocity, then the air data against the model's wind,
+    /// the ground velocity's course and climb, then sin and cos of the bank and cos of the pitch
+    /// (the lanes' sincos of the attitude the air data came from: the cost terms' bank and pitch
+    /// trigonometry, which took 15 % of an NMPC solve with the receding weights as libm calls).
     struct air_row {
-        static constexpr int vn = 0, ve = 1, vd = 2, airspeed = 3, alpha = 4, beta = 5, course = 6, climb = 7;
+        static constexpr int vn = 0, ve = 1, vd = 2, airspeed = 3, alpha = 4, beta = 5, course = 6, climb = 7,
+                             sin_phi = 8, cos_phi = 9, cos_theta = 10;
+        static constexpr int count = 11;
     };
+    using AirDataBatch = Eigen::Matrix<double, air_row::count, Eigen::Dynamic>;
 
     /// For every column of x: the ground velocity in NED and the airspeed, alpha = atan2(w_r, u_r)
     /// and beta = asin(v_r / V_a) relative to the model's wind (what control::flight_sample
     /// computes from one state, here through the lanes: equal to a few ulp), then the ground
     /// velocity's course atan2(v_e, v_n) and climb atan2(-v_d, |v_ne|) (the cost's course/climb
-    /// term: two scalar atan2 and a hypot per candidate and step, 14 % of an NMPC solve here).
-    /// `out` must be pre-sized (8 x x.cols()); no allocation, no input checks (the rollout
+    /// term: two scalar atan2 and a hypot per candidate and step, 14 % of an NMPC solve here),
+    /// sin(phi), cos(phi) and cos(theta) (to an ulp of libm's). `out` must be pre-sized
+    /// (air_row::count x x.cols()); no allocation, no input checks (the rollout
     /// checked the states). Flattened, as derive_lanes().
     void air_data_batch(const StateBatch& x, AirDataBatch& out) const
     {
@@ -214,7 +220,7 @@ public:
     }
 
     /// The same step from x into x_next (sized as x; x itself steps in place), also writing to
-    /// `air_before` (8 x x.cols(), pre-sized) air_data_batch() of x, the same bits, from the first
+    /// `air_before` (air_row::count x x.cols(), pre-sized) air_data_batch() of x, the same bits, from the first
     /// stage's attitude and air data: a rollout that scores every step's state gets them without
     /// a second pass over the states (their loads, three sin/cos, two square roots and two atan2
     /// per column again), and keeps x for its costs without a copy.

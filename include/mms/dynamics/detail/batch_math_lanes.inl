@@ -390,6 +390,24 @@ inline void atan2(const V& y, const V& x, V& out) noexcept
     out = as_double(as_bits(a) | (yb & sign_bit));
 }
 
+/// out[i] = atan2(y[i], x) for i < n, a lane at a time (a short last lane padded with zeros, not
+/// stored): each value the same bits whatever n and its place in y. Called through
+/// lanes::atan2_array() (the dispatch; `tag` selects this pass by argument-dependent lookup).
+inline void atan2_array(tag, const double* y, double x, double* out, std::size_t n) noexcept
+{
+    const V xv = splat(x);
+    for (std::size_t i0 = 0; i0 < n; i0 += width) {
+        const std::size_t m = std::min<std::size_t>(width, n - i0);
+        Lane in{}, res;
+        std::memcpy(in, y + i0, m * sizeof(double));
+        V yv, o;
+        load(in, yv);
+        atan2(yv, xv, o);
+        store(o, res);
+        std::memcpy(out + i0, res, m * sizeof(double));
+    }
+}
+
 /// The same on plain arrays (tests, callers without the vector type).
 inline void sqrt(const Lane& in, Lane& out) noexcept
 {

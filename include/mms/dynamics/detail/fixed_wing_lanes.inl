@@ -54,7 +54,7 @@ struct Kernels<FixedWing<Prop>> {
             sqrt(V(L.vxz2 + L.vr * L.vr), L.va);
             atan2(L.wr, L.ur, alpha);
             atan2(L.vr, L.vxz, beta);
-            V rows[8];
+            V rows[air_row::count];
             air_rows(L, alpha, beta, rows);
             store_columns(rows, out.col(j0).data(), out.outerStride(), count);
         }
@@ -72,9 +72,9 @@ struct Kernels<FixedWing<Prop>> {
 
     /// air_data_batch()'s rows from L's attitude and airspeed (L.va set) and alpha = atan2(w_r,
     /// u_r), beta = atan2(v_r, V_xz) (before eval()'s guards): the NED velocity, airspeed, alpha,
-    /// beta, course and climb. Shared by air_data_batch() and the rollout's first stage
-    /// (lanes_air_data), so both give the same bits.
-    static void air_rows(const LaneBlock& L, const V& alpha, const V& beta, V (&rows)[8]) noexcept
+    /// beta, course and climb, and the attitude's sin(phi), cos(phi), cos(theta). Shared by air_data_batch() and the
+    /// rollout's first stage (lanes_air_data), so both give the same bits.
+    static void air_rows(const LaneBlock& L, const V& alpha, const V& beta, V (&rows)[air_row::count]) noexcept
     {
         const V zero{};
         const V &u = L.X[idx::u], &v = L.X[idx::v], &w = L.X[idx::w];
@@ -88,6 +88,7 @@ struct Kernels<FixedWing<Prop>> {
         rows[air_row::vn] = vn, rows[air_row::ve] = ve, rows[air_row::vd] = vd, rows[air_row::airspeed] = L.va;
         rows[air_row::alpha] = alpha, rows[air_row::beta] = L.va > zero ? beta : zero;
         rows[air_row::course] = course, rows[air_row::climb] = climb;
+        rows[air_row::sin_phi] = L.sf, rows[air_row::cos_phi] = L.cf, rows[air_row::cos_theta] = L.ct;
     }
 
     /// Which eval_lanes instantiation the airframe needs: the force axes and the alpha_dot loop
@@ -133,7 +134,8 @@ struct Kernels<FixedWing<Prop>> {
     /// derivative's own attitude and air data.
     template <bool WindAxes, bool AlphaDot>
     [[gnu::flatten, gnu::noinline]] static void derive_lanes(const Model& m, LaneBlock& L, Eigen::Index count,
-                                                             const char* where, V (&xd)[13], V (*air)[8] = nullptr)
+                                                             const char* where, V (&xd)[13],
+                                                             V (*air)[air_row::count] = nullptr)
     {
         lanes_attitude(m, L);
         const V act = abs(L.ct);
@@ -186,7 +188,7 @@ struct Kernels<FixedWing<Prop>> {
             for (int i = 0; i < 13; ++i) x0[b][i] = L[b].X[i];
         }
         const double h = 0.5 * dt;
-        V air[G][8];
+        V air[G][air_row::count];
         for (int b = 0; b < nb; ++b)
             derive_lanes<WindAxes, AlphaDot>(m, L[b], n[b], where, k1[b], air_before ? &air[b] : nullptr);
         for (int b = 0; b < nb; ++b) {
@@ -287,7 +289,7 @@ struct Kernels<FixedWing<Prop>> {
 
     /// Airspeed, alpha, beta and their sines/cosines, saturated as eval() saturates them; `air`
     /// (null, or the rows to fill) gets air_data_batch()'s rows of the state.
-    static void lanes_air_data(const Model& m, LaneBlock& L, V (*air)[8] = nullptr) noexcept
+    static void lanes_air_data(const Model& m, LaneBlock& L, V (*air)[air_row::count] = nullptr) noexcept
     {
         const V zero{}, one = zero + 1.0;
         V alpha, beta;
