@@ -146,6 +146,36 @@ TEST_CASE("cost terms: negative or NaN weights are a clear mms::Error", "[contro
     CHECK_THROWS_AS(three.stage(d.stage()), Error);
 }
 
+TEST_CASE("cost terms: a sample's own bank and pitch trigonometry is what the terms read", "[control][cost]")
+{
+    // A banked turn: the reference turn's body rates q = w sin(phi), r = w cos(phi) with
+    // w = chi_dot cos(theta), and the re-centred pitch offset alpha cos(phi).
+    StageData d;
+    d.ref.course_rate = 0.2;
+    d.f.phi = 0.5, d.f.theta = 0.1, d.f.alpha = 0.08;
+    const double w = 0.2 * std::cos(0.1);
+    d.f.rates_body = Vec3(0.0, w * std::sin(0.5), w * std::cos(0.5));
+    const RateLimits turn{Vec3(0.0, 0.0, 0.0), 10.0, true};
+    CHECK(bank_sin_cos(d.f) == std::pair(std::sin(0.5), std::cos(0.5))); // not filled: libm's
+    CHECK(pitch_cos(d.f) == std::cos(0.1));
+    CHECK(turn.stage(d.stage()) == Approx(0.0).margin(1e-24));
+    // The NMPC's batch sampler fills them from the lanes; here deliberately other values, which
+    // the terms must read instead of taking sin and cos of phi and theta.
+    StageData filled = d;
+    filled.f.sin_phi = 0.0, filled.f.cos_phi = 1.0, filled.f.cos_theta = 0.5; // a wings-level turn at half the rate
+    CHECK(bank_sin_cos(filled.f) == std::pair(0.0, 1.0));
+    CHECK(pitch_cos(filled.f) == 0.5);
+    const Vec3 e = d.f.rates_body - Vec3(0.0, 0.0, 0.2 * 0.5);
+    CHECK(turn.stage(filled.stage()) == Approx(10.0 * (e.y() * e.y() + e.z() * e.z())));
+    AttitudeTracking pitch{0.0, 100.0, 0.0, 9.81, true};
+    pitch.begin_solve(SolveStart{0.0, d.f, d.u});
+    d.ref.climb = 0.0;
+    filled.ref.climb = 0.0;
+    const double off = d.f.theta - 0.08 * std::cos(0.5), off_filled = d.f.theta - 0.08 * 1.0;
+    CHECK(pitch.stage(d.stage()) == Approx(100.0 * off * off));
+    CHECK(pitch.stage(filled.stage()) == Approx(100.0 * off_filled * off_filled));
+}
+
 TEST_CASE("cost terms: begin_solve re-centres the pitch offset and the effort nominal", "[control][cost]")
 {
     StageData d;

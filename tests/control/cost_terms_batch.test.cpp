@@ -50,6 +50,12 @@ struct RandomBlock {
             f.phi = 0.9 * U(rng), f.theta = 0.4 * U(rng), f.psi = 3.0 * U(rng);
             f.airspeed = 20.0 + 3.0 * U(rng), f.alpha = 0.1 * U(rng), f.beta = 0.05 * U(rng);
             if (c % 2 == 0) f.course = 3.1 * U(rng), f.climb = 0.1 * U(rng); // else from velocity_ned
+            // The bank's and pitch's sine and cosine as the NMPC's sampler fills them (the lanes',
+            // here libm's off by an ulp) on every third candidate; the others' from libm.
+            if (c % 3 == 0) {
+                f.sin_phi = std::nextafter(std::sin(f.phi), 2.0), f.cos_phi = std::nextafter(std::cos(f.phi), 0.0);
+                f.cos_theta = std::nextafter(std::cos(f.theta), 0.0);
+            }
             flight.push_back(f);
             for (std::size_t i = 0; i < nx; ++i) state.push_back(U(rng));
             for (std::size_t i = 0; i < nu; ++i) control.push_back(0.5 * U(rng)), slope.push_back(U(rng));

@@ -326,24 +326,53 @@ struct ConvergingReference {
     }
     [[nodiscard]] bool on() const noexcept { return tau_s > 0.0; }
 
+    /// How far below the reference point a position is (m; > 0: below), and how far right of its
+    /// course: the offsets the climb and course bends close.
+    [[nodiscard]] double below(const Vec3& position_ned) const noexcept
+    {
+        return position_ned.z() - ref.position_ned.z();
+    }
+    [[nodiscard]] double right_of(const Vec3& position_ned) const noexcept
+    {
+        const Vec3 e = position_ned - ref.position_ned;
+        return -sin_course * e.x() + cos_course * e.y();
+    }
+    /// out[i] = clamp(atan(offset[i] / reach), -max_rad, max_rad) for i < n (on): the bends of n
+    /// offsets at once, the atan as the lanes' atan2(offset, reach) (dynamics::lanes::atan2_array,
+    /// to 3 ulp of std::atan: libm's atan was 13 % of a solve with the receding weights). The same
+    /// bits for an offset taken alone or in a block, so stage() and the batch forms agree.
+    void bends(const double* offset, double max_rad, double* out, std::size_t n) const
+    {
+        dynamics::lanes::atan2_array(offset, reach, out, n);
+        for (std::size_t i = 0; i < n; ++i) out[i] = std::clamp(out[i], -max_rad, max_rad);
+    }
     /// The climb's bend at a position (0 when off): the one atan both the course/climb and the
     /// pitch terms take of it (SharedSampleValues::climb_bends computes it once for both).
-    [[nodiscard]] double climb_bend(const Vec3& position_ned) const noexcept
+    [[nodiscard]] double climb_bend(const Vec3& position_ned) const
     {
         if (!on()) return 0.0;
-        const double dz = position_ned.z() - ref.position_ned.z(); // dz > 0: below
-        return std::clamp(std::atan(dz / reach), -max_climb_bend_rad, max_climb_bend_rad);
+        const double dz = below(position_ned);
+        double bend;
+        bends(&dz, max_climb_bend_rad, &bend, 1);
+        return bend;
+    }
+    /// The course's bend at a position (0 when off), as climb_bend() (the course is bent by minus it).
+    [[nodiscard]] double course_bend(const Vec3& position_ned) const
+    {
+        if (!on()) return 0.0;
+        const double right = right_of(position_ned);
+        double bend;
+        bends(&right, max_course_bend_rad, &bend, 1);
+        return bend;
     }
     /// The climb bent by `bend` (climb_bend() of the position): AttitudeTracking's pitch reference.
     [[nodiscard]] double climb(double bend) const noexcept { return on() ? ref.climb + bend : ref.climb; }
-    /// The course and climb, the climb bent by `bend` (climb_bend() of the same position).
-    [[nodiscard]] std::pair<double, double> course_climb(const Vec3& position_ned, double bend) const noexcept
+    /// The course and climb, bent by `course_bend` and `climb_bend` (course_bend() and
+    /// climb_bend() of the same position).
+    [[nodiscard]] std::pair<double, double> course_climb(double course_bend, double climb_bend) const noexcept
     {
         if (!on()) return {ref.course, ref.climb};
-        const Vec3 e = position_ned - ref.position_ned;
-        const double right = -sin_course * e.x() + cos_course * e.y();
-        return {ref.course - std::clamp(std::atan(right / reach), -max_course_bend_rad, max_course_bend_rad),
-                climb(bend)};
+        return {ref.course - course_bend, climb(climb_bend)};
     }
     /// The airspeed that closes the along-track offset over tau_s: the along-track counterpart.
     /// The position term sees a timing lag as little as an offset within a 1 s horizon, so
@@ -373,7 +402,8 @@ class SharedSampleValues {
 public:
     static constexpr std::size_t capacity = 64;
 
-    /// std::sin and std::cos of each candidate's bank, flight[c].phi (one sincos call each).
+    /// The sine and cosine of each candidate's bank, flight[c].phi (bank_sin_cos(): the sample's
+    /// own, else one sincos call each).
     [[nodiscard]] const double* bank_sin(std::span<const FlightSample> flight) noexcept
     {
         fill_bank(flight);
@@ -387,13 +417,29 @@ public:
     /// conv.climb_bend(flight[c].position_ned) of each candidate c (0 with the bend off; recomputed
     /// when asked with another bend: a term with its own convergence time).
     [[nodiscard]] const double* climb_bends(const detail::ConvergingReference& conv,
-                                            std::span<const FlightSample> flight) noexcept
+                                            std::span<const FlightSample> flight)
     {
         if (!(bend_reach_ == conv.reach && bend_ref_down_ == conv.ref.position_ned.z())) {
-            for (std::size_t c = 0; c < flight.size(); ++c) climb_bend_[c] = conv.climb_bend(flight[c].position_ned);
+            if (conv.on()) {
+                for (std::size_t c = 0; c < flight.size(); ++c) climb_bend_[c] = conv.below(flight[c].position_ned);
+                conv.bends(climb_bend_.data(), detail::max_climb_bend_rad, climb_bend_.data(), flight.size());
+            } else {
+                std::fill_n(climb_bend_.begin(), flight.size(), 0.0);
+            }
             bend_reach_ = conv.reach, bend_ref_down_ = conv.ref.position_ned.z();
         }
         return climb_bend_.data();
+    }
+    /// conv.course_bend(flight[c].position_ned) of each candidate c (0 with the bend off), into
+    /// `out` (flight.size() values): one term reads it, so it is not kept.
+    static void course_bends(const detail::ConvergingReference& conv, std::span<const FlightSample> flight, double* out)
+    {
+        if (!conv.on()) {
+            std::fill_n(out, flight.size(), 0.0);
+            return;
+        }
+        for (std::size_t c = 0; c < flight.size(); ++c) out[c] = conv.right_of(flight[c].position_ned);
+        conv.bends(out, detail::max_course_bend_rad, out, flight.size());
     }
 
 private:
@@ -401,8 +447,8 @@ private:
     {
         if (bank_filled_) return;
         for (std::size_t c = 0; c < flight.size(); ++c) {
-            const SinCos t = SinCos::of(flight[c].phi);
-            bank_sin_[c] = t.sin, bank_cos_[c] = t.cos;
+            const auto [sin_phi, cos_phi] = bank_sin_cos(flight[c]);
+            bank_sin_[c] = sin_phi, bank_cos_[c] = cos_phi;
         }
         bank_filled_ = true;
     }
@@ -438,25 +484,30 @@ struct CourseClimbTracking {
         detail::check_weight(climb_weight, "CourseClimbTracking: climb_weight");
         detail::check_weight(convergence_time_s, "CourseClimbTracking: convergence_time_s");
     }
-    double stage(const Stage& s) const noexcept
+    double stage(const Stage& s) const
     {
         const detail::ConvergingReference conv(s.ref, convergence_time_s);
-        return cost(s.flight, conv, conv.climb_bend(s.flight.position_ned));
+        return cost(s.flight, conv, conv.course_bend(s.flight.position_ned), conv.climb_bend(s.flight.position_ned));
     }
-    void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
+    void add_stage_costs(const StageBlock& b, std::span<double> acc) const
     {
         const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
         detail::with_shared_values(b, acc, [&](const StageBlock& part, std::span<double> part_acc) {
             const double* bends = part.shared->climb_bends(conv, part.flight);
-            detail::add_each(part, part_acc,
-                             [&](const FlightSample& f, std::size_t c) { return cost(f, conv, bends[c]); });
+            std::array<double, SharedSampleValues::capacity> course_bends;
+            SharedSampleValues::course_bends(conv, part.flight, course_bends.data());
+            detail::add_each(part, part_acc, [&](const FlightSample& f, std::size_t c) {
+                return cost(f, conv, course_bends[c], bends[c]);
+            });
         });
     }
-    /// The stage cost with the climb bend `bend` (conv.climb_bend() of the sample's position).
-    double cost(const FlightSample& f, const detail::ConvergingReference& conv, double bend) const noexcept
+    /// The stage cost with the course and climb bends `course_bend` and `climb_bend`
+    /// (conv.course_bend() and conv.climb_bend() of the sample's position).
+    double cost(const FlightSample& f, const detail::ConvergingReference& conv, double course_bend,
+                double climb_bend) const noexcept
     {
         const auto [course, climb] = ground_course_climb(f);
-        const auto [course_ref, climb_ref] = conv.course_climb(f.position_ned, bend);
+        const auto [course_ref, climb_ref] = conv.course_climb(course_bend, climb_bend);
         return detail::weighted_square(course_weight, angle_diff(course, course_ref)) +
                detail::weighted_square(climb_weight, climb - climb_ref);
     }
@@ -519,13 +570,13 @@ struct AttitudeTracking {
         require_positive(gravity, "AttitudeTracking: gravity");
         detail::check_weight(convergence_time_s, "AttitudeTracking: convergence_time_s");
     }
-    double stage(const Stage& s) const noexcept
+    double stage(const Stage& s) const
     {
         const detail::ConvergingReference conv(s.ref, convergence_time_s);
-        const double cos_bank = offset_from_measured_alpha ? std::cos(s.flight.phi) : 1.0;
+        const double cos_bank = offset_from_measured_alpha ? bank_sin_cos(s.flight).second : 1.0;
         return cost(s.flight, reference_bank(s), conv, conv.climb_bend(s.flight.position_ned), cos_bank);
     }
-    void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
+    void add_stage_costs(const StageBlock& b, std::span<double> acc) const
     {
         const double bank = reference_bank(b.k, b.ref);
         const detail::ConvergingReference conv(b.ref, convergence_time_s, b.course_trig);
@@ -622,7 +673,9 @@ struct RateLimits {
     }
     double stage(const Stage& s) const noexcept
     {
-        return cost(s.flight, s.ref.course_rate, about_reference_turn ? SinCos::of(s.flight.phi) : SinCos{});
+        if (!about_reference_turn) return cost(s.flight, s.ref.course_rate, SinCos{});
+        const auto [sin_phi, cos_phi] = bank_sin_cos(s.flight);
+        return cost(s.flight, s.ref.course_rate, SinCos{sin_phi, cos_phi});
     }
     void add_stage_costs(const StageBlock& b, std::span<double> acc) const noexcept
     {
@@ -644,7 +697,7 @@ struct RateLimits {
     {
         Vec3 nominal = Vec3::Zero();
         if (about_reference_turn) {
-            const double w = course_rate * std::cos(f.theta);
+            const double w = course_rate * pitch_cos(f);
             nominal = Vec3(0.0, w * bank.sin, w * bank.cos);
         }
         double c = 0.0;

@@ -33,7 +33,26 @@ struct FlightSample {
     /// ground_course_climb() computes them. A user's flight_sample need not set them.
     double course = std::numeric_limits<double>::quiet_NaN();
     double climb = std::numeric_limits<double>::quiet_NaN();
+    /// sin(phi), cos(phi) and cos(theta) when the producer computed them (the NMPC's batch
+    /// sampler, from the lanes' attitude); NaN: not filled, and bank_sin_cos() and pitch_cos()
+    /// take them from std::sin and std::cos. A user's flight_sample need not set them.
+    double sin_phi = std::numeric_limits<double>::quiet_NaN();
+    double cos_phi = std::numeric_limits<double>::quiet_NaN();
+    double cos_theta = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// The bank's sine and cosine: the sample's own when filled, else std::sin and std::cos of phi.
+inline std::pair<double, double> bank_sin_cos(const FlightSample& f) noexcept
+{
+    if (!std::isnan(f.sin_phi) && !std::isnan(f.cos_phi)) return {f.sin_phi, f.cos_phi};
+    return {std::sin(f.phi), std::cos(f.phi)};
+}
+
+/// The pitch's cosine: the sample's own when filled, else std::cos(theta).
+inline double pitch_cos(const FlightSample& f) noexcept
+{
+    return std::isnan(f.cos_theta) ? std::cos(f.theta) : f.cos_theta;
+}
 
 /// The ground velocity's course and climb angle, rad: the sample's own when filled, else from
 /// velocity_ned (std::atan2, std::hypot).

@@ -138,7 +138,8 @@ namespace detail {
 /// The flight samples of a block of rolled-out states for the cost terms: flight_sample() per
 /// column, or, for the fixed-wing model, its air-data lanes (the same sample to a few ulp, without
 /// three libm sin/cos, an atan2 and an asin per column, and with the course and climb the
-/// course/climb term would otherwise take from two more atan2). The rollout steps through it:
+/// course/climb term would otherwise take from two more atan2, and the bank's sine and cosine and
+/// the pitch's cosine the attitude and rate terms would take from libm). The rollout steps through it:
 /// step() takes the block from x_k to x_{k+1} (another batch) and keeps what sample() needs of
 /// x_k; the fixed-wing step takes x_k's air data from the step's first stage
 /// (FixedWing::rk4_step_batch with an air data output: the attitude and air data that stage
@@ -186,6 +187,7 @@ struct BlockSampler<dynamics::FixedWing<Prop>> {
             f.phi = x(ix::phi, c), f.theta = x(ix::theta, c), f.psi = x(ix::psi, c);
             f.airspeed = air(row::airspeed, c), f.alpha = air(row::alpha, c), f.beta = air(row::beta, c);
             f.course = air(row::course, c), f.climb = air(row::climb, c);
+            f.sin_phi = air(row::sin_phi, c), f.cos_phi = air(row::cos_phi, c), f.cos_theta = air(row::cos_theta, c);
             f.propeller_radps = x(ix::omega, c);
         }
     }
