@@ -52,6 +52,16 @@
 // and 5 m/s from 270 deg, mission --threads 1: trajectories byte-identical). Sampled after, the receding solve's libm
 // is 28 % (atan 12.6 %: the course and the climb bends, one each; sincos 8.2 %: the bank's, for both terms; cos 7.2 %:
 // RateLimits' cos(theta)), derive_lanes 37 %.
+// Then those from the lanes: the bank's sine and cosine and the pitch's cosine as rows of the
+// rollout's air data (FlightSample::sin_phi, cos_phi, cos_theta), the two bends' atan as
+// lanes::atan2_array over each block chunk: default build (AVX-512 dispatched), CPU medians of 5,
+// main and this tree alternated in one sitting at load 12-14: _Receding/threads:1 4.76 -> 3.61,
+// 4.68 -> 3.65 ms (181 us per generation, -23 %), _Receding/threads:2 process CPU 6.37 -> 5.43
+// ms; threads:1/block:0 (the paper set: neither is used) 3.98 -> 4.00, 3.95 -> 4.12 ms, within
+// this load's noise; the same generations and rollouts, and tracking_task at 1 and 10 Hz, calm
+// and 8 m/s from 270 deg, flies the same figures to every digit (trajectory.csv byte-identical).
+// Sampled after, the receding solve: derive_lanes 46 %, rk4_lanes 9 %, lanes::atan2_array 5 %,
+// libm 0.9 % in all.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
