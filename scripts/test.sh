@@ -10,9 +10,16 @@
 #   3b. TSan build of the threaded tests + ctest
 #   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30), MMS_JOBS of them at once
 #   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
-# Then a table of each stage's wall time and the ten slowest compiles of this run (from each build
-# folder's .ninja_log). `--stage NAME` (repeatable, or a comma list) runs only those stages:
-# release, slurm, asan, clang, tsan, fuzz, consumers.
+# The trees are configured and built first, two side by side (MMS_BUILD_LANES, default 2, each
+# at -j MMS_JOBS/lanes: a warm run's single recompiles of the trees then use both cores; 1 builds
+# them one after the other at -j MMS_JOBS), then each stage runs its tests.
+# A ctest entry that passed before is not run again while nothing it depends on changed
+# (scripts/test_cache.py: its executable's and scripts' content, the checkout's other files, the
+# shared data, the environment); each stage says how many it ran and reused. `--all` (or
+# MMS_TEST_CACHE=0) runs every test. A fresh build tree (CI's clean clone) runs everything.
+# Then a table of each stage's build and test wall times and the ten slowest compiles of this run
+# (from each build folder's .ninja_log). `--stage NAME` (repeatable, or a comma list) runs only
+# those stages: release, slurm, asan, clang, tsan, fuzz, consumers.
 # Ends with one line "test.sh: N passed, M failed". Exit 0 only if everything passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,8 +41,9 @@ while [ $# -gt 0 ]; do
         stages+=" $st"
       done
       [ -n "$list" ] || { echo "test.sh: --stage needs a name ($all_stages)" >&2; exit 2; } ;;
+    --all) export MMS_TEST_CACHE=0 ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
-    *) echo "test.sh: unknown argument '$1' (--stage NAME, --help)" >&2; exit 2 ;;
+    *) echo "test.sh: unknown argument '$1' (--stage NAME, --all, --help)" >&2; exit 2 ;;
   esac
   shift
 done
@@ -47,6 +55,8 @@ want() { [[ " $stages " == *" $1 "* ]]; }
 mms_need_packages $MMS_PKGS_TEST_JOB
 
 jobs=${MMS_JOBS:-$(nproc)}
+lanes=${MMS_BUILD_LANES:-2}
+[[ "$lanes" =~ ^[1-9][0-9]*$ ]] || { echo "test.sh: MMS_BUILD_LANES must be a whole number >= 1, got '$lanes'" >&2; exit 2; }
 # ccache (CMake uses it when found): paths relative to the checkout, so a fresh clone elsewhere
 # (as CI makes) reuses the objects of an earlier build of the same sources.
 export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=true
@@ -57,12 +67,14 @@ mkdir -p "$logs"
 passed=0
 failed=0
 t0=$(date +%s)
-stage_times=()  # "name seconds"
+stage_times=()  # "name build-seconds test-seconds"
+declare -A build_secs=() # preset -> wall seconds of its tree's configure + build
 ninja_marks=()  # "build-dir lines": .ninja_log length before this run's build there
 
-# stage_begin NAME / stage_end NAME: the stage's wall time for the closing table.
+# stage_begin NAME / stage_end NAME: the stage's wall time after its build (the build phase
+# timed each tree's build) for the closing table.
 stage_begin() { stage_t0=$(date +%s); }
-stage_end() { stage_times+=("$1 $(( $(date +%s) - stage_t0 ))"); }
+stage_end() { stage_times+=("$1 ${build_secs[$1]:-0} $(( $(date +%s) - stage_t0 ))"); }
 
 # mark_ninja DIR: remember how long DIR/.ninja_log is, so only this run's compiles are ranked.
 # A tree already marked (the slurm stage builds in the release tree) keeps its first mark: marked
@@ -77,8 +89,13 @@ mark_ninja() {
 report() {
   local e
   if [ ${#stage_times[@]} -gt 0 ]; then
-    echo "== stage wall times"
-    for e in "${stage_times[@]}"; do printf '   %-10s %6d s\n' "${e% *}" "${e#* }"; done
+    echo "== stage wall times (build: configure + build of the stage's tree, ${build_lanes_used:-1} tree(s) at a time, ${build_wall:-0} s of wall for all; test: the stage after it)"
+    printf '   %-10s %7s %7s\n' stage build test
+    local name b t
+    for e in "${stage_times[@]}"; do
+      read -r name b t <<<"$e"
+      printf '   %-10s %5d s %5d s\n' "$name" "$b" "$t"
+    done
   fi
   local m dir lines
   for m in "${ninja_marks[@]}"; do
@@ -108,17 +125,81 @@ run_quiet() {
   fi
 }
 
-# ctest_stage PRESET [CONFIGURE_PRESET]: the build and test presets PRESET on the configure preset
-# of that name (or CONFIGURE_PRESET: the slurm stage builds and tests in the release tree).
+# build_trees PRESET:CONFIGURE...: configures and builds the trees, `lanes` at a time, each at
+# -j jobs/lanes (at least 1), so the cores stay busy when each tree recompiles one object (a warm
+# run after an edit). Each tree's logs are its own ($logs/PRESET-configure.log, -build.log); its
+# wall time goes to the stage table. A failed build shows its log's tail and stops the run.
+build_trees() {
+  local n=$# lane_jobs spec preset configure
+  build_lanes_used=$(( lanes < n ? lanes : n )); [ "$build_lanes_used" -ge 1 ] || build_lanes_used=1
+  lane_jobs=$(( jobs / build_lanes_used )); [ "$lane_jobs" -ge 1 ] || lane_jobs=1
+  echo "== configure + build: $*, $build_lanes_used at a time, -j $lane_jobs each"
+  local b0; b0=$(date +%s)
+  local -A conf_secs=()
+  for spec in "$@"; do
+    preset=${spec%%:*}; configure=${spec#*:}
+    # configured one after the other (seconds when warm), before any build writes .ninja_log
+    local c0; c0=$(date +%s)
+    run_quiet "$logs/$preset-configure.log" cmake --preset "$configure"
+    conf_secs[$preset]=$(( $(date +%s) - c0 ))
+    mark_ninja "build/$configure"
+  done
+  for spec in "$@"; do
+    preset=${spec%%:*}
+    while [ "$(jobs -rp | wc -l)" -ge "$build_lanes_used" ]; do wait -n || true; done
+    ( s=$(date +%s); rc=0
+      cmake --build --preset "$preset" -j "$lane_jobs" >"$logs/$preset-build.log" 2>&1 || rc=$?
+      echo "$rc $(( $(date +%s) - s ))" >"$logs/$preset-build.rc" ) &
+  done
+  wait
+  build_wall=$(( $(date +%s) - b0 ))
+  local rc secs bad=0
+  for spec in "$@"; do
+    preset=${spec%%:*}
+    read -r rc secs <"$logs/$preset-build.rc" || { rc=1; secs=0; }
+    rm -f "$logs/$preset-build.rc"
+    build_secs[$preset]=$(( conf_secs[$preset] + secs ))
+    if [ "$rc" -ne 0 ]; then
+      tail -n 60 "$logs/$preset-build.log"
+      echo "test.sh: FAILED: cmake --build --preset $preset (log: $logs/$preset-build.log)"
+      bad=$((bad + 1))
+    else
+      echo "   $preset: configured in ${conf_secs[$preset]} s, built in $secs s"
+    fi
+  done
+  if [ "$bad" -gt 0 ]; then
+    report
+    echo "test.sh: $passed passed, $((failed + bad)) failed"
+    exit 1
+  fi
+}
+
+# ctest_stage PRESET [CONFIGURE_PRESET]: the test preset PRESET in the tree of the configure
+# preset of that name (or CONFIGURE_PRESET: the slurm stage tests in the release tree), built by
+# build_trees. Only the tests whose key changed since they last passed run (scripts/test_cache.py).
 ctest_stage() {
   local preset=$1 configure=${2:-$1}
-  echo "== $preset: configure + build"
-  run_quiet "$logs/$preset-configure.log" cmake --preset "$configure"
-  mark_ninja "build/$configure"
-  run_quiet "$logs/$preset-build.log" cmake --build --preset "$preset" -j "$jobs"
-  echo "== $preset: ctest"
-  local log="$logs/$preset-ctest.log" rc=0
-  ctest --preset "$preset" -j "$jobs" >"$log" 2>&1 || rc=$?
+  local tree="build/$configure" log="$logs/$preset-ctest.log" junit="$root/$logs/$preset-ctest.xml" rc=0
+  local planned total_sel to_run numbers reused
+  planned=$(python3 scripts/test_cache.py plan --root "$root" --tree "$tree" --preset "$preset") || {
+    echo "test.sh: FAILED: scripts/test_cache.py plan for $preset"; failed=$((failed + 1)); return 0; }
+  read -r _ total_sel to_run numbers <<<"$planned"
+  reused=$((total_sel - to_run))
+  echo "== $preset: ctest: $to_run to run, $reused reused from their passing run with the same inputs"
+  rm -f "$junit"
+  if [ "$to_run" -eq 0 ]; then
+    echo "no test to run: all $total_sel reused" >"$log"
+    if [ "$total_sel" -eq 0 ]; then
+      failed=$((failed + 1)); echo "test.sh: $preset has no tests"
+    else
+      passed=$((passed + reused))
+    fi
+    return 0
+  fi
+  # -I 0,0,0,N...: exactly those test numbers (the preset's filters still apply)
+  ctest --preset "$preset" -j "$jobs" -I "0,0,0,$numbers" --output-junit "$junit" >"$log" 2>&1 || rc=$?
+  python3 scripts/test_cache.py record --root "$root" --tree "$tree" --preset "$preset" --junit "$junit" ||
+    echo "test.sh: $preset: the test cache was not updated (the next run runs these tests again)"
   local total fails
   total=$(sed -n 's/.*tests failed out of \([0-9]*\).*/\1/p' "$log" | tail -n 1)
   fails=$(sed -n 's/.* \([0-9]*\) tests failed out of.*/\1/p' "$log" | tail -n 1)
@@ -127,15 +208,27 @@ ctest_stage() {
     grep -E 'Failed|\*\*\*|Not Run|No tests' "$log" | head -n 40 || true
     tail -n 5 "$log"
     failed=$((failed + (fails > 0 ? fails : 1)))
-    passed=$((passed + total - fails))
+    passed=$((passed + total - fails + reused))
     echo "test.sh: $preset tests FAILED (log: $log)"
   else
-    passed=$((passed + total))
-    grep -E 'tests passed' "$log" | tail -n 1 | sed "s/^/   /"
+    passed=$((passed + total + reused))
+    echo "   $preset: $total run, $reused reused from the passing run of the same inputs; $(grep -E 'tests passed' "$log" | tail -n 1)"
     # A skipped test says so on one line (ctest does not show why: ctest -V -R NAME does).
     sed -n 's/^[[:space:]]*[0-9]* - \(.*\) (Skipped)$/   skipped: \1/p' "$log"
   fi
 }
+
+# The trees of the wanted stages, the longest builds first (a cold run's: asan, release, clang,
+# tsan, fuzz), so the two lanes end close together. slurm builds in the release tree (its preset
+# only `campaign`); consumers only need the release tree configured (below).
+trees=()
+want asan && trees+=("asan:asan")
+if want release; then trees+=("release:release"); elif want slurm; then trees+=("slurm:release"); fi
+want clang && trees+=("clang:clang")
+want tsan && trees+=("tsan:tsan")
+want fuzz && trees+=("fuzz:fuzz")
+[ ${#trees[@]} -gt 0 ] && build_trees "${trees[@]}"
+[ -n "${build_secs[slurm]:-}" ] || build_secs[slurm]=0 # built with release
 
 # (slurm: the campaign's Slurm recipe, on the release tree's campaign program)
 for stage in release slurm asan clang; do
@@ -159,9 +252,6 @@ fi
 if want fuzz; then
   stage_begin
   echo "== fuzz: ${fuzz_seconds}s per target, $jobs at a time"
-  run_quiet "$logs/fuzz-configure.log" cmake --preset fuzz
-  mark_ninja build/fuzz
-  run_quiet "$logs/fuzz-build.log" cmake --build --preset fuzz -j "$jobs"
   fuzz_names=()
   for fz in build/fuzz/tests/fuzz/fuzz_*; do
     [ -x "$fz" ] || continue
