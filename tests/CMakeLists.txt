@@ -12,6 +12,45 @@ target_compile_features(mms_catch_main PUBLIC cxx_std_20)
 # time under ASan+UBSan (34 -> 11 core-seconds) and TSan. A no-op where nothing is sanitized.
 target_compile_options(mms_catch_main PRIVATE -fno-sanitize=all)
 
+# The TSan selection guard (tests/main.cpp): where nothing is sanitized (the sanitizers intercept
+# pthread_create themselves), a test case that starts a thread fails unless the tsan test
+# preset's name filters select it or tests/tsan_unchecked.txt names it. Both are written here,
+# beside the test executables, as tsan_selection.txt (re-written when either file changes).
+if(NOT "${CMAKE_CXX_FLAGS} ${CMAKE_EXE_LINKER_FLAGS}" MATCHES "-fsanitize")
+  target_compile_definitions(mms_catch_main PRIVATE MMS_THREAD_GUARD)
+  target_link_libraries(mms_catch_main PUBLIC ${CMAKE_DL_LIBS})
+  set(_presets_file ${PROJECT_SOURCE_DIR}/CMakePresets.json)
+  set(_unchecked_file ${CMAKE_CURRENT_SOURCE_DIR}/tsan_unchecked.txt)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_presets_file} ${_unchecked_file})
+  file(READ ${_presets_file} _presets)
+  string(JSON _count LENGTH "${_presets}" testPresets)
+  math(EXPR _last "${_count} - 1")
+  set(_selection "")
+  foreach(_i RANGE ${_last})
+    string(JSON _name GET "${_presets}" testPresets ${_i} name)
+    if(NOT _name STREQUAL "tsan")
+      continue()
+    endif()
+    foreach(_kind include exclude)
+      string(JSON _re ERROR_VARIABLE _none GET "${_presets}" testPresets ${_i} filter ${_kind} name)
+      if(NOT _none)
+        string(APPEND _selection "${_kind}\t${_re}\n")
+      endif()
+    endforeach()
+  endforeach()
+  if(NOT _selection MATCHES "^include")
+    message(FATAL_ERROR "CMakePresets.json: the tsan test preset has no filter.include.name (the TSan selection guard reads it)")
+  endif()
+  file(STRINGS ${_unchecked_file} _lines)
+  foreach(_line IN LISTS _lines)
+    if(_line MATCHES "^[ \t]*(#|$)")
+      continue()
+    endif()
+    string(APPEND _selection "unchecked\t${_line}\n")
+  endforeach()
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/tsan_selection.txt CONTENT "${_selection}" @ONLY)
+endif()
+
 # mms_unity_sources(out area sources...): with MMS_UNITY_TESTS (default ON) an area's files are
 # compiled as MMS_UNITY_BATCHES unity translation units (default 1), else one object per file.
 # The test files of one area instantiate the same heavy templates of a header-only library (the
