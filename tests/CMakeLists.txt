@@ -49,6 +49,7 @@ if(NOT "${CMAKE_CXX_FLAGS} ${CMAKE_EXE_LINKER_FLAGS}" MATCHES "-fsanitize")
     string(APPEND _selection "unchecked\t${_line}\n")
   endforeach()
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/tsan_selection.txt CONTENT "${_selection}" @ONLY)
+  set(_mms_thread_guard ON)
 endif()
 
 # mms_unity_sources(out area sources...): with MMS_UNITY_TESTS (default ON) an area's files are
@@ -157,6 +158,17 @@ foreach(_dir IN LISTS _mms_areas)
   catch_discover_tests(${MMS_TEST_TARGET} TEST_PREFIX "${_area}: " EXTRA_ARGS -w NoTests
     PROPERTIES ENVIRONMENT "MMS_SHARED_DATA_DIR=${MMS_SHARED_DATA_DIR}" COST ${MMS_TEST_COST})
 endforeach()
+
+# The TSan selection guard's own test: a thread pool's test of test_optim fails by name when the
+# selection leaves it out (by the include or the exclude filter) and passes when selected or
+# listed as unchecked; a test starting no thread passes outside the selection.
+if(_mms_thread_guard AND TARGET test_optim)
+  add_test(NAME "robustness: the tsan selection guard fails a threaded test the tsan preset leaves out"
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness/tsan_guard.sh $<TARGET_FILE:test_optim>
+      "parallel_for hands loops over both to spinning and to sleeping workers"
+      "AnyOptimizer moved from is empty: copying it is safe and using it is an mms::Error"
+      ${CMAKE_CURRENT_BINARY_DIR}/out/tsan_guard)
+endif()
 
 # Script tests that are not Catch2 executables (scripts/replay.py in headless Chromium).
 include(${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.cmake)

@@ -10,7 +10,8 @@
 // it, and it forwards to the C library's. Not under a sanitizer (MMS_THREAD_GUARD unset there):
 // the sanitizers' runtimes intercept pthread_create themselves. The selection comes from
 // tsan_selection.txt beside the executable (tests/CMakeLists.txt writes it from the preset at
-// configure time); without the file the guard does nothing.
+// configure time; MMS_TSAN_SELECTION_FILE names another, for the guard's own test); without the
+// file the guard does nothing.
 #define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
 
@@ -83,7 +84,8 @@ TsanSelection load_selection()
     const std::string dir = path.substr(0, slash), base = path.substr(slash + 1);
     if (base.rfind("test_", 0) != 0) return s;
     s.prefix = base.substr(5) + ": ";
-    s.file = dir + "/tsan_selection.txt";
+    const char* other = std::getenv("MMS_TSAN_SELECTION_FILE"); // the guard's own test
+    s.file = other != nullptr && *other != '\0' ? std::string(other) : dir + "/tsan_selection.txt";
     std::ifstream in(s.file);
     if (!in) return s;
     // Lines "include|exclude|unchecked<TAB>regex"; ctest's and these regexes agree on the
