@@ -47,11 +47,12 @@ mms_need_packages() {
 # /usr/bin/python3, and tests/io draws with scripts/plot.py; GDAL (libgdal-dev: the GeoTIFF
 # reader mms::gdal; gdal-bin: tests/gdal makes its GeoTIFFs from the shared .hgt with
 # gdal_translate / gdalwarp), clang-format-19 (scripts/format_check.sh against .clang-format; 14
-# and 16 break requires-expressions apart).
+# and 16 break requires-expressions apart), git (scripts/test_cache.py lists the checkout's files
+# for the key of scripts/test.sh's reuse of passing tests).
 MMS_PKGS_BUILD="g++ cmake ninja-build libeigen3-dev"
 MMS_PKGS_EXAMPLES="libcli11-dev nlohmann-json3-dev"
 MMS_PKGS_PLOTS="python3 python3-matplotlib libjs-three"
-MMS_PKGS_TESTS="ccache parallel slurm-wlm munge catch2 libbenchmark-dev clang libclang-rt-14-dev libpagmo-dev libnlopt-cxx-dev chromium libjs-three libompl-dev python3 python3-matplotlib libgdal-dev gdal-bin clang-format-19"
+MMS_PKGS_TESTS="ccache parallel slurm-wlm munge catch2 libbenchmark-dev clang libclang-rt-14-dev libpagmo-dev libnlopt-cxx-dev chromium libjs-three libompl-dev python3 python3-matplotlib libgdal-dev gdal-bin clang-format-19 git"
 # The test job (scripts/test.sh) installs exactly these; tests/robustness/test_job_tools.sh
 # checks that every program the tests call comes from one of them (or what they depend on).
 MMS_PKGS_TEST_JOB="$MMS_PKGS_BUILD $MMS_PKGS_EXAMPLES $MMS_PKGS_TESTS"

@@ -7,8 +7,9 @@ reuse from the last passing run, as Bazel's test cache does.
 
 `plan` lists the preset's tests (`ctest --preset NAME --show-only=json-v1`), gives each a key
 (below), writes them to BUILD_DIR/mms-test-cache-NAME.pending.json and prints one line
-"RUN <total> <to run> <test numbers, comma-separated or - for none>"; the numbers are ctest's
-(`ctest -I 0,0,0,<numbers>`). A test is reused when the key it had at its last pass is its key now.
+"RUN <total> <to run> <test numbers, comma-separated or - for none>" for
+`ctest --preset NAME -I 0,0,0,<numbers>` (with a preset's name filters, ctest 3.25 counts -I's
+numbers in the filtered list, not the tree's). A test is reused when the key it had at its last pass is its key now.
 `--all` (or MMS_TEST_CACHE=0 in the environment) runs every test. `record` reads ctest's JUnit
 file of the run and stores the key of every test that passed; a failed, skipped or not-run test
 loses its entry, so it runs next time. A fresh build tree has no cache file: everything runs.
@@ -205,7 +206,8 @@ def plan(a):
     root = os.path.realpath(a.root)
     build, cache_path, pending_path = paths(a)
     selected = ctest_json(["--preset", a.preset], root) # the preset's filters applied
-    numbers = {t["name"]: i + 1 for i, t in enumerate(ctest_json(["--test-dir", build], root))}
+    # ctest 3.25 applies -I to the list its name filters leave: a test's number is its place there
+    numbers = {t["name"]: i + 1 for i, t in enumerate(selected)}
     other, cxx = checkout_hashes(root)
     env = environment_key()
     shared = {}

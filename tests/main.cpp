@@ -52,7 +52,7 @@ namespace {
 /// The tsan stage's selection: ctest's name filters, and the names knowingly left out.
 struct TsanSelection {
     bool active = false;
-    std::string prefix; // "area: ", as catch_discover_tests names this executable's tests
+    std::string prefix; // "area:", as ctest names this executable's tests (catch_discover_tests)
     std::string file;
     std::vector<std::regex> include, exclude, unchecked;
 
@@ -83,7 +83,7 @@ TsanSelection load_selection()
     const auto slash = path.rfind('/');
     const std::string dir = path.substr(0, slash), base = path.substr(slash + 1);
     if (base.rfind("test_", 0) != 0) return s;
-    s.prefix = base.substr(5) + ": ";
+    s.prefix = base.substr(5) + ":";
     const char* other = std::getenv("MMS_TSAN_SELECTION_FILE"); // the guard's own test
     s.file = other != nullptr && *other != '\0' ? std::string(other) : dir + "/tsan_selection.txt";
     std::ifstream in(s.file);

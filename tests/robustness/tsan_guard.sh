@@ -16,13 +16,13 @@ run() {
   rc=0
   MMS_TSAN_SELECTION_FILE="$out/$1.txt" "$exe" -w NoTests "$3" >"$out/$1.log" 2>&1 || rc=$?
 }
-message="tsan selection guard: '$area: $threaded' started"
+message="tsan selection guard: '$area:$threaded' started"
 
 run left-out "include\t^nothing:\n" "$threaded"
 [ "$rc" -ne 0 ] || fail "'$threaded' starts a thread outside the selection and passed ($out/left-out.log)"
-grep -qF "$message" "$out/left-out.log" || fail "no guard message naming '$area: $threaded' ($out/left-out.log)"
+grep -qF "$message" "$out/left-out.log" || fail "no guard message naming '$area:$threaded' ($out/left-out.log)"
 
-run excluded "include\t^$area:\nexclude\t^$area: \n" "$threaded"
+run excluded "include\t^$area:\nexclude\t^$area:\n" "$threaded"
 [ "$rc" -ne 0 ] || fail "'$threaded' excluded from the selection passed ($out/excluded.log)"
 grep -qF "$message" "$out/excluded.log" || fail "no guard message for the excluded test ($out/excluded.log)"
 
@@ -30,7 +30,7 @@ run selected "include\t^$area:\n" "$threaded"
 [ "$rc" -eq 0 ] || fail "'$threaded' in the selection failed ($out/selected.log)"
 ! grep -qF "tsan selection guard" "$out/selected.log" || fail "a guard message for a selected test ($out/selected.log)"
 
-run unchecked "include\t^nothing:\nunchecked\t^$area: \n" "$threaded"
+run unchecked "include\t^nothing:\nunchecked\t^$area:\n" "$threaded"
 [ "$rc" -eq 0 ] || fail "'$threaded' listed as unchecked failed ($out/unchecked.log)"
 
 run plain "include\t^nothing:\n" "$plain"
