@@ -22,11 +22,11 @@ The key is conservative: a test is re-run whenever anything it could read may ha
     with the programs' shared libraries that live under the checkout; name, size and mtime of
     files elsewhere (interpreters, compilers);
   - the content of every file of the checkout that git tracks or would track (`git ls-files
-    --cached --others --exclude-standard`) except C++ sources: test data, corpora, configs,
-    scripts, the presets. A program built from C++ sources carries them in its own hash; a test
-    that runs no program of the checkout (a script or a compiler call: the format check, the
-    compile-fail cases, the include-direction check) may read sources, so it also keys on the
-    content of every C++ file;
+    --cached --others --exclude-standard`) except C++ sources and Markdown: test data, corpora,
+    configs, scripts, the presets. A program built from C++ sources carries them in its own hash;
+    a test that runs no program of the checkout (a script or a compiler call: the format check,
+    the compile-fail cases, the include-direction check) may read sources and docs, so it also
+    keys on the content of every C++ and Markdown file;
   - name, size and mtime of every file under the directories the tests' environment points to
     outside the checkout (MMS_SHARED_DATA_DIR: the real DEMs);
   - the environment that changes results: CI, MMS_*, the sanitizers' *SAN_OPTIONS, PATH, the
@@ -40,7 +40,10 @@ import re
 import subprocess
 import sys
 
-CXX_SUFFIXES = (".cpp", ".hpp", ".h", ".cc", ".cxx", ".hh", ".ipp", ".inl")
+# What only the tests that run no program of the checkout read: C++ sources (a program carries them
+# in its own hash) and Markdown (the include-direction check reads docs/ARCHITECTURE.md; no program
+# reads a .md file).
+SOURCE_SUFFIXES = (".cpp", ".hpp", ".h", ".cc", ".cxx", ".hh", ".ipp", ".inl", ".md")
 ENV_PATTERN = re.compile(r"^(CI|MMS_.*|[A-Z]*SAN_OPTIONS|PATH|LANG|LC_.*|TZ)$")
 TOOLS = ("g++", "gcc", "clang++", "clang", "cmake", "ctest", "ninja", "python3", "bash", "nm", "ld")
 
@@ -86,7 +89,7 @@ def under(path, root):
 
 
 def checkout_hashes(root):
-    """(non-C++ content hash, C++ content hash) of the checkout's tracked and trackable files."""
+    """(content hash of the other files, of the sources) of the checkout's tracked and trackable files."""
     out = subprocess.run(["git", "-C", root, "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
                          check=True, capture_output=True).stdout
     other, cxx = hashlib.sha256(), hashlib.sha256()
@@ -96,7 +99,7 @@ def checkout_hashes(root):
             line = f"{rel} missing\n"
         else:
             line = f"{rel} {file_hash(path)}\n"
-        (cxx if rel.endswith(CXX_SUFFIXES) else other).update(line.encode())
+        (cxx if rel.endswith(SOURCE_SUFFIXES) else other).update(line.encode())
     return other.hexdigest(), cxx.hexdigest()
 
 
