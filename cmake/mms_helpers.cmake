@@ -5,6 +5,25 @@ add_library(mms_warnings INTERFACE)
 target_compile_options(mms_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${MMS_WERROR}>:-Werror>)
 
+# g++'s garbage collector: it collects first when its heap reaches ggc-min-heapsize (128 MB
+# where the machine has >= 1 GB) and again as the heap grows, and a heavy test object's heap of
+# Eigen and mms instantiations is 1.5-3 GB. With 1 GB it collects once or not at all: 5-9 % of a
+# heavy object's core-seconds (release and asan test_control, tsan test_optim, each compiled
+# beside its baseline; docs/testing.md), the code the same (the objects differ only in the flag
+# recorded in the debug info's producer string), peak memory +0.1-0.5 GB a compile.
+# MMS_GCC_GC_HEAP_MB=0 keeps g++'s default on a machine short of memory. Our targets only
+# (linked through mms_warnings), never mms::mms: a user's build flags are the user's.
+set(MMS_GCC_GC_HEAP_MB 1024 CACHE STRING "g++ --param ggc-min-heapsize for mms's own targets, in MB (0: g++'s default)")
+if(NOT MMS_GCC_GC_HEAP_MB MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "MMS_GCC_GC_HEAP_MB must be a whole number of MB (0: g++'s default), got '${MMS_GCC_GC_HEAP_MB}'")
+endif()
+add_library(mms_compile_memory INTERFACE)
+if(MMS_GCC_GC_HEAP_MB GREATER 0 AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  math(EXPR _mms_gc_heap_kb "${MMS_GCC_GC_HEAP_MB} * 1024")
+  target_compile_options(mms_compile_memory INTERFACE --param=ggc-min-heapsize=${_mms_gc_heap_kb})
+endif()
+target_link_libraries(mms_warnings INTERFACE mms_compile_memory)
+
 # MMS_NATIVE_ARCH (opt-in): compile the targets that link mms_native_arch (the benchmarks, the
 # dynamics tests that check the batch path against the scalar one under the same flags) for this
 # machine's CPU. Never part of mms::mms or the installed package: a header-only library must not

@@ -11,6 +11,7 @@ target_compile_features(mms_catch_main PUBLIC cxx_std_20)
 # objects, which hold every mms instantiation, stay instrumented) it builds in a third of the
 # time under ASan+UBSan (34 -> 11 core-seconds) and TSan. A no-op where nothing is sanitized.
 target_compile_options(mms_catch_main PRIVATE -fno-sanitize=all)
+target_link_libraries(mms_catch_main PRIVATE mms_compile_memory) # g++'s collector (cmake/mms_helpers.cmake)
 
 # mms_unity_sources(out area sources...): with MMS_UNITY_TESTS (default ON) an area's files are
 # compiled as MMS_UNITY_BATCHES unity translation units (default 1), else one object per file.
