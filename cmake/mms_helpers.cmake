@@ -7,12 +7,12 @@ target_compile_options(mms_warnings INTERFACE -Wall -Wextra -Wpedantic
 
 # g++'s garbage collector: it collects first when its heap reaches ggc-min-heapsize (128 MB
 # where the machine has >= 1 GB) and again as the heap grows, and a heavy test object's heap of
-# Eigen and mms instantiations is 1.5-3 GB. With 1 GB it collects once or not at all: 5-9 % of a
-# heavy object's core-seconds (release and asan test_control, tsan test_optim, each compiled
-# beside its baseline; docs/testing.md), the code the same (the objects differ only in the flag
-# recorded in the debug info's producer string), peak memory +0.1-0.5 GB a compile.
-# MMS_GCC_GC_HEAP_MB=0 keeps g++'s default on a machine short of memory. Our targets only
-# (linked through mms_warnings), never mms::mms: a user's build flags are the user's.
+# Eigen and mms instantiations is 1.5-3 GB. With 1 GB it collects once or not at all: 2-9 % of a
+# heavy object's core-seconds (release and asan test_control, tsan test_optim, the mission
+# program, each compiled beside its baseline; docs/testing.md), the code the same (the objects
+# differ only in the flag recorded in the debug info's producer string), peak memory +0.1-0.5 GB
+# a compile. MMS_GCC_GC_HEAP_MB=0 keeps g++'s default on a machine short of memory. Our targets
+# only (linked through mms_warnings), never mms::mms: a user's build flags are the user's.
 set(MMS_GCC_GC_HEAP_MB 1024 CACHE STRING "g++ --param ggc-min-heapsize for mms's own targets, in MB (0: g++'s default)")
 if(NOT MMS_GCC_GC_HEAP_MB MATCHES "^[0-9]+$")
   message(FATAL_ERROR "MMS_GCC_GC_HEAP_MB must be a whole number of MB (0: g++'s default), got '${MMS_GCC_GC_HEAP_MB}'")
