@@ -11,6 +11,7 @@ target_compile_features(mms_catch_main PUBLIC cxx_std_20)
 # objects, which hold every mms instantiation, stay instrumented) it builds in a third of the
 # time under ASan+UBSan (34 -> 11 core-seconds) and TSan. A no-op where nothing is sanitized.
 target_compile_options(mms_catch_main PRIVATE -fno-sanitize=all)
+target_link_libraries(mms_catch_main PRIVATE mms_compile_memory) # g++'s collector (cmake/mms_helpers.cmake)
 
 # The TSan selection guard (tests/main.cpp): where nothing is sanitized (the sanitizers intercept
 # pthread_create themselves), a test case that starts a thread fails unless the tsan test
