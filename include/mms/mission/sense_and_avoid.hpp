@@ -144,6 +144,19 @@ struct SenseAndAvoidSettings {
     /// of climb at 2.5 m/s (6 deg at 25 m/s, the planner's climb limit) takes 24 s. Static
     /// obstacles are passed horizontally as before (the cone always passes them). 0: off.
     double vertical_escape_m = 60.0, vertical_escape_rate_mps = 2.5;
+    /// While avoiding a moving obstacle (one the vertical escape is judged for, climbing,
+    /// descending or level), the height's tracking weights (PositionTracking's down axis,
+    /// CourseClimbTracking's climb) keep their nominal values instead of tracking_scale_avoiding:
+    /// the cone is horizontal, and the height is the escape's (or the path's) to hold. Why: scaled
+    /// down with the rest, the NMPC paid for the hard turn with height, towards an intruder
+    /// passing below: told to climb, the Aerosonde sank 18 m in a 50 deg bank, from 52 m above a
+    /// 59 m/s beam intruder to 30 m (an NMAC the unmitigated flight did not have: campaign
+    /// --encounters, mission 10). false: every tracking weight scaled (as before).
+    bool hold_height_avoiding = true;
+    /// Under the safety cone, an obstacle avoided alone whose horizontal range opens (past its
+    /// CPA) is held at its present bearing rather than turned further aft (update_reference).
+    /// false: the cone's bound throughout (as before).
+    bool hold_course_past_cpa = true;
     /// The camera as a real sensor and the tracker behind it (range source `tracked`; the tracker's
     /// assumed bearing noise is its own setting, 3 mrad as the camera's by default), and the
     /// cooperative traffic's reports (every source but true_range).
@@ -423,6 +436,7 @@ public:
         if (to != guidance::AvoidanceMode::avoiding) {
             side_obstacle_.reset();
             vertical_provisional_ = false;
+            vertical_judged_ = false;
             vertical_target_m_ = vertical_now_m_ = 0.0; // the rejoin glide takes the aircraft back
             vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
         }
@@ -760,17 +774,21 @@ private:
         // the largest position weight is brought to tracking_scale_avoiding per m^2 whatever the
         // preset's (the receding set weighs across the path at 5: scaled by 0.2 alone it pulled
         // the default mission back 1.2 m inside the safety radius, docs/wind_matrix.md).
-        if constexpr (CostWithTerm<Cost, control::PositionTracking>)
-            cost.template get<control::PositionTracking>().weight =
-                avoiding ? Vec3(scale / std::max(1.0, nominal_position_.maxCoeff()) * nominal_position_)
-                         : nominal_position_;
+        const bool hold_height = avoiding && s_.hold_height_avoiding && vertical_judged_;
+        if constexpr (CostWithTerm<Cost, control::PositionTracking>) {
+            Vec3 w = avoiding ? Vec3(scale / std::max(1.0, nominal_position_.maxCoeff()) * nominal_position_)
+                              : nominal_position_;
+            if (hold_height) w.z() = nominal_position_.z(); // down in either axes (PositionAxes)
+            cost.template get<control::PositionTracking>().weight = w;
+        }
         // Likewise the course weight, chosen against the damped set's 1000 per rad^2: the receding
         // set's 3000 scaled by 0.2 alone held the course against the feature term, and the default
         // mission passed its obstacle at 136 m, inside the 150 m safety radius (175 m at 1000).
         if constexpr (CostWithTerm<Cost, control::CourseClimbTracking>) {
             cost.template get<control::CourseClimbTracking>().course_weight =
                 avoiding ? scale * std::min(nominal_course_, avoiding_course_basis_per_rad2) : nominal_course_;
-            cost.template get<control::CourseClimbTracking>().climb_weight = scale * nominal_climb_;
+            cost.template get<control::CourseClimbTracking>().climb_weight =
+                hold_height ? nominal_climb_ : scale * nominal_climb_;
             cost.template get<control::CourseClimbTracking>().convergence_time_s = nominal_convergence_;
         }
         ft.active = false;
@@ -875,12 +893,14 @@ private:
     {
         vertical_target_m_ = 0.0;
         vertical_provisional_ = false;
+        vertical_judged_ = false;
         const bool fresh = !std::isfinite(vertical_t_s_); // a new avoidance, nothing flown yet
         if (fresh) vertical_now_m_ = 0.0;
         // Static obstacles stay with the horizontal cone (0.5 m/s: a tracked static one's noise).
         // (A direction held is kept: see below.)
         if (!s_.steer || s_.vertical_escape_m <= 0.0 || (act.estimate.velocity_ned.norm() < 0.5 && incumbent_m == 0.0))
             return "";
+        vertical_judged_ = true;
         const Vec3 vrel = act.estimate.velocity_ned - own.velocity_ned();
         const double t_cpa = std::max(0.0, sensing::closest_approach(act.estimate.relative_ned, vrel).time_s);
         double above = -(act.estimate.relative_ned + t_cpa * vrel).z(); // its height over the CG at the CPA
@@ -983,10 +1003,22 @@ private:
             // 35 deg crab, passed at 121 m of the 150 m safety radius). The crab comes from the wind
             // triangle of the course asked for, with the controller's wind estimate, not from the
             // heading flown now (that one swings with every turn and fed back into the reference).
-            const double bearing_from_course =
+            double bearing_from_course =
                 guidance::passing_bearing(act.estimate.relative_ned, act.estimate.velocity_ned, own.velocity_ned(),
                                           passing_distance(act.index), side_sign_, keep_out_);
             const Vec3& r = act.estimate.relative_ned;
+            // Past its CPA (the horizontal range opening) and alone, the obstacle is not pushed
+            // further aft: the bound is held at its present bearing from the ground course, so
+            // the aircraft flies on until it is behind. Why: inside the passing distance the cone
+            // turns the obstacle aft (passing_bearing), and after the CPA that hard turn only
+            // cost height: it sank the Aerosonde 25 m towards a 59 m/s intruder passing below,
+            // inside 100 ft of it 3 s after the CPA (campaign --encounters, mission 10).
+            const Vec3 vrel = act.estimate.velocity_ned - own.velocity_ned();
+            if (s_.hold_course_past_cpa && keep_out_.empty() && r.head<2>().dot(vrel.head<2>()) > 0.0) {
+                const Vec3 v = own.velocity_ned();
+                const double present = wrap_pi(std::atan2(r.y(), r.x()) - std::atan2(v.y(), v.x()));
+                bearing_from_course = side_sign_ * std::min(side_sign_ * bearing_from_course, side_sign_ * present);
+            }
             cone_course_ = wrap_pi(std::atan2(r.y(), r.x()) - bearing_from_course);
             const Vec3 air = own.velocity_ned() - wind_ned;
             reference_.zeta =
@@ -1034,6 +1066,9 @@ private:
     double vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
     /// The direction was chosen from a track not yet observable: chosen again at the next solve.
     bool vertical_provisional_ = false;
+    /// The obstacle avoided is one the escape was judged for (moving): its height is held
+    /// (hold_height_avoiding).
+    bool vertical_judged_ = false;
     std::vector<guidance::KeepOut> keep_out_;
     double last_stop_t_ = std::numeric_limits<double>::quiet_NaN();
     SenseAndAvoidSummary sum_;
