@@ -288,6 +288,61 @@ TEST_CASE("sense & avoid on the same leg: an intruder overtaking from behind is 
     CHECK_FALSE(escaped);
 }
 
+TEST_CASE("sense & avoid on the same leg: the hard turn against a fast beam intruder passing below is not paid "
+          "for with height (no NMAC the unmitigated flight does not have)",
+          "[mission][sense-and-avoid][traffic]")
+{
+    // The encounter campaign's induced NMAC (mission 10): an intruder from 51 deg about the
+    // course at 59 m/s, nearly level, on a course through the own track 46 m below it (no
+    // manoeuvre: a vertical miss of 46 m, no NMAC), seen late (560 m, ~7 s before its CPA, as
+    // from behind terrain). The avoidance turns hard; with every tracking weight scaled down the
+    // NMPC paid for the bank with height, towards the intruder, inside 100 ft of it.
+    const Planned& p = planned();
+    const double tc = 60.0, from = deg_to_rad(51.0), below = 46.0;
+    const Vec3 vi(-59.0 * std::cos(from), -59.0 * std::sin(from), 0.85);
+    Planned enc = p;
+    // The local frame: z up; the intruder is at its CPA `below` m under the path at tc.
+    enc.sc.obstacles.push_back({1, p.r.path.sample(tc).position - Vec3(0, 0, below) - tc * vi, 5.0, vi});
+    FlightSettings fs;
+    fs.replan.max_replans = 0;
+    fs.replan.max_attempts = 0;
+    fs.sense_and_avoid.sensor.max_range_m = 560.0;
+    // The far side, ahead of it (a ~150 deg turn), as the terrain test chose it there: the
+    // behind side's heading ran into the valley wall.
+    fs.sense_and_avoid.side = AvoidanceSide::fixed;
+    FlightConditions c;
+    c.threads = 1;
+    c.duration_s = tc + 15.0;
+    const FlightOutcome f = fly(enc.sc, p.r.path, c, fs, p.ps);
+    fs.sense_and_avoid.hold_height_avoiding = false;
+    const FlightOutcome g = fly(enc.sc, p.r.path, c, fs, p.ps);
+    const EncounterRecord& e = f.sa.encounters.front();
+    const EncounterRecord& old = g.sa.encounters.front();
+    // The height lost from the avoidance's start to the CPA (the lowest point on the way).
+    const auto sink = [&](const FlightOutcome& o) {
+        double start = std::numeric_limits<double>::quiet_NaN(), low = std::numeric_limits<double>::infinity();
+        for (const auto& r : o.log.rows) {
+            if (r.t_s < o.sa.avoid_start_t_s || r.t_s > tc) continue;
+            if (std::isnan(start)) start = r.position.z();
+            low = std::min(low, r.position.z());
+        }
+        return start - low;
+    };
+    INFO("held: " << e.min_range_m << " m (" << e.horizontal_at_min_m << " m horizontal, " << e.vertical_at_min_m
+                  << " m vertical), sank " << sink(f) << " m; scaled: " << old.min_range_m << " m ("
+                  << old.horizontal_at_min_m << " m, " << old.vertical_at_min_m << " m), sank " << sink(g) << " m");
+    REQUIRE(std::isfinite(f.sa.avoid_start_t_s));
+    CHECK(f.sa.avoid_start_t_s > tc - 10.0); // detected late, as drawn
+    CHECK_FALSE(e.nmac);
+    CHECK_FALSE(f.sa.collided);
+    CHECK(std::abs(e.vertical_at_min_m) > 30.5);
+    // Measured: 147.6 m (137.4 m horizontal, 53.8 m vertical), no height lost, held; 61.7 m
+    // (23.4 m, 57.1 m), 8.8 m lost before the CPA, scaled.
+    CHECK(e.min_range_m > 100.0);
+    CHECK(old.min_range_m < 100.0);
+    CHECK(sink(f) < sink(g));
+}
+
 namespace {
 
 /// The smallest shortfall [rad] of the avoided obstacle's bearing from the cone's bound in force

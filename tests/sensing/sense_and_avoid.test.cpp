@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -265,6 +266,47 @@ TEST_CASE("sense & avoid with the tracked source: an intruder closing on a const
     // EKFs' means only, from 4 s.
     CHECK(!(late.summary.avoid_start_t_s <= late.summary.first_detection_t_s + 2.0));
     CHECK_FALSE(f.summary.collided);
+}
+
+TEST_CASE("sense & avoid: past its CPA an intruder avoided alone is held at its bearing, not turned further aft",
+          "[sensing][sense-and-avoid]")
+{
+    // A 40 m/s intruder from 45 deg right of the nose, seen late (350 m, ~6 s before its CPA),
+    // through the own track 40 m below it: the passing turn cannot reach the cone in time and
+    // the CPA falls inside the passing distance. Past it the cone asked the obstacle aft of
+    // abeam (passing_bearing inside pass_m), a second hard turn with the range already
+    // opening: on the Aerosonde it sank 25 m into the intruder's 100 ft (the encounter
+    // campaign's mission 10).
+    const double tc = 20.0, from = deg_to_rad(45.0);
+    const Vec3 vi(-40.0 * std::cos(from), -40.0 * std::sin(from), 0.0);
+    const sensing::Obstacle intruder = sphere(Vec3(25.0 * tc, 0.0, 1000.0 - 40.0) - tc * vi, 5.0, vi);
+    mission::SenseAndAvoidSettings sas = point_mass_sas();
+    sas.sensor.max_range_m = 350.0;
+    sas.vertical_escape_m = 0.0; // the horizontal passing alone
+    const Flight f = fly({intruder}, sas, tc + 10.0);
+    sas.hold_course_past_cpa = false;
+    const Flight g = fly({intruder}, sas, tc + 10.0);
+    // The heading turned from the CPA of the flight to 5 s after it while still avoiding [rad].
+    const auto turned_after_cpa = [](const Flight& x) {
+        const double t0 = x.summary.encounters.front().min_range_t_s;
+        double psi0 = std::numeric_limits<double>::quiet_NaN(), most = 0.0;
+        for (const auto& r : x.log.rows) {
+            if (r.t_s < t0 || r.t_s > t0 + 5.0 || r.mode != 1) continue; // avoiding, not the rejoin
+            if (std::isnan(psi0)) psi0 = r.euler.z();
+            most = std::max(most, std::abs(wrap_pi(r.euler.z() - psi0)));
+        }
+        return most;
+    };
+    INFO("after the CPA: held " << rad_to_deg(turned_after_cpa(f)) << " deg, the cone's bound "
+                                << rad_to_deg(turned_after_cpa(g)) << " deg; min range "
+                                << f.summary.encounters.front().min_range_m << " / "
+                                << g.summary.encounters.front().min_range_m << " m");
+    REQUIRE(std::isfinite(f.summary.avoid_start_t_s));
+    CHECK(f.summary.encounters.front().min_range_m < 230.0); // inside the passing distance, as set up
+    CHECK_FALSE(f.summary.collided);
+    // Measured: 42 deg held (the turn under way), 111 deg with the cone's bound.
+    CHECK(turned_after_cpa(f) < 0.5 * turned_after_cpa(g));
+    CHECK(turned_after_cpa(g) > deg_to_rad(10.0));
 }
 
 TEST_CASE("sense & avoid: a cooperative intruder is known from its reports, not the camera",
