@@ -48,11 +48,16 @@ if(mission IN_LIST MMS_BUILT_EXAMPLES)
   set(_mms_run_aosta 0 ok --start 45.7370,7.3200,950 --goal 45.7370,7.3330,950 --obstacle 45.7415,7.3265,950,30 --solve-hz 1)
   # The same short leg with the L1/TECS autopilot (no sense & avoid: no obstacle).
   set(_mms_run_valley-l1tecs 0 ok --goal 18887,7126,882 --controller l1tecs --no-obstacle)
+  # The whole default mission with the camera's bearings-only tracker (the static obstacle's noisy
+  # track shows a few m/s: a rule for moving obstacles applied to it turned the avoidance too
+  # shallow, 112 m from its surface, a separation_violation): ok, its promise kept.
+  set(_mms_run_valley-tracked 0 ok --range-source tracked --threads 1)
   set(_mms_what_valley "a short leg of the embedded valley completes, every output present and parsing back")
   set(_mms_what_valley-stop "a time-limit stop at 10 Hz solves exits 1 with the outputs complete and the stop logged")
   set(_mms_what_aosta "a short leg on the real Aosta tile completes, exports in WGS84")
+  set(_mms_what_valley-tracked "the default mission with the camera's tracker keeps its safety radius")
   set(_mms_what_valley-l1tecs "a short leg flown by --controller l1tecs completes at 40 Hz, recorded as l1tecs")
-  foreach(_case valley valley-stop aosta valley-l1tecs)
+  foreach(_case valley valley-stop aosta valley-l1tecs valley-tracked)
     set(_name "io: mission ${_case}: ${_mms_what_${_case}}")
     add_test(NAME "${_name}"
       COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/mission_run.sh $<TARGET_FILE:mission>

@@ -144,7 +144,8 @@ struct SenseAndAvoidSettings {
     /// of climb at 2.5 m/s (6 deg at 25 m/s, the planner's climb limit) takes 24 s. Static
     /// obstacles are passed horizontally as before (the cone always passes them). 0: off.
     double vertical_escape_m = 60.0, vertical_escape_rate_mps = 2.5;
-    /// While avoiding a moving obstacle (one the vertical escape is judged for, climbing,
+    /// While avoiding an obstacle that moves beyond doubt (its speed above 0.5 m/s by two of its
+    /// track's velocity sigmas: credibly_moving; the vertical escape then judged for it, climbing,
     /// descending or level), the height's tracking weights (PositionTracking's down axis,
     /// CourseClimbTracking's climb) keep their nominal values instead of tracking_scale_avoiding:
     /// the cone is horizontal, and the height is the escape's (or the path's) to hold. Why: scaled
@@ -608,6 +609,21 @@ private:
         return sensing::estimate_relative(d, own, s_.range);
     }
 
+    /// Whether obstacle i moves beyond doubt (the height hold's condition, hold_height_avoiding):
+    /// its speed above the 0.5 m/s a static one's noise gives, by two of its track's velocity
+    /// sigmas for a tracked one (a known velocity, cooperative or the oracle's, has none). Why: a
+    /// static obstacle's young track shows a few m/s; holding the height against it kept the
+    /// default mission's turn shallow (passed at 112 m instead of 219 m, --range-source tracked).
+    bool credibly_moving(std::size_t i, const sensing::RelativeEstimate& e, const sensing::OwnShip& own, double t) const
+    {
+        double sigma = 0.0;
+        if (e.source == sensing::RangeSource::tracked && sensed_[i].track) {
+            const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
+            sigma = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned).velocity_sigma_mps;
+        }
+        return e.velocity_ned.norm() > 0.5 + 2.0 * sigma;
+    }
+
     /// Whether obstacle i's relative state is known well enough to judge it clear: always but for
     /// a tracked one, whose track must meet the observable_* bounds.
     bool observable(std::size_t i, const sensing::OwnShip& own, double t) const
@@ -900,7 +916,7 @@ private:
         // (A direction held is kept: see below.)
         if (!s_.steer || s_.vertical_escape_m <= 0.0 || (act.estimate.velocity_ned.norm() < 0.5 && incumbent_m == 0.0))
             return "";
-        vertical_judged_ = true;
+        vertical_judged_ = credibly_moving(act.index, act.estimate, own, t);
         const Vec3 vrel = act.estimate.velocity_ned - own.velocity_ned();
         const double t_cpa = std::max(0.0, sensing::closest_approach(act.estimate.relative_ned, vrel).time_s);
         double above = -(act.estimate.relative_ned + t_cpa * vrel).z(); // its height over the CG at the CPA
@@ -1066,8 +1082,8 @@ private:
     double vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
     /// The direction was chosen from a track not yet observable: chosen again at the next solve.
     bool vertical_provisional_ = false;
-    /// The obstacle avoided is one the escape was judged for (moving): its height is held
-    /// (hold_height_avoiding).
+    /// The obstacle avoided is one the escape was judged for and it moves beyond doubt
+    /// (credibly_moving): its height is held (hold_height_avoiding).
     bool vertical_judged_ = false;
     std::vector<guidance::KeepOut> keep_out_;
     double last_stop_t_ = std::numeric_limits<double>::quiet_NaN();
