@@ -5,8 +5,8 @@
 // crosswind the default rate's preset holds that reversal (docs/wind_matrix.md), in 8 m/s its course-led
 // weights hold it closer than the bank-led ones, an aircraft that reaches the path's end ahead of
 // its reference keeps its corridor, one ahead of its clock meets a downdraft with the airspeed
-// it needs to hold its height, and in a steady downdraft it climbs through the air at the
-// airframe's best.
+// it needs to hold its height, in a steady downdraft it climbs through the air at the
+// airframe's best; in moderate turbulence a heavier height weight holds a level leg's height closer.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -394,4 +394,56 @@ TEST_CASE("closed loop (Aerosonde): in a 2.5 m/s downdraft the default rate's pr
     CHECK(f.throttle_full > 0.95);
     CHECK(f.sink_mps < 0.9);
     CHECK(f.sink_mps > 0.7); // the airframe's limit: a faster climb would be a modelling error
+}
+
+TEST_CASE("closed loop (Aerosonde): in an 8 m/s wind with moderate turbulence the height weighed 20 per m^2 holds a "
+          "level leg's height closer than the default rate's preset (5, as the across-track error)",
+          "[mission][closed_loop][aerosonde][wind][turbulence]")
+{
+    // The tracking task in 8 m/s and moderate turbulence (docs/wind_matrix.md, section 4, wind7):
+    // the NMPC's error is its height (RMS height 1.8-3.9 m of a 1.9-4.0 m RMS distance to the
+    // path). Weighed 5 per m^2 like the across-track error, a metre of height costs little over
+    // the 1 s prediction against the pitch and airspeed it takes to win it back from a gust; 20
+    // holds it (the matrix there). Not the default: at 20 the preset loses the 8 m/s tailwind
+    // S-turn check above to the bank-led weights (1.67 against 1.60 m RMS).
+    const Trimmed tr(20.0);
+    REQUIRE(static_cast<bool>(tr.trim));
+    const double hz = default_solve_hz;
+    const auto preset = AerosondeTrackingWeights::for_solve_rate(hz);
+    REQUIRE(preset.position_axes == PositionAxes::path);
+    REQUIRE(preset.position_per_m2.z() < 20.0);
+    auto height_held = preset;
+    height_held.position_per_m2.z() = 20.0;
+    // 90 s north at 20 m/s, 150 m up (no terrain: the turbulence is taken at the local altitude,
+    // MIL-F-8785C's low-altitude model, sigma_w 1.5 m/s over 150 m), the wind across the leg.
+    const auto path = t::straight_path(Vec3(0, 0, 150), 0.0, 0.0, 20.0, 100.0);
+    const Vec3 wind = steady_wind(8.0, 90.0).steady_ned;
+    auto fly = [&](const AerosondeTrackingWeights& w) {
+        const StartOnPath st = start_on_path(tr.model, path, wind);
+        Nmpc ctl(tr.model, make_optimizer("ga", 1),
+                 aerosonde_tracking_cost(st.trim.control, nullptr, 0.0, w, st.trim.alpha), paper_nmpc_settings(),
+                 nullptr);
+        ClosedLoopSettings cs;
+        cs.duration_s = 90.0;
+        cs.settle_s = 5.0;
+        cs.solve_hz = hz;
+        cs.wind.steady_ned = wind;
+        cs.turbulence = dynamics::turbulence_from_name("moderate");
+        cs.seed = 1;
+        ClosedLoop loop(tr.model, ctl, path, cs);
+        const auto log = loop.run(st.x0, st.trim.control);
+        REQUIRE(log.stop == StopReason::time_limit);
+        return log.summary;
+    };
+    const auto held = fly(height_held);
+    const auto now = fly(preset);
+    INFO("RMS height offset weighed 20: " << held.corridor.rms_vertical_m << " m (max " << held.corridor.max_vertical_m
+                                          << " m), RMS to the path " << held.rms_path_distance_m << " m; preset "
+                                          << now.corridor.rms_vertical_m << " m (max " << now.corridor.max_vertical_m
+                                          << " m), " << now.rms_path_distance_m << " m");
+    // Measured: weighed 20, 0.55 m RMS height (max 1.67 m), 0.71 m to the path; the preset 0.96 m
+    // (2.36 m), 1.04 m.
+    CHECK(held.corridor.rms_vertical_m < 0.8 * now.corridor.rms_vertical_m);
+    CHECK(held.rms_path_distance_m < now.rms_path_distance_m);
+    CHECK(held.corridor.max_vertical_m < now.corridor.max_vertical_m);
 }
