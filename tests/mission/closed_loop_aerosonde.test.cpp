@@ -405,7 +405,9 @@ TEST_CASE("closed loop (Aerosonde): in an 8 m/s wind with moderate turbulence th
     // path). Weighed 5 per m^2 like the across-track error, a metre of height costs little over
     // the 1 s prediction against the pitch and airspeed it takes to win it back from a gust; 20
     // holds it (the matrix there). Not the default: at 20 the preset loses the 8 m/s tailwind
-    // S-turn check above to the bank-led weights (1.67 against 1.60 m RMS).
+    // S-turn check above to the bank-led weights (1.67 against 1.60 m RMS), and from 10 to 30
+    // the vertical escape from an overtaking intruder (replanning.test.cpp) separates 19-35 m
+    // at the closest point against its > 50 m (65.7 m at 5).
     const Trimmed tr(20.0);
     REQUIRE(static_cast<bool>(tr.trim));
     const double hz = default_solve_hz;
