@@ -154,9 +154,11 @@ struct SenseAndAvoidSettings {
     /// 59 m/s beam intruder to 30 m (an NMAC the unmitigated flight did not have: campaign
     /// --encounters, mission 10). false: every tracking weight scaled (as before).
     bool hold_height_avoiding = true;
-    /// Under the safety cone, an obstacle avoided alone whose horizontal range opens (past its
-    /// CPA) is held at its present bearing rather than turned further aft (update_reference).
-    /// false: the cone's bound throughout (as before).
+    /// Under the safety cone, an obstacle avoided alone that moves beyond doubt (credibly_moving)
+    /// and whose horizontal range opens (past its CPA) is held at its present bearing rather than
+    /// turned further aft (update_reference). A static obstacle keeps the cone's bound: held past
+    /// it, the default mission in 12 m/s from 45 deg + light turbulence passed it at 144.5 m
+    /// (151.0 m with the bound). false: the cone's bound throughout (as before).
     bool hold_course_past_cpa = true;
     /// The camera as a real sensor and the tracker behind it (range source `tracked`; the tracker's
     /// assumed bearing noise is its own setting, 3 mrad as the camera's by default), and the
@@ -811,7 +813,7 @@ private:
         if (!avoiding) return;
         const Seen* act = active_seen();
         if (act == nullptr) return;
-        update_reference(*act, own, ctx.wind_ned);
+        update_reference(*act, own, ctx.wind_ned, ctx.t_s);
         if (s_.reference_policy == FeatureReferencePolicy::safety_cone) {
             // The course term flies the cone's course, not the path's bent back towards it: held
             // on the path's, it cancelled the feature term's bound (the turn fell 0.1-0.5 rad short).
@@ -1000,7 +1002,7 @@ private:
         }
     }
 
-    void update_reference(const Seen& act, const sensing::OwnShip& own, const Vec3& wind_ned)
+    void update_reference(const Seen& act, const sensing::OwnShip& own, const Vec3& wind_ned, double t)
     {
         reference_ = s_.reference;
         reference_.zeta = side_sign_ * std::abs(s_.reference.zeta);
@@ -1028,9 +1030,11 @@ private:
             // the aircraft flies on until it is behind. Why: inside the passing distance the cone
             // turns the obstacle aft (passing_bearing), and after the CPA that hard turn only
             // cost height: it sank the Aerosonde 25 m towards a 59 m/s intruder passing below,
-            // inside 100 ft of it 3 s after the CPA (campaign --encounters, mission 10).
+            // inside 100 ft of it 3 s after the CPA (campaign --encounters, mission 10). Only for
+            // a moving one: the wind drifts the aircraft back onto a static one it stopped turning from.
             const Vec3 vrel = act.estimate.velocity_ned - own.velocity_ned();
-            if (s_.hold_course_past_cpa && keep_out_.empty() && r.head<2>().dot(vrel.head<2>()) > 0.0) {
+            if (s_.hold_course_past_cpa && keep_out_.empty() && r.head<2>().dot(vrel.head<2>()) > 0.0 &&
+                credibly_moving(act.index, act.estimate, own, t)) {
                 const Vec3 v = own.velocity_ned();
                 const double present = wrap_pi(std::atan2(r.y(), r.x()) - std::atan2(v.y(), v.x()));
                 bearing_from_course = side_sign_ * std::min(side_sign_ * bearing_from_course, side_sign_ * present);
