@@ -346,24 +346,23 @@ struct ConvergingReference {
         dynamics::lanes::atan2_array(offset, reach, out, n);
         for (std::size_t i = 0; i < n; ++i) out[i] = std::clamp(out[i], -max_rad, max_rad);
     }
+    /// bends() of one offset.
+    [[nodiscard]] double bend_of(double offset, double max_rad) const
+    {
+        double bend;
+        bends(&offset, max_rad, &bend, 1);
+        return bend;
+    }
     /// The climb's bend at a position (0 when off): the one atan both the course/climb and the
     /// pitch terms take of it (SharedSampleValues::climb_bends computes it once for both).
     [[nodiscard]] double climb_bend(const Vec3& position_ned) const
     {
-        if (!on()) return 0.0;
-        const double dz = below(position_ned);
-        double bend;
-        bends(&dz, max_climb_bend_rad, &bend, 1);
-        return bend;
+        return on() ? bend_of(below(position_ned), max_climb_bend_rad) : 0.0;
     }
     /// The course's bend at a position (0 when off), as climb_bend() (the course is bent by minus it).
     [[nodiscard]] double course_bend(const Vec3& position_ned) const
     {
-        if (!on()) return 0.0;
-        const double right = right_of(position_ned);
-        double bend;
-        bends(&right, max_course_bend_rad, &bend, 1);
-        return bend;
+        return on() ? bend_of(right_of(position_ned), max_course_bend_rad) : 0.0;
     }
     /// The climb bent by `bend` (climb_bend() of the position): AttitudeTracking's pitch reference.
     [[nodiscard]] double climb(double bend) const noexcept { return on() ? ref.climb + bend : ref.climb; }
