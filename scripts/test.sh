@@ -21,6 +21,8 @@
 # (from each build folder's .ninja_log). `--stage NAME` (repeatable, or a comma list) runs only
 # those stages: release, slurm, asan, clang, tsan, fuzz, consumers.
 # Ends with one line "test.sh: N passed, M failed". Exit 0 only if everything passed.
+# The pool's tasks are subshells with their own counts and `jobs` (read back through files):
+# shellcheck disable=SC2030,SC2031
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -67,14 +69,9 @@ mkdir -p "$logs"
 passed=0
 failed=0
 t0=$(date +%s)
-stage_times=()  # "name build-seconds test-seconds"
+stage_times=()  # "name build-seconds first-test-second last-test-second slot-seconds"
 declare -A build_secs=() # preset -> wall seconds of its tree's configure + build
 ninja_marks=()  # "build-dir lines": .ninja_log length before this run's build there
-
-# stage_begin NAME / stage_end NAME: the stage's wall time after its build (the build phase
-# timed each tree's build) for the closing table.
-stage_begin() { stage_t0=$(date +%s); }
-stage_end() { stage_times+=("$1 ${build_secs[$1]:-0} $(( $(date +%s) - stage_t0 ))"); }
 
 # mark_ninja DIR: remember how long DIR/.ninja_log is, so only this run's compiles are ranked.
 # A tree already marked (the slurm stage builds in the release tree) keeps its first mark: marked
@@ -89,12 +86,12 @@ mark_ninja() {
 report() {
   local e
   if [ ${#stage_times[@]} -gt 0 ]; then
-    echo "== stage wall times (build: configure + build of the stage's tree, ${build_lanes_used:-1} tree(s) at a time, ${build_wall:-0} s of wall for all; test: the stage after it)"
-    printf '   %-10s %7s %7s\n' stage build test
-    local name b t
+    echo "== stage times on the pool of $jobs slots (build: configure + build of the stage's tree, ${build_lanes_used:-1} tree(s) at a time, the builds' last end at ${build_wall:-0} s; test: the wall from the stage's first test to its last, overlapping other stages' builds and tests, from-to in seconds of the pool, and its slot-seconds: the sum of its shards' walls)"
+    printf '   %-10s %7s %7s %13s %9s\n' stage build test from-to slot-s
+    local name b t0 t1 s
     for e in "${stage_times[@]}"; do
-      read -r name b t <<<"$e"
-      printf '   %-10s %5d s %5d s\n' "$name" "$b" "$t"
+      read -r name b t0 t1 s <<<"$e"
+      printf '   %-10s %5d s %5d s %6d-%-6d %7d s\n' "$name" "$b" "$((t1 - t0))" "$t0" "$t1" "$s"
     done
   fi
   local m dir lines
@@ -125,132 +122,195 @@ run_quiet() {
   fi
 }
 
-# build_trees PRESET:CONFIGURE...: configures and builds the trees, `lanes` at a time, each at
-# -j jobs/lanes (at least 1), so the cores stay busy when each tree recompiles one object (a warm
-# run after an edit). Each tree's logs are its own ($logs/PRESET-configure.log, -build.log); its
-# wall time goes to the stage table. A failed build shows its log's tail and stops the run.
-build_trees() {
-  local n=$# lane_jobs spec preset configure
-  build_lanes_used=$(( lanes < n ? lanes : n )); [ "$build_lanes_used" -ge 1 ] || build_lanes_used=1
-  lane_jobs=$(( jobs / build_lanes_used )); [ "$lane_jobs" -ge 1 ] || lane_jobs=1
-  echo "== configure + build: $*, $build_lanes_used at a time, -j $lane_jobs each"
-  local b0; b0=$(date +%s)
-  local -A conf_secs=()
-  for spec in "$@"; do
-    preset=${spec%%:*}; configure=${spec#*:}
-    # configured one after the other (seconds when warm), before any build writes .ninja_log
-    local c0; c0=$(date +%s)
-    run_quiet "$logs/$preset-configure.log" cmake --preset "$configure"
-    conf_secs[$preset]=$(( $(date +%s) - c0 ))
-    mark_ninja "build/$configure"
-  done
-  for spec in "$@"; do
-    preset=${spec%%:*}
-    while [ "$(jobs -rp | wc -l)" -ge "$build_lanes_used" ]; do wait -n || true; done
-    ( s=$(date +%s); rc=0
-      cmake --build --preset "$preset" -j "$lane_jobs" >"$logs/$preset-build.log" 2>&1 || rc=$?
-      echo "$rc $(( $(date +%s) - s ))" >"$logs/$preset-build.rc" ) &
-  done
-  wait
-  build_wall=$(( $(date +%s) - b0 ))
-  local rc secs bad=0
-  for spec in "$@"; do
-    preset=${spec%%:*}
-    read -r rc secs <"$logs/$preset-build.rc" || { rc=1; secs=0; }
-    rm -f "$logs/$preset-build.rc"
-    build_secs[$preset]=$(( conf_secs[$preset] + secs ))
-    if [ "$rc" -ne 0 ]; then
-      tail -n 60 "$logs/$preset-build.log"
-      echo "test.sh: FAILED: cmake --build --preset $preset (log: $logs/$preset-build.log)"
-      bad=$((bad + 1))
-    else
-      echo "   $preset: configured in ${conf_secs[$preset]} s, built in $secs s"
-    fi
-  done
-  if [ "$bad" -gt 0 ]; then
-    report
-    echo "test.sh: $passed passed, $((failed + bad)) failed"
-    exit 1
-  fi
-}
+# The schedule: one pool of `jobs` slots (MMS_JOBS, default the core count) for the whole run.
+# Its tasks, started in this order as soon as what each needs is done and a slot is free:
+#   the trees' builds, the longest cold builds first (asan, release, clang, tsan, fuzz), each at
+#   -j jobs/lanes on that many slots (MMS_BUILD_LANES, default 2: two trees at -j1 side by side);
+#   each stage's tests, planned when its tree is built, in shards of one `ctest -j1` each (two,
+#   the longest tests first, scripts/test_shards.py), the longest stages' first (asan, tsan,
+#   release, clang);
+#   the fuzz stage (its fuzzers one after the other, on one slot), the consumer checks, slurm.
+# So a tree's tests run while another tree still builds, and the fuzzers and the short stages
+# fill the cores the last build or the last long test leaves idle (the stages one after the
+# other at ctest -j2 left one core idle at every stage's tail, in the build's and the fuzzers').
+# At most `jobs` tasks of one slot at a time, as many processes as the old ctest -j2 ran.
+# The first ready task waits for its slots (no backfill), so MMS_BUILD_LANES=1 builds the trees
+# one after the other at -j jobs before any test. Each stage prints its summary when its last
+# shard ends; a failed build stops the pool (the running tasks end) and the run.
+declare -A task_slots=() task_need=() task_t0=() task_secs=() done_keys=() running=()
+declare -A stage_first=() stage_last=() stage_slot_secs=() stage_shards=() stage_left=() stage_reused=()
+declare -A stage_tree=() # stage -> its tree's configure preset
+queue=()
+pool_t0=$(date +%s)
+build_failed=0
 
-# ctest_stage PRESET [CONFIGURE_PRESET]: the test preset PRESET in the tree of the configure
-# preset of that name (or CONFIGURE_PRESET: the slurm stage tests in the release tree), built by
-# build_trees. Only the tests whose key changed since they last passed run (scripts/test_cache.py).
-ctest_stage() {
-  local preset=$1 configure=${2:-$1}
-  local tree="build/$configure" log="$logs/$preset-ctest.log" junit="$root/$logs/$preset-ctest.xml" rc=0
-  local planned total_sel to_run numbers reused
-  planned=$(python3 scripts/test_cache.py plan --root "$root" --tree "$tree" --preset "$preset") || {
-    echo "test.sh: FAILED: scripts/test_cache.py plan for $preset"; failed=$((failed + 1)); return 0; }
+# add_task ID SLOTS NEED: queued in priority order; NEED is a key of done_keys ("" for none).
+add_task() { queue+=("$1"); task_slots[$1]=$2; task_need[$1]=$3; }
+drop_task() { local q=() id; for id in "${queue[@]}"; do [ "$id" = "$1" ] || q+=("$id"); done; queue=("${q[@]}"); }
+since() { echo $(( $(date +%s) - pool_t0 )); }
+
+# ctest_plan STAGE: after its tree is built, which of the stage's tests run (scripts/test_cache.py)
+# and their shards (scripts/test_shards.py); no test to run finishes the stage here.
+ctest_plan() {
+  local preset=$1 tree="build/${stage_tree[$1]}" planned total_sel to_run numbers reused k=0 shard
+  rm -f "$logs/$preset"-ctest-*.log "$logs/$preset"-ctest-*.xml
+  if ! planned=$(python3 scripts/test_cache.py plan --root "$root" --tree "$tree" --preset "$preset"); then
+    echo "test.sh: FAILED: scripts/test_cache.py plan for $preset"; failed=$((failed + 1))
+    drop_task "shard:$preset:1"; drop_task "shard:$preset:2"; return 0
+  fi
   read -r _ total_sel to_run numbers <<<"$planned"
-  reused=$((total_sel - to_run))
+  reused=$((total_sel - to_run)); stage_reused[$preset]=$reused
   echo "== $preset: ctest: $to_run to run, $reused reused from their passing run with the same inputs"
-  rm -f "$junit"
   if [ "$to_run" -eq 0 ]; then
-    echo "no test to run: all $total_sel reused" >"$log"
+    drop_task "shard:$preset:1"; drop_task "shard:$preset:2"
+    echo "no test to run: all $total_sel reused" >"$logs/$preset-ctest.log"
     if [ "$total_sel" -eq 0 ]; then
       failed=$((failed + 1)); echo "test.sh: $preset has no tests"
     else
       passed=$((passed + reused))
     fi
+    stage_first[$preset]=$(since); stage_last[$preset]=${stage_first[$preset]}; stage_slot_secs[$preset]=0
     return 0
   fi
-  # -I 0,0,0,N...: exactly those test numbers (the preset's filters still apply)
-  ctest --preset "$preset" -j "$jobs" -I "0,0,0,$numbers" --output-junit "$junit" >"$log" 2>&1 || rc=$?
-  python3 scripts/test_cache.py record --root "$root" --tree "$tree" --preset "$preset" --junit "$junit" ||
+  # the previous run's JUnit file (a warm run's) holds the measured times of the tests that ran
+  while read -r shard; do
+    k=$((k + 1)); echo "$shard" >"$logs/$preset-ctest-$k.numbers"
+  done < <(python3 scripts/test_shards.py split --root "$root" --preset "$preset" --numbers "$numbers" \
+             --shards "$( [ "$preset" = slurm ] && echo 1 || echo 2 )" --junit "$logs/$preset-ctest.xml")
+  [ "$k" -ge 1 ] || { echo "test.sh: FAILED: scripts/test_shards.py split for $preset"; failed=$((failed + 1)); k=0; }
+  [ "$k" -ge 2 ] || drop_task "shard:$preset:2"
+  [ "$k" -ge 1 ] || drop_task "shard:$preset:1"
+  stage_shards[$preset]=$k; stage_left[$preset]=$k; stage_slot_secs[$preset]=0
+  [ "$k" -ge 1 ] && done_keys[planned:$preset]=1
+  return 0
+}
+
+# ctest_finish STAGE: its shards ended: one log and one JUnit file for the stage, the test cache
+# updated, the summary printed (as the one ctest -j2 of a stage printed it).
+ctest_finish() {
+  local preset=$1 tree="build/${stage_tree[$1]}" log="$logs/$1-ctest.log" junit="$root/$logs/$1-ctest.xml"
+  local k total=0 fails=0 t f rc=0 reused=${stage_reused[$1]} shard_logs=()
+  : >"$log"
+  for ((k = 1; k <= stage_shards[$preset]; k++)); do
+    shard_logs+=("$logs/$preset-ctest-$k.log")
+    [ "$(cat "$logs/$preset-ctest-$k.rc" 2>/dev/null)" = 0 ] || rc=1
+    t=$(sed -n 's/.*tests failed out of \([0-9]*\).*/\1/p' "$logs/$preset-ctest-$k.log" | tail -n 1)
+    f=$(sed -n 's/.* \([0-9]*\) tests failed out of.*/\1/p' "$logs/$preset-ctest-$k.log" | tail -n 1)
+    [ -n "$t" ] || rc=1
+    total=$((total + ${t:-0})); fails=$((fails + ${f:-0}))
+    { echo "=== shard $k of ${stage_shards[$preset]}: ctest --preset $preset -j 1 -I 0,0,0,$(cat "$logs/$preset-ctest-$k.numbers")"
+      cat "$logs/$preset-ctest-$k.log"; } >>"$log"
+  done
+  python3 scripts/test_shards.py merge "$junit" "${shard_logs[@]/%.log/.xml}" &&
+    python3 scripts/test_cache.py record --root "$root" --tree "$tree" --preset "$preset" --junit "$junit" ||
     echo "test.sh: $preset: the test cache was not updated (the next run runs these tests again)"
-  local total fails
-  total=$(sed -n 's/.*tests failed out of \([0-9]*\).*/\1/p' "$log" | tail -n 1)
-  fails=$(sed -n 's/.* \([0-9]*\) tests failed out of.*/\1/p' "$log" | tail -n 1)
-  total=${total:-0}; fails=${fails:-0}
   if [ "$rc" -ne 0 ] || [ "$total" -eq 0 ]; then
     grep -E 'Failed|\*\*\*|Not Run|No tests' "$log" | head -n 40 || true
-    tail -n 5 "$log"
+    for k in "${shard_logs[@]}"; do tail -n 5 "$k"; done
     failed=$((failed + (fails > 0 ? fails : 1)))
     passed=$((passed + total - fails + reused))
     echo "test.sh: $preset tests FAILED (log: $log)"
   else
     passed=$((passed + total + reused))
-    echo "   $preset: $total run, $reused reused from the passing run of the same inputs; $(grep -E 'tests passed' "$log" | tail -n 1)"
+    echo "   $preset: $total run, $reused reused from the passing run of the same inputs; $(( (total - fails) * 100 / total ))% tests passed, $fails tests failed out of $total (${stage_shards[$preset]} shard(s) at ctest -j1)"
     # A skipped test says so on one line (ctest does not show why: ctest -V -R NAME does).
     sed -n 's/^[[:space:]]*[0-9]* - \(.*\) (Skipped)$/   skipped: \1/p' "$log"
   fi
+  for ((k = 1; k <= stage_shards[$preset]; k++)); do
+    rm -f "$logs/$preset-ctest-$k.rc" "$logs/$preset-ctest-$k.numbers"
+  done
+  return 0
 }
 
-# The trees of the wanted stages, the longest builds first (a cold run's: asan, release, clang,
-# tsan, fuzz), so the two lanes end close together. slurm builds in the release tree (its preset
-# only `campaign`); consumers only need the release tree configured (below).
-trees=()
-want asan && trees+=("asan:asan")
-if want release; then trees+=("release:release"); elif want slurm; then trees+=("slurm:release"); fi
-want clang && trees+=("clang:clang")
-want tsan && trees+=("tsan:tsan")
-want fuzz && trees+=("fuzz:fuzz")
-[ ${#trees[@]} -gt 0 ] && build_trees "${trees[@]}"
-[ -n "${build_secs[slurm]:-}" ] || build_secs[slurm]=0 # built with release
+# start_task ID: in the background, its output to its own files.
+start_task() {
+  local id=$1 kind=${1%%:*} rest=${1#*:} preset k
+  task_t0[$id]=$(since)
+  case $kind in
+    build)
+      ( cmake --build --preset "$rest" -j "$lane_jobs" >"$logs/$rest-build.log" 2>&1 ) & ;;
+    shard)
+      preset=${rest%%:*}; k=${rest#*:}
+      [ -n "${stage_first[$preset]:-}" ] || stage_first[$preset]=${task_t0[$id]}
+      ( rc=0
+        [ "$preset" = tsan ] && export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1"
+        # -I 0,0,0,N...: exactly those test numbers (the preset's filters still apply)
+        ctest --preset "$preset" -j 1 -I "0,0,0,$(cat "$logs/$preset-ctest-$k.numbers")" \
+          --output-junit "$root/$logs/$preset-ctest-$k.xml" >"$logs/$preset-ctest-$k.log" 2>&1 || rc=$?
+        echo "$rc" >"$logs/$preset-ctest-$k.rc" ) & ;;
+    stage) # fuzz, consumers: the stage's block on one slot, its counts back through a file
+      stage_first[$rest]=${task_t0[$id]}
+      # one slot: its fuzzers one after the other, the consumers' builds at -j1 (the counts and
+      # `jobs` are the subshell's own)
+      ( passed=0 failed=0 jobs=1; export CMAKE_BUILD_PARALLEL_LEVEL=1
+        "stage_$rest"; echo "$passed $failed" >"$logs/$rest.counts" ) >"$logs/$rest-stage.out" 2>&1 & ;;
+  esac
+  running[$!]=$id
+  return 0
+}
 
-# (slurm: the campaign's Slurm recipe, on the release tree's campaign program)
-for stage in release slurm asan clang; do
-  want "$stage" || continue
-  stage_begin
-  if [ "$stage" = slurm ]; then ctest_stage slurm release; else ctest_stage "$stage"; fi
-  stage_end "$stage"
-done
+# finish_task ID RC: what its end makes ready, and what it prints.
+finish_task() {
+  local id=$1 rc=$2 kind=${1%%:*} rest=${1#*:} secs preset st p f
+  secs=$(( $(since) - task_t0[$id] )); task_secs[$id]=$secs
+  case $kind in
+    build)
+      build_secs[$rest]=$(( conf_secs[$rest] + secs ))
+      if [ "$rc" -ne 0 ]; then
+        tail -n 60 "$logs/$rest-build.log"
+        echo "test.sh: FAILED: cmake --build --preset $rest (log: $logs/$rest-build.log)"
+        build_failed=$((build_failed + 1)); queue=()
+        return 0
+      fi
+      echo "   $rest: configured in ${conf_secs[$rest]} s, built in $secs s (ended at $(since) s)"
+      done_keys[built:$rest]=1
+      for st in release slurm asan clang tsan; do
+        [ "${stage_build[$st]:-}" = "$rest" ] && ctest_plan "$st"
+      done ;;
+    shard)
+      preset=${rest%%:*}
+      stage_slot_secs[$preset]=$(( stage_slot_secs[$preset] + secs ))
+      stage_left[$preset]=$(( stage_left[$preset] - 1 ))
+      if [ "${stage_left[$preset]}" -eq 0 ]; then
+        stage_last[$preset]=$(since); ctest_finish "$preset"
+      fi ;;
+    stage)
+      stage_last[$rest]=$(since); stage_slot_secs[$rest]=$secs
+      cat "$logs/$rest-stage.out"
+      if read -r p f <"$logs/$rest.counts" 2>/dev/null; then
+        passed=$((passed + p)); failed=$((failed + f))
+      else
+        failed=$((failed + 1)); echo "test.sh: the $rest stage ended early (exit $rc; log: $logs/$rest-stage.out)"
+      fi
+      rm -f "$logs/$rest.counts" ;;
+  esac
+  return 0
+}
 
-# ThreadSanitizer: only the tests whose code runs on a ThreadPool (optimizers, NMPC, closed loop,
-# the campaign's missions in parallel), built alone (the tsan build preset lists those targets)
-# and filtered by the tsan test preset.
-if want tsan; then
-  stage_begin
-  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest_stage tsan
-  stage_end tsan
-fi
+# run_pool: the queue's tasks until none is left or ready.
+run_pool() {
+  local id pick pid rc free=$jobs need
+  while :; do
+    while [ ${#queue[@]} -gt 0 ]; do
+      pick=""
+      for id in "${queue[@]}"; do
+        need=${task_need[$id]}
+        if [ -z "$need" ] || [ -n "${done_keys[$need]:-}" ]; then pick=$id; break; fi
+      done
+      if [ -z "$pick" ] || [ "${task_slots[$pick]}" -gt "$free" ]; then break; fi
+      drop_task "$pick"; free=$((free - task_slots[$pick])); start_task "$pick"
+    done
+    [ ${#running[@]} -gt 0 ] || break
+    rc=0; wait -n -p pid "${!running[@]}" || rc=$?
+    id=${running[$pid]}; unset "running[$pid]"
+    free=$((free + task_slots[$id]))
+    finish_task "$id" "$rc"
+  done
+}
 
-# Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time, MMS_JOBS of them at
-# once (each is single-threaded: run one after the other, they left a core idle for the stage).
-if want fuzz; then
-  stage_begin
+# Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time, `jobs` of them at
+# once (on the pool's one slot: one after the other).
+stage_fuzz() {
   echo "== fuzz: ${fuzz_seconds}s per target, $jobs at a time"
   fuzz_names=()
   for fz in build/fuzz/tests/fuzz/fuzz_*; do
@@ -275,12 +335,10 @@ if want fuzz; then
       echo "test.sh: fuzz_$name FAILED (log: $logs/fuzz-$name.log)"
     fi
   done
-  stage_end fuzz
-fi
+}
 
 # Consumers: an installed mms found with find_package, and mms pulled in with add_subdirectory.
-if want consumers; then
-  stage_begin
+stage_consumers() {
   echo "== consumer checks"
   prefix=$(mktemp -d)
   trap 'rm -rf "$prefix"' EXIT
@@ -303,7 +361,58 @@ if want consumers; then
       echo "test.sh: consumer ($mode) FAILED"
     fi
   done
-  stage_end consumers
+}
+
+# The trees of the wanted stages, the longest cold builds first (asan, release, clang, tsan,
+# fuzz). slurm builds in the release tree (its preset only `campaign`); the consumers need the
+# release tree configured (built first when it is wanted: the install reads it).
+declare -A stage_build=() conf_secs=()
+trees=()
+want asan && trees+=("asan:asan") && stage_build[asan]=asan
+if want release; then trees+=("release:release"); stage_build[release]=release; elif want slurm; then trees+=("slurm:release"); fi
+want slurm && stage_build[slurm]=${stage_build[release]:-slurm}
+want clang && trees+=("clang:clang") && stage_build[clang]=clang
+want tsan && trees+=("tsan:tsan") && stage_build[tsan]=tsan
+want fuzz && trees+=("fuzz:fuzz")
+stage_tree=([release]=release [slurm]=release [asan]=asan [clang]=clang [tsan]=tsan)
+n_trees=${#trees[@]}
+build_lanes_used=$(( lanes < n_trees ? lanes : n_trees )); [ "$build_lanes_used" -ge 1 ] || build_lanes_used=1
+lane_jobs=$(( jobs / build_lanes_used )); [ "$lane_jobs" -ge 1 ] || lane_jobs=1
+build_slots=$(( lane_jobs < jobs ? lane_jobs : jobs ))
+if [ "$n_trees" -gt 0 ]; then
+  echo "== configure, then one pool of $jobs slots: build ${trees[*]} ($build_lanes_used at a time, -j $lane_jobs each), each stage's tests as soon as its tree is built"
+  for spec in "${trees[@]}"; do
+    preset=${spec%%:*}; configure=${spec#*:}
+    # configured one after the other (seconds when warm), before any build writes .ninja_log
+    c0=$(date +%s)
+    run_quiet "$logs/$preset-configure.log" cmake --preset "$configure"
+    conf_secs[$preset]=$(( $(date +%s) - c0 ))
+    mark_ninja "build/$configure"
+  done
+fi
+pool_t0=$(date +%s)
+for spec in "${trees[@]}"; do add_task "build:${spec%%:*}" "$build_slots" ""; done
+for st in asan tsan release clang; do
+  want "$st" || continue
+  add_task "shard:$st:1" 1 "planned:$st"; add_task "shard:$st:2" 1 "planned:$st"
+done
+want fuzz && add_task stage:fuzz 1 built:fuzz
+want consumers && add_task stage:consumers 1 "$(want release && echo built:release)"
+want slurm && add_task shard:slurm:1 1 planned:slurm
+run_pool
+build_wall=0
+for spec in "${trees[@]}"; do
+  id=build:${spec%%:*}; e=$(( task_t0[$id] + task_secs[$id] ))
+  [ "$e" -le "$build_wall" ] || build_wall=$e
+done
+[ -n "${build_secs[slurm]:-}" ] || build_secs[slurm]=0 # built with release
+for st in $all_stages; do
+  want "$st" && [ -n "${stage_last[$st]:-}" ] && stage_times+=("$st ${build_secs[$st]:-0} ${stage_first[$st]} ${stage_last[$st]} ${stage_slot_secs[$st]}")
+done
+if [ "$build_failed" -gt 0 ]; then
+  report
+  echo "test.sh: $passed passed, $((failed + build_failed)) failed"
+  exit 1
 fi
 
 command -v ccache >/dev/null 2>&1 && echo "   ccache: $(ccache --print-stats 2>/dev/null | awk -F'\t' '$1=="direct_cache_hit"||$1=="preprocessed_cache_hit"{h+=$2} $1=="cache_miss"{m+=$2} END{if(h+m>0) printf "%d hits, %d misses", h, m; else print "no statistics"}')"
