@@ -8,19 +8,23 @@
 #      replay), its test_dynamics at -march=native (the batch lanes at this CPU's width, 8 under
 #      AVX-512; the g++ builds test the 2-lane SSE2 form)
 #   3b. TSan build of the threaded tests + ctest
-#   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30), MMS_JOBS of them at once
+#   4. libFuzzer targets, MMS_FUZZ_SECONDS each (30), one after the other
 #   5. consumer checks: find_package(mms) against an installed prefix, and add_subdirectory(mms)
-# The trees are configured and built first, two side by side (MMS_BUILD_LANES, default 2, each
-# at -j MMS_JOBS/lanes: a warm run's single recompiles of the trees then use both cores; 1 builds
-# them one after the other at -j MMS_JOBS), then each stage runs its tests.
+# The trees are configured, then one pool of MMS_JOBS slots (default the core count) runs the
+# builds (two trees side by side: MMS_BUILD_LANES, default 2, each at -j MMS_JOBS/lanes; 1 builds
+# them one after the other at -j MMS_JOBS), each stage's tests in ctest -j1 shards as soon as its
+# tree is built, the fuzz stage and the consumer checks: the cores stay busy to the end
+# (docs/testing.md, "The schedule").
 # A ctest entry that passed before is not run again while nothing it depends on changed
 # (scripts/test_cache.py: its executable's and scripts' content, the checkout's other files, the
 # shared data, the environment); each stage says how many it ran and reused. `--all` (or
 # MMS_TEST_CACHE=0) runs every test. A fresh build tree (CI's clean clone) runs everything.
-# Then a table of each stage's build and test wall times and the ten slowest compiles of this run
-# (from each build folder's .ninja_log). `--stage NAME` (repeatable, or a comma list) runs only
-# those stages: release, slurm, asan, clang, tsan, fuzz, consumers.
+# Then a table of each stage's build and test times (the stages overlap: it says when each ran)
+# and the ten slowest compiles of this run (from each build folder's .ninja_log). `--stage NAME`
+# (repeatable, or a comma list) runs only those stages: release, slurm, asan, clang, tsan, fuzz,
+# consumers.
 # Ends with one line "test.sh: N passed, M failed". Exit 0 only if everything passed.
+
 # The pool's tasks are subshells with their own counts and `jobs` (read back through files):
 # shellcheck disable=SC2030,SC2031
 set -euo pipefail
@@ -146,6 +150,12 @@ build_failed=0
 
 # add_task ID SLOTS NEED: queued in priority order; NEED is a key of done_keys ("" for none).
 add_task() { queue+=("$1"); task_slots[$1]=$2; task_need[$1]=$3; }
+# replace_task ID NEW...: the NEW tasks (their slots and needs set) in ID's place in the queue.
+replace_task() {
+  local q=() id old=$1; shift
+  for id in "${queue[@]}"; do if [ "$id" = "$old" ]; then q+=("$@"); else q+=("$id"); fi; done
+  queue=("${q[@]}")
+}
 drop_task() { local q=() id; for id in "${queue[@]}"; do [ "$id" = "$1" ] || q+=("$id"); done; queue=("${q[@]}"); }
 since() { echo $(( $(date +%s) - pool_t0 )); }
 
@@ -238,11 +248,13 @@ start_task() {
         ctest --preset "$preset" -j 1 -I "0,0,0,$(cat "$logs/$preset-ctest-$k.numbers")" \
           --output-junit "$root/$logs/$preset-ctest-$k.xml" >"$logs/$preset-ctest-$k.log" 2>&1 || rc=$?
         echo "$rc" >"$logs/$preset-ctest-$k.rc" ) & ;;
-    stage) # fuzz, consumers: the stage's block on one slot, its counts back through a file
+    fuzz)
+      [ -n "${stage_first[fuzz]:-}" ] || stage_first[fuzz]=${task_t0[$id]}
+      ( fuzz_one "$rest" ) & ;;
+    stage) # the consumers: the stage's block on one slot, its counts back through a file
       stage_first[$rest]=${task_t0[$id]}
-      # one slot: its fuzzers one after the other, the consumers' builds at -j1 (the counts and
-      # `jobs` are the subshell's own)
-      ( passed=0 failed=0 jobs=1; export CMAKE_BUILD_PARALLEL_LEVEL=1
+      # one slot: the consumers' builds at -j1 (the counts are the subshell's own)
+      ( passed=0 failed=0; export CMAKE_BUILD_PARALLEL_LEVEL=1
         "stage_$rest"; echo "$passed $failed" >"$logs/$rest.counts" ) >"$logs/$rest-stage.out" 2>&1 & ;;
   esac
   running[$!]=$id
@@ -266,7 +278,11 @@ finish_task() {
       done_keys[built:$rest]=1
       for st in release slurm asan clang tsan; do
         [ "${stage_build[$st]:-}" = "$rest" ] && ctest_plan "$st"
-      done ;;
+      done
+      [ "$rest" = fuzz ] && want fuzz && fuzz_plan ;;
+    fuzz)
+      stage_slot_secs[fuzz]=$(( stage_slot_secs[fuzz] + secs )); fuzz_left=$((fuzz_left - 1))
+      if [ "$fuzz_left" -eq 0 ]; then stage_last[fuzz]=$(since); fuzz_finish; fi ;;
     shard)
       preset=${rest%%:*}
       stage_slot_secs[$preset]=$(( stage_slot_secs[$preset] + secs ))
@@ -301,30 +317,45 @@ run_pool() {
       drop_task "$pick"; free=$((free - task_slots[$pick])); start_task "$pick"
     done
     [ ${#running[@]} -gt 0 ] || break
-    rc=0; wait -n -p pid "${!running[@]}" || rc=$?
+    # the first task found ended (polled: `wait -n` misses a job that ended before it was called,
+    # while this loop planned a stage); `wait PID` then gives its saved exit status
+    pid=""
+    while [ -z "$pid" ]; do
+      for id in "${!running[@]}"; do kill -0 "$id" 2>/dev/null || { pid=$id; break; }; done
+      [ -n "$pid" ] || sleep 1
+    done
+    rc=0; wait "$pid" || rc=$?
     id=${running[$pid]}; unset "running[$pid]"
     free=$((free + task_slots[$id]))
     finish_task "$id" "$rc"
   done
 }
 
-# Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time, `jobs` of them at
-# once (on the pool's one slot: one after the other).
-stage_fuzz() {
-  echo "== fuzz: ${fuzz_seconds}s per target, $jobs at a time"
+# Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time, each a task of one
+# slot of the pool (a fuzzer is single-threaded), planned when the fuzz tree is built.
+fuzz_plan() {
+  local fz name ids=()
   fuzz_names=()
   for fz in build/fuzz/tests/fuzz/fuzz_*; do
     [ -x "$fz" ] || continue
     name=$(basename "$fz"); name=${name#fuzz_}
-    work=build/fuzz/corpus-work/$name
-    rm -rf "$work" "$work.rc"; mkdir -p "$work"
-    [ -d "tests/fuzz/corpus/$name" ] && cp -r "tests/fuzz/corpus/$name/." "$work/"
-    while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
-    ( rc=0; "$fz" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" \
-        >"$logs/fuzz-$name.log" 2>&1 || rc=$?; echo "$rc" >"$work.rc" ) &
-    fuzz_names+=("$name")
+    fuzz_names+=("$name"); ids+=("fuzz:$name"); task_slots[fuzz:$name]=1; task_need[fuzz:$name]=""
   done
-  wait
+  replace_task stage:fuzz "${ids[@]}"
+  fuzz_left=${#fuzz_names[@]}; stage_slot_secs[fuzz]=0
+  [ "$fuzz_left" -gt 0 ] || { stage_first[fuzz]=$(since); stage_last[fuzz]=${stage_first[fuzz]}; fuzz_finish; }
+  return 0
+}
+fuzz_one() { # NAME, in a task's subshell
+  local name=$1 work=build/fuzz/corpus-work/$1 rc=0
+  rm -rf "$work" "$work.rc"; mkdir -p "$work"
+  [ -d "tests/fuzz/corpus/$name" ] && cp -r "tests/fuzz/corpus/$name/." "$work/"
+  "build/fuzz/tests/fuzz/fuzz_$name" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" \
+    >"$logs/fuzz-$name.log" 2>&1 || rc=$?
+  echo "$rc" >"$work.rc"
+}
+fuzz_finish() {
+  echo "== fuzz: ${fuzz_seconds}s per target, ${#fuzz_names[@]} target(s) on the pool's slots"
   for name in "${fuzz_names[@]}"; do
     if [ "$(cat "build/fuzz/corpus-work/$name.rc" 2>/dev/null)" = 0 ]; then
       passed=$((passed + 1))
@@ -335,6 +366,7 @@ stage_fuzz() {
       echo "test.sh: fuzz_$name FAILED (log: $logs/fuzz-$name.log)"
     fi
   done
+  return 0
 }
 
 # Consumers: an installed mms found with find_package, and mms pulled in with add_subdirectory.
@@ -396,7 +428,7 @@ for st in asan tsan release clang; do
   want "$st" || continue
   add_task "shard:$st:1" 1 "planned:$st"; add_task "shard:$st:2" 1 "planned:$st"
 done
-want fuzz && add_task stage:fuzz 1 built:fuzz
+want fuzz && add_task stage:fuzz 1 built:fuzz # a placeholder: its fuzzers' tasks when built
 want consumers && add_task stage:consumers 1 "$(want release && echo built:release)"
 want slurm && add_task shard:slurm:1 1 planned:slurm
 run_pool
