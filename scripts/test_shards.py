@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Splits a stage's tests into shards for scripts/test.sh's pool, and merges their JUnit files.
 
-  test_shards.py split --root DIR --preset NAME --numbers 1,5,9 --shards K [--junit OLD.xml]
+  test_shards.py split --root DIR --preset NAME --numbers 1,5,9 --shards K [--junit OLD.xml] [--list JSON]
   test_shards.py merge OUT.xml IN.xml...
 
 split prints up to K lines, each the comma list of one shard's test numbers (places in the
@@ -27,9 +27,13 @@ def old_times(path):
 
 
 def split(a):
-    out = subprocess.run(["ctest", "--preset", a.preset, "--show-only=json-v1"], check=True, capture_output=True,
-                         text=True, cwd=a.root)
-    tests = json.loads(out.stdout)["tests"]
+    if a.list: # the same JSON from a file (its own test)
+        with open(a.list) as f:
+            listing = f.read()
+    else:
+        listing = subprocess.run(["ctest", "--preset", a.preset, "--show-only=json-v1"], check=True,
+                                 capture_output=True, text=True, cwd=a.root).stdout
+    tests = json.loads(listing)["tests"]
     known = old_times(a.junit) if a.junit else {}
     numbers = [int(n) for n in a.numbers.split(",") if n]
     estimate = {}
@@ -75,6 +79,7 @@ def main():
     s.add_argument("--numbers", required=True)
     s.add_argument("--shards", type=int, required=True)
     s.add_argument("--junit")
+    s.add_argument("--list", help="ctest --show-only=json-v1 output to read instead of running ctest")
     m = sub.add_parser("merge")
     m.add_argument("output")
     m.add_argument("inputs", nargs="*")

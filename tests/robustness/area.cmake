@@ -159,6 +159,12 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   set_tests_properties("${_name}" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
 
+# scripts/test_shards.py, which splits a stage's tests into the shards scripts/test.sh runs on its
+# pool and merges their JUnit files: no test lost or run twice, the shards balanced (a script: no
+# build).
+add_test(NAME "robustness: test_shards.py puts each test in one shard, balanced, and merges the shards' JUnit files"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/test_shards_check.py ${PROJECT_SOURCE_DIR})
+
 # The include direction of include/mms against the table in docs/ARCHITECTURE.md (a script: no build).
 add_test(NAME "robustness: include direction of include/mms follows docs/ARCHITECTURE.md"
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/include_direction.py ${PROJECT_SOURCE_DIR})
