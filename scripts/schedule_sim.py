@@ -10,8 +10,8 @@ of the stage count --short seconds each). Prints the makespan and the idle core-
   old:  the trees built two at a time at -j1, then each stage's ctest -j2 one after the other,
         the three fuzzers two at a time, the consumers (one core);
   pool: one pool of N slots: the builds (longest first), each stage's tests in two -j1 shards
-        (the longest-first split of scripts/test_shards.py) as soon as its tree is built, the
-        fuzz stage (its fuzzers one after the other) and the consumers, one slot each.
+        (the longest-first split of scripts/test_shards.py) as soon as its tree is built, each
+        fuzzer, the consumers and slurm, one slot each.
 A model (every test and compile on one core, no contention), not a measurement: its figures
 say where the cores idle, the real run says what the pool gains.
 """
@@ -92,7 +92,8 @@ def pool(builds, tests, fuzz, consumers, cores, shards=2):
     for name in order:
         for j, s in enumerate(split(tests[name], shards)):
             tasks.append((len(tasks), f"{name} shard {j + 1}", sum(s), f"build {dict(STAGES)[name]}"))
-    tasks.append((len(tasks), "fuzz", sum(fuzz), "build fuzz"))
+    for j, f in enumerate(fuzz):
+        tasks.append((len(tasks), f"fuzzer {j + 1}", f, "build fuzz"))
     tasks.append((len(tasks), "consumers", consumers, "build release"))
     tasks.append((len(tasks), "slurm", sum(tests["slurm"]), "build release"))
     done, running, t, busy, log = {}, [], 0.0, 0.0, []
