@@ -253,9 +253,13 @@ start_task() {
       ( fuzz_one "$rest" ) & ;;
     stage) # the consumers: the stage's block on one slot, its counts back through a file
       stage_first[$rest]=${task_t0[$id]}
-      # one slot: the consumers' builds at -j1 (the counts are the subshell's own)
-      ( passed=0 failed=0; export CMAKE_BUILD_PARALLEL_LEVEL=1
-        "stage_$rest"; echo "$passed $failed" >"$logs/$rest.counts" ) >"$logs/$rest-stage.out" 2>&1 & ;;
+      # one slot: the consumers' builds at -j1 (the counts are the subshell's own). Their
+      # .ninja_log copied out before the subshell's exit removes the prefix, for the report.
+      ( passed=0 failed=0; export CMAKE_BUILD_PARALLEL_LEVEL=1; rm -rf "$logs/ninja"
+        "stage_$rest"; echo "$passed $failed" >"$logs/$rest.counts"
+        for d in "${prefix:-/nonexistent}"/*/; do
+          n=$(basename "$d"); [ -f "$d.ninja_log" ] && mkdir -p "$logs/ninja/$n" && cp "$d.ninja_log" "$logs/ninja/$n/"
+        done ) >"$logs/$rest-stage.out" 2>&1 & ;;
   esac
   running[$!]=$id
   return 0
@@ -298,7 +302,8 @@ finish_task() {
       else
         failed=$((failed + 1)); echo "test.sh: the $rest stage ended early (exit $rc; log: $logs/$rest-stage.out)"
       fi
-      rm -f "$logs/$rest.counts" ;;
+      rm -f "$logs/$rest.counts"
+      for d in "$logs/ninja"/*/; do [ -f "$d.ninja_log" ] && ninja_marks+=("${d%/} 0"); done ;;
   esac
   return 0
 }
