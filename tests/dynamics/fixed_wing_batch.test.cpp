@@ -120,6 +120,15 @@ TEST_CASE("derivative_batch equals derivative: sigmoid stall, alpha/beta saturat
     check_batch_equals_scalar(m, 48, 22u);
 }
 
+TEST_CASE("derivative_batch equals derivative: airspeed saturated at both ends", "[dynamics][batch]")
+{
+    // The random states fly 8..38 m/s: va_min = 15 and va_max = 30 put lanes past both limits, where
+    // the lanes take 0.5 / sat(V_a) as the clamp of 1 / V_a between 1 / va_max and 1 / va_min.
+    AirframeParams a = aerosim_aerosonde_airframe(2.0);
+    a.va_min = 15.0, a.va_max = 30.0;
+    for (Eigen::Index n : {8, 48}) check_batch_equals_scalar(Aerosonde(a, PistonPropeller()), n, 41u);
+}
+
 TEST_CASE(
     "derivative_batch equals derivative: every eval_lanes instantiation, constant density, a user propulsion policy",
     "[dynamics][batch]")
