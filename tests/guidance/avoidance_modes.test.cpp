@@ -158,6 +158,36 @@ TEST_CASE("an unobservable track is never judged clear or behind: the avoidance 
     CHECK(rejoin_t == Approx(90.0));
 }
 
+TEST_CASE("a rejoin whose predicted track re-enters the protected volume is not started: the avoidance goes on",
+          "[guidance][avoidance][rejoin]")
+{
+    // The first test's script (static obstacle 1500 m ahead, passed 300 m aside), with the
+    // supervisor's verdict on the rejoin it would start: its track predicted to pass 170 m from
+    // the surface (inside 1.25 safety radii) until 80 s, 200 m after. Behind at 66 s by the
+    // path's course, but the rejoin waits for its track to clear; the reason says by how much.
+    AvoidanceModeLogic logic;
+    const Vec3 obs(1500.0, 0.0, -1000.0), v(25.0, 0.0, 0.0);
+    double rejoin_t = -1.0;
+    for (double t = 0.0; t <= 120.0; t += 0.5) {
+        const double y = t < 20.0 ? -15.0 * t : -300.0;
+        std::vector<Threat> th{threat(Vec3(25.0 * t, y, -1000.0), v, obs, Vec3::Zero(), 20.0)};
+        th[0].rejoin_miss_m = t < 80.0 ? 170.0 : 200.0;
+        th[0].rejoin_clear = t >= 80.0;
+        if (t >= 66.0 && t < 80.0) CHECK_FALSE(logic.is_clear(th[0]));
+        const AvoidanceMode before = logic.mode();
+        if (logic.update(t, th, std::abs(y)) == AvoidanceMode::rejoining && before == AvoidanceMode::avoiding)
+            rejoin_t = t;
+    }
+    CHECK(rejoin_t == Approx(80.0));
+    REQUIRE(logic.transitions().size() >= 2);
+    CHECK_THAT(logic.transitions()[1].reason,
+               Catch::Contains("behind") && Catch::Contains("the rejoin passes 200.0 m"));
+    // The volume a point of the track must stay out of: rejoin_clear_factor (1.25) safety radii.
+    const Threat t0 = threat(Vec3::Zero(), v, obs, Vec3::Zero(), 20.0);
+    CHECK(logic.rejoin_point_clear(t0, Vec3(20.0 + 188.0, 0.0, 0.0)));
+    CHECK_FALSE(logic.rejoin_point_clear(t0, Vec3(20.0 + 187.0, 0.0, 0.0)));
+}
+
 TEST_CASE("avoidance logic bad input throws mms::Error", "[guidance][avoidance][bad-input]")
 {
     AvoidanceSettings s;
@@ -166,6 +196,9 @@ TEST_CASE("avoidance logic bad input throws mms::Error", "[guidance][avoidance][
     s = AvoidanceSettings{};
     s.look_ahead_s = std::numeric_limits<double>::quiet_NaN();
     CHECK_THROWS_AS(AvoidanceModeLogic(s), mms::Error);
+    s = AvoidanceSettings{};
+    s.rejoin_clear_factor = 0.5;
+    CHECK_THROWS_WITH(AvoidanceModeLogic(s), Catch::Contains("rejoin_clear_factor"));
     AvoidanceModeLogic logic;
     CHECK_THROWS_AS(logic.update(std::numeric_limits<double>::quiet_NaN(), {}, 0.0), mms::Error);
     CHECK_THROWS_AS(logic.update(0.0, {}, std::numeric_limits<double>::infinity()), mms::Error);

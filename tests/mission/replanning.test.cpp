@@ -420,3 +420,57 @@ TEST_CASE("sense & avoid on the same leg: in a 12 m/s crosswind the static obsta
         CHECK(f.log.summary.min_clearance_m > 100.0);
     }
 }
+
+TEST_CASE("sense & avoid: on a path that weaves in a 12 m/s wind the static obstacle is avoided once, the rejoin "
+          "waiting for its track to clear",
+          "[mission][sense-and-avoid][wind]")
+{
+    // The default mission's plan in 12 m/s from 45 deg weaves: S-turns at a steady 20 m/s through
+    // the air, the ground course swinging between ~20 and ~110 deg. This path is such a plan
+    // (heading 55 +- 20 deg over 16 s periods, the same wind), on flat ground, a 60 m sphere on it
+    // 100 s ahead. The path's course at the aircraft's point said "behind" while the aircraft was
+    // still abeam along the path: each rejoin cut back towards the obstacle and was stopped by a
+    // new avoidance (measured before: 6 avoidances, passed at 178 m; the default mission itself:
+    // 145 m). With the rejoin judged on its predicted track: one avoidance, passed at 203 m.
+    const double from_deg = 45.0, airspeed = 20.0;
+    const Vec3 wind = local_from_ned(steady_wind(12.0, from_deg).steady_ned);
+    std::vector<planning::Waypoint> w;
+    Vec3 p(1000.0, 1000.0, 700.0);
+    constexpr double dt = 0.25;
+    for (double t = 0.0; t <= 260.0; t += dt) {
+        const double psi = deg_to_rad(55.0 + 20.0 * std::sin(2.0 * pi * t / 16.0));
+        const Vec3 g = airspeed * Vec3(std::cos(psi), std::sin(psi), 0.0) + wind;
+        w.push_back({t, p, std::atan2(g.y(), g.x()), 0.0, g.norm(), wind});
+        p += dt * g;
+    }
+    const planning::Path path(w, w);
+    Scenario sc;
+    const terrain::GridGeometry g{0.0, 0.0, 90.0, 90.0, 50, 50};
+    set_terrain(sc, terrain::planning_terrain_from_grid(
+                        terrain::ElevationGrid(g, std::vector<float>(50u * 50u, 500.0f)), "flat 500 m"));
+    sc.obstacles.push_back({1, path.sample(100.0).position, 60.0, Vec3::Zero()});
+    FlightSettings fs;
+    fs.replan.max_replans = 0;
+    fs.replan.max_attempts = 0;
+    FlightConditions c;
+    c.wind_mps = 12.0;
+    c.wind_from_deg = from_deg;
+    c.threads = 1;
+    c.duration_s = 160.0;
+    const FlightOutcome f = fly(sc, path, c, fs, PlanningSettings{});
+    int avoidances = 0;
+    std::string rejoin;
+    for (const auto& e : f.log.events.events) {
+        if (e.kind != "mode") continue;
+        avoidances += e.detail.find("-> avoiding") != std::string::npos;
+        if (e.detail.find("avoiding -> rejoining") != std::string::npos) rejoin = e.detail;
+    }
+    INFO("passed " << f.sa.min_separation_m << " m from the surface; " << avoidances << " avoidances; " << rejoin);
+    CHECK_FALSE(f.sa.collided);
+    CHECK(f.sa.separation_kept());
+    CHECK(avoidances == 1); // no rejoin turned back into a collision course
+    CHECK_THAT(rejoin, Catch::Contains("the rejoin passes"));
+    CHECK(f.sa.tracking_again_t_s < 160.0); // and the path is rejoined
+    // The rejoin's volume (1.25 safety radii) held with room for the aircraft's lag behind the glide.
+    CHECK(f.sa.min_separation_m > 187.5);
+}

@@ -21,6 +21,12 @@
 //                           separation test alone: once the range opens the closest approach is
 //                           over, and an aircraft told to keep avoiding there would orbit it.
 //                           If rejoining turns back into a collision course, avoiding resumes.
+//                           (a) and (b) also need the rejoin's predicted track clear
+//                           (Threat::rejoin_clear: outside rejoin_clear_factor times the protected
+//                           volume, judged by the supervisor, which knows the rejoin it flies):
+//                           behind along the path's course is not behind along the path when
+//                           the path weaves (a plan in a strong wind), and the rejoin then cuts
+//                           back towards the obstacle.
 //                           (a) and (b) need an observable threat (Threat::observable: a tracked
 //                           obstacle's covariance within bounds): an estimate that may be far off
 //                           is never taken as behind or clear, so the avoidance goes on.
@@ -125,6 +131,11 @@ struct AvoidanceSettings {
     /// 2: a static obstacle passed on the cone (1.5 safety radii) is clear about one safety radius
     /// past abeam, as with behind_distance_m, so a rejoin started there does not cut back in.
     double clear_factor = 2.0;
+    /// The rejoin's predicted track (Threat::rejoin_clear) must stay outside this many times the
+    /// protected volume. 1.25 (187.5 m from the surface under the safety radius), chosen, not swept:
+    /// room for the aircraft's lag behind the glide's reference and for the gusts, below the cone's
+    /// passing distance (1.5) that the avoidance flies at.
+    double rejoin_clear_factor = 1.25;
 
     /// The horizontal distance the passing keeps from an obstacle's centre beyond its radius [m]:
     /// `cone_margin` safety radii, or the well-clear radius plus the same absolute margin.
@@ -139,6 +150,8 @@ struct AvoidanceSettings {
         well_clear.validate();
         MMS_CHECK(std::isfinite(clear_factor) && clear_factor >= 1.0,
                   "avoidance clear_factor must be finite and >= 1, got ", clear_factor);
+        MMS_CHECK(std::isfinite(rejoin_clear_factor) && rejoin_clear_factor >= 1.0,
+                  "avoidance rejoin_clear_factor must be finite and >= 1, got ", rejoin_clear_factor);
         require_positive(safety_radius_m, "avoidance safety_radius_m");
         require_positive(look_ahead_s, "avoidance look_ahead_s");
         require_positive(rejoin_cross_track_m, "avoidance rejoin_cross_track_m");
@@ -165,6 +178,13 @@ struct Threat {
     /// covariance within bounds, mission/sense_and_avoid.hpp); false: never clear nor behind, the
     /// avoidance goes on (it still ends when the obstacle is no longer detected).
     bool observable = true;
+    /// A rejoin started now stays outside AvoidanceSettings::rejoin_clear_factor times the protected
+    /// volume along its predicted track over the ground (the supervisor's glide back to the path,
+    /// mission/sense_and_avoid.hpp); false: never clear nor behind, the avoidance goes on.
+    /// `rejoin_miss_m`: that track's closest approach to the obstacle's surface (infinity: not
+    /// predicted, e.g. by a supervisor without a path, or for a moving obstacle).
+    bool rejoin_clear = true;
+    double rejoin_miss_m = std::numeric_limits<double>::infinity();
 
     double cpa_separation_m() const noexcept { return cpa.distance_m - radius_m; }
     /// The relative position (NED) at the CPA (now when it is past).
@@ -396,10 +416,19 @@ public:
     /// on the path ahead.
     bool is_clear(const Threat& t) const noexcept
     {
-        if (!t.observable || on_collision_course(t) || inside_protected(t, t.relative_at_cpa(), s_.clear_factor))
+        if (!t.observable || !t.rejoin_clear || on_collision_course(t) ||
+            inside_protected(t, t.relative_at_cpa(), s_.clear_factor))
             return false;
         if (t.path_cpa.time_s < 0.0) return t.past_cpa_m() >= s_.behind_distance_m;
         return !inside_protected(t, t.relative_at_path_cpa(), s_.clear_factor);
+    }
+
+    /// Whether a point of the rejoin's predicted track, at relative position `relative_ned` (the
+    /// obstacle's centre minus that point), is outside rejoin_clear_factor times the protected
+    /// volume (what Threat::rejoin_clear asks of every point).
+    bool rejoin_point_clear(const Threat& t, const Vec3& relative_ned) const noexcept
+    {
+        return !inside_protected(t, relative_ned, s_.rejoin_clear_factor);
     }
 
     /// Advances the logic at time t_s with the threats of the detected obstacles and the current
@@ -433,19 +462,20 @@ public:
                     std::all_of(threats.begin(), threats.end(), [&](const Threat& t) { return is_clear(t); });
                 if (act == nullptr) {
                     change(t_s, AvoidanceMode::rejoining, *active_, "obstacle no longer detected");
-                } else if (s_.protection == Protection::safety_radius && act->observable && act->cpa.time_s < 0.0 &&
-                           act->path_cpa.time_s < 0.0 && act->past_cpa_m() >= s_.behind_distance_m) {
+                } else if (s_.protection == Protection::safety_radius && act->observable && act->rejoin_clear &&
+                           act->cpa.time_s < 0.0 && act->path_cpa.time_s < 0.0 &&
+                           act->past_cpa_m() >= s_.behind_distance_m) {
                     change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
                            mms::detail::concat("obstacle behind (path CPA ", detail::one_decimal(-act->path_cpa.time_s),
                                                " s, ", detail::one_decimal(act->past_cpa_m()),
                                                " m ago) and clear (separation ", detail::one_decimal(act->separation_m),
-                                               " m, no collision course)"));
+                                               " m, no collision course", rejoin_clause(*act), ")"));
                 } else if (all_clear) {
                     change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
                            mms::detail::concat("every obstacle clear (", threats.size(),
                                                " detected: none on a collision course, ranges opening, obstacle ",
                                                act->obstacle_id, " at ", detail::one_decimal(act->separation_m),
-                                               " m from its surface)"));
+                                               " m from its surface", rejoin_clause(*act), ")"));
                 }
             }
             break;
@@ -461,6 +491,13 @@ private:
             return rel.head<2>().norm() - t.radius_m < factor * s_.well_clear.horizontal_m &&
                    std::abs(rel.z()) - t.radius_m < factor * s_.well_clear.vertical_m;
         return rel.norm() - t.radius_m < factor * s_.safety_radius_m;
+    }
+
+    /// The rejoin's predicted miss for a transition's reason ("" when not predicted).
+    static std::string rejoin_clause(const Threat& t)
+    {
+        if (!std::isfinite(t.rejoin_miss_m)) return "";
+        return mms::detail::concat("; the rejoin passes ", detail::one_decimal(t.rejoin_miss_m), " m from its surface");
     }
 
     /// The collision-course threat with the earliest CPA, or nullptr.

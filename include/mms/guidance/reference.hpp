@@ -202,8 +202,15 @@ public:
     void resync(double t, const Vec3& aircraft_ned)
     {
         advance_anchor(t);
-        set_anchor(t, closest_path_time(aircraft_ned, path_time(t), settings_.search_window_s));
+        set_anchor(t, resync_path_time(t, aircraft_ned));
         ++resyncs_;
+    }
+
+    /// The path time resync(t, aircraft_ned) would set, without setting it (a supervisor predicting
+    /// the rejoin it would start).
+    [[nodiscard]] double resync_path_time(double t, const Vec3& aircraft_ned) const
+    {
+        return closest_path_time(aircraft_ned, path_time(t), settings_.search_window_s);
     }
 
     /// Time along the path of the point closest to `p_ned` among the dense segments whose time

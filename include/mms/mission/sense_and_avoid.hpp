@@ -43,6 +43,7 @@
 #include "mms/core/angles.hpp"
 #include "mms/core/error.hpp"
 #include "mms/guidance/avoidance_modes.hpp"
+#include "mms/guidance/reference.hpp"
 #include "mms/mission/concepts.hpp" // CostWithTerm
 #include "mms/mission/encounter_metrics.hpp"
 #include "mms/mission/flight_log.hpp"
@@ -394,6 +395,10 @@ public:
             threats_.push_back(guidance::assess_threat(ob.id, e.relative_ned, e.velocity_ned, own.velocity_ned(),
                                                        ob.radius_m, path_velocity));
             threats_.back().observable = obs;
+            // Whether the avoidance may end is judged on the rejoin it would start (a static
+            // obstacle; a moving one's future position is the estimate's to guess).
+            if (s_.steer && logic_.mode() == guidance::AvoidanceMode::avoiding && !credibly_moving(i, e, own, ctx.t_s))
+                judge_rejoin(threats_.back(), ctx.path_reference, ctx.t_s, own.position_ned);
             detections_.push_back({d, e, i});
         }
         const double cross_track =
@@ -609,6 +614,34 @@ private:
         }
         if (!d.detected()) return std::nullopt;
         return sensing::estimate_relative(d, own, s_.range);
+    }
+
+    /// Predicts the rejoin a transition to rejoining at t would fly (the resync to the closest
+    /// point of the path, then the glide: the path re-timed in the controller's wind estimate,
+    /// shifted by the offset from it decaying over rejoin_time_constant_s; see before_solve) at
+    /// 1 s steps over the mode logic's look-ahead, and sets `th`'s rejoin_clear (every point
+    /// outside the logic's rejoin volume) and rejoin_miss_m against the obstacle where it is now.
+    /// Why: in a 12 m/s wind from 45 deg the default mission's plan weaves by +-45 deg of ground
+    /// course; the path's course at the aircraft's point said "behind" while the aircraft was
+    /// still abeam of the obstacle along the path, and each rejoin cut back towards it (4 times,
+    /// 188 -> 151 m, then 145 m from its surface at 202 s).
+    void judge_rejoin(guidance::Threat& th, const guidance::PathReference& pref, double t, const Vec3& own_ned) const
+    {
+        const planning::Path& path = pref.path();
+        const Vec3 obstacle = own_ned + th.relative_ned;
+        double tp = pref.resync_path_time(t, own_ned);
+        const Vec3 offset = own_ned - ned_from_local(path.sample(tp).position);
+        const double tau = s_.rejoin_time_constant_s;
+        constexpr double step_s = 1.0;
+        th.rejoin_clear = true;
+        th.rejoin_miss_m = std::numeric_limits<double>::infinity();
+        for (double s = step_s; s <= s_.modes.look_ahead_s && tp < path.duration(); s += step_s) {
+            tp += pref.rate(tp) * step_s;
+            const Vec3 p = ned_from_local(path.sample(tp).position) + (tau > 0.0 ? std::exp(-s / tau) : 0.0) * offset;
+            const Vec3 rel = obstacle - p;
+            th.rejoin_clear = th.rejoin_clear && logic_.rejoin_point_clear(th, rel);
+            th.rejoin_miss_m = std::min(th.rejoin_miss_m, rel.norm() - th.radius_m);
+        }
     }
 
     /// Whether obstacle i moves beyond doubt (the height hold's condition, hold_height_avoiding):
