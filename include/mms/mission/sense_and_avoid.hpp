@@ -623,8 +623,8 @@ private:
     /// outside the logic's rejoin volume) and rejoin_miss_m against the obstacle where it is now.
     /// Why: in a 12 m/s wind from 45 deg the default mission's plan weaves by +-45 deg of ground
     /// course; the path's course at the aircraft's point said "behind" while the aircraft was
-    /// still abeam of the obstacle along the path, and each rejoin cut back towards it (4 times,
-    /// 188 -> 151 m, then 145 m from its surface at 202 s).
+    /// still abeam of the obstacle along the path, and each rejoin cut back towards it (5 rejoins
+    /// in 23 s, 224.5 -> 151.0 m from its surface, and 145.2 m at 202 s: separation_violation).
     void judge_rejoin(guidance::Threat& th, const guidance::PathReference& pref, double t, const Vec3& own_ned) const
     {
         const planning::Path& path = pref.path();
