@@ -247,6 +247,10 @@ struct FlightSettings {
     /// blocked, with the first plan's planner and verifier; unset (e.g. a campaign leg), never.
     std::optional<planning::KinematicModelSettings> replan_model;
     control::L1TecsSettings l1tecs{}; ///< the autopilot's gains, when the flight's controller is l1tecs
+    /// The NMPC's tracking weights when not the preset's (AerosondeTrackingWeights::for_solve_rate
+    /// at solve_hz): a study or a test of other weights through the same flight. The mission's
+    /// re-centrings (pitch from alpha, rates about the turn, 3 s convergence) are set on them too.
+    std::optional<control::AerosondeTrackingWeights> tracking_weights;
 };
 
 /// What varies from one flight to the next.
@@ -409,7 +413,7 @@ inline FlightOutcome fly(const Scenario& sc, const planning::Path& path, const F
     // path (3 s), or the start trim holds the aircraft ~5 m below the path (default run: RMS z
     // 1.4 m with them). The presets keep them off for the tracking task (see presets.hpp). From
     // 2 Hz on (the default rate), the receding set of for_solve_rate (which has all three).
-    auto weights = control::AerosondeTrackingWeights::for_solve_rate(fs.solve_hz);
+    auto weights = fs.tracking_weights.value_or(control::AerosondeTrackingWeights::for_solve_rate(fs.solve_hz));
     weights.pitch_from_measured_alpha = true;
     weights.rates_about_reference_turn = true;
     weights.convergence_time_s = 3.0;

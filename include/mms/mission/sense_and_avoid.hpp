@@ -406,12 +406,15 @@ public:
         std::string side_reason;
         // The own height over the path's altitude (the window as filled from the path).
         const double above_path = ctx.reference.points.front().position_ned.z() - own.position_ned.z();
+        // The path's own climb there (m/s up): the escape's offsets ride on it.
+        const double path_climb_mps =
+            control::ground_speed_of(ctx.reference.points.front()) * std::sin(ctx.reference.points.front().climb);
         // choose_vertical after choose_side (it tests the terrain along the side's heading): two
         // statements, as operands and arguments are not sequenced.
         if (to == guidance::AvoidanceMode::avoiding && from != guidance::AvoidanceMode::avoiding)
             if (const Seen* act = active_seen()) {
                 side_reason = choose_side(*act, own);
-                side_reason += choose_vertical(*act, own, above_path, ctx.t_s);
+                side_reason += choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s);
             }
         // A more urgent obstacle took over: its side is chosen afresh (the last one's side can
         // be the wrong one for it), once, and logged.
@@ -419,7 +422,7 @@ public:
             logic_.active_obstacle() != side_obstacle_)
             if (const Seen* act = active_seen()) {
                 const std::string side = choose_side(*act, own);
-                const std::string vertical = choose_vertical(*act, own, above_path, ctx.t_s);
+                const std::string vertical = choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s);
                 ctx.events.add(ctx.t_s, "mode",
                                mms::detail::concat("avoiding: obstacle ", obstacles_[act->index].id,
                                                    " is now the most urgent", side, vertical));
@@ -430,7 +433,8 @@ public:
             logic_.active_obstacle() == side_obstacle_ && vertical_provisional_)
             if (const Seen* act = active_seen()) {
                 const double before_target = vertical_target_m_;
-                const std::string vertical = choose_vertical(*act, own, above_path, ctx.t_s, before_target);
+                const std::string vertical =
+                    choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s, before_target);
                 if (vertical_target_m_ != before_target)
                     ctx.events.add(ctx.t_s, "mode",
                                    mms::detail::concat("avoiding: vertical escape from obstacle ",
@@ -901,13 +905,20 @@ private:
     /// side: the target offset from the path's altitude (up positive, 0: none); returns the clause
     /// for the mode event's reason. A re-choice keeps the offset reached and ramps on from it; a
     /// new avoidance (e.g. from a rejoin still above the path) starts from the own height over the
-    /// path, `above_path_m`, so the window does not step back to the path's altitude first.
+    /// path, `above_path_m`, so the window does not step back to the path's altitude first (nor
+    /// when no escape is chosen: it ramps back). The directions are judged in the path's frame:
+    /// the own height at the CPA is the path's there (`path_climb_mps` on) plus the offset the
+    /// window will hold then, not the present vertical speed carried on. Why: leaving a rejoin's
+    /// glide 48 m above a level intruder's altitude the aircraft sank at 7.5 m/s, which carried
+    /// over 13.5 s put it 45 m below the intruder: no escape was chosen and the window stepped
+    /// back to the path, through the intruder's altitude (5.5 m apart at the closest point, the
+    /// overtaking test with the height weighed 20 per m^2).
     /// Each direction is judged by its worst case over the obstacle's height at its CPA +- its
     /// uncertainty (vertical_support_sigmas); `incumbent_m` (a re-choice's target so far, 0 for
     /// a first choice) is kept unless another direction is better in that worst case (a direction
     /// held is not given up for none).
-    std::string choose_vertical(const Seen& act, const sensing::OwnShip& own, double above_path_m, double t,
-                                double incumbent_m = 0.0)
+    std::string choose_vertical(const Seen& act, const sensing::OwnShip& own, double above_path_m,
+                                double path_climb_mps, double t, double incumbent_m = 0.0)
     {
         vertical_target_m_ = 0.0;
         vertical_provisional_ = false;
@@ -931,27 +942,33 @@ private:
             spread = s_.vertical_support_sigmas * h->second;
             vertical_provisional_ = !observable_now(act.index);
         }
+        // From over the CG carried at its vertical speed to over the path's altitude at the CPA.
+        above += above_path_m + t_cpa * (-own.velocity_ned().z() - path_climb_mps);
         // The smallest vertical miss over the heights [above - spread, above + spread] with the
         // own offset `offset` (up positive).
         const auto worst = [&](double offset) {
             const double lo = above - spread - offset, hi = above + spread - offset;
             return lo <= 0.0 && hi >= 0.0 ? 0.0 : std::min(std::abs(lo), std::abs(hi));
         };
-        if (worst(0.0) >= s_.vertical_escape_m && incumbent_m == 0.0) return "";
         if (fresh) vertical_now_m_ = std::clamp(above_path_m, -s_.vertical_escape_m, s_.vertical_escape_m);
+        // None: back towards the path from the offset flown (reached by the CPA or not).
+        const double back = vertical_now_m_ > 0.0
+                                ? std::max(0.0, vertical_now_m_ - s_.vertical_escape_rate_mps * t_cpa)
+                                : std::min(0.0, vertical_now_m_ + s_.vertical_escape_rate_mps * t_cpa);
+        if (worst(back) >= s_.vertical_escape_m && incumbent_m == 0.0) return "";
         // The offset reachable by the CPA, from the one already flown, either way.
         const double up = std::min(s_.vertical_escape_m, vertical_now_m_ + s_.vertical_escape_rate_mps * t_cpa);
         const double down = std::min(s_.vertical_escape_m, -vertical_now_m_ + s_.vertical_escape_rate_mps * t_cpa);
         const double clear_ahead =
             std::min(terrain_clearance_ahead(own, 0.0), terrain_clearance_ahead(own, side_turn_rad_));
         const bool may_descend = clear_ahead - down >= s_.terrain_side_margin_m;
-        const auto reached = [&](double target) { return target > 0.0 ? up : target < 0.0 ? -down : 0.0; };
+        const auto reached = [&](double target) { return target > 0.0 ? up : target < 0.0 ? -down : back; };
         if (incumbent_m > 0.0 || (incumbent_m < 0.0 && may_descend)) vertical_target_m_ = incumbent_m;
         double best = worst(reached(vertical_target_m_));
         // A direction held is given up only for the other one: back to none and on again, as the
         // estimate's CPA time moved, lost the offset flown (measured: a toggle every 1-2 s).
-        if (vertical_target_m_ == 0.0 && worst(0.0) > best) {
-            best = worst(0.0);
+        if (vertical_target_m_ == 0.0 && worst(back) > best) {
+            best = worst(back);
             vertical_target_m_ = 0.0;
         }
         if (worst(up) > best) {
@@ -965,9 +982,8 @@ private:
         const std::string when =
             mms::detail::concat(guidance::detail::one_decimal(above),
                                 spread > 0.0 ? mms::detail::concat(" +- ", guidance::detail::one_decimal(spread)) : "",
-                                " m above at its CPA in ", guidance::detail::one_decimal(t_cpa), " s");
+                                " m above the path at its CPA in ", guidance::detail::one_decimal(t_cpa), " s");
         if (vertical_target_m_ == 0.0) {
-            if (fresh) vertical_now_m_ = 0.0; // nothing to ramp from or to
             return mms::detail::concat("; no vertical escape (it passes ", when,
                                        may_descend ? "" : "; the terrain ahead forbids a descent", ")");
         }
