@@ -186,6 +186,20 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU"
     PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
+# scripts/test_cache.py on a small project of its own (a header, two test files in one unity batch):
+# an edit to one test file re-runs its cases and reuses the other's, a header edit or a helper at
+# namespace scope re-runs both, a failed case and a crashed step keep no key. Its outcome depends on
+# test_cache.py and the toolchain, not on mms's C++ (label mms-cache:reads-no-sources: not re-run
+# after every C++ edit); once, in the g++ release configuration, as the format check.
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU"
+   AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  set(_name "robustness: test_cache.py re-runs an edited test file's cases only, all after a header edit; keeps no failure")
+  add_test(NAME "${_name}"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test_cache.sh ${PROJECT_SOURCE_DIR}/scripts/test_cache.py
+      ${CMAKE_CURRENT_BINARY_DIR}/out/test_cache)
+  set_tests_properties("${_name}" PROPERTIES LABELS "mms-cache:reads-no-sources" TIMEOUT 600)
+endif()
+
 # Determinism across compilers: in the clang configuration, its mission program and the release
 # (g++) tree's, run with the same seed, write the same trajectory byte for byte (the default
 # mission, avoidance included, 383 s: measured identical on 7678 rows). The same lane ISA runs in
