@@ -23,4 +23,8 @@ foreach(_case IN LISTS _mms_cf_cases)
     COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DCXX_ID=${CMAKE_CXX_COMPILER_ID}
             -DSOURCE=${_case} "-DINCLUDES=${_mms_cf_includes}" -DCONCEPT=${_concept}
             -P ${CMAKE_CURRENT_LIST_DIR}/check_compile_fail.cmake)
+  # The compile reads its case and the headers under include/ (-I), nothing else of the checkout:
+  # scripts/test_cache.py re-runs it after an edit there, not after any C++ edit.
+  set_tests_properties(compile_fail.${_name} PROPERTIES
+    LABELS "mms-cache:reads-sources-under=include;mms-cache:reads-sources-under=tests/compile_fail")
 endforeach()
