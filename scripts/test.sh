@@ -14,8 +14,11 @@
 # at -j MMS_JOBS/lanes: a warm run's single recompiles of the trees then use both cores; 1 builds
 # them one after the other at -j MMS_JOBS), then each stage runs its tests.
 # A ctest entry that passed before is not run again while nothing it depends on changed
-# (scripts/test_cache.py: its executable's and scripts' content, the checkout's other files, the
-# shared data, the environment); each stage says how many it ran and reused. `--all` (or
+# (scripts/test_cache.py: a Catch2 case its own file, the other test files' namespace-scope
+# surface, the other C++ files and its program's build; any other entry its programs' and
+# scripts' content; the checkout's other files, the shared data, the environment); each stage
+# says how many it ran and reused. The fuzzers and the consumer checks are reused alike while
+# their programs, corpora, installed files and sources are unchanged. `--all` (or
 # MMS_TEST_CACHE=0) runs every test. A fresh build tree (CI's clean clone) runs everything.
 # Then a table of each stage's build and test wall times and the ten slowest compiles of this run
 # (from each build folder's .ninja_log). `--stage NAME` (repeatable, or a comma list) runs only
@@ -249,32 +252,47 @@ fi
 
 # Fuzzers: each runs on a scratch copy of its seed corpus for a bounded time, MMS_JOBS of them at
 # once (each is single-threaded: run one after the other, they left a core idle for the stage).
+# A target whose program (with its libraries), seed corpus, MMS_FUZZ_SECONDS, this script and the
+# environment are those of its last clean run is reused (scripts/test_cache.py run); a crash or a
+# failure keeps no key and runs next time. `--all` / MMS_TEST_CACHE=0 runs them all.
 if want fuzz; then
   stage_begin
   echo "== fuzz: ${fuzz_seconds}s per target, $jobs at a time"
   fuzz_names=()
+  mkdir -p build/fuzz/corpus-work
   for fz in build/fuzz/tests/fuzz/fuzz_*; do
     [ -x "$fz" ] || continue
     name=$(basename "$fz"); name=${name#fuzz_}
     work=build/fuzz/corpus-work/$name
-    rm -rf "$work" "$work.rc"; mkdir -p "$work"
-    [ -d "tests/fuzz/corpus/$name" ] && cp -r "tests/fuzz/corpus/$name/." "$work/"
+    rm -f "$work.rc"
     while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
-    ( rc=0; "$fz" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" \
-        >"$logs/fuzz-$name.log" 2>&1 || rc=$?; echo "$rc" >"$work.rc" ) &
+    # the scratch copy made only when the target runs; the outcome ("REUSED" or "RAN <rc>") to $work.rc
+    ( python3 scripts/test_cache.py run --root "$root" --cache build/fuzz/mms-test-cache-fuzz.json \
+        --name "fuzz_$name" --input "$fz" --input "tests/fuzz/corpus/$name" --input scripts/test.sh \
+        --value "MMS_FUZZ_SECONDS=$fuzz_seconds" --log "$logs/fuzz-$name.log" -- \
+        bash -c 'rm -rf "$1" && mkdir -p "$1" && { [ ! -d "$2" ] || cp -r "$2/." "$1/"; } &&
+                 exec "$3" -max_total_time="$4" -print_final_stats=1 "$1"' _ \
+          "$work" "tests/fuzz/corpus/$name" "$fz" "$fuzz_seconds" >"$work.rc" 2>&1 || true ) &
     fuzz_names+=("$name")
   done
   wait
+  fuzz_reused=0
   for name in "${fuzz_names[@]}"; do
-    if [ "$(cat "build/fuzz/corpus-work/$name.rc" 2>/dev/null)" = 0 ]; then
+    outcome=$(cat "build/fuzz/corpus-work/$name.rc" 2>/dev/null || true)
+    if [ "$outcome" = REUSED ]; then
+      passed=$((passed + 1)); fuzz_reused=$((fuzz_reused + 1))
+      echo "   fuzz_$name: reused (program, corpus and MMS_FUZZ_SECONDS those of its last clean run)"
+    elif [ "$outcome" = "RAN 0" ]; then
       passed=$((passed + 1))
       echo "   fuzz_$name: $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$logs/fuzz-$name.log" | grep -o '[0-9]*$') runs, no crash"
     else
       failed=$((failed + 1))
       tail -n 40 "$logs/fuzz-$name.log"
+      echo "$outcome"
       echo "test.sh: fuzz_$name FAILED (log: $logs/fuzz-$name.log)"
     fi
   done
+  echo "   fuzz: $(( ${#fuzz_names[@]} - fuzz_reused )) run, $fuzz_reused reused"
   stage_end fuzz
 fi
 
@@ -294,8 +312,24 @@ if want consumers; then
       mark_ninja "$prefix/$mode" && cmake --build "$prefix/$mode" && "$prefix/$mode/consumer" &&
       ctest --test-dir "$prefix/$mode" --output-on-failure # a user's contract-kit test (kit_test)
   }
+  # A check is reused while what it builds from is what its last pass built from: find_package the
+  # installed files (by relative path and content) and the consumer's sources, add_subdirectory
+  # the checkout's files but the tests' other than the consumer's and the Markdown; both this
+  # script and the environment key (the toolchain, the installed packages).
+  consumer_cache=build/release/mms-test-cache-consumers.json
   for mode in find_package add_subdirectory; do
-    if run_consumer "$mode" >"$logs/consumer-$mode.log" 2>&1; then
+    if [ "$mode" = find_package ]; then inputs=(--input "$prefix/install" --input tests/cmake_import)
+    else inputs=(--input tests/cmake_import --tracked-except '^tests/(?!cmake_import/)|\.md$'); fi
+    if python3 scripts/test_cache.py reusable --root "$root" --cache "$consumer_cache" --name "consumer_$mode" \
+         --input scripts/test.sh "${inputs[@]}" >/dev/null; then
+      passed=$((passed + 1))
+      echo "   $mode: reused (the same inputs as its last pass)"
+      continue
+    fi
+    rc=0; run_consumer "$mode" >"$logs/consumer-$mode.log" 2>&1 || rc=$?
+    python3 scripts/test_cache.py store --root "$root" --cache "$consumer_cache" --name "consumer_$mode" --rc "$rc" ||
+      echo "test.sh: consumer ($mode): the cache was not updated (it runs again next time)"
+    if [ "$rc" -eq 0 ]; then
       passed=$((passed + 1))
       echo "   $mode: $(grep -E '^consumer' "$logs/consumer-$mode.log" | tail -n 1); kit_test: $(grep -E 'tests passed' "$logs/consumer-$mode.log" | tail -n 1)"
     else
