@@ -552,6 +552,7 @@ def plan(a):
     for t in selected:
         parts = test_key(t, root, build, shared)
         case = catch2_key(t, root, build, checkout, programs, ninja, listings)
+        kind = "catch2 case" if case is not None else "script" if parts["reads_sources"] else "program"
         if case is not None: # by what the case reads (above), not by its whole program
             parts = dict(case, dirs=parts["dirs"])
         elif parts["reads_sources"] and parts["reads_under"]:
@@ -564,6 +565,9 @@ def plan(a):
             if t["name"] not in numbers:
                 sys.exit(f"test_cache.py: '{t['name']}' of preset {a.preset} is not in {build}'s test list")
             run.append(numbers[t["name"]])
+        if a.explain:
+            print(f"{'run' if cache.get(t['name']) != keys[t['name']] else 'reuse'}\t{kind}\t{t['name']}",
+                  file=sys.stderr)
     save(pending_path, keys)
     used = {file_hash(exe) for exe, p in programs.items() if p.ok and os.path.isfile(exe)}
     save(listings_path, {h: cases for h, cases in listings.items() if h in used})
@@ -696,6 +700,7 @@ def main():
     p.add_argument("--preset")
     p.add_argument("--all", action="store_true")
     p.add_argument("--junit")
+    p.add_argument("--explain", action="store_true", help="plan: each test's decision and key kind on stderr")
     p.add_argument("--cache", help="a step's cache file (reusable, store, run)")
     p.add_argument("--name", help="the step's name")
     p.add_argument("--input", action="append", help="a file or directory the step reads (repeatable)")
