@@ -15,6 +15,9 @@ if(_mms_no_mpl EQUAL 0)
   add_test(NAME "io: plot.py draws each figure whose columns exist, and only those"
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/plot_synthetic.py
       ${PROJECT_SOURCE_DIR}/scripts/plot.py ${CMAKE_CURRENT_BINARY_DIR}/out/plot_synthetic)
+  # synthetic CSVs through scripts/plot.py, none of the C++ (scripts/test_cache.py: not re-run after a C++ edit)
+  set_tests_properties("io: plot.py draws each figure whose columns exist, and only those"
+    PROPERTIES LABELS mms-cache:reads-no-sources)
 endif()
 
 # The mission program (examples/mission.cpp): every bad input exits 2 with one stderr line and no

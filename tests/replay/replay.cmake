@@ -15,11 +15,13 @@ if(NOT MMS_REPLAY_PYTHON)
 endif()
 set(_replay_test ${CMAKE_CURRENT_LIST_DIR}/replay_test.py)
 add_test(NAME "replay: bad input" COMMAND ${MMS_REPLAY_PYTHON} ${_replay_test} bad-input)
-set_tests_properties("replay: bad input" PROPERTIES TIMEOUT 120)
+# These read scripts/replay.py and the fixtures fixture.py writes, none of the C++
+# (scripts/test_cache.py: not re-run after a C++ edit); the mission program's replay is keyed by it.
+set_tests_properties("replay: bad input" PROPERTIES TIMEOUT 120 LABELS mms-cache:reads-no-sources)
 foreach(_case full lean)
   add_test(NAME "replay: headless browser, ${_case} fixture"
     COMMAND ${MMS_REPLAY_PYTHON} ${_replay_test} browser --fixture ${_case} --shots ${CMAKE_CURRENT_BINARY_DIR}/replay-shots)
-  set_tests_properties("replay: headless browser, ${_case} fixture" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  set_tests_properties("replay: headless browser, ${_case} fixture" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS mms-cache:reads-no-sources)
 endforeach()
 # The real mission program's output, when the examples are built.
 if(mission IN_LIST MMS_BUILT_EXAMPLES)
