@@ -552,7 +552,7 @@ def plan(a):
     for t in selected:
         parts = test_key(t, root, build, shared)
         case = catch2_key(t, root, build, checkout, programs, ninja, listings)
-        kind = "catch2 case" if case is not None else "script" if parts["reads_sources"] else "program"
+        kind = "catch2 case" if case is not None else "reads sources" if parts["reads_sources"] else "programs, scripts"
         if case is not None: # by what the case reads (above), not by its whole program
             parts = dict(case, dirs=parts["dirs"])
         elif parts["reads_sources"] and parts["reads_under"]:
