@@ -248,9 +248,10 @@ TEST_CASE("replanning: an intruder that lingers on the path ahead is re-planned 
     CHECK(fly(pacing.sc, p.r.path, c, fs, p.ps).replan.attempts == 0);
 }
 
-TEST_CASE("sense & avoid on the same leg: an intruder overtaking from behind is no NMAC with the vertical escape "
-          "(level without it)",
-          "[mission][sense-and-avoid][traffic]")
+TEST_CASE(
+    "sense & avoid on the same leg: an intruder overtaking from behind is no NMAC with the vertical escape "
+    "(level without it), chosen again after a rejoin's glide at the path's altitude (the height weighed 20 per m^2)",
+    "[mission][sense-and-avoid][traffic]")
 {
     // The Aerosonde on the flat leg (flown at 20 m/s), re-planning off; an intruder from 170 deg
     // about the course at 28 m/s, level, meeting the path 60 s in with no miss: the encounter
@@ -286,46 +287,29 @@ TEST_CASE("sense & avoid on the same leg: an intruder overtaking from behind is 
     for (const auto& ev : g.log.events.events)
         escaped = escaped || (ev.kind == "mode" && ev.detail.find("climb up to") != std::string::npos);
     CHECK_FALSE(escaped);
-}
 
-TEST_CASE("sense & avoid on the same leg: the vertical escape chosen again on leaving a rejoin's glide is judged "
-          "at the path's altitude, not at the sink carried on (the overtaking intruder, the height weighed 20 per m^2)",
-          "[mission][sense-and-avoid][traffic]")
-{
-    // The overtaking encounter of the test above with the height weighed 20 per m^2 (across 10):
-    // the first avoidance climbs, is left for a rejoin at ~26 s (the ranges opening), and is
-    // entered again ~3 s later, the aircraft ~48 m above the path and sinking at up to 7.5 m/s in
-    // the rejoin's glide. Carried over the 13.5 s to the CPA that sink put it 45 m below the
-    // intruder: no escape was chosen, the window stepped back to the path and the aircraft dived
-    // through the intruder's altitude (5.5 m apart at the closest point, measured).
-    const Planned& p = planned();
-    const double tc = 60.0, from = deg_to_rad(170.0);
-    const Vec3 vi(-28.0 * std::cos(from), -28.0 * std::sin(from), 0.0);
-    Planned enc = p;
-    enc.sc.obstacles.push_back({1, p.r.path.sample(tc).position - tc * vi, 5.0, vi});
-    FlightSettings fs;
-    fs.replan.max_replans = 0;
-    fs.replan.max_attempts = 0;
+    // The same encounter with the height weighed 20 per m^2 (across 10): the first avoidance
+    // climbs, is left for a rejoin at ~26 s (the ranges opening), and is entered again ~3 s later,
+    // the aircraft ~48 m above the path and sinking at up to 7.5 m/s in the rejoin's glide.
+    // Carried over the 13.5 s to the CPA that sink put it 45 m below the intruder: no escape was
+    // chosen, the window stepped back to the path and the aircraft dived through the intruder's
+    // altitude (5.5 m apart at the closest point, measured). Judged at the path's altitude it climbs.
+    fs.sense_and_avoid.vertical_escape_m = FlightSettings{}.sense_and_avoid.vertical_escape_m;
     fs.tracking_weights = control::AerosondeTrackingWeights::for_solve_rate(fs.solve_hz);
     fs.tracking_weights->position_per_m2 = Vec3(1.0, 10.0, 20.0);
-    FlightConditions c;
-    c.threads = 1;
-    c.duration_s = tc + 20.0;
-    const FlightOutcome f = fly(enc.sc, p.r.path, c, fs, p.ps);
-    // The re-entry this test is about, and its choice.
+    const FlightOutcome h = fly(enc.sc, p.r.path, c, fs, p.ps);
     int climbs = 0;
     bool again = false;
-    for (const auto& ev : f.log.events.events) {
+    for (const auto& ev : h.log.events.events) {
         if (ev.kind != "mode") continue;
         again = again || ev.detail.find("rejoining -> avoiding") != std::string::npos;
         climbs += ev.detail.find("climb up to 60.0 m") != std::string::npos;
     }
-    REQUIRE(again);
+    REQUIRE(again); // the re-entry this part is about
     CHECK(climbs == 2);
-    const EncounterRecord& e = f.sa.encounters.front();
-    CHECK_FALSE(e.nmac);
-    CHECK_FALSE(f.sa.collided);
-    CHECK(e.vertical_at_min_m > 50.0);
+    CHECK_FALSE(h.sa.encounters.front().nmac);
+    CHECK_FALSE(h.sa.collided);
+    CHECK(h.sa.encounters.front().vertical_at_min_m > 50.0);
 }
 
 TEST_CASE("sense & avoid on the same leg: the hard turn against a fast beam intruder passing below is not paid "
