@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -237,6 +238,54 @@ TEST_CASE("sense & avoid with the tracked source: the vertical escape from a you
     CHECK_FALSE(f.summary.collided);
     CHECK(std::abs(f.summary.encounters.front().vertical_at_min_m) >
           std::abs(old_rule.summary.encounters.front().vertical_at_min_m));
+    // The escape only for an estimate that moves beyond doubt: not at the first frame, but the
+    // young track is judged again and shows the intruder's motion in time to climb (measured:
+    // 24.0 m at the closest point, 25.0 m without the condition, 16.9 m by the former rule).
+    sas.vertical_escape_credible_only = true;
+    const Flight credible = fly({intruder}, sas, 40.0);
+    CHECK_FALSE(has_mode_event(credible, "descend up to"));
+    CHECK(has_mode_event(credible, "climb up to"));
+    CHECK_FALSE(credible.summary.collided);
+    CHECK(std::abs(credible.summary.encounters.front().vertical_at_min_m) >
+          std::abs(old_rule.summary.encounters.front().vertical_at_min_m));
+}
+
+TEST_CASE("sense & avoid with the tracked source: a static obstacle's young noisy track is passed horizontally, "
+          "with no vertical escape",
+          "[sensing][sense-and-avoid][tracker]")
+{
+    // A static sphere on the path 1.5 km ahead, seen by the camera only: its young bearings-only
+    // track shows a velocity of a few m/s, noise above the 0.5 m/s a bare speed test takes for a
+    // moving obstacle (the default mission's valley obstacle, --range-source tracked: -2.3 m/s
+    // across the line of sight, and the aircraft climbed 60 m). Only an obstacle that moves beyond
+    // doubt (credibly_moving) is escaped vertically: the cone passes this one, level.
+    mission::SenseAndAvoidSettings sas = point_mass_sas();
+    sas.range.source = sensing::RangeSource::tracked;
+    const auto off_height = [](const Flight& x) {
+        double most = 0.0;
+        for (const auto& r : x.log.rows) most = std::max(most, std::abs(r.position.z() - 1000.0));
+        return most;
+    };
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        sas.sensing_seed = seed;
+        sas.vertical_escape_credible_only = true;
+        const Flight f = fly({sphere(Vec3(1500, 0, 1000), 20.0)}, sas, 80.0);
+        sas.vertical_escape_credible_only = false; // the bare speed test (as before)
+        const Flight bare = fly({sphere(Vec3(1500, 0, 1000), 20.0)}, sas, 80.0);
+        INFO("seed " << seed << ": avoiding from " << f.summary.avoid_start_t_s << " s, " << off_height(f)
+                     << " m off the path's height at most (the bare speed test: " << off_height(bare) << " m), "
+                     << f.summary.min_separation_m << " m from the surface");
+        REQUIRE(std::isfinite(f.summary.avoid_start_t_s)); // the avoidance this case is about
+        CHECK_FALSE(has_mode_event(f, "climb up to"));
+        CHECK_FALSE(has_mode_event(f, "descend up to"));
+        // Measured: 15.5-20.6 m off the path's height at most (the point mass's turn, tracking
+        // weights scaled to 0.05); with the bare speed test it escaped, 65.6-74.5 m.
+        CHECK(off_height(f) < 0.5 * sas.vertical_escape_m);
+        CHECK(has_mode_event(bare, "climb up to"));
+        CHECK(off_height(bare) > 0.8 * sas.vertical_escape_m);
+        CHECK_FALSE(f.summary.collided);
+        CHECK(f.summary.min_separation_m >= 100.0);
+    }
 }
 
 TEST_CASE("sense & avoid with the tracked source: an intruder closing on a constant bearing is avoided within a "

@@ -185,6 +185,9 @@ struct Threat {
     /// predicted, e.g. by a supervisor without a path, or for a moving obstacle).
     bool rejoin_clear = true;
     double rejoin_miss_m = std::numeric_limits<double>::infinity();
+    /// The obstacle moves beyond doubt (the supervisor's judgement of its estimate,
+    /// mission/sense_and_avoid.hpp estimate_moving); true where nothing judges it (as before).
+    bool moving = true;
 
     double cpa_separation_m() const noexcept { return cpa.distance_m - radius_m; }
     /// The relative position (NED) at the CPA (now when it is past).

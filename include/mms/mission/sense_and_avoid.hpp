@@ -143,8 +143,18 @@ struct SenseAndAvoidSettings {
     /// against an intruder from the beam or behind that is faster than the Aerosonde (a 25 deg bank
     /// turns 10 deg/s), while an NMAC needs less than 100 ft (30.5 m) of vertical separation: 60 m
     /// of climb at 2.5 m/s (6 deg at 25 m/s, the planner's climb limit) takes 24 s. Static
-    /// obstacles are passed horizontally as before (the cone always passes them). 0: off.
+    /// obstacles are passed horizontally (the cone always passes them; which count as static:
+    /// vertical_escape_credible_only). 0: off.
     double vertical_escape_m = 60.0, vertical_escape_rate_mps = 2.5;
+    /// true: the escape only for an obstacle whose own estimate moves beyond doubt
+    /// (estimate_moving: a track's moment-matched velocity above 0.5 m/s by two of its sigmas),
+    /// judged again while a track is young. false (the default, as before): any whose most urgent
+    /// credible estimate shows 0.5 m/s. Why not the default yet: it keeps the default mission's
+    /// static obstacle, seen by the camera (--range-source tracked), from the 60 m climb its young
+    /// track's noise started, but that climb was what kept the lingering avoidance that follows
+    /// (the track stays unobservable; re-planned at 82.5 s) clear of the valley wall: level, it
+    /// passes the terrain at 29.6 m, inside the 50 m promised (139 m with the climb).
+    bool vertical_escape_credible_only = false;
     /// While avoiding an obstacle that moves beyond doubt (its speed above 0.5 m/s by two of its
     /// track's velocity sigmas: credibly_moving; the vertical escape then judged for it, climbing,
     /// descending or level), the height's tracking weights (PositionTracking's down axis,
@@ -395,6 +405,7 @@ public:
             threats_.push_back(guidance::assess_threat(ob.id, e.relative_ned, e.velocity_ned, own.velocity_ned(),
                                                        ob.radius_m, path_velocity));
             threats_.back().observable = obs;
+            threats_.back().moving = estimate_moving(i, e, own, ctx.t_s);
             // Whether the avoidance may end is judged on the rejoin it would start (a static
             // obstacle; a moving one's future position is the estimate's to guess).
             if (s_.steer && logic_.mode() == guidance::AvoidanceMode::avoiding && !credibly_moving(i, e, own, ctx.t_s))
@@ -661,6 +672,21 @@ private:
             sigma = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned).velocity_sigma_mps;
         }
         return e.velocity_ned.norm() > 0.5 + 2.0 * sigma;
+    }
+
+    /// Whether obstacle i's own estimate moves beyond doubt (the vertical escape's condition): a
+    /// tracked one's track as a whole, the bank's moment-matched velocity above 0.5 m/s by two of
+    /// its sigmas; any other as credibly_moving. Not the most urgent credible hypothesis `e` the
+    /// threat is built from: while the track is young that one may carry a closing speed of two
+    /// sigmas along the line of sight (young_track_sigmas), and judged against the bank's sigma
+    /// it took the default mission's static obstacle, seen at 2 km, as moving (--range-source
+    /// tracked: climbed 60 m at 27 s).
+    bool estimate_moving(std::size_t i, const sensing::RelativeEstimate& e, const sensing::OwnShip& own, double t) const
+    {
+        if (e.source != sensing::RangeSource::tracked || !sensed_[i].track) return credibly_moving(i, e, own, t);
+        const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
+        const sensing::TrackEstimate te = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned);
+        return te.velocity_ned.norm() > 0.5 + 2.0 * te.velocity_sigma_mps;
     }
 
     /// Whether obstacle i's relative state is known well enough to judge it clear: always but for
@@ -958,10 +984,19 @@ private:
         vertical_judged_ = false;
         const bool fresh = !std::isfinite(vertical_t_s_); // a new avoidance, nothing flown yet
         if (fresh) vertical_now_m_ = 0.0;
-        // Static obstacles stay with the horizontal cone (0.5 m/s: a tracked static one's noise).
+        if (!s_.steer || s_.vertical_escape_m <= 0.0) return "";
+        // Static obstacles stay with the horizontal cone: under vertical_escape_credible_only those
+        // whose own estimate does not move beyond doubt (a young track judged again at the next
+        // solves while it is not observable, so an intruder whose motion the track shows later
+        // still escapes), else those under 0.5 m/s (a tracked static one's noise can be more: the
+        // default mission's young track showed 2.3 m/s across the line of sight and climbed 60 m).
         // (A direction held is kept: see below.)
-        if (!s_.steer || s_.vertical_escape_m <= 0.0 || (act.estimate.velocity_ned.norm() < 0.5 && incumbent_m == 0.0))
+        if (incumbent_m == 0.0 && (s_.vertical_escape_credible_only ? !estimate_moving(act.index, act.estimate, own, t)
+                                                                    : act.estimate.velocity_ned.norm() < 0.5)) {
+            vertical_provisional_ = s_.vertical_escape_credible_only &&
+                                    act.estimate.source == sensing::RangeSource::tracked && !observable_now(act.index);
             return "";
+        }
         vertical_judged_ = credibly_moving(act.index, act.estimate, own, t);
         const Vec3 vrel = act.estimate.velocity_ned - own.velocity_ned();
         const double t_cpa = std::max(0.0, sensing::closest_approach(act.estimate.relative_ned, vrel).time_s);
