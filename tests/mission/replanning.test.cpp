@@ -248,6 +248,50 @@ TEST_CASE("replanning: an intruder that lingers on the path ahead is re-planned 
     CHECK(fly(pacing.sc, p.r.path, c, fs, p.ps).replan.attempts == 0);
 }
 
+TEST_CASE("replanning: a static obstacle avoided past the limit in a headwind is not re-planned from inside the "
+          "sphere a new path keeps out, only once outside it",
+          "[mission][replanning][wind]")
+{
+    // The default obstacle's size (60 m) on the leg 1.2 km ahead, 12 m/s of headwind (8 m/s over
+    // the ground): the avoidance outlasts its predicted CPA, and with a 10 s limit the lingering
+    // rule fires while the aircraft flies round the cone's passing circle, at about the 285 m
+    // (60 + 1.5 x 150 m) a new path keeps out. From inside it the planner refuses the start.
+    const Planned& p = planned();
+    Scenario sc = p.sc;
+    sc.obstacles.push_back({1, p.sc.start + Vec3(1200.0, 0.0, 0.0), 60.0, Vec3::Zero()});
+    FlightSettings fs;
+    fs.replan_model = p.r.model;
+    fs.replan.detour_limit_s = 10.0;
+    FlightConditions c;
+    c.wind_mps = 12.0;
+    c.wind_from_deg = 0.0; // from the north, on the nose of the northbound leg
+    c.threads = 1;
+    c.duration_s = 200.0;
+    const FlightOutcome f = fly(sc, p.r.path, c, fs, p.ps);
+    const double keep = 60.0 + 1.5 * 150.0;
+    int waits = 0;
+    for (const auto& e : f.log.events.events)
+        waits += e.kind == "replan" && e.detail.rfind("waiting: obstacle 1", 0) == 0;
+    std::string attempts;
+    for (const ReplanEvent& e : f.replan.events)
+        attempts += mms::detail::concat(e.t_s, " s from ", (e.start - sc.obstacles.front().position_m).norm(),
+                                        " m: ", e.outcome, "\n");
+    INFO("waits logged " << waits << "; attempts:\n" << attempts);
+    CHECK(waits >= 1); // the case this is about: the lingering rule fired inside the sphere
+    for (const ReplanEvent& e : f.replan.events) {
+        CHECK((e.start - sc.obstacles.front().position_m).norm() >= keep);
+        CHECK(e.outcome.find("inside a no-fly sphere") == std::string::npos);
+    }
+    CHECK_FALSE(f.sa.collided);
+    CHECK(f.sa.separation_kept());
+    // Attempted from inside (as before), the re-plan fails on its start.
+    fs.replan.wait_outside_static = false;
+    const FlightOutcome g = fly(sc, p.r.path, c, fs, p.ps);
+    REQUIRE(g.replan.attempts >= 1);
+    CHECK((g.replan.events.front().start - sc.obstacles.front().position_m).norm() < keep);
+    CHECK(g.replan.events.front().outcome.find("inside a no-fly sphere") != std::string::npos);
+}
+
 TEST_CASE(
     "sense & avoid on the same leg: an intruder overtaking from behind is no NMAC with the vertical escape "
     "(level without it), chosen again after a rejoin's glide at the path's altitude (the height weighed 20 per m^2)",

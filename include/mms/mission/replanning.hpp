@@ -16,7 +16,9 @@
 //    where either the local detour would stray more than max_detour_offset_m from the path (radius
 //    + the cone's 1.5 safety radii: a large obstacle), or it is still avoided detour_limit_s after
 //    the closest approach predicted when its avoidance started (a lingering obstacle or intruder
-//    that stays on the path).
+//    that stays on the path). A static obstacle (not credibly moving) is not re-planned around
+//    while the aircraft is inside the sphere the new path would keep out (a start inside it
+//    cannot be planned from): the attempt waits until the aircraft is outside, logged once.
 // Bounded and deterministic: at most max_replans switches and max_attempts attempts, min_interval_s
 // apart, each search part within max_expansions (no time budget); a failed attempt (no path, the
 // goal or the aircraft inside a volume, a path the verifier rejects) is logged with its reason and the flight
@@ -87,6 +89,9 @@ struct ReplanSettings {
     /// the last greedy search) stops within this many expansions, so an attempt within 4 times it.
     std::size_t max_expansions = 40000;
     std::vector<NoFlyVolume> no_fly; ///< announced during the flight (or at its start)
+    /// A static obstacle's re-plan waits while the aircraft is inside the sphere the new path
+    /// would keep out (see blocking_obstacles). false: attempted from inside too (as before).
+    bool wait_outside_static = true;
 
     void validate() const
     {
@@ -295,6 +300,27 @@ private:
             const bool large = pass > s_.max_detour_offset_m;
             const bool lingering = avoiding_id_ == th.obstacle_id && ctx.t_s - expected_pass_t_ >= s_.detour_limit_s;
             if (!large && !lingering) continue;
+            // Kept out at the protection's passing distance (as the cone passes it).
+            const double keep = th.radius_m + ss.modes.passing_margin_m(ss.cone_margin);
+            // Inside a static obstacle's kept-out sphere the planner refuses the start ("inside a
+            // no-fly sphere"): wait until outside. Not a plan from the predicted exit point: the
+            // switch starts the new path at the aircraft, and the local avoidance is flying it out
+            // (the cone passes at about that distance). Why: in a headwind the default mission's
+            // obstacle, avoided past the limit, was re-planned from 280-285 m of its centre and
+            // failed (7 of 34 windy flights, docs/wind_matrix.md section 4c).
+            if (s_.wait_outside_static && !th.moving && th.relative_ned.norm() < keep) {
+                if (waiting_id_ != th.obstacle_id)
+                    ctx.events.add(ctx.t_s, "replan",
+                                   mms::detail::concat(
+                                       "waiting: obstacle ", th.obstacle_id, " blocks the path (",
+                                       large ? "too large for a local detour" : "still avoided",
+                                       "), but the aircraft is ", guidance::detail::one_decimal(th.relative_ned.norm()),
+                                       " m from its centre, inside the ", guidance::detail::one_decimal(keep),
+                                       " m a new path keeps out: re-planned once outside"));
+                waiting_id_ = th.obstacle_id;
+                continue;
+            }
+            if (waiting_id_ == th.obstacle_id) waiting_id_.reset();
             reasons.push_back(mms::detail::concat(
                 "obstacle ", th.obstacle_id, " blocks the path (", guidance::detail::one_decimal(d),
                 " m from its centre, protected radius ", guidance::detail::one_decimal(protect), " m): ",
@@ -302,9 +328,7 @@ private:
                                             " m from its centre, beyond ", s_.max_detour_offset_m, " m")
                       : mms::detail::concat("still avoided ", guidance::detail::one_decimal(ctx.t_s - expected_pass_t_),
                                             " s after the closest approach predicted, still on the path")));
-            // Its track over sweep_s (one sphere when static), kept out at the protection's passing
-            // distance (as the cone passes it).
-            const double keep = th.radius_m + ss.modes.passing_margin_m(ss.cone_margin);
+            // Its track over sweep_s (one sphere when static).
             const double speed = vel.norm();
             const int n =
                 speed * s_.sweep_s > 0.5 * keep ? static_cast<int>(std::ceil(speed * s_.sweep_s / (0.5 * keep))) : 0;
@@ -452,6 +476,7 @@ private:
     double last_attempt_t_ = -std::numeric_limits<double>::infinity();
     std::optional<int> avoiding_id_;
     double expected_pass_t_ = 0.0;
+    std::optional<int> waiting_id_; ///< the obstacle whose re-plan waits for the aircraft to leave its sphere
 };
 
 } // namespace mms::mission
