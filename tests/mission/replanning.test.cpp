@@ -8,7 +8,8 @@
 // the safety cone asks flown, not cut short by the course term, and a static obstacle passed in a
 // 12 m/s crosswind: the cone's bearing is from the ground course, the level camera's from the
 // heading, ~37 deg apart there (held off the nose at the cone's bearing, the track pointed at the
-// obstacle: the default mission in 12 m/s from north passed at 121 m of the 150 m promised).
+// obstacle: the default mission in 12 m/s from north passed at 121 m of the 150 m promised); and
+// the vertical escape from a descending intruder judged over the encounter the passing flies.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -497,4 +498,63 @@ TEST_CASE("sense & avoid: on a path that weaves in a 12 m/s wind the static obst
     CHECK(f.sa.tracking_again_t_s < 160.0); // and the path is rejoined
     // The rejoin's volume (1.25 safety radii) held with room for the aircraft's lag behind the glide.
     CHECK(f.sa.min_separation_m > 187.5);
+}
+
+TEST_CASE("sense & avoid on a flat leg: the vertical escape from a descending intruder is judged over the "
+          "encounter the passing flies, not at the present course's CPA alone (no NMAC the unmitigated flight "
+          "does not have)",
+          "[mission][sense-and-avoid][traffic]")
+{
+    // As the encounter campaign's mission 219 (its geometry, not its terrain): a 40.8 m/s
+    // intruder from 58 deg about the course, descending 4.8 m/s, on a course through the own
+    // track 68 m above it at its CPA and 60 m beside, seen at 520 m, ~9 s before the CPA.
+    const Planned& p = planned();
+    const double tc = 60.0, from = deg_to_rad(58.0), speed = 40.8, sink_rate = 4.8, above = 68.0, beside = 60.0;
+    const Vec3 vi(-speed * std::cos(from), -speed * std::sin(from), -sink_rate); // local frame: z up
+    Planned enc = p;
+    enc.sc.obstacles.push_back({1, p.r.path.sample(tc).position + Vec3(0.0, beside, above) - tc * vi, 5.0, vi});
+    FlightSettings fs;
+    fs.replan.max_replans = 0;
+    fs.replan.max_attempts = 0;
+    fs.sense_and_avoid.sensor.max_range_m = 520.0;
+    // Ahead of it (starboard), as the terrain test chose it there: the intruder, faster, is put
+    // astern and the closing slows.
+    fs.sense_and_avoid.side = AvoidanceSide::fixed;
+    FlightConditions c;
+    c.threads = 1;
+    c.duration_s = tc + 30.0;
+    const FlightOutcome f = fly(enc.sc, p.r.path, c, fs, p.ps);
+    fs.sense_and_avoid.vertical_over_encounter = false;
+    const FlightOutcome g = fly(enc.sc, p.r.path, c, fs, p.ps);
+    fs.sense_and_avoid.steer = false;
+    const FlightOutcome off = fly(enc.sc, p.r.path, c, fs, p.ps);
+    const EncounterRecord& e = f.sa.encounters.front();
+    const EncounterRecord& old = g.sa.encounters.front();
+    const EncounterRecord& un = off.sa.encounters.front();
+    INFO("over the encounter: " << e.min_range_m << " m (" << e.horizontal_at_min_m << " m horizontal, "
+                                << e.vertical_at_min_m << " m vertical) at " << e.min_range_t_s
+                                << " s; at the CPA: " << old.min_range_m << " m (" << old.horizontal_at_min_m << " m, "
+                                << old.vertical_at_min_m << " m) at " << old.min_range_t_s << " s; unmitigated "
+                                << un.min_range_m << " m (" << un.horizontal_at_min_m << " m, " << un.vertical_at_min_m
+                                << " m)");
+    REQUIRE(std::isfinite(f.sa.avoid_start_t_s));
+    CHECK(f.sa.avoid_start_t_s > tc - 15.0); // seen late, as drawn
+    CHECK_FALSE(un.nmac);                    // the unmitigated flight passes it above
+    CHECK_FALSE(f.sa.collided);
+    CHECK_FALSE(e.nmac);
+    CHECK(old.nmac); // judged at the present course's CPA: the induced NMAC
+    // Measured: 95.2 m (73.8 m horizontal, 60.1 m vertical) judged over the encounter; 55.1 m
+    // (50.7 m, 21.7 m) at the present course's CPA alone; unmitigated 79.2 m (46.6 m, 64.0 m).
+    CHECK(std::abs(e.vertical_at_min_m) > 30.5);
+    // Predicted 60 m or more above at the CPA of the course at the start (no escape then), the
+    // escape is taken when judged again as the passing moves the CPA; never without that.
+    const auto escaped = [](const FlightOutcome& o) {
+        for (const auto& ev : o.log.events.events)
+            if (ev.kind == "mode" && (ev.detail.find("climb up to") != std::string::npos ||
+                                      ev.detail.find("descend up to") != std::string::npos))
+                return true;
+        return false;
+    };
+    CHECK(escaped(f));
+    CHECK_FALSE(escaped(g));
 }

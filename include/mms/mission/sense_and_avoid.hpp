@@ -206,6 +206,19 @@ struct SenseAndAvoidSettings {
     /// (campaign --encounters mission 43). 0: the credible estimate the mode logic was given,
     /// chosen once (as before).
     double vertical_support_sigmas = 1.0;
+    /// The vertical escape's direction is judged over the whole encounter the avoidance flies, not
+    /// at the CPA of the present course alone: from that CPA to the CPA of the passing course (the
+    /// side's heading change at the first choice, the cone's course at a re-choice), the worst
+    /// vertical miss of the span; and against a moving obstacle (credibly_moving) it is judged
+    /// again at each solve while avoiding it (kept unless another direction is better in the worst
+    /// case), as the turn flown moves the CPA. Why: the horizontal passing slows the closing (a
+    /// faster intruder put astern, or followed behind), which moves the CPA seconds later, and a
+    /// descending intruder comes down to the own altitude meanwhile: one predicted 65 m above at
+    /// its CPA in 9.4 s (no escape) was passed 27.7 m vertically 16 s later, and one 40 m above
+    /// at 31 s, 32 m vertically 49 s later, both NMACs the unmitigated flights did not have
+    /// (campaign --encounters, missions 219 and 505). false: at the present course's CPA, chosen
+    /// once for a known velocity (as before).
+    bool vertical_over_encounter = true;
     /// The tracker fuses the camera's angular size of each obstacle (the looming cue,
     /// sensing/bearings_only_tracker.hpp update_size) besides its bearing. false: bearings only.
     bool looming = true;
@@ -419,7 +432,7 @@ public:
         if (to == guidance::AvoidanceMode::avoiding && from != guidance::AvoidanceMode::avoiding)
             if (const Seen* act = active_seen()) {
                 side_reason = choose_side(*act, own);
-                side_reason += choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s);
+                side_reason += choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s, true);
             }
         // A more urgent obstacle took over: its side is chosen afresh (the last one's side can
         // be the wrong one for it), once, and logged.
@@ -427,19 +440,21 @@ public:
             logic_.active_obstacle() != side_obstacle_)
             if (const Seen* act = active_seen()) {
                 const std::string side = choose_side(*act, own);
-                const std::string vertical = choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s);
+                const std::string vertical = choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s, true);
                 ctx.events.add(ctx.t_s, "mode",
                                mms::detail::concat("avoiding: obstacle ", obstacles_[act->index].id,
                                                    " is now the most urgent", side, vertical));
             }
-        // A direction chosen from a track not yet observable is chosen again as the track grows
-        // (kept unless another is better in the worst case), and each change is logged.
+        // A direction chosen from a track not yet observable is chosen again as the track grows,
+        // and against a moving obstacle as the turn flown moves its CPA (vertical_over_encounter;
+        // kept unless another is better in the worst case), and each change is logged.
         if (to == guidance::AvoidanceMode::avoiding && from == guidance::AvoidanceMode::avoiding &&
-            logic_.active_obstacle() == side_obstacle_ && vertical_provisional_)
-            if (const Seen* act = active_seen()) {
+            logic_.active_obstacle() == side_obstacle_)
+            if (const Seen* act = active_seen();
+                act != nullptr && (vertical_provisional_ || (s_.vertical_over_encounter && vertical_judged_))) {
                 const double before_target = vertical_target_m_;
                 const std::string vertical =
-                    choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s, before_target);
+                    choose_vertical(*act, own, above_path, path_climb_mps, ctx.t_s, false, before_target);
                 if (vertical_target_m_ != before_target)
                     ctx.events.add(ctx.t_s, "mode",
                                    mms::detail::concat("avoiding: vertical escape from obstacle ",
@@ -949,9 +964,11 @@ private:
     /// Each direction is judged by its worst case over the obstacle's height at its CPA +- its
     /// uncertainty (vertical_support_sigmas); `incumbent_m` (a re-choice's target so far, 0 for
     /// a first choice) is kept unless another direction is better in that worst case (a direction
-    /// held is not given up for none).
+    /// held is not given up for none), over the span of vertical_over_encounter: the passing
+    /// course's turn is the side's heading change when `side_just_chosen`, else the cone's course
+    /// less the present one.
     std::string choose_vertical(const Seen& act, const sensing::OwnShip& own, double above_path_m,
-                                double path_climb_mps, double t, double incumbent_m = 0.0)
+                                double path_climb_mps, double t, bool side_just_chosen, double incumbent_m = 0.0)
     {
         vertical_target_m_ = 0.0;
         vertical_provisional_ = false;
@@ -965,57 +982,95 @@ private:
         vertical_judged_ = credibly_moving(act.index, act.estimate, own, t);
         const Vec3 vrel = act.estimate.velocity_ned - own.velocity_ned();
         const double t_cpa = std::max(0.0, sensing::closest_approach(act.estimate.relative_ned, vrel).time_s);
-        double above = -(act.estimate.relative_ned + t_cpa * vrel).z(); // its height over the CG at the CPA
-        double spread = 0.0;
-        // A track: its mean height then, and the spread its covariance leaves; chosen again at
-        // the next solves while it is not observable.
-        if (const auto h =
-                s_.vertical_support_sigmas > 0.0 ? tracked_height_at(act.index, own, t, t_cpa) : std::nullopt) {
-            above = h->first;
-            spread = s_.vertical_support_sigmas * h->second;
-            vertical_provisional_ = !observable_now(act.index);
+        // The CPA of the passing course: the own velocity turned by what is left of the turn (the
+        // side's heading change before it is flown, then the cone's course less the present one).
+        // Also the heading the terrain ahead is tested along (at a re-choice the side's heading
+        // change is flown already).
+        const Vec3 v = own.velocity_ned();
+        const double turn = side_just_chosen || !s_.vertical_over_encounter
+                                ? side_turn_rad_
+                                : angle_diff(cone_course_, std::atan2(v.y(), v.x()));
+        double t_pass = t_cpa;
+        if (s_.vertical_over_encounter) {
+            const double c = std::cos(turn), sn = std::sin(turn);
+            const Vec3 turned(c * v.x() - sn * v.y(), sn * v.x() + c * v.y(), v.z());
+            t_pass = std::clamp(
+                sensing::closest_approach(act.estimate.relative_ned, act.estimate.velocity_ned - turned).time_s, 0.0,
+                s_.modes.look_ahead_s);
         }
-        // From over the CG carried at its vertical speed to over the path's altitude at the CPA.
-        above += above_path_m + t_cpa * (-own.velocity_ned().z() - path_climb_mps);
-        // The smallest vertical miss over the heights [above - spread, above + spread] with the
-        // own offset `offset` (up positive).
-        const auto worst = [&](double offset) {
-            const double lo = above - spread - offset, hi = above + spread - offset;
-            return lo <= 0.0 && hi >= 0.0 ? 0.0 : std::min(std::abs(lo), std::abs(hi));
+        // The obstacle's height over the path's altitude at t s from now, and its spread.
+        const auto height_at = [&](double tk) {
+            double above = -(act.estimate.relative_ned + tk * vrel).z(); // its height over the CG then
+            double spread = 0.0;
+            // A track: its mean height then, and the spread its covariance leaves; chosen again at
+            // the next solves while it is not observable.
+            if (const auto h =
+                    s_.vertical_support_sigmas > 0.0 ? tracked_height_at(act.index, own, t, tk) : std::nullopt) {
+                above = h->first;
+                spread = s_.vertical_support_sigmas * h->second;
+            }
+            // From over the CG carried at its vertical speed to over the path's altitude then.
+            above += above_path_m + tk * (-own.velocity_ned().z() - path_climb_mps);
+            return std::pair{above, spread};
         };
+        // The span judged: the present course's CPA to the passing course's, at <= 1 s steps.
+        const double t_lo = std::min(t_cpa, t_pass), t_hi = std::max(t_cpa, t_pass);
+        const int steps = static_cast<int>(std::ceil(t_hi - t_lo));
+        std::vector<std::tuple<double, double, double>> span; // (t, above, spread)
+        for (int k = 0; k <= steps; ++k) {
+            const double tk = steps > 0 ? t_lo + (t_hi - t_lo) * k / steps : t_lo;
+            const auto [above, spread] = height_at(tk);
+            span.emplace_back(tk, above, spread);
+        }
+        if (source_of(obstacles_[act.index]) == sensing::RangeSource::tracked && s_.vertical_support_sigmas > 0.0 &&
+            sensed_[act.index].track)
+            vertical_provisional_ = !observable_now(act.index);
+        const auto [above, spread] = height_at(t_cpa); // for the reason's clause
         if (fresh) vertical_now_m_ = std::clamp(above_path_m, -s_.vertical_escape_m, s_.vertical_escape_m);
-        // None: back towards the path from the offset flown (reached by the CPA or not).
-        const double back = vertical_now_m_ > 0.0
-                                ? std::max(0.0, vertical_now_m_ - s_.vertical_escape_rate_mps * t_cpa)
-                                : std::min(0.0, vertical_now_m_ + s_.vertical_escape_rate_mps * t_cpa);
-        if (worst(back) >= s_.vertical_escape_m && incumbent_m == 0.0) return "";
-        // The offset reachable by the CPA, from the one already flown, either way.
-        const double up = std::min(s_.vertical_escape_m, vertical_now_m_ + s_.vertical_escape_rate_mps * t_cpa);
-        const double down = std::min(s_.vertical_escape_m, -vertical_now_m_ + s_.vertical_escape_rate_mps * t_cpa);
-        const double clear_ahead =
-            std::min(terrain_clearance_ahead(own, 0.0), terrain_clearance_ahead(own, side_turn_rad_));
-        const bool may_descend = clear_ahead - down >= s_.terrain_side_margin_m;
-        const auto reached = [&](double target) { return target > 0.0 ? up : target < 0.0 ? -down : back; };
+        const double clear_ahead = std::min(terrain_clearance_ahead(own, 0.0), terrain_clearance_ahead(own, turn));
+        // The offset reachable tk s from now, from the one already flown, for a target (up
+        // positive; 0: back towards the path, reached by then or not).
+        const auto reached = [&](double target, double tk) {
+            const double ramp = s_.vertical_escape_rate_mps * tk;
+            if (target > 0.0) return std::min(s_.vertical_escape_m, vertical_now_m_ + ramp);
+            if (target < 0.0) return -std::min(s_.vertical_escape_m, -vertical_now_m_ + ramp);
+            return vertical_now_m_ > 0.0 ? std::max(0.0, vertical_now_m_ - ramp)
+                                         : std::min(0.0, vertical_now_m_ + ramp);
+        };
+        // The smallest vertical miss over the span and the heights [above - spread, above +
+        // spread] with the target's offset.
+        const auto worst = [&](double target) {
+            double w = std::numeric_limits<double>::infinity();
+            for (const auto& [tk, a, sp] : span) {
+                const double offset = reached(target, tk), lo = a - sp - offset, hi = a + sp - offset;
+                w = std::min(w, lo <= 0.0 && hi >= 0.0 ? 0.0 : std::min(std::abs(lo), std::abs(hi)));
+            }
+            return w;
+        };
+        if (worst(0.0) >= s_.vertical_escape_m && incumbent_m == 0.0) return "";
+        const bool may_descend = clear_ahead + reached(-1.0, t_cpa) >= s_.terrain_side_margin_m;
         if (incumbent_m > 0.0 || (incumbent_m < 0.0 && may_descend)) vertical_target_m_ = incumbent_m;
-        double best = worst(reached(vertical_target_m_));
+        double best = worst(vertical_target_m_);
         // A direction held is given up only for the other one: back to none and on again, as the
         // estimate's CPA time moved, lost the offset flown (measured: a toggle every 1-2 s).
-        if (vertical_target_m_ == 0.0 && worst(back) > best) {
-            best = worst(back);
-            vertical_target_m_ = 0.0;
-        }
-        if (worst(up) > best) {
-            best = worst(up);
+        if (vertical_target_m_ == 0.0 && worst(0.0) > best) best = worst(0.0);
+        if (worst(1.0) > best) {
+            best = worst(1.0);
             vertical_target_m_ = s_.vertical_escape_m;
         }
-        if (may_descend && worst(-down) > best) {
-            best = worst(-down);
+        if (may_descend && worst(-1.0) > best) {
+            best = worst(-1.0);
             vertical_target_m_ = -s_.vertical_escape_m;
         }
-        const std::string when =
-            mms::detail::concat(guidance::detail::one_decimal(above),
-                                spread > 0.0 ? mms::detail::concat(" +- ", guidance::detail::one_decimal(spread)) : "",
-                                " m above the path at its CPA in ", guidance::detail::one_decimal(t_cpa), " s");
+        const std::string when = mms::detail::concat(
+            guidance::detail::one_decimal(above),
+            spread > 0.0 ? mms::detail::concat(" +- ", guidance::detail::one_decimal(spread)) : "",
+            " m above the path at its CPA in ", guidance::detail::one_decimal(t_cpa), " s",
+            t_hi > t_lo
+                ? mms::detail::concat(
+                      ", ", guidance::detail::one_decimal(std::get<1>(span[t_pass >= t_cpa ? span.size() - 1 : 0])),
+                      " m at the passing course's in ", guidance::detail::one_decimal(t_pass), " s")
+                : "");
         if (vertical_target_m_ == 0.0) {
             return mms::detail::concat("; no vertical escape (it passes ", when,
                                        may_descend ? "" : "; the terrain ahead forbids a descent", ")");
