@@ -520,6 +520,7 @@ TEST_CASE("sense & avoid on a flat leg: the vertical escape from a descending in
     // Ahead of it (starboard), as the terrain test chose it there: the intruder, faster, is put
     // astern and the closing slows.
     fs.sense_and_avoid.side = AvoidanceSide::fixed;
+    fs.sense_and_avoid.vertical_over_encounter = true;
     FlightConditions c;
     c.threads = 1;
     c.duration_s = tc + 30.0;

@@ -217,8 +217,11 @@ struct SenseAndAvoidSettings {
     /// its CPA in 9.4 s (no escape) was passed 27.7 m vertically 16 s later, and one 40 m above
     /// at 31 s, 32 m vertically 49 s later, both NMACs the unmitigated flights did not have
     /// (campaign --encounters, missions 219 and 505). false: at the present course's CPA, chosen
-    /// once for a known velocity (as before).
-    bool vertical_over_encounter = true;
+    /// once for a known velocity (as before). Default false: on, the default mission under the
+    /// tracker (a static obstacle whose young track passes credibly_moving) re-chose its escape
+    /// every 1-2 s and ended in a corridor violation (`io: mission valley-tracked`), and the
+    /// first 50 encounter missions under the oracle had one NMAC more (docs/campaign.md).
+    bool vertical_over_encounter = false;
     /// The tracker fuses the camera's angular size of each obstacle (the looming cue,
     /// sensing/bearings_only_tracker.hpp update_size) besides its bearing. false: bearings only.
     bool looming = true;
@@ -980,6 +983,10 @@ private:
         if (!s_.steer || s_.vertical_escape_m <= 0.0 || (act.estimate.velocity_ned.norm() < 0.5 && incumbent_m == 0.0))
             return "";
         vertical_judged_ = credibly_moving(act.index, act.estimate, own, t);
+        // Over the encounter only against an obstacle that moves beyond doubt: a static one's
+        // noisy young track keeps the choice at its CPA (with the span and the terrain along the
+        // turn left, the default mission under the tracker passed its obstacle at 138 m).
+        const bool over_encounter = s_.vertical_over_encounter && vertical_judged_;
         const Vec3 vrel = act.estimate.velocity_ned - own.velocity_ned();
         const double t_cpa = std::max(0.0, sensing::closest_approach(act.estimate.relative_ned, vrel).time_s);
         // The CPA of the passing course: the own velocity turned by what is left of the turn (the
@@ -987,11 +994,10 @@ private:
         // Also the heading the terrain ahead is tested along (at a re-choice the side's heading
         // change is flown already).
         const Vec3 v = own.velocity_ned();
-        const double turn = side_just_chosen || !s_.vertical_over_encounter
-                                ? side_turn_rad_
-                                : angle_diff(cone_course_, std::atan2(v.y(), v.x()));
+        const double turn =
+            side_just_chosen || !over_encounter ? side_turn_rad_ : angle_diff(cone_course_, std::atan2(v.y(), v.x()));
         double t_pass = t_cpa;
-        if (s_.vertical_over_encounter) {
+        if (over_encounter) {
             const double c = std::cos(turn), sn = std::sin(turn);
             const Vec3 turned(c * v.x() - sn * v.y(), sn * v.x() + c * v.y(), v.z());
             t_pass = std::clamp(
