@@ -497,7 +497,7 @@ public:
         }
         if (s_.steer && to == guidance::AvoidanceMode::rejoining && s_.rejoin_time_constant_s > 0.0)
             for (auto& p : ctx.reference.points)
-                p.position_ned += std::exp(-(p.t_s - rejoin_t0_) / s_.rejoin_time_constant_s) * rejoin_offset_ned_;
+                p.position_ned += rejoin_glide_offset(p.t_s - rejoin_t0_, rejoin_offset_ned_);
         if (to == guidance::AvoidanceMode::avoiding) escape_vertically(ctx.t_s, ctx.reference);
         configure_cost(ctx, own, to);
     }
@@ -649,6 +649,15 @@ private:
         return sensing::estimate_relative(d, own, s_.range);
     }
 
+    /// The rejoin's offset from the path `elapsed_s` into its glide: the offset the aircraft had
+    /// when the rejoin started, decaying over rejoin_time_constant_s (0: none, the path itself).
+    /// One form for the reference flown (before_solve) and the rejoin predicted (judge_rejoin).
+    [[nodiscard]] Vec3 rejoin_glide_offset(double elapsed_s, const Vec3& offset) const
+    {
+        const double tau = s_.rejoin_time_constant_s;
+        return tau > 0.0 ? Vec3(std::exp(-elapsed_s / tau) * offset) : Vec3::Zero();
+    }
+
     /// Predicts the rejoin a transition to rejoining at t would fly (the resync to the closest
     /// point of the path, then the glide: the path re-timed in the controller's wind estimate,
     /// shifted by the offset from it decaying over rejoin_time_constant_s; see before_solve) at
@@ -664,13 +673,12 @@ private:
         const Vec3 obstacle = own_ned + th.relative_ned;
         double tp = pref.resync_path_time(t, own_ned);
         const Vec3 offset = own_ned - ned_from_local(path.sample(tp).position);
-        const double tau = s_.rejoin_time_constant_s;
         constexpr double step_s = 1.0;
         th.rejoin_clear = true;
         th.rejoin_miss_m = std::numeric_limits<double>::infinity();
         for (double s = step_s; s <= s_.modes.look_ahead_s && tp < path.duration(); s += step_s) {
             tp += pref.rate(tp) * step_s;
-            const Vec3 p = ned_from_local(path.sample(tp).position) + (tau > 0.0 ? std::exp(-s / tau) : 0.0) * offset;
+            const Vec3 p = ned_from_local(path.sample(tp).position) + rejoin_glide_offset(s, offset);
             const Vec3 rel = obstacle - p;
             th.rejoin_clear = th.rejoin_clear && logic_.rejoin_point_clear(th, rel);
             th.rejoin_miss_m = std::min(th.rejoin_miss_m, rel.norm() - th.radius_m);
