@@ -82,6 +82,24 @@ bool has_event(const FlightOutcome& f, const std::string& kind)
     return false;
 }
 
+/// One thread (the flights compared bit for bit) for `duration_s`.
+FlightConditions one_thread_for(double duration_s)
+{
+    FlightConditions c;
+    c.threads = 1;
+    c.duration_s = duration_s;
+    return c;
+}
+
+/// Settings that leave an encounter to the local avoidance alone (no re-plan, no attempt).
+FlightSettings local_avoidance_only()
+{
+    FlightSettings fs;
+    fs.replan.max_replans = 0;
+    fs.replan.max_attempts = 0;
+    return fs;
+}
+
 } // namespace
 
 TEST_CASE("replanning: a no-fly volume announced on the path is re-planned around and the goal reached",
@@ -145,9 +163,7 @@ TEST_CASE("replanning: a detected obstacle too large for a local detour is re-pl
     big.sc.obstacles.push_back({1, Vec3(2500.0, 1500.0, 700.0), 300.0, Vec3::Zero()});
     FlightSettings fs;
     fs.replan_model = p.r.model;
-    FlightConditions c;
-    c.threads = 1;
-    c.duration_s = 40.0;
+    const FlightConditions c = one_thread_for(40.0);
     const FlightOutcome f = fly(big.sc, p.r.path, c, fs, p.ps);
     REQUIRE(f.replan.replans == 1);
     const ReplanEvent& e = f.replan.events.front();
@@ -230,9 +246,7 @@ TEST_CASE("replanning: an intruder that lingers on the path ahead is re-planned 
     FlightSettings fs;
     fs.replan_model = p.r.model;
     fs.replan.detour_limit_s = 10.0;
-    FlightConditions c;
-    c.threads = 1;
-    c.duration_s = 80.0;
+    const FlightConditions c = one_thread_for(80.0);
     const FlightOutcome f = fly(pacing.sc, p.r.path, c, fs, p.ps);
     REQUIRE(f.replan.attempts >= 1);
     const ReplanEvent& e = f.replan.events.front();
@@ -308,12 +322,8 @@ TEST_CASE(
     const Vec3 vi(-28.0 * std::cos(from), -28.0 * std::sin(from), 0.0);
     Planned enc = p;
     enc.sc.obstacles.push_back({1, p.r.path.sample(tc).position - tc * vi, 5.0, vi});
-    FlightSettings fs;
-    fs.replan.max_replans = 0;
-    fs.replan.max_attempts = 0;
-    FlightConditions c;
-    c.threads = 1;
-    c.duration_s = tc + 20.0;
+    FlightSettings fs = local_avoidance_only();
+    const FlightConditions c = one_thread_for(tc + 20.0);
     const FlightOutcome f = fly(enc.sc, p.r.path, c, fs, p.ps);
     const EncounterRecord& e = f.sa.encounters.front();
     CHECK_FALSE(e.nmac);
@@ -372,16 +382,12 @@ TEST_CASE("sense & avoid on the same leg: the hard turn against a fast beam intr
     Planned enc = p;
     // The local frame: z up; the intruder is at its CPA `below` m under the path at tc.
     enc.sc.obstacles.push_back({1, p.r.path.sample(tc).position - Vec3(0, 0, below) - tc * vi, 5.0, vi});
-    FlightSettings fs;
-    fs.replan.max_replans = 0;
-    fs.replan.max_attempts = 0;
+    FlightSettings fs = local_avoidance_only();
     fs.sense_and_avoid.sensor.max_range_m = 560.0;
     // The far side, ahead of it (a ~150 deg turn), as the terrain test chose it there: the
     // behind side's heading ran into the valley wall.
     fs.sense_and_avoid.side = AvoidanceSide::fixed;
-    FlightConditions c;
-    c.threads = 1;
-    c.duration_s = tc + 15.0;
+    const FlightConditions c = one_thread_for(tc + 15.0);
     const FlightOutcome f = fly(enc.sc, p.r.path, c, fs, p.ps);
     fs.sense_and_avoid.hold_height_avoiding = false;
     const FlightOutcome g = fly(enc.sc, p.r.path, c, fs, p.ps);
@@ -450,12 +456,8 @@ TEST_CASE("sense & avoid on the same leg: the turn the cone asks is flown and no
     const Planned& p = planned();
     Planned enc = p;
     enc.sc.obstacles.push_back({1, p.r.path.sample(900.0 / 20.0).position, 60.0, Vec3::Zero()});
-    FlightSettings fs;
-    fs.replan.max_replans = 0;
-    fs.replan.max_attempts = 0;
-    FlightConditions c;
-    c.threads = 1;
-    c.duration_s = 20.0;
+    FlightSettings fs = local_avoidance_only();
+    const FlightConditions c = one_thread_for(20.0);
     const FlightOutcome f = fly(enc.sc, p.r.path, c, fs, p.ps);
     REQUIRE(f.sa.avoid_start_t_s < 1.0);
     const double closest = closest_to_cone(f, 4.0, 16.0);
@@ -518,9 +520,7 @@ TEST_CASE("sense & avoid: on a path that weaves in a 12 m/s wind the static obst
     set_terrain(sc, terrain::planning_terrain_from_grid(
                         terrain::ElevationGrid(g, std::vector<float>(50u * 50u, 500.0f)), "flat 500 m"));
     sc.obstacles.push_back({1, path.sample(100.0).position, 60.0, Vec3::Zero()});
-    FlightSettings fs;
-    fs.replan.max_replans = 0;
-    fs.replan.max_attempts = 0;
+    FlightSettings fs = local_avoidance_only();
     FlightConditions c;
     c.wind_mps = 12.0;
     c.wind_from_deg = from_deg;
@@ -557,17 +557,13 @@ TEST_CASE("sense & avoid on a flat leg: the vertical escape from a descending in
     const Vec3 vi(-speed * std::cos(from), -speed * std::sin(from), -sink_rate); // local frame: z up
     Planned enc = p;
     enc.sc.obstacles.push_back({1, p.r.path.sample(tc).position + Vec3(0.0, beside, above) - tc * vi, 5.0, vi});
-    FlightSettings fs;
-    fs.replan.max_replans = 0;
-    fs.replan.max_attempts = 0;
+    FlightSettings fs = local_avoidance_only();
     fs.sense_and_avoid.sensor.max_range_m = 520.0;
     // Ahead of it (starboard), as the terrain test chose it there: the intruder, faster, is put
     // astern and the closing slows.
     fs.sense_and_avoid.side = AvoidanceSide::fixed;
     fs.sense_and_avoid.vertical_over_encounter = true;
-    FlightConditions c;
-    c.threads = 1;
-    c.duration_s = tc + 30.0;
+    const FlightConditions c = one_thread_for(tc + 30.0);
     const FlightOutcome f = fly(enc.sc, p.r.path, c, fs, p.ps);
     fs.sense_and_avoid.vertical_over_encounter = false;
     const FlightOutcome g = fly(enc.sc, p.r.path, c, fs, p.ps);
