@@ -101,19 +101,24 @@ def under(path, root):
 
 TEST_FILE = re.compile(r"^tests/.*\.test\.cpp$")
 CXX_SUFFIXES = tuple(x for x in SOURCE_SUFFIXES if x != ".md")
+# The build's description: what it can change about a Catch2 program (flags, defines, include paths,
+# link inputs, generated headers, its ctest entries) is in that case's key already (the recipe and
+# the entry), so an edit of it alone (a preset's test filter, a comment) re-runs no Catch2 case.
+BUILD_DESCRIPTION = re.compile(r"(^|/)(CMakeLists\.txt|CMakePresets\.json|CMakeUserPresets\.json|[^/]*\.cmake)$")
 
 
 class Checkout:
     """The content hashes of the checkout's tracked and trackable files (git ls-files), in three
-    parts: the files that are neither C++ nor Markdown (every key holds them), the C++ and
-    Markdown files (the key of a test that runs no program of the checkout), and the C++ files
-    that are no area's test file (tests/**/*.test.cpp: the key of a Catch2 case), with each test
-    file's own hash."""
+    parts: the files that are neither C++ nor Markdown (every key holds them; a Catch2 case's key
+    holds them but the build's description, BUILD_DESCRIPTION), the C++ and Markdown files (the
+    key of a test that runs no program of the checkout), and the C++ files that are no area's
+    test file (tests/**/*.test.cpp: the key of a Catch2 case), with each test file's own hash."""
 
     def __init__(self, root):
         out = subprocess.run(["git", "-C", root, "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
                              check=True, capture_output=True).stdout
-        other, cxx, shared = hashlib.sha256(), hashlib.sha256(), hashlib.sha256()
+        other, other_but_build = hashlib.sha256(), hashlib.sha256()
+        cxx, shared = hashlib.sha256(), hashlib.sha256()
         self.root, self.test_files, self.source_lines = root, {}, []
         for rel in sorted(set(out.decode().split("\0")) - {""}):
             path = os.path.join(root, rel)
@@ -124,6 +129,8 @@ class Checkout:
             line = f"{rel} {h}\n".encode()
             if not rel.endswith(SOURCE_SUFFIXES):
                 other.update(line)
+                if not BUILD_DESCRIPTION.search(rel):
+                    other_but_build.update(line)
                 continue
             cxx.update(line)
             self.source_lines.append((rel, line))
@@ -131,7 +138,8 @@ class Checkout:
                 self.test_files[rel] = h
             elif rel.endswith(CXX_SUFFIXES):
                 shared.update(line)
-        self.other, self.cxx, self.cxx_but_tests = other.hexdigest(), cxx.hexdigest(), shared.hexdigest()
+        self.other, self.other_but_build = other.hexdigest(), other_but_build.hexdigest()
+        self.cxx, self.cxx_but_tests = cxx.hexdigest(), shared.hexdigest()
 
     def sources_under(self, dirs):
         """The content hash of the C++ and Markdown files under the directories (relative, '/'-ended)."""
@@ -240,7 +248,10 @@ def test_key(test, root, build, shared):
 #   - the program's build: its compile and link statements in build.ninja (rule, flags, defines,
 #     include directories, link libraries), the content of the files it links that are not its
 #     test objects (the Catch2 main, mms_instances, mms_io) and of the build tree's generated
-#     headers on its include path.
+#     headers on its include path;
+#   - the checkout's other files, as every key (data, configs, scripts), but the build's description
+#     (CMakeLists.txt, *.cmake, the presets): what it says about the program is in its build
+#     statements (above) and its ctest entry (name, command, properties: also in the key).
 # So an edit to one test case's body, or a comment, re-runs that file's cases only; an edit at
 # namespace scope of a test file (a helper, a constant, a macro) re-runs every case of its program;
 # a header edit re-runs every case that program has. A case whose file cannot be told (a name not
@@ -559,7 +570,7 @@ def plan(a):
             parts.update(sources=checkout.sources_under(parts["reads_under"]))
         else:
             parts.update(sources=checkout.cxx if parts["reads_sources"] else "")
-        parts.update(env=env, checkout=checkout.other)
+        parts.update(env=env, checkout=checkout.other_but_build if case is not None else checkout.other)
         keys[t["name"]] = digest(json.dumps(parts, sort_keys=True).encode())
         if cache.get(t["name"]) != keys[t["name"]]:
             if t["name"] not in numbers:

@@ -194,7 +194,8 @@ endif()
 
 # scripts/test_cache.py on a small project of its own (a header, two test files in one unity batch):
 # an edit to one test file re-runs its cases and reuses the other's, a header edit or a helper at
-# namespace scope re-runs both, a failed case and a crashed step keep no key. Its outcome depends on
+# namespace scope re-runs both, a preset's option or a CMakeLists comment re-runs none, a failed
+# case and a crashed step keep no key. Its outcome depends on
 # test_cache.py and the toolchain, not on mms's C++ (label mms-cache:reads-no-sources: not re-run
 # after every C++ edit); once, in the g++ release configuration, as the format check.
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU"

@@ -10,6 +10,8 @@
 #   - a helper added at namespace scope of a.test.cpp (b, after it in the batch, sees it): both run;
 #   - the header edited: both run (a key of the case's own file only would reuse b's);
 #   - a case of b made to fail: it keeps no key and runs again next time, the others are reused;
+#   - the build's description: a test preset's option or a comment in a CMakeLists.txt re-runs
+#     nothing, a compile definition there re-runs both (their build changed); a data file: both;
 # and the steps that are no ctest entry (test.sh's fuzzers and consumer checks): a crashed command
 # is never reused, a clean one is until an input or a value changes.
 set -u
@@ -114,6 +116,16 @@ cycle "after the failure, nothing changed" "demo:b: twice 0"
 sed -i 's/twice(0) == 1/twice(0) == 0/' tests/demo/b.test.cpp && build
 cycle "the failure fixed" "demo:b: twice 0|demo:b: twice 5"
 cycle "unchanged again" -
+# The build's description reaches a Catch2 case only through its build and its ctest entry.
+sed -i 's/"configurePreset": "p" }] }/"configurePreset": "p", "output": { "verbosity": "default" } }] }/' CMakePresets.json
+grep -q verbosity CMakePresets.json || fail "the test preset was not edited"
+cycle "a test preset's output option" -
+printf '# a comment in the build description\n' >>tests/CMakeLists.txt && build
+cycle "a comment in the tests' CMakeLists.txt" -
+printf 'target_compile_definitions(test_demo PRIVATE DEMO_FLAG=1)\n' >>tests/CMakeLists.txt && build
+cycle "a compile definition in the tests' CMakeLists.txt" "$A|$B"
+printf 'a data file\n' >data.txt
+cycle "a data file of the checkout" "$A|$B"
 
 # The steps: a crash (a signal) is never reused; a clean run is, until its input or value changes.
 steps=$work/steps.json
