@@ -49,7 +49,10 @@ inline void lerp_lanes(const dynamics::detail::SegmentTable& ys, const Mask& i, 
 /// in one row segment (a block's candidates turn the engine at about one speed: 89 % of the
 /// calls in BatchRollout/48, 54 % in an NMPC solve), the cell's corners come from the two rows
 /// by lookup(); else each corner is gathered by one flat index (GCC left the two-index form as
-/// eight masked loads per value).
+/// eight masked loads per value). That row is found as the advance ratio's segment is
+/// (common_segment: lane 0's search, every lane checked against the row's ends), not by the
+/// per-lane count: its branches are predicted where the count's compares and subtractions
+/// (four instructions a breakpoint) are executed on every derivative.
 template <std::size_t R, std::size_t C>
 inline void interp2_lanes(const std::array<double, R>& xs, const std::array<double, C>& ys,
                           const dynamics::detail::BreakpointTable& xs_t, const dynamics::detail::BreakpointTable& ys_t,
@@ -57,19 +60,20 @@ inline void interp2_lanes(const std::array<double, R>& xs, const std::array<doub
                           const std::array<dynamics::detail::SegmentTable, R>& rows, const V& x, const V& y,
                           V& out) noexcept
 {
-    Mask i, j;
-    segment_lanes(xs, x, i);
+    Mask j;
     segment_lanes(ys, y, j);
     V tx, ty, t00, t01, t10, t11;
     lerp_t_lanes(ys_t, j, y, ty);
-    if (!any(i != i[0])) [[likely]] {
-        const auto r = static_cast<std::size_t>(i[0]);
+    if (const long long k = common_segment(xs, x); k >= 0) [[likely]] {
+        const auto r = static_cast<std::size_t>(k);
         tx = (x - xs[r]) * xs_t.inv_width.v[r];
         lookup(rows[r].lo, j, t00);
         lookup(rows[r].hi, j, t01);
         lookup(rows[r + 1].lo, j, t10);
         lookup(rows[r + 1].hi, j, t11);
     } else {
+        Mask i;
+        segment_lanes(xs, x, i);
         const Mask cell = i * static_cast<long long>(C) + j;
         lerp_t_lanes(xs_t, i, x, tx);
         gather(flat.data(), cell, t00);
