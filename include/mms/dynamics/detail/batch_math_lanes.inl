@@ -155,8 +155,49 @@ inline V max_of(const V& v, double lo) noexcept
     return v > lo ? v : splat(lo);
 #endif
 }
+// The sign-bit operations typed as doubles, against splat(-0.0): GCC keeps a double constant
+// as a broadcast memory operand, where it rebuilt the integer mask (a movabs and a broadcast)
+// at each of its ~20 uses in a derivative. The same bits as the integer forms.
+
 /// |v| by clearing the sign bit (std::abs: |-0| = +0).
-inline V abs(const V& v) noexcept { return as_double(as_bits(v) & ~detail::sign_bit); }
+inline V abs(const V& v) noexcept
+{
+#if MMS_LANES_WIDTH == 8
+    return _mm512_andnot_pd(splat(-0.0), v);
+#elif MMS_LANES_WIDTH == 4
+    return _mm256_andnot_pd(splat(-0.0), v);
+#elif MMS_LANES_WIDTH == 2 && defined(__SSE2__)
+    return _mm_andnot_pd(splat(-0.0), v);
+#else
+    return as_double(as_bits(v) & ~detail::sign_bit);
+#endif
+}
+/// v's sign bit alone (+0 or -0; a NaN's sign too).
+inline V sign_of(const V& v) noexcept
+{
+#if MMS_LANES_WIDTH == 8
+    return _mm512_and_pd(splat(-0.0), v);
+#elif MMS_LANES_WIDTH == 4
+    return _mm256_and_pd(splat(-0.0), v);
+#elif MMS_LANES_WIDTH == 2 && defined(__SSE2__)
+    return _mm_and_pd(splat(-0.0), v);
+#else
+    return as_double(as_bits(v) & detail::sign_bit);
+#endif
+}
+/// a | b bit by bit.
+inline V or_bits(const V& a, const V& b) noexcept
+{
+#if MMS_LANES_WIDTH == 8
+    return _mm512_or_pd(a, b);
+#elif MMS_LANES_WIDTH == 4
+    return _mm256_or_pd(a, b);
+#elif MMS_LANES_WIDTH == 2 && defined(__SSE2__)
+    return _mm_or_pd(a, b);
+#else
+    return as_double(as_bits(a) | as_bits(b));
+#endif
+}
 
 /// True when any lane of the comparison result m is set (one test instruction: GCC turns an OR
 /// over the lanes into a dozen shuffles).
@@ -316,7 +357,7 @@ inline void sincos(const V& x, V& s, V& c) noexcept
         sin_poly(x, sr);
         cos_poly(x, cr);
         // sin's sign is x's on |x| < pi/4, so x's sign bit on |sr| (sin(-0) = -0) needs no select.
-        s = as_double((as_bits(sr) & ~sign_bit) | (as_bits(x) & sign_bit));
+        s = or_bits(abs(sr), sign_of(x));
         c = cr;
         return;
     }
@@ -349,8 +390,8 @@ inline void atan2(const V& y, const V& x, V& out) noexcept
 {
     using namespace impl;
     const V zero{}, one = zero + 1.0;
-    const Mask xb = as_bits(x), yb = as_bits(y);
-    const V ax = as_double(xb & ~sign_bit), ay = as_double(yb & ~sign_bit);
+    const Mask xb = as_bits(x);
+    const V ax = abs(x), ay = abs(y);
     // Every lane in the first interval of the right half-plane (|y| <= tan(pi/16) x, x neither
     // scaled below nor above), as a block's alpha and beta mostly are (|angle| < 11.25 deg): the
     // general path's arithmetic there (red = |y| / x, no offset, no reflection), without its
@@ -365,7 +406,7 @@ inline void atan2(const V& y, const V& x, V& out) noexcept
     if (!any(!((ay <= tan_pi_16 * x) & x_in))) [[likely]] {
         V a;
         atan_poly(V(ay / x), a);
-        out = as_double(as_bits(a) | (yb & sign_bit));
+        out = or_bits(a, sign_of(y));
         return;
     }
     const Mask y_big = ay > ax;
@@ -387,7 +428,7 @@ inline void atan2(const V& y, const V& x, V& out) noexcept
     a = (high ? zero + pi_4 : (mid ? zero + pi_8 : zero)) + a;
     a = y_big ? pio2 - a : a;
     a = xb < 0 ? pi_v - a : a; // the sign bit: -0 counts as negative, as in std::atan2
-    out = as_double(as_bits(a) | (yb & sign_bit));
+    out = or_bits(a, sign_of(y));
 }
 
 /// out[i] = atan2(y[i], x) for i < n, a lane at a time (a short last lane padded with zeros, not
