@@ -129,7 +129,17 @@ struct Kernels<FixedWing<Prop>> {
     /// transposes, stage sums and stores: a trivial derivative leaves 0.60 us), the propulsion
     /// 12 %, the three sincos 6 %. Neither the divider nor one block's latency is the limit:
     /// three divisions and the density series (13 multiply-adds) taken off changed nothing, and
-    /// two blocks interleaved phase by phase in one call ran 2 % slower.
+    /// two blocks interleaved phase by phase in one call ran 2 % slower. What it does follow is the
+    /// instruction count (later removals, AVX-512 on this 2-core machine, side by side): three
+    /// more independent atmosphere evaluations (~100 instructions) +20 %; the propeller's two
+    /// divisions made multiplies, the alpha_dot closed form left out, one square root off the
+    /// airspeed's chain: 0 to 3 %; the scalar segment search replaced by vector compares and a
+    /// popcount (fewer instructions, but a data dependence where the search's branches are
+    /// predicted) 3 % slower; the intermediates in a local LaneBlock (so no call could clobber
+    /// them) 6 % slower: GCC kept it in memory; rho = p / (R T) for the density series (13
+    /// multiply-adds fewer) 1.5 % faster, not taken: an ulp of density (at() shares the series)
+    /// moves every tracking_task flight. About 130 of the ~600 instructions a derivative executes
+    /// broadcast a scalar (the model's coefficients, literals) into a vector.
     /// `air` (null, or the rows to fill): air_data_batch()'s rows of the state evaluated, from this
     /// derivative's own attitude and air data.
     template <bool WindAxes, bool AlphaDot>
