@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <span>
 #include <string>
@@ -131,7 +132,13 @@ struct SenseAndAvoidSettings {
     /// terrain_side_margin_m over terrain_side_look_ahead_m (at the own altitude); else the other
     /// side when it clears more. Why: an intruder from over the valley wall, passed behind, turned
     /// the aircraft into the wall (two intruders in sequence, measured: terrain contact at 157 s).
-    /// 0: no terrain test.
+    /// The same test runs at every solve while avoiding, along the cone's course being flown
+    /// (keep_terrain_clear: the descent ended, the course turned further from the obstacle, the
+    /// other side, else the clearest course and a climb). Why: once chosen, nothing looked at the
+    /// terrain again, and three long avoidances flew a level course into a valley wall that stood
+    /// 300-1000 m above them within 1 km (campaign --encounters --range-source tracked, missions
+    /// 429, 565, 597: terrain contact 3-4 s after the rejoin, the NMPC's 1 s horizon too short to
+    /// clear it). 0: no terrain test.
     double terrain_side_look_ahead_m = 1000.0, terrain_side_margin_m = 100.0;
     /// Vertical escape from a moving obstacle (an intruder): while avoiding one predicted to pass
     /// within vertical_escape_m of the own altitude at its CPA, the reference window's altitude is
@@ -480,6 +487,8 @@ public:
             vertical_judged_ = false;
             vertical_target_m_ = vertical_now_m_ = 0.0; // the rejoin glide takes the aircraft back
             vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
+            terrain_action_ = TerrainAction::none;
+            terrain_no_descent_ = terrain_side_flipped_ = false;
         }
         for (std::size_t k = before; k < logic_.transitions().size(); ++k) {
             guidance::ModeTransition tr = logic_.transitions()[k];
@@ -881,7 +890,9 @@ private:
         // the largest position weight is brought to tracking_scale_avoiding per m^2 whatever the
         // preset's (the receding set weighs across the path at 5: scaled by 0.2 alone it pulled
         // the default mission back 1.2 m inside the safety radius, docs/wind_matrix.md).
-        const bool hold_height = avoiding && s_.hold_height_avoiding && vertical_judged_;
+        // The terrain look-ahead's climb or ended descent is held as the escape's (keep_terrain_clear).
+        const bool hold_height =
+            avoiding && ((s_.hold_height_avoiding && vertical_judged_) || terrain_action_ != TerrainAction::none);
         if constexpr (CostWithTerm<Cost, control::PositionTracking>) {
             Vec3 w = avoiding ? Vec3(scale / std::max(1.0, nominal_position_.maxCoeff()) * nominal_position_)
                               : nominal_position_;
@@ -903,6 +914,10 @@ private:
         const Seen* act = active_seen();
         if (act == nullptr) return;
         update_reference(*act, own, ctx.wind_ned, ctx.t_s);
+        if (!terrain_note_.empty()) {
+            ctx.events.add(ctx.t_s, "terrain", terrain_note_);
+            terrain_note_.clear();
+        }
         if (s_.reference_policy == FeatureReferencePolicy::safety_cone) {
             // The course term flies the cone's course, not the path's bent back towards it: held
             // on the path's, it cancelled the feature term's bound (the turn fell 0.1-0.5 rad short).
@@ -1097,7 +1112,7 @@ private:
             return w;
         };
         if (worst(0.0) >= s_.vertical_escape_m && incumbent_m == 0.0) return "";
-        const bool may_descend = clear_ahead + reached(-1.0, t_cpa) >= s_.terrain_side_margin_m;
+        const bool may_descend = !terrain_no_descent_ && clear_ahead + reached(-1.0, t_cpa) >= s_.terrain_side_margin_m;
         if (incumbent_m > 0.0 || (incumbent_m < 0.0 && may_descend)) vertical_target_m_ = incumbent_m;
         double best = worst(vertical_target_m_);
         // A direction held is given up only for the other one: back to none and on again, as the
@@ -1192,6 +1207,7 @@ private:
                 const double present = wrap_pi(std::atan2(r.y(), r.x()) - std::atan2(v.y(), v.x()));
                 bearing_from_course = side_sign_ * std::min(side_sign_ * bearing_from_course, side_sign_ * present);
             }
+            bearing_from_course = keep_terrain_clear(act, own, bearing_from_course);
             cone_course_ = wrap_pi(std::atan2(r.y(), r.x()) - bearing_from_course);
             const Vec3 air = own.velocity_ned() - wind_ned;
             reference_.zeta =
@@ -1199,10 +1215,11 @@ private:
         }
     }
 
-    /// The lowest terrain clearance of the level line from the aircraft along its course turned
-    /// by `turn` [m], over terrain_side_look_ahead_m (cut at the grid's edge); infinity without
-    /// terrain or look-ahead.
-    double terrain_clearance_ahead(const sensing::OwnShip& own, double turn) const
+    /// The lowest terrain clearance of the line from the aircraft along its course turned by
+    /// `turn` [m], over terrain_side_look_ahead_m (cut at the grid's edge), level or ending
+    /// `rise_m` above the aircraft (negative: below, a descent); infinity without terrain or
+    /// look-ahead.
+    double terrain_clearance_ahead(const sensing::OwnShip& own, double turn, double rise_m = 0.0) const
     {
         if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0) return std::numeric_limits<double>::infinity();
         const Vec3 a = own.position_local();
@@ -1212,7 +1229,108 @@ private:
         const Vec3 dir(std::cos(h), std::sin(h), 0.0);
         double len = s_.terrain_side_look_ahead_m;
         while (len > 1.0 && !terrain_->contains((a + len * dir).x(), (a + len * dir).y())) len *= 0.5;
-        return terrain::min_clearance_along(*terrain_, a, a + len * dir);
+        const Vec3 rise(0.0, 0.0, rise_m * len / s_.terrain_side_look_ahead_m);
+        return terrain::min_clearance_along(*terrain_, a, a + len * dir + rise);
+    }
+
+    /// The height the vertical escape will move the window by over the terrain look-ahead [m, up]:
+    /// from the offset flown towards its target at vertical_escape_rate_mps, for the time the
+    /// look-ahead takes at the own ground speed.
+    double escape_rise_ahead(const sensing::OwnShip& own) const
+    {
+        const double t = s_.terrain_side_look_ahead_m / std::max(1.0, own.velocity_ned().head<2>().norm());
+        const double most = s_.vertical_escape_rate_mps * t;
+        return std::clamp(vertical_target_m_ - vertical_now_m_, -most, most);
+    }
+
+    /// The terrain look-ahead over the avoidance being flown, at each avoiding solve under the
+    /// safety cone: the line along the course of `bearing_from_course` (the cone's, from the
+    /// obstacle's line of sight), ending where the vertical escape will have moved the window
+    /// (escape_rise_ahead), must clear the terrain by terrain_side_margin_m over
+    /// terrain_side_look_ahead_m (terrain_clearance_ahead, the side choice's test). When it does
+    /// not, in this order: (1) a descent is ended (the escape's target back to the path's
+    /// altitude, and no descent chosen again in this avoidance); (2) the course is turned further
+    /// from the obstacle in 10 deg steps, up to putting it astern: the cone's bound is one-sided
+    /// (an obstacle farther aft costs nothing), so the passing is kept; (3) the other side's cone
+    /// course, once per avoidance; (4) none clears: the clearest course of (2) and a climb (the
+    /// escape's target up to vertical_escape_m). Returns the bearing from the course to fly; a
+    /// change of what it does is left in terrain_note_ for the event log.
+    double keep_terrain_clear(const Seen& act, const sensing::OwnShip& own, double bearing_from_course)
+    {
+        if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0 || !s_.steer) return bearing_from_course;
+        const Vec3& r = act.estimate.relative_ned;
+        const Vec3 v = own.velocity_ned();
+        const double los = std::atan2(r.y(), r.x()), course_now = std::atan2(v.y(), v.x());
+        const auto clearance = [&](double bearing) {
+            return terrain_clearance_ahead(own, wrap_pi(los - bearing - course_now), escape_rise_ahead(own));
+        };
+        const double margin = s_.terrain_side_margin_m;
+        const double first = clearance(bearing_from_course);
+        const auto note = [&](TerrainAction a, const std::string& what) {
+            if (a != terrain_action_)
+                terrain_note_ = mms::detail::concat(
+                    "obstacle ", obstacles_[act.index].id, ": the cone's course clears the terrain by ",
+                    guidance::detail::one_decimal(first), " m within ",
+                    guidance::detail::one_decimal(s_.terrain_side_look_ahead_m), " m (margin ",
+                    guidance::detail::one_decimal(margin), " m); ", what);
+            terrain_action_ = a;
+        };
+        if (first >= margin) {
+            if (terrain_action_ != TerrainAction::none)
+                terrain_note_ = mms::detail::concat("obstacle ", obstacles_[act.index].id,
+                                                    ": the cone's course clears the terrain again (",
+                                                    guidance::detail::one_decimal(first), " m)");
+            terrain_action_ = TerrainAction::none;
+            return bearing_from_course;
+        }
+        // (1) End a descent.
+        if (vertical_target_m_ < 0.0 || vertical_now_m_ < 0.0) {
+            terrain_no_descent_ = true;
+            vertical_target_m_ = std::max(0.0, vertical_target_m_);
+            const double c = clearance(bearing_from_course);
+            if (c >= margin) {
+                note(TerrainAction::descent_ended,
+                     mms::detail::concat("the descent ended (", guidance::detail::one_decimal(c), " m)"));
+                return bearing_from_course;
+            }
+        }
+        // (2) Further from the obstacle, up to astern.
+        const double sign = side_sign_, from = side_sign_ * bearing_from_course; // the cone's, on its side
+        constexpr double step = std::numbers::pi / 18.0;
+        double best_b = bearing_from_course, best_c = clearance(bearing_from_course);
+        for (double b = from + step; b <= std::numbers::pi + 1e-9; b += step) {
+            const double c = clearance(sign * b);
+            if (c >= margin) {
+                note(TerrainAction::turned_further,
+                     mms::detail::concat("turned ", guidance::detail::one_decimal(rad_to_deg(b - from)),
+                                         " deg further from it (", guidance::detail::one_decimal(c), " m)"));
+                return sign * b;
+            }
+            if (c > best_c) best_b = sign * b, best_c = c;
+        }
+        // (3) The other side's cone course, once.
+        if (!terrain_side_flipped_) {
+            const double other = guidance::passing_bearing(r, act.estimate.velocity_ned, v, passing_distance(act.index),
+                                                           -side_sign_, keep_out_);
+            const double c = clearance(other);
+            if (c >= margin) {
+                terrain_side_flipped_ = true;
+                side_sign_ = -side_sign_;
+                note(TerrainAction::other_side,
+                     mms::detail::concat("passed on the other side, to ", side_sign_ > 0.0 ? "starboard" : "port", " (",
+                                         guidance::detail::one_decimal(c), " m)"));
+                return other;
+            }
+        }
+        // (4) The clearest course, climbing.
+        if (s_.vertical_escape_m > 0.0) vertical_target_m_ = s_.vertical_escape_m;
+        terrain_no_descent_ = true;
+        note(TerrainAction::climb,
+             mms::detail::concat("no course clears it: the clearest (",
+                                 guidance::detail::one_decimal(rad_to_deg(sign * best_b - from)),
+                                 " deg further from it, ", guidance::detail::one_decimal(best_c),
+                                 " m), climbing up to ", guidance::detail::one_decimal(s_.vertical_escape_m), " m"));
+        return best_b;
     }
 
     /// The horizontal distance from obstacle i's centre the cone passes at [m].
@@ -1243,6 +1361,12 @@ private:
     /// (credibly_moving): its height is held (hold_height_avoiding).
     bool vertical_judged_ = false;
     std::vector<guidance::KeepOut> keep_out_;
+    /// What the terrain look-ahead (keep_terrain_clear) does in this avoidance, and its note for
+    /// the next event; no descent chosen again once it ended one; the other side taken once.
+    enum class TerrainAction { none, descent_ended, turned_further, other_side, climb };
+    TerrainAction terrain_action_ = TerrainAction::none;
+    std::string terrain_note_;
+    bool terrain_no_descent_ = false, terrain_side_flipped_ = false;
     double last_stop_t_ = std::numeric_limits<double>::quiet_NaN();
     SenseAndAvoidSummary sum_;
     double rejoin_t0_ = 0.0;
