@@ -133,12 +133,11 @@ struct SenseAndAvoidSettings {
     /// side when it clears more. Why: an intruder from over the valley wall, passed behind, turned
     /// the aircraft into the wall (two intruders in sequence, measured: terrain contact at 157 s).
     /// The same test runs at every solve while avoiding, along the cone's course being flown
-    /// (keep_terrain_clear: the descent ended, the course turned further from the obstacle, the
-    /// other side, else the clearest course and a climb). Why: once chosen, nothing looked at the
-    /// terrain again, and three long avoidances flew a level course into a valley wall that stood
-    /// 300-1000 m above them within 1 km (campaign --encounters --range-source tracked, missions
-    /// 429, 565, 597: terrain contact 3-4 s after the rejoin, the NMPC's 1 s horizon too short to
-    /// clear it). 0: no terrain test.
+    /// (keep_terrain_clear: the descent ended, the course turned further from the obstacle by up
+    /// to 90 deg, the other side, further on, else the clearest course and a climb). Why: once chosen, nothing looked
+    /// at the terrain again, and three long avoidances flew a level course into a valley wall that stood 300-1000 m
+    /// above them within 1 km (campaign --encounters --range-source tracked, missions 429, 565, 597: terrain contact
+    /// 3-4 s after the rejoin, the NMPC's 1 s horizon too short to clear it). 0: no terrain test.
     double terrain_side_look_ahead_m = 1000.0, terrain_side_margin_m = 100.0;
     /// Vertical escape from a moving obstacle (an intruder): while avoiding one predicted to pass
     /// within vertical_escape_m of the own altitude at its CPA, the reference window's altitude is
@@ -304,8 +303,8 @@ struct SensingRecord {
     int obstacle_id = 0;
     sensing::RangeSource source = sensing::RangeSource::true_range;
     int frames = 0, detections = 0, reports = 0; ///< camera frames taken, detections among them; reports heard
-    int solves = 0;                              ///< solves that had an estimate of it
-    double range_error_sq_sum_m2 = 0.0;          ///< sum over those solves of (estimated - true range)^2
+    int solves = 0; ///< solves that had an estimate of it
+    double range_error_sq_sum_m2 = 0.0; ///< sum over those solves of (estimated - true range)^2
     double max_abs_range_error_m = 0.0;
     double first_estimate_t_s = std::numeric_limits<double>::quiet_NaN();
 
@@ -706,7 +705,14 @@ private:
             const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
             sigma = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned).velocity_sigma_mps;
         }
-        return e.velocity_ned.norm() > 0.5 + 2.0 * sigma;
+        return moves_beyond_doubt(e.velocity_ned.norm(), sigma);
+    }
+
+    /// A speed above the 0.5 m/s a static obstacle's noise gives, by two of its estimate's
+    /// velocity sigmas: the one test of credibly_moving and estimate_moving.
+    static bool moves_beyond_doubt(double speed_mps, double sigma_mps) noexcept
+    {
+        return speed_mps > 0.5 + 2.0 * sigma_mps;
     }
 
     /// Whether obstacle i's own estimate moves beyond doubt (the vertical escape's condition): a
@@ -721,7 +727,7 @@ private:
         if (e.source != sensing::RangeSource::tracked || !sensed_[i].track) return credibly_moving(i, e, own, t);
         const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
         const sensing::TrackEstimate te = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned);
-        return te.velocity_ned.norm() > 0.5 + 2.0 * te.velocity_sigma_mps;
+        return moves_beyond_doubt(te.velocity_ned.norm(), te.velocity_sigma_mps);
     }
 
     /// Whether obstacle i's relative state is known well enough to judge it clear: always but for
@@ -778,7 +784,7 @@ private:
         const double range = h.relative_ned.norm();
         if (!(range > 0.0)) return h.velocity_ned;
         const Vec3 u = h.relative_ned / range; // towards the obstacle
-        const double along = h.velocity_ned.dot(u);      // < 0: towards the own ship
+        const double along = h.velocity_ned.dot(u); // < 0: towards the own ship
         const Vec3 across = h.velocity_ned - along * u;
         const double sigma = std::sqrt(std::max(0.0, u.dot(h.velocity_covariance * u)));
         const double cap = std::max(s_.young_track_max_speed_mps, h.velocity_ned.norm());
@@ -1023,23 +1029,25 @@ private:
                                 double path_climb_mps, double t, bool side_just_chosen, double incumbent_m = 0.0)
     {
         vertical_target_m_ = 0.0;
-        vertical_provisional_ = false;
         vertical_judged_ = false;
         const bool fresh = !std::isfinite(vertical_t_s_); // a new avoidance, nothing flown yet
         if (fresh) vertical_now_m_ = 0.0;
-        if (!s_.steer || s_.vertical_escape_m <= 0.0) return "";
+        const bool on = s_.steer && s_.vertical_escape_m > 0.0;
         // Static obstacles stay with the horizontal cone: under vertical_escape_credible_only those
         // whose own estimate does not move beyond doubt (a young track judged again at the next
         // solves while it is not observable, so an intruder whose motion the track shows later
         // still escapes), else those under 0.5 m/s (a tracked static one's noise can be more: the
         // default mission's young track showed 2.3 m/s across the line of sight and climbed 60 m).
         // (A direction held is kept: see below.)
-        if (incumbent_m == 0.0 && (s_.vertical_escape_credible_only ? !estimate_moving(act.index, act.estimate, own, t)
-                                                                    : act.estimate.velocity_ned.norm() < 0.5)) {
-            vertical_provisional_ = s_.vertical_escape_credible_only &&
-                                    act.estimate.source == sensing::RangeSource::tracked && !observable_now(act.index);
-            return "";
-        }
+        const bool stays_level = on && incumbent_m == 0.0 &&
+                                 (s_.vertical_escape_credible_only ? !estimate_moving(act.index, act.estimate, own, t)
+                                                                   : act.estimate.velocity_ned.norm() < 0.5);
+        // Chosen again at the next solves while a track is not observable: a static one under
+        // vertical_escape_credible_only, a judged one under vertical_support_sigmas.
+        vertical_provisional_ = on && act.estimate.source == sensing::RangeSource::tracked &&
+                                sensed_[act.index].track && !observable_now(act.index) &&
+                                (stays_level ? s_.vertical_escape_credible_only : s_.vertical_support_sigmas > 0.0);
+        if (!on || stays_level) return "";
         vertical_judged_ = credibly_moving(act.index, act.estimate, own, t);
         // Over the encounter only against an obstacle that moves beyond doubt: a static one's
         // noisy young track keeps the choice at its CPA (with the span and the terrain along the
@@ -1080,15 +1088,15 @@ private:
         // The span judged: the present course's CPA to the passing course's, at <= 1 s steps.
         const double t_lo = std::min(t_cpa, t_pass), t_hi = std::max(t_cpa, t_pass);
         const int steps = static_cast<int>(std::ceil(t_hi - t_lo));
-        std::vector<std::tuple<double, double, double>> span; // (t, above, spread)
+        // Its length is the span's seconds, which no setting bounds (the present course's CPA can
+        // be far): a buffer kept between solves, not a fixed-size array.
+        std::vector<std::tuple<double, double, double>>& span = vertical_span_; // (t, above, spread)
+        span.clear();
         for (int k = 0; k <= steps; ++k) {
             const double tk = steps > 0 ? t_lo + (t_hi - t_lo) * k / steps : t_lo;
             const auto [above, spread] = height_at(tk);
             span.emplace_back(tk, above, spread);
         }
-        if (source_of(obstacles_[act.index]) == sensing::RangeSource::tracked && s_.vertical_support_sigmas > 0.0 &&
-            sensed_[act.index].track)
-            vertical_provisional_ = !observable_now(act.index);
         const auto [above, spread] = height_at(t_cpa); // for the reason's clause
         if (fresh) vertical_now_m_ = std::clamp(above_path_m, -s_.vertical_escape_m, s_.vertical_escape_m);
         const double clear_ahead = std::min(terrain_clearance_ahead(own, 0.0), terrain_clearance_ahead(own, turn));
@@ -1250,11 +1258,12 @@ private:
     /// terrain_side_look_ahead_m (terrain_clearance_ahead, the side choice's test). When it does
     /// not, in this order: (1) a descent is ended (the escape's target back to the path's
     /// altitude, and no descent chosen again in this avoidance); (2) the course is turned further
-    /// from the obstacle in 10 deg steps, up to putting it astern: the cone's bound is one-sided
-    /// (an obstacle farther aft costs nothing), so the passing is kept; (3) the other side's cone
-    /// course, once per avoidance; (4) none clears: the clearest course of (2) and a climb (the
-    /// escape's target up to vertical_escape_m). Returns the bearing from the course to fly; a
-    /// change of what it does is left in terrain_note_ for the event log.
+    /// from the obstacle in 10 deg steps, by up to 90 deg: the cone's bound is one-sided (an
+    /// obstacle farther aft costs nothing), so the passing is kept; (3) the other side's cone
+    /// course, once per avoidance (as the side choice takes it for terrain); (4) further from the
+    /// obstacle on, up to putting it astern (a retreat); (5) none clears: the clearest course of
+    /// this side and a climb (the escape's target up to vertical_escape_m). Returns the bearing from the course to fly;
+    /// a change of what it does is left in terrain_note_ for the event log.
     double keep_terrain_clear(const Seen& act, const sensing::OwnShip& own, double bearing_from_course)
     {
         if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0 || !s_.steer) return bearing_from_course;
@@ -1294,21 +1303,26 @@ private:
                 return bearing_from_course;
             }
         }
-        // (2) Further from the obstacle, up to astern.
+        // (2) Further from the obstacle by up to a quarter turn, (3) the other side's cone course
+        // (once), (4) further on up to putting it astern (a retreat: the last resort before a climb).
         const double sign = side_sign_, from = side_sign_ * bearing_from_course; // the cone's, on its side
-        constexpr double step = std::numbers::pi / 18.0;
-        double best_b = bearing_from_course, best_c = clearance(bearing_from_course);
-        for (double b = from + step; b <= std::numbers::pi + 1e-9; b += step) {
-            const double c = clearance(sign * b);
-            if (c >= margin) {
-                note(TerrainAction::turned_further,
-                     mms::detail::concat("turned ", guidance::detail::one_decimal(rad_to_deg(b - from)),
-                                         " deg further from it (", guidance::detail::one_decimal(c), " m)"));
-                return sign * b;
+        constexpr double step = std::numbers::pi / 18.0, quarter = std::numbers::pi / 2.0;
+        double best_b = bearing_from_course, best_c = first;
+        const auto further = [&](double lo, double hi) -> std::optional<double> {
+            for (double b = lo; b <= hi + 1e-9; b += step) {
+                const double c = clearance(sign * b);
+                if (c >= margin) {
+                    note(TerrainAction::turned_further,
+                         mms::detail::concat("turned ", guidance::detail::one_decimal(rad_to_deg(b - from)),
+                                             " deg further from it (", guidance::detail::one_decimal(c), " m)"));
+                    return sign * b;
+                }
+                if (c > best_c) best_b = sign * b, best_c = c;
             }
-            if (c > best_c) best_b = sign * b, best_c = c;
-        }
-        // (3) The other side's cone course, once.
+            return std::nullopt;
+        };
+        const double near_hi = std::min(std::numbers::pi, from + quarter);
+        if (const auto b = further(from + step, near_hi)) return *b;
         if (!terrain_side_flipped_) {
             const double other = guidance::passing_bearing(r, act.estimate.velocity_ned, v, passing_distance(act.index),
                                                            -side_sign_, keep_out_);
@@ -1322,7 +1336,8 @@ private:
                 return other;
             }
         }
-        // (4) The clearest course, climbing.
+        if (const auto b = further(near_hi + step, std::numbers::pi)) return *b;
+        // (5) The clearest course of this side, climbing.
         if (s_.vertical_escape_m > 0.0) vertical_target_m_ = s_.vertical_escape_m;
         terrain_no_descent_ = true;
         note(TerrainAction::climb,
@@ -1350,13 +1365,14 @@ private:
     sensing::Feature reference_{};
     double side_sign_ = 1.0;
     std::optional<int> side_obstacle_; ///< the obstacle the side was chosen for
-    double side_turn_rad_ = 0.0;        ///< the heading change of that side (behind), 0 otherwise
+    double side_turn_rad_ = 0.0; ///< the heading change of that side (behind), 0 otherwise
     /// The vertical escape: its target offset, the offset reached at the last avoiding solve (up
     /// positive, metres from the path's altitude) and that solve's time.
     double vertical_target_m_ = 0.0, vertical_now_m_ = 0.0;
     double vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
     /// The direction was chosen from a track not yet observable: chosen again at the next solve.
     bool vertical_provisional_ = false;
+    std::vector<std::tuple<double, double, double>> vertical_span_; ///< choose_vertical's samples
     /// The obstacle avoided is one the escape was judged for and it moves beyond doubt
     /// (credibly_moving): its height is held (hold_height_avoiding).
     bool vertical_judged_ = false;
