@@ -9,7 +9,9 @@
 // 12 m/s crosswind: the cone's bearing is from the ground course, the level camera's from the
 // heading, ~37 deg apart there (held off the nose at the cone's bearing, the track pointed at the
 // obstacle: the default mission in 12 m/s from north passed at 121 m of the 150 m promised); and
-// the vertical escape from a descending intruder judged over the encounter the passing flies.
+// the vertical escape from a descending intruder judged over the encounter the passing flies; and
+// beside a ridge, the terrain ahead of the avoidance looked at at every solve (the other side
+// taken before the ridge, in calm air and in a 5 m/s wind towards it with light turbulence).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -598,4 +600,76 @@ TEST_CASE("sense & avoid on a flat leg: the vertical escape from a descending in
     };
     CHECK(escaped(f));
     CHECK_FALSE(escaped(g));
+}
+
+namespace {
+
+/// The flat leg with a ridge 250 m west of it along its whole length: 900 m high (200 m above the
+/// leg) west of east 1250 m (the 90 m grid ramps it up over one cell).
+Scenario leg_beside_a_ridge()
+{
+    terrain::GridGeometry g{0.0, 0.0, 90.0, 90.0, 67, 34};
+    std::vector<float> z(static_cast<std::size_t>(g.rows) * g.cols, 500.0f);
+    for (int r = 0; r < g.rows; ++r)
+        for (int c = 0; c < g.cols; ++c)
+            if (c * g.spacing_east_m <= 1250.0) z[static_cast<std::size_t>(r) * g.cols + c] = 900.0f;
+    Scenario sc = planned().sc;
+    set_terrain(sc, terrain::planning_terrain_from_grid(terrain::ElevationGrid(g, std::move(z)), "flat leg, ridge"));
+    return sc;
+}
+
+std::size_t count_events(const FlightOutcome& f, const std::string& kind, const std::string& has)
+{
+    return static_cast<std::size_t>(
+        std::count_if(f.log.events.events.begin(), f.log.events.events.end(),
+                      [&](const auto& e) { return e.kind == kind && e.detail.find(has) != std::string::npos; }));
+}
+
+} // namespace
+
+TEST_CASE("sense & avoid beside a ridge: the terrain ahead of the avoidance being flown is looked at at every "
+          "solve, and the passing changed before the ridge (the old avoidance flew into it)",
+          "[mission][sense-and-avoid][terrain]")
+{
+    // The default obstacle's size (60 m) on the leg 1.2 km ahead, passed with it to starboard (the
+    // configured side: no terrain test at the choice), so the cone turns the aircraft west, to
+    // pass its centre at 285 m: into the ridge 250 m west of the leg. The look-ahead along the
+    // cone's course finds the ridge within 1 km; a quarter turn further west does not clear it,
+    // the other side does.
+    const Planned& p = planned();
+    const auto fly_by_ridge = [&](bool look_ahead, const FlightConditions& c) {
+        Scenario sc = leg_beside_a_ridge();
+        sc.obstacles.push_back({1, p.r.path.sample(1200.0 / 20.0).position, 60.0, Vec3::Zero()});
+        FlightSettings fs = local_avoidance_only();
+        fs.sense_and_avoid.side = AvoidanceSide::fixed;
+        if (!look_ahead) fs.sense_and_avoid.terrain_side_look_ahead_m = 0.0; // no terrain test at all
+        return fly(sc, p.r.path, c, fs, p.ps);
+    };
+    for (const bool windy : {false, true}) {
+        FlightConditions c = one_thread_for(80.0);
+        if (windy) {
+            c.wind_mps = 5.0;
+            c.wind_from_deg = 90.0; // from the east: towards the ridge
+            c.turbulence = "light";
+        }
+        const FlightOutcome f = fly_by_ridge(true, c);
+        const FlightOutcome old = fly_by_ridge(false, c);
+        INFO((windy ? "5 m/s from the east + light turbulence" : "calm")
+             << ": look-ahead min clearance " << f.log.summary.min_clearance_m << " m, separation "
+             << f.sa.min_separation_m << " m, stop " << to_string(f.log.stop)
+             << "; without: " << old.log.summary.min_clearance_m << " m, stop " << to_string(old.log.stop));
+        REQUIRE(std::isfinite(f.sa.avoid_start_t_s));
+        // Without the terrain test the avoidance meets the ridge (inside the 100 m margin at least;
+        // measured: 40.6 m calm, 22.4 m in the wind, the NMPC's fallback firing for 2.5-3 s), with it
+        // the cone's course is found 90-97 m clear 5.5-6 s in and the other side taken (199.7 and
+        // 199.3 m, separation 200 m or more).
+        CHECK(old.log.summary.min_clearance_m < 100.0);
+        // With it: the change is logged with its reason, and the flight keeps the margin and the
+        // obstacle's safety radius.
+        CHECK(count_events(f, "terrain", "passed on the other side") == 1);
+        CHECK(f.log.stop == StopReason::time_limit);
+        CHECK(f.log.summary.min_clearance_m > 100.0);
+        CHECK_FALSE(f.sa.collided);
+        CHECK(f.sa.min_separation_m > 150.0);
+    }
 }
