@@ -105,9 +105,19 @@ TEST_CASE("nmpc fallback: terrain above the whole horizon gives the least-violat
         differs = differs || (u - s.trim.control).cwiseAbs().maxCoeff() > 1e-3;
     }
     CHECK(differs);
+    // The terrain escape (the nmpc.hpp header): the safety seed, wings level at full throttle and
+    // pitching up, climbs 0.08 m over the 1 s horizon (the least-violating candidate of the search
+    // climbed 0.96 m there, in a 43 deg bank pitched 2.4 deg down: the start of the spiral the
+    // encounter campaign's terrain contacts ended in).
     const auto hold = s.hold_end(ctl.steps(), ctl.dt());
-    INFO("fallback end altitude " << fb_altitude(sol.predicted.back()) << " m, hold " << fb_altitude(hold) << " m");
-    CHECK(fb_altitude(sol.predicted.back()) > fb_altitude(hold) + 0.5);
+    const auto end = flight_sample(s.model, sol.predicted.back());
+    INFO("fallback end altitude " << fb_altitude(sol.predicted.back()) << " m, hold " << fb_altitude(hold)
+                                  << " m, bank " << rad_to_deg(end.phi) << " deg, pitch " << rad_to_deg(end.theta)
+                                  << " deg");
+    CHECK(fb_altitude(sol.predicted.back()) > fb_altitude(hold) + 0.05);
+    CHECK(std::abs(end.phi) < deg_to_rad(5.0));
+    CHECK(end.theta > s.trim.state[dynamics::idx::theta]); // pitching up from the level trim
+    CHECK(sol.commands.back()[dynamics::idx::throttle] > 0.9 * s.model.control_upper()[dynamics::idx::throttle]);
 }
 
 TEST_CASE("nmpc fallback: an obstacle enveloping the aircraft is left by the shortest way", "[control][nmpc][fallback]")
@@ -241,4 +251,44 @@ TEST_CASE("safety command: the Aerosonde flown on it levels its wings and climbs
     CHECK(fb_altitude(x) > 1000.0 + 15.0); // measured +22 m (climbing ~1.1 m/s at the end)
     CHECK(min_airspeed > 18.0);            // measured 21 m/s: far from the stall
     CHECK(std::abs(f.rates_body.x()) < 0.05);
+}
+
+TEST_CASE("nmpc fallback: terrain rising ahead inside the barrier gives a climb at full throttle, not a dive",
+          "[control][nmpc][fallback]")
+{
+    // A slope rising 30 % to the north (17 deg: steeper than the Aerosonde can climb), 45 m below
+    // the aircraft where it is, with the barrier at 50 m: every candidate violates it, and the
+    // least-violating one must gain height, wings level or rolling towards it, at full throttle
+    // (the encounter campaign's terrain contacts ended in a -25..-50 deg dive at idle). Level and
+    // from a 45 deg bank (those flights entered the fallback turning).
+    FbAerosonde s;
+    const int n = 41;
+    std::vector<float> z(static_cast<std::size_t>(n) * n);
+    for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c)
+            z[static_cast<std::size_t>(r) * n + c] = static_cast<float>(955.0 + 0.3 * (-2000.0 + 100.0 * r));
+    const terrain::ElevationGrid grid(terrain::GridGeometry{-2000.0, -2000.0, 100.0, 100.0, n, n}, std::move(z));
+    for (const double bank : {0.0, deg_to_rad(45.0)}) {
+        auto x0 = s.x0;
+        x0[dynamics::idx::phi] = bank;
+        Nmpc ctl(s.model, t::small_ga(),
+                 aerosonde_tracking_cost(s.trim.control, &grid, 50.0, AerosondeTrackingWeights{}, s.trim.alpha),
+                 paper_nmpc_settings(10));
+        ctl.reset(0.0, s.trim.control);
+        const auto& sol = ctl.solve(0.0, x0, s.fill(ctl));
+        REQUIRE(sol.mode == NmpcMode::fallback);
+        CHECK(sol.reason() == "no_finite_cost: terrain");
+        const auto end = flight_sample(s.model, sol.predicted.back());
+        auto hold = x0; // the trim command held from the same state
+        for (int k = 0; k < ctl.steps(); ++k) hold = dynamics::rk4_step(s.model, hold, s.trim.control, ctl.dt());
+        INFO("bank " << rad_to_deg(bank) << " deg: end altitude " << fb_altitude(sol.predicted.back()) << " m (hold "
+                     << fb_altitude(hold) << "), pitch " << rad_to_deg(end.theta) << " deg, bank "
+                     << rad_to_deg(end.phi) << " deg, throttle " << sol.commands.back()[dynamics::idx::throttle]);
+        // Measured before the terrain escape: from wings level a -42.5 deg bank, -2.1 deg of pitch,
+        // 34 % throttle; from 45 deg a -62.5 deg bank at 75 %.
+        CHECK(fb_altitude(sol.predicted.back()) > fb_altitude(hold));
+        CHECK(end.theta > 0.0);
+        CHECK(std::abs(end.phi) <= std::max(std::abs(bank), deg_to_rad(5.0)));
+        CHECK(sol.commands.back()[dynamics::idx::throttle] > 0.9 * s.model.control_upper()[dynamics::idx::throttle]);
+    }
 }

@@ -23,10 +23,17 @@
 // the same optimizer (NmpcSettings::fallback_budget, default the tracking budget) started from the
 // better of the warm start and, when the model has one (dynamics::SafetyCommand), a ramp towards
 // its safety command (the Aerosonde: wings level, full throttle, climbing attitude); the applied
-// candidate is the best of the search's result and those seeds. Reported as NmpcMode::fallback
-// with the kinds violated. Only when even the soft costs are all non-finite (every rollout
-// diverged) is nothing ranked: the model's safety command is ramped to (NmpcMode::safety_command),
-// or, for a model without one, the current command is held (NmpcMode::hold).
+// candidate is the best of the search's result and those seeds, except that when the safety seed
+// violates the terrain and nothing else and that best ends its horizon lower than it starts or
+// banked steeper than the aircraft is now (and than 10 deg), the seed is flown (the terrain escape, as a terrain
+// warning is flown: wings level, full power, pitch for the climb). Why: over the 1 s horizon the least violation
+// against terrain rising ahead is a hard turn at low throttle, which shortens the progress up the slope within the
+// horizon and then spirals down (a scripted 30 % slope: a -42 deg bank at 34 % throttle from wings level; the encounter
+// campaign's terrain contacts ended in -25..-50 deg of pitch at idle); the turn away from terrain is the look-ahead's,
+// made over a kilometre (mission/sense_and_avoid.hpp), not the horizon's. Reported as NmpcMode::fallback with the kinds
+// violated. Only when even the soft costs are all non-finite (every rollout diverged) is nothing ranked: the model's
+// safety command is ramped to (NmpcMode::safety_command), or, for a model without one, the current command is held
+// (NmpcMode::hold).
 #pragma once
 
 #include <algorithm>
@@ -447,7 +454,13 @@ private:
             best_c = soft_score_one(best_, best_v, best_k);
         }
         if (warm_c < best_c) best_ = warm_, best_c = warm_c, best_v = warm_v, best_k = warm_k;
-        if (seed_c < best_c) best_ = seed_, best_c = seed_c, best_v = seed_v, best_k = seed_k;
+        if (seed_c < best_c) {
+            best_ = seed_, best_c = seed_c, best_v = seed_v, best_k = seed_k;
+        } else if (std::isfinite(seed_c) && seed_k == mask_of(ConstraintKind::terrain) && ends_in_a_dive(best_)) {
+            // The terrain escape (see the header): terrain alone violated, and the least-violating
+            // candidate a dive or a steepening turn.
+            best_ = seed_, best_c = seed_c, best_v = seed_v, best_k = seed_k;
+        }
         if (std::isfinite(best_c)) {
             sol_.mode = NmpcMode::fallback;
             decision_ = best_;
@@ -465,6 +478,23 @@ private:
             sol_.mode = NmpcMode::hold;
             decision_.setZero();
         }
+    }
+
+    /// Whether decision `d` ends its horizon below the height it starts at or banked steeper than
+    /// the aircraft is now and than terrain_escape_bank_rad (its rollout from x0_, in record_):
+    /// what the terrain escape does not fly. A rollout that throws counts as one.
+    bool ends_in_a_dive(const Eigen::VectorXd& d)
+    {
+        double c = 0.0;
+        Eigen::Map<const Eigen::MatrixXd> pop(d.data(), d.size(), 1);
+        try {
+            run_block<false>(pop, 0, 1, single_, &c, &record_);
+        } catch (const Error&) {
+            return true;
+        }
+        const FlightSample end = flight_sample(model_, record_.back()), now = flight_sample(model_, x0_);
+        return !(end.position_ned.z() <= now.position_ned.z()) ||
+               std::abs(end.phi) > std::max(std::abs(now.phi), terrain_escape_bank_rad);
     }
 
     /// The BatchObjective handed to the optimizer: blocks of candidates, inline or on the pool.
@@ -667,6 +697,10 @@ private:
         }
         for (int k = 0; k < steps_; ++k) sol_.commands[static_cast<std::size_t>(k)] = profile_.at((k + 0.5) * dt_);
     }
+
+    /// The bank up to which the least-violating candidate's end is not counted a steepening turn
+    /// by the terrain escape, from wings level (a small correction is not a turn away).
+    static constexpr double terrain_escape_bank_rad = 0.175; // 10 deg
 
     M model_;
     O optimizer_;
