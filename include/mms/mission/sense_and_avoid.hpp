@@ -133,11 +133,11 @@ struct SenseAndAvoidSettings {
     /// side when it clears more. Why: an intruder from over the valley wall, passed behind, turned
     /// the aircraft into the wall (two intruders in sequence, measured: terrain contact at 157 s).
     /// The same test runs at every solve while avoiding, along the cone's course being flown
-    /// (keep_terrain_clear: the descent ended, the course turned further from the obstacle by up
-    /// to 90 deg, the other side, further on, else the clearest course and a climb). Why: once chosen, nothing looked
-    /// at the terrain again, and three long avoidances flew a level course into a valley wall that stood 300-1000 m
-    /// above them within 1 km (campaign --encounters --range-source tracked, missions 429, 565, 597: terrain contact
-    /// 3-4 s after the rejoin, the NMPC's 1 s horizon too short to clear it). 0: no terrain test.
+    /// (keep_terrain_clear: the course turned further from the obstacle by up to 90 deg, the
+    /// other side, further on, the descent ended, else the clearest course and a climb). Why: once chosen, nothing
+    /// looked at the terrain again, and three long avoidances flew a level course into a valley wall that stood
+    /// 300-1000 m above them within 1 km (campaign --encounters --range-source tracked, missions 429, 565, 597: terrain
+    /// contact 3-4 s after the rejoin, the NMPC's 1 s horizon too short to clear it). 0: no terrain test.
     double terrain_side_look_ahead_m = 1000.0, terrain_side_margin_m = 100.0;
     /// Vertical escape from a moving obstacle (an intruder): while avoiding one predicted to pass
     /// within vertical_escape_m of the own altitude at its CPA, the reference window's altitude is
@@ -1256,14 +1256,16 @@ private:
     /// obstacle's line of sight), ending where the vertical escape will have moved the window
     /// (escape_rise_ahead), must clear the terrain by terrain_side_margin_m over
     /// terrain_side_look_ahead_m (terrain_clearance_ahead, the side choice's test). When it does
-    /// not, in this order: (1) a descent is ended (the escape's target back to the path's
-    /// altitude, and no descent chosen again in this avoidance); (2) the course is turned further
-    /// from the obstacle in 10 deg steps, by up to 90 deg: the cone's bound is one-sided (an
-    /// obstacle farther aft costs nothing), so the passing is kept; (3) the other side's cone
-    /// course, once per avoidance (as the side choice takes it for terrain); (4) further from the
-    /// obstacle on, up to putting it astern (a retreat); (5) none clears: the clearest course of
-    /// this side and a climb (the escape's target up to vertical_escape_m). Returns the bearing from the course to fly;
-    /// a change of what it does is left in terrain_note_ for the event log.
+    /// not, in this order: (1) the course is turned further from the obstacle in 10 deg steps, by
+    /// up to 90 deg: the cone's bound is one-sided (an obstacle farther aft costs nothing), so the
+    /// passing is kept; (2) the other side's cone course, once per avoidance (as the side choice
+    /// takes it for terrain); (3) further from the obstacle on, up to putting it astern (a
+    /// retreat); (4) a descent is ended (the escape's target back to the path's altitude, and no
+    /// descent chosen again in this avoidance): after the turns, as the descent is the vertical
+    /// miss from an intruder (ended first, three oracle encounters of missions 0-99 became NMACs);
+    /// (5) none clears: the clearest course of this side and a climb (the escape's target up to
+    /// vertical_escape_m). Returns the bearing from the course to fly; a change of what it does
+    /// is left in terrain_note_ for the event log.
     double keep_terrain_clear(const Seen& act, const sensing::OwnShip& own, double bearing_from_course)
     {
         if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0 || !s_.steer) return bearing_from_course;
@@ -1292,19 +1294,8 @@ private:
             terrain_action_ = TerrainAction::none;
             return bearing_from_course;
         }
-        // (1) End a descent.
-        if (vertical_target_m_ < 0.0 || vertical_now_m_ < 0.0) {
-            terrain_no_descent_ = true;
-            vertical_target_m_ = std::max(0.0, vertical_target_m_);
-            const double c = clearance(bearing_from_course);
-            if (c >= margin) {
-                note(TerrainAction::descent_ended,
-                     mms::detail::concat("the descent ended (", guidance::detail::one_decimal(c), " m)"));
-                return bearing_from_course;
-            }
-        }
-        // (2) Further from the obstacle by up to a quarter turn, (3) the other side's cone course
-        // (once), (4) further on up to putting it astern (a retreat: the last resort before a climb).
+        // (1) Further from the obstacle by up to a quarter turn, (2) the other side's cone course
+        // (once), (3) further on up to putting it astern (a retreat: the last resort before a climb).
         const double sign = side_sign_, from = side_sign_ * bearing_from_course; // the cone's, on its side
         constexpr double step = std::numbers::pi / 18.0, quarter = std::numbers::pi / 2.0;
         double best_b = bearing_from_course, best_c = first;
@@ -1334,6 +1325,17 @@ private:
                      mms::detail::concat("passed on the other side, to ", side_sign_ > 0.0 ? "starboard" : "port", " (",
                                          guidance::detail::one_decimal(c), " m)"));
                 return other;
+            }
+        }
+        // (4) End a descent (the turns above keep it: it is the vertical miss of an intruder).
+        if (vertical_target_m_ < 0.0 || vertical_now_m_ < 0.0) {
+            terrain_no_descent_ = true;
+            vertical_target_m_ = std::max(0.0, vertical_target_m_);
+            const double c = clearance(bearing_from_course);
+            if (c >= margin) {
+                note(TerrainAction::descent_ended,
+                     mms::detail::concat("the descent ended (", guidance::detail::one_decimal(c), " m)"));
+                return bearing_from_course;
             }
         }
         if (const auto b = further(near_hi + step, std::numbers::pi)) return *b;
