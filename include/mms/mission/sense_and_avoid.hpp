@@ -159,7 +159,10 @@ struct SenseAndAvoidSettings {
     /// static obstacle, seen by the camera (--range-source tracked), from the 60 m climb its young
     /// track's noise started, but that climb was what kept the lingering avoidance that follows
     /// (the track stays unobservable; re-planned at 82.5 s) clear of the valley wall: level, it
-    /// passes the terrain at 29.6 m, inside the 50 m promised (139 m with the climb).
+    /// passes the terrain at 29.6 m, inside the 50 m promised (139 m with the climb). With the
+    /// terrain look-ahead over the avoidance flown (keep_terrain_clear) it is ok on with 213 m
+    /// (the other side taken at 68.5 s); the encounter campaigns with it on were not measured, so
+    /// it stays off.
     bool vertical_escape_credible_only = false;
     /// While avoiding an obstacle that moves beyond doubt (its speed above 0.5 m/s by two of its
     /// track's velocity sigmas: credibly_moving; the vertical escape then judged for it, climbing,
