@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <span>
 #include <string>
@@ -131,7 +132,12 @@ struct SenseAndAvoidSettings {
     /// terrain_side_margin_m over terrain_side_look_ahead_m (at the own altitude); else the other
     /// side when it clears more. Why: an intruder from over the valley wall, passed behind, turned
     /// the aircraft into the wall (two intruders in sequence, measured: terrain contact at 157 s).
-    /// 0: no terrain test.
+    /// The same test runs at every solve while avoiding, along the cone's course being flown
+    /// (keep_terrain_clear: the course turned further from the obstacle by up to 90 deg, the
+    /// other side, further on, the descent ended, else the clearest course and a climb). Why: once chosen, nothing
+    /// looked at the terrain again, and three long avoidances flew a level course into a valley wall that stood
+    /// 300-1000 m above them within 1 km (campaign --encounters --range-source tracked, missions 429, 565, 597: terrain
+    /// contact 3-4 s after the rejoin, the NMPC's 1 s horizon too short to clear it). 0: no terrain test.
     double terrain_side_look_ahead_m = 1000.0, terrain_side_margin_m = 100.0;
     /// Vertical escape from a moving obstacle (an intruder): while avoiding one predicted to pass
     /// within vertical_escape_m of the own altitude at its CPA, the reference window's altitude is
@@ -153,7 +159,10 @@ struct SenseAndAvoidSettings {
     /// static obstacle, seen by the camera (--range-source tracked), from the 60 m climb its young
     /// track's noise started, but that climb was what kept the lingering avoidance that follows
     /// (the track stays unobservable; re-planned at 82.5 s) clear of the valley wall: level, it
-    /// passes the terrain at 29.6 m, inside the 50 m promised (139 m with the climb).
+    /// passes the terrain at 29.6 m, inside the 50 m promised (139 m with the climb). With the
+    /// terrain look-ahead over the avoidance flown (keep_terrain_clear) it is ok on with 213 m
+    /// (the other side taken at 68.5 s); the encounter campaigns with it on were not measured, so
+    /// it stays off.
     bool vertical_escape_credible_only = false;
     /// While avoiding an obstacle that moves beyond doubt (its speed above 0.5 m/s by two of its
     /// track's velocity sigmas: credibly_moving; the vertical escape then judged for it, climbing,
@@ -297,8 +306,8 @@ struct SensingRecord {
     int obstacle_id = 0;
     sensing::RangeSource source = sensing::RangeSource::true_range;
     int frames = 0, detections = 0, reports = 0; ///< camera frames taken, detections among them; reports heard
-    int solves = 0;                              ///< solves that had an estimate of it
-    double range_error_sq_sum_m2 = 0.0;          ///< sum over those solves of (estimated - true range)^2
+    int solves = 0; ///< solves that had an estimate of it
+    double range_error_sq_sum_m2 = 0.0; ///< sum over those solves of (estimated - true range)^2
     double max_abs_range_error_m = 0.0;
     double first_estimate_t_s = std::numeric_limits<double>::quiet_NaN();
 
@@ -480,6 +489,8 @@ public:
             vertical_judged_ = false;
             vertical_target_m_ = vertical_now_m_ = 0.0; // the rejoin glide takes the aircraft back
             vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
+            terrain_action_ = TerrainAction::none;
+            terrain_no_descent_ = terrain_side_flipped_ = false;
         }
         for (std::size_t k = before; k < logic_.transitions().size(); ++k) {
             guidance::ModeTransition tr = logic_.transitions()[k];
@@ -697,7 +708,14 @@ private:
             const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
             sigma = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned).velocity_sigma_mps;
         }
-        return e.velocity_ned.norm() > 0.5 + 2.0 * sigma;
+        return moves_beyond_doubt(e.velocity_ned.norm(), sigma);
+    }
+
+    /// A speed above the 0.5 m/s a static obstacle's noise gives, by two of its estimate's
+    /// velocity sigmas: the one test of credibly_moving and estimate_moving.
+    static bool moves_beyond_doubt(double speed_mps, double sigma_mps) noexcept
+    {
+        return speed_mps > 0.5 + 2.0 * sigma_mps;
     }
 
     /// Whether obstacle i's own estimate moves beyond doubt (the vertical escape's condition): a
@@ -712,7 +730,7 @@ private:
         if (e.source != sensing::RangeSource::tracked || !sensed_[i].track) return credibly_moving(i, e, own, t);
         const sensing::BearingsOnlyTracker& tr = *sensed_[i].track;
         const sensing::TrackEstimate te = tr.estimate_at(std::max(t, tr.time_s()), own.position_ned);
-        return te.velocity_ned.norm() > 0.5 + 2.0 * te.velocity_sigma_mps;
+        return moves_beyond_doubt(te.velocity_ned.norm(), te.velocity_sigma_mps);
     }
 
     /// Whether obstacle i's relative state is known well enough to judge it clear: always but for
@@ -769,7 +787,7 @@ private:
         const double range = h.relative_ned.norm();
         if (!(range > 0.0)) return h.velocity_ned;
         const Vec3 u = h.relative_ned / range; // towards the obstacle
-        const double along = h.velocity_ned.dot(u);      // < 0: towards the own ship
+        const double along = h.velocity_ned.dot(u); // < 0: towards the own ship
         const Vec3 across = h.velocity_ned - along * u;
         const double sigma = std::sqrt(std::max(0.0, u.dot(h.velocity_covariance * u)));
         const double cap = std::max(s_.young_track_max_speed_mps, h.velocity_ned.norm());
@@ -881,7 +899,9 @@ private:
         // the largest position weight is brought to tracking_scale_avoiding per m^2 whatever the
         // preset's (the receding set weighs across the path at 5: scaled by 0.2 alone it pulled
         // the default mission back 1.2 m inside the safety radius, docs/wind_matrix.md).
-        const bool hold_height = avoiding && s_.hold_height_avoiding && vertical_judged_;
+        // The terrain look-ahead's climb or ended descent is held as the escape's (keep_terrain_clear).
+        const bool hold_height =
+            avoiding && ((s_.hold_height_avoiding && vertical_judged_) || terrain_action_ != TerrainAction::none);
         if constexpr (CostWithTerm<Cost, control::PositionTracking>) {
             Vec3 w = avoiding ? Vec3(scale / std::max(1.0, nominal_position_.maxCoeff()) * nominal_position_)
                               : nominal_position_;
@@ -903,6 +923,10 @@ private:
         const Seen* act = active_seen();
         if (act == nullptr) return;
         update_reference(*act, own, ctx.wind_ned, ctx.t_s);
+        if (!terrain_note_.empty()) {
+            ctx.events.add(ctx.t_s, "terrain", terrain_note_);
+            terrain_note_.clear();
+        }
         if (s_.reference_policy == FeatureReferencePolicy::safety_cone) {
             // The course term flies the cone's course, not the path's bent back towards it: held
             // on the path's, it cancelled the feature term's bound (the turn fell 0.1-0.5 rad short).
@@ -1008,23 +1032,25 @@ private:
                                 double path_climb_mps, double t, bool side_just_chosen, double incumbent_m = 0.0)
     {
         vertical_target_m_ = 0.0;
-        vertical_provisional_ = false;
         vertical_judged_ = false;
         const bool fresh = !std::isfinite(vertical_t_s_); // a new avoidance, nothing flown yet
         if (fresh) vertical_now_m_ = 0.0;
-        if (!s_.steer || s_.vertical_escape_m <= 0.0) return "";
+        const bool on = s_.steer && s_.vertical_escape_m > 0.0;
         // Static obstacles stay with the horizontal cone: under vertical_escape_credible_only those
         // whose own estimate does not move beyond doubt (a young track judged again at the next
         // solves while it is not observable, so an intruder whose motion the track shows later
         // still escapes), else those under 0.5 m/s (a tracked static one's noise can be more: the
         // default mission's young track showed 2.3 m/s across the line of sight and climbed 60 m).
         // (A direction held is kept: see below.)
-        if (incumbent_m == 0.0 && (s_.vertical_escape_credible_only ? !estimate_moving(act.index, act.estimate, own, t)
-                                                                    : act.estimate.velocity_ned.norm() < 0.5)) {
-            vertical_provisional_ = s_.vertical_escape_credible_only &&
-                                    act.estimate.source == sensing::RangeSource::tracked && !observable_now(act.index);
-            return "";
-        }
+        const bool stays_level = on && incumbent_m == 0.0 &&
+                                 (s_.vertical_escape_credible_only ? !estimate_moving(act.index, act.estimate, own, t)
+                                                                   : act.estimate.velocity_ned.norm() < 0.5);
+        // Chosen again at the next solves while a track is not observable: a static one under
+        // vertical_escape_credible_only, a judged one under vertical_support_sigmas.
+        vertical_provisional_ = on && act.estimate.source == sensing::RangeSource::tracked &&
+                                sensed_[act.index].track && !observable_now(act.index) &&
+                                (stays_level ? s_.vertical_escape_credible_only : s_.vertical_support_sigmas > 0.0);
+        if (!on || stays_level) return "";
         vertical_judged_ = credibly_moving(act.index, act.estimate, own, t);
         // Over the encounter only against an obstacle that moves beyond doubt: a static one's
         // noisy young track keeps the choice at its CPA (with the span and the terrain along the
@@ -1065,15 +1091,15 @@ private:
         // The span judged: the present course's CPA to the passing course's, at <= 1 s steps.
         const double t_lo = std::min(t_cpa, t_pass), t_hi = std::max(t_cpa, t_pass);
         const int steps = static_cast<int>(std::ceil(t_hi - t_lo));
-        std::vector<std::tuple<double, double, double>> span; // (t, above, spread)
+        // Its length is the span's seconds, which no setting bounds (the present course's CPA can
+        // be far): a buffer kept between solves, not a fixed-size array.
+        std::vector<std::tuple<double, double, double>>& span = vertical_span_; // (t, above, spread)
+        span.clear();
         for (int k = 0; k <= steps; ++k) {
             const double tk = steps > 0 ? t_lo + (t_hi - t_lo) * k / steps : t_lo;
             const auto [above, spread] = height_at(tk);
             span.emplace_back(tk, above, spread);
         }
-        if (source_of(obstacles_[act.index]) == sensing::RangeSource::tracked && s_.vertical_support_sigmas > 0.0 &&
-            sensed_[act.index].track)
-            vertical_provisional_ = !observable_now(act.index);
         const auto [above, spread] = height_at(t_cpa); // for the reason's clause
         if (fresh) vertical_now_m_ = std::clamp(above_path_m, -s_.vertical_escape_m, s_.vertical_escape_m);
         const double clear_ahead = std::min(terrain_clearance_ahead(own, 0.0), terrain_clearance_ahead(own, turn));
@@ -1097,7 +1123,7 @@ private:
             return w;
         };
         if (worst(0.0) >= s_.vertical_escape_m && incumbent_m == 0.0) return "";
-        const bool may_descend = clear_ahead + reached(-1.0, t_cpa) >= s_.terrain_side_margin_m;
+        const bool may_descend = !terrain_no_descent_ && clear_ahead + reached(-1.0, t_cpa) >= s_.terrain_side_margin_m;
         if (incumbent_m > 0.0 || (incumbent_m < 0.0 && may_descend)) vertical_target_m_ = incumbent_m;
         double best = worst(vertical_target_m_);
         // A direction held is given up only for the other one: back to none and on again, as the
@@ -1192,6 +1218,7 @@ private:
                 const double present = wrap_pi(std::atan2(r.y(), r.x()) - std::atan2(v.y(), v.x()));
                 bearing_from_course = side_sign_ * std::min(side_sign_ * bearing_from_course, side_sign_ * present);
             }
+            bearing_from_course = keep_terrain_clear(act, own, bearing_from_course);
             cone_course_ = wrap_pi(std::atan2(r.y(), r.x()) - bearing_from_course);
             const Vec3 air = own.velocity_ned() - wind_ned;
             reference_.zeta =
@@ -1199,10 +1226,11 @@ private:
         }
     }
 
-    /// The lowest terrain clearance of the level line from the aircraft along its course turned
-    /// by `turn` [m], over terrain_side_look_ahead_m (cut at the grid's edge); infinity without
-    /// terrain or look-ahead.
-    double terrain_clearance_ahead(const sensing::OwnShip& own, double turn) const
+    /// The lowest terrain clearance of the line from the aircraft along its course turned by
+    /// `turn` [m], over terrain_side_look_ahead_m (cut at the grid's edge), level or ending
+    /// `rise_m` above the aircraft (negative: below, a descent); infinity without terrain or
+    /// look-ahead.
+    double terrain_clearance_ahead(const sensing::OwnShip& own, double turn, double rise_m = 0.0) const
     {
         if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0) return std::numeric_limits<double>::infinity();
         const Vec3 a = own.position_local();
@@ -1212,7 +1240,117 @@ private:
         const Vec3 dir(std::cos(h), std::sin(h), 0.0);
         double len = s_.terrain_side_look_ahead_m;
         while (len > 1.0 && !terrain_->contains((a + len * dir).x(), (a + len * dir).y())) len *= 0.5;
-        return terrain::min_clearance_along(*terrain_, a, a + len * dir);
+        const Vec3 rise(0.0, 0.0, rise_m * len / s_.terrain_side_look_ahead_m);
+        return terrain::min_clearance_along(*terrain_, a, a + len * dir + rise);
+    }
+
+    /// The height the vertical escape will move the window by over the terrain look-ahead [m, up]:
+    /// from the offset flown towards its target at vertical_escape_rate_mps, for the time the
+    /// look-ahead takes at the own ground speed.
+    double escape_rise_ahead(const sensing::OwnShip& own) const
+    {
+        const double t = s_.terrain_side_look_ahead_m / std::max(1.0, own.velocity_ned().head<2>().norm());
+        const double most = s_.vertical_escape_rate_mps * t;
+        return std::clamp(vertical_target_m_ - vertical_now_m_, -most, most);
+    }
+
+    /// The terrain look-ahead over the avoidance being flown, at each avoiding solve under the
+    /// safety cone: the line along the course of `bearing_from_course` (the cone's, from the
+    /// obstacle's line of sight), ending where the vertical escape will have moved the window
+    /// (escape_rise_ahead), must clear the terrain by terrain_side_margin_m over
+    /// terrain_side_look_ahead_m (terrain_clearance_ahead, the side choice's test). When it does
+    /// not, in this order: (1) the course is turned further from the obstacle in 10 deg steps, by
+    /// up to 90 deg: the cone's bound is one-sided (an obstacle farther aft costs nothing), so the
+    /// passing is kept; (2) the other side's cone course, once per avoidance (as the side choice
+    /// takes it for terrain); (3) further from the obstacle on, up to putting it astern (a
+    /// retreat); (4) a descent is ended (the escape's target back to the path's altitude, and no
+    /// descent chosen again in this avoidance): after the turns, as the descent is the vertical
+    /// miss from an intruder (ended first, three oracle encounters of missions 0-99 became NMACs);
+    /// (5) none clears: the clearest course of this side and a climb (the escape's target up to
+    /// vertical_escape_m). Returns the bearing from the course to fly; a change of what it does
+    /// is left in terrain_note_ for the event log.
+    double keep_terrain_clear(const Seen& act, const sensing::OwnShip& own, double bearing_from_course)
+    {
+        if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0 || !s_.steer) return bearing_from_course;
+        const Vec3& r = act.estimate.relative_ned;
+        const Vec3 v = own.velocity_ned();
+        const double los = std::atan2(r.y(), r.x()), course_now = std::atan2(v.y(), v.x());
+        const auto clearance = [&](double bearing) {
+            return terrain_clearance_ahead(own, wrap_pi(los - bearing - course_now), escape_rise_ahead(own));
+        };
+        const double margin = s_.terrain_side_margin_m;
+        const double first = clearance(bearing_from_course);
+        const auto note = [&](TerrainAction a, const std::string& what) {
+            if (a != terrain_action_)
+                terrain_note_ = mms::detail::concat(
+                    "obstacle ", obstacles_[act.index].id, ": the cone's course clears the terrain by ",
+                    guidance::detail::one_decimal(first), " m within ",
+                    guidance::detail::one_decimal(s_.terrain_side_look_ahead_m), " m (margin ",
+                    guidance::detail::one_decimal(margin), " m); ", what);
+            terrain_action_ = a;
+        };
+        if (first >= margin) {
+            if (terrain_action_ != TerrainAction::none)
+                terrain_note_ = mms::detail::concat("obstacle ", obstacles_[act.index].id,
+                                                    ": the cone's course clears the terrain again (",
+                                                    guidance::detail::one_decimal(first), " m)");
+            terrain_action_ = TerrainAction::none;
+            return bearing_from_course;
+        }
+        // (1) Further from the obstacle by up to a quarter turn, (2) the other side's cone course
+        // (once), (3) further on up to putting it astern (a retreat: the last resort before a climb).
+        const double sign = side_sign_, from = side_sign_ * bearing_from_course; // the cone's, on its side
+        constexpr double step = std::numbers::pi / 18.0, quarter = std::numbers::pi / 2.0;
+        double best_b = bearing_from_course, best_c = first;
+        const auto further = [&](double lo, double hi) -> std::optional<double> {
+            for (double b = lo; b <= hi + 1e-9; b += step) {
+                const double c = clearance(sign * b);
+                if (c >= margin) {
+                    note(TerrainAction::turned_further,
+                         mms::detail::concat("turned ", guidance::detail::one_decimal(rad_to_deg(b - from)),
+                                             " deg further from it (", guidance::detail::one_decimal(c), " m)"));
+                    return sign * b;
+                }
+                if (c > best_c) best_b = sign * b, best_c = c;
+            }
+            return std::nullopt;
+        };
+        const double near_hi = std::min(std::numbers::pi, from + quarter);
+        if (const auto b = further(from + step, near_hi)) return *b;
+        if (!terrain_side_flipped_) {
+            const double other = guidance::passing_bearing(r, act.estimate.velocity_ned, v, passing_distance(act.index),
+                                                           -side_sign_, keep_out_);
+            const double c = clearance(other);
+            if (c >= margin) {
+                terrain_side_flipped_ = true;
+                side_sign_ = -side_sign_;
+                note(TerrainAction::other_side,
+                     mms::detail::concat("passed on the other side, to ", side_sign_ > 0.0 ? "starboard" : "port", " (",
+                                         guidance::detail::one_decimal(c), " m)"));
+                return other;
+            }
+        }
+        // (4) End a descent (the turns above keep it: it is the vertical miss of an intruder).
+        if (vertical_target_m_ < 0.0 || vertical_now_m_ < 0.0) {
+            terrain_no_descent_ = true;
+            vertical_target_m_ = std::max(0.0, vertical_target_m_);
+            const double c = clearance(bearing_from_course);
+            if (c >= margin) {
+                note(TerrainAction::descent_ended,
+                     mms::detail::concat("the descent ended (", guidance::detail::one_decimal(c), " m)"));
+                return bearing_from_course;
+            }
+        }
+        if (const auto b = further(near_hi + step, std::numbers::pi)) return *b;
+        // (5) The clearest course of this side, climbing.
+        if (s_.vertical_escape_m > 0.0) vertical_target_m_ = s_.vertical_escape_m;
+        terrain_no_descent_ = true;
+        note(TerrainAction::climb,
+             mms::detail::concat("no course clears it: the clearest (",
+                                 guidance::detail::one_decimal(rad_to_deg(sign * best_b - from)),
+                                 " deg further from it, ", guidance::detail::one_decimal(best_c),
+                                 " m), climbing up to ", guidance::detail::one_decimal(s_.vertical_escape_m), " m"));
+        return best_b;
     }
 
     /// The horizontal distance from obstacle i's centre the cone passes at [m].
@@ -1232,17 +1370,24 @@ private:
     sensing::Feature reference_{};
     double side_sign_ = 1.0;
     std::optional<int> side_obstacle_; ///< the obstacle the side was chosen for
-    double side_turn_rad_ = 0.0;        ///< the heading change of that side (behind), 0 otherwise
+    double side_turn_rad_ = 0.0; ///< the heading change of that side (behind), 0 otherwise
     /// The vertical escape: its target offset, the offset reached at the last avoiding solve (up
     /// positive, metres from the path's altitude) and that solve's time.
     double vertical_target_m_ = 0.0, vertical_now_m_ = 0.0;
     double vertical_t_s_ = std::numeric_limits<double>::quiet_NaN();
     /// The direction was chosen from a track not yet observable: chosen again at the next solve.
     bool vertical_provisional_ = false;
+    std::vector<std::tuple<double, double, double>> vertical_span_; ///< choose_vertical's samples
     /// The obstacle avoided is one the escape was judged for and it moves beyond doubt
     /// (credibly_moving): its height is held (hold_height_avoiding).
     bool vertical_judged_ = false;
     std::vector<guidance::KeepOut> keep_out_;
+    /// What the terrain look-ahead (keep_terrain_clear) does in this avoidance, and its note for
+    /// the next event; no descent chosen again once it ended one; the other side taken once.
+    enum class TerrainAction { none, descent_ended, turned_further, other_side, climb };
+    TerrainAction terrain_action_ = TerrainAction::none;
+    std::string terrain_note_;
+    bool terrain_no_descent_ = false, terrain_side_flipped_ = false;
     double last_stop_t_ = std::numeric_limits<double>::quiet_NaN();
     SenseAndAvoidSummary sum_;
     double rejoin_t0_ = 0.0;
