@@ -69,7 +69,7 @@ namespace mms::control {
 /// bounds (eq. 12) default to the model's when it publishes them (dynamics::BoundedControls).
 struct NmpcSettings {
     Horizon horizon{};
-    Eigen::VectorXd slope_lower, slope_upper;     ///< eq. 16-17, per second
+    Eigen::VectorXd slope_lower, slope_upper; ///< eq. 16-17, per second
     Eigen::VectorXd command_lower, command_upper; ///< eq. 12; empty: the model's bounds
     optim::Budget budget = optim::Budget::generations(60);
     /// The fallback search's budget (see the header: no finite cost); empty: `budget`. Its cost
@@ -97,10 +97,10 @@ inline constexpr double fallback_violation_weight = 1e3;
 
 /// What a solve's commands are.
 enum class NmpcMode : int {
-    tracking = 0,       ///< the optimizer's best finite-cost candidate
-    fallback = 1,       ///< no finite cost: the least-violating candidate with the hard terms softened
+    tracking = 0, ///< the optimizer's best finite-cost candidate
+    fallback = 1, ///< no finite cost: the least-violating candidate with the hard terms softened
     safety_command = 2, ///< not even a soft cost was finite: a ramp towards the model's safety command
-    hold = 3,           ///< as safety_command, for a model without one: the current command held
+    hold = 3, ///< as safety_command, for a model without one: the current command held
 };
 
 [[nodiscard]] constexpr std::string_view to_string(NmpcMode m) noexcept
@@ -130,7 +130,7 @@ struct NmpcSolution {
     /// Outside tracking: the hard constraints the warm start and the applied candidate violate
     /// (ConstraintKind bits), plus unscored_mask when nothing could be ranked.
     ConstraintMask violated = 0;
-    double violation_m_s = 0.0;        ///< fallback: the applied candidate's V (0 otherwise)
+    double violation_m_s = 0.0; ///< fallback: the applied candidate's V (0 otherwise)
     optim::OptimResult fallback_result{}; ///< the soft search's (not_evaluated when tracking)
     bool held = false; ///< no candidate could be ranked, even softened (safety_command or hold)
 
@@ -363,7 +363,7 @@ private:
         dynamics::Rk4Batch<M> rk;
         std::optional<CommandProfileBlock<nu>> profiles;
         Eigen::VectorXd cost, violation; ///< violation: the soft pass's V, m s
-        Eigen::VectorXd stage_cost;      ///< one step's cost per candidate (the cost's batch form)
+        Eigen::VectorXd stage_cost; ///< one step's cost per candidate (the cost's batch form)
         std::vector<ConstraintMask> kinds; ///< the soft pass's violated kinds
         detail::BlockSampler<M> sampler;
         std::vector<FlightSample> samples;
@@ -722,7 +722,7 @@ private:
     const ReferenceWindow* ref_ = nullptr;
     std::vector<SinCos> course_trig_; ///< the window's, per step (begin_solve)
     std::vector<Scratch> scratch_; ///< one per pool thread
-    Scratch single_;               ///< one candidate: evaluate() and the recorded prediction
+    Scratch single_; ///< one candidate: evaluate() and the recorded prediction
     std::vector<State> record_;
     Solution sol_;
 };
