@@ -1123,7 +1123,13 @@ private:
             return w;
         };
         if (worst(0.0) >= s_.vertical_escape_m && incumbent_m == 0.0) return "";
-        const bool may_descend = !terrain_no_descent_ && clear_ahead + reached(-1.0, t_cpa) >= s_.terrain_side_margin_m;
+        // The terrain ahead is measured from the aircraft, which flies above_path_m over the path
+        // already: what the descent adds is the offset it reaches by the CPA less that one. (Adding
+        // the whole offset counted a descent flown twice: 45 m down of a 60 m escape, a descending
+        // intruder 2 s from its CPA, the escape was ended as the terrain's, and the climb back to
+        // the path met the intruder 3 s after its CPA, inside 100 ft with the height weighed 20.)
+        const bool may_descend =
+            !terrain_no_descent_ && clear_ahead + reached(-1.0, t_cpa) - above_path_m >= s_.terrain_side_margin_m;
         if (incumbent_m > 0.0 || (incumbent_m < 0.0 && may_descend)) vertical_target_m_ = incumbent_m;
         double best = worst(vertical_target_m_);
         // A direction held is given up only for the other one: back to none and on again, as the
