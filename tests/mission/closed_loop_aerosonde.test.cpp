@@ -6,7 +6,8 @@
 // weights hold it closer than the bank-led ones, an aircraft that reaches the path's end ahead of
 // its reference keeps its corridor, one ahead of its clock meets a downdraft with the airspeed
 // it needs to hold its height, in a steady downdraft it climbs through the air at the
-// airframe's best; in moderate turbulence a heavier height weight holds a level leg's height closer.
+// airframe's best; in moderate turbulence the preset's height weight (20) holds a level leg's
+// height closer than 5.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -272,14 +273,15 @@ TEST_CASE("closed loop (Aerosonde): in an 8 m/s wind the default rate's preset, 
         r.text = os.str();
         return r;
     };
-    // From the east: across the legs. Measured: 0.23 m RMS, max 0.40 m; bank-led 1.19 m, max 2.16 m.
+    // From the east: across the legs. Measured: 0.23 m RMS, max 0.40 m; bank-led 1.20 m, max 2.21 m.
     const Pair cross = fly(90.0);
     INFO(cross.text);
     CHECK(cross.now.rms_path_distance_m < 0.6);
     CHECK(cross.before.rms_path_distance_m > 0.6);
     CHECK(cross.now.max_path_distance_m < 1.0);
     // From the south-west: a tailwind through the right turn (the closest of the two). Measured:
-    // 1.54 m RMS, max 2.62 m; bank-led 1.77 m, max 3.24 m.
+    // 1.67 m RMS, max 2.97 m; bank-led 1.69 m, max 3.01 m (the height weighed 20 and across 10:
+    // the preset 1.54 / 2.62 m and the bank-led 1.77 / 3.24 m at 5 and 5).
     const Pair tail = fly(225.0);
     INFO(tail.text);
     CHECK(tail.now.rms_path_distance_m < tail.before.rms_path_distance_m);
@@ -367,11 +369,11 @@ TEST_CASE("closed loop (Aerosonde): ahead of its clock, the default rate's prese
     const double now = fly_into_downdraft(preset, 30.0, 40.0).lost_m;
     const double before = fly_into_downdraft(unfloored, 30.0, 40.0).lost_m;
     INFO("height lost below the path: " << now << " m with the floor, " << before << " m without");
-    // Measured: 18.3 m, and 24.3 m without the floor. 50 m of sinking air against the steady
+    // Measured: 19.9 m, and 24.7 m without the floor. 50 m of sinking air against the steady
     // climb's 1.68 m/s x 20 s and the 20 -> 17.5 m/s of kinetic energy (4.8 m): ~12 m at best.
     CHECK(now < 21.0);
     CHECK(before > 21.0);
-    // Measured: 16.9 m with the floor, 17.1 m without.
+    // Measured: 16.8 m without the floor.
     const double resynced = fly_into_downdraft(unfloored, 30.0, guidance::ReferenceSettings{}.resync_distance_m).lost_m;
     INFO("re-synced from the default distance, without the floor: " << resynced << " m");
     CHECK(resynced < 21.0);
@@ -390,32 +392,30 @@ TEST_CASE("closed loop (Aerosonde): in a 2.5 m/s downdraft the default rate's pr
                                       guidance::ReferenceSettings{}.resync_distance_m);
     INFO("net sink " << f.sink_mps << " m/s at full throttle " << 100.0 * f.throttle_full << " % of the time; "
                      << f.lost_m << " m lost");
-    // Measured: 0.83 m/s, full throttle all the time (16.3 m lost by 32 s).
+    // Measured: 0.80 m/s, full throttle all the time (16.2 m lost by 32 s).
     CHECK(f.throttle_full > 0.95);
     CHECK(f.sink_mps < 0.9);
     CHECK(f.sink_mps > 0.7); // the airframe's limit: a faster climb would be a modelling error
 }
 
-TEST_CASE("closed loop (Aerosonde): in an 8 m/s wind with moderate turbulence the height weighed 20 per m^2 holds a "
-          "level leg's height closer than the default rate's preset (5, as the across-track error)",
+TEST_CASE("closed loop (Aerosonde): in an 8 m/s wind with moderate turbulence the default rate's preset (height 20 "
+          "per m^2) holds a level leg's height closer than the height weighed 5, as the across-track error",
           "[mission][closed_loop][aerosonde][wind][turbulence]")
 {
     // The tracking task in 8 m/s and moderate turbulence (docs/wind_matrix.md, section 4, wind7):
     // the NMPC's error is its height (RMS height 1.8-3.9 m of a 1.9-4.0 m RMS distance to the
     // path). Weighed 5 per m^2 like the across-track error, a metre of height costs little over
     // the 1 s prediction against the pitch and airspeed it takes to win it back from a gust; 20
-    // holds it (the matrix there). Not the default: at 20 the preset loses the 8 m/s tailwind
-    // S-turn check above to the bank-led weights (1.67 against 1.60 m RMS), and from 10 to 30
-    // the vertical escape from an overtaking intruder (replanning.test.cpp) separates 19-35 m
-    // at the closest point against its > 50 m (65.7 m at 5).
+    // holds it (the matrix there), and the preset weighs it so (with the across-track error 10).
+    // The height weighed 5 again, the other weights the preset's: what the preset's height buys.
     const Trimmed tr(20.0);
     REQUIRE(static_cast<bool>(tr.trim));
     const double hz = default_solve_hz;
-    const auto preset = AerosondeTrackingWeights::for_solve_rate(hz);
-    REQUIRE(preset.position_axes == PositionAxes::path);
-    REQUIRE(preset.position_per_m2.z() < 20.0);
-    auto height_held = preset;
-    height_held.position_per_m2.z() = 20.0;
+    const auto height_held = AerosondeTrackingWeights::for_solve_rate(hz);
+    REQUIRE(height_held.position_axes == PositionAxes::path);
+    REQUIRE(height_held.position_per_m2.z() == 20.0);
+    auto weighed_5 = height_held;
+    weighed_5.position_per_m2.z() = 5.0;
     // 90 s north at 20 m/s, 150 m up (no terrain: the turbulence is taken at the local altitude,
     // MIL-F-8785C's low-altitude model, sigma_w 1.5 m/s over 150 m), the wind across the leg.
     const auto path = t::straight_path(Vec3(0, 0, 150), 0.0, 0.0, 20.0, 100.0);
@@ -438,14 +438,14 @@ TEST_CASE("closed loop (Aerosonde): in an 8 m/s wind with moderate turbulence th
         return log.summary;
     };
     const auto held = fly(height_held);
-    const auto now = fly(preset);
-    INFO("RMS height offset weighed 20: " << held.corridor.rms_vertical_m << " m (max " << held.corridor.max_vertical_m
-                                          << " m), RMS to the path " << held.rms_path_distance_m << " m; preset "
-                                          << now.corridor.rms_vertical_m << " m (max " << now.corridor.max_vertical_m
-                                          << " m), " << now.rms_path_distance_m << " m");
-    // Measured: weighed 20, 0.55 m RMS height (max 1.67 m), 0.71 m to the path; the preset 0.96 m
-    // (2.36 m), 1.04 m.
-    CHECK(held.corridor.rms_vertical_m < 0.8 * now.corridor.rms_vertical_m);
-    CHECK(held.rms_path_distance_m < now.rms_path_distance_m);
-    CHECK(held.corridor.max_vertical_m < now.corridor.max_vertical_m);
+    const auto light = fly(weighed_5);
+    INFO("RMS height offset weighed 20: "
+         << held.corridor.rms_vertical_m << " m (max " << held.corridor.max_vertical_m << " m), RMS to the path "
+         << held.rms_path_distance_m << " m; weighed 5 " << light.corridor.rms_vertical_m << " m (max "
+         << light.corridor.max_vertical_m << " m), " << light.rms_path_distance_m << " m");
+    // Measured (the preset's across-track 10 in both): weighed 20, 0.55 m RMS height (max 1.71 m),
+    // 0.67 m to the path; weighed 5, 0.97 m (2.35 m), 1.03 m.
+    CHECK(held.corridor.rms_vertical_m < 0.8 * light.corridor.rms_vertical_m);
+    CHECK(held.rms_path_distance_m < light.rms_path_distance_m);
+    CHECK(held.corridor.max_vertical_m < light.corridor.max_vertical_m);
 }

@@ -413,8 +413,8 @@ TEST_CASE("sense & avoid on the same leg: the hard turn against a fast beam intr
     CHECK_FALSE(e.nmac);
     CHECK_FALSE(f.sa.collided);
     CHECK(std::abs(e.vertical_at_min_m) > 30.5);
-    // Measured: 147.6 m (137.4 m horizontal, 53.8 m vertical), no height lost, held; 61.7 m
-    // (23.4 m, 57.1 m), 8.8 m lost before the CPA, scaled.
+    // Measured: 140.5 m (128.8 m horizontal, 56.2 m vertical), no height lost, held; 62.9 m
+    // (26.8 m, 56.9 m), 8.7 m lost before the CPA, scaled.
     CHECK(e.min_range_m > 100.0);
     CHECK(old.min_range_m < 100.0);
     CHECK(sink(f) < sink(g));
@@ -586,8 +586,8 @@ TEST_CASE("sense & avoid on a flat leg: the vertical escape from a descending in
     CHECK_FALSE(f.sa.collided);
     CHECK_FALSE(e.nmac);
     CHECK(old.nmac); // judged at the present course's CPA: the induced NMAC
-    // Measured: 95.2 m (73.8 m horizontal, 60.1 m vertical) judged over the encounter; 55.1 m
-    // (50.7 m, 21.7 m) at the present course's CPA alone; unmitigated 79.2 m (46.6 m, 64.0 m).
+    // Measured: 80.3 m (54.9 m horizontal, 58.7 m vertical) judged over the encounter; 50.0 m
+    // (45.3 m, 21.2 m) at the present course's CPA alone; unmitigated 79.2 m (46.6 m, 64.0 m).
     CHECK(std::abs(e.vertical_at_min_m) > 30.5);
     // Predicted 60 m or more above at the CPA of the course at the start (no escape then), the
     // escape is taken when judged again as the passing moves the CPA; never without that.

@@ -87,7 +87,7 @@ struct AerosondeTrackingWeights {
     /// rates (a slower roll cannot reverse the bank of the path's S-turns in a tailwind, where
     /// the ground turn asks for 30-38 deg), the three re-centrings (with an along-track airspeed
     /// bend, AirspeedHold) close the offsets the damped set leaves, and the position is weighed
-    /// in the path's axes, across it five times the along-track (PositionTracking): the clock
+    /// in the path's axes, across it ten times the along-track (PositionTracking): the clock
     /// of the re-timed reference is an estimate, the distance to the path is not. The specific
     /// total energy error is weighed too (energy_per_m2), so thrust answers a height or speed
     /// deficit the 1 s prediction would otherwise leave to the elevator. The course leads and the
@@ -97,6 +97,10 @@ struct AerosondeTrackingWeights {
     /// (the path's S-turns reverse every 4 s) and the extra bank that closes an offset; in a
     /// crosswind the reference bank is also short by the crab angle's cosine. The optimizer was not
     /// the limit (G3-PCX and the cross-entropy method fly the old weights within 0.1 m of the GA).
+    /// Across the path 10 per m^2 and the height 20, not 5 and 5: in 8 m/s and moderate
+    /// turbulence the NMPC's error is its height (a metre of it weighed 5 costs little over the
+    /// 1 s prediction against the pitch and airspeed that win it back from a gust), and the
+    /// across-track weight keeps the S-turns in a tailwind (docs/wind_matrix.md, section 4).
     /// RMS distance to the path, 8 m/s from 225 / 0 / 270 deg and calm: 1.09 / 1.01 / 0.89 /
     /// 0.47 m with (1000, 300), 0.41 / 0.24 / 0.46 / 0.18 m with (3000, 100); bank 30 holds calm
     /// to 0.14 m but loses the tailwind turns (225 deg: max 8.4 m).
@@ -112,7 +116,7 @@ struct AerosondeTrackingWeights {
         if (solve_hz >= receding_solve_hz) {
             w.rate_limit_radps = Vec3(1.0, 0.3, 0.3);
             w.position_axes = PositionAxes::path;
-            w.position_per_m2 = Vec3(1.0, 5.0, 5.0); // along, across, down
+            w.position_per_m2 = Vec3(1.0, 10.0, 20.0); // along, across, down
             w.pitch_from_measured_alpha = true;
             w.rates_about_reference_turn = true;
             w.convergence_time_s = 3.0;
