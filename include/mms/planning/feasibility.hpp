@@ -21,7 +21,9 @@
 // speed along the course: downwind a turn of radius R in the air is a ground turn of radius
 // R (V + W)^2 / V^2), the chord's flight-path angle against the steepest one the climb and descent
 // limits give on that course, atan(V sin(gamma_max) / Vg), and each sample's airspeed
-// |ground velocity - wind| against the speed range.
+// |ground velocity - wind| against the speed range. The turn rate between two chords is held to
+// the largest limit over the courses between theirs (the ground course passes through them all),
+// and a chord's speed is checked as the airspeed of its mean velocity, |chord / dt - wind|.
 #pragma once
 
 #include <algorithm>
@@ -111,7 +113,9 @@ struct FeasibilityReport {
     double min_gamma_rad = 0.0;       ///< steepest descent (reported or chord), rad, <= 0
     double max_descent_limit = 0.0;
     /// Largest of: a reported speed's distance outside [min, max speed], and |segment length / dt
-    /// - mean reported speed| (the chord, so slightly short on arcs).
+    /// - mean reported speed| (the chord, so slightly short on arcs). In wind the airspeeds: each
+    /// sample's, and each chord's |segment / dt - wind| outside [min speed sinc(omega dt / 2), max
+    /// speed] (omega the turn rate limit: the chord of the air-mass arc).
     double max_speed_error_mps = 0.0;
     double min_clearance_m = std::numeric_limits<double>::infinity(); ///< along every segment
     double min_clearance_limit = 0.0;
@@ -207,7 +211,8 @@ void measure_samples(const std::vector<Waypoint>& d, const Surface& grid, const 
 /// What the chords between samples show: speed against the path's own geometry, slope, turn
 /// rate, the reported course against the chord's, terrain clearance along each chord.
 template <class Surface>
-void measure_segments(const std::vector<Waypoint>& d, const Surface& grid, FeasibilityReport& r)
+void measure_segments(const std::vector<Waypoint>& d, const Surface& grid, const FeasibilityLimits& lim,
+                      FeasibilityReport& r)
 {
     double prev_course = 0.0;
     for (std::size_t i = 1; i < d.size(); ++i) {
@@ -215,8 +220,20 @@ void measure_segments(const std::vector<Waypoint>& d, const Surface& grid, Feasi
         const double dt = d[i].t_s - d[i - 1].t_s;
         const Vec3 delta = b - a;
         const double horiz = std::hypot(delta.x(), delta.y());
-        const double mean_speed = 0.5 * (d[i - 1].speed + d[i].speed);
-        r.max_speed_error_mps = std::max(r.max_speed_error_mps, std::abs(delta.norm() / dt - mean_speed));
+        if (lim.wind.calm()) {
+            const double mean_speed = 0.5 * (d[i - 1].speed + d[i].speed);
+            r.max_speed_error_mps = std::max(r.max_speed_error_mps, std::abs(delta.norm() / dt - mean_speed));
+        } else {
+            // In wind the ground speed along a turn is not the mean of its ends' (it swings by
+            // 2 W per air-mass circle), and it jumps at a node where the climb command changes (a
+            // node reports the incoming step's). The chord's air-mass velocity, delta / dt - W, is
+            // the mean of the air velocity over it: at a constant airspeed V turning at most at
+            // omega its magnitude lies in [V sinc(omega dt / 2), V] (the chord of the air-mass arc).
+            const double air = (delta / dt - lim.wind.at(a + 0.5 * delta)).norm();
+            const double half_turn = 0.5 * lim.max_turn_rate_radps * dt;
+            const double low = lim.speed_low() * (half_turn > 0.0 ? std::sin(half_turn) / half_turn : 1.0);
+            r.max_speed_error_mps = std::max({r.max_speed_error_mps, low - air, air - lim.speed_high()});
+        }
         const double slope = std::atan2(delta.z(), horiz);
         r.max_gamma_rad = std::max(r.max_gamma_rad, slope);
         r.min_gamma_rad = std::min(r.min_gamma_rad, slope);
@@ -250,6 +267,24 @@ struct DriftedLimits {
         const double vg = w_t + along;
         return vg > 0.0 ? air_rate * along / vg : 0.0;
     }
+    /// The largest turn_rate over the courses from chi_a to chi_b (the shorter way round): the
+    /// ground course of a turn passes through every course between two chords', and the limit
+    /// peaks on the course into the wind, falling monotonically from there to downwind on either
+    /// side (with theta the course's angle from the course into the wind, the limit is
+    /// 1 / (1 - W cos(theta) / Vh cos(crab)) times air_rate, and cos(theta) / Vh cos(crab) has the
+    /// derivative sin(theta) (W^2 - Vh^2) / (Vh cos(crab))^3 < 0 on (0, pi) for W < Vh). So its
+    /// maximum over the courses is there when they include it, else at an end.
+    static double max_turn_rate_between(double air_rate, double v, double vz, double chi_a, double chi_b,
+                                        const Vec3& w) noexcept
+    {
+        double m = std::max(turn_rate(air_rate, v, vz, chi_a, w), turn_rate(air_rate, v, vz, chi_b, w));
+        if (w.x() == 0.0 && w.y() == 0.0) return m;
+        const double sweep = angle_diff(chi_b, chi_a);
+        const double into = angle_diff(std::atan2(-w.y(), -w.x()), chi_a);
+        if (sweep * into > 0.0 && std::abs(into) < std::abs(sweep))
+            m = std::max(m, turn_rate(air_rate, v, vz, chi_a + into, w));
+        return m;
+    }
     /// The ground flight-path angle of a climb (or descent) at air angle `gamma_air` > 0.
     static double path_angle(double gamma_air, double v, double chi, const Vec3& w) noexcept
     {
@@ -265,7 +300,8 @@ struct DriftedLimits {
 inline void measure_drifted(const std::vector<Waypoint>& d, const FeasibilityLimits& lim, FeasibilityReport& r)
 {
     const double v = lim.speed_high();
-    double prev_course = 0.0, prev_turn_limit = 0.0;
+    double prev_course = 0.0, prev_vz = 0.0;
+    Vec3 prev_w = Vec3::Zero();
     bool have_prev = false;
     for (std::size_t i = 1; i < d.size(); ++i) {
         const Vec3 a = d[i - 1].position, delta = d[i].position - a;
@@ -284,18 +320,24 @@ inline void measure_drifted(const std::vector<Waypoint>& d, const FeasibilityLim
         else if (slope < 0.0)
             r.max_descent_ratio =
                 std::max(r.max_descent_ratio, -slope / DriftedLimits::path_angle(lim.descent(), v, course, w));
-        const double turn_limit = DriftedLimits::turn_rate(lim.max_turn_rate_radps, v, delta.z() / dt, course, w);
+        const double vz = delta.z() / dt;
         if (have_prev) {
             const double dt_prev = d[i - 1].t_s - d[i - 2].t_s;
             const double rate = std::abs(angle_diff(course, prev_course)) / (0.5 * (dt + dt_prev));
-            // The rate between two chords is measured across both: the larger of their limits.
-            const double limit = std::max(turn_limit, prev_turn_limit);
+            // The rate between two chords is measured across both, over the courses between
+            // theirs: the larger of their limits over those courses. (At the chord courses only,
+            // a full-rate turn through the course into the wind, where the limit peaks, measured
+            // up to 1.0013 times its limit: V 20, W 12 m/s, 0.25 s samples.)
+            const double limit = std::max(
+                DriftedLimits::max_turn_rate_between(lim.max_turn_rate_radps, v, vz, prev_course, course, w),
+                DriftedLimits::max_turn_rate_between(lim.max_turn_rate_radps, v, prev_vz, prev_course, course, prev_w));
             r.max_turn_rate_ratio = std::max(r.max_turn_rate_ratio, limit > 0.0  ? rate / limit
                                                                     : rate > 0.0 ? 1e300
                                                                                  : 0.0);
         }
         prev_course = course;
-        prev_turn_limit = turn_limit;
+        prev_vz = vz;
+        prev_w = w;
         have_prev = true;
     }
 }
@@ -351,7 +393,7 @@ FeasibilityReport detail::verify_path_on(const Path& path, const Surface& grid, 
     r.min_clearance_limit = lim.min_clearance_m;
     const auto& d = path.dense();
     measure_samples(d, grid, lim, r);
-    measure_segments(d, grid, r);
+    measure_segments(d, grid, lim, r);
     if (!lim.wind.calm()) measure_drifted(d, lim, r);
     r.max_abs_gamma_rad = std::max(r.max_gamma_rad, -r.min_gamma_rad);
     if (d.size() == 1 && grid.contains(d[0].position.x(), d[0].position.y()))
