@@ -350,11 +350,23 @@ private:
         };
         Waypoint prev = dense.back();
         prev.speed = sample(0.0).speed; // the shot's first point flies the shot's slope
+        // Where the pieces meet, 1 / Vg has a kink (a turn's ground speed changes with its course, a
+        // straight's does not): the trapezoid is split there, or its error is first order in the
+        // sample spacing (up to 7e-4 of the airspeed across a junction, V 20, W 8 m/s).
+        const double knots[] = {s0, s1, pl.length()};
         double t = t0, t_turn = 0.0, t_straight = 0.0;
         for (int k = 1; k <= n; ++k) {
-            const double s = k * lh / n, ds = lh / n / c;
+            const double s = k * lh / n;
             Waypoint w = sample(s);
-            const double dt = 0.5 * ds * (1.0 / prev.speed + 1.0 / w.speed);
+            double dt = 0.0, from = s - lh / n, inv_from = 1.0 / prev.speed;
+            for (const double knot : knots)
+                if (knot > from && knot < s) {
+                    const double inv = 1.0 / sample(knot).speed;
+                    dt += 0.5 * (knot - from) / c * (inv_from + inv);
+                    from = knot;
+                    inv_from = inv;
+                }
+            dt += 0.5 * (s - from) / c * (inv_from + 1.0 / w.speed);
             t += dt;
             const double mid = s - 0.5 * lh / n;
             (straight_mid && mid > s0 && mid < s1 ? t_straight : t_turn) += dt;
