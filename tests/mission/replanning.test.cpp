@@ -673,3 +673,65 @@ TEST_CASE("sense & avoid beside a ridge: the terrain ahead of the avoidance bein
         CHECK(f.sa.min_separation_m > 150.0);
     }
 }
+
+TEST_CASE("replanning: in 12 m/s from 8 directions the valley mission's first plan and re-plans from along it pass "
+          "the verifier",
+          "[mission][replanning]")
+{
+    // The mission program's default: the embedded valley, start at its head, goal ~10 km down the
+    // centreline. Re-planned as a flight's attempt does (ReplanningSenseAndAvoid::attempt: the first
+    // plan's model, validity, goal and anytime settings within the re-plan's expansion bound,
+    // verified on the source with the first plan's limits) from four points along the first path,
+    // on its course and turned about (an aircraft caught mid-avoidance). In 12 m/s the verifier
+    // rejected re-plans of the tracked flights for a ground turn rate 1.0010-1.0012 times the limit
+    // (from 180 deg at 81.5 and 101.5 s; from 45 deg with light turbulence at 212 s).
+    auto v = terrain::make_synthetic_valley();
+    Scenario sc;
+    set_terrain(sc, terrain::planning_terrain_from_grid(std::move(v.grid), "embedded synthetic valley"));
+    sc.start = v.start;
+    const Vec3 mid = v.centreline[2];
+    sc.goal =
+        Vec3(mid.x(), mid.y(), sc.grid.elevation(mid.x(), mid.y()) + terrain::SyntheticValleyParams{}.start_agl_m);
+    const Vec3 head = v.centreline[1] - v.centreline[0];
+    sc.start_heading = std::atan2(head.y(), head.x());
+    const ReplanSettings bounds;
+    int replanned = 0;
+    for (int i = 0; i < 8; ++i) {
+        const double from_deg = 45.0 * i;
+        INFO("wind 12 m/s from " << from_deg << " deg");
+        PlanningSettings ps;
+        ps.wind = forecast_wind(12.0, from_deg);
+        const PlanOutcome first = plan(sc, ps);
+        REQUIRE(first.status == planning::PlanStatus::found);
+        const auto rep = verify_plan(sc, first, ps);
+        for (const auto& m : rep.violations) UNSCOPED_INFO(m);
+        CHECK(rep.feasible);
+
+        const PlanningProblem pp = planning_problem(sc, ps);
+        planning::AnytimeSettings as = pp.anytime;
+        as.greedy_probe_expansions = std::min(as.greedy_probe_expansions, bounds.max_expansions);
+        as.plain_greedy_probe_expansions = std::min(as.plain_greedy_probe_expansions, bounds.max_expansions);
+        as.total_expansions = std::min(as.total_expansions, bounds.max_expansions);
+        as.first_path_expansions = std::min(as.first_path_expansions, bounds.max_expansions);
+        as.search.max_expansions = std::min(as.search.max_expansions, bounds.max_expansions);
+        planning::Replanner planner(planning::KinematicModel(first.model),
+                                    planning::TerrainValidity(sc.grid, pp.validity), as);
+        planner.set_goal(pp.goal);
+        const planning::FeasibilityLimits lim = plan_limits(first, ps);
+        for (int k = 1; k <= 4; ++k) {
+            const planning::Waypoint at = first.path.sample(first.path.duration() * k / 5.0);
+            for (const double turn : {0.0, pi}) {
+                INFO("re-plan at " << at.t_s << " s, course turned by " << turn << " rad");
+                const planning::KinematicModel::State s{at.position, wrap_pi(at.chi + turn), 0.0};
+                const auto r = planner.replan(s, {});
+                if (!r) continue; // no way on from there: the flight logs it and keeps its path
+                ++replanned;
+                const auto again = planning::verify_path(r.best.path, sc.surface, lim, at.position, pp.goal);
+                for (const auto& m : again.violations) UNSCOPED_INFO(m);
+                CHECK(again.feasible);
+            }
+        }
+    }
+    WARN("re-planned " << replanned << " of 64");
+    CHECK(replanned >= 56);
+}

@@ -3,6 +3,7 @@
 // in the comments: V airspeed, W wind speed, R the air-mass turn radius, omega = V / R.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -45,6 +46,38 @@ double ground_radius(const KinematicModel& m, const KinematicModel::State& s, do
     const Vec3 v = (c - a) / (2 * h), acc = (c - 2 * b + a) / (h * h);
     const double cross = std::abs(v.x() * acc.y() - v.y() * acc.x());
     return std::pow(v.head<2>().norm(), 3) / cross;
+}
+
+/// The model's motion under the commands, 4 s steps sampled every 0.25 s as KA* densifies a path.
+Path wind_dense_flight(const KinematicModel& model, KinematicModel::State s,
+                       const std::vector<KinematicModel::Command>& cs)
+{
+    std::vector<Waypoint> dense;
+    double t = 0.0;
+    auto push = [&](const KinematicModel::State& x, double tt) {
+        Waypoint w;
+        w.t_s = tt;
+        w.position = x.position;
+        w.chi = x.chi;
+        w.gamma = x.gamma;
+        w.speed = model.speed(x);
+        w.wind = model.wind(x);
+        dense.push_back(w);
+    };
+    push(s, 0.0);
+    for (const auto& c : cs) {
+        for (int k = 1; k <= 16; ++k) push(model.propagate(s, c, 0.25 * k), t + 0.25 * k);
+        s = model.step(s, c);
+        t += model.step_time();
+    }
+    return Path(dense, dense);
+}
+
+/// A wind of `speed` m/s blowing from `from_deg` (from north towards east).
+Vec3 wind_blowing_from(double speed, double from_deg)
+{
+    const double f = deg_to_rad(from_deg);
+    return {-speed * std::cos(f), -speed * std::sin(f), 0.0};
 }
 } // namespace
 
@@ -212,38 +245,16 @@ TEST_CASE("wind: the verifier checks the drifted limits", "[planning][wind]")
     GoalRegion anywhere;
     anywhere.tolerance_m = 1e5;
     anywhere.altitude_tolerance_m = 1e4;
-    auto fly = [&](const KinematicModel& model, KinematicModel::State s,
-                   const std::vector<KinematicModel::Command>& cs) {
-        std::vector<Waypoint> dense;
-        double t = 0.0;
-        auto push = [&](const KinematicModel::State& x, double tt) {
-            Waypoint w;
-            w.t_s = tt;
-            w.position = x.position;
-            w.chi = x.chi;
-            w.gamma = x.gamma;
-            w.speed = model.speed(x);
-            w.wind = model.wind(x);
-            dense.push_back(w);
-        };
-        push(s, 0.0);
-        for (const auto& c : cs) {
-            for (int k = 1; k <= 16; ++k) push(model.propagate(s, c, 0.25 * k), t + 0.25 * k);
-            s = model.step(s, c);
-            t += model.step_time();
-        }
-        return Path(dense, dense);
-    };
     const Vec3 p0(2000.0, 2000.0, 500.0);
     anywhere.position = p0;
     // Full-rate turns through every course, climbing then descending: flyable in the wind.
-    const auto ok = fly(m, {p0, 0.0, 0.0}, std::vector<KinematicModel::Command>(8, {1.0, 1.0}));
+    const auto ok = wind_dense_flight(m, {p0, 0.0, 0.0}, std::vector<KinematicModel::Command>(8, {1.0, 1.0}));
     auto rep = verify_path(ok, grid, lim, p0, anywhere);
     for (const auto& v : rep.violations) UNSCOPED_INFO(v);
     CHECK(rep.feasible);
     CHECK(rep.max_turn_rate_ratio == Approx(1.0).epsilon(2e-3));
     CHECK(rep.max_climb_ratio == Approx(1.0).epsilon(2e-3));
-    const auto down = fly(m, {p0, 0.0, 0.0}, std::vector<KinematicModel::Command>(8, {1.0, -1.0}));
+    const auto down = wind_dense_flight(m, {p0, 0.0, 0.0}, std::vector<KinematicModel::Command>(8, {1.0, -1.0}));
     rep = verify_path(down, grid, lim, p0, anywhere);
     CHECK(rep.feasible);
     CHECK(rep.max_descent_ratio == Approx(1.0).epsilon(2e-3));
@@ -257,7 +268,7 @@ TEST_CASE("wind: the verifier checks the drifted limits", "[planning][wind]")
     KinematicModelSettings tight = wind_settings(Vec3::Zero());
     tight.speed_mps = V + W;
     const KinematicModel circle(tight);
-    const auto bad = fly(circle, {p0, pi / 2, 0.0}, {{1.0, 0.0}, {1.0, 0.0}});
+    const auto bad = wind_dense_flight(circle, {p0, pi / 2, 0.0}, {{1.0, 0.0}, {1.0, 0.0}});
     std::vector<Waypoint> with_wind = bad.dense();
     for (auto& w : with_wind) w.wind = wind;
     rep = verify_path(Path(with_wind, with_wind), grid, lim, p0, anywhere);
@@ -291,4 +302,80 @@ TEST_CASE("wind: the default planner's paths in wind, Dubins shot included, pass
         for (const auto& w : r.best.path.dense()) CHECK(airspeed(w) == Approx(V).epsilon(1e-9));
     }
     CHECK(shot_seen);
+}
+
+TEST_CASE("wind: in 12 m/s from 8 directions the model's full-rate turns and the planner's paths pass its verifier",
+          "[planning][wind]")
+{
+    // The mission's aircraft (V 20 m/s, R 103 m) in 12 m/s: into the wind the ground course turns
+    // at (V/R) V / (V - W) = 0.49 rad/s, 0.12 rad between two 0.25 s chords. The verifier took the
+    // limit at the two chord courses only, which straddle the course into the wind where it peaks:
+    // an exact full-rate turn measured up to 1.0013 times it (the 1e-3 tolerance). And a chord's
+    // speed against the mean of its ends' was off by up to 0.024 m/s (0.02 allowed) on these
+    // turns: the ground speed swings by 2 W, and jumps at a node where the climb changes. The
+    // chord's airspeed is checked instead; it showed the Dubins shot's times off by up to 0.011 m/s
+    // of airspeed where its pieces meet (the trapezoid in 1 / Vg across a kink), now split there.
+    constexpr double W12 = 12.0;
+    const auto flat = flat_grid(81, 81, 100.0, 0.0);
+    GoalRegion anywhere = goal_at(Vec3(4000.0, 4000.0, 2000.0), 1e5, 1e4);
+    // Every course twice (48 s, the air-mass circle takes 2 pi R / V = 32 s), right and left, the
+    // climb command changing at every node.
+    std::vector<KinematicModel::Command> right, left;
+    for (int k = 0; k < 12; ++k) {
+        const double w = k % 3 == 0 ? 1.0 : k % 3 == 1 ? -1.0 : 0.0;
+        right.push_back({1.0, w});
+        left.push_back({-1.0, w});
+    }
+    for (int i = 0; i < 8; ++i) {
+        const double from_deg = 45.0 * i;
+        INFO("wind from " << from_deg << " deg");
+        KinematicModelSettings ms = wind_settings(wind_blowing_from(W12, from_deg));
+        const KinematicModel m(ms);
+        const FeasibilityLimits lim = feasibility_limits(m, 100.0);
+        ms.turn_radius_m = R / 1.003; // turns 0.3 % faster than the aircraft can
+        const KinematicModel tight(ms);
+        for (const auto* cs : {&right, &left}) {
+            const KinematicModel::State s{anywhere.position, 0.3, 0.0};
+            const auto rep = verify_path(wind_dense_flight(m, s, *cs), flat, lim, s.position, anywhere);
+            for (const auto& v : rep.violations) UNSCOPED_INFO(v);
+            CHECK(rep.feasible);
+            CHECK(rep.max_turn_rate_ratio <= 1.0);
+            CHECK(rep.max_turn_rate_ratio > 0.9995); // at the limit: the check is not loose
+            CHECK(rep.max_speed_error_mps < 1e-9);
+            // The tighter turn is caught on every course: measured 1.003 times the limit.
+            const auto over = verify_path(wind_dense_flight(tight, s, *cs), flat, lim, s.position, anywhere);
+            CHECK_FALSE(over.feasible);
+            CHECK(over.max_turn_rate_ratio == Approx(1.003).epsilon(2e-4));
+            // Times 0.2 % slow are caught too (the chord's airspeed).
+            std::vector<Waypoint> slow = wind_dense_flight(m, s, *cs).dense();
+            for (auto& w : slow) w.t_s *= 1.002;
+            CHECK_FALSE(verify_path(Path(slow, slow), flat, lim, s.position, anywhere).feasible);
+        }
+    }
+
+    // The default planner on a small hill from 8 start courses (most facing away from the goal:
+    // the path starts with a turn through the wind) in the 8 winds: each path passes.
+    const auto hill = make_grid(41, 41, 100.0, [](double n, double e) {
+        return 200.0 + 150.0 * std::exp(-((n - 2000) * (n - 2000) + (e - 2000) * (e - 2000)) / (400.0 * 400.0));
+    });
+    const GoalRegion goal = goal_at(Vec3(3000.0, 3000.0, 420.0), 200.0, 100.0);
+    double max_ratio = 0.0;
+    int shots = 0;
+    for (int i = 0; i < 8; ++i) {
+        const KinematicModel m(wind_settings(wind_blowing_from(W12, 45.0 * i)));
+        for (int k = 0; k < 8; ++k) {
+            const KinematicModel::State start{Vec3(1000.0, 1000.0, 420.0), deg_to_rad(45.0 * k), 0.0};
+            INFO("wind from " << 45 * i << " deg, start course " << 45 * k << " deg");
+            const auto r = plan_anytime(m, TerrainValidity(hill, vs(100.0)), start, goal, terrain_anytime_settings());
+            REQUIRE(r);
+            const auto rep = verify_path(r.best.path, hill, m, 100.0, start.position, goal);
+            for (const auto& v : rep.violations) UNSCOPED_INFO(v);
+            CHECK(rep.feasible);
+            CHECK(rep.max_speed_error_mps < 1e-3); // the chords' airspeeds, the shot's included
+            max_ratio = std::max(max_ratio, rep.max_turn_rate_ratio);
+            shots += r.best.shot_length_m > 0.0;
+        }
+    }
+    CHECK(max_ratio > 0.999); // some paths turn at the limit
+    CHECK(shots >= 32);       // and most end on the Dubins shot (54 of 64)
 }
