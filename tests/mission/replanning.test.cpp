@@ -732,6 +732,6 @@ TEST_CASE("replanning: in 12 m/s from 8 directions the valley mission's first pl
             }
         }
     }
-    WARN("re-planned " << replanned << " of 64");
+    INFO("re-planned " << replanned << " of 64"); // turned about in the valley there may be no way on
     CHECK(replanned >= 56);
 }
