@@ -353,6 +353,52 @@ TEST_CASE("wind: in 12 m/s from 8 directions the model's full-rate turns and the
         }
     }
 
+    // The steepest climb and descent on full-rate turns in 12, 16 and 19 m/s (the model allows
+    // up to V cos(gamma_max) = 19.98): a chord is shorter than its arc, and on the upwind arcs,
+    // where the ground speed is V - W, the chord's slope over the limit on its course measured
+    // about 1 + V (omega dt)^2 / (24 (V - W)): 1.00024, 1.00049 and 1.0018 (rejected at 19). And
+    // the chord's course against the mean of its ends' was 0.070 rad off at 19 m/s (0.02 allowed),
+    // near the trochoid's cusp. Both are taken at the chord's air-mass arc now: the model's flights
+    // measure 1 and 0 to rounding, and a climb or descent 0.2 % steeper is caught on every course.
+    for (double wind_mps : {12.0, 16.0, 19.0}) {
+        for (int i = 0; i < 8; ++i) {
+            const double from_deg = 45.0 * i;
+            INFO("wind " << wind_mps << " m/s from " << from_deg << " deg");
+            KinematicModelSettings ms = wind_settings(wind_blowing_from(wind_mps, from_deg));
+            const KinematicModel m(ms);
+            const FeasibilityLimits lim = feasibility_limits(m, 100.0);
+            ms.max_climb_rad *= 1.002;
+            ms.max_descent_rad = *ms.max_descent_rad * 1.002;
+            const KinematicModel steep(ms);
+            for (const double u : {1.0, -1.0}) {
+                // Climbing, descending, and the climb changing at every node.
+                std::vector<KinematicModel::Command> up(12, {u, 1.0}), down(12, {u, -1.0});
+                std::vector<KinematicModel::Command> mixed;
+                for (int k = 0; k < 12; ++k) mixed.push_back({u, k % 3 == 0 ? 1.0 : k % 3 == 1 ? -1.0 : 0.0});
+                for (const auto* cs : {&up, &down, &mixed}) {
+                    const KinematicModel::State s{anywhere.position, 0.3, 0.0};
+                    const auto rep = verify_path(wind_dense_flight(m, s, *cs), flat, lim, s.position, anywhere);
+                    for (const auto& v : rep.violations) UNSCOPED_INFO(v);
+                    CHECK(rep.feasible);
+                    CHECK(rep.max_heading_mismatch_rad < 1e-9);
+                    if (cs != &down) CHECK(rep.max_climb_ratio == Approx(1.0).epsilon(1e-9));
+                    if (cs != &up) CHECK(rep.max_descent_ratio == Approx(1.0).epsilon(1e-9));
+                    // A course misreported by 0.05 rad shows as such (the check is not blind
+                    // upwind, where the air heading hardly follows the course).
+                    std::vector<Waypoint> turned = wind_dense_flight(m, s, *cs).dense();
+                    for (auto& w : turned) w.chi = wrap_pi(w.chi + 0.05);
+                    const auto skew = verify_path(Path(turned, turned), flat, lim, s.position, anywhere);
+                    CHECK_FALSE(skew.feasible);
+                    CHECK(skew.max_heading_mismatch_rad > 0.045); // 0.050-0.061 measured
+                    const auto over = verify_path(wind_dense_flight(steep, s, *cs), flat, lim, s.position, anywhere);
+                    CHECK_FALSE(over.feasible);
+                    if (cs != &down) CHECK(over.max_climb_ratio > 1.0019);
+                    if (cs != &up) CHECK(over.max_descent_ratio > 1.0019);
+                }
+            }
+        }
+    }
+
     // The default planner on a small hill from 8 start courses (most facing away from the goal:
     // the path starts with a turn through the wind) in the 8 winds: each path passes.
     const auto hill = make_grid(41, 41, 100.0, [](double n, double e) {

@@ -23,7 +23,11 @@
 // limits give on that course, atan(V sin(gamma_max) / Vg), and each sample's airspeed
 // |ground velocity - wind| against the speed range. The turn rate between two chords is held to
 // the largest limit over the courses between theirs (the ground course passes through them all),
-// and a chord's speed is checked as the airspeed of its mean velocity, |chord / dt - wind|.
+// and a chord's speed is checked as the airspeed of its mean velocity, |chord / dt - wind|. A
+// chord's slope and course are compared with those of the chord of its air-mass arc (the ends'
+// air headings from their courses, the chord sinc(dpsi / 2) times the arc): exact for
+// the model's flights in any wind it allows, where the ground-only measures drifted near the
+// cusps of upwind turns.
 #pragma once
 
 #include <algorithm>
@@ -120,7 +124,9 @@ struct FeasibilityReport {
     double min_clearance_m = std::numeric_limits<double>::infinity(); ///< along every segment
     double min_clearance_limit = 0.0;
     double max_altitude_m = -std::numeric_limits<double>::infinity();
-    double max_heading_mismatch_rad = 0.0; ///< chord heading vs the reported chi
+    /// Chord course vs the reported chi: the mean of the ends' (in wind, the ground course of
+    /// the air chord along the mean of the ends' air headings).
+    double max_heading_mismatch_rad = 0.0;
     double start_error_m = 0.0;
     double goal_horizontal_error_m = 0.0;
     double goal_altitude_error_m = 0.0;
@@ -239,9 +245,13 @@ void measure_segments(const std::vector<Waypoint>& d, const Surface& grid, const
         r.min_gamma_rad = std::min(r.min_gamma_rad, slope);
         const double course = std::atan2(delta.y(), delta.x());
         if (horiz > 1e-9) {
-            // The chord of an arc runs along the mean of its end courses.
-            const double mean_chi = wrap_pi(d[i - 1].chi + 0.5 * angle_diff(d[i].chi, d[i - 1].chi));
-            r.max_heading_mismatch_rad = std::max(r.max_heading_mismatch_rad, std::abs(angle_diff(course, mean_chi)));
+            // The chord of an arc runs along the mean of its end courses (in wind, of the air
+            // headings: measure_drifted).
+            if (lim.wind.calm()) {
+                const double mean_chi = wrap_pi(d[i - 1].chi + 0.5 * angle_diff(d[i].chi, d[i - 1].chi));
+                r.max_heading_mismatch_rad =
+                    std::max(r.max_heading_mismatch_rad, std::abs(angle_diff(course, mean_chi)));
+            }
             if (i >= 2) {
                 const double dt_prev = d[i - 1].t_s - d[i - 2].t_s;
                 const double rate = std::abs(angle_diff(course, prev_course)) / (0.5 * (dt + dt_prev));
@@ -285,14 +295,62 @@ struct DriftedLimits {
             m = std::max(m, turn_rate(air_rate, v, vz, chi_a + into, w));
         return m;
     }
-    /// The ground flight-path angle of a climb (or descent) at air angle `gamma_air` > 0.
-    static double path_angle(double gamma_air, double v, double chi, const Vec3& w) noexcept
+    /// The ground flight-path angle of a climb (or descent) at air angle `gamma_air` > 0, of the
+    /// chord of an air-mass arc whose horizontal air velocity averages `arc` times V cos(gamma)
+    /// (1 on a straight leg; sinc(dpsi / 2) over a turn of dpsi, ChordArc::shortening).
+    static double path_angle(double gamma_air, double v, double chi, const Vec3& w, double arc = 1.0) noexcept
     {
-        const double vh = v * std::cos(gamma_air);
+        const double vh = v * std::cos(gamma_air) * arc;
         const double w_n = -w.x() * std::sin(chi) + w.y() * std::cos(chi);
         const double w_t = w.x() * std::cos(chi) + w.y() * std::sin(chi);
         const double vg = w_t + std::sqrt(std::max(vh * vh - w_n * w_n, 0.0));
         return std::atan2(v * std::sin(gamma_air), std::max(vg, 0.0));
+    }
+    /// The air-mass heading on ground course chi at horizontal airspeed vh in the horizontal wind
+    /// w: the crab, vh sin(psi - chi) = -w_n, on the branch flying forward (the model's, psi0).
+    static double air_heading(double chi, double vh, const Vec3& w) noexcept
+    {
+        const double w_n = -w.x() * std::sin(chi) + w.y() * std::cos(chi);
+        return chi - std::asin(std::clamp(w_n / vh, -1.0, 1.0));
+    }
+};
+
+/// The air-mass arc a chord from `a` to `b` of vertical speed vz flies at airspeed v, read from
+/// its ends' courses: their air headings (air_heading at the chord's horizontal airspeed
+/// sqrt(v^2 - vz^2): at a node the outgoing step's, not the node's reported gamma, which is the
+/// incoming step's), the turn between them and their mean, along which the air chord runs.
+/// Exact for a constant-speed model (v its airspeed); the verifier takes v as the top of the
+/// speed range, so for a slower aircraft the crab, and with it the turn, is approximate.
+struct ChordArc {
+    double mean_heading = 0.0; ///< rad, the air chord's direction
+    double turn = 0.0;         ///< rad, the air-mass heading change over the chord (signed)
+    double vh = 0.0;           ///< m/s, the horizontal airspeed
+
+    static ChordArc of(const Waypoint& a, const Waypoint& b, double vz, double v, const WindField& wind) noexcept
+    {
+        ChordArc c;
+        c.vh = std::sqrt(std::max(v * v - vz * vz, 0.0));
+        if (!(c.vh > 0.0)) return c;
+        const double psi_a = DriftedLimits::air_heading(a.chi, c.vh, wind.at(a.position));
+        const double psi_b = DriftedLimits::air_heading(b.chi, c.vh, wind.at(b.position));
+        c.turn = angle_diff(psi_b, psi_a);
+        c.mean_heading = wrap_pi(psi_a + 0.5 * c.turn);
+        return c;
+    }
+    /// sinc(turn / 2), the air chord's length over the arc's, with |turn| held to max_turn (the
+    /// turn rate limit over the chord's dt), so a misreported course loosens the climb check no
+    /// more than a full-rate turn.
+    double shortening(double max_turn) const noexcept
+    {
+        const double half = 0.5 * std::min(std::abs(turn), max_turn);
+        return half > 0.0 ? std::sin(half) / half : 1.0;
+    }
+    /// The ground course of the chord: its air velocity vh sinc(turn / 2) along the mean heading
+    /// plus the wind (in still air the mean of the ends' courses).
+    double ground_course(const Vec3& w) const noexcept
+    {
+        const double a = vh * shortening(std::numeric_limits<double>::infinity());
+        return std::atan2(a * std::sin(mean_heading) + w.y(), a * std::cos(mean_heading) + w.x());
     }
 };
 
@@ -314,13 +372,30 @@ inline void measure_drifted(const std::vector<Waypoint>& d, const FeasibilityLim
         const double course = std::atan2(delta.y(), delta.x());
         const Vec3 w = lim.wind.at(a + 0.5 * delta);
         const double slope = std::atan2(delta.z(), horiz);
-        if (slope > 0.0)
-            r.max_climb_ratio =
-                std::max(r.max_climb_ratio, slope / DriftedLimits::path_angle(lim.max_climb_rad, v, course, w));
-        else if (slope < 0.0)
-            r.max_descent_ratio =
-                std::max(r.max_descent_ratio, -slope / DriftedLimits::path_angle(lim.descent(), v, course, w));
         const double vz = delta.z() / dt;
+        // The chord of an arc is shorter than the arc: over an air-mass turn dpsi at constant
+        // gamma its ground velocity is V cos(gamma) sinc(dpsi / 2) along the mean heading plus
+        // the wind, so tan(slope) = V sin(gamma) / Vg(course; V cos(gamma) sinc(dpsi / 2)), Vg the
+        // wind triangle's ground speed at that horizontal airspeed. Against the steepest angle at
+        // V cos(gamma_max), the limit's, a model chord at gamma_max measured
+        // Vg(V cos(gamma_max)) / Vg(V cos(gamma_max) sinc) ~ 1 + Vh (dpsi)^2 / (24 Vg cos(crab)):
+        // upwind 1 + Vh (omega dt)^2 / (24 (Vh - W)), 1.00076 at V 20, W 17.5 m/s, 0.25 s chords,
+        // unbounded as W nears Vh. The limit is taken at the chord's own arc: exact (1 to
+        // rounding) for a chord of the model at any wind it allows.
+        const ChordArc chord = ChordArc::of(d[i - 1], d[i], vz, v, lim.wind);
+        // The reported courses against the chord's: the mean of the ends' is the chord's course
+        // on a circle only; near the cusp of a trochoid (W 19 m/s upwind) it was 0.07 rad off.
+        r.max_heading_mismatch_rad =
+            std::max(r.max_heading_mismatch_rad, std::abs(angle_diff(course, chord.ground_course(w))));
+        if (slope != 0.0) {
+            const double arc = chord.shortening(lim.max_turn_rate_radps * dt);
+            if (slope > 0.0)
+                r.max_climb_ratio = std::max(r.max_climb_ratio,
+                                             slope / DriftedLimits::path_angle(lim.max_climb_rad, v, course, w, arc));
+            else
+                r.max_descent_ratio =
+                    std::max(r.max_descent_ratio, -slope / DriftedLimits::path_angle(lim.descent(), v, course, w, arc));
+        }
         if (have_prev) {
             const double dt_prev = d[i - 1].t_s - d[i - 2].t_s;
             const double rate = std::abs(angle_diff(course, prev_course)) / (0.5 * (dt + dt_prev));
