@@ -120,6 +120,13 @@ if(campaign IN_LIST MMS_BUILT_EXAMPLES)
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounters.sh $<TARGET_FILE:campaign>
       ${PROJECT_SOURCE_DIR}/scripts/campaign_merge.py ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounters_shards
       shards --missions 2 --leg-s 40 --solve-hz 1)
+  # A drawn encounter replayed: the campaign's mission 48 (a 33.8 m/s intruder from the beam seen
+  # 6 s before its CPA, 30 m above, the terrain 90-110 m below the level line ahead) is an NMAC
+  # without avoidance and, with the descent the terrain allows (terrain_descent_margin_m), none
+  # with it (at the planned clearance's margin no descent was allowed: 31.2 m, an NMAC). ~7 s.
+  add_test(NAME "robustness: encounter campaign mission 48, a late beam intruder above near the terrain, is escaped by a descent"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounter_replay.sh $<TARGET_FILE:campaign>
+      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_48 48 "descend up to" --missions 100)
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
     "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"

@@ -397,6 +397,9 @@ TEST_CASE("sense & avoid settings: bad input throws mms::Error", "[sensing][sens
     s.vertical_escape_rate_mps = 0.0;
     CHECK_THROWS_AS(mission::SenseAndAvoid({}, s), Error);
     s = {};
+    s.terrain_descent_margin_m = std::nan("");
+    CHECK_THROWS_WITH(mission::SenseAndAvoid({}, s), Catch::Contains("terrain_descent_margin_m must be finite"));
+    s = {};
     s.young_track_sigmas = -1.0;
     CHECK_THROWS_WITH(mission::SenseAndAvoid({}, s), Catch::Contains("young_track_sigmas"));
     s = {};

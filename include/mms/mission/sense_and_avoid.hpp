@@ -145,13 +145,24 @@ struct SenseAndAvoidSettings {
     /// the horizontal passing. The direction (climb, descend, or none) is chosen when its avoidance
     /// starts, by the vertical miss each gives at the predicted CPA with the offset reachable by
     /// then; descending only where the level line ahead clears the terrain by
-    /// terrain_side_margin_m after the descent. Why: a horizontal turn cannot open the miss in time
+    /// terrain_descent_margin_m after the descent. Why: a horizontal turn cannot open the miss in time
     /// against an intruder from the beam or behind that is faster than the Aerosonde (a 25 deg bank
     /// turns 10 deg/s), while an NMAC needs less than 100 ft (30.5 m) of vertical separation: 60 m
     /// of climb at 2.5 m/s (6 deg at 25 m/s, the planner's climb limit) takes 24 s. Static
     /// obstacles are passed horizontally (the cone always passes them; which count as static:
     /// vertical_escape_credible_only). 0: off.
     double vertical_escape_m = 60.0, vertical_escape_rate_mps = 2.5;
+    /// A descent is chosen only where the level line ahead, lowered by the descent it adds by the
+    /// CPA, clears the terrain by this much (the side choice's terrain_side_margin_m, the planned
+    /// clearance, is kept for the courses). Why less than that: the terrain barrier of the NMPC
+    /// is at half the planned clearance (50 m), and an intruder seen late, 4-6 s before its CPA
+    /// and 25-30 m above, is missed by 100 ft only with the 6-15 m of descent that time allows:
+    /// at 100 m the terrain 90-110 m below forbade it (the encounter campaign's mission 48: an
+    /// NMAC at 31.2 m; 63.7 m, 62.3 m vertical, at 75 m). 75 m keeps the barrier 25 m below the
+    /// descent's end: the corridor's 20 m vertical band of tracking error and 5 m to spare. The
+    /// look-ahead over the avoidance flown (keep_terrain_clear) still holds the whole descent to
+    /// terrain_side_margin_m along the course, and ends it where no course clears that.
+    double terrain_descent_margin_m = 75.0;
     /// true: the escape only for an obstacle whose own estimate moves beyond doubt
     /// (estimate_moving: a track's moment-matched velocity above 0.5 m/s by two of its sigmas),
     /// judged again while a track is young. false (the default, as before): any whose most urgent
@@ -285,6 +296,8 @@ struct SenseAndAvoidSettings {
                       std::isfinite(terrain_side_margin_m) && terrain_side_margin_m >= 0.0,
                   "sense & avoid: terrain_side_look_ahead_m and terrain_side_margin_m must be finite and >= 0, got ",
                   terrain_side_look_ahead_m, ", ", terrain_side_margin_m);
+        MMS_CHECK(std::isfinite(terrain_descent_margin_m) && terrain_descent_margin_m >= 0.0,
+                  "sense & avoid: terrain_descent_margin_m must be finite and >= 0, got ", terrain_descent_margin_m);
         MMS_CHECK(
             std::isfinite(vertical_escape_m) && vertical_escape_m >= 0.0 && std::isfinite(vertical_escape_rate_mps) &&
                 vertical_escape_rate_mps > 0.0,
@@ -1129,7 +1142,7 @@ private:
         // intruder 2 s from its CPA, the escape was ended as the terrain's, and the climb back to
         // the path met the intruder 3 s after its CPA, inside 100 ft with the height weighed 20.)
         const bool may_descend =
-            !terrain_no_descent_ && clear_ahead + reached(-1.0, t_cpa) - above_path_m >= s_.terrain_side_margin_m;
+            !terrain_no_descent_ && clear_ahead + reached(-1.0, t_cpa) - above_path_m >= s_.terrain_descent_margin_m;
         if (incumbent_m > 0.0 || (incumbent_m < 0.0 && may_descend)) vertical_target_m_ = incumbent_m;
         double best = worst(vertical_target_m_);
         // A direction held is given up only for the other one: back to none and on again, as the
