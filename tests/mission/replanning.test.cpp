@@ -708,14 +708,8 @@ TEST_CASE("replanning: in 12 m/s from 8 directions the valley mission's first pl
         CHECK(rep.feasible);
 
         const PlanningProblem pp = planning_problem(sc, ps);
-        planning::AnytimeSettings as = pp.anytime;
-        as.greedy_probe_expansions = std::min(as.greedy_probe_expansions, bounds.max_expansions);
-        as.plain_greedy_probe_expansions = std::min(as.plain_greedy_probe_expansions, bounds.max_expansions);
-        as.total_expansions = std::min(as.total_expansions, bounds.max_expansions);
-        as.first_path_expansions = std::min(as.first_path_expansions, bounds.max_expansions);
-        as.search.max_expansions = std::min(as.search.max_expansions, bounds.max_expansions);
         planning::Replanner planner(planning::KinematicModel(first.model),
-                                    planning::TerrainValidity(sc.grid, pp.validity), as);
+                                    planning::TerrainValidity(sc.grid, pp.validity), bounds.bounded(pp.anytime));
         planner.set_goal(pp.goal);
         const planning::FeasibilityLimits lim = plan_limits(first, ps);
         // A fifth and three fifths of the way (four points took 67 s under ASan, two half that).

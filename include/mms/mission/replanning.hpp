@@ -104,6 +104,18 @@ struct ReplanSettings {
         MMS_CHECK(max_expansions >= 1, "re-planning: max_expansions must be >= 1");
         for (const NoFlyVolume& v : no_fly) v.validate();
     }
+
+    /// The first plan's anytime settings `as` with each of an attempt's search parts held to
+    /// max_expansions (what an attempt searches with).
+    [[nodiscard]] planning::AnytimeSettings bounded(planning::AnytimeSettings as) const noexcept
+    {
+        as.greedy_probe_expansions = std::min(as.greedy_probe_expansions, max_expansions);
+        as.plain_greedy_probe_expansions = std::min(as.plain_greedy_probe_expansions, max_expansions);
+        as.total_expansions = std::min(as.total_expansions, max_expansions);
+        as.first_path_expansions = std::min(as.first_path_expansions, max_expansions);
+        as.search.max_expansions = std::min(as.search.max_expansions, max_expansions);
+        return as;
+    }
 };
 
 /// What a re-plan needs of the mission's first plan: the planner (model, validity, goal, stages)
@@ -393,13 +405,7 @@ private:
         adding.swap(pending_); // known to the planner from now on, whatever the attempt gives
         try {
             if (!planner_) {
-                planning::AnytimeSettings as = pb.anytime;
-                as.greedy_probe_expansions = std::min(as.greedy_probe_expansions, s_.max_expansions);
-                as.plain_greedy_probe_expansions = std::min(as.plain_greedy_probe_expansions, s_.max_expansions);
-                as.total_expansions = std::min(as.total_expansions, s_.max_expansions);
-                as.first_path_expansions = std::min(as.first_path_expansions, s_.max_expansions);
-                as.search.max_expansions = std::min(as.search.max_expansions, s_.max_expansions);
-                planner_.emplace(model, planning::TerrainValidity(*pb.grid, pb.validity), as);
+                planner_.emplace(model, planning::TerrainValidity(*pb.grid, pb.validity), s_.bounded(pb.anytime));
                 planner_->set_goal(pb.goal);
             }
             r = planner_->replan(start, adding);
