@@ -681,7 +681,7 @@ TEST_CASE("replanning: in 12 m/s from 8 directions the valley mission's first pl
     // The mission program's default: the embedded valley, start at its head, goal ~10 km down the
     // centreline. Re-planned as a flight's attempt does (ReplanningSenseAndAvoid::attempt: the first
     // plan's model, validity, goal and anytime settings within the re-plan's expansion bound,
-    // verified on the source with the first plan's limits) from two points along the first path,
+    // verified on the source with the first plan's limits) from four points along the first path,
     // on its course and turned about (an aircraft caught mid-avoidance). In 12 m/s the verifier
     // rejected re-plans of the tracked flights for a ground turn rate 1.0010-1.0012 times the limit
     // (from 180 deg at 81.5 and 101.5 s; from 45 deg with light turbulence at 212 s).
@@ -712,8 +712,9 @@ TEST_CASE("replanning: in 12 m/s from 8 directions the valley mission's first pl
                                     planning::TerrainValidity(sc.grid, pp.validity), bounds.bounded(pp.anytime));
         planner.set_goal(pp.goal);
         const planning::FeasibilityLimits lim = plan_limits(first, ps);
-        // A fifth and three fifths of the way (four points took 67 s under ASan, two half that).
-        for (const int k : {1, 3}) {
+        // Most of the test's time is the eight first plans (release: 10.7 s user with two points
+        // along, 11.9 s with these four; under ASan 69 s with two).
+        for (int k = 1; k <= 4; ++k) {
             const planning::Waypoint at = first.path.sample(first.path.duration() * k / 5.0);
             for (const double turn : {0.0, pi}) {
                 INFO("re-plan at " << at.t_s << " s, course turned by " << turn << " rad");
@@ -727,6 +728,6 @@ TEST_CASE("replanning: in 12 m/s from 8 directions the valley mission's first pl
             }
         }
     }
-    INFO("re-planned " << replanned << " of 32"); // turned about in the valley there may be no way on
-    CHECK(replanned >= 28);
+    INFO("re-planned " << replanned << " of 64"); // turned about in the valley there may be no way on
+    CHECK(replanned >= 56);
 }
