@@ -612,6 +612,7 @@ std::vector<IntruderDraw> draw_intruders(const Draw& w, const Options& o, const 
 struct Arm {
     std::string outcome; ///< ok | collision | terrain | error: ...
     std::vector<mission::EncounterRecord> encounters;
+    std::vector<mission::SensingRecord> sensing; ///< per intruder: when the solves first had it
     double min_clearance_m = 0.0;
     bool terrain_contact = false;
     double wall_s = 0.0;
@@ -650,6 +651,7 @@ Arm fly_arm(const Leg& leg, const Options& o, std::uint64_t i, const Draw& w, co
     Flown f = fly_draw(leg, o, i, w, obs, encounter_sense_and_avoid(o, steer), duration);
     Arm a;
     a.encounters = f.flight.sa.encounters;
+    a.sensing = f.flight.sa.sensing;
     a.min_clearance_m = f.row.min_clearance_m;
     a.terrain_contact = f.flight.log.summary.stop == mission::StopReason::terrain || !(f.row.min_clearance_m > 0.0);
     a.wall_s = f.row.wall_s;
@@ -658,6 +660,7 @@ Arm fly_arm(const Leg& leg, const Options& o, std::uint64_t i, const Draw& w, co
                 : a.terrain_contact                  ? "terrain"
                                                      : "ok";
     a.encounters.resize(in.size()); // an error before the first step leaves none: empty records
+    a.sensing.resize(in.size());
     if (keep) *keep = std::move(f);
     return a;
 }
@@ -680,7 +683,16 @@ const char* encounter_csv_header =
     "mission,intruder,seed,intruders,cpa_time_s,cpa_offset_m,speed_mps,bearing_deg,vertical_rate_mps,miss_angle_deg,"
     "phase,avoid_outcome,avoid_min_range_m,avoid_horizontal_at_min_m,avoid_vertical_at_min_m,avoid_nmac,avoid_lowc,"
     "avoid_lowc_s,avoid_min_clearance_m,avoid_terrain_contact,off_outcome,off_min_range_m,off_horizontal_at_min_m,"
-    "off_vertical_at_min_m,off_nmac,off_lowc,off_lowc_s,off_min_clearance_m,off_terrain_contact,cooperative,wall_s";
+    "off_vertical_at_min_m,off_nmac,off_lowc,off_lowc_s,off_min_clearance_m,off_terrain_contact,cooperative,"
+    "first_estimate_t_s,first_estimate_range_m,off_nmac_entry_t_s,warning_s,wall_s";
+
+/// The warning the sensor gave: from the first estimate the solves had of the intruder (with
+/// avoidance) to the unmitigated flight's entry into the NMAC volume; NaN when the unmitigated
+/// flight had no NMAC or the intruder was never estimated. Negative: first seen inside the volume.
+double warning_s(const EncounterMission& m, std::size_t k)
+{
+    return m.off.encounters[k].nmac_entry_t_s - m.avoid.sensing[k].first_estimate_t_s;
+}
 
 /// The rows of one mission, one per intruder (the mission's outcomes repeated on each).
 std::vector<std::string> encounter_lines(const EncounterMission& m)
@@ -706,7 +718,10 @@ std::vector<std::string> encounter_lines(const EncounterMission& m)
           << fixed(d.vertical_rate_mps, 3) << ',' << fixed(d.miss_angle_deg, 3) << ',' << d.phase << ',';
         arm(s, m.avoid, k);
         arm(s, m.off, k);
-        s << (d.obstacle.cooperative ? 1 : 0) << ',' << fixed(m.avoid.wall_s + m.off.wall_s, 3);
+        const mission::SensingRecord& seen = m.avoid.sensing[k];
+        s << (d.obstacle.cooperative ? 1 : 0) << ',' << fixed(seen.first_estimate_t_s, 3) << ','
+          << fixed(seen.first_estimate_range_m, 3) << ',' << fixed(m.off.encounters[k].nmac_entry_t_s, 3) << ','
+          << fixed(warning_s(m, k), 3) << ',' << fixed(m.avoid.wall_s + m.off.wall_s, 3);
         lines.push_back(s.str());
     }
     return lines;
@@ -730,13 +745,19 @@ std::string encounter_replay_command(const Options& o, std::uint64_t i)
 io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, const Options& o, const std::string& shard)
 {
     // Columns: 0 mission, 1 intruder, 5 cpa_offset_m, 11 avoid_outcome, 12 avoid_min_range_m, 15 avoid_nmac,
-    // 16 avoid_lowc, 19 avoid_terrain_contact, 20 off_outcome (+9 for each avoid_ column).
+    // 16 avoid_lowc, 19 avoid_terrain_contact, 20 off_outcome (+9 for each avoid_ column), 31
+    // first_estimate_range_m, 33 warning_s.
     struct Side {
         std::size_t nmac = 0, lowc = 0, collisions = 0, terrain = 0, errors = 0;
         std::vector<double> min_range;
         io::Json nmac_rows = io::Json::array();
     } sides[2];
     std::size_t missions = 0, encounters = 0, offset0_nmac_off = 0, offset0 = 0;
+    // The unmitigated NMACs by the warning the sensor gave (warning_s), and how many of each bin
+    // stayed NMACs with avoidance: what avoidance can do given its sensor's warning.
+    const std::array<double, 6> warning_edges{-std::numeric_limits<double>::infinity(), 2.0, 5.0, 10.0, 20.0, 40.0};
+    std::array<std::size_t, 6> warned_off{}, warned_with{};
+    std::size_t unseen_off = 0, unseen_with = 0, induced = 0;
     for (const auto& line : lines) {
         std::vector<std::string> f;
         std::stringstream ss(line);
@@ -756,6 +777,8 @@ io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, con
                     sd.nmac_rows.push_back({{"mission", mission},
                                             {"intruder", std::stoull(f[1])},
                                             {"min_range_m", r},
+                                            {"first_estimate_range_m", io::number(std::strtod(f[31].c_str(), nullptr))},
+                                            {"warning_s", io::number(std::strtod(f[33].c_str(), nullptr))},
                                             {"replay", encounter_replay_command(o, mission)}});
             }
             if (f[b + 5] == "1") ++sd.lowc;
@@ -764,6 +787,21 @@ io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, con
                 if (f[b + 8] == "1") ++sd.terrain;
                 if (f[b].rfind("error", 0) == 0) ++sd.errors;
             }
+        }
+        const bool nmac_with = f[15] == "1", nmac_off = f[24] == "1";
+        if (nmac_off) {
+            const double w = std::strtod(f[33].c_str(), nullptr);
+            if (std::isnan(w)) {
+                ++unseen_off;
+                unseen_with += nmac_with;
+            } else {
+                const auto b = static_cast<std::size_t>(
+                    std::upper_bound(warning_edges.begin(), warning_edges.end(), w) - warning_edges.begin() - 1);
+                ++warned_off[b];
+                warned_with[b] += nmac_with;
+            }
+        } else if (nmac_with) {
+            ++induced;
         }
         if (std::strtod(f[5].c_str(), nullptr) < 50.0) {
             ++offset0;
@@ -807,6 +845,13 @@ io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, con
         return b ? io::Json(static_cast<double>(a) / static_cast<double>(b)) : io::Json(nullptr);
     };
     without.erase("nmac_encounters");
+    io::Json by_warning = io::Json::array();
+    for (std::size_t b = 0; b < warning_edges.size(); ++b)
+        by_warning.push_back(
+            {{"from_s", std::isfinite(warning_edges[b]) ? io::Json(warning_edges[b]) : io::Json(nullptr)},
+             {"to_s", b + 1 < warning_edges.size() ? io::Json(warning_edges[b + 1]) : io::Json(nullptr)},
+             {"unmitigated_nmac", warned_off[b]},
+             {"nmac_with_avoidance", warned_with[b]}});
     return {
         {"program", "campaign --encounters"},
         {"conditions", o.conditions},
@@ -820,6 +865,10 @@ io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, con
         {"risk_ratio", ratio(sides[0].nmac, sides[1].nmac)},
         {"well_clear_loss_ratio", ratio(sides[0].lowc, sides[1].lowc)},
         {"unmitigated_nmac_at_cpa_offset_under_50_m", {{"encounters", offset0}, {"nmac", offset0_nmac_off}}},
+        {"nmac_by_warning_s",
+         {{"bins", by_warning},
+          {"never_estimated", {{"unmitigated_nmac", unseen_off}, {"nmac_with_avoidance", unseen_with}}},
+          {"induced_nmac", induced}}},
         {"leg", {{"start_s", o.leg_start_s}, {"duration_s", o.leg_s}}},
         {"solve_hz", o.solve_hz},
         {"max_intruders", o.max_intruders},
@@ -830,7 +879,9 @@ io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, con
          "NMAC: horizontal < 500 ft (152.4 m) and vertical < 100 ft (30.48 m) at the same time, centre to "
          "centre; loss of well clear: inside the well_clear_m cylinder (DO-365B non-cooperative by default); "
          "risk_ratio: NMACs with avoidance / without; min_range_m: the smallest 3-D centre distance of each "
-         "encounter; a flight stops tail_s after its last drawn CPA (tail_s 0: at the path's end)"},
+         "encounter; warning_s: from the first estimate the solves had of an intruder to the unmitigated "
+         "flight's entry into the NMAC volume (nmac_by_warning_s bins the unmitigated NMACs by it; "
+         "induced_nmac: NMACs with avoidance where the unmitigated flight had none); a flight stops tail_s after its last drawn CPA (tail_s 0: at the path's end)"},
         {"draws", "per mission 1 to max_intruders intruders; each meets the planned path at a CPA time U(40, 200) s "
                   "(within [0.3, 0.9] of a shorter leg) from an azimuth U(0, 360) deg about the course there, at "
                   "U(10, 60) m/s horizontal and U(-5, 5) m/s vertical, with a miss vector of U(0, cpa_offset_max_m) m "

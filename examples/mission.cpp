@@ -447,6 +447,7 @@ io::Json sensing_json(const std::vector<mission::SensingRecord>& rs)
                      {"reports", r.reports},
                      {"solves_with_estimate", r.solves},
                      {"first_estimate_t_s", io::number(r.first_estimate_t_s)},
+                     {"first_estimate_range_m", io::number(r.first_estimate_range_m)},
                      {"rms_range_error_m", io::number(r.rms_range_error_m())},
                      {"max_abs_range_error_m", r.max_abs_range_error_m}});
     return a;

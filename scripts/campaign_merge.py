@@ -18,6 +18,7 @@ from the wall-clock columns of campaign.csv (solve_ms_p50, solve_ms_p99, wall_s)
 Standard library only (Debian's /usr/bin/python3). Exit 0 merged, 2 bad input (one line).
 """
 import argparse
+import bisect
 import json
 import math
 import os
@@ -178,6 +179,9 @@ def encounter_summary(lines, s):
     sides = [{"nmac": 0, "lowc": 0, "collisions": 0, "terrain": 0, "errors": 0, "min_range": [], "rows": []}
              for _ in range(2)]
     missions = encounters = offset0 = offset0_nmac_off = 0
+    warning_edges = [-math.inf, 2.0, 5.0, 10.0, 20.0, 40.0]
+    warned_off, warned_with = [0] * len(warning_edges), [0] * len(warning_edges)
+    unseen_off = unseen_with = induced = 0
     for line in lines:
         f = line.split(",")
         mission, first = int(f[0]), f[1] == "1"
@@ -193,6 +197,8 @@ def encounter_summary(lines, s):
                 sd["nmac"] += 1
                 if a == 0:
                     sd["rows"].append({"mission": mission, "intruder": int(f[1]), "min_range_m": r,
+                                       "first_estimate_range_m": json_number(f[31]),
+                                       "warning_s": json_number(f[33]),
                                        "replay": encounter_replay_command(s, mission)})
             if f[b + 5] == "1":
                 sd["lowc"] += 1
@@ -200,6 +206,18 @@ def encounter_summary(lines, s):
                 sd["collisions"] += f[b] == "collision"
                 sd["terrain"] += f[b + 8] == "1"
                 sd["errors"] += f[b].startswith("error")
+        nmac_with, nmac_off = f[15] == "1", f[24] == "1"
+        if nmac_off:
+            w = float(f[33])
+            if math.isnan(w):
+                unseen_off += 1
+                unseen_with += nmac_with
+            else:
+                b = bisect.bisect_right(warning_edges, w) - 1
+                warned_off[b] += 1
+                warned_with[b] += nmac_with
+        elif nmac_with:
+            induced += 1
         if float(f[5]) < 50.0:
             offset0 += 1
             offset0_nmac_off += f[24] == "1"
@@ -232,7 +250,14 @@ def encounter_summary(lines, s):
                 "with_avoidance": side_json(sides[0]), "without_avoidance": without,
                 "risk_ratio": ratio(sides[0]["nmac"], sides[1]["nmac"]),
                 "well_clear_loss_ratio": ratio(sides[0]["lowc"], sides[1]["lowc"]),
-                "unmitigated_nmac_at_cpa_offset_under_50_m": {"encounters": offset0, "nmac": offset0_nmac_off}})
+                "unmitigated_nmac_at_cpa_offset_under_50_m": {"encounters": offset0, "nmac": offset0_nmac_off},
+                "nmac_by_warning_s": {
+                    "bins": [{"from_s": lo if math.isfinite(lo) else None,
+                              "to_s": warning_edges[k + 1] if k + 1 < len(warning_edges) else None,
+                              "unmitigated_nmac": warned_off[k], "nmac_with_avoidance": warned_with[k]}
+                             for k, lo in enumerate(warning_edges)],
+                    "never_estimated": {"unmitigated_nmac": unseen_off, "nmac_with_avoidance": unseen_with},
+                    "induced_nmac": induced}})
     return out
 
 

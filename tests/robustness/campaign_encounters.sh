@@ -47,4 +47,11 @@ n0=$(($(wc -l <"$work/offset0/encounters.csv") - 1))
 nmac0=$(tail -n +2 "$work/offset0/encounters.csv" | cut -d, -f25 | grep -c '^1$')
 [ "$n0" -ge 2 ] && [ $((3 * nmac0)) -ge $((2 * n0)) ] ||
   fail "CPA offset 0: only $nmac0 of $n0 unmitigated encounters are NMACs"
+# Every unmitigated NMAC has its entry time, and its warning is that time less the first estimate's
+# (columns 25 off_nmac, 31 first_estimate_t_s, 33 off_nmac_entry_t_s, 34 warning_s); the summary's
+# warning bins hold every unmitigated NMAC once.
+bad=$(tail -n +2 "$work/offset0/encounters.csv" | awk -F, '$25 == 1 && ($33 == "nan" || ($31 != "nan" && ($34 - ($33 - $31) > 0.002 || $34 - ($33 - $31) < -0.002))) { print NR": "$0 }' | head -3)
+[ -z "$bad" ] || fail "CPA offset 0: an NMAC row without its entry time or with a wrong warning: $bad"
+binned=$(/usr/bin/python3 -c 'import json,sys; w=json.load(open(sys.argv[1]))["nmac_by_warning_s"]; print(sum(b["unmitigated_nmac"] for b in w["bins"]) + w["never_estimated"]["unmitigated_nmac"])' "$work/offset0/summary.json")
+[ "$binned" = "$nmac0" ] || fail "CPA offset 0: the warning bins hold $binned unmitigated NMACs, the rows $nmac0"
 echo "ok: $rows encounters, merged from 2 shards the same as one run; CPA offset 0 unmitigated: $nmac0/$n0 NMAC"

@@ -41,6 +41,9 @@ struct EncounterRecord {
     /// an NMAC), infinity when never that close vertically.
     double min_horizontal_in_nmac_band_m = std::numeric_limits<double>::infinity();
     bool nmac = false;
+    /// When the NMAC volume was first entered (NaN: never); with the first estimate's time
+    /// (SensingRecord) it is the warning a sensor gave: the campaign's sensor-limited encounters.
+    double nmac_entry_t_s = std::numeric_limits<double>::quiet_NaN();
     bool lost_well_clear = false;
     double well_clear_loss_s = 0.0;
 
@@ -54,7 +57,10 @@ struct EncounterRecord {
             vertical_at_min_m = v;
         }
         if (v < th.nmac_vertical_m) min_horizontal_in_nmac_band_m = std::min(min_horizontal_in_nmac_band_m, h);
-        if (h < th.nmac_horizontal_m && v < th.nmac_vertical_m) nmac = true;
+        if (h < th.nmac_horizontal_m && v < th.nmac_vertical_m && !nmac) {
+            nmac = true;
+            nmac_entry_t_s = t_s;
+        }
         if (th.well_clear.inside(relative_ned)) {
             lost_well_clear = true;
             well_clear_loss_s += dt_s;

@@ -323,6 +323,7 @@ struct SensingRecord {
     double range_error_sq_sum_m2 = 0.0; ///< sum over those solves of (estimated - true range)^2
     double max_abs_range_error_m = 0.0;
     double first_estimate_t_s = std::numeric_limits<double>::quiet_NaN();
+    double first_estimate_range_m = std::numeric_limits<double>::quiet_NaN(); ///< true range then
 
     [[nodiscard]] double rms_range_error_m() const noexcept
     {
@@ -836,7 +837,10 @@ private:
     {
         SensingRecord& rec = sum_.sensing[i];
         const double err = e.range_m - d.true_range_m;
-        if (rec.solves == 0) rec.first_estimate_t_s = t;
+        if (rec.solves == 0) {
+            rec.first_estimate_t_s = t;
+            rec.first_estimate_range_m = d.true_range_m;
+        }
         ++rec.solves;
         rec.range_error_sq_sum_m2 += err * err;
         rec.max_abs_range_error_m = std::max(rec.max_abs_range_error_m, std::abs(err));
