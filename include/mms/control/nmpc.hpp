@@ -319,6 +319,7 @@ public:
         sol_.fallback_result.cost = std::numeric_limits<double>::infinity(); // x kept: no reallocation
         sol_.fallback_result.evaluations = sol_.fallback_result.generations = sol_.fallback_result.nan_count = 0;
         sol_.fallback_result.status = optim::OptimStatus::not_evaluated;
+        recorded_ = false;
         if (static_cast<bool>(sol_.result))
             decision_ = sol_.result.x;
         else
@@ -456,10 +457,14 @@ private:
         if (warm_c < best_c) best_ = warm_, best_c = warm_c, best_v = warm_v, best_k = warm_k;
         if (seed_c < best_c) {
             best_ = seed_, best_c = seed_c, best_v = seed_v, best_k = seed_k;
-        } else if (std::isfinite(seed_c) && seed_k == mask_of(ConstraintKind::terrain) && ends_in_a_dive(best_)) {
+        } else if (std::isfinite(seed_c) && seed_k == mask_of(ConstraintKind::terrain)) {
             // The terrain escape (see the header): terrain alone violated, and the least-violating
-            // candidate a dive or a steepening turn.
-            best_ = seed_, best_c = seed_c, best_v = seed_v, best_k = seed_k;
+            // candidate a dive or a steepening turn. Otherwise record_ holds best_'s rollout, the
+            // prediction record_prediction() would roll out again.
+            if (ends_in_a_dive(best_))
+                best_ = seed_, best_c = seed_c, best_v = seed_v, best_k = seed_k;
+            else
+                recorded_ = true;
         }
         if (std::isfinite(best_c)) {
             sol_.mode = NmpcMode::fallback;
@@ -485,13 +490,7 @@ private:
     /// what the terrain escape does not fly. A rollout that throws counts as one.
     bool ends_in_a_dive(const Eigen::VectorXd& d)
     {
-        double c = 0.0;
-        Eigen::Map<const Eigen::MatrixXd> pop(d.data(), d.size(), 1);
-        try {
-            run_block<false>(pop, 0, 1, single_, &c, &record_);
-        } catch (const Error&) {
-            return true;
-        }
+        if (!roll_out(d)) return true;
         const FlightSample end = flight_sample(model_, record_.back()), now = flight_sample(model_, x0_);
         return !(end.position_ned.z() <= now.position_ned.z()) ||
                std::abs(end.phi) > std::max(std::abs(now.phi), terrain_escape_bank_rad);
@@ -685,16 +684,25 @@ private:
         }
     }
 
-    void record_prediction()
+    /// Decision `d`'s rollout from x0_ into record_; false when it throws (diverged).
+    bool roll_out(const Eigen::VectorXd& d)
     {
         double c = 0.0;
-        Eigen::Map<const Eigen::MatrixXd> pop(decision_.data(), decision_.size(), 1);
+        Eigen::Map<const Eigen::MatrixXd> pop(d.data(), d.size(), 1);
         try {
             run_block<false>(pop, 0, 1, single_, &c, &record_);
-            for (std::size_t k = 0; k < record_.size(); ++k) sol_.predicted[k] = record_[k];
         } catch (const Error&) {
-            for (auto& p : sol_.predicted) p = x0_; // the held command diverged: nothing to show
+            return false;
         }
+        return true;
+    }
+
+    void record_prediction()
+    {
+        if (recorded_ || roll_out(decision_))
+            for (std::size_t k = 0; k < record_.size(); ++k) sol_.predicted[k] = record_[k];
+        else
+            for (auto& p : sol_.predicted) p = x0_; // the held command diverged: nothing to show
         for (int k = 0; k < steps_; ++k) sol_.commands[static_cast<std::size_t>(k)] = profile_.at((k + 0.5) * dt_);
     }
 
@@ -714,6 +722,7 @@ private:
     double t_profile_ = 0.0; ///< the time the current profile starts at
     bool solved_ = false;
     bool soft_ = false; ///< the objective scores the fallback's soft cost (fall_back() only)
+    bool recorded_ = false; ///< record_ holds decision_'s rollout already (fall_back() only)
     Eigen::VectorXd decision_, warm_;
     Eigen::VectorXd seed_, best_; ///< the fallback's safety seed and its best candidate
     Control u0_ = Control::Zero();
