@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "mms/core/angles.hpp"
+#include "mms/core/frames.hpp"
 
 using namespace mms;
 
@@ -51,4 +52,19 @@ TEST_CASE("angle_diff is the shortest signed rotation", "[core][angles]")
     CHECK(angle_diff(deg_to_rad(350), deg_to_rad(10)) == Approx(deg_to_rad(-20)));
     CHECK(rad_to_deg(deg_to_rad(123.456)) == Approx(123.456));
     CHECK(deg_to_rad(180.0) == pi);
+}
+
+TEST_CASE("wind_from: the air moves away from the direction the wind blows from", "[core][frames]")
+{
+    const Vec3 north = wind_from(5.0, 0.0), west = wind_from(5.0, 270.0);
+    CHECK(north.x() == Approx(-5.0)); // a northerly blows south
+    CHECK(north.y() == Approx(0.0).margin(1e-12));
+    CHECK(west.y() == Approx(5.0)); // a westerly blows east
+    CHECK(west.x() == Approx(0.0).margin(1e-12));
+    for (double from = -720.0; from <= 720.0; from += 22.5) {
+        const Vec3 w = wind_from(8.0, from);
+        REQUIRE(w.z() == 0.0); // horizontal: the same vector in NED and the local frame
+        REQUIRE(w.norm() == Approx(8.0));
+        REQUIRE(std::abs(angle_diff(std::atan2(-w.y(), -w.x()), deg_to_rad(from))) < 1e-12);
+    }
 }

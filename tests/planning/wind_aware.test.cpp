@@ -72,13 +72,6 @@ Path wind_dense_flight(const KinematicModel& model, KinematicModel::State s,
     }
     return Path(dense, dense);
 }
-
-/// A wind of `speed` m/s blowing from `from_deg` (from north towards east).
-Vec3 wind_blowing_from(double speed, double from_deg)
-{
-    const double f = deg_to_rad(from_deg);
-    return {-speed * std::cos(f), -speed * std::sin(f), 0.0};
-}
 } // namespace
 
 TEST_CASE("wind: a turn in a crosswind is the trochoid of the air-mass circle", "[planning][wind]")
@@ -289,8 +282,7 @@ TEST_CASE("wind: the default planner's paths in wind, Dubins shot included, pass
     const KinematicModel::State start{Vec3(1200.0, 1500.0, 420.0), 0.6, 0.0};
     bool shot_seen = false;
     for (double from_deg : {0.0, 90.0, 180.0, 270.0}) {
-        const double f = deg_to_rad(from_deg);
-        const KinematicModel m(wind_settings(Vec3(-W * std::cos(f), -W * std::sin(f), 0.0)));
+        const KinematicModel m(wind_settings(wind_from(W, from_deg)));
         const auto r = plan_anytime(m, TerrainValidity(grid, vs(100.0)), start, goal, terrain_anytime_settings());
         REQUIRE(r);
         INFO("wind from " << from_deg << " deg, shot " << r.best.shot_length_m << " m");
@@ -329,7 +321,7 @@ TEST_CASE("wind: in 12 m/s from 8 directions the model's full-rate turns and the
     for (int i = 0; i < 8; ++i) {
         const double from_deg = 45.0 * i;
         INFO("wind from " << from_deg << " deg");
-        KinematicModelSettings ms = wind_settings(wind_blowing_from(W12, from_deg));
+        KinematicModelSettings ms = wind_settings(wind_from(W12, from_deg));
         const KinematicModel m(ms);
         const FeasibilityLimits lim = feasibility_limits(m, 100.0);
         ms.turn_radius_m = R / 1.003; // turns 0.3 % faster than the aircraft can
@@ -364,7 +356,7 @@ TEST_CASE("wind: in 12 m/s from 8 directions the model's full-rate turns and the
         for (int i = 0; i < 8; ++i) {
             const double from_deg = 45.0 * i;
             INFO("wind " << wind_mps << " m/s from " << from_deg << " deg");
-            KinematicModelSettings ms = wind_settings(wind_blowing_from(wind_mps, from_deg));
+            KinematicModelSettings ms = wind_settings(wind_from(wind_mps, from_deg));
             const KinematicModel m(ms);
             const FeasibilityLimits lim = feasibility_limits(m, 100.0);
             ms.max_climb_rad *= 1.002;
@@ -408,7 +400,7 @@ TEST_CASE("wind: in 12 m/s from 8 directions the model's full-rate turns and the
     double max_ratio = 0.0;
     int shots = 0;
     for (int i = 0; i < 8; ++i) {
-        const KinematicModel m(wind_settings(wind_blowing_from(W12, 45.0 * i)));
+        const KinematicModel m(wind_settings(wind_from(W12, 45.0 * i)));
         for (int k = 0; k < 8; ++k) {
             const KinematicModel::State start{Vec3(1000.0, 1000.0, 420.0), deg_to_rad(45.0 * k), 0.0};
             INFO("wind from " << 45 * i << " deg, start course " << 45 * k << " deg");

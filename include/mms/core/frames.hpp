@@ -12,6 +12,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "mms/core/angles.hpp"
+
 namespace mms {
 
 using Vec3 = Eigen::Vector3d;
@@ -26,6 +28,15 @@ inline Vec3 local_from_ned(const Vec3& p) noexcept { return {p.x(), p.y(), -p.z(
 inline Vec3 direction_local(double chi, double gamma) noexcept
 {
     return {std::cos(gamma) * std::cos(chi), std::cos(gamma) * std::sin(chi), std::sin(gamma)};
+}
+
+/// The velocity of the air in a wind of `speed_mps` blowing FROM `from_deg` (degrees from north
+/// towards east, as weather reports give it): towards the opposite direction, horizontal, so the
+/// same vector in NED and in the local frame. The one meaning of a wind's direction in mms.
+inline Vec3 wind_from(double speed_mps, double from_deg) noexcept
+{
+    const double from = deg_to_rad(from_deg);
+    return {-speed_mps * std::cos(from), -speed_mps * std::sin(from), 0.0};
 }
 
 /// Rotation matrix body -> NED for 3-2-1 Euler angles (phi roll, theta pitch, psi yaw).

@@ -100,8 +100,7 @@ inline dynamics::Wind steady_wind(double speed_mps, double from_deg)
     MMS_CHECK(std::isfinite(speed_mps) && speed_mps >= 0.0 && std::isfinite(from_deg),
               "wind: speed must be >= 0 and finite, direction finite; got ", speed_mps, " m/s from ", from_deg, " deg");
     dynamics::Wind w;
-    const double from = deg_to_rad(from_deg);
-    w.steady_ned = Vec3(-speed_mps * std::cos(from), -speed_mps * std::sin(from), 0.0);
+    w.steady_ned = wind_from(speed_mps, from_deg);
     return w;
 }
 
