@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "mms/guidance/avoidance_modes.hpp"
@@ -306,7 +307,7 @@ TEST_CASE("crab angle: the heading course - crab flies the ground course in any 
         for (int c = 0; c < 16; ++c)
             for (int d = 0; d < 16; ++d) {
                 const double course = mms::wrap_pi(c * mms::pi / 8.0), from = d * mms::pi / 8.0;
-                const Vec3 wind = -w * Vec3(std::cos(from), std::sin(from), 0.0); // blowing from `from`
+                const Vec3 wind = mms::wind_from(w, mms::rad_to_deg(from));
                 const double heading = course - crab_angle(course, va, wind);
                 const Vec3 ground = va * Vec3(std::cos(heading), std::sin(heading), 0.0) + wind;
                 INFO("course " << course << " wind from " << from << " at " << w);
@@ -323,4 +324,56 @@ TEST_CASE("crab angle: the heading course - crab flies the ground course in any 
     CHECK(crab_angle(0.3, 0.5, Vec3(0.0, 10.0, 0.0)) == 0.0);
     CHECK(crab_angle(0.0, va, Vec3(0.0, 30.0, 0.0)) == Approx(std::asin(0.95)));
     CHECK(crab_angle(0.0, va, Vec3(0.0, -30.0, 0.0)) == Approx(-std::asin(0.95)));
+}
+
+TEST_CASE("closest approach along the planned path: the straight CPA on a straight path, the turn's where it turns",
+          "[guidance][avoidance]")
+{
+    // A straight path at 25 m/s north: the same CPA as the straight-line formula.
+    const Vec3 rel(1200.0, 300.0, -20.0), vobs(-20.0, -5.0, 0.5), vown(25.0, 0.0, 0.0);
+    std::vector<Vec3> straight;
+    for (int k = 0; k <= 90; ++k) straight.push_back(static_cast<double>(k) * vown);
+    Vec3 at = Vec3::Zero();
+    const auto along = closest_approach_along(rel, vobs, straight, 1.0, at);
+    const auto line = mms::sensing::closest_approach(rel, vobs - vown);
+    CHECK(along.time_s == Approx(line.time_s).epsilon(1e-9));
+    CHECK(along.distance_m == Approx(line.distance_m).epsilon(1e-9));
+    CHECK(at.norm() == Approx(along.distance_m));
+    // The path turns east after 20 s (a 90 deg corner) towards an intruder flying north on
+    // y = 800 m: the present course passes it 800 m off, the path meets it.
+    const Vec3 r2(700.0, 800.0, 0.0), v2(-5.0, 0.0, 0.0);
+    std::vector<Vec3> corner;
+    for (int k = 0; k <= 90; ++k)
+        corner.push_back(k <= 20 ? Vec3(25.0 * k, 0.0, 0.0) : Vec3(500.0, 25.0 * (k - 20), 0.0));
+    const auto turn = closest_approach_along(r2, v2, corner, 1.0, at);
+    CHECK(mms::sensing::closest_approach(r2, v2 - vown).distance_m > 700.0);
+    CHECK(turn.distance_m < 110.0);
+    CHECK(turn.time_s > 20.0);
+    CHECK(turn.time_s < 60.0);
+    CHECK_THROWS_AS(closest_approach_along(r2, v2, std::span<const Vec3>(corner.data(), 1), 1.0, at), mms::Error);
+    CHECK_THROWS_AS(closest_approach_along(r2, v2, corner, 0.0, at), mms::Error);
+}
+
+TEST_CASE("a collision course along the planned path starts the avoidance the present course does not, and keeps "
+          "it from ending",
+          "[guidance][avoidance]")
+{
+    AvoidanceModeLogic logic;
+    // On the present course the intruder passes 400 m off: not a threat.
+    Threat t = threat(Vec3::Zero(), Vec3(25.0, 0.0, 0.0), Vec3(1500.0, 400.0, 0.0), Vec3(-20.0, 0.0, 0.0), 5.0);
+    REQUIRE_FALSE(logic.on_collision_course(t));
+    // The planned path meets it 40 m off in 30 s.
+    t.intent_cpa = mms::sensing::ClosestApproach{30.0, 40.0};
+    t.relative_at_intent_cpa = Vec3(0.0, 40.0, 0.0);
+    CHECK(logic.on_collision_course(t));
+    CHECK(logic.update(0.0, std::vector<Threat>{t}, 0.0) == AvoidanceMode::avoiding);
+    CHECK_THAT(logic.transitions().back().reason, Catch::Contains("along the planned path: CPA 35.0 m"));
+    CHECK_FALSE(logic.is_clear(t));
+    // A nearest point at the end of the look-ahead is not a CPA within it.
+    t.intent_cpa->time_s = AvoidanceSettings{}.look_ahead_s;
+    CHECK_FALSE(logic.on_collision_course(t));
+    // The planned path passes it outside: clear by the same test as before.
+    t.intent_cpa = mms::sensing::ClosestApproach{30.0, 900.0};
+    t.relative_at_intent_cpa = Vec3(0.0, 900.0, 0.0);
+    CHECK_FALSE(logic.on_collision_course(t));
 }

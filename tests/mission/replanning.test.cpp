@@ -351,9 +351,12 @@ TEST_CASE(
     // Carried over the 13.5 s to the CPA that sink put it 45 m below the intruder: no escape was
     // chosen, the window stepped back to the path and the aircraft dived through the intruder's
     // altitude (5.5 m apart at the closest point, measured). Judged at the path's altitude it climbs.
+    // The rejoin at ~26 s is one the collision course judged on the present course alone allows
+    // (judge_along_plan off): along the planned path the intruder is still ahead (below).
     fs.sense_and_avoid.vertical_escape_m = FlightSettings{}.sense_and_avoid.vertical_escape_m;
     fs.tracking_weights = control::AerosondeTrackingWeights::for_solve_rate(fs.solve_hz);
     fs.tracking_weights->position_per_m2 = Vec3(1.0, 10.0, 20.0);
+    fs.sense_and_avoid.judge_along_plan = false;
     const FlightOutcome h = fly(enc.sc, p.r.path, c, fs, p.ps);
     int climbs = 0;
     bool again = false;
@@ -367,6 +370,25 @@ TEST_CASE(
     CHECK_FALSE(h.sa.encounters.front().nmac);
     CHECK_FALSE(h.sa.collided);
     CHECK(h.sa.encounters.front().vertical_at_min_m > 50.0);
+
+    // Judged along the planned path too (the default), the avoidance is not left before the
+    // intruder has passed: one avoidance, one climb, the same vertical separation.
+    fs.sense_and_avoid.judge_along_plan = true;
+    const FlightOutcome k = fly(enc.sc, p.r.path, c, fs, p.ps);
+    int avoidances = 0;
+    climbs = 0;
+    for (const auto& ev : k.log.events.events) {
+        if (ev.kind != "mode") continue;
+        avoidances += ev.detail.find("-> avoiding") != std::string::npos;
+        climbs += ev.detail.find("climb up to 60.0 m") != std::string::npos;
+    }
+    INFO("min range " << k.sa.encounters.front().min_range_m << " m, vertical "
+                      << k.sa.encounters.front().vertical_at_min_m << " m");
+    CHECK(avoidances == 1);
+    CHECK(climbs == 1);
+    CHECK_FALSE(k.sa.encounters.front().nmac);
+    CHECK_FALSE(k.sa.collided);
+    CHECK(k.sa.encounters.front().vertical_at_min_m > 50.0);
 }
 
 TEST_CASE("sense & avoid on the same leg: the hard turn against a fast beam intruder passing below is not paid "

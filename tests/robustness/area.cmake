@@ -127,6 +127,13 @@ if(campaign IN_LIST MMS_BUILT_EXAMPLES)
   add_test(NAME "robustness: encounter campaign mission 48, a late beam intruder above near the terrain, is escaped by a descent"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounter_replay.sh $<TARGET_FILE:campaign>
       ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_48 48 "descend up to" --missions 100)
+  # Mission 228: an intruder overtaking from behind at 52.5 m/s, seen 51 s before its CPA, passes
+  # 161 m from the centre on the present course while the planned path leads to an NMAC; judged
+  # along the planned path it is avoided from its detection (before: avoidance 15 s before the CPA
+  # beside terrain, an NMAC at 87 m, 31.6 m vertical; now 228 m). ~10 s.
+  add_test(NAME "robustness: encounter campaign mission 228, an overtaking intruder the planned path meets, is avoided from its detection"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounter_replay.sh $<TARGET_FILE:campaign>
+      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_228 228 "on a collision course along the planned path" --missions 700)
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
     "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"

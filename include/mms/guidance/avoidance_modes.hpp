@@ -5,7 +5,10 @@
 //
 //   tracking  -> avoiding : a detected obstacle is on a collision course — its closest point of
 //                           approach (CPA) lies ahead within `look_ahead_s` and inside the
-//                           protected volume (below); the earliest CPA is the most urgent.
+//                           protected volume (below), on the present course or along the planned
+//                           path ahead (Threat::intent_cpa, where the supervisor gives it: a path
+//                           that turns towards an intruder is a collision course the present
+//                           course does not show); the earliest CPA is the most urgent.
 //   avoiding  -> rejoining: (a) the one being avoided is behind — its CPA is past (the range is
 //                           opening), also for a flight along the path's course, by at least
 //                           `behind_distance_m` of relative travel along that course — and no
@@ -188,6 +191,11 @@ struct Threat {
     /// The obstacle moves beyond doubt (the supervisor's judgement of its estimate,
     /// mission/sense_and_avoid.hpp estimate_moving); true where nothing judges it (as before).
     bool moving = true;
+    /// The CPA (of the centre, within the look-ahead) if the aircraft flew the planned path ahead
+    /// from its closest point, turns and climbs included (closest_approach_along), and the relative
+    /// position then; empty where no supervisor predicts it (no path).
+    std::optional<sensing::ClosestApproach> intent_cpa;
+    Vec3 relative_at_intent_cpa = Vec3::Zero();
 
     double cpa_separation_m() const noexcept { return cpa.distance_m - radius_m; }
     /// The relative position (NED) at the CPA (now when it is past).
@@ -220,6 +228,36 @@ inline Threat assess_threat(int obstacle_id, const Vec3& relative_ned, const Vec
     t.relative_velocity_ned = obstacle_velocity_ned - own_velocity_ned;
     t.path_relative_velocity_ned = vp;
     return t;
+}
+
+/// The closest approach of an obstacle at `relative_ned` now (centre minus own CG) moving at
+/// `obstacle_velocity_ned` to an aircraft displaced by `own_displacement_ned[k]` from its CG now
+/// k * dt_s later (its planned path ahead): the nearest point of the relative track, linear
+/// within each step. `relative_at_cpa` receives the relative position there. Throws mms::Error
+/// on fewer than two samples or a step that is not positive.
+inline sensing::ClosestApproach closest_approach_along(const Vec3& relative_ned, const Vec3& obstacle_velocity_ned,
+                                                       std::span<const Vec3> own_displacement_ned, double dt_s,
+                                                       Vec3& relative_at_cpa)
+{
+    MMS_CHECK(own_displacement_ned.size() >= 2 && std::isfinite(dt_s) && dt_s > 0.0,
+              "closest_approach_along: need >= 2 samples and dt > 0, got ", own_displacement_ned.size(), " and ", dt_s,
+              " s");
+    sensing::ClosestApproach best{0.0, std::numeric_limits<double>::infinity()};
+    Vec3 r0 = relative_ned - own_displacement_ned[0];
+    for (std::size_t k = 0; k + 1 < own_displacement_ned.size(); ++k) {
+        const Vec3 r1 =
+            relative_ned + (static_cast<double>(k + 1) * dt_s) * obstacle_velocity_ned - own_displacement_ned[k + 1];
+        const Vec3 seg = r1 - r0;
+        const double l2 = seg.squaredNorm();
+        const double f = l2 > 0.0 ? std::clamp(-r0.dot(seg) / l2, 0.0, 1.0) : 0.0;
+        const Vec3 r = r0 + f * seg;
+        if (r.norm() < best.distance_m) {
+            best = {(static_cast<double>(k) + f) * dt_s, r.norm()};
+            relative_at_cpa = r;
+        }
+        r0 = r1;
+    }
+    return best;
 }
 
 /// The obstacle bearing (from the nose, horizontal, positive right) that the nearest heading
@@ -399,7 +437,30 @@ public:
     /// lies ahead within the look-ahead and inside the protected volume.
     bool on_collision_course(const Threat& t) const noexcept
     {
+        return on_collision_course_now(t) || on_collision_course_along_plan(t);
+    }
+
+    /// The test on the present course alone.
+    bool on_collision_course_now(const Threat& t) const noexcept
+    {
         return t.cpa.time_s >= 0.0 && t.cpa.time_s <= s_.look_ahead_s && inside_protected(t, t.relative_at_cpa(), 1.0);
+    }
+
+    /// The same test along the planned path ahead (Threat::intent_cpa; false where not given). A
+    /// nearest point at the end of the look-ahead is not a CPA within it (the range still closing).
+    bool on_collision_course_along_plan(const Threat& t) const noexcept
+    {
+        return t.intent_cpa && t.intent_cpa->time_s < s_.look_ahead_s &&
+               inside_protected(t, t.relative_at_intent_cpa, 1.0);
+    }
+
+    /// When the collision course's CPA comes, for the urgency: the present course's where that is
+    /// one, else the planned path's; infinity when neither is.
+    double collision_time_s(const Threat& t) const noexcept
+    {
+        if (on_collision_course_now(t)) return t.cpa.time_s;
+        if (on_collision_course_along_plan(t)) return t.intent_cpa->time_s;
+        return std::numeric_limits<double>::infinity();
     }
 
     /// The same test if the aircraft flew the path's course (what the rejoin will do).
@@ -443,7 +504,11 @@ public:
         require_finite(cross_track_m, "avoidance cross-track error [m]");
         MMS_CHECK(t_s >= last_t_, "avoidance update time went backwards: ", t_s, " after ", last_t_);
         last_t_ = t_s;
-        const Threat* urgent = most_urgent(threats);
+        // While avoiding, the urgency is judged on the course flown, not on the plan left: ranked by
+        // the plan, a passed intruder stayed the one steered on while one overtaking on the course
+        // flown closed to 85 m (campaign mission 663). The plan still keeps the avoidance going
+        // (is_clear) while it leads into an obstacle.
+        const Threat* urgent = most_urgent(threats, mode_ != AvoidanceMode::avoiding);
         switch (mode_) {
         case AvoidanceMode::tracking:
         case AvoidanceMode::rejoining:
@@ -467,7 +532,7 @@ public:
                     change(t_s, AvoidanceMode::rejoining, *active_, "obstacle no longer detected");
                 } else if (s_.protection == Protection::safety_radius && act->observable && act->rejoin_clear &&
                            act->cpa.time_s < 0.0 && act->path_cpa.time_s < 0.0 &&
-                           act->past_cpa_m() >= s_.behind_distance_m) {
+                           act->past_cpa_m() >= s_.behind_distance_m && !on_collision_course_along_plan(*act)) {
                     change(t_s, AvoidanceMode::rejoining, act->obstacle_id,
                            mms::detail::concat("obstacle behind (path CPA ", detail::one_decimal(-act->path_cpa.time_s),
                                                " s, ", detail::one_decimal(act->past_cpa_m()),
@@ -503,12 +568,17 @@ private:
         return mms::detail::concat("; the rejoin passes ", detail::one_decimal(t.rejoin_miss_m), " m from its surface");
     }
 
-    /// The collision-course threat with the earliest CPA, or nullptr.
-    const Threat* most_urgent(std::span<const Threat> threats) const noexcept
+    /// The collision-course threat with the earliest CPA (on the present course, or also along
+    /// the plan when `along_plan`), or nullptr.
+    const Threat* most_urgent(std::span<const Threat> threats, bool along_plan) const noexcept
     {
         const Threat* best = nullptr;
+        const auto time = [&](const Threat& t) {
+            return along_plan ? collision_time_s(t)
+                              : (on_collision_course_now(t) ? t.cpa.time_s : std::numeric_limits<double>::infinity());
+        };
         for (const Threat& t : threats)
-            if (on_collision_course(t) && (best == nullptr || t.cpa.time_s < best->cpa.time_s)) best = &t;
+            if (std::isfinite(time(t)) && (best == nullptr || time(t) < time(*best))) best = &t;
         return best;
     }
 
@@ -522,16 +592,18 @@ private:
     void start_avoiding(double t_s, const Threat& t)
     {
         active_ = t.obstacle_id;
+        const bool present = on_collision_course_now(t);
         change(t_s, AvoidanceMode::avoiding, t.obstacle_id,
-               mms::detail::concat("obstacle ", t.obstacle_id, " on a collision course: CPA ",
-                                   detail::one_decimal(t.cpa_separation_m()), " m from its surface in ",
-                                   detail::one_decimal(t.cpa.time_s), " s (",
-                                   s_.protection == Protection::well_clear
-                                       ? mms::detail::concat("well clear ",
-                                                             detail::one_decimal(s_.well_clear.horizontal_m), " m / ",
-                                                             detail::one_decimal(s_.well_clear.vertical_m), " m")
-                                       : mms::detail::concat("safety radius ", s_.safety_radius_m, " m"),
-                                   ")"));
+               mms::detail::concat(
+                   "obstacle ", t.obstacle_id, " on a collision course", present ? "" : " along the planned path",
+                   ": CPA ", detail::one_decimal((present ? t.cpa.distance_m : t.intent_cpa->distance_m) - t.radius_m),
+                   " m from its surface in ", detail::one_decimal(present ? t.cpa.time_s : t.intent_cpa->time_s),
+                   " s (",
+                   s_.protection == Protection::well_clear
+                       ? mms::detail::concat("well clear ", detail::one_decimal(s_.well_clear.horizontal_m), " m / ",
+                                             detail::one_decimal(s_.well_clear.vertical_m), " m")
+                       : mms::detail::concat("safety radius ", s_.safety_radius_m, " m"),
+                   ")"));
     }
 
     void change(double t_s, AvoidanceMode to, int id, std::string reason)

@@ -232,6 +232,23 @@ public:
         return std::sqrt(closest(ned_to_local(p_ned), around, settings_.search_window_s).d2);
     }
 
+    /// Where the path leads from its point closest to `p_ned` (searched near path time `around`):
+    /// `out[k]` (NED) k * dt later at the re-timed pace, k = 0..steps, not past the path's end. The
+    /// aircraft's intent: where it goes if it tracks the path, or rejoins it there and tracks it.
+    void ahead_from_closest(const Vec3& p_ned, double around, double dt, int steps, std::vector<Vec3>& out) const
+    {
+        MMS_CHECK(steps >= 1 && std::isfinite(dt) && dt > 0.0,
+                  "PathReference::ahead_from_closest: need steps >= 1 and "
+                  "dt > 0, got ",
+                  steps, " steps of ", dt, " s");
+        double tp = closest(ned_to_local(p_ned), around, settings_.search_window_s).t;
+        out.resize(static_cast<std::size_t>(steps) + 1);
+        for (auto& q : out) {
+            q = ned_from_local(path_->sample(std::min(tp, path_->duration())).position);
+            tp += rate(tp) * dt;
+        }
+    }
+
     /// `p_ned` minus the closest point of the path near path time `around`, in the local frame
     /// (x north, y east, z up): its horizontal and vertical parts are the corridor's measures.
     /// Past either end the path is taken on along its end's direction: an aircraft ahead of its

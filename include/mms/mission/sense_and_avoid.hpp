@@ -120,6 +120,13 @@ struct SenseAndAvoidSettings {
     double tracking_scale_avoiding = 0.2;
     /// false: detect, run the modes and log, but never touch the cost (the no-avoidance baseline).
     bool steer = true;
+    /// A collision course is also judged along the planned path ahead (Threat::intent_cpa, from
+    /// the path's point closest to the aircraft, over the look-ahead), not only on the present
+    /// course. Why: the encounter campaign's mission 228 (an intruder overtaking from behind at
+    /// 52 m/s, seen 51 s before its CPA) passed 161 m from the centre on the present course, just
+    /// outside the protected volume, for 36 s while the path ahead led to an NMAC; the avoidance
+    /// started 15 s before the CPA beside terrain that left no room. false: the present course only.
+    bool judge_along_plan = true;
     /// Rejoin glide: while rejoining, the reference window is the path shifted by the offset the
     /// aircraft had from it when the rejoin started, decaying as exp(-t / tau) [s]; 0: the path
     /// itself. Why: with the paper's 1 s horizon the NMPC sees a 200 m step back to the path as
@@ -420,6 +427,13 @@ public:
         // The path's course at the own ground speed: what the rejoin will fly.
         const control::ReferencePoint& r0 = ctx.reference.points.front();
         const Vec3 path_velocity = own.velocity_ned().norm() * ned_from_local(direction_local(r0.course, r0.climb));
+        // The planned path ahead of the aircraft (its intent) as displacements from its CG.
+        if (s_.judge_along_plan && !obstacles_.empty()) {
+            ctx.path_reference.ahead_from_closest(
+                own.position_ned, ctx.path_reference.path_time(ctx.t_s), intent_step_s,
+                static_cast<int>(std::ceil(s_.modes.look_ahead_s / intent_step_s)), intent_ahead_);
+            for (Vec3& a : intent_ahead_) a -= own.position_ned;
+        }
         for (std::size_t i = 0; i < obstacles_.size(); ++i) {
             const sensing::Obstacle& ob = obstacles_[i];
             const sensing::Detection d = sensing::observe(ob, ctx.t_s, own, s_.sensor, terrain_);
@@ -445,6 +459,10 @@ public:
                                                        ob.radius_m, path_velocity));
             threats_.back().observable = obs;
             threats_.back().moving = estimate_moving(i, e, own, ctx.t_s);
+            if (s_.judge_along_plan)
+                threats_.back().intent_cpa =
+                    guidance::closest_approach_along(e.relative_ned, e.velocity_ned, intent_ahead_, intent_step_s,
+                                                     threats_.back().relative_at_intent_cpa);
             // Whether the avoidance may end is judged on the rejoin it would start (a static
             // obstacle; a moving one's future position is the estimate's to guess).
             if (s_.steer && logic_.mode() == guidance::AvoidanceMode::avoiding && !credibly_moving(i, e, own, ctx.t_s))
@@ -1389,6 +1407,9 @@ private:
     std::vector<bool> seen_;
     std::vector<Sensed> sensed_;
     std::vector<guidance::Threat> threats_;
+    /// The planned path ahead as displacements from the CG, every intent_step_s (judge_along_plan).
+    std::vector<Vec3> intent_ahead_;
+    static constexpr double intent_step_s = 1.0;
     std::vector<Seen> detections_;
     sensing::Feature reference_{};
     double side_sign_ = 1.0;
