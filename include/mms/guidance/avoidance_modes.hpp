@@ -8,7 +8,8 @@
 //                           protected volume (below), on the present course or along the planned
 //                           path ahead (Threat::intent_cpa, where the supervisor gives it: a path
 //                           that turns towards an intruder is a collision course the present
-//                           course does not show); the earliest CPA is the most urgent.
+//                           course does not show); the earliest CPA is the most urgent (while
+//                           avoiding, judged on the present course: the course flown).
 //   avoiding  -> rejoining: (a) the one being avoided is behind — its CPA is past (the range is
 //                           opening), also for a flight along the path's course, by at least
 //                           `behind_distance_m` of relative travel along that course — and no
@@ -433,8 +434,8 @@ public:
     std::optional<int> active_obstacle() const noexcept { return active_; }
     const std::vector<ModeTransition>& transitions() const noexcept { return log_; }
 
-    /// True when `t` is a collision course under the settings: its CPA (on the present course)
-    /// lies ahead within the look-ahead and inside the protected volume.
+    /// True when `t` is a collision course under the settings: its CPA, on the present course or
+    /// along the planned path ahead, lies ahead within the look-ahead and inside the protected volume.
     bool on_collision_course(const Threat& t) const noexcept
     {
         return on_collision_course_now(t) || on_collision_course_along_plan(t);

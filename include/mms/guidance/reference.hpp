@@ -237,10 +237,8 @@ public:
     /// aircraft's intent: where it goes if it tracks the path, or rejoins it there and tracks it.
     void ahead_from_closest(const Vec3& p_ned, double around, double dt, int steps, std::vector<Vec3>& out) const
     {
-        MMS_CHECK(steps >= 1 && std::isfinite(dt) && dt > 0.0,
-                  "PathReference::ahead_from_closest: need steps >= 1 and "
-                  "dt > 0, got ",
-                  steps, " steps of ", dt, " s");
+        MMS_CHECK(steps >= 1 && std::isfinite(dt) && dt > 0.0, "PathReference::ahead_from_closest: steps ", steps,
+                  " and dt ", dt, " s (need >= 1 and > 0)");
         double tp = closest(ned_to_local(p_ned), around, settings_.search_window_s).t;
         out.resize(static_cast<std::size_t>(steps) + 1);
         for (auto& q : out) {
