@@ -377,3 +377,25 @@ TEST_CASE("a collision course along the planned path starts the avoidance the pr
     t.relative_at_intent_cpa = Vec3(0.0, 900.0, 0.0);
     CHECK_FALSE(logic.on_collision_course(t));
 }
+
+TEST_CASE("while avoiding, the most urgent obstacle is judged on the course flown, not on the plan left",
+          "[guidance][avoidance]")
+{
+    AvoidanceModeLogic logic;
+    // Obstacle 1 is a collision course only along the plan (its CPA there in 5 s); obstacle 2 on
+    // the course flown (in 30 s).
+    Threat plan_only =
+        threat(Vec3::Zero(), Vec3(25.0, 0.0, 0.0), Vec3(1500.0, 600.0, 0.0), Vec3(-20.0, 0.0, 0.0), 5.0, 1);
+    plan_only.intent_cpa = mms::sensing::ClosestApproach{5.0, 40.0};
+    plan_only.relative_at_intent_cpa = Vec3(0.0, 40.0, 0.0);
+    const Threat flown = threat(Vec3::Zero(), Vec3(25.0, 0.0, 0.0), Vec3(600.0, 0.0, 0.0), Vec3(5.0, 0.0, 0.0), 5.0, 2);
+    REQUIRE(logic.on_collision_course_now(flown));
+    REQUIRE_FALSE(logic.on_collision_course_now(plan_only));
+    // Tracking, the plan's earlier CPA is the most urgent.
+    const std::vector<Threat> both{plan_only, flown};
+    REQUIRE(logic.update(0.0, both, 0.0) == AvoidanceMode::avoiding);
+    CHECK(logic.active_obstacle() == 1);
+    // Avoiding, the one on the course flown is steered on.
+    CHECK(logic.update(0.5, both, 50.0) == AvoidanceMode::avoiding);
+    CHECK(logic.active_obstacle() == 2);
+}
