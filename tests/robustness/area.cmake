@@ -126,14 +126,22 @@ if(campaign IN_LIST MMS_BUILT_EXAMPLES)
   # with it (at the planned clearance's margin no descent was allowed: 31.2 m, an NMAC). ~7 s.
   add_test(NAME "robustness: encounter campaign mission 48, a late beam intruder above near the terrain, is escaped by a descent"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounter_replay.sh $<TARGET_FILE:campaign>
-      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_48 48 "descend up to" --missions 100)
+      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_48 48 "mode,.*descend up to" --missions 100)
   # Mission 228: an intruder overtaking from behind at 52.5 m/s, seen 51 s before its CPA, passes
   # 161 m from the centre on the present course while the planned path leads to an NMAC; judged
   # along the planned path it is avoided from its detection (before: avoidance 15 s before the CPA
   # beside terrain, an NMAC at 87 m, 31.6 m vertical; now 228 m). ~10 s.
   add_test(NAME "robustness: encounter campaign mission 228, an overtaking intruder the planned path meets, is avoided from its detection"
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounter_replay.sh $<TARGET_FILE:campaign>
-      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_228 228 "on a collision course along the planned path" --missions 700)
+      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_228 228 "mode,.*on a collision course along the planned path" --missions 700)
+  # Mission 574: a second intruder flies beside the aircraft at ~250 m for 40 s while the path
+  # climbs at full throttle towards rising ground; no course of the cone clears the terrain.
+  # Before terrain_back_to_path the clearest cone course and a climb ran 200-280 m off the path,
+  # 40 m below it, into the ground at 149.5 s; now the aircraft heads back to the planned path
+  # (terrain before traffic) and passes the intruder at 172.7 m. ~7 s.
+  add_test(NAME "robustness: encounter campaign mission 574, no cone course clears the terrain, goes back to the planned path"
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounter_replay.sh $<TARGET_FILE:campaign>
+      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_574 574 "terrain,.*back to the planned path" --missions 700)
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
     "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"

@@ -127,6 +127,14 @@ struct SenseAndAvoidSettings {
     /// outside the protected volume, for 36 s while the path ahead led to an NMAC; the avoidance
     /// started 15 s before the CPA beside terrain that left no room. false: the present course only.
     bool judge_along_plan = true;
+    /// When no course of the cone clears the terrain (keep_terrain_clear's last step), the
+    /// aircraft heads back to the planned path (verified clear of the terrain at its altitude)
+    /// if the line to it clears the terrain better than the cone's clearest course: terrain
+    /// before traffic, as TAWS warnings take precedence over TCAS. Why: campaign --encounters
+    /// mission 574 (an intruder alongside at ~250 m for 40 s) flew the cone's clearest course
+    /// 200-280 m off a path climbing at full throttle, fell 40 m below it and hit the rising
+    /// ground. false: the cone's clearest course and a climb only.
+    bool terrain_back_to_path = true;
     /// Rejoin glide: while rejoining, the reference window is the path shifted by the offset the
     /// aircraft had from it when the rejoin started, decaying as exp(-t / tau) [s]; 0: the path
     /// itself. Why: with the paper's 1 s horizon the NMPC sees a 200 m step back to the path as
@@ -428,7 +436,7 @@ public:
         const control::ReferencePoint& r0 = ctx.reference.points.front();
         const Vec3 path_velocity = own.velocity_ned().norm() * ned_from_local(direction_local(r0.course, r0.climb));
         // The planned path ahead of the aircraft (its intent) as displacements from its CG.
-        if (s_.judge_along_plan && !obstacles_.empty()) {
+        if ((s_.judge_along_plan || (s_.terrain_back_to_path && terrain_ != nullptr)) && !obstacles_.empty()) {
             ctx.path_reference.ahead_from_closest(
                 own.position_ned, ctx.path_reference.path_time(ctx.t_s), intent_step_s,
                 static_cast<int>(std::ceil(s_.modes.look_ahead_s / intent_step_s)), intent_ahead_);
@@ -455,14 +463,9 @@ public:
             record_estimate(i, *est, d, ctx.t_s);
             const bool obs = observable(i, own, ctx.t_s);
             const sensing::RelativeEstimate e = most_urgent_credible(i, *est, own, path_velocity, ctx.t_s, obs);
-            threats_.push_back(guidance::assess_threat(ob.id, e.relative_ned, e.velocity_ned, own.velocity_ned(),
-                                                       ob.radius_m, path_velocity));
+            threats_.push_back(threat_of(i, e.relative_ned, e.velocity_ned, own, path_velocity));
             threats_.back().observable = obs;
             threats_.back().moving = estimate_moving(i, e, own, ctx.t_s);
-            if (s_.judge_along_plan)
-                threats_.back().intent_cpa =
-                    guidance::closest_approach_along(e.relative_ned, e.velocity_ned, intent_ahead_, intent_step_s,
-                                                     threats_.back().relative_at_intent_cpa);
             // Whether the avoidance may end is judged on the rejoin it would start (a static
             // obstacle; a moving one's future position is the estimate's to guess).
             if (s_.steer && logic_.mode() == guidance::AvoidanceMode::avoiding && !credibly_moving(i, e, own, ctx.t_s))
@@ -776,10 +779,22 @@ private:
                te.velocity_sigma_mps <= s_.observable_velocity_sigma_mps;
     }
 
+    /// Obstacle i's threat from an estimate of it: the CPAs on the present course and on the
+    /// path's course (guidance::assess_threat), and along the planned path ahead (judge_along_plan).
+    guidance::Threat threat_of(std::size_t i, const Vec3& relative, const Vec3& velocity, const sensing::OwnShip& own,
+                               const Vec3& path_velocity) const
+    {
+        guidance::Threat th = guidance::assess_threat(obstacles_[i].id, relative, velocity, own.velocity_ned(),
+                                                      obstacles_[i].radius_m, path_velocity);
+        if (s_.judge_along_plan)
+            th.intent_cpa = guidance::closest_approach_along(relative, velocity, intent_ahead_, intent_step_s,
+                                                             th.relative_at_intent_cpa);
+        return th;
+    }
+
     /// For a tracked obstacle: the credible EKF of its bank on a collision course (on the present
-    /// course or the path's) with the earliest CPA, else `mean` (see credible_weight); while the
-    /// track is not `observable`, each EKF also closing faster along the line of sight
-    /// (young_track_velocity).
+    /// course, the path's or along the planned path) with the earliest CPA, else `mean` (see credible_weight); while
+    /// the track is not `observable`, each EKF also closing faster along the line of sight (young_track_velocity).
     sensing::RelativeEstimate most_urgent_credible(std::size_t i, const sensing::RelativeEstimate& mean,
                                                    const sensing::OwnShip& own, const Vec3& path_velocity, double t,
                                                    bool observable) const
@@ -789,11 +804,11 @@ private:
         sensing::RelativeEstimate best = mean;
         double best_t = std::numeric_limits<double>::infinity();
         const auto consider = [&](const Vec3& relative, const Vec3& velocity) {
-            const guidance::Threat th = guidance::assess_threat(
-                obstacles_[i].id, relative, velocity, own.velocity_ned(), obstacles_[i].radius_m, path_velocity);
+            const guidance::Threat th = threat_of(i, relative, velocity, own, path_velocity);
             const bool threat = logic_.on_collision_course(th) || logic_.on_collision_course_along_path(th);
-            const double when = std::min(th.cpa.time_s >= 0.0 ? th.cpa.time_s : best_t,
-                                         th.path_cpa.time_s >= 0.0 ? th.path_cpa.time_s : best_t);
+            const double when =
+                std::min({th.cpa.time_s >= 0.0 ? th.cpa.time_s : best_t,
+                          th.path_cpa.time_s >= 0.0 ? th.path_cpa.time_s : best_t, logic_.collision_time_s(th)});
             if (threat && when < best_t) {
                 best_t = when;
                 best.relative_ned = relative;
@@ -1307,9 +1322,10 @@ private:
     /// retreat); (4) a descent is ended (the escape's target back to the path's altitude, and no
     /// descent chosen again in this avoidance): after the turns, as the descent is the vertical
     /// miss from an intruder (ended first, three oracle encounters of missions 0-99 became NMACs);
-    /// (5) none clears: the clearest course of this side and a climb (the escape's target up to
-    /// vertical_escape_m). Returns the bearing from the course to fly; a change of what it does
-    /// is left in terrain_note_ for the event log.
+    /// (5) none clears: back to the planned path where the line to it clears better
+    /// (terrain_back_to_path, course_back_to_path), no descent; (6) else the clearest course of
+    /// this side and a climb (the escape's target up to vertical_escape_m). Returns the bearing from the course to fly;
+    /// a change of what it does is left in terrain_note_ for the event log.
     double keep_terrain_clear(const Seen& act, const sensing::OwnShip& own, double bearing_from_course)
     {
         if (terrain_ == nullptr || s_.terrain_side_look_ahead_m <= 0.0 || !s_.steer) return bearing_from_course;
@@ -1383,7 +1399,17 @@ private:
             }
         }
         if (const auto b = further(near_hi + step, std::numbers::pi)) return *b;
-        // (5) The clearest course of this side, climbing.
+        // (5) Back to the planned path where the line to it clears the terrain better.
+        if (const auto path = course_back_to_path(own); path && path->second > best_c) {
+            vertical_target_m_ = std::max(0.0, vertical_target_m_);
+            terrain_no_descent_ = true;
+            note(TerrainAction::back_to_path,
+                 mms::detail::concat("no course of the cone clears it (the clearest ",
+                                     guidance::detail::one_decimal(best_c), " m): back to the planned path (",
+                                     guidance::detail::one_decimal(path->second), " m)"));
+            return wrap_pi(los - path->first);
+        }
+        // (6) The clearest course of this side, climbing.
         if (s_.vertical_escape_m > 0.0) vertical_target_m_ = s_.vertical_escape_m;
         terrain_no_descent_ = true;
         note(TerrainAction::climb,
@@ -1392,6 +1418,23 @@ private:
                                  " deg further from it, ", guidance::detail::one_decimal(best_c),
                                  " m), climbing up to ", guidance::detail::one_decimal(s_.vertical_escape_m), " m"));
         return best_b;
+    }
+
+    /// The ground course to the planned path's point at half the terrain look-ahead ahead (or
+    /// twice the distance to the path, if more: an intercept of at most ~30 deg) and the terrain
+    /// clearance of the line to it [rad, m]; none without the path ahead or the setting.
+    std::optional<std::pair<double, double>> course_back_to_path(const sensing::OwnShip& own) const
+    {
+        if (!s_.terrain_back_to_path || intent_ahead_.empty()) return std::nullopt;
+        const double off = intent_ahead_.front().head<2>().norm();
+        const double want = std::max(0.5 * s_.terrain_side_look_ahead_m, 2.0 * off);
+        const auto it = std::find_if(intent_ahead_.begin(), intent_ahead_.end(),
+                                     [&](const Vec3& d) { return d.head<2>().norm() >= want; });
+        const Vec3& d = it != intent_ahead_.end() ? *it : intent_ahead_.back();
+        if (d.head<2>().norm() < 1.0) return std::nullopt;
+        const Vec3 a = own.position_local(), b = a + local_from_ned(d);
+        if (!terrain_->contains(a.x(), a.y()) || !terrain_->contains(b.x(), b.y())) return std::nullopt;
+        return std::pair{std::atan2(d.y(), d.x()), terrain::min_clearance_along(*terrain_, a, b)};
     }
 
     /// The horizontal distance from obstacle i's centre the cone passes at [m].
@@ -1407,7 +1450,8 @@ private:
     std::vector<bool> seen_;
     std::vector<Sensed> sensed_;
     std::vector<guidance::Threat> threats_;
-    /// The planned path ahead as displacements from the CG, every intent_step_s (judge_along_plan).
+    /// The planned path ahead as displacements from the CG, every intent_step_s (judge_along_plan,
+    /// terrain_back_to_path).
     std::vector<Vec3> intent_ahead_;
     static constexpr double intent_step_s = 1.0;
     std::vector<Seen> detections_;
@@ -1428,7 +1472,7 @@ private:
     std::vector<guidance::KeepOut> keep_out_;
     /// What the terrain look-ahead (keep_terrain_clear) does in this avoidance, and its note for
     /// the next event; no descent chosen again once it ended one; the other side taken once.
-    enum class TerrainAction { none, descent_ended, turned_further, other_side, climb };
+    enum class TerrainAction { none, descent_ended, turned_further, other_side, back_to_path, climb };
     TerrainAction terrain_action_ = TerrainAction::none;
     std::string terrain_note_;
     bool terrain_no_descent_ = false, terrain_side_flipped_ = false;
