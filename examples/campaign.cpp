@@ -87,6 +87,9 @@ struct Options {
     /// --encounters: a non-cooperative intruder's range and velocity: tracked | oracle (the truth)
     std::string range_source = "oracle";
     double cooperative_fraction = 0.0; ///< --encounters: each intruder cooperative (ADS-B-like) with this probability
+    /// The avoidance rules switched off for studies (SenseAndAvoidSettings::judge_along_plan,
+    /// terrain_back_to_path): --present-course-only, --no-terrain-back-to-path.
+    bool present_course_only = false, no_terrain_back_to_path = false;
 };
 
 /// The dispersion ranges (half-widths), recorded in summary.json.
@@ -633,6 +636,8 @@ mission::SenseAndAvoidSettings encounter_sense_and_avoid(const Options& o, bool 
     sa.modes.well_clear = {o.well_clear_h_m, o.well_clear_v_m};
     sa.encounter.well_clear = sa.modes.well_clear;
     sa.range.source = mission::range_source_from_string(o.range_source);
+    sa.judge_along_plan = !o.present_course_only;
+    sa.terrain_back_to_path = !o.no_terrain_back_to_path;
     return sa;
 }
 
@@ -735,7 +740,9 @@ std::string encounter_replay_command(const Options& o, std::uint64_t i)
       << fixed(o.well_clear_v_m, 2) << " --cpa-offset-max-m " << fixed(o.cpa_offset_max_m, 1) << " --range-source "
       << o.range_source << " --cooperative-fraction " << fixed(o.cooperative_fraction, 3) << " --conditions "
       << o.conditions << " --seed " << o.seed << " --leg-start-s " << fixed(o.leg_start_s, 1) << " --leg-s "
-      << fixed(o.leg_s, 1) << " --solve-hz " << fixed(o.solve_hz, 1) << " --replay " << i
+      << fixed(o.leg_s, 1) << " --solve-hz " << fixed(o.solve_hz, 1)
+      << (o.present_course_only ? " --present-course-only" : "")
+      << (o.no_terrain_back_to_path ? " --no-terrain-back-to-path" : "") << " --replay " << i
       << " --out out/encounter-replay/" << i;
     return s.str();
 }
@@ -891,7 +898,9 @@ io::Json encounter_summary_from_lines(const std::vector<std::string>& lines, con
          o.range_source == "oracle"
              ? "oracle (the simulator's true relative state, studies only)"
              : "tracked (the camera's noisy bearings and angular sizes, bearings-only tracker with the looming cue)"},
-        {"cooperative_fraction", o.cooperative_fraction}};
+        {"cooperative_fraction", o.cooperative_fraction},
+        {"avoidance_rules",
+         {{"judge_along_plan", !o.present_course_only}, {"terrain_back_to_path", !o.no_terrain_back_to_path}}}};
 }
 
 void write_encounters(const fs::path& dir, const std::vector<EncounterMission>& ms, const Options& o)
@@ -1043,6 +1052,12 @@ int main(int argc, char** argv)
     app.add_option("--well-clear-v-m", o.well_clear_v_m, "well-clear half height (450 ft)")->capture_default_str();
     app.add_option("--cpa-offset-max-m", o.cpa_offset_max_m, "--encounters: miss distances drawn in [0, this] m")
         ->capture_default_str();
+    app.add_flag("--present-course-only", o.present_course_only,
+                 "--encounters: a collision course judged on the present course only, not also along the planned "
+                 "path ahead (a study of SenseAndAvoidSettings::judge_along_plan)");
+    app.add_flag("--no-terrain-back-to-path", o.no_terrain_back_to_path,
+                 "--encounters: where no course of the cone clears the terrain, its clearest course and a climb, "
+                 "not the way back to the planned path (a study of SenseAndAvoidSettings::terrain_back_to_path)");
     app.add_option("--range-source", o.range_source,
                    "--encounters: a non-cooperative intruder's range and velocity: tracked (the camera's noisy "
                    "bearings and angular sizes, bearings-only tracker with the looming cue) | oracle (the "

@@ -361,6 +361,8 @@ io::Json parameters_json(const io::MissionOptions& o, const PlanningSettings& ps
             {"turbulence", o.turbulence},
             {"wind_source", o.wind_source},
             {"range_source", o.range_source},
+            {"present_course_only", o.present_course_only},
+            {"no_terrain_back_to_path", o.no_terrain_back_to_path},
             {"duration_s", o.duration_s},
             {"solve_hz", o.solve_hz},
             {"threads", o.threads},
@@ -601,6 +603,8 @@ int run(io::MissionOptions o, const std::string& config, const CLI::App& app)
     fs.sense_and_avoid.modes.well_clear = {o.well_clear_h_m, o.well_clear_v_m};
     fs.sense_and_avoid.encounter.well_clear = fs.sense_and_avoid.modes.well_clear;
     fs.sense_and_avoid.range.source = mission::range_source_from_string(o.range_source);
+    fs.sense_and_avoid.judge_along_plan = !o.present_course_only;
+    fs.sense_and_avoid.terrain_back_to_path = !o.no_terrain_back_to_path;
     fs.replan.no_fly = no_fly;
     fs.replan.max_replans = static_cast<int>(o.max_replans);
     fs.replan.max_attempts = 2 * fs.replan.max_replans;
@@ -737,6 +741,12 @@ int main(int argc, char** argv)
                    "sizes through the bearings-only tracker with the looming cue) | oracle (the simulator's truth for "
                    "every obstacle, studies only)")
         ->capture_default_str();
+    app.add_flag("--present-course-only", o.present_course_only,
+                 "a collision course judged on the present course only, not also along the planned path ahead "
+                 "(a study of SenseAndAvoidSettings::judge_along_plan)");
+    app.add_flag("--no-terrain-back-to-path", o.no_terrain_back_to_path,
+                 "where no course of the cone clears the terrain, its clearest course and a climb, not the way "
+                 "back to the planned path (a study of SenseAndAvoidSettings::terrain_back_to_path)");
     app.add_option("--duration-s", o.duration_s, "simulated flight time (0: until the goal)")->capture_default_str();
     app.add_option(
            "--solve-hz", o.solve_hz,

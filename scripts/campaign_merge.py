@@ -28,7 +28,7 @@ SAME = ("program", "conditions", "controller", "obstacle", "campaign_seed", "mis
         "success_definition", "terrain")
 ENCOUNTER_SAME = ("program", "conditions", "campaign_seed", "missions", "leg", "solve_hz", "max_intruders", "tail_s",
                   "protection", "well_clear_m", "definitions", "draws", "cpa_offset_max_m", "range_source",
-                  "cooperative_fraction")
+                  "cooperative_fraction", "avoidance_rules")
 
 
 def fail(msg):
@@ -165,13 +165,16 @@ def summary_from_lines(lines, s):
 
 def encounter_replay_command(s, mission):
     leg = s["leg"]
+    rules = s.get("avoidance_rules", {})  # absent in summaries written before the rules were switchable
     return ("campaign --encounters --max-intruders %d --tail-s %s --protection %s --well-clear-h-m %.2f "
-            "--well-clear-v-m %.2f --cpa-offset-max-m %s --range-source %s --cooperative-fraction %.3f --conditions %s --seed %d --leg-start-s %s --leg-s %s --solve-hz %s --replay %d "
+            "--well-clear-v-m %.2f --cpa-offset-max-m %s --range-source %s --cooperative-fraction %.3f --conditions %s --seed %d --leg-start-s %s --leg-s %s --solve-hz %s%s%s --replay %d "
             "--out out/encounter-replay/%d"
             % (s["max_intruders"], fixed1(s["tail_s"]), s["protection"], s["well_clear_m"]["horizontal"],
                s["well_clear_m"]["vertical"], fixed1(s["cpa_offset_max_m"]), s["range_source"].split(" ")[0],
                s["cooperative_fraction"], s["conditions"], s["campaign_seed"], fixed1(leg["start_s"]),
-               fixed1(leg["duration_s"]), fixed1(s["solve_hz"]), mission, mission))
+               fixed1(leg["duration_s"]), fixed1(s["solve_hz"]),
+               "" if rules.get("judge_along_plan", True) else " --present-course-only",
+               "" if rules.get("terrain_back_to_path", True) else " --no-terrain-back-to-path", mission, mission))
 
 
 def encounter_summary(lines, s):
@@ -243,7 +246,7 @@ def encounter_summary(lines, s):
     def ratio(a, b):
         return a / b if b else None
 
-    out = {k: s[k] for k in ENCOUNTER_SAME}
+    out = {k: s[k] for k in ENCOUNTER_SAME if k in s}
     without = side_json(sides[1])
     del without["nmac_encounters"]
     out.update({"shard": None, "flown_missions": missions, "encounters": encounters,

@@ -51,6 +51,9 @@ struct MissionOptions {
     /// Where a non-cooperative obstacle's range and velocity come from: tracked (the camera's
     /// bearings-only tracker) | oracle (the simulator's truth, studies only; every obstacle then).
     std::string range_source = "oracle";
+    /// The avoidance rules switched off for studies (SenseAndAvoidSettings::judge_along_plan,
+    /// terrain_back_to_path).
+    bool present_course_only = false, no_terrain_back_to_path = false;
     double wind_mps = 0.0;
     double wind_from_deg = 0.0;         ///< direction the wind blows from, deg from north
     std::string turbulence = "none";    ///< none | light | moderate | severe (MIL-F-8785C at the height)
@@ -116,6 +119,8 @@ inline const std::vector<MissionConfigKey>& mission_config_keys()
         {"wind-source", ConfigType::text, &O::wind_source},
         {"plan-wind", ConfigType::text, &O::plan_wind},
         {"range-source", ConfigType::text, &O::range_source},
+        {"present-course-only", ConfigType::flag, &O::present_course_only},
+        {"no-terrain-back-to-path", ConfigType::flag, &O::no_terrain_back_to_path},
         {"duration-s", ConfigType::number, &O::duration_s},
         {"solve-hz", ConfigType::number, &O::solve_hz},
         {"threads", ConfigType::count, &O::threads},

@@ -37,7 +37,8 @@ TEST_CASE("mission config: every key sets its option, comments allowed", "[io][c
         "obstacle": [[45.7, 7.4, 900, 50], "45.65,7.6,800,30"],
         "intruder": [45.7, 7.5, 900, 20, 0, -15, 0], "no-obstacle": false,
         "wind-mps": 5, "wind-from-deg": 270.5, "turbulence": "light", "plan-wind": "6,250",
-        "wind-source": "oracle", "range-source": "tracked", "protection": "well-clear", "well-clear-h-m": 700, "well-clear-v-m": 150,
+        "wind-source": "oracle", "range-source": "tracked", "present-course-only": true,
+        "no-terrain-back-to-path": true, "protection": "well-clear", "well-clear-h-m": 700, "well-clear-v-m": 150,
         "duration-s": 30.5, "solve-hz": 10, "threads": 2, "no-fly": [45.7, 7.45, 900, 300, 60], "max-replans": 2,
         "out": "out/x"
     })";
@@ -61,6 +62,8 @@ TEST_CASE("mission config: every key sets its option, comments allowed", "[io][c
     CHECK_FALSE(o.no_obstacle); // true would contradict the obstacles above: the next case sets it
     CHECK(o.wind_source == "oracle");
     CHECK(o.range_source == "tracked");
+    CHECK(o.present_course_only);
+    CHECK(o.no_terrain_back_to_path);
     CHECK(o.protection == "well-clear");
     CHECK(o.well_clear_h_m == 700.0);
     CHECK(o.well_clear_v_m == 150.0);
