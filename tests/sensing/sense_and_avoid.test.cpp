@@ -400,6 +400,9 @@ TEST_CASE("sense & avoid settings: bad input throws mms::Error", "[sensing][sens
     s.terrain_descent_margin_m = std::nan("");
     CHECK_THROWS_WITH(mission::SenseAndAvoid({}, s), Catch::Contains("terrain_descent_margin_m must be finite"));
     s = {};
+    s.back_to_path_min_cpa_s = -1.0;
+    CHECK_THROWS_WITH(mission::SenseAndAvoid({}, s), Catch::Contains("back_to_path_min_cpa_s must be finite"));
+    s = {};
     s.young_track_sigmas = -1.0;
     CHECK_THROWS_WITH(mission::SenseAndAvoid({}, s), Catch::Contains("young_track_sigmas"));
     s = {};

@@ -135,6 +135,17 @@ struct SenseAndAvoidSettings {
     /// 200-280 m off a path climbing at full throttle, fell 40 m below it and hit the rising
     /// ground. false: the cone's clearest course and a climb only.
     bool terrain_back_to_path = true;
+    /// ... unless that way is a collision course whose CPA comes sooner than this [s]: then no
+    /// time is left to turn away from it on the path (a static obstacle on the path just ahead).
+    /// A later one is met from the path, once the terrain is cleared: 574's intruder, whose CPA
+    /// along the path was 45 s away, is passed at 172.7 m.
+    double back_to_path_min_cpa_s = 15.0;
+    /// ... and only when the cone's clearest course clears the terrain by less than this [m] (the
+    /// default mission's promise: 100 m planned less the corridor's 50 m allowance): a course a
+    /// few metres short of terrain_side_margin_m is flown with the climb, not left for the path.
+    /// Why: campaign mission 73's cone course cleared by 94.9 m, the path 304 m; back to the
+    /// path, where the intruder's CPA lay 28 s ahead, it became an NMAC at 27.9 m.
+    double back_to_path_below_m = 50.0;
     /// Rejoin glide: while rejoining, the reference window is the path shifted by the offset the
     /// aircraft had from it when the rejoin started, decaying as exp(-t / tau) [s]; 0: the path
     /// itself. Why: with the paper's 1 s horizon the NMPC sees a 200 m step back to the path as
@@ -311,6 +322,10 @@ struct SenseAndAvoidSettings {
                       std::isfinite(terrain_side_margin_m) && terrain_side_margin_m >= 0.0,
                   "sense & avoid: terrain_side_look_ahead_m and terrain_side_margin_m must be finite and >= 0, got ",
                   terrain_side_look_ahead_m, ", ", terrain_side_margin_m);
+        MMS_CHECK(std::isfinite(back_to_path_min_cpa_s) && back_to_path_min_cpa_s >= 0.0 &&
+                      std::isfinite(back_to_path_below_m),
+                  "sense & avoid: back_to_path_min_cpa_s must be finite and >= 0 and back_to_path_below_m finite, got ",
+                  back_to_path_min_cpa_s, ", ", back_to_path_below_m);
         MMS_CHECK(std::isfinite(terrain_descent_margin_m) && terrain_descent_margin_m >= 0.0,
                   "sense & avoid: terrain_descent_margin_m must be finite and >= 0, got ", terrain_descent_margin_m);
         MMS_CHECK(
@@ -1322,8 +1337,9 @@ private:
     /// retreat); (4) a descent is ended (the escape's target back to the path's altitude, and no
     /// descent chosen again in this avoidance): after the turns, as the descent is the vertical
     /// miss from an intruder (ended first, three oracle encounters of missions 0-99 became NMACs);
-    /// (5) none clears: back to the planned path where the line to it clears better
-    /// (terrain_back_to_path, course_back_to_path), no descent; (6) else the clearest course of
+    /// (5) none clears, the clearest by less than back_to_path_below_m: back to the planned path
+    /// where the line to it clears better and is no collision course within
+    /// back_to_path_min_cpa_s (terrain_back_to_path, course_back_to_path), no descent; (6) else the clearest course of
     /// this side and a climb (the escape's target up to vertical_escape_m). Returns the bearing from the course to fly;
     /// a change of what it does is left in terrain_note_ for the event log.
     double keep_terrain_clear(const Seen& act, const sensing::OwnShip& own, double bearing_from_course)
@@ -1399,8 +1415,19 @@ private:
             }
         }
         if (const auto b = further(near_hi + step, std::numbers::pi)) return *b;
-        // (5) Back to the planned path where the line to it clears the terrain better.
-        if (const auto path = course_back_to_path(own); path && path->second > best_c) {
+        // (5) Back to the planned path where the line to it clears the terrain better and is no
+        // collision course with a CPA within back_to_path_min_cpa_s for any obstacle detected.
+        const auto collides_on = [&](double course) {
+            const Vec3 on = v.head<2>().norm() * Vec3(std::cos(course), std::sin(course), 0.0) + Vec3(0.0, 0.0, v.z());
+            return std::any_of(detections_.begin(), detections_.end(), [&](const Seen& o) {
+                const guidance::Threat th =
+                    guidance::assess_threat(obstacles_[o.index].id, o.estimate.relative_ned, o.estimate.velocity_ned,
+                                            on, obstacles_[o.index].radius_m, on);
+                return logic_.on_collision_course_now(th) && th.cpa.time_s < s_.back_to_path_min_cpa_s;
+            });
+        };
+        if (const auto path = best_c < s_.back_to_path_below_m ? course_back_to_path(own) : std::nullopt;
+            path && path->second > best_c && !collides_on(path->first)) {
             vertical_target_m_ = std::max(0.0, vertical_target_m_);
             terrain_no_descent_ = true;
             note(TerrainAction::back_to_path,
