@@ -1052,12 +1052,7 @@ int main(int argc, char** argv)
     app.add_option("--well-clear-v-m", o.well_clear_v_m, "well-clear half height (450 ft)")->capture_default_str();
     app.add_option("--cpa-offset-max-m", o.cpa_offset_max_m, "--encounters: miss distances drawn in [0, this] m")
         ->capture_default_str();
-    app.add_flag("--present-course-only", o.present_course_only,
-                 "--encounters: a collision course judged on the present course only, not also along the planned "
-                 "path ahead (a study of SenseAndAvoidSettings::judge_along_plan)");
-    app.add_flag("--no-terrain-back-to-path", o.no_terrain_back_to_path,
-                 "--encounters: where no course of the cone clears the terrain, its clearest course and a climb, "
-                 "not the way back to the planned path (a study of SenseAndAvoidSettings::terrain_back_to_path)");
+    examples::add_avoidance_rule_flags(app, o.present_course_only, o.no_terrain_back_to_path, "--encounters: ");
     app.add_option("--range-source", o.range_source,
                    "--encounters: a non-cooperative intruder's range and velocity: tracked (the camera's noisy "
                    "bearings and angular sizes, bearings-only tracker with the looming cue) | oracle (the "

@@ -741,12 +741,7 @@ int main(int argc, char** argv)
                    "sizes through the bearings-only tracker with the looming cue) | oracle (the simulator's truth for "
                    "every obstacle, studies only)")
         ->capture_default_str();
-    app.add_flag("--present-course-only", o.present_course_only,
-                 "a collision course judged on the present course only, not also along the planned path ahead "
-                 "(a study of SenseAndAvoidSettings::judge_along_plan)");
-    app.add_flag("--no-terrain-back-to-path", o.no_terrain_back_to_path,
-                 "where no course of the cone clears the terrain, its clearest course and a climb, not the way "
-                 "back to the planned path (a study of SenseAndAvoidSettings::terrain_back_to_path)");
+    examples::add_avoidance_rule_flags(app, o.present_course_only, o.no_terrain_back_to_path);
     app.add_option("--duration-s", o.duration_s, "simulated flight time (0: until the goal)")->capture_default_str();
     app.add_option(
            "--solve-hz", o.solve_hz,

@@ -51,6 +51,20 @@ inline std::string obstacle_passed(double min_separation_m)
     return buf;
 }
 
+/// The flags that switch sense & avoid's two newest rules off for studies (mission, campaign):
+/// --present-course-only (SenseAndAvoidSettings::judge_along_plan) and --no-terrain-back-to-path
+/// (terrain_back_to_path); `scope` opens each help text ("--encounters: " for the campaign).
+inline void add_avoidance_rule_flags(CLI::App& app, bool& present_course_only, bool& no_terrain_back_to_path,
+                                     const std::string& scope = "")
+{
+    app.add_flag("--present-course-only", present_course_only,
+                 scope + "a collision course judged on the present course only, not also along the planned path "
+                         "ahead (a study of SenseAndAvoidSettings::judge_along_plan)");
+    app.add_flag("--no-terrain-back-to-path", no_terrain_back_to_path,
+                 scope + "where no course of the cone clears the terrain, its clearest course and a climb, not the "
+                         "way back to the planned path (a study of SenseAndAvoidSettings::terrain_back_to_path)");
+}
+
 /// Runs `body()` (which returns the exit code) after CLI11 parsing: usage errors and mms::Error
 /// print one line on stderr and return 2; --help prints the usage and returns 0.
 template <class Body>
