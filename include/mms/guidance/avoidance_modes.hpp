@@ -456,11 +456,11 @@ public:
     }
 
     /// When the collision course's CPA comes, for the urgency: the present course's where that is
-    /// one, else the planned path's; infinity when neither is.
-    double collision_time_s(const Threat& t) const noexcept
+    /// one, else (along_plan) the planned path's; infinity when neither is.
+    double collision_time_s(const Threat& t, bool along_plan = true) const noexcept
     {
         if (on_collision_course_now(t)) return t.cpa.time_s;
-        if (on_collision_course_along_plan(t)) return t.intent_cpa->time_s;
+        if (along_plan && on_collision_course_along_plan(t)) return t.intent_cpa->time_s;
         return std::numeric_limits<double>::infinity();
     }
 
@@ -574,12 +574,9 @@ private:
     const Threat* most_urgent(std::span<const Threat> threats, bool along_plan) const noexcept
     {
         const Threat* best = nullptr;
-        const auto time = [&](const Threat& t) {
-            return along_plan ? collision_time_s(t)
-                              : (on_collision_course_now(t) ? t.cpa.time_s : std::numeric_limits<double>::infinity());
-        };
+        double best_t = std::numeric_limits<double>::infinity();
         for (const Threat& t : threats)
-            if (std::isfinite(time(t)) && (best == nullptr || time(t) < time(*best))) best = &t;
+            if (const double when = collision_time_s(t, along_plan); when < best_t) best = &t, best_t = when;
         return best;
     }
 
