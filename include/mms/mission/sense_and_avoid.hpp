@@ -138,7 +138,8 @@ struct SenseAndAvoidSettings {
     /// ... unless that way is a collision course whose CPA comes sooner than this [s]: then no
     /// time is left to turn away from it on the path (a static obstacle on the path just ahead).
     /// A later one is met from the path, once the terrain is cleared: 574's intruder, whose CPA
-    /// along the path was 45 s away, is passed at 172.7 m.
+    /// along the path was 45 s away, is passed at 156.6 m (with a guard against any collision
+    /// course on the way back, 574 ended on the terrain again).
     double back_to_path_min_cpa_s = 15.0;
     /// ... and only when the cone's clearest course clears the terrain by less than this [m] (the
     /// default mission's promise: 100 m planned less the corridor's 50 m allowance): a course a
@@ -1415,8 +1416,9 @@ private:
             }
         }
         if (const auto b = further(near_hi + step, std::numbers::pi)) return *b;
-        // (5) Back to the planned path where the line to it clears the terrain better and is no
-        // collision course with a CPA within back_to_path_min_cpa_s for any obstacle detected.
+        // (5) The clearest course short of back_to_path_below_m: back to the planned path where
+        // the line to it clears the terrain better and is no collision course with a CPA within
+        // back_to_path_min_cpa_s for any obstacle detected.
         const auto collides_on = [&](double course) {
             const Vec3 on = v.head<2>().norm() * Vec3(std::cos(course), std::sin(course), 0.0) + Vec3(0.0, 0.0, v.z());
             return std::any_of(detections_.begin(), detections_.end(), [&](const Seen& o) {
