@@ -145,8 +145,9 @@ if(campaign IN_LIST MMS_BUILT_EXAMPLES)
   # ... and without the rule (--no-terrain-back-to-path) the same replay still ends on the terrain:
   # the rule is what clears it, and the test above can fail.
   add_test(NAME "robustness: encounter campaign mission 574 without the way back to the path ends on the terrain"
-    COMMAND bash -c "\"$0\" --encounters --missions 700 --threads 1 --no-terrain-back-to-path --replay 574 --out \"$1\" | grep -q '^574,[0-9]*,[0-9]*,[0-9]*,[^,]*,[^,]*,[^,]*,[^,]*,[^,]*,[^,]*,[^,]*,terrain,'"
-      $<TARGET_FILE:campaign> ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_574_off)
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/campaign_encounter_outcome.sh $<TARGET_FILE:campaign>
+      ${CMAKE_CURRENT_BINARY_DIR}/out/campaign_encounter_replay_574_off 574 terrain --missions 700
+      --no-terrain-back-to-path)
   # The campaign's own bad input: exit 2, one stderr line naming it, no output.
   set(_mms_campaign_cases
     "campaign-shard-beyond|--shard must be i/n with 1 <= i <= n|--shard|3/2"
